@@ -1,0 +1,307 @@
+//! The certificate: an exact check that a list of tetrahedra is a valid
+//! triangulation of the convex hull of the points, and whether it is Delaunay.
+//!
+//! *Validity* (§2 (a)–(d)), every test exact:
+//! 1. every tetrahedron is positively oriented (hence not flat);
+//! 2. every face is in one or two tetrahedra, and two tetrahedra sharing a face
+//!    have their fourth vertices strictly on opposite sides of it;
+//! 3. the boundary faces close up (each boundary edge is in exactly two boundary
+//!    faces), the boundary is convex at every boundary edge, satisfies Fuhring's
+//!    `F_b = 2V_b − 4` (one sphere, covered once), and the complex has Euler
+//!    characteristic `V − E + F − T = 1` (a ball); for inputs of moderate size every
+//!    point is also tested against every boundary face (none may be strictly outside);
+//! 4. every distinct input point is a vertex (a point not used must duplicate one).
+//!
+//! Conditions 1–3 make the tetrahedra a face-to-face complex without overlaps whose
+//! union is a convex body bounded by the boundary faces, so they triangulate the
+//! convex hull of their vertices, and 4 makes that the hull of all the points.
+//!
+//! *Delaunay* (Theorem 1): a valid triangulation is Delaunay iff every interior face
+//! is locally optimal. The certificate counts the non-locally-optimal faces, tells
+//! whether the triangulation is pseudo-locally optimal (Definition 3: none of those
+//! faces is transformable) and lists its NLONT-configurations (Definitions 4 and 6).
+
+use crate::configuration::{classify, Shape};
+use crate::hash::{FastMap, FastSet};
+use crate::mesh::Mesh;
+use crate::predicates::{insphere_oriented, orient3d, Point, Sign};
+
+/// A NLONT-configuration `abc|de` (Definitions 4 and 6): interior face `abc` of
+/// tetrahedra `abcd`, `abce`, not locally optimal and not transformable. For
+/// Definition 4 (`coplanar == false`) edge `ab` crosses the interior of triangle
+/// `cde` and tetrahedron `abde` is missing; for Definition 6 (`coplanar == true`)
+/// `a, b, d, e` are co-planar, `de` crosses edge `ab`, and the tetrahedra beyond
+/// `abd` and `abe` do not share their fourth vertex.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Nlont {
+    pub a: u32,
+    pub b: u32,
+    pub c: u32,
+    pub d: u32,
+    pub e: u32,
+    pub coplanar: bool,
+}
+
+impl Nlont {
+    /// Whether this is the configuration `abc|de` up to the symmetries of its
+    /// definition (`a ↔ b`, `d ↔ e`).
+    pub fn matches(&self, a: u32, b: u32, c: u32, d: u32, e: u32) -> bool {
+        let s = |x: u32, y: u32| if x < y { (x, y) } else { (y, x) };
+        s(self.a, self.b) == s(a, b) && self.c == c && s(self.d, self.e) == s(d, e)
+    }
+}
+
+/// The result of [`certify`].
+#[derive(Clone, Debug, Default)]
+pub struct Certificate {
+    /// A valid triangulation of the convex hull of the points.
+    pub valid: bool,
+    /// Validity violations (at most [`MAX_ERRORS`] are listed).
+    pub errors: Vec<String>,
+    /// Number of input points.
+    pub n_points: usize,
+    /// Number of points used as vertices.
+    pub n_vertices: usize,
+    /// NTET, NFAC, NBFC.
+    pub ntet: usize,
+    pub nfac: usize,
+    pub nbfc: usize,
+    /// Interior faces.
+    pub n_interior_faces: usize,
+    /// Interior faces that are not locally optimal (sphere criterion).
+    pub non_locally_optimal: usize,
+    /// Valid and every interior face locally optimal (Theorem 1).
+    pub delaunay: bool,
+    /// Valid and no non-locally-optimal face transformable (Definition 3).
+    pub pseudo_locally_optimal: bool,
+    /// Non-locally-optimal faces that are transformable.
+    pub transformable_non_locally_optimal: usize,
+    /// The NLONT-configurations.
+    pub nlont: Vec<Nlont>,
+}
+
+/// How many violations are spelled out.
+pub const MAX_ERRORS: usize = 20;
+
+/// Brute-force point-versus-hull-face test below this many orientation tests.
+const BRUTE_FORCE_LIMIT: usize = 20_000_000;
+
+/// Orient every tetrahedron positively (swapping two vertices of the negative ones).
+/// Returns how many were swapped, or the index of the first flat tetrahedron.
+pub fn orient_tets(points: &[Point], tets: &mut [[u32; 4]]) -> Result<usize, usize> {
+    let mut swapped = 0;
+    for (i, t) in tets.iter_mut().enumerate() {
+        let p = |k: usize| points.get(t[k] as usize);
+        let (Some(a), Some(b), Some(c), Some(d)) = (p(0), p(1), p(2), p(3)) else {
+            continue; // reported by certify
+        };
+        match orient3d(a, b, c, d) {
+            Sign::Positive => {}
+            Sign::Negative => {
+                t.swap(2, 3);
+                swapped += 1;
+            }
+            Sign::Zero => return Err(i),
+        }
+    }
+    Ok(swapped)
+}
+
+/// Certify `tets` (indices into `points`, positively oriented) as a triangulation of
+/// the convex hull of `points`, and report on its Delaunay property.
+pub fn certify(points: &[Point], tets: &[[u32; 4]]) -> Certificate {
+    let mut cert = Certificate {
+        n_points: points.len(),
+        ntet: tets.len(),
+        ..Default::default()
+    };
+    let mut nerr = 0usize;
+    let mut err = |cert: &mut Certificate, msg: String| {
+        nerr += 1;
+        if cert.errors.len() < MAX_ERRORS {
+            cert.errors.push(msg);
+        }
+    };
+    if let Some(i) = points.iter().position(|p| !p.iter().all(|x| x.is_finite())) {
+        err(&mut cert, format!("point {i} has a non-finite coordinate"));
+        return cert;
+    }
+    if tets.is_empty() {
+        err(&mut cert, "no tetrahedra".into());
+        return cert;
+    }
+    let mesh = match Mesh::from_tets(points.to_vec(), tets) {
+        Ok(m) => m,
+        Err(e) => {
+            err(&mut cert, e.to_string());
+            return cert;
+        }
+    };
+    let hull = mesh.hull_faces();
+    cert.nbfc = hull.len();
+    cert.nfac = (4 * tets.len() + hull.len()) / 2;
+    cert.n_interior_faces = cert.nfac - cert.nbfc;
+
+    // 3. The boundary: closed, convex at every edge, one sphere.
+    let mut edge_faces: FastMap<(u32, u32), [u32; 3]> = FastMap::default(); // -> [count, face#1, face#2]
+    for (h, &(t, f)) in hull.iter().enumerate() {
+        let v = mesh.face(t, f);
+        for k in 0..3 {
+            let (x, y) = (v[k], v[(k + 1) % 3]);
+            let e = edge_faces
+                .entry((x.min(y), x.max(y)))
+                .or_insert([0, u32::MAX, u32::MAX]);
+            if (e[0] as usize) < 2 {
+                e[1 + e[0] as usize] = h as u32;
+            }
+            e[0] += 1;
+        }
+    }
+    let mut bverts: FastSet<u32> = FastSet::default();
+    for (&(x, y), e) in &edge_faces {
+        bverts.insert(x);
+        bverts.insert(y);
+        if e[0] != 2 {
+            err(
+                &mut cert,
+                format!(
+                    "boundary edge ({x}, {y}) is in {} boundary faces, not 2",
+                    e[0]
+                ),
+            );
+            continue;
+        }
+        // Convexity: the far vertex of each face is not strictly outside the other.
+        for (i, j) in [(1, 2), (2, 1)] {
+            let (t1, f1) = hull[e[i] as usize];
+            let (t2, f2) = hull[e[j] as usize];
+            let far = mesh
+                .face(t2, f2)
+                .into_iter()
+                .find(|&w| w != x && w != y)
+                .unwrap();
+            if mesh.side_of_face(t1, f1, &points[far as usize]) == Sign::Negative {
+                err(&mut cert, format!("the boundary is not convex at edge ({x}, {y}): vertex {far} is outside boundary face {:?}", mesh.face(t1, f1)));
+            }
+        }
+    }
+    if cert.nbfc as i64 != 2 * bverts.len() as i64 - 4 {
+        let msg = format!(
+            "{} boundary faces on {} boundary vertices: not one sphere (expected 2V_b - 4 = {})",
+            cert.nbfc,
+            bverts.len(),
+            2 * bverts.len() as i64 - 4
+        );
+        err(&mut cert, msg);
+    }
+    // Euler characteristic of the complex.
+    let mut used = vec![false; points.len()];
+    let mut edges: FastSet<(u32, u32)> = FastSet::default();
+    edges.reserve(tets.len() * 2);
+    for t in tets {
+        for i in 0..4 {
+            used[t[i] as usize] = true;
+            for j in (i + 1)..4 {
+                edges.insert((t[i].min(t[j]), t[i].max(t[j])));
+            }
+        }
+    }
+    cert.n_vertices = used.iter().filter(|&&u| u).count();
+    let chi = cert.n_vertices as i64 - edges.len() as i64 + cert.nfac as i64 - tets.len() as i64;
+    if chi != 1 {
+        err(&mut cert, format!("Euler characteristic V - E + F - T = {chi}, not 1: the tetrahedra do not form a ball"));
+    }
+    drop(edges);
+    // Every point inside the hull (exhaustive where affordable).
+    if points.len().saturating_mul(hull.len()) <= BRUTE_FORCE_LIMIT {
+        for (i, p) in points.iter().enumerate() {
+            if let Some(&(t, f)) = hull
+                .iter()
+                .find(|&&(t, f)| mesh.side_of_face(t, f, p) == Sign::Negative)
+            {
+                err(
+                    &mut cert,
+                    format!("point {i} is outside boundary face {:?}", mesh.face(t, f)),
+                );
+            }
+        }
+    }
+    // 4. Every distinct point is a vertex.
+    let mut coords: FastSet<[u64; 3]> = FastSet::default();
+    let bits = |p: &Point| [p[0] + 0.0, p[1] + 0.0, p[2] + 0.0].map(f64::to_bits);
+    for (i, p) in points.iter().enumerate() {
+        if used[i] {
+            coords.insert(bits(p));
+        }
+    }
+    for (i, p) in points.iter().enumerate() {
+        if !used[i] && !coords.contains(&bits(p)) {
+            err(
+                &mut cert,
+                format!("point {i} is not a vertex of any tetrahedron (and duplicates none)"),
+            );
+        }
+    }
+    if nerr > cert.errors.len() {
+        let more = nerr - cert.errors.len();
+        cert.errors.push(format!("... and {more} more"));
+    }
+    cert.valid = nerr == 0;
+    if !cert.valid {
+        return cert;
+    }
+
+    // Theorem 1 and Definitions 3, 4, 6.
+    for t in mesh.tet_ids() {
+        for f in 0..4 {
+            let Some((u, _)) = mesh.nbr(t, f) else {
+                continue;
+            };
+            if u < t {
+                continue; // each interior face once
+            }
+            let v = mesh.tet(t);
+            let e = mesh.opposite_vertex(t, f).unwrap();
+            let p = |i: u32| &points[i as usize];
+            if insphere_oriented(p(v[0]), p(v[1]), p(v[2]), p(v[3]), p(e)) != Sign::Positive {
+                continue;
+            }
+            cert.non_locally_optimal += 1;
+            let cfg = classify(&mesh, t, f).unwrap();
+            if cfg.shape.transformable() {
+                cert.transformable_non_locally_optimal += 1;
+            } else {
+                let coplanar = matches!(
+                    cfg.shape,
+                    Shape::CoplanarInterior { .. } | Shape::CoplanarHull
+                );
+                cert.nlont.push(Nlont {
+                    a: cfg.a,
+                    b: cfg.b,
+                    c: cfg.c,
+                    d: cfg.d,
+                    e: cfg.e,
+                    coplanar,
+                });
+            }
+        }
+    }
+    cert.delaunay = cert.non_locally_optimal == 0;
+    cert.pseudo_locally_optimal = cert.transformable_non_locally_optimal == 0;
+    cert
+}
+
+/// Sorted vertex sets of tetrahedra: compares triangulations independently of
+/// vertex order and tetrahedron order.
+pub fn as_sets(tets: &[[u32; 4]]) -> Vec<[u32; 4]> {
+    let mut v: Vec<[u32; 4]> = tets
+        .iter()
+        .map(|t| {
+            let mut s = *t;
+            s.sort_unstable();
+            s
+        })
+        .collect();
+    v.sort_unstable();
+    v
+}

@@ -1,0 +1,499 @@
+//! The one mesh representation every algorithm works on.
+//!
+//! Tetrahedra live in flat arrays (Geogram's layout): four vertex indices and four
+//! neighbour references per tetrahedron, face `i` opposite vertex `i`. A neighbour
+//! reference packs the adjacent tetrahedron and the index of the shared face *in that
+//! tetrahedron*: `(tet << 2) | face`; [`NONE`] marks a hull face. Dead tetrahedra are
+//! recycled through a free list, so flips allocate nothing once the arrays are warm.
+//!
+//! Invariants kept by every mutation (and checked by [`Mesh::is_valid`]):
+//! - every live tetrahedron is positively oriented ([`crate::predicates::orient3d`]);
+//! - `nbr(t, i) = (u, j)` iff `nbr(u, j) = (t, i)`, and then the two tetrahedra share
+//!   exactly the three vertices of face `i` of `t`, with their fourth vertices on
+//!   opposite sides of it.
+
+use crate::hash::FastMap;
+use crate::predicates::{orient3d, Point, Sign};
+
+/// "No tetrahedron": a hull face's neighbour, a dead tetrahedron's first vertex.
+pub const NONE: u32 = u32::MAX;
+
+/// `FACE_VERTS[i]` lists the local vertices of face `i` ordered so that vertex `i`
+/// is on its positive side: `orient3d(v[f[0]], v[f[1]], v[f[2]], v[i]) > 0` for a
+/// positively oriented tetrahedron `v`. Seen from outside the tetrahedron, the face
+/// is clockwise; reverse it for an outward-facing hull triangle.
+pub const FACE_VERTS: [[usize; 3]; 4] = [[1, 3, 2], [0, 2, 3], [0, 3, 1], [0, 1, 2]];
+
+/// Index of a tetrahedron in the mesh arrays.
+pub type TetId = u32;
+
+/// Pack a neighbour reference.
+#[inline]
+pub fn pack(t: TetId, f: usize) -> u32 {
+    debug_assert!(t < (1 << 30) && f < 4);
+    (t << 2) | f as u32
+}
+
+/// Unpack a neighbour reference (which must not be [`NONE`]).
+#[inline]
+pub fn unpack(r: u32) -> (TetId, usize) {
+    (r >> 2, (r & 3) as usize)
+}
+
+/// The three vertices of a face sorted increasingly: a key that names the face
+/// independently of the tetrahedron it is read from.
+#[inline]
+pub fn face_key(mut k: [u32; 3]) -> [u32; 3] {
+    if k[0] > k[1] {
+        k.swap(0, 1);
+    }
+    if k[1] > k[2] {
+        k.swap(1, 2);
+    }
+    if k[0] > k[1] {
+        k.swap(0, 1);
+    }
+    k
+}
+
+/// Errors building a mesh from a list of tetrahedra.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum MeshError {
+    /// Tetrahedron `tet` names a vertex index not below the number of points.
+    VertexOutOfRange { tet: usize, vertex: u32 },
+    /// Tetrahedron `tet` repeats a vertex.
+    RepeatedVertex { tet: usize },
+    /// Tetrahedron `tet` is flat or negatively oriented.
+    BadOrientation { tet: usize, sign: Sign },
+    /// A face is shared by more than two tetrahedra.
+    NonManifoldFace { face: [u32; 3], tets: Vec<usize> },
+    /// Two tetrahedra sharing `face` have their fourth vertices on the same side.
+    SameSide { face: [u32; 3], tets: [usize; 2] },
+    /// More tetrahedra than the packed neighbour references can address (2³⁰).
+    TooLarge,
+}
+
+impl std::fmt::Display for MeshError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            MeshError::VertexOutOfRange { tet, vertex } => write!(
+                f,
+                "tetrahedron {tet} names vertex {vertex}, which does not exist"
+            ),
+            MeshError::RepeatedVertex { tet } => write!(f, "tetrahedron {tet} repeats a vertex"),
+            MeshError::BadOrientation { tet, sign } => match sign {
+                Sign::Zero => write!(
+                    f,
+                    "tetrahedron {tet} is flat (its four vertices are co-planar)"
+                ),
+                _ => write!(f, "tetrahedron {tet} is negatively oriented"),
+            },
+            MeshError::NonManifoldFace { face, tets } => write!(
+                f,
+                "face {face:?} is shared by {} tetrahedra {tets:?}",
+                tets.len()
+            ),
+            MeshError::SameSide { face, tets } => write!(
+                f,
+                "tetrahedra {} and {} sharing face {face:?} lie on the same side of it",
+                tets[0], tets[1]
+            ),
+            MeshError::TooLarge => write!(f, "too many tetrahedra (at most 2^30)"),
+        }
+    }
+}
+impl std::error::Error for MeshError {}
+
+/// A tetrahedral mesh over a fixed array of points.
+#[derive(Clone, Debug, Default)]
+pub struct Mesh {
+    /// Vertex coordinates, indexed by vertex id.
+    pub points: Vec<Point>,
+    tv: Vec<[u32; 4]>,
+    tn: Vec<[u32; 4]>,
+    free: Vec<TetId>,
+    live: usize,
+}
+
+impl Mesh {
+    /// An empty mesh over `points`.
+    pub fn new(points: Vec<Point>) -> Mesh {
+        Mesh {
+            points,
+            ..Default::default()
+        }
+    }
+
+    /// Reserve room for about `tets` tetrahedra.
+    pub fn reserve(&mut self, tets: usize) {
+        self.tv.reserve(tets);
+        self.tn.reserve(tets);
+    }
+
+    /// Number of live tetrahedra.
+    #[inline]
+    pub fn num_tets(&self) -> usize {
+        self.live
+    }
+
+    /// Size of the tetrahedron arrays (live and dead slots).
+    #[inline]
+    pub fn capacity(&self) -> usize {
+        self.tv.len()
+    }
+
+    /// Whether slot `t` holds a live tetrahedron.
+    #[inline]
+    pub fn is_alive(&self, t: TetId) -> bool {
+        (t as usize) < self.tv.len() && self.tv[t as usize][0] != NONE
+    }
+
+    /// The four vertices of `t`.
+    #[inline]
+    pub fn tet(&self, t: TetId) -> [u32; 4] {
+        self.tv[t as usize]
+    }
+
+    /// The packed neighbour reference across face `f` of `t` ([`NONE`] on the hull).
+    #[inline]
+    pub fn nbr_ref(&self, t: TetId, f: usize) -> u32 {
+        self.tn[t as usize][f]
+    }
+
+    /// The tetrahedron across face `f` of `t`, and the index of the face in it.
+    #[inline]
+    pub fn nbr(&self, t: TetId, f: usize) -> Option<(TetId, usize)> {
+        let r = self.tn[t as usize][f];
+        (r != NONE).then(|| unpack(r))
+    }
+
+    /// The vertex of the neighbour across face `f` of `t` that is not on that face.
+    #[inline]
+    pub fn opposite_vertex(&self, t: TetId, f: usize) -> Option<u32> {
+        self.nbr(t, f).map(|(u, j)| self.tv[u as usize][j])
+    }
+
+    /// The vertices of face `f` of `t`, ordered as [`FACE_VERTS`] (vertex `f` on the positive side).
+    #[inline]
+    pub fn face(&self, t: TetId, f: usize) -> [u32; 3] {
+        let v = &self.tv[t as usize];
+        let [i, j, k] = FACE_VERTS[f];
+        [v[i], v[j], v[k]]
+    }
+
+    /// Local index (0..4) of vertex `v` in `t`, if it is one of its vertices.
+    #[inline]
+    pub fn local_index(&self, t: TetId, v: u32) -> Option<usize> {
+        self.tv[t as usize].iter().position(|&x| x == v)
+    }
+
+    /// Local index of the face of `t` with the given (unordered) vertices.
+    pub fn face_index(&self, t: TetId, key: [u32; 3]) -> Option<usize> {
+        let key = face_key(key);
+        (0..4).find(|&f| face_key(self.face(t, f)) == key)
+    }
+
+    /// Live tetrahedra ids.
+    pub fn tet_ids(&self) -> impl Iterator<Item = TetId> + '_ {
+        (0..self.tv.len() as u32).filter(move |&t| self.is_alive(t))
+    }
+
+    /// Live tetrahedra as vertex quadruples (positively oriented).
+    pub fn tets(&self) -> Vec<[u32; 4]> {
+        self.tet_ids().map(|t| self.tet(t)).collect()
+    }
+
+    /// Number of hull (boundary) faces.
+    pub fn num_hull_faces(&self) -> usize {
+        self.tet_ids()
+            .map(|t| self.tn[t as usize].iter().filter(|&&r| r == NONE).count())
+            .sum()
+    }
+
+    /// Hull faces as `(tet, face)` pairs.
+    pub fn hull_faces(&self) -> Vec<(TetId, usize)> {
+        let mut out = Vec::new();
+        for t in self.tet_ids() {
+            for f in 0..4 {
+                if self.tn[t as usize][f] == NONE {
+                    out.push((t, f));
+                }
+            }
+        }
+        out
+    }
+
+    /// Store a new tetrahedron (no neighbours yet), reusing a dead slot if any.
+    pub fn add_tet(&mut self, v: [u32; 4]) -> TetId {
+        self.live += 1;
+        if let Some(t) = self.free.pop() {
+            self.tv[t as usize] = v;
+            self.tn[t as usize] = [NONE; 4];
+            t
+        } else {
+            let t = self.tv.len() as TetId;
+            assert!(t < (1 << 30), "tetflip: more than 2^30 tetrahedra");
+            self.tv.push(v);
+            self.tn.push([NONE; 4]);
+            t
+        }
+    }
+
+    /// Kill tetrahedron `t` and put its slot on the free list. Its neighbours keep
+    /// stale references until the caller re-links them.
+    pub fn remove_tet(&mut self, t: TetId) {
+        debug_assert!(self.is_alive(t));
+        self.tv[t as usize] = [NONE; 4];
+        self.free.push(t);
+        self.live -= 1;
+    }
+
+    /// Make face `f` of `t` and face `g` of `u` neighbours.
+    #[inline]
+    pub fn link(&mut self, t: TetId, f: usize, u: TetId, g: usize) {
+        self.tn[t as usize][f] = pack(u, g);
+        self.tn[u as usize][g] = pack(t, f);
+    }
+
+    /// Set the raw neighbour reference of face `f` of `t` (one side only).
+    #[inline]
+    pub fn set_nbr_ref(&mut self, t: TetId, f: usize, r: u32) {
+        self.tn[t as usize][f] = r;
+    }
+
+    /// Orientation of the point `p` relative to face `f` of `t`: positive on the
+    /// side of the tetrahedron, negative beyond the face.
+    #[inline]
+    pub fn side_of_face(&self, t: TetId, f: usize, p: &Point) -> Sign {
+        let [a, b, c] = self.face(t, f);
+        let pt = &self.points;
+        orient3d(&pt[a as usize], &pt[b as usize], &pt[c as usize], p)
+    }
+
+    /// Build a mesh (with adjacency) from positively oriented tetrahedra.
+    pub fn from_tets(points: Vec<Point>, tets: &[[u32; 4]]) -> Result<Mesh, MeshError> {
+        if tets.len() >= (1 << 30) {
+            return Err(MeshError::TooLarge);
+        }
+        let n = points.len() as u32;
+        for (i, t) in tets.iter().enumerate() {
+            if let Some(&v) = t.iter().find(|&&v| v >= n) {
+                return Err(MeshError::VertexOutOfRange { tet: i, vertex: v });
+            }
+            if t[0] == t[1]
+                || t[0] == t[2]
+                || t[0] == t[3]
+                || t[1] == t[2]
+                || t[1] == t[3]
+                || t[2] == t[3]
+            {
+                return Err(MeshError::RepeatedVertex { tet: i });
+            }
+            let p = |k: usize| &points[t[k] as usize];
+            let s = orient3d(p(0), p(1), p(2), p(3));
+            if s != Sign::Positive {
+                return Err(MeshError::BadOrientation { tet: i, sign: s });
+            }
+        }
+        let mut m = Mesh::new(points);
+        m.reserve(tets.len());
+        for t in tets {
+            m.add_tet(*t);
+        }
+        let mut open: FastMap<[u32; 3], u32> = FastMap::default();
+        open.reserve(tets.len() * 2);
+        for t in 0..tets.len() as u32 {
+            for f in 0..4 {
+                let key = face_key(m.face(t, f));
+                match open.remove(&key) {
+                    None => {
+                        open.insert(key, pack(t, f));
+                    }
+                    Some(r) => {
+                        let (u, g) = unpack(r);
+                        if m.tn[u as usize][g] != NONE {
+                            // u.g was already paired: a third tetrahedron on this face.
+                            let (w, _) = unpack(m.tn[u as usize][g]);
+                            return Err(MeshError::NonManifoldFace {
+                                face: key,
+                                tets: vec![w as usize, u as usize, t as usize],
+                            });
+                        }
+                        let e = m.tv[u as usize][g];
+                        if m.side_of_face(t, f, &m.points[e as usize]) != Sign::Negative {
+                            return Err(MeshError::SameSide {
+                                face: key,
+                                tets: [u as usize, t as usize],
+                            });
+                        }
+                        m.link(t, f, u, g);
+                        // Keep the key so that a third tetrahedron is detected.
+                        open.insert(key, pack(t, f));
+                    }
+                }
+            }
+        }
+        Ok(m)
+    }
+
+    /// Check every invariant of the representation. Meant for tests and debugging;
+    /// O(number of tetrahedra). Returns the first violation found.
+    pub fn is_valid(&self) -> Result<(), String> {
+        let mut live = 0;
+        for t in 0..self.tv.len() as u32 {
+            if !self.is_alive(t) {
+                continue;
+            }
+            live += 1;
+            let v = self.tv[t as usize];
+            let p = |k: usize| &self.points[v[k] as usize];
+            if v.iter().any(|&x| x as usize >= self.points.len()) {
+                return Err(format!("tet {t} {v:?} names a missing vertex"));
+            }
+            if orient3d(p(0), p(1), p(2), p(3)) != Sign::Positive {
+                return Err(format!("tet {t} {v:?} is not positively oriented"));
+            }
+            for f in 0..4 {
+                let r = self.tn[t as usize][f];
+                if r == NONE {
+                    continue;
+                }
+                let (u, g) = unpack(r);
+                if !self.is_alive(u) {
+                    return Err(format!("tet {t} face {f} points to dead tet {u}"));
+                }
+                if self.tn[u as usize][g] != pack(t, f) {
+                    return Err(format!("tet {t} face {f} -> ({u},{g}) is not reciprocated"));
+                }
+                if face_key(self.face(t, f)) != face_key(self.face(u, g)) {
+                    return Err(format!(
+                        "tets {t} and {u} are linked but do not share face {:?}",
+                        self.face(t, f)
+                    ));
+                }
+                let e = self.tv[u as usize][g];
+                if self.side_of_face(t, f, &self.points[e as usize]) != Sign::Negative {
+                    return Err(format!(
+                        "tets {t} and {u} lie on the same side of their common face"
+                    ));
+                }
+            }
+        }
+        if live != self.live {
+            return Err(format!("live count {} but {} live slots", self.live, live));
+        }
+        Ok(())
+    }
+
+    /// Grow the mesh by the cone from `p` (vertex id) over the given hull faces
+    /// (beneath–beyond step): one new tetrahedron per face, glued to the tetrahedron
+    /// under the face and to each other across the edges they share. The faces must
+    /// be exactly the hull faces that `p` sees strictly (a connected patch), so that
+    /// the result is again a triangulation of its convex hull. Returns the new
+    /// tetrahedra in the order of `faces`; new tetrahedron `k` has `p` at local index 3
+    /// and its face 3 is `faces[k]`.
+    pub fn cone_over_hull(&mut self, faces: &[(TetId, usize)], p: u32, out: &mut Vec<TetId>) {
+        out.clear();
+        // Side faces of the new tetrahedra meet along edges (u, v) of the patch; each
+        // interior patch edge is seen from exactly two new tetrahedra.
+        let mut edges: FastMap<(u32, u32), u32> = FastMap::default();
+        for &(t, f) in faces {
+            debug_assert_eq!(self.tn[t as usize][f], NONE);
+            // The face seen from outside is clockwise in FACE_VERTS order reversed:
+            // [a, c, b] has the old tetrahedron's apex on its negative side, so the new
+            // tetrahedron (a, c, b, p) is positive because p is beyond the face.
+            let [a, b, c] = self.face(t, f);
+            let nt = self.add_tet([a, c, b, p]);
+            self.link(nt, 3, t, f);
+            out.push(nt);
+            for g in 0..3 {
+                // Face g of the new tet is opposite its vertex g; its edge on the patch
+                // is made of the two other patch vertices.
+                let v = self.tv[nt as usize];
+                let (x, y) = match g {
+                    0 => (v[1], v[2]),
+                    1 => (v[0], v[2]),
+                    _ => (v[0], v[1]),
+                };
+                let key = if x < y { (x, y) } else { (y, x) };
+                match edges.remove(&key) {
+                    Some(r) => {
+                        let (u, h) = unpack(r);
+                        self.link(nt, g, u, h);
+                    }
+                    None => {
+                        edges.insert(key, pack(nt, g));
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unit() -> Vec<Point> {
+        vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [1.0, 1.0, 1.0],
+        ]
+    }
+
+    #[test]
+    fn face_verts_convention() {
+        let m = Mesh::from_tets(unit(), &[[0, 1, 2, 3]]).unwrap();
+        for f in 0..4 {
+            let v = m.tet(0)[f];
+            assert_eq!(
+                m.side_of_face(0, f, &m.points[v as usize]),
+                Sign::Positive,
+                "face {f}"
+            );
+        }
+        assert_eq!(m.num_hull_faces(), 4);
+        m.is_valid().unwrap();
+    }
+
+    #[test]
+    fn from_tets_links_and_rejects() {
+        // Two tets sharing face 1,2,3.
+        let pts = unit();
+        let t2 = if orient3d(&pts[1], &pts[2], &pts[3], &pts[4]) == Sign::Positive {
+            [1, 2, 3, 4]
+        } else {
+            [2, 1, 3, 4]
+        };
+        let m = Mesh::from_tets(pts.clone(), &[[0, 1, 2, 3], t2]).unwrap();
+        m.is_valid().unwrap();
+        assert_eq!(m.num_hull_faces(), 6);
+        assert_eq!(m.opposite_vertex(0, 0), Some(4));
+        assert!(matches!(
+            Mesh::from_tets(pts.clone(), &[[0, 2, 1, 3]]),
+            Err(MeshError::BadOrientation { .. })
+        ));
+        assert!(matches!(
+            Mesh::from_tets(pts.clone(), &[[0, 1, 2, 9]]),
+            Err(MeshError::VertexOutOfRange { .. })
+        ));
+        assert!(matches!(
+            Mesh::from_tets(pts, &[[0, 1, 1, 3]]),
+            Err(MeshError::RepeatedVertex { .. })
+        ));
+    }
+
+    #[test]
+    fn free_list_recycles() {
+        let mut m = Mesh::new(unit());
+        let a = m.add_tet([0, 1, 2, 3]);
+        m.remove_tet(a);
+        let b = m.add_tet([0, 1, 2, 3]);
+        assert_eq!(a, b);
+        assert_eq!(m.capacity(), 1);
+        assert_eq!(m.num_tets(), 1);
+    }
+}

@@ -1,0 +1,274 @@
+//! Exact geometric predicates. Every sign the library acts on comes from here.
+//!
+//! The two primitives are Shewchuk's adaptive exact `orient3d` and `insphere`
+//! (through the `robust` crate); everything else — the side of a face, whether a
+//! segment crosses a triangle, co-planarity — is a combination of their signs, so
+//! every answer is exact for any finite `f64` input.
+//!
+//! # Orientation convention (the only one in the library)
+//!
+//! [`orient3d`]`(a, b, c, d)` is the sign of `det[b − a, c − a, d − a]`: it is
+//! [`Sign::Positive`] when `d` lies on the side of the plane `abc` towards which the
+//! normal `(b − a) × (c − a)` points, i.e. when `abc` appears counter-clockwise seen
+//! from `d`. A tetrahedron `abcd` is *positively oriented* when `orient3d(a, b, c, d)`
+//! is positive; `(0,0,0), (1,0,0), (0,1,0), (0,0,1)` is. (This is the opposite sign
+//! of Shewchuk's `orient3d`, and the same as VTK's tetrahedron convention.)
+
+use robust::Coord3D;
+
+/// A point in space.
+pub type Point = [f64; 3];
+
+/// The sign of an exact determinant.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Sign {
+    Negative = -1,
+    Zero = 0,
+    Positive = 1,
+}
+
+impl Sign {
+    #[inline]
+    fn of(x: f64) -> Sign {
+        if x > 0.0 {
+            Sign::Positive
+        } else if x < 0.0 {
+            Sign::Negative
+        } else {
+            Sign::Zero
+        }
+    }
+    /// The opposite sign.
+    #[inline]
+    pub fn flip(self) -> Sign {
+        match self {
+            Sign::Negative => Sign::Positive,
+            Sign::Zero => Sign::Zero,
+            Sign::Positive => Sign::Negative,
+        }
+    }
+    /// `-1`, `0` or `1`.
+    #[inline]
+    pub fn as_i32(self) -> i32 {
+        self as i32
+    }
+}
+
+#[inline]
+fn co(p: &Point) -> Coord3D<f64> {
+    Coord3D {
+        x: p[0],
+        y: p[1],
+        z: p[2],
+    }
+}
+
+/// Exact orientation of `d` relative to the oriented plane `abc` (see the module docs).
+///
+/// ```
+/// use tetflip_core::predicates::{orient3d, Sign};
+/// let (a, b, c, d) = ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
+/// assert_eq!(orient3d(&a, &b, &c, &d), Sign::Positive);
+/// assert_eq!(orient3d(&b, &a, &c, &d), Sign::Negative);
+/// ```
+#[inline]
+pub fn orient3d(a: &Point, b: &Point, c: &Point, d: &Point) -> Sign {
+    // robust::orient3d(a,b,c,d) = det[a−d, b−d, c−d] = −det[b−a, c−a, d−a].
+    Sign::of(robust::orient3d(co(a), co(b), co(c), co(d))).flip()
+}
+
+/// Exact position of `e` relative to the circumsphere of the tetrahedron `abcd`,
+/// whatever the orientation of `abcd`: [`Sign::Positive`] strictly inside,
+/// [`Sign::Zero`] on the sphere, [`Sign::Negative`] strictly outside.
+/// `abcd` must not be flat (its sphere would not exist); then `Zero` is returned.
+pub fn insphere(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) -> Sign {
+    let o = orient3d(a, b, c, d);
+    let s = insphere_oriented(a, b, c, d, e);
+    match o {
+        Sign::Positive => s,
+        Sign::Negative => s.flip(),
+        Sign::Zero => Sign::Zero,
+    }
+}
+
+/// [`insphere`] for a tetrahedron already known to be positively oriented
+/// (one exact determinant instead of two).
+#[inline]
+pub fn insphere_oriented(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) -> Sign {
+    // robust::insphere is positive inside when robust::orient3d(a,b,c,d) > 0, which is
+    // our negative orientation; for our positive orientation the sign is reversed.
+    Sign::of(robust::insphere(co(a), co(b), co(c), co(d), co(e))).flip()
+}
+
+/// Exact co-planarity of four points.
+#[inline]
+pub fn coplanar(a: &Point, b: &Point, c: &Point, d: &Point) -> bool {
+    orient3d(a, b, c, d) == Sign::Zero
+}
+
+/// Exact collinearity of three points (all three projections of the triangle are flat).
+pub fn collinear(a: &Point, b: &Point, c: &Point) -> bool {
+    let pr = |i: usize, j: usize| {
+        robust::orient2d(
+            robust::Coord { x: a[i], y: a[j] },
+            robust::Coord { x: b[i], y: b[j] },
+            robust::Coord { x: c[i], y: c[j] },
+        ) == 0.0
+    };
+    pr(0, 1) && pr(1, 2) && pr(0, 2)
+}
+
+/// Where the segment `de` meets the triangle `abc`, for `d` and `e` strictly on
+/// opposite sides of the plane `abc` (Definition 2, the paragraph after it, and
+/// Fig. 6 of the paper). The segment then meets the plane in exactly one point `p`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Crossing {
+    /// `p` is interior to `abc` (Fig. 1(i)): the union of the two tetrahedra is convex.
+    Interior,
+    /// `p` is interior to the edge opposite vertex `k` of `abc` (k = 0, 1, 2 for
+    /// `bc`, `ca`, `ab`): the edge and `d`, `e` are co-planar (Fig. 6(i)).
+    Edge(u8),
+    /// `p` is the vertex `k` of `abc` (Fig. 6(ii)).
+    Vertex(u8),
+    /// `p` is outside `abc`, beyond exactly the edge opposite vertex `k` and strictly
+    /// inside the other two edge lines: that edge crosses the interior of the triangle
+    /// formed by the third vertex, `d` and `e` (Fig. 2), the candidate 3-2 case.
+    BeyondEdge(u8),
+    /// Any other position outside `abc` (Fig. 3, Fig. 6(iii), and the flat cases where
+    /// `p` is on the line of an edge and outside the triangle): no other triangulation.
+    Other,
+}
+
+/// Classify how segment `de` meets triangle `abc` (requires `d`, `e` strictly on
+/// opposite sides of plane `abc`; see [`Crossing`]). Exact.
+pub fn segment_crosses_triangle(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) -> Crossing {
+    // λ_k is the sign of the barycentric coordinate of p for vertex k: the
+    // orientation of the line d→e with respect to the edge opposite k. Seen along
+    // e→d all three are positive exactly when p is interior.
+    let l = [
+        orient3d(e, d, b, c).as_i32(),
+        orient3d(e, d, c, a).as_i32(),
+        orient3d(e, d, a, b).as_i32(),
+    ];
+    // Fix the sign so that "inside" is positive whatever the orientation of abc.
+    let s = orient3d(a, b, c, d).as_i32();
+    let l = [l[0] * s, l[1] * s, l[2] * s];
+    let pos = l.iter().filter(|&&x| x > 0).count();
+    let zero = l.iter().filter(|&&x| x == 0).count();
+    let neg = 3 - pos - zero;
+    let idx = |v: i32| l.iter().position(|&x| x == v).unwrap() as u8;
+    match (pos, zero, neg) {
+        (3, 0, 0) => Crossing::Interior,
+        (2, 1, 0) => Crossing::Edge(idx(0)),
+        (1, 2, 0) => Crossing::Vertex(idx(1)),
+        (2, 0, 1) => Crossing::BeyondEdge(idx(-1)),
+        _ => Crossing::Other,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const O: Point = [0.0, 0.0, 0.0];
+    const X: Point = [1.0, 0.0, 0.0];
+    const Y: Point = [0.0, 1.0, 0.0];
+    const Z: Point = [0.0, 0.0, 1.0];
+
+    #[test]
+    fn orientation_convention_on_known_tetrahedron() {
+        assert_eq!(orient3d(&O, &X, &Y, &Z), Sign::Positive);
+        assert_eq!(orient3d(&O, &Y, &X, &Z), Sign::Negative);
+        assert_eq!(orient3d(&O, &X, &Y, &[0.3, 0.3, 0.0]), Sign::Zero);
+        // Even permutations keep the sign, odd ones flip it.
+        assert_eq!(orient3d(&X, &Y, &O, &Z), Sign::Positive);
+        assert_eq!(orient3d(&X, &O, &Y, &Z), Sign::Negative);
+        // det[b−a, c−a, d−a] for a hand-computed case: volume 6 * 1/6 * 2 = 2 > 0.
+        assert_eq!(
+            orient3d(&O, &[2.0, 0.0, 0.0], &[0.0, 1.0, 0.0], &[0.0, 0.0, 1.0]),
+            Sign::Positive
+        );
+    }
+
+    #[test]
+    fn orientation_is_exact_near_degenerate() {
+        // Points on a line in floating point that naive evaluation gets wrong.
+        let a = [0.5, 0.5, 0.0];
+        let b = [12.0, 12.0, 0.0];
+        let c = [24.0, 24.0, 0.0];
+        let d = [0.5 + f64::EPSILON * 4.0, 0.5, 1e-300];
+        let _ = orient3d(&a, &b, &c, &d); // must not panic
+        assert!(collinear(&a, &b, &c));
+        assert!(!collinear(&a, &b, &[24.0, 24.000000000000004, 0.0]));
+        // Co-planar large offsets.
+        let off = 1e7;
+        let p = |x: f64, y: f64| [off + x, off + y, off];
+        assert_eq!(
+            orient3d(&p(0.0, 0.0), &p(1.0, 0.0), &p(0.0, 1.0), &p(0.3, 0.7)),
+            Sign::Zero
+        );
+    }
+
+    #[test]
+    fn insphere_inside_on_outside() {
+        for t in [[O, X, Y, Z], [O, Y, X, Z]] {
+            let [a, b, c, d] = t;
+            // Circumcentre (.5,.5,.5), radius² .75.
+            assert_eq!(insphere(&a, &b, &c, &d, &[0.5, 0.5, 0.5]), Sign::Positive);
+            assert_eq!(insphere(&a, &b, &c, &d, &[1.0, 1.0, 1.0]), Sign::Zero);
+            assert_eq!(insphere(&a, &b, &c, &d, &[1.0, 1.0, 1.01]), Sign::Negative);
+        }
+        assert_eq!(
+            insphere_oriented(&O, &X, &Y, &Z, &[0.1, 0.1, 0.1]),
+            Sign::Positive
+        );
+    }
+
+    #[test]
+    fn crossing_classification() {
+        let (a, b, c) = (O, [4.0, 0.0, 0.0], [0.0, 4.0, 0.0]);
+        let up = |x: f64, y: f64| [x, y, 1.0];
+        let dn = |x: f64, y: f64| [x, y, -1.0];
+        for (d, e) in [(up(1.0, 1.0), dn(1.0, 1.0)), (dn(1.0, 1.0), up(1.0, 1.0))] {
+            assert_eq!(
+                segment_crosses_triangle(&a, &b, &c, &d, &e),
+                Crossing::Interior
+            );
+        }
+        // Through the interior of edge ab (opposite c, k = 2).
+        assert_eq!(
+            segment_crosses_triangle(&a, &b, &c, &up(2.0, 0.0), &dn(2.0, 0.0)),
+            Crossing::Edge(2)
+        );
+        // Through edge bc (opposite a, k = 0).
+        assert_eq!(
+            segment_crosses_triangle(&a, &b, &c, &up(2.0, 2.0), &dn(2.0, 2.0)),
+            Crossing::Edge(0)
+        );
+        // Through vertex b.
+        assert_eq!(
+            segment_crosses_triangle(&a, &b, &c, &up(4.0, 0.0), &dn(4.0, 0.0)),
+            Crossing::Vertex(1)
+        );
+        // Beyond edge ab (y < 0), inside the other two edge lines.
+        assert_eq!(
+            segment_crosses_triangle(&a, &b, &c, &up(1.0, -1.0), &dn(1.0, -1.0)),
+            Crossing::BeyondEdge(2)
+        );
+        // Beyond vertex a (x<0, y<0): third configuration.
+        assert_eq!(
+            segment_crosses_triangle(&a, &b, &c, &up(-1.0, -1.0), &dn(-1.0, -1.0)),
+            Crossing::Other
+        );
+        // On the line of ab beyond b: Fig. 6(iii).
+        assert_eq!(
+            segment_crosses_triangle(&a, &b, &c, &up(5.0, 0.0), &dn(5.0, 0.0)),
+            Crossing::Other
+        );
+        // A slanted segment: crosses the plane at (1,1,0).
+        assert_eq!(
+            segment_crosses_triangle(&a, &b, &c, &[0.0, 0.0, 1.0], &[2.0, 2.0, -1.0]),
+            Crossing::Interior
+        );
+    }
+}
