@@ -30,6 +30,7 @@ pub mod order;
 pub mod predicates;
 pub mod problems;
 pub mod rng;
+pub mod solid_angle;
 mod stats;
 pub mod trsph;
 
