@@ -24,7 +24,7 @@
 use crate::configuration::{classify, Shape};
 use crate::hash::{FastMap, FastSet};
 use crate::mesh::Mesh;
-use crate::predicates::{insphere_oriented, orient3d, Point, Sign};
+use crate::predicates::{exact_scaled, insphere_oriented, orient3d, Point, Sign};
 
 /// A NLONT-configuration `abc|de` (Definitions 4 and 6): interior face `abc` of
 /// tetrahedra `abcd`, `abce`, not locally optimal and not transformable. For
@@ -89,6 +89,8 @@ const BRUTE_FORCE_LIMIT: usize = 20_000_000;
 /// Orient every tetrahedron positively (swapping two vertices of the negative ones).
 /// Returns how many were swapped, or the index of the first flat tetrahedron.
 pub fn orient_tets(points: &[Point], tets: &mut [[u32; 4]]) -> Result<usize, usize> {
+    let scaled = exact_scaled(points).unwrap_or_else(|_| points.to_vec());
+    let points = &scaled[..];
     let mut swapped = 0;
     for (i, t) in tets.iter_mut().enumerate() {
         let p = |k: usize| points.get(t[k] as usize);
@@ -130,6 +132,17 @@ pub fn certify(points: &[Point], tets: &[[u32; 4]]) -> Certificate {
         err(&mut cert, "no tetrahedra".into());
         return cert;
     }
+    let scaled = match exact_scaled(points) {
+        Ok(s) => s,
+        Err(i) => {
+            err(
+                &mut cert,
+                format!("point {i} has a coordinate too small next to the largest (below 2^-150) for exact predicates"),
+            );
+            return cert;
+        }
+    };
+    let points = &scaled[..];
     let mesh = match Mesh::from_tets(points.to_vec(), tets) {
         Ok(m) => m,
         Err(e) => {
@@ -164,10 +177,7 @@ pub fn certify(points: &[Point], tets: &[[u32; 4]]) -> Certificate {
         if e[0] != 2 {
             err(
                 &mut cert,
-                format!(
-                    "boundary edge ({x}, {y}) is in {} boundary faces, not 2",
-                    e[0]
-                ),
+                format!("boundary edge ({x}, {y}) is in {} boundary faces, not 2", e[0]),
             );
             continue;
         }
@@ -175,13 +185,15 @@ pub fn certify(points: &[Point], tets: &[[u32; 4]]) -> Certificate {
         for (i, j) in [(1, 2), (2, 1)] {
             let (t1, f1) = hull[e[i] as usize];
             let (t2, f2) = hull[e[j] as usize];
-            let far = mesh
-                .face(t2, f2)
-                .into_iter()
-                .find(|&w| w != x && w != y)
-                .unwrap();
+            let far = mesh.face(t2, f2).into_iter().find(|&w| w != x && w != y).unwrap();
             if mesh.side_of_face(t1, f1, &points[far as usize]) == Sign::Negative {
-                err(&mut cert, format!("the boundary is not convex at edge ({x}, {y}): vertex {far} is outside boundary face {:?}", mesh.face(t1, f1)));
+                err(
+                    &mut cert,
+                    format!(
+                        "the boundary is not convex at edge ({x}, {y}): vertex {far} is outside boundary face {:?}",
+                        mesh.face(t1, f1)
+                    ),
+                );
             }
         }
     }
@@ -209,7 +221,10 @@ pub fn certify(points: &[Point], tets: &[[u32; 4]]) -> Certificate {
     cert.n_vertices = used.iter().filter(|&&u| u).count();
     let chi = cert.n_vertices as i64 - edges.len() as i64 + cert.nfac as i64 - tets.len() as i64;
     if chi != 1 {
-        err(&mut cert, format!("Euler characteristic V - E + F - T = {chi}, not 1: the tetrahedra do not form a ball"));
+        err(
+            &mut cert,
+            format!("Euler characteristic V - E + F - T = {chi}, not 1: the tetrahedra do not form a ball"),
+        );
     }
     drop(edges);
     // Every point inside the hull (exhaustive where affordable).
@@ -271,10 +286,7 @@ pub fn certify(points: &[Point], tets: &[[u32; 4]]) -> Certificate {
             if cfg.shape.transformable() {
                 cert.transformable_non_locally_optimal += 1;
             } else {
-                let coplanar = matches!(
-                    cfg.shape,
-                    Shape::CoplanarInterior { .. } | Shape::CoplanarHull
-                );
+                let coplanar = matches!(cfg.shape, Shape::CoplanarInterior { .. } | Shape::CoplanarHull);
                 cert.nlont.push(Nlont {
                     a: cfg.a,
                     b: cfg.b,

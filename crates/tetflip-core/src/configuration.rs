@@ -25,12 +25,7 @@ pub enum Shape {
     CoplanarHull,
     /// Fig. 6(i) with `abd`, `abe` interior, the tetrahedra across them `abdf` and
     /// `abeg`. Transformable by the simultaneous 4-4 swap iff `f = g` (Definition 5(ii)).
-    CoplanarInterior {
-        t3: TetId,
-        t4: TetId,
-        f: u32,
-        g: u32,
-    },
+    CoplanarInterior { t3: TetId, t4: TetId, f: u32, g: u32 },
     /// No other triangulation of the five points: `de` meets `abc` at a vertex
     /// (Fig. 6(ii)), or outside it (Fig. 3, the third configuration; Fig. 6(iii)).
     Rigid,
@@ -105,10 +100,7 @@ pub fn classify(m: &Mesh, t: TetId, f: usize) -> Option<FaceConfig> {
             (cfg.a, cfg.b, cfg.c) = (a, b, c);
             // The third tetrahedron abde is the one across face abd of t (opposite c).
             let fc = m.local_index(t, c).unwrap();
-            let third = m
-                .nbr(t, fc)
-                .filter(|&(u, h)| m.tet(u)[h] == e)
-                .map(|(u, _)| u);
+            let third = m.nbr(t, fc).filter(|&(u, h)| m.tet(u)[h] == e).map(|(u, _)| u);
             cfg.shape = Shape::Concave { third };
         }
         Crossing::Edge(k) => {
@@ -134,30 +126,30 @@ pub fn classify(m: &Mesh, t: TetId, f: usize) -> Option<FaceConfig> {
     Some(cfg)
 }
 
-/// Apply the local transformation procedure to a transformable face.
-pub fn transform(m: &mut Mesh, cfg: &FaceConfig) -> Result<Flipped, FlipError> {
+/// The tetrahedra of the other triangulation of the polyhedron (`T_2` of
+/// Definition 7), as vertex sets; `None` if the face is not transformable.
+pub fn alternative(cfg: &FaceConfig) -> Option<([[u32; 4]; 4], usize)> {
     let FaceConfig {
-        t,
-        t2,
-        a,
-        b,
-        c,
-        d,
-        e,
-        shape,
+        a, b, c, d, e, shape, ..
     } = *cfg;
+    let z = [0; 4];
     match shape {
-        Shape::Convex => {
-            let f = m.local_index(t, d).unwrap();
-            m.flip23(t, f)
+        Shape::Convex => Some(([[a, b, d, e], [b, c, d, e], [c, a, d, e], z], 3)),
+        Shape::Concave { third: Some(_) } | Shape::CoplanarHull => Some(([[a, c, d, e], [b, c, d, e], z, z], 2)),
+        Shape::CoplanarInterior { f, g, .. } if f == g => {
+            Some(([[a, c, d, e], [b, c, d, e], [a, d, e, f], [b, d, e, f]], 4))
         }
-        Shape::Concave { third: Some(t3) } => m.flip32([t, t2, t3], a, b),
-        Shape::CoplanarHull => m.flip22([t, t2], a, b, c, d, e),
-        Shape::CoplanarInterior { t3, t4, f, g } if f == g => {
-            m.flip44([t, t2, t3, t4], a, b, c, d, e, f)
-        }
-        _ => Err(FlipError::Mismatch),
+        _ => None,
     }
+}
+
+/// Apply the local transformation procedure to a transformable face: replace
+/// [`FaceConfig::old_tets`] by [`alternative`] through the flip kernel
+/// (the 2-3, 3-2, 2-2 or 4-4 swap).
+pub fn transform(m: &mut Mesh, cfg: &FaceConfig) -> Result<Flipped, FlipError> {
+    let (new, k) = alternative(cfg).ok_or(FlipError::Mismatch)?;
+    let (old, n) = cfg.old_tets();
+    m.retriangulate(&old[..n], &new[..k])
 }
 
 /// The faces, as vertex triples, that statement (D) of TRSPH1 (and §5 for the
@@ -165,35 +157,15 @@ pub fn transform(m: &mut Mesh, cfg: &FaceConfig) -> Result<Flipped, FlipError> {
 pub fn faces_to_recheck(cfg: &FaceConfig, out: &mut Vec<[u32; 3]>) {
     out.clear();
     let FaceConfig {
-        a,
-        b,
-        c,
-        d,
-        e,
-        shape,
-        ..
+        a, b, c, d, e, shape, ..
     } = *cfg;
     match shape {
-        Shape::Convex => out.extend([
-            [a, b, d],
-            [a, b, e],
-            [a, c, d],
-            [a, c, e],
-            [b, c, d],
-            [b, c, e],
-        ]),
+        Shape::Convex => out.extend([[a, b, d], [a, b, e], [a, c, d], [a, c, e], [b, c, d], [b, c, e]]),
         Shape::Concave { .. } => {
             // The paper relabels so that the three tetrahedra are abde, acde, bcde:
             // its (a, b, c, d, e) are our (c, d, e, a, b).
             let (a, b, c, d, e) = (c, d, e, a, b);
-            out.extend([
-                [a, b, d],
-                [a, b, e],
-                [a, c, d],
-                [a, c, e],
-                [b, c, d],
-                [b, c, e],
-            ]);
+            out.extend([[a, b, d], [a, b, e], [a, c, d], [a, c, e], [b, c, d], [b, c, e]]);
         }
         Shape::CoplanarHull => out.extend([[a, c, d], [a, c, e], [b, c, d], [b, c, e]]),
         Shape::CoplanarInterior { f, .. } => out.extend([

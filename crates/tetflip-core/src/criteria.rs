@@ -7,9 +7,10 @@
 //! Fig. 6 the same exact test is the 2-D in-circle test of edge `ab` in the plane
 //! `abde`, as §5 requires, because that plane cuts the sphere in the circle `abd`.
 
-use crate::configuration::FaceConfig;
+use crate::configuration::{alternative, FaceConfig};
 use crate::mesh::Mesh;
 use crate::predicates::{insphere_oriented, Sign};
+use crate::solid_angle::min_solid_angle;
 
 /// The criterion a construction optimizes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
@@ -17,6 +18,10 @@ pub enum Criterion {
     /// Delaunay: the empty-circumsphere criterion.
     #[default]
     Sphere,
+    /// Max-min solid angle (Definition 7): the face is locally optimal if the
+    /// smallest solid angle of the tetrahedra filling its polyhedron is not smaller
+    /// than that of the alternative triangulation. Defined for transformable faces.
+    SolidAngle,
 }
 
 impl Criterion {
@@ -24,8 +29,45 @@ impl Criterion {
     pub fn locally_optimal(self, m: &Mesh, cfg: &FaceConfig) -> bool {
         match self {
             Criterion::Sphere => sphere_locally_optimal(m, cfg),
+            Criterion::SolidAngle => solid_angle_locally_optimal(m, cfg),
         }
     }
+
+    /// Name used in reports and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Criterion::Sphere => "sphere",
+            Criterion::SolidAngle => "solid-angle",
+        }
+    }
+}
+
+/// Definition 7: `s(T_1) ≥ s(T_2)`, where `T_1` are the tetrahedra the transformation
+/// would remove and `T_2` those it would create. A non-transformable face has no
+/// `T_2` and counts as locally optimal.
+///
+/// Solid angles are floating-point values; each tetrahedron's is computed from its
+/// vertices in sorted order, so it is a fixed function of the vertex set and the
+/// flips strictly increase the sorted sequence of Lemma 7, which rules out cycles.
+pub fn solid_angle_locally_optimal(m: &Mesh, cfg: &FaceConfig) -> bool {
+    let Some((new, k)) = alternative(cfg) else { return true };
+    let (old, n) = cfg.old_tets();
+    let s1 = old[..n]
+        .iter()
+        .map(|&t| tet_min_solid_angle(m, m.tet(t)))
+        .fold(f64::INFINITY, f64::min);
+    let s2 = new[..k]
+        .iter()
+        .map(|&q| tet_min_solid_angle(m, q))
+        .fold(f64::INFINITY, f64::min);
+    s1 >= s2
+}
+
+/// The minimum solid angle of the tetrahedron with vertex set `q`, independent of
+/// the order of `q`.
+pub fn tet_min_solid_angle(m: &Mesh, mut q: [u32; 4]) -> f64 {
+    q.sort_unstable();
+    min_solid_angle(q.map(|v| &m.points[v as usize]))
 }
 
 /// Definition 1, exactly.

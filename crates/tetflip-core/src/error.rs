@@ -11,6 +11,9 @@ pub enum Error {
     Collinear,
     /// All points lie in one plane.
     Coplanar,
+    /// Point `index` has a non-zero coordinate so small next to the largest one
+    /// (below 2⁻¹⁵⁰ of it) that exact arithmetic could underflow.
+    DynamicRange { index: usize, point: [f64; 3] },
     /// More points than 32-bit vertex indices can address.
     TooManyPoints { count: usize },
 }
@@ -38,6 +41,11 @@ impl fmt::Display for Error {
             Error::Coplanar => write!(
                 f,
                 "all points are co-planar: there is no tetrahedron to build"
+            ),
+            Error::DynamicRange { index, point } => write!(
+                f,
+                "point {index} ({} {} {}) has a coordinate too small next to the largest coordinate (ratio below 2^-150) for exact predicates",
+                point[0], point[1], point[2]
             ),
             Error::TooManyPoints { count } => write!(f, "{count} points is more than 2^31 - 1"),
         }

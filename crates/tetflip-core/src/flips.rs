@@ -14,6 +14,9 @@
 //! | [`Mesh::flip22`] | `abcd, abce`, `abd`,`abe` on the hull | `acde, bcde` | Fig. 6(i), Def. 5(i) |
 //! | [`Mesh::flip44`] | `abcd, abce, abdf, abef` | `acde, bcde, adef, bdef` | Def. 5(ii) |
 
+// Small fixed arrays indexed in parallel (faces × targets): index loops read best.
+#![allow(clippy::needless_range_loop)]
+
 use crate::mesh::{face_key, pack, unpack, Mesh, TetId, FACE_VERTS, NONE};
 use crate::predicates::{orient3d, Sign};
 
@@ -162,12 +165,8 @@ impl Mesh {
         }
         if let Some(pl) = plane {
             let flat = |v: u32| side(pl, v) == Sign::Zero;
-            let old_flat = (0..nb)
-                .filter(|&s| !used[s])
-                .all(|s| bkey[s].iter().all(|&v| flat(v)));
-            let new_flat = new_hull[..n_new_hull]
-                .iter()
-                .all(|fc| fc.iter().all(|&v| flat(v)));
+            let old_flat = (0..nb).filter(|&s| !used[s]).all(|s| bkey[s].iter().all(|&v| flat(v)));
+            let new_flat = new_hull[..n_new_hull].iter().all(|fc| fc.iter().all(|&v| flat(v)));
             if !old_flat || !new_flat {
                 return Err(FlipError::Mismatch);
             }
@@ -242,15 +241,7 @@ impl Mesh {
 
     /// 2-2 flip on the hull (Fig. 6(i), Definition 5(i)): `abcd, abce` with `a, b, d, e`
     /// co-planar and `abd`, `abe` hull faces become `acde, bcde`.
-    pub fn flip22(
-        &mut self,
-        tets: [TetId; 2],
-        a: u32,
-        b: u32,
-        c: u32,
-        d: u32,
-        e: u32,
-    ) -> Result<Flipped, FlipError> {
+    pub fn flip22(&mut self, tets: [TetId; 2], a: u32, b: u32, c: u32, d: u32, e: u32) -> Result<Flipped, FlipError> {
         self.retriangulate(&tets, &[[a, c, d, e], [b, c, d, e]])
     }
 
@@ -267,10 +258,7 @@ impl Mesh {
         e: u32,
         f: u32,
     ) -> Result<Flipped, FlipError> {
-        self.retriangulate(
-            &tets,
-            &[[a, c, d, e], [b, c, d, e], [a, d, e, f], [b, d, e, f]],
-        )
+        self.retriangulate(&tets, &[[a, c, d, e], [b, c, d, e], [a, d, e, f], [b, d, e, f]])
     }
 }
 
@@ -389,7 +377,8 @@ mod tests {
         let h1 = hull(&m);
         assert_ne!(h0, h1);
         assert!(h1.contains(&[0, 3, 4]) && h1.contains(&[1, 3, 4]));
-        assert_eq!(h1.len(), 4 + 0 + 0 + h0.len() - 4);
+        // abd, abe left the hull, ade, bde joined it.
+        assert_eq!(h1.len(), h0.len());
     }
 
     #[test]
@@ -403,30 +392,19 @@ mod tests {
             [0.0, 2.0, 0.0],  // e 4
             [1.0, 1.0, -2.0], // f 5
         ];
-        let mut m = mesh(
-            pts,
-            &[[0, 1, 2, 3], [0, 1, 2, 4], [0, 1, 3, 5], [0, 1, 4, 5]],
-        );
+        let mut m = mesh(pts, &[[0, 1, 2, 3], [0, 1, 2, 4], [0, 1, 3, 5], [0, 1, 4, 5]]);
         m.is_valid().unwrap();
         let h0 = hull(&m);
         let ts: Vec<_> = m.tet_ids().collect();
-        m.flip44([ts[0], ts[1], ts[2], ts[3]], 0, 1, 2, 3, 4, 5)
-            .unwrap();
+        m.flip44([ts[0], ts[1], ts[2], ts[3]], 0, 1, 2, 3, 4, 5).unwrap();
         m.is_valid().unwrap();
-        assert_eq!(
-            sets(&m),
-            vec![[0, 2, 3, 4], [0, 3, 4, 5], [1, 2, 3, 4], [1, 3, 4, 5]]
-        );
+        assert_eq!(sets(&m), vec![[0, 2, 3, 4], [0, 3, 4, 5], [1, 2, 3, 4], [1, 3, 4, 5]]);
         assert_eq!(hull(&m), h0);
         // And back again, around the new edge de.
         let ts: Vec<_> = m.tet_ids().collect();
-        m.flip44([ts[0], ts[1], ts[2], ts[3]], 3, 4, 2, 0, 1, 5)
-            .unwrap();
+        m.flip44([ts[0], ts[1], ts[2], ts[3]], 3, 4, 2, 0, 1, 5).unwrap();
         m.is_valid().unwrap();
-        assert_eq!(
-            sets(&m),
-            vec![[0, 1, 2, 3], [0, 1, 2, 4], [0, 1, 3, 5], [0, 1, 4, 5]]
-        );
+        assert_eq!(sets(&m), vec![[0, 1, 2, 3], [0, 1, 2, 4], [0, 1, 3, 5], [0, 1, 4, 5]]);
     }
 
     #[test]

@@ -34,6 +34,7 @@ pub mod solid_angle;
 mod stats;
 pub mod trsph;
 
+pub use criteria::Criterion;
 pub use error::Error;
 pub use predicates::Point;
 pub use stats::Stats;
@@ -43,6 +44,11 @@ pub use stats::Stats;
 pub enum Algorithm {
     /// TRSPH1 (§4, §5): sorted insertion outside the hull, flips after each point.
     Trsph1,
+    /// TRSPH2 (§4): initial triangulation T_I first, then all its interior faces
+    /// pushed in creation order (the newest on top).
+    Trsph2,
+    /// TRSPH3 (§4): as TRSPH2 with the faces pushed backwards (the oldest on top).
+    Trsph3,
 }
 
 impl Algorithm {
@@ -50,6 +56,8 @@ impl Algorithm {
     pub fn name(self) -> &'static str {
         match self {
             Algorithm::Trsph1 => "trsph1",
+            Algorithm::Trsph2 => "trsph2",
+            Algorithm::Trsph3 => "trsph3",
         }
     }
 }
@@ -102,7 +110,11 @@ impl Triangulation {
 /// Errors (never panics) on non-finite coordinates, fewer than four distinct
 /// points, or all points collinear or co-planar.
 pub fn triangulate(points: &[Point], algorithm: Algorithm) -> Result<Triangulation, Error> {
-    match algorithm {
-        Algorithm::Trsph1 => trsph::trsph1(points),
-    }
+    trsph::run(points, algorithm, Criterion::Sphere)
+}
+
+/// Triangulate with an algorithm and a local optimality criterion: TRSPH*i* with
+/// [`Criterion::Sphere`], TRMMSA*i* with [`Criterion::SolidAngle`].
+pub fn triangulate_with(points: &[Point], algorithm: Algorithm, criterion: Criterion) -> Result<Triangulation, Error> {
+    trsph::run(points, algorithm, criterion)
 }

@@ -71,34 +71,35 @@ pub enum MeshError {
     SameSide { face: [u32; 3], tets: [usize; 2] },
     /// More tetrahedra than the packed neighbour references can address (2³⁰).
     TooLarge,
+    /// A point is non-finite or its coordinates span too wide a range for exact
+    /// predicates ([`crate::predicates::exact_scaled`]).
+    Range { point: usize },
 }
 
 impl std::fmt::Display for MeshError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            MeshError::VertexOutOfRange { tet, vertex } => write!(
-                f,
-                "tetrahedron {tet} names vertex {vertex}, which does not exist"
-            ),
+            MeshError::VertexOutOfRange { tet, vertex } => {
+                write!(f, "tetrahedron {tet} names vertex {vertex}, which does not exist")
+            }
             MeshError::RepeatedVertex { tet } => write!(f, "tetrahedron {tet} repeats a vertex"),
             MeshError::BadOrientation { tet, sign } => match sign {
-                Sign::Zero => write!(
-                    f,
-                    "tetrahedron {tet} is flat (its four vertices are co-planar)"
-                ),
+                Sign::Zero => write!(f, "tetrahedron {tet} is flat (its four vertices are co-planar)"),
                 _ => write!(f, "tetrahedron {tet} is negatively oriented"),
             },
-            MeshError::NonManifoldFace { face, tets } => write!(
-                f,
-                "face {face:?} is shared by {} tetrahedra {tets:?}",
-                tets.len()
-            ),
+            MeshError::NonManifoldFace { face, tets } => {
+                write!(f, "face {face:?} is shared by {} tetrahedra {tets:?}", tets.len())
+            }
             MeshError::SameSide { face, tets } => write!(
                 f,
                 "tetrahedra {} and {} sharing face {face:?} lie on the same side of it",
                 tets[0], tets[1]
             ),
             MeshError::TooLarge => write!(f, "too many tetrahedra (at most 2^30)"),
+            MeshError::Range { point } => write!(
+                f,
+                "point {point} is non-finite or too small next to the largest coordinate for exact predicates"
+            ),
         }
     }
 }
@@ -280,13 +281,7 @@ impl Mesh {
             if let Some(&v) = t.iter().find(|&&v| v >= n) {
                 return Err(MeshError::VertexOutOfRange { tet: i, vertex: v });
             }
-            if t[0] == t[1]
-                || t[0] == t[2]
-                || t[0] == t[3]
-                || t[1] == t[2]
-                || t[1] == t[3]
-                || t[2] == t[3]
-            {
+            if t[0] == t[1] || t[0] == t[2] || t[0] == t[3] || t[1] == t[2] || t[1] == t[3] || t[2] == t[3] {
                 return Err(MeshError::RepeatedVertex { tet: i });
             }
             let p = |k: usize| &points[t[k] as usize];
@@ -373,9 +368,7 @@ impl Mesh {
                 }
                 let e = self.tv[u as usize][g];
                 if self.side_of_face(t, f, &self.points[e as usize]) != Sign::Negative {
-                    return Err(format!(
-                        "tets {t} and {u} lie on the same side of their common face"
-                    ));
+                    return Err(format!("tets {t} and {u} lie on the same side of their common face"));
                 }
             }
         }
@@ -449,11 +442,7 @@ mod tests {
         let m = Mesh::from_tets(unit(), &[[0, 1, 2, 3]]).unwrap();
         for f in 0..4 {
             let v = m.tet(0)[f];
-            assert_eq!(
-                m.side_of_face(0, f, &m.points[v as usize]),
-                Sign::Positive,
-                "face {f}"
-            );
+            assert_eq!(m.side_of_face(0, f, &m.points[v as usize]), Sign::Positive, "face {f}");
         }
         assert_eq!(m.num_hull_faces(), 4);
         m.is_valid().unwrap();

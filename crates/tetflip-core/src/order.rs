@@ -7,13 +7,14 @@
 //! fewer vertices moved to the front are the only exception, and they start the
 //! triangulation.)
 
-use crate::predicates::{collinear, orient3d, Point, Sign};
+use crate::predicates::{collinear, exact_scaled, orient3d, Point, Sign};
 use crate::Error;
 
 /// Distinct points in insertion order, with the maps back to the input.
 #[derive(Clone, Debug)]
 pub struct Ordered {
-    /// Distinct points in insertion order: the mesh's vertex `v` is `points[v]`.
+    /// Distinct points in insertion order, scaled by a power of two into (−1, 1)
+    /// ([`exact_scaled`]): the mesh's vertex `v` is `points[v]`.
     pub points: Vec<Point>,
     /// `input_index[v]`: index in the input of mesh vertex `v`.
     pub input_index: Vec<u32>,
@@ -26,9 +27,7 @@ pub struct Ordered {
 /// and apply the §5 reordering.
 pub fn lexicographic(points: &[Point]) -> Result<Ordered, Error> {
     if points.len() > i32::MAX as usize {
-        return Err(Error::TooManyPoints {
-            count: points.len(),
-        });
+        return Err(Error::TooManyPoints { count: points.len() });
     }
     if let Some(i) = points.iter().position(|p| !p.iter().all(|x| x.is_finite())) {
         return Err(Error::NonFinite {
@@ -36,11 +35,13 @@ pub fn lexicographic(points: &[Point]) -> Result<Ordered, Error> {
             point: points[i],
         });
     }
-    // +0.0 normalizes −0.0, so that (−0, 0, 0) and (0, 0, 0) are one point.
-    let pts: Vec<Point> = points
-        .iter()
-        .map(|p| [p[0] + 0.0, p[1] + 0.0, p[2] + 0.0])
-        .collect();
+    // +0.0 normalizes −0.0, so that (−0, 0, 0) and (0, 0, 0) are one point; the
+    // power-of-two scaling keeps the predicates exact (and the order unchanged).
+    let pts: Vec<Point> = points.iter().map(|p| [p[0] + 0.0, p[1] + 0.0, p[2] + 0.0]).collect();
+    let pts = exact_scaled(&pts).map_err(|i| Error::DynamicRange {
+        index: i,
+        point: points[i],
+    })?;
     let mut idx: Vec<u32> = (0..pts.len() as u32).collect();
     // Stable: among equal points the first in input order comes first.
     idx.sort_by(|&i, &j| lex(&pts[i as usize], &pts[j as usize]));
@@ -53,9 +54,7 @@ pub fn lexicographic(points: &[Point]) -> Result<Ordered, Error> {
         }
     }
     if uniq.len() < 4 {
-        return Err(Error::TooFewPoints {
-            distinct: uniq.len(),
-        });
+        return Err(Error::TooFewPoints { distinct: uniq.len() });
     }
     let p = |k: usize| &pts[uniq[k] as usize];
     let k = (2..uniq.len())
@@ -110,11 +109,7 @@ mod tests {
         assert_eq!(o.input_index, vec![1, 3, 4, 2, 0, 6]);
         assert_eq!(o.vertex_of[5], 1, "-0 merged with +0");
         assert_eq!(
-            o.vertex_of
-                .iter()
-                .enumerate()
-                .filter(|(i, &v)| *i as u32 != v)
-                .count(),
+            o.vertex_of.iter().enumerate().filter(|(i, &v)| *i as u32 != v).count(),
             1
         );
     }
@@ -126,10 +121,7 @@ mod tests {
         let plane: Vec<Point> = (0..10).map(|i| [i as f64, (i * i) as f64, 3.0]).collect();
         assert_eq!(lexicographic(&plane).unwrap_err(), Error::Coplanar);
         let few = [[0.0; 3], [1.0, 0.0, 0.0], [0.0; 3], [0.0, 1.0, 0.0]];
-        assert_eq!(
-            lexicographic(&few).unwrap_err(),
-            Error::TooFewPoints { distinct: 3 }
-        );
+        assert_eq!(lexicographic(&few).unwrap_err(), Error::TooFewPoints { distinct: 3 });
         let nan = [[0.0; 3], [1.0, f64::NAN, 0.0]];
         assert!(matches!(
             lexicographic(&nan).unwrap_err(),

@@ -166,6 +166,40 @@ pub fn segment_crosses_triangle(a: &Point, b: &Point, c: &Point, d: &Point, e: &
     }
 }
 
+/// Smallest magnitude (relative to the largest coordinate) a non-zero coordinate
+/// may have for the predicates to stay exact; see [`exact_scaled`].
+pub const MIN_RELATIVE_MAGNITUDE: f64 = 7.006_492_321_624_085e-46; // 2^-150
+
+/// Rescale finite points by a power of two so that every coordinate lies in
+/// (−1, 1), the range in which the predicates are exact.
+///
+/// Shewchuk's expansions are exact only while no product overflows or underflows.
+/// Scaling by a power of two is itself exact and changes no sign, so it removes
+/// overflow (coordinates near 1e300 would otherwise overflow `insphere`). Underflow
+/// is ruled out by requiring every non-zero scaled coordinate to be at least
+/// 2⁻¹⁵⁰: then every coordinate is a multiple of 2⁻²⁰², and every term of the
+/// degree-5 `insphere` determinant a multiple of 2⁻¹⁰¹⁰, above the smallest
+/// subnormal. Returns the index of the first point that breaks this.
+pub fn exact_scaled(points: &[Point]) -> Result<Vec<Point>, usize> {
+    let max = points.iter().flat_map(|p| p.iter()).fold(0.0f64, |m, x| m.max(x.abs()));
+    if max == 0.0 {
+        return Ok(points.to_vec());
+    }
+    // max = m · 2^k with m in [0.5, 1); multiply by 2^-k in two exact halves.
+    let k = max.log2().floor() as i32 + 1;
+    let (h1, h2) = (-k / 2, -k - (-k / 2));
+    let (s1, s2) = (2f64.powi(h1), 2f64.powi(h2));
+    let mut out = Vec::with_capacity(points.len());
+    for (i, p) in points.iter().enumerate() {
+        let q = p.map(|x| x * s1 * s2);
+        if q.iter().any(|&x| x != 0.0 && x.abs() < MIN_RELATIVE_MAGNITUDE) || q.iter().any(|&x| x.abs() >= 1.0) {
+            return Err(i);
+        }
+        out.push(q);
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -210,6 +244,37 @@ mod tests {
     }
 
     #[test]
+    fn huge_and_tiny_coordinates_stay_exact_after_scaling() {
+        let big = 1e300;
+        let pts = [
+            [0.0, 0.0, 0.0],
+            [big, 0.0, 0.0],
+            [0.0, big, 0.0],
+            [0.0, 0.0, big],
+            [big / 4.0, big / 4.0, big / 4.0],
+        ];
+        let s = exact_scaled(&pts).unwrap();
+        assert!(s.iter().flatten().all(|x| x.abs() < 1.0));
+        assert_eq!(orient3d(&s[0], &s[1], &s[2], &s[3]), Sign::Positive);
+        assert_eq!(insphere(&s[0], &s[1], &s[2], &s[3], &s[4]), Sign::Positive);
+        // Scaling keeps every ratio: the scaled points are the input times 2^-k.
+        let r = pts[1][0] / s[1][0];
+        assert_eq!(r.log2().fract(), 0.0);
+        let tiny = [
+            [0.0, 0.0, 0.0],
+            [1e-300, 0.0, 0.0],
+            [0.0, 1e-300, 0.0],
+            [0.0, 0.0, 1e-300],
+        ];
+        let t = exact_scaled(&tiny).unwrap();
+        assert_eq!(orient3d(&t[0], &t[1], &t[2], &t[3]), Sign::Positive);
+        // A range wider than 2^150 between coordinates cannot be kept exact.
+        assert_eq!(exact_scaled(&[[1.0, 0.0, 0.0], [1e-60, 0.0, 0.0]]), Err(1));
+        let m = exact_scaled(&[[f64::MAX, 0.0, 0.0]]).unwrap()[0][0];
+        assert!(m > 0.25 && m < 1.0);
+    }
+
+    #[test]
     fn insphere_inside_on_outside() {
         for t in [[O, X, Y, Z], [O, Y, X, Z]] {
             let [a, b, c, d] = t;
@@ -218,10 +283,7 @@ mod tests {
             assert_eq!(insphere(&a, &b, &c, &d, &[1.0, 1.0, 1.0]), Sign::Zero);
             assert_eq!(insphere(&a, &b, &c, &d, &[1.0, 1.0, 1.01]), Sign::Negative);
         }
-        assert_eq!(
-            insphere_oriented(&O, &X, &Y, &Z, &[0.1, 0.1, 0.1]),
-            Sign::Positive
-        );
+        assert_eq!(insphere_oriented(&O, &X, &Y, &Z, &[0.1, 0.1, 0.1]), Sign::Positive);
     }
 
     #[test]
@@ -230,10 +292,7 @@ mod tests {
         let up = |x: f64, y: f64| [x, y, 1.0];
         let dn = |x: f64, y: f64| [x, y, -1.0];
         for (d, e) in [(up(1.0, 1.0), dn(1.0, 1.0)), (dn(1.0, 1.0), up(1.0, 1.0))] {
-            assert_eq!(
-                segment_crosses_triangle(&a, &b, &c, &d, &e),
-                Crossing::Interior
-            );
+            assert_eq!(segment_crosses_triangle(&a, &b, &c, &d, &e), Crossing::Interior);
         }
         // Through the interior of edge ab (opposite c, k = 2).
         assert_eq!(

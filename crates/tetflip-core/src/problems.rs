@@ -163,10 +163,7 @@ pub fn with_duplicates(points: &[Point], fraction: f64, seed: u64) -> Vec<Point>
 
 /// `points` translated by `(off, off, off)`.
 pub fn offset(points: &[Point], off: f64) -> Vec<Point> {
-    points
-        .iter()
-        .map(|p| [p[0] + off, p[1] + off, p[2] + off])
-        .collect()
+    points.iter().map(|p| [p[0] + off, p[1] + off, p[2] + off]).collect()
 }
 
 #[cfg(test)]
@@ -193,17 +190,9 @@ mod tests {
         }
         let p = p12(50);
         assert_eq!(p.len(), 50);
-        assert_eq!(
-            p[25..]
-                .iter()
-                .filter(|q| q[0] == 0.0 && q[1] == 0.0)
-                .count(),
-            25
-        );
+        assert_eq!(p[25..].iter().filter(|q| q[0] == 0.0 && q[1] == 0.0).count(), 25);
         let s = cospherical_integer(9);
         assert!(s.len() > 50);
-        assert!(s
-            .iter()
-            .all(|p| p[0] * p[0] + p[1] * p[1] + p[2] * p[2] == 81.0));
+        assert!(s.iter().all(|p| p[0] * p[0] + p[1] * p[1] + p[2] * p[2] == 81.0));
     }
 }

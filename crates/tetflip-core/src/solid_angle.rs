@@ -82,27 +82,16 @@ mod tests {
 
     #[test]
     fn matches_spherical_excess() {
-        let pts: [Point; 4] = [
-            [0.1, 0.2, 0.0],
-            [2.0, 0.3, 0.1],
-            [0.7, 1.9, -0.2],
-            [0.5, 0.6, 1.7],
-        ];
+        let pts: [Point; 4] = [[0.1, 0.2, 0.0], [2.0, 0.3, 0.1], [0.7, 1.9, -0.2], [0.5, 0.6, 1.7]];
         let [a, b, c, d] = pts.each_ref();
         // Spherical excess at d: dihedral angles at da, db, dc.
-        let excess =
-            dihedral_angle(d, a, b, c) + dihedral_angle(d, b, a, c) + dihedral_angle(d, c, a, b)
-                - PI;
+        let excess = dihedral_angle(d, a, b, c) + dihedral_angle(d, b, a, c) + dihedral_angle(d, c, a, b) - PI;
         assert!((solid_angle_at(d, a, b, c) - excess).abs() < 1e-12);
         // The corner of a cube is 4π/8.
         let o = [0.0, 0.0, 0.0];
         let cube = solid_angle_at(&o, &[1.0, 0.0, 0.0], &[0.0, 1.0, 0.0], &[0.0, 0.0, 1.0]);
         assert!((cube - PI / 2.0).abs() < 1e-14);
         // Independent of the order of the base.
-        assert!(
-            (solid_angle_at(&o, &[0.0, 1.0, 0.0], &[1.0, 0.0, 0.0], &[0.0, 0.0, 1.0]) - PI / 2.0)
-                .abs()
-                < 1e-14
-        );
+        assert!((solid_angle_at(&o, &[0.0, 1.0, 0.0], &[1.0, 0.0, 0.0], &[0.0, 0.0, 1.0]) - PI / 2.0).abs() < 1e-14);
     }
 }

@@ -34,10 +34,10 @@ use std::time::Instant;
 use crate::configuration::{classify, faces_to_recheck, transform, Shape};
 use crate::criteria::Criterion;
 use crate::hash::FastMap;
-use crate::mesh::{face_key, Mesh, TetId, NONE};
+use crate::mesh::{face_key, Mesh, MeshError, TetId, NONE};
 use crate::order;
 use crate::predicates::{orient3d, Point, Sign};
-use crate::{Error, Stats, Triangulation};
+use crate::{Algorithm, Error, Stats, Triangulation};
 
 /// One entry of stack S.
 #[derive(Clone, Copy, Debug)]
@@ -118,6 +118,8 @@ pub struct Trsph {
     scratch_tets: Vec<TetId>,
     scratch_keys: Vec<[u32; 3]>,
     recheck: Vec<[u32; 3]>,
+    /// Creation order of faces while building T_I (TRSPH2/3): the paper's FC array.
+    births: Option<FastMap<[u32; 3], u32>>,
 }
 
 impl Trsph {
@@ -143,9 +145,47 @@ impl Trsph {
             scratch_tets: Vec::new(),
             scratch_keys: Vec::new(),
             recheck: Vec::new(),
+            births: None,
         };
         s.note_hull_tet(t);
         s
+    }
+
+    /// Continue from an existing mesh (used to improve a given triangulation).
+    pub fn from_mesh(mesh: Mesh, criterion: Criterion) -> Trsph {
+        let mut s = Trsph {
+            mesh,
+            criterion,
+            stack: FaceStack::default(),
+            hull_tets: Vec::new(),
+            on_hull_list: Vec::new(),
+            stats: Stats::default(),
+            scratch_faces: Vec::new(),
+            scratch_tets: Vec::new(),
+            scratch_keys: Vec::new(),
+            recheck: Vec::new(),
+            births: None,
+        };
+        let ids: Vec<TetId> = s.mesh.tet_ids().collect();
+        for t in ids {
+            s.note_hull_tet(t);
+        }
+        s
+    }
+
+    /// Start recording the creation order of faces (the order of the paper's FC
+    /// array while T_I is built, where nothing is deleted). The faces of the first
+    /// tetrahedron come first.
+    pub fn record_births(&mut self) {
+        let mut b = FastMap::default();
+        for t in self.mesh.tet_ids().collect::<Vec<_>>() {
+            for f in [3, 2, 1, 0] {
+                let k = face_key(self.mesh.face(t, f));
+                let next = b.len() as u32;
+                b.entry(k).or_insert(next);
+            }
+        }
+        self.births = Some(b);
     }
 
     fn note_hull_tet(&mut self, t: TetId) {
@@ -160,9 +200,11 @@ impl Trsph {
     }
 
     /// Step (A): add the tetrahedra joining vertex `p` to every hull face it sees
-    /// strictly, and push each such face (now interior) on S. `p` must be outside the
-    /// hull. Returns the number of tetrahedra added.
-    pub fn insert_outside(&mut self, p: u32) -> usize {
+    /// strictly and, if `push`, push each such face (now interior) on S — and, for
+    /// the solid-angle criterion (TRMMSA, §6), the new faces `v_a v_b v_i` that are
+    /// interior once their tetrahedron is added. `p` must be outside the hull.
+    /// Returns the number of tetrahedra added.
+    pub fn insert_outside(&mut self, p: u32, push: bool) -> usize {
         let pt = self.mesh.points[p as usize];
         let mut visible = std::mem::take(&mut self.scratch_faces);
         visible.clear();
@@ -191,11 +233,33 @@ impl Trsph {
         self.hull_tets.truncate(w);
         let mut new = std::mem::take(&mut self.scratch_tets);
         self.mesh.cone_over_hull(&visible, p, &mut new);
-        for &nt in &new {
+        for (k, &nt) in new.iter().enumerate() {
             self.note_hull_tet(nt);
+            if let Some(b) = &mut self.births {
+                // New faces in the order (a, b, v_i), (a, c, v_i), (b, c, v_i).
+                for g in [2, 1, 0] {
+                    let key = face_key(self.mesh.face(nt, g));
+                    let next = b.len() as u32;
+                    b.entry(key).or_insert(next);
+                }
+            }
+            if !push {
+                continue;
+            }
             // Face 3 of the new tetrahedron is the old hull face, now interior.
             let key = face_key(self.mesh.face(nt, 3));
             self.stack.push(key, nt, 3);
+            if self.criterion == Criterion::SolidAngle {
+                // Side faces shared with a tetrahedron added before this one.
+                for g in [2, 1, 0] {
+                    if let Some((u, _)) = self.mesh.nbr(nt, g) {
+                        if new[..k].contains(&u) {
+                            let key = face_key(self.mesh.face(nt, g));
+                            self.stack.push(key, nt, g);
+                        }
+                    }
+                }
+            }
         }
         let added = new.len();
         self.scratch_faces = visible;
@@ -211,21 +275,35 @@ impl Trsph {
         while let Some(entry) = self.stack.pop() {
             // (B) The entry is kept pointing at a tetrahedron carrying the face.
             debug_assert!(self.mesh.is_alive(entry.tet));
-            debug_assert_eq!(
-                face_key(self.mesh.face(entry.tet, entry.face as usize)),
-                entry.key
-            );
+            debug_assert_eq!(face_key(self.mesh.face(entry.tet, entry.face as usize)), entry.key);
             let Some(cfg) = classify(&self.mesh, entry.tet, entry.face as usize) else {
                 continue; // a hull face: nothing to test
             };
-            // (C)
-            if self.criterion.locally_optimal(&self.mesh, &cfg) {
-                self.stats.lop += 1;
-                continue;
-            }
-            if !cfg.shape.transformable() {
-                self.stats.ntf += 1;
-                continue;
+            // (C) The sphere criterion tests local optimality first; the solid-angle
+            // criterion is only defined for transformable faces, so TRMMSA tests
+            // transformability first (§6). LOP, NTF count accordingly (§7).
+            let transformable = cfg.shape.transformable();
+            match self.criterion {
+                Criterion::Sphere => {
+                    if self.criterion.locally_optimal(&self.mesh, &cfg) {
+                        self.stats.lop += 1;
+                        continue;
+                    }
+                    if !transformable {
+                        self.stats.ntf += 1;
+                        continue;
+                    }
+                }
+                Criterion::SolidAngle => {
+                    if !transformable {
+                        self.stats.ntf += 1;
+                        continue;
+                    }
+                    if self.criterion.locally_optimal(&self.mesh, &cfg) {
+                        self.stats.lop += 1;
+                        continue;
+                    }
+                }
             }
             // Remember the faces of the tetrahedra about to go, to keep S exact.
             keys.clear();
@@ -284,57 +362,137 @@ impl Trsph {
         self.scratch_keys = keys;
     }
 
-    /// Push every interior face of the current triangulation on S, in the order of
-    /// the tetrahedron array (used by the TRSPH2/TRSPH3 variants).
+    /// Push every interior face of the current triangulation on S: in creation
+    /// order if births were recorded (TRSPH2: forward, TRSPH3: `reverse`), else in
+    /// the order of the tetrahedron array. The last face pushed is processed first.
     pub fn push_all_interior_faces(&mut self, reverse: bool) {
-        let mut faces = Vec::new();
+        let mut faces: Vec<(u32, TetId, usize)> = Vec::new();
         for t in self.mesh.tet_ids() {
             for f in 0..4 {
                 if let Some((u, _)) = self.mesh.nbr(t, f) {
                     if t < u {
-                        faces.push((t, f));
+                        let key = face_key(self.mesh.face(t, f));
+                        let order = match &self.births {
+                            Some(b) => b[&key],
+                            None => faces.len() as u32,
+                        };
+                        faces.push((order, t, f));
                     }
                 }
             }
         }
+        faces.sort_unstable();
         if reverse {
             faces.reverse();
         }
-        for (t, f) in faces {
+        for (_, t, f) in faces {
             let key = face_key(self.mesh.face(t, f));
             self.stack.push(key, t, f);
         }
+        self.births = None;
     }
 }
 
-/// TRSPH1 with the sphere criterion: a Delaunay triangulation of `points`
-/// (Joe proved TRSPH1 always yields one; [`crate::certificate::certify`] checks it).
-pub fn trsph1(points: &[Point]) -> Result<Triangulation, Error> {
+/// The paper's name of an algorithm run with a criterion: TRSPH*i* for the
+/// sphere criterion, TRMMSA*i* for the solid-angle one.
+pub fn paper_name(algorithm: Algorithm, criterion: Criterion) -> &'static str {
+    match (algorithm, criterion) {
+        (Algorithm::Trsph1, Criterion::Sphere) => "trsph1",
+        (Algorithm::Trsph2, Criterion::Sphere) => "trsph2",
+        (Algorithm::Trsph3, Criterion::Sphere) => "trsph3",
+        (Algorithm::Trsph1, Criterion::SolidAngle) => "trmmsa1",
+        (Algorithm::Trsph2, Criterion::SolidAngle) => "trmmsa2",
+        (Algorithm::Trsph3, Criterion::SolidAngle) => "trmmsa3",
+    }
+}
+
+/// Run TRSPH*i* (sphere criterion) or TRMMSA*i* (solid-angle criterion).
+///
+/// - *i* = 1: insert each vertex (step (A)) and empty the stack after each.
+/// - *i* = 2, 3: build the initial triangulation T_I by step (A) alone, push all
+///   its interior faces in the order they were created (2: forward, so the newest
+///   face is on top; 3: backward, the oldest on top), then empty the stack.
+pub fn run(points: &[Point], algorithm: Algorithm, criterion: Criterion) -> Result<Triangulation, Error> {
     let start = Instant::now();
     let ord = order::lexicographic(points)?;
-    let n = ord.points.len();
-    let mut run = Trsph::new(ord.points.clone(), Criterion::Sphere);
-    let mut tinit = start.elapsed().as_secs_f64();
-    for i in 4..n as u32 {
-        let a = Instant::now();
-        run.insert_outside(i);
-        tinit += a.elapsed().as_secs_f64();
-        run.process_stack();
+    let n = ord.points.len() as u32;
+    let mut run = Trsph::new(ord.points.clone(), criterion);
+    let tinit;
+    match algorithm {
+        Algorithm::Trsph1 => {
+            let mut t = start.elapsed().as_secs_f64();
+            for i in 4..n {
+                let a = Instant::now();
+                run.insert_outside(i, true);
+                t += a.elapsed().as_secs_f64();
+                run.process_stack();
+            }
+            tinit = t;
+        }
+        Algorithm::Trsph2 | Algorithm::Trsph3 => {
+            run.record_births();
+            for i in 4..n {
+                run.insert_outside(i, false);
+            }
+            tinit = start.elapsed().as_secs_f64();
+            run.push_all_interior_faces(algorithm == Algorithm::Trsph3);
+            run.process_stack();
+        }
     }
     let mut stats = std::mem::take(&mut run.stats);
-    stats.algorithm = "trsph1";
+    stats.algorithm = paper_name(algorithm, criterion);
     stats.tinit = tinit;
     stats.tim = start.elapsed().as_secs_f64();
     Ok(finish(&run.mesh, &ord, points.len(), stats))
 }
 
+/// Improve a valid triangulation by flips under `criterion` until it is locally
+/// optimal (for the solid-angle criterion: SA-locally optimal, Definition 8). Starting
+/// from TRSPH1's Delaunay triangulation with the solid-angle criterion this is the
+/// paper's MSA3a: all interior faces are pushed in reverse array order (as TRSPH3
+/// does), then the stack is emptied. `tets` are indices into `points`, positively
+/// oriented. The result never has a smaller minimum solid angle than the input
+/// under the solid-angle criterion (each flip raises the local minimum).
+pub fn improve(points: &[Point], tets: &[[u32; 4]], criterion: Criterion) -> Result<Triangulation, MeshError> {
+    let start = Instant::now();
+    let n = points.len();
+    let scaled = crate::predicates::exact_scaled(points).map_err(|i| MeshError::Range { point: i })?;
+    let mesh = Mesh::from_tets(scaled.clone(), tets)?;
+    let mut run = Trsph::from_mesh(mesh, criterion);
+    run.push_all_interior_faces(true);
+    run.process_stack();
+    let mut stats = std::mem::take(&mut run.stats);
+    stats.algorithm = match criterion {
+        Criterion::Sphere => "improve-sphere",
+        Criterion::SolidAngle => "improve-solid-angle",
+    };
+    stats.tim = start.elapsed().as_secs_f64();
+    let ord = order::Ordered {
+        points: scaled,
+        input_index: (0..n as u32).collect(),
+        vertex_of: (0..n as u32).collect(),
+    };
+    let mut tri = finish(&run.mesh, &ord, n, stats);
+    // Points the input did not use are not vertices, whatever the reason.
+    let mut used = vec![false; n];
+    for t in &tri.tets {
+        for &v in t {
+            used[v as usize] = true;
+        }
+    }
+    tri.stats.n_vertices = used.iter().filter(|&&u| u).count();
+    tri.stats.n_duplicates = 0;
+    Ok(tri)
+}
+
+/// TRSPH1 with the sphere criterion: a Delaunay triangulation of `points`
+/// (Joe proved TRSPH1 always yields one; [`crate::certificate::certify`] checks it).
+pub fn trsph1(points: &[Point]) -> Result<Triangulation, Error> {
+    run(points, Algorithm::Trsph1, Criterion::Sphere)
+}
+
 /// Translate a finished mesh back to input indices, with the counters filled in.
-pub(crate) fn finish(
-    mesh: &Mesh,
-    ord: &order::Ordered,
-    n_input: usize,
-    mut stats: Stats,
-) -> Triangulation {
+pub(crate) fn finish(mesh: &Mesh, ord: &order::Ordered, n_input: usize, mut stats: Stats) -> Triangulation {
     let mut slot_to_out = vec![NONE; mesh.capacity()];
     let ids: Vec<TetId> = mesh.tet_ids().collect();
     for (k, &t) in ids.iter().enumerate() {
@@ -364,5 +522,52 @@ pub(crate) fn finish(
         neighbors,
         vertex_of: ord.vertex_of.clone(),
         stats,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::certificate::certify;
+    use crate::problems;
+
+    /// After each insertion and its flips, the mesh is valid and T_i is
+    /// pseudo-locally optimal (the loop invariant of TRSPH1), here even Delaunay.
+    fn run_checked(points: &[Point]) {
+        let ord = order::lexicographic(points).unwrap();
+        let mut run = Trsph::new(ord.points.clone(), Criterion::Sphere);
+        for i in 4..ord.points.len() as u32 {
+            run.insert_outside(i, true);
+            run.mesh.is_valid().unwrap();
+            run.process_stack();
+            run.mesh.is_valid().unwrap();
+            assert!(run.stack.items.is_empty() && run.stack.index.is_empty());
+            let prefix = &ord.points[..=i as usize];
+            let cert = certify(prefix, &run.mesh.tets());
+            assert!(cert.valid, "after vertex {i}: {:?}", cert.errors);
+            assert!(cert.pseudo_locally_optimal, "after vertex {i}");
+            assert!(cert.delaunay, "after vertex {i}: {} NLO", cert.non_locally_optimal);
+        }
+    }
+
+    #[test]
+    fn invariant_after_every_insertion() {
+        run_checked(&problems::generate(1, 120, 4));
+        run_checked(&problems::generate(8, 120, 4)); // co-planar layers: 2-2 and 4-4 swaps
+        run_checked(&problems::grid(4, 4, 5));
+        run_checked(&problems::p12(40));
+        run_checked(&problems::cospherical_integer(9));
+    }
+
+    #[test]
+    fn degenerate_swaps_are_exercised() {
+        let t = trsph1(&problems::grid(6, 6, 6)).unwrap();
+        assert!(t.stats.flips22 > 0 && t.stats.flips44 > 0, "{:?}", t.stats);
+        let t = trsph1(&problems::generate(1, 300, 1)).unwrap();
+        assert!(t.stats.flips23 > 0 && t.stats.flips32 > 0, "{:?}", t.stats);
+        assert_eq!(
+            t.stats.ltp,
+            t.stats.flips23 + t.stats.flips32 + t.stats.flips22 + t.stats.flips44
+        );
     }
 }

@@ -24,11 +24,7 @@ fn check_delaunay(name: &str, pts: &[Point]) -> (Triangulation, Certificate) {
     assert_eq!(cert.nbfc, tri.stats.nbfc, "{name}");
     assert_eq!(cert.nfac, tri.stats.nfac, "{name}");
     // Fuhring (1)(a): T = (F_b + 2 F_i) / 4.
-    assert_eq!(
-        4 * cert.ntet,
-        cert.nbfc + 2 * cert.n_interior_faces,
-        "{name}"
-    );
+    assert_eq!(4 * cert.ntet, cert.nbfc + 2 * cert.n_interior_faces, "{name}");
     (tri, cert)
 }
 
@@ -141,10 +137,7 @@ fn five_points_of_section2() {
     ];
     let tri = trsph1(&pts);
     // Fig. 1(ii): abde, acde, bcde (a..e = 0..4).
-    assert_eq!(
-        as_sets(&tri.tets),
-        vec![[0, 1, 3, 4], [0, 2, 3, 4], [1, 2, 3, 4]]
-    );
+    assert_eq!(as_sets(&tri.tets), vec![[0, 1, 3, 4], [0, 2, 3, 4], [1, 2, 3, 4]]);
     assert!(certify(&pts, &tri.tets).delaunay);
     // Fig. 1(i): abcd, abce — valid, not Delaunay, larger minimum solid angle.
     let mut two = vec![[0, 1, 2, 3], [0, 1, 2, 4]];
@@ -250,8 +243,7 @@ fn ten_percent_duplicates() {
         let mut v: Vec<Vec<[u64; 3]>> = t
             .iter()
             .map(|q| {
-                let mut c: Vec<[u64; 3]> =
-                    q.iter().map(|&i| p[i as usize].map(f64::to_bits)).collect();
+                let mut c: Vec<[u64; 3]> = q.iter().map(|&i| p[i as usize].map(f64::to_bits)).collect();
                 c.sort();
                 c
             })
@@ -336,15 +328,9 @@ fn degenerate_inputs_are_errors() {
         .into_iter()
         .map(|p| [p[0], p[1], 7.0])
         .collect();
-    assert_eq!(
-        triangulate(&flat, Algorithm::Trsph1).unwrap_err(),
-        Error::Coplanar
-    );
+    assert_eq!(triangulate(&flat, Algorithm::Trsph1).unwrap_err(), Error::Coplanar);
     let line: Vec<Point> = (0..9).map(|i| [i as f64, 1.0, 2.0]).collect();
-    assert_eq!(
-        triangulate(&line, Algorithm::Trsph1).unwrap_err(),
-        Error::Collinear
-    );
+    assert_eq!(triangulate(&line, Algorithm::Trsph1).unwrap_err(), Error::Collinear);
     let mut nan = problems::uniform(10, 3);
     nan[4][1] = f64::NAN;
     assert!(matches!(

@@ -1,0 +1,264 @@
+//! Reading and writing files: point sets ([`points`]), TetGen meshes ([`tetgen`]) and
+//! VTK XML unstructured grids ([`vtu`]), plus the error type every reader and writer
+//! returns and the all-or-nothing output writer ([`OutputSet`]).
+//!
+//! Nothing here panics on user data: every malformed input becomes an
+//! [`Error::Input`] naming the file and, where there is one, the 1-based line.
+
+pub mod points;
+pub mod tetgen;
+pub mod vtu;
+
+use std::fmt;
+use std::fs::{self, File};
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// A point in space; the same type as `tetflip_core::Point`.
+pub type Point = [f64; 3];
+
+/// What went wrong while reading or writing a file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Error {
+    /// The content is unusable (parse error, non-finite coordinate, inconsistent
+    /// counts, unknown file type). Exit code 2.
+    Input(String),
+    /// The file system refused (cannot open, read, write or rename). Exit code 3.
+    Io(String),
+}
+
+impl Error {
+    /// A content error located at `line` (1-based) of `path`.
+    pub fn at(path: &Path, line: usize, msg: impl fmt::Display) -> Error {
+        Error::Input(format!("{}:{line}: {msg}", path.display()))
+    }
+
+    /// A content error about `path` as a whole.
+    pub fn in_file(path: &Path, msg: impl fmt::Display) -> Error {
+        Error::Input(format!("{}: {msg}", path.display()))
+    }
+
+    /// A file-system error on `path` while doing `what` ("cannot read", ...).
+    pub fn io(what: &str, path: &Path, err: &std::io::Error) -> Error {
+        Error::Io(format!("{what} {}: {err}", path.display()))
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::Input(m) | Error::Io(m) => f.write_str(m),
+        }
+    }
+}
+
+impl std::error::Error for Error {}
+
+/// Lowercased extension of `path`, or "" when it has none.
+pub fn extension(path: &Path) -> String {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase())
+        .unwrap_or_default()
+}
+
+/// Read a whole file as bytes, mapping failure to [`Error::Io`].
+pub fn read_bytes(path: &Path) -> Result<Vec<u8>, Error> {
+    fs::read(path).map_err(|e| Error::io("cannot read", path, &e))
+}
+
+/// The lines of a text file as `(1-based line number, line)`, with `#` comments
+/// stripped and surrounding whitespace (including a `\r`) trimmed; blank lines
+/// are skipped. Invalid UTF-8 is an [`Error::Input`] at its line.
+pub fn content_lines<'a>(
+    path: &'a Path,
+    bytes: &'a [u8],
+) -> impl Iterator<Item = Result<(usize, &'a str), Error>> + 'a {
+    bytes.split(|&b| b == b'\n').enumerate().filter_map(move |(i, raw)| {
+        let line = match std::str::from_utf8(raw) {
+            Ok(s) => s,
+            Err(_) => return Some(Err(Error::at(path, i + 1, "invalid UTF-8"))),
+        };
+        let line = match line.find('#') {
+            Some(k) => &line[..k],
+            None => line,
+        };
+        let line = line.trim();
+        if line.is_empty() {
+            None
+        } else {
+            Some(Ok((i + 1, line)))
+        }
+    })
+}
+
+/// Parse one coordinate (or other real number) token; `line` locates errors.
+pub fn parse_coord(path: &Path, line: usize, tok: &str) -> Result<f64, Error> {
+    match tok.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(_) => Err(Error::at(path, line, format!("non-finite coordinate \"{tok}\""))),
+        Err(_) => Err(Error::at(path, line, format!("invalid number \"{tok}\""))),
+    }
+}
+
+/// Parse a non-negative integer token (an index or a count).
+pub fn parse_index(path: &Path, line: usize, tok: &str, what: &str) -> Result<u64, Error> {
+    tok.parse::<u64>()
+        .map_err(|_| Error::at(path, line, format!("invalid {what} \"{tok}\"")))
+}
+
+/// Format a coordinate so that it reads back to the same `f64` (shortest
+/// round-trip representation, exponent for very large or small magnitudes).
+pub fn fmt_f64(v: f64) -> String {
+    format!("{v:?}")
+}
+
+/// A set of output files written all-or-nothing.
+///
+/// Each file is first written to a temporary file in its destination directory;
+/// [`OutputSet::commit`] renames them all into place. If anything fails before
+/// that (or the set is dropped uncommitted), every temporary file is removed, so no
+/// output file appears.
+#[derive(Default)]
+pub struct OutputSet {
+    /// (temporary path, final path) of each file written so far.
+    files: Vec<(PathBuf, PathBuf)>,
+    committed: bool,
+}
+
+impl OutputSet {
+    /// An empty set.
+    pub fn new() -> OutputSet {
+        OutputSet::default()
+    }
+
+    /// Write `target` (through a temporary file) with `fill`. The parent directory
+    /// is created if missing.
+    pub fn write<F>(&mut self, target: &Path, fill: F) -> Result<(), Error>
+    where
+        F: FnOnce(&mut dyn Write) -> std::io::Result<()>,
+    {
+        let dir = match target.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        fs::create_dir_all(&dir).map_err(|e| Error::io("cannot create directory", &dir, &e))?;
+        let name = target
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .ok_or_else(|| Error::Input(format!("{}: not a file name", target.display())))?;
+        let (tmp, file) = create_temp(&dir, &name)?;
+        // Record first so a failed write is cleaned up too.
+        self.files.push((tmp.clone(), target.to_path_buf()));
+        let mut w = BufWriter::new(file);
+        fill(&mut w)
+            .and_then(|()| w.flush())
+            .map_err(|e| Error::io("cannot write", target, &e))?;
+        let file = w
+            .into_inner()
+            .map_err(|e| Error::io("cannot write", target, e.error()))?;
+        file.sync_all().map_err(|e| Error::io("cannot write", target, &e))?;
+        Ok(())
+    }
+
+    /// Rename every temporary file into place. On failure, files already renamed
+    /// are removed again (best effort) along with the remaining temporaries.
+    pub fn commit(mut self) -> Result<(), Error> {
+        for (done, (tmp, target)) in self.files.iter().enumerate() {
+            if let Err(e) = fs::rename(tmp, target) {
+                for (_, t) in &self.files[..done] {
+                    let _ = fs::remove_file(t);
+                }
+                return Err(Error::io("cannot rename into place", target, &e));
+            }
+        }
+        self.committed = true;
+        Ok(())
+    }
+}
+
+impl Drop for OutputSet {
+    fn drop(&mut self) {
+        if !self.committed {
+            for (tmp, _) in &self.files {
+                let _ = fs::remove_file(tmp);
+            }
+        }
+    }
+}
+
+/// Create a fresh temporary file `.NAME.tmp-PID-K` in `dir`.
+fn create_temp(dir: &Path, name: &str) -> Result<(PathBuf, File), Error> {
+    let pid = std::process::id();
+    let mut last = None;
+    for k in 0..100u32 {
+        let tmp = dir.join(format!(".{name}.tmp-{pid}-{k}"));
+        match fs::OpenOptions::new().write(true).create_new(true).open(&tmp) {
+            Ok(f) => return Ok((tmp, f)),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => last = Some(e),
+            Err(e) => return Err(Error::io("cannot create", &tmp, &e)),
+        }
+    }
+    let e = last.unwrap_or_else(|| std::io::Error::other("no free temporary name"));
+    Err(Error::io("cannot create a temporary file in", dir, &e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lines_strip_comments_and_blanks() {
+        let p = Path::new("x.txt");
+        let text = b"# header\n\n 1 2 3 # trailing\r\n   \n4 5 6\n";
+        let got: Vec<_> = content_lines(p, text).collect::<Result<_, _>>().unwrap();
+        assert_eq!(got, vec![(3, "1 2 3"), (5, "4 5 6")]);
+    }
+
+    #[test]
+    fn invalid_utf8_is_located() {
+        let p = Path::new("x.txt");
+        let text = b"1 2 3\n\xff\xfe 1 2\n";
+        let err = content_lines(p, text).collect::<Result<Vec<_>, _>>().unwrap_err();
+        assert_eq!(err, Error::Input("x.txt:2: invalid UTF-8".into()));
+    }
+
+    #[test]
+    fn floats_round_trip() {
+        for v in [
+            0.1,
+            1.0,
+            -0.0,
+            1e-300,
+            1e300,
+            123456.789,
+            f64::MIN_POSITIVE,
+            2.0f64.sqrt(),
+        ] {
+            assert_eq!(fmt_f64(v).parse::<f64>().unwrap().to_bits(), v.to_bits());
+        }
+    }
+
+    #[test]
+    fn output_set_is_all_or_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let a = dir.path().join("sub/a.txt");
+        let b = dir.path().join("sub/b.txt");
+        {
+            let mut set = OutputSet::new();
+            set.write(&a, |w| w.write_all(b"a")).unwrap();
+            let err = set.write(&b, |_| Err(std::io::Error::other("boom")));
+            assert!(matches!(err, Err(Error::Io(_))));
+        }
+        let left: Vec<_> = fs::read_dir(dir.path().join("sub")).unwrap().collect();
+        assert!(left.is_empty(), "leftovers: {left:?}");
+        let mut set = OutputSet::new();
+        set.write(&a, |w| w.write_all(b"a")).unwrap();
+        set.write(&b, |w| w.write_all(b"b")).unwrap();
+        assert!(!a.exists());
+        set.commit().unwrap();
+        assert_eq!(fs::read(&a).unwrap(), b"a");
+        assert_eq!(fs::read(&b).unwrap(), b"b");
+        assert_eq!(fs::read_dir(dir.path().join("sub")).unwrap().count(), 2);
+    }
+}

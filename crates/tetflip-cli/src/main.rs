@@ -1,0 +1,446 @@
+//! `tetflip`: three-dimensional Delaunay triangulation by local transformations
+//! (Joe 1989), and an exact certificate for existing meshes.
+//!
+//! Exit codes: 0 success; 1 verification failed; 2 bad input (parse error,
+//! non-finite coordinate, too few / collinear / co-planar points, unknown file
+//! type, usage error); 3 I/O error.
+
+mod io;
+mod json;
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use tetflip_core::certificate::{self, Certificate};
+use tetflip_core::{Algorithm, Triangulation};
+
+use crate::io::points::{read_points, PointSet};
+use crate::io::{tetgen, vtu, Error, OutputSet};
+
+const AFTER_HELP: &str = "\
+Exit codes: 0 success, 1 verification failed, 2 bad input (parse error, non-finite
+coordinate, fewer than 4 distinct points, all points collinear or co-planar,
+unknown file type, usage error), 3 I/O error.
+
+Orientation: every tetrahedron (a, b, c, d) written is positively oriented,
+det[b-a, c-a, d-a] > 0, i.e. d lies on the side of triangle abc from which abc is
+seen counter-clockwise. This is also VTK's VTK_TETRA convention.";
+
+/// Delaunay tetrahedralization by local transformations (face flips), after
+/// B. Joe, "Three-dimensional triangulations from local transformations" (1989).
+#[derive(Parser)]
+#[command(name = "tetflip", version, after_help = AFTER_HELP)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Triangulate a point set and write the mesh.
+    #[command(after_help = TRIANGULATE_HELP)]
+    Triangulate(TriangulateArgs),
+    /// Certify a mesh of a point set: validity and the Delaunay property (exact).
+    #[command(after_help = VERIFY_HELP)]
+    Verify(VerifyArgs),
+}
+
+const TRIANGULATE_HELP: &str = "\
+Input formats (by extension):
+  .node      TetGen node file: header `<#points> 3 <#attributes> <0|1 markers>`, then
+             `<index> <x> <y> <z> [attributes] [marker]`, indices from 0 or 1.
+  otherwise  plain text: one point `x y z` per line, separated by whitespace and/or
+             commas; blank lines and `#` comments are ignored.
+
+Output formats (by extension of OUT):
+  .node/.ele TetGen: OUT.node (every input point, duplicates included, 0-based, so
+             node indices are input point indices) and OUT.ele (`<i> <n1> <n2> <n3> <n4>`);
+             --neigh adds OUT.neigh (neighbour k opposite node k, -1 on the hull),
+             --face adds OUT.face (hull triangles, counter-clockwise seen from outside).
+  .vtu       VTK XML UnstructuredGrid, ASCII, cells of type 10 (VTK_TETRA).
+
+Tetrahedra are positively oriented: det[b-a, c-a, d-a] > 0 for (a, b, c, d),
+which is VTK's convention too. Duplicate points are merged into the first
+occurrence and never appear in a tetrahedron (see --stats).
+
+Nothing is written unless everything succeeds: files are written to temporary
+names and renamed into place at the end. The directory of OUT is created if needed.
+
+Exit codes: 0 success, 2 bad input, 3 I/O error.";
+
+const VERIFY_HELP: &str = "\
+MESH is a TetGen .ele file (node indices are read relative to the first index of
+the .node file with the same name if there is one, else of IN if IN is a .node
+file, else 0) or a .vtu file (its connectivity; its points are not read, IN's
+points are used, and their numbers must agree).
+
+The certificate checks exactly that the tetrahedra form a valid triangulation of
+the convex hull of IN (positively oriented, face-to-face, convex boundary, every
+distinct point a vertex) and whether it is Delaunay (every interior face locally
+optimal). Positive orientation means det[b-a, c-a, d-a] > 0 (VTK's convention);
+--reorient fixes negatively oriented tetrahedra first.
+
+Exit codes: 0 valid and Delaunay (or valid, with --allow-non-delaunay),
+1 verification failed, 2 bad input, 3 I/O error.";
+
+#[derive(Args)]
+struct TriangulateArgs {
+    /// Input points: plain text `x y z` per line, or TetGen `.node`.
+    input: PathBuf,
+    /// Output mesh: `NAME.node` or `NAME.ele` (TetGen files NAME.node + NAME.ele), or `NAME.vtu`.
+    #[arg(short, long, value_name = "OUT")]
+    output: PathBuf,
+    /// Print the counters (NTET, NFAC, LOP, LTP, NTF, flips, timings, duplicates) as JSON on stdout.
+    #[arg(long)]
+    stats: bool,
+    /// Also write NAME.neigh (TetGen output only).
+    #[arg(long)]
+    neigh: bool,
+    /// Also write NAME.face with the hull faces, oriented outwards (TetGen output only).
+    #[arg(long)]
+    face: bool,
+    /// Construction to run.
+    #[arg(long, value_enum, default_value_t = AlgorithmArg::Trsph1)]
+    algorithm: AlgorithmArg,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum AlgorithmArg {
+    /// TRSPH1: sorted insertion outside the hull, flips after each point (sphere criterion).
+    Trsph1,
+}
+
+impl From<AlgorithmArg> for Algorithm {
+    fn from(a: AlgorithmArg) -> Algorithm {
+        match a {
+            AlgorithmArg::Trsph1 => Algorithm::Trsph1,
+        }
+    }
+}
+
+#[derive(Args)]
+struct VerifyArgs {
+    /// Input points the mesh is of: plain text or TetGen `.node`.
+    input: PathBuf,
+    /// The mesh: TetGen `.ele` or VTK `.vtu`.
+    mesh: PathBuf,
+    /// Succeed for a valid triangulation even if it is not Delaunay.
+    #[arg(long)]
+    allow_non_delaunay: bool,
+    /// Orient negatively oriented tetrahedra positively before certifying.
+    #[arg(long)]
+    reorient: bool,
+    /// Print the certificate as JSON instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+/// A failure and its exit code.
+#[derive(Debug)]
+enum Failure {
+    /// Exit 1.
+    Verification(String),
+    /// Exit 2 or 3.
+    File(Error),
+}
+
+impl From<Error> for Failure {
+    fn from(e: Error) -> Failure {
+        Failure::File(e)
+    }
+}
+
+fn main() -> ExitCode {
+    // clap exits with 2 on usage errors and 0 for --help / --version.
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Triangulate(args) => triangulate(&args),
+        Command::Verify(args) => verify(&args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(f) => {
+            let (msg, code) = match f {
+                Failure::Verification(m) => (m, 1),
+                Failure::File(e @ Error::Input(_)) => (e.to_string(), 2),
+                Failure::File(e @ Error::Io(_)) => (e.to_string(), 3),
+            };
+            eprintln!("tetflip: error: {msg}");
+            ExitCode::from(code)
+        }
+    }
+}
+
+/// What `triangulate` writes.
+enum OutputKind {
+    /// TetGen files with this stem path (no extension).
+    TetGen(PathBuf),
+    /// One `.vtu` file.
+    Vtu(PathBuf),
+}
+
+fn output_kind(out: &Path) -> Result<OutputKind, Error> {
+    match io::extension(out).as_str() {
+        "node" | "ele" => Ok(OutputKind::TetGen(out.with_extension(""))),
+        "vtu" => Ok(OutputKind::Vtu(out.to_path_buf())),
+        ext => Err(Error::Input(format!(
+            "{}: unknown output type {}; use .node, .ele or .vtu",
+            out.display(),
+            if ext.is_empty() {
+                "(no extension)".to_string()
+            } else {
+                format!("\".{ext}\"")
+            }
+        ))),
+    }
+}
+
+/// `stem` + `.ext` (keeping any dots already in the stem's file name).
+fn with_ext(stem: &Path, ext: &str) -> PathBuf {
+    let mut s = stem.as_os_str().to_os_string();
+    s.push(".");
+    s.push(ext);
+    PathBuf::from(s)
+}
+
+fn triangulate(args: &TriangulateArgs) -> Result<ExitCode, Failure> {
+    let kind = output_kind(&args.output)?;
+    if matches!(kind, OutputKind::Vtu(_)) && (args.neigh || args.face) {
+        return Err(Error::Input("--neigh and --face need TetGen output (.node or .ele)".into()).into());
+    }
+    let PointSet { points, .. } = read_points(&args.input)?;
+    let tri = tetflip_core::triangulate(&points, args.algorithm.into()).map_err(|e| Error::in_file(&args.input, e))?;
+
+    let mut out = OutputSet::new();
+    match &kind {
+        OutputKind::TetGen(stem) => {
+            out.write(&with_ext(stem, "node"), |w| tetgen::write_node(w, &points))?;
+            out.write(&with_ext(stem, "ele"), |w| tetgen::write_ele(w, &tri.tets))?;
+            if args.neigh {
+                out.write(&with_ext(stem, "neigh"), |w| tetgen::write_neigh(w, &tri.neighbors))?;
+            }
+            if args.face {
+                let faces = tri.hull_faces();
+                out.write(&with_ext(stem, "face"), |w| tetgen::write_face(w, &faces))?;
+            }
+        }
+        OutputKind::Vtu(path) => out.write(path, |w| vtu::write_vtu(w, &points, &tri.tets))?,
+    }
+    out.commit()?;
+    if args.stats {
+        println!("{}", stats_json(&tri).pretty());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn stats_json(tri: &Triangulation) -> json::Object {
+    let s = &tri.stats;
+    let dups = json::array(tri.duplicates().map(|(i, v)| format!("[{i}, {v}]")));
+    json::Object::new()
+        .str("algorithm", s.algorithm)
+        .int("n_input", s.n_input as u64)
+        .int("n_vertices", s.n_vertices as u64)
+        .int("n_duplicates", s.n_duplicates as u64)
+        .int("ntet", s.ntet as u64)
+        .int("nfac", s.nfac as u64)
+        .int("nbfc", s.nbfc as u64)
+        .int("lop", s.lop)
+        .int("ltp", s.ltp)
+        .int("ntf", s.ntf)
+        .int("flips23", s.flips23)
+        .int("flips32", s.flips32)
+        .int("flips22", s.flips22)
+        .int("flips44", s.flips44)
+        .num("tinit", s.tinit)
+        .num("tim", s.tim)
+        .raw("duplicates", dups)
+}
+
+fn verify(args: &VerifyArgs) -> Result<ExitCode, Failure> {
+    let input = read_points(&args.input)?;
+    let points = &input.points;
+    let mut tets = match io::extension(&args.mesh).as_str() {
+        "ele" => {
+            let base = ele_node_base(&args.mesh, &args.input, &input)?;
+            tetgen::read_ele(&args.mesh, base, points.len())?
+        }
+        "vtu" => {
+            let m = vtu::read_vtu(&args.mesh)?;
+            if m.n_points != points.len() {
+                return Err(Error::Input(format!(
+                    "{} has {} points but {} has {}",
+                    args.mesh.display(),
+                    m.n_points,
+                    args.input.display(),
+                    points.len()
+                ))
+                .into());
+            }
+            m.tets
+        }
+        ext => {
+            return Err(Error::Input(format!(
+                "{}: unknown mesh type {}; use .ele or .vtu",
+                args.mesh.display(),
+                if ext.is_empty() {
+                    "(no extension)".to_string()
+                } else {
+                    format!("\".{ext}\"")
+                }
+            ))
+            .into())
+        }
+    };
+    let reoriented = if args.reorient {
+        match certificate::orient_tets(points, &mut tets) {
+            Ok(n) => Some(n),
+            Err(t) => {
+                return Err(Failure::Verification(format!(
+                    "{}: tetrahedron {t} is flat (its four points are co-planar); it cannot be reoriented",
+                    args.mesh.display()
+                )))
+            }
+        }
+    } else {
+        None
+    };
+    let cert = certificate::certify(points, &tets);
+    let ok = cert.valid && (cert.delaunay || args.allow_non_delaunay);
+    if args.json {
+        println!("{}", certificate_json(&cert, reoriented, ok).pretty());
+    } else {
+        print!("{}", certificate_text(&cert, reoriented, ok, args.allow_non_delaunay));
+    }
+    Ok(if ok { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}
+
+/// The first node index of the `.node` file a `.ele` refers to: the sibling `.node`
+/// with the same stem if it exists, else IN if IN is a `.node`, else 0.
+fn ele_node_base(mesh: &Path, input_path: &Path, input: &PointSet) -> Result<u64, Error> {
+    let sibling = mesh.with_extension("node");
+    if sibling.is_file() {
+        if same_file(&sibling, input_path) {
+            return Ok(input.index_base);
+        }
+        return Ok(read_points(&sibling)?.index_base);
+    }
+    if io::extension(input_path) == "node" {
+        return Ok(input.index_base);
+    }
+    Ok(0)
+}
+
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    }
+}
+
+fn yes(b: bool) -> &'static str {
+    if b {
+        "yes"
+    } else {
+        "no"
+    }
+}
+
+fn nlont_label(n: &certificate::Nlont) -> String {
+    format!("{} {} {} | {} {}", n.a, n.b, n.c, n.d, n.e)
+}
+
+fn certificate_text(cert: &Certificate, reoriented: Option<usize>, ok: bool, allow_non_delaunay: bool) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let mut line = |k: &str, v: String| {
+        let _ = writeln!(s, "{k:<36}{v}");
+    };
+    if let Some(n) = reoriented {
+        line("reoriented tetrahedra:", n.to_string());
+    }
+    line("points:", cert.n_points.to_string());
+    line("vertices:", cert.n_vertices.to_string());
+    line("tetrahedra (NTET):", cert.ntet.to_string());
+    line("faces (NFAC):", cert.nfac.to_string());
+    line("boundary faces (NBFC):", cert.nbfc.to_string());
+    line("interior faces:", cert.n_interior_faces.to_string());
+    line("valid triangulation:", yes(cert.valid).to_string());
+    line("non-locally-optimal faces:", cert.non_locally_optimal.to_string());
+    line("delaunay:", yes(cert.delaunay).to_string());
+    line("pseudo-locally optimal:", yes(cert.pseudo_locally_optimal).to_string());
+    line(
+        "transformable non-locally-optimal:",
+        cert.transformable_non_locally_optimal.to_string(),
+    );
+    line("NLONT configurations:", cert.nlont.len().to_string());
+    if !cert.errors.is_empty() {
+        let _ = writeln!(s, "errors:");
+        for e in &cert.errors {
+            let _ = writeln!(s, "  {e}");
+        }
+    }
+    const SHOWN: usize = 20;
+    if !cert.nlont.is_empty() {
+        let _ = writeln!(s, "NLONT configurations (abc | de):");
+        for n in cert.nlont.iter().take(SHOWN) {
+            let kind = if n.coplanar { " (co-planar)" } else { "" };
+            let _ = writeln!(s, "  {}{kind}", nlont_label(n));
+        }
+        if cert.nlont.len() > SHOWN {
+            let _ = writeln!(s, "  ... and {} more", cert.nlont.len() - SHOWN);
+        }
+    }
+    let verdict = if ok {
+        if cert.delaunay {
+            "OK: valid Delaunay triangulation".to_string()
+        } else {
+            "OK: valid triangulation (not Delaunay; allowed)".to_string()
+        }
+    } else if !cert.valid {
+        "FAILED: not a valid triangulation of the points".to_string()
+    } else {
+        let hint = if allow_non_delaunay {
+            ""
+        } else {
+            " (use --allow-non-delaunay to accept)"
+        };
+        format!("FAILED: valid but not Delaunay{hint}")
+    };
+    let _ = writeln!(s, "{verdict}");
+    s
+}
+
+fn certificate_json(cert: &Certificate, reoriented: Option<usize>, ok: bool) -> json::Object {
+    let errors = json::array(cert.errors.iter().map(|e| json::string(e)));
+    let nlont = json::array(cert.nlont.iter().map(|n| {
+        json::Object::new()
+            .int("a", n.a.into())
+            .int("b", n.b.into())
+            .int("c", n.c.into())
+            .int("d", n.d.into())
+            .int("e", n.e.into())
+            .bool("coplanar", n.coplanar)
+            .compact()
+    }));
+    let mut o = json::Object::new().bool("ok", ok);
+    if let Some(n) = reoriented {
+        o = o.int("reoriented", n as u64);
+    }
+    o.bool("valid", cert.valid)
+        .raw("errors", errors)
+        .int("n_points", cert.n_points as u64)
+        .int("n_vertices", cert.n_vertices as u64)
+        .int("ntet", cert.ntet as u64)
+        .int("nfac", cert.nfac as u64)
+        .int("nbfc", cert.nbfc as u64)
+        .int("n_interior_faces", cert.n_interior_faces as u64)
+        .int("non_locally_optimal", cert.non_locally_optimal as u64)
+        .bool("delaunay", cert.delaunay)
+        .bool("pseudo_locally_optimal", cert.pseudo_locally_optimal)
+        .int(
+            "transformable_non_locally_optimal",
+            cert.transformable_non_locally_optimal as u64,
+        )
+        .raw("nlont", nlont)
+}

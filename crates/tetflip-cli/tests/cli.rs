@@ -1,0 +1,476 @@
+//! End-to-end tests of the `tetflip` binary.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_tetflip");
+
+fn run(args: &[&dyn AsRef<std::ffi::OsStr>]) -> Output {
+    let mut cmd = Command::new(BIN);
+    for a in args {
+        cmd.arg(a);
+    }
+    cmd.output().expect("run tetflip")
+}
+
+fn code(o: &Output) -> i32 {
+    o.status.code().expect("exit code")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// The 8 corners of the unit cube (scaled by 2) and its centre.
+const CUBE: &str = "# cube corners and centre\n\
+0 0 0\n2 0 0\n0 2 0\n2 2 0\n0 0 2\n2 0 2\n0 2 2\n2 2 2\n1 1 1 # centre\n";
+
+fn cube_points() -> Vec<[f64; 3]> {
+    CUBE.lines()
+        .map(|l| l.split('#').next().unwrap().trim())
+        .filter(|l| !l.is_empty())
+        .map(|l| {
+            let v: Vec<f64> = l.split_whitespace().map(|t| t.parse().unwrap()).collect();
+            [v[0], v[1], v[2]]
+        })
+        .collect()
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    fs::write(&p, text).unwrap();
+    p
+}
+
+/// Names of the files in `dir` (sorted).
+fn files(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+fn det(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> f64 {
+    let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+    let w = [d[0] - a[0], d[1] - a[1], d[2] - a[2]];
+    u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) + u[2] * (v[0] * w[1] - v[1] * w[0])
+}
+
+/// Data lines (after the comment and header lines) of a TetGen file, as integers.
+fn table(path: &Path) -> (Vec<i64>, Vec<Vec<i64>>) {
+    let text = fs::read_to_string(path).unwrap();
+    let mut lines = text
+        .lines()
+        .filter(|l| !l.trim_start().starts_with('#') && !l.trim().is_empty());
+    let header = lines
+        .next()
+        .unwrap()
+        .split_whitespace()
+        .map(|t| t.parse().unwrap())
+        .collect();
+    let rows = lines
+        .map(|l| l.split_whitespace().map(|t| t.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn cube_to_tetgen_and_verify() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "cube.txt", CUBE);
+    let out = dir.path().join("mesh/cube.ele");
+    let o = run(&[&"triangulate", &input, &"-o", &out, &"--neigh", &"--face"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert_eq!(
+        files(&dir.path().join("mesh")),
+        ["cube.ele", "cube.face", "cube.neigh", "cube.node"]
+    );
+
+    let pts = cube_points();
+    let stem = dir.path().join("mesh/cube");
+    // .node: all points, 0-based.
+    let node = fs::read_to_string(stem.with_extension("node")).unwrap();
+    assert!(
+        node.starts_with("# written by tetflip\n9 3 0 0\n0 0.0 0.0 0.0\n"),
+        "{node}"
+    );
+    // .ele: positively oriented tetrahedra.
+    let (h, tets) = table(&stem.with_extension("ele"));
+    assert_eq!(h, [tets.len() as i64, 4, 0]);
+    assert!(
+        tets.len() >= 12,
+        "the centre is a vertex of every tetrahedron: {}",
+        tets.len()
+    );
+    for (i, t) in tets.iter().enumerate() {
+        assert_eq!(t[0], i as i64);
+        let p = |k: usize| pts[t[k] as usize];
+        assert!(det(p(1), p(2), p(3), p(4)) > 0.0, "tet {i} {t:?}");
+    }
+    // .neigh: neighbour k opposite node k, symmetric, -1 on the hull.
+    let (h, nb) = table(&stem.with_extension("neigh"));
+    assert_eq!(h, [tets.len() as i64, 4]);
+    let mut hull = 0;
+    for (i, row) in nb.iter().enumerate() {
+        for k in 0..4 {
+            let n = row[k + 1];
+            if n == -1 {
+                hull += 1;
+                continue;
+            }
+            let shared: Vec<i64> = (0..4).filter(|&j| j != k).map(|j| tets[i][j + 1]).collect();
+            let other = &tets[n as usize][1..];
+            assert!(shared.iter().all(|v| other.contains(v)), "tet {i} face {k}");
+            assert!(nb[n as usize][1..].contains(&(i as i64)));
+        }
+    }
+    // .face: the hull faces, outward: every point on or behind each face.
+    let (h, faces) = table(&stem.with_extension("face"));
+    assert_eq!(h, [faces.len() as i64, 0]);
+    assert_eq!(faces.len(), hull);
+    assert_eq!(faces.len(), 12, "two triangles per cube side");
+    for f in &faces {
+        let q = |k: usize| pts[f[k] as usize];
+        for p in &pts {
+            assert!(det(q(1), q(2), q(3), *p) <= 0.0, "face {f:?} not outward");
+        }
+        assert!(det(q(1), q(2), q(3), [1.0, 1.0, 1.0]) < 0.0);
+    }
+
+    let o = run(&[&"verify", &input, &out]);
+    assert_eq!(code(&o), 0, "{}{}", stdout(&o), stderr(&o));
+    assert!(
+        stdout(&o).contains("OK: valid Delaunay triangulation"),
+        "{}",
+        stdout(&o)
+    );
+    let o = run(&[&"verify", &input, &out, &"--json"]);
+    assert_eq!(code(&o), 0);
+    let j = stdout(&o);
+    assert!(
+        j.contains("\"valid\": true") && j.contains("\"delaunay\": true") && j.contains("\"ntet\": "),
+        "{j}"
+    );
+
+    // Verifying against the written .node works too (and a .node OUT names the same files).
+    let o = run(&[&"verify", &stem.with_extension("node"), &out]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+}
+
+#[test]
+fn node_output_name_and_one_based_node_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = String::from("# one-based\n9 3 1 1\n");
+    for (i, p) in cube_points().iter().enumerate() {
+        text += &format!("{} {} {} {} 0.5 {}\n", i + 1, p[0], p[1], p[2], i % 2);
+    }
+    let input = write(dir.path(), "in.node", &text);
+    let out = dir.path().join("out.node");
+    let o = run(&[&"triangulate", &input, &"-o", &out]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert_eq!(files(dir.path()), ["in.node", "out.ele", "out.node"]);
+    // out.ele is 0-based (its sibling out.node says so), whatever IN is.
+    let o = run(&[&"verify", &input, &dir.path().join("out.ele")]);
+    assert_eq!(code(&o), 0, "{}{}", stdout(&o), stderr(&o));
+
+    // A 1-based .ele with no sibling .node takes IN's base.
+    let (_, tets) = table(&dir.path().join("out.ele"));
+    let mut ele = format!("{} 4 0\n", tets.len());
+    for t in &tets {
+        ele += &format!("{} {} {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1, t[3] + 1, t[4] + 1);
+    }
+    let one = write(dir.path(), "one.ele", &ele);
+    let o = run(&[&"verify", &input, &one]);
+    assert_eq!(code(&o), 0, "{}{}", stdout(&o), stderr(&o));
+}
+
+#[test]
+fn cube_to_vtu_and_verify() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "cube.xyz", CUBE);
+    let out = dir.path().join("a/b/cube.vtu");
+    let o = run(&[&"triangulate", &input, &"-o", &out, &"--stats"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let vtu = fs::read_to_string(&out).unwrap();
+    assert!(vtu.contains("<VTKFile type=\"UnstructuredGrid\""));
+    assert!(vtu.contains("NumberOfPoints=\"9\""));
+    assert!(vtu.contains("Name=\"types\" format=\"ascii\">\n          10 10 10"));
+    let s = stdout(&o);
+    for key in [
+        "\"algorithm\": \"trsph1\"",
+        "\"n_input\": 9",
+        "\"n_vertices\": 9",
+        "\"n_duplicates\": 0",
+        "\"ntet\": ",
+        "\"nfac\": ",
+        "\"nbfc\": 12",
+        "\"lop\": ",
+        "\"ltp\": ",
+        "\"ntf\": ",
+        "\"flips23\": ",
+        "\"flips32\": ",
+        "\"flips22\": ",
+        "\"flips44\": ",
+        "\"tinit\": ",
+        "\"tim\": ",
+        "\"duplicates\": []",
+    ] {
+        assert!(s.contains(key), "{key} missing from {s}");
+    }
+    let o = run(&[&"verify", &input, &out]);
+    assert_eq!(code(&o), 0, "{}{}", stdout(&o), stderr(&o));
+
+    // The .vtu's point count must match IN's.
+    let fewer = write(dir.path(), "fewer.txt", &CUBE.replace("1 1 1 # centre\n", ""));
+    let o = run(&[&"verify", &fewer, &out]);
+    assert_eq!(code(&o), 2);
+    assert!(stderr(&o).contains("has 9 points but"), "{}", stderr(&o));
+}
+
+#[test]
+fn corrupted_orientation_fails_unless_reoriented() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "cube.txt", CUBE);
+    let out = dir.path().join("cube.ele");
+    assert_eq!(code(&run(&[&"triangulate", &input, &"-o", &out])), 0);
+    let (h, tets) = table(&out);
+    let mut text = format!("{} {} {}\n", h[0], h[1], h[2]);
+    for (i, t) in tets.iter().enumerate() {
+        let (a, b) = if i == 3 { (t[2], t[1]) } else { (t[1], t[2]) };
+        text += &format!("{} {a} {b} {} {}\n", t[0], t[3], t[4]);
+    }
+    let bad = write(dir.path(), "bad.ele", &text);
+    let o = run(&[&"verify", &input, &bad]);
+    assert_eq!(code(&o), 1, "{}", stdout(&o));
+    assert!(stdout(&o).contains("FAILED"), "{}", stdout(&o));
+    let o = run(&[&"verify", &input, &bad, &"--json"]);
+    assert_eq!(code(&o), 1);
+    assert!(stdout(&o).contains("\"valid\": false"));
+    let o = run(&[&"verify", &input, &bad, &"--reorient"]);
+    assert_eq!(code(&o), 0, "{}{}", stdout(&o), stderr(&o));
+    assert!(stdout(&o).contains("reoriented tetrahedra:"), "{}", stdout(&o));
+    let o = run(&[&"verify", &input, &bad, &"--reorient", &"--json"]);
+    assert_eq!(code(&o), 0);
+    assert!(stdout(&o).contains("\"reoriented\": 1"), "{}", stdout(&o));
+
+    // A flat tetrahedron cannot be reoriented.
+    let flat = write(dir.path(), "flat.ele", "1 4 0\n0 0 1 2 3\n");
+    let o = run(&[&"verify", &input, &flat, &"--reorient"]);
+    assert_eq!(code(&o), 1);
+    assert!(stderr(&o).contains("tetrahedron 0 is flat"), "{}", stderr(&o));
+    // Out-of-range node index: bad input.
+    let oob = write(dir.path(), "oob.ele", "1 4 0\n0 0 1 2 9\n");
+    let o = run(&[&"verify", &input, &oob]);
+    assert_eq!(code(&o), 2);
+    assert!(
+        stderr(&o).contains("oob.ele:2: node index 9 out of range"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn non_delaunay_is_allowed_on_request() {
+    // Two tetrahedra abcd + abce sharing face abc whose circumsphere contains e:
+    // valid, but the 2-3 flip would be Delaunay.
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "five.txt", "0 0 0\n2 0 0\n2 2 0\n1.5 0.5 2\n1.5 0.5 -0.5\n");
+    // Let the CLI find a valid mesh first, to know the Delaunay one...
+    let out = dir.path().join("d.ele");
+    assert_eq!(code(&run(&[&"triangulate", &input, &"-o", &out])), 0);
+    let o = run(&[&"verify", &input, &out]);
+    assert_eq!(code(&o), 0);
+    // ...then the two-tetrahedron one, oriented by --reorient.
+    let two = write(dir.path(), "two.ele", "2 4 0\n0 0 1 2 3\n1 0 1 2 4\n");
+    let o = run(&[&"verify", &input, &two, &"--reorient"]);
+    assert_eq!(code(&o), 1, "{}", stdout(&o));
+    assert!(stdout(&o).contains("valid but not Delaunay"), "{}", stdout(&o));
+    let o = run(&[&"verify", &input, &two, &"--reorient", &"--allow-non-delaunay"]);
+    assert_eq!(code(&o), 0, "{}", stdout(&o));
+}
+
+#[test]
+fn duplicates_are_merged_and_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "dup.txt", &format!("{CUBE}0 0 0\n2,2,2\n0 0 0\n"));
+    let out = dir.path().join("dup.vtu");
+    let o = run(&[&"triangulate", &input, &"-o", &out, &"--stats"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let s = stdout(&o);
+    assert!(s.contains("\"n_input\": 12"), "{s}");
+    assert!(s.contains("\"n_vertices\": 9"), "{s}");
+    assert!(s.contains("\"n_duplicates\": 3"), "{s}");
+    assert!(s.contains("\"duplicates\": [[9, 0], [10, 7], [11, 0]]"), "{s}");
+    // All 12 points are written, so tet indices are input indices.
+    assert!(fs::read_to_string(&out).unwrap().contains("NumberOfPoints=\"12\""));
+    let o = run(&[&"verify", &input, &out]);
+    assert_eq!(code(&o), 0, "{}{}", stdout(&o), stderr(&o));
+}
+
+/// Run `triangulate` on `text` and expect exit 2, a message containing `msg`, and
+/// no output file.
+fn bad_input(name: &str, text: &str, msg: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), name, text);
+    for out in ["out/mesh.ele", "out/mesh.vtu"] {
+        let o = run(&[&"triangulate", &input, &"-o", &dir.path().join(out)]);
+        assert_eq!(code(&o), 2, "{name}: {}", stderr(&o));
+        let err = stderr(&o);
+        assert!(err.starts_with("tetflip: error: "), "{err}");
+        assert!(err.contains(msg), "{name}: expected {msg:?} in {err:?}");
+        assert!(!err.contains("panicked"), "{err}");
+        assert_eq!(files(dir.path()), [name], "{name}: output left behind");
+    }
+}
+
+#[test]
+fn too_few_distinct_points() {
+    bad_input(
+        "same.txt",
+        "1 2 3\n1 2 3\n1 2 3\n1 2 3\n1 2 3\n",
+        "need at least 4 distinct points",
+    );
+    bad_input("three.txt", "0 0 0\n1 0 0\n0 1 0\n", "need at least 4 distinct points");
+}
+
+#[test]
+fn coplanar_points() {
+    bad_input("plane.txt", "0 0 0\n1 0 0\n0 1 0\n1 1 0\n2 3 0\n", "co-planar");
+}
+
+#[test]
+fn collinear_points() {
+    bad_input("line.txt", "0 0 0\n1 1 1\n2 2 2\n3 3 3\n4 4 4\n", "collinear");
+}
+
+#[test]
+fn nan_coordinate() {
+    bad_input(
+        "nan.txt",
+        "0 0 0\n1 0 0\n0 1 0\n0 0 1\nnan 1 1\n",
+        "nan.txt:5: non-finite coordinate \"nan\"",
+    );
+}
+
+#[test]
+fn inf_coordinate() {
+    bad_input(
+        "inf.txt",
+        "0 0 0\n1 0 0\n# c\n0 inf 0\n0 0 1\n",
+        "inf.txt:4: non-finite coordinate \"inf\"",
+    );
+}
+
+#[test]
+fn malformed_number() {
+    bad_input("bad.txt", "0 0 0\n1.0 abc 2\n", "bad.txt:2: invalid number \"abc\"");
+    bad_input(
+        "dots.txt",
+        "0 0 0\n1 1 1\n1.2.3 0 0\n",
+        "dots.txt:3: invalid number \"1.2.3\"",
+    );
+}
+
+#[test]
+fn two_coordinates() {
+    bad_input(
+        "two.txt",
+        "0 0 0\n1 0 0\n0 1 0\n\n# x\n\n1 2\n",
+        "two.txt:7: expected 3 coordinates, found 2",
+    );
+}
+
+#[test]
+fn empty_file() {
+    bad_input("empty.txt", "", "empty.txt: no points");
+    bad_input("comments.txt", "# nothing\n\n", "comments.txt: no points");
+}
+
+#[test]
+fn malformed_node_file() {
+    bad_input(
+        "p.node",
+        "3 3 0 0\n0 0 0 0\n2 1 1 1\n",
+        "p.node:3: expected point index 1, found 2",
+    );
+    bad_input("q.node", "2 3 0 0\n0 0 0 0\n", "q.node: the header announces 2 points");
+}
+
+#[test]
+fn unknown_output_extension() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "cube.txt", CUBE);
+    let o = run(&[&"triangulate", &input, &"-o", &dir.path().join("mesh.obj")]);
+    assert_eq!(code(&o), 2);
+    assert!(stderr(&o).contains("unknown output type \".obj\""), "{}", stderr(&o));
+    let o = run(&[&"triangulate", &input, &"-o", &dir.path().join("mesh")]);
+    assert_eq!(code(&o), 2);
+    let o = run(&[&"verify", &input, &dir.path().join("mesh.obj")]);
+    assert_eq!(code(&o), 2);
+    assert_eq!(files(dir.path()), ["cube.txt"]);
+}
+
+#[test]
+fn missing_files_are_io_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("nope.txt");
+    let o = run(&[&"triangulate", &missing, &"-o", &dir.path().join("out.vtu")]);
+    assert_eq!(code(&o), 3);
+    assert!(stderr(&o).starts_with("tetflip: error: cannot read "), "{}", stderr(&o));
+    assert!(stderr(&o).contains("nope.txt"));
+    let input = write(dir.path(), "cube.txt", CUBE);
+    let o = run(&[&"verify", &input, &dir.path().join("nope.ele")]);
+    assert_eq!(code(&o), 3);
+    assert_eq!(files(dir.path()), ["cube.txt"]);
+}
+
+#[test]
+fn unwritable_output_is_io_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "cube.txt", CUBE);
+    // A regular file where the output directory should be.
+    write(dir.path(), "blocker", "");
+    let o = run(&[&"triangulate", &input, &"-o", &dir.path().join("blocker/out.vtu")]);
+    assert_eq!(code(&o), 3, "{}", stderr(&o));
+    assert_eq!(files(dir.path()), ["blocker", "cube.txt"]);
+}
+
+#[test]
+fn usage_errors_exit_2() {
+    assert_eq!(code(&run(&[&"triangulate"])), 2);
+    assert_eq!(code(&run(&[&"frobnicate"])), 2);
+    assert_eq!(
+        code(&run(&[
+            &"triangulate",
+            &"a.txt",
+            &"-o",
+            &"b.vtu",
+            &"--algorithm",
+            &"nope"
+        ])),
+        2
+    );
+    let o = run(&[&"triangulate", &"--help"]);
+    assert_eq!(code(&o), 0);
+    assert!(stdout(&o).contains("det[b-a, c-a, d-a] > 0"));
+}
+
+#[test]
+fn bundled_example_triangulates() {
+    let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/cube.xyz");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out/cube.vtu");
+    let o = run(&[&"triangulate", &example, &"-o", &out, &"--stats"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert!(stdout(&o).contains("\"n_input\": 197"), "{}", stdout(&o));
+    let o = run(&[&"verify", &example, &out]);
+    assert_eq!(code(&o), 0, "{}{}", stdout(&o), stderr(&o));
+}
