@@ -252,6 +252,7 @@ fn stats_json(tri: &Triangulation) -> json::Object {
         .int("flips32", s.flips32)
         .int("flips22", s.flips22)
         .int("flips44", s.flips44)
+        .int("nsweep", s.nsweep)
         .num("tinit", s.tinit)
         .num("tim", s.tim)
         .raw("duplicates", dups)

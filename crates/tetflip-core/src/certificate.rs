@@ -317,3 +317,24 @@ pub fn as_sets(tets: &[[u32; 4]]) -> Vec<[u32; 4]> {
     v.sort_unstable();
     v
 }
+
+/// Definition 8: the number of transformable interior faces of `tets` that are not
+/// locally optimal under the max-min solid angle criterion (0 iff SA-locally optimal).
+pub fn sa_violations(points: &[Point], tets: &[[u32; 4]]) -> Result<usize, crate::mesh::MeshError> {
+    let scaled = exact_scaled(points).map_err(|i| crate::mesh::MeshError::Range { point: i })?;
+    let mesh = Mesh::from_tets(scaled, tets)?;
+    let mut bad = 0;
+    for t in mesh.tet_ids() {
+        for f in 0..4 {
+            match mesh.nbr(t, f) {
+                Some((u, _)) if t < u => {}
+                _ => continue,
+            }
+            let cfg = classify(&mesh, t, f).unwrap();
+            if cfg.shape.transformable() && !crate::criteria::solid_angle_locally_optimal(&mesh, &cfg) {
+                bad += 1;
+            }
+        }
+    }
+    Ok(bad)
+}

@@ -47,7 +47,7 @@ impl Criterion {
 /// `T_2` and counts as locally optimal.
 ///
 /// Solid angles are floating-point values; each tetrahedron's is computed from its
-/// vertices in sorted order, so it is a fixed function of the vertex set and the
+/// points in lexicographic order, so it is a fixed function of the four points and the
 /// flips strictly increase the sorted sequence of Lemma 7, which rules out cycles.
 pub fn solid_angle_locally_optimal(m: &Mesh, cfg: &FaceConfig) -> bool {
     let Some((new, k)) = alternative(cfg) else { return true };
@@ -63,13 +63,15 @@ pub fn solid_angle_locally_optimal(m: &Mesh, cfg: &FaceConfig) -> bool {
     s1 >= s2
 }
 
-/// The minimum solid angle of the tetrahedron with vertex set `q`, independent of
-/// the order of `q`.
-pub fn tet_min_solid_angle(m: &Mesh, mut q: [u32; 4]) -> f64 {
-    q.sort_unstable();
-    min_solid_angle(q.map(|v| &m.points[v as usize]))
+/// The minimum solid angle of the tetrahedron with vertex set `q`, computed with
+/// its vertices in lexicographic order of their coordinates: a function of the four
+/// points alone, independent of labels and of the order of `q`, so that every
+/// algorithm and the checker round the same way on exact ties.
+pub fn tet_min_solid_angle(m: &Mesh, q: [u32; 4]) -> f64 {
+    let mut p = q.map(|v| &m.points[v as usize]);
+    p.sort_unstable_by(|a, b| crate::order::lex(a, b));
+    min_solid_angle(p)
 }
-
 /// Definition 1, exactly.
 #[inline]
 pub fn sphere_locally_optimal(m: &Mesh, cfg: &FaceConfig) -> bool {

@@ -31,6 +31,9 @@ pub struct Stats {
     pub flips22: u64,
     /// Of LTP: simultaneous 4-4 flips.
     pub flips44: u64,
+    /// Faces re-pushed by the final sweep (see `trsph::Trsph::sweep`); 0 when the
+    /// paper's statement (D) already left nothing to do.
+    pub nsweep: u64,
     /// TInit: seconds spent sorting and building the preliminary tetrahedra (step (A)).
     pub tinit: f64,
     /// TIM: seconds for the whole construction.

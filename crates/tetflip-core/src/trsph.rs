@@ -362,6 +362,43 @@ impl Trsph {
         self.scratch_keys = keys;
     }
 
+    /// The final sweep: push every interior face that is transformable and not
+    /// locally optimal, and empty the stack again, until there is none.
+    ///
+    /// Statement (D) re-checks only the faces of the flipped polyhedron, but a face's
+    /// configuration also depends on a *third* tetrahedron (`abde` in the 3-2 case,
+    /// `abdf`, `abef` in the 4-4 case). When a flip elsewhere creates or removes that
+    /// tetrahedron, the face can become transformable and non-locally optimal without
+    /// being pushed. The sweep closes that gap, so the result is pseudo-locally optimal
+    /// (Definition 3) or SA-locally optimal (Definition 8) without exception. Faces it
+    /// pushes are counted in `Stats::nsweep`; LOP, LTP and NTF keep counting the tests.
+    pub fn sweep(&mut self) {
+        loop {
+            let mut pushed = 0;
+            let ids: Vec<TetId> = self.mesh.tet_ids().collect();
+            for t in ids {
+                for f in 0..4 {
+                    match self.mesh.nbr(t, f) {
+                        Some((u, _)) if t < u => {}
+                        _ => continue,
+                    }
+                    let cfg = classify(&self.mesh, t, f).unwrap();
+                    if cfg.shape.transformable() && !self.criterion.locally_optimal(&self.mesh, &cfg) {
+                        let key = face_key(self.mesh.face(t, f));
+                        if self.stack.push(key, t, f) {
+                            pushed += 1;
+                        }
+                    }
+                }
+            }
+            if pushed == 0 {
+                return;
+            }
+            self.stats.nsweep += pushed;
+            self.process_stack();
+        }
+    }
+
     /// Push every interior face of the current triangulation on S: in creation
     /// order if births were recorded (TRSPH2: forward, TRSPH3: `reverse`), else in
     /// the order of the tetrahedron array. The last face pushed is processed first.
@@ -439,6 +476,7 @@ pub fn run(points: &[Point], algorithm: Algorithm, criterion: Criterion) -> Resu
             run.process_stack();
         }
     }
+    run.sweep();
     let mut stats = std::mem::take(&mut run.stats);
     stats.algorithm = paper_name(algorithm, criterion);
     stats.tinit = tinit;
@@ -461,6 +499,7 @@ pub fn improve(points: &[Point], tets: &[[u32; 4]], criterion: Criterion) -> Res
     let mut run = Trsph::from_mesh(mesh, criterion);
     run.push_all_interior_faces(true);
     run.process_stack();
+    run.sweep();
     let mut stats = std::mem::take(&mut run.stats);
     stats.algorithm = match criterion {
         Criterion::Sphere => "improve-sphere",
