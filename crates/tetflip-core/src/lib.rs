@@ -22,6 +22,7 @@
 pub mod certificate;
 pub mod configuration;
 pub mod criteria;
+pub mod engine;
 mod error;
 pub mod flips;
 pub mod hash;
@@ -31,6 +32,7 @@ pub mod predicates;
 pub mod problems;
 pub mod rng;
 pub mod solid_angle;
+pub mod spatial_sort;
 mod stats;
 pub mod trsph;
 
@@ -49,6 +51,10 @@ pub enum Algorithm {
     Trsph2,
     /// TRSPH3 (§4): as TRSPH2 with the faces pushed backwards (the oldest on top).
     Trsph3,
+    /// The fast engine ([`engine`]): BRIO/Hilbert order, walking point location,
+    /// Bowyer–Watson insertion; Delaunay, exact. With the solid-angle criterion its
+    /// result is then improved by solid-angle flips ([`trsph::improve`]).
+    Fast,
 }
 
 impl Algorithm {
@@ -58,6 +64,7 @@ impl Algorithm {
             Algorithm::Trsph1 => "trsph1",
             Algorithm::Trsph2 => "trsph2",
             Algorithm::Trsph3 => "trsph3",
+            Algorithm::Fast => "fast",
         }
     }
 }
@@ -110,7 +117,7 @@ impl Triangulation {
 /// Errors (never panics) on non-finite coordinates, fewer than four distinct
 /// points, or all points collinear or co-planar.
 pub fn triangulate(points: &[Point], algorithm: Algorithm) -> Result<Triangulation, Error> {
-    trsph::run(points, algorithm, Criterion::Sphere)
+    triangulate_with(points, algorithm, Criterion::Sphere)
 }
 
 /// Triangulate with an algorithm and a local optimality criterion: TRSPH*i* with

@@ -224,6 +224,12 @@ impl Mesh {
         out
     }
 
+    /// Take the raw arrays (vertices, packed neighbour references) of every slot,
+    /// dead ones included (their first vertex is [`NONE`]).
+    pub fn into_arrays(self) -> (Vec<[u32; 4]>, Vec<[u32; 4]>) {
+        (self.tv, self.tn)
+    }
+
     /// Store a new tetrahedron (no neighbours yet), reusing a dead slot if any.
     pub fn add_tet(&mut self, v: [u32; 4]) -> TetId {
         self.live += 1;

@@ -166,6 +166,73 @@ pub fn segment_crosses_triangle(a: &Point, b: &Point, c: &Point, d: &Point, e: &
     }
 }
 
+/// [`orient3d`] behind a semi-static floating-point filter: the determinant is
+/// evaluated in floating point and its sign trusted when it exceeds an error bound
+/// scaled by the magnitudes of the differences (the bound of Meyer and Pion's
+/// FPG-generated filters); otherwise the exact adaptive predicate decides. Exact.
+#[inline]
+pub fn orient3d_filtered(a: &Point, b: &Point, c: &Point, d: &Point) -> Sign {
+    let (bx, by, bz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+    let (cx, cy, cz) = (c[0] - a[0], c[1] - a[1], c[2] - a[2]);
+    let (dx, dy, dz) = (d[0] - a[0], d[1] - a[1], d[2] - a[2]);
+    let det = bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx);
+    let mx = bx.abs().max(cx.abs()).max(dx.abs());
+    let my = by.abs().max(cy.abs()).max(dy.abs());
+    let mz = bz.abs().max(cz.abs()).max(dz.abs());
+    let eps = 5.11071278299733e-15 * mx * my * mz;
+    if det > eps {
+        Sign::Positive
+    } else if det < -eps {
+        Sign::Negative
+    } else {
+        orient3d(a, b, c, d)
+    }
+}
+
+/// [`insphere_oriented`] behind a semi-static filter (see [`orient3d_filtered`]):
+/// positive when `e` is strictly inside the circumsphere of the positively oriented
+/// tetrahedron `abcd`. The bound is `2.5e-13 · L · Mx · My · Mz`, with `M*` the
+/// largest coordinate differences to `e` and `L` the largest squared distance,
+/// a margin of about 4 over the forward error of this evaluation order. Exact.
+#[inline]
+pub fn insphere_filtered(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) -> Sign {
+    let r = |p: &Point| {
+        let (x, y, z) = (p[0] - e[0], p[1] - e[1], p[2] - e[2]);
+        (x, y, z, x * x + y * y + z * z)
+    };
+    let (ax, ay, az, al) = r(a);
+    let (bx, by, bz, bl) = r(b);
+    let (cx, cy, cz, cl) = r(c);
+    let (dx, dy, dz, dl) = r(d);
+    // 2x2 minors of the x, y columns.
+    let ab = ax * by - bx * ay;
+    let bc = bx * cy - cx * by;
+    let cd = cx * dy - dx * cy;
+    let da = dx * ay - ax * dy;
+    let ac = ax * cy - cx * ay;
+    let bd = bx * dy - dx * by;
+    // 3x3 minors (x, y, z).
+    let abc = az * bc - bz * ac + cz * ab;
+    let bcd = bz * cd - cz * bd + dz * bc;
+    let cda = cz * da + dz * ac + az * cd;
+    let dab = dz * ab + az * bd + bz * da;
+    let det = (dl * abc - cl * dab) + (bl * cda - al * bcd);
+    let mx = ax.abs().max(bx.abs()).max(cx.abs()).max(dx.abs());
+    let my = ay.abs().max(by.abs()).max(cy.abs()).max(dy.abs());
+    let mz = az.abs().max(bz.abs()).max(cz.abs()).max(dz.abs());
+    let ml = al.max(bl).max(cl).max(dl);
+    let eps = 2.5e-13 * ml * mx * my * mz;
+    // det is Shewchuk's insphere: positive inside for his positive orientation,
+    // which is our negative; flip for our positively oriented tetrahedra.
+    if det > eps {
+        Sign::Negative
+    } else if det < -eps {
+        Sign::Positive
+    } else {
+        insphere_oriented(a, b, c, d, e)
+    }
+}
+
 /// Smallest magnitude (relative to the largest coordinate) a non-zero coordinate
 /// may have for the predicates to stay exact; see [`exact_scaled`].
 pub const MIN_RELATIVE_MAGNITUDE: f64 = 7.006_492_321_624_085e-46; // 2^-150
@@ -272,6 +339,40 @@ mod tests {
         assert_eq!(exact_scaled(&[[1.0, 0.0, 0.0], [1e-60, 0.0, 0.0]]), Err(1));
         let m = exact_scaled(&[[f64::MAX, 0.0, 0.0]]).unwrap()[0][0];
         assert!(m > 0.25 && m < 1.0);
+    }
+
+    #[test]
+    fn filtered_predicates_agree_with_exact() {
+        let mut rng = crate::rng::Rng::new(42);
+        let mut pt = |snap: bool| {
+            let p = [rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5];
+            if snap {
+                p.map(|x| (x * 8.0).round() / 8.0)
+            } else {
+                p
+            }
+        };
+        let mut zeros = 0;
+        for i in 0..200_000 {
+            let snap = i % 2 == 0; // lattice points: many exact zeros
+            let (a, b, c, d, e) = (pt(snap), pt(snap), pt(snap), pt(snap), pt(snap));
+            assert_eq!(orient3d_filtered(&a, &b, &c, &d), orient3d(&a, &b, &c, &d));
+            let (a, b) = if orient3d(&a, &b, &c, &d) == Sign::Negative {
+                (b, a)
+            } else {
+                (a, b)
+            };
+            if orient3d(&a, &b, &c, &d) == Sign::Positive {
+                let s = insphere_oriented(&a, &b, &c, &d, &e);
+                zeros += (s == Sign::Zero) as usize;
+                assert_eq!(insphere_filtered(&a, &b, &c, &d, &e), s);
+            }
+        }
+        assert!(zeros > 100, "lattice input must exercise the exact fallback ({zeros})");
+        // Near-degenerate: a point a hair off a plane and a sphere.
+        let (a, b, c) = ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
+        let d = [0.25, 0.25, 1e-300];
+        assert_eq!(orient3d_filtered(&a, &b, &c, &d), Sign::Positive);
     }
 
     #[test]

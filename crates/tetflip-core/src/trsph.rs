@@ -440,6 +440,8 @@ pub fn paper_name(algorithm: Algorithm, criterion: Criterion) -> &'static str {
         (Algorithm::Trsph1, Criterion::SolidAngle) => "trmmsa1",
         (Algorithm::Trsph2, Criterion::SolidAngle) => "trmmsa2",
         (Algorithm::Trsph3, Criterion::SolidAngle) => "trmmsa3",
+        (Algorithm::Fast, Criterion::Sphere) => "fast",
+        (Algorithm::Fast, Criterion::SolidAngle) => "fast+improve-solid-angle",
     }
 }
 
@@ -451,6 +453,20 @@ pub fn paper_name(algorithm: Algorithm, criterion: Criterion) -> &'static str {
 ///   face is on top; 3: backward, the oldest on top), then empty the stack.
 pub fn run(points: &[Point], algorithm: Algorithm, criterion: Criterion) -> Result<Triangulation, Error> {
     let start = Instant::now();
+    if algorithm == Algorithm::Fast {
+        let mut tri = crate::engine::triangulate(points, crate::engine::Options::default())?;
+        if criterion == Criterion::SolidAngle {
+            let dups: Vec<u32> = tri.vertex_of.clone();
+            let st = tri.stats.clone();
+            // The engine's output is a valid triangulation: improve cannot fail on it.
+            tri = improve(points, &tri.tets, criterion).map_err(|_| Error::Coplanar)?;
+            tri.vertex_of = dups;
+            tri.stats.n_duplicates = st.n_duplicates;
+        }
+        tri.stats.algorithm = paper_name(algorithm, criterion);
+        tri.stats.tim = start.elapsed().as_secs_f64();
+        return Ok(tri);
+    }
     let ord = order::lexicographic(points)?;
     let n = ord.points.len() as u32;
     let mut run = Trsph::new(ord.points.clone(), criterion);
@@ -466,6 +482,7 @@ pub fn run(points: &[Point], algorithm: Algorithm, criterion: Criterion) -> Resu
             }
             tinit = t;
         }
+        Algorithm::Fast => unreachable!("dispatched above"),
         Algorithm::Trsph2 | Algorithm::Trsph3 => {
             run.record_births();
             for i in 4..n {

@@ -1,0 +1,48 @@
+//! Time the fast engine on a family (quick look; the benchmark harness is bench/).
+//! Run: cargo run --release -p tetflip-core --example fast -- [n] [family] [--verify]
+use std::time::Instant;
+use tetflip_core::engine::{Delaunay, Options};
+use tetflip_core::problems;
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let n: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(100_000);
+    let fam = args.get(2).map(String::as_str).unwrap_or("uniform");
+    let pts = match fam {
+        "uniform" => problems::uniform(n, 1),
+        "grid" => {
+            let k = (n as f64).cbrt().round() as usize;
+            problems::grid(k, k, k)
+        }
+        "sphere" => {
+            let mut r = tetflip_core::rng::Rng::new(2);
+            (0..n)
+                .map(|_| {
+                    let v = [r.normal(), r.normal(), r.normal()];
+                    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+                    v.map(|x| x / l)
+                })
+                .collect()
+        }
+        "offset" => problems::offset(&problems::uniform(n, 1), 1e6),
+        "p12" => problems::p12(n),
+        _ => panic!("family?"),
+    };
+    let t0 = Instant::now();
+    let d = Delaunay::new(&pts, Options::default()).unwrap();
+    let build = t0.elapsed().as_secs_f64();
+    println!("{:?}", d.counters);
+    let tri = d.into_triangulation();
+    println!("{fam} n={} tets={} build={build:.3}s", pts.len(), tri.tets.len());
+    if args.iter().any(|a| a == "--verify") {
+        let t1 = Instant::now();
+        let c = tetflip_core::certificate::certify(&pts, &tri.tets);
+        println!(
+            "valid={} delaunay={} errors={:?} ({:.2}s)",
+            c.valid,
+            c.delaunay,
+            c.errors,
+            t1.elapsed().as_secs_f64()
+        );
+    }
+}

@@ -1,0 +1,193 @@
+//! The fast engine: certified Delaunay on every family (degenerate ones included),
+//! deterministic, incremental, and agreeing with TRSPH1 where the Delaunay
+//! triangulation is unique.
+
+use tetflip_core::certificate::{as_sets, certify};
+use tetflip_core::engine::{self, Delaunay, Options};
+use tetflip_core::problems::{self, default_seed, paper_sizes};
+use tetflip_core::rng::Rng;
+use tetflip_core::{triangulate, Algorithm, Error, Point};
+
+fn fast(pts: &[Point]) -> tetflip_core::Triangulation {
+    engine::triangulate(pts, Options::default()).expect("triangulate")
+}
+
+fn certified(name: &str, pts: &[Point]) -> tetflip_core::Triangulation {
+    let t = fast(pts);
+    let c = certify(pts, &t.tets);
+    assert!(c.valid, "{name}: {:?}", c.errors);
+    assert!(
+        c.delaunay,
+        "{name}: {} non-locally-optimal faces",
+        c.non_locally_optimal
+    );
+    assert_eq!((c.ntet, c.nbfc), (t.stats.ntet, t.stats.nbfc), "{name}");
+    // Neighbours: symmetric and consistent with the hull.
+    for (i, nb) in t.neighbors.iter().enumerate() {
+        for &u in nb {
+            if u != tetflip_core::mesh::NONE {
+                assert!(
+                    t.neighbors[u as usize].contains(&(i as u32)),
+                    "{name}: asymmetric neighbours"
+                );
+            }
+        }
+    }
+    t
+}
+
+fn sphere(n: usize, seed: u64) -> Vec<Point> {
+    let mut r = Rng::new(seed);
+    (0..n)
+        .map(|_| {
+            let v = [r.normal(), r.normal(), r.normal()];
+            let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            v.map(|x| x / l)
+        })
+        .collect()
+}
+
+#[test]
+fn families_are_certified_delaunay() {
+    certified("uniform 20k", &problems::uniform(20_000, 1));
+    certified("grid 20^3", &problems::grid(20, 20, 20));
+    certified("grid 3x40x5", &problems::grid(3, 40, 5));
+    certified("sphere 3k", &sphere(3_000, 2));
+    certified("co-spherical r=45", &problems::cospherical_integer(45));
+    certified("20 layers", &problems::layers(20, 300, 3));
+    certified("offset 1e6", &problems::offset(&problems::uniform(10_000, 4), 1e6));
+    certified("offset 1e7", &problems::offset(&problems::uniform(5_000, 5), 1e7));
+    certified("P12_400", &problems::p12(400));
+    let mut clusters = Vec::new();
+    let mut r = Rng::new(6);
+    for c in 0..20 {
+        let centre = [r.uniform(), r.uniform(), r.uniform()];
+        for _ in 0..500 {
+            clusters.push([0, 1, 2].map(|k| centre[k] + 0.01 * (c as f64 + 1.0) * r.normal()));
+        }
+    }
+    certified("gaussian clusters", &clusters);
+}
+
+#[test]
+fn all_60_paper_problems() {
+    for k in 1..=12u8 {
+        for n in paper_sizes(k) {
+            let pts = problems::generate(k, n, default_seed(k, n));
+            let t = certified(&format!("P{k}_{n}"), &pts);
+            // Where no five points are co-spherical the Delaunay triangulation is
+            // unique: it must equal TRSPH1's.
+            if k <= 10 {
+                let paper = triangulate(&pts, Algorithm::Trsph1).unwrap();
+                assert_eq!(as_sets(&t.tets), as_sets(&paper.tets), "P{k}_{n}");
+            }
+        }
+    }
+}
+
+#[test]
+fn deterministic_for_a_seed() {
+    let pts = problems::uniform(5_000, 7);
+    let a = fast(&pts);
+    let b = fast(&pts);
+    assert_eq!(a.tets, b.tets);
+    assert_eq!(a.neighbors, b.neighbors);
+    // Another seed gives the same tetrahedra as sets (the DT is unique here).
+    let c = engine::triangulate(&pts, Options { seed: 99 }).unwrap();
+    assert_eq!(as_sets(&a.tets), as_sets(&c.tets));
+    // On a grid (many Delaunay triangulations) the same seed gives the same one.
+    let g = problems::grid(8, 8, 8);
+    assert_eq!(as_sets(&fast(&g).tets), as_sets(&fast(&g).tets));
+}
+
+#[test]
+fn duplicates_are_merged_to_the_first_occurrence() {
+    let base = problems::uniform(2_000, 8);
+    let pts = problems::with_duplicates(&base, 0.1, 9);
+    let t = certified("duplicates", &pts);
+    assert_eq!(t.stats.n_duplicates, 200);
+    for (i, v) in t.duplicates() {
+        assert!(v < i && pts[i as usize] == pts[v as usize]);
+        assert_eq!(t.vertex_of[v as usize], v);
+    }
+    // −0 and +0 are the same coordinate.
+    let mut z = problems::uniform(50, 1);
+    z.push([0.0, 0.0, 0.0]);
+    z.push([-0.0, 0.0, -0.0]);
+    assert_eq!(fast(&z).stats.n_duplicates, 1);
+}
+
+#[test]
+fn incremental_insert_matches_batch() {
+    let pts = problems::uniform(6_000, 10);
+    let mut d = Delaunay::new(&pts[..1_000], Options::default()).unwrap();
+    d.insert(&pts[1_000..4_000], Options::default()).unwrap();
+    d.insert(&pts[4_000..], Options::default()).unwrap();
+    let t = d.into_triangulation();
+    let c = certify(&pts, &t.tets);
+    assert!(c.valid && c.delaunay, "{:?}", c.errors);
+    assert_eq!(as_sets(&t.tets), as_sets(&fast(&pts).tets));
+    // Inserting far outside, at a larger scale (forces a rescale of the old points).
+    let mut d = Delaunay::new(&pts[..500], Options::default()).unwrap();
+    let far: Vec<Point> = problems::uniform(300, 11)
+        .into_iter()
+        .map(|p| p.map(|x| x * 1e5 - 5e4))
+        .collect();
+    d.insert(&far, Options::default()).unwrap();
+    let mut all = pts[..500].to_vec();
+    all.extend(&far);
+    let t = d.into_triangulation();
+    let c = certify(&all, &t.tets);
+    assert!(c.valid && c.delaunay, "{:?}", c.errors);
+}
+
+#[test]
+fn random_small_and_degenerate_sets() {
+    for seed in 0..300u64 {
+        let n = 4 + (seed as usize * 13) % 90;
+        let mut pts = problems::uniform(n, seed);
+        match seed % 4 {
+            0 => pts.iter_mut().for_each(|p| *p = p.map(|x| (x * 3.0).round())),
+            1 => pts.iter_mut().for_each(|p| p[2] = (p[2] * 2.0).round()),
+            2 => pts = problems::with_duplicates(&pts, 0.5, seed),
+            _ => {}
+        }
+        match engine::triangulate(&pts, Options { seed }) {
+            Ok(t) => {
+                let c = certify(&pts, &t.tets);
+                assert!(c.valid && c.delaunay, "seed {seed}: {:?}", c.errors);
+            }
+            Err(e) => {
+                // Only degenerate snapped sets may be refused, and TRSPH1 must agree.
+                assert!(seed % 4 == 0 || seed % 4 == 1, "seed {seed}: {e}");
+                assert_eq!(triangulate(&pts, Algorithm::Trsph1).unwrap_err(), e, "seed {seed}");
+            }
+        }
+    }
+}
+
+#[test]
+fn bad_input_errors() {
+    let same = vec![[1.0, 2.0, 3.0]; 10];
+    assert_eq!(fast_err(&same), Error::TooFewPoints { distinct: 1 });
+    let flat: Vec<Point> = problems::uniform(50, 2)
+        .into_iter()
+        .map(|p| [p[0], p[1], 7.0])
+        .collect();
+    assert_eq!(fast_err(&flat), Error::Coplanar);
+    let line: Vec<Point> = (0..9).map(|i| [i as f64, 1.0, 2.0]).collect();
+    assert_eq!(fast_err(&line), Error::Collinear);
+    let mut nan = problems::uniform(10, 3);
+    nan[4][1] = f64::NAN;
+    assert!(matches!(fast_err(&nan), Error::NonFinite { index: 4, .. }));
+    assert!(matches!(fast_err(&[]), Error::TooFewPoints { distinct: 0 }));
+    let huge: Vec<Point> = problems::uniform(20, 1)
+        .into_iter()
+        .map(|p| p.map(|x| x * 1e300))
+        .collect();
+    assert!(certify(&huge, &fast(&huge).tets).delaunay);
+}
+
+fn fast_err(p: &[Point]) -> Error {
+    engine::triangulate(p, Options::default()).unwrap_err()
+}
