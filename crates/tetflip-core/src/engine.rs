@@ -422,12 +422,21 @@ impl Delaunay {
         }
         for &c in &cavity {
             self.mark[c as usize] = 0;
+        }
+        // The cavity's slots are reused for the new tetrahedra (there are always at
+        // least as many new ones: a cavity of k tetrahedra has at least k + 3 faces).
+        for &c in &cavity[boundary.len().min(cavity.len())..] {
             self.mesh.remove_tet(c);
         }
         self.edges.reset(boundary.len() * 3 / 2 + 1);
         for (k, &(_, _, r)) in boundary.iter().enumerate() {
             let q = verts[k];
-            let nt = self.mesh.add_tet(q);
+            let nt = if k < cavity.len() {
+                self.mesh.overwrite_tet(cavity[k], q);
+                cavity[k]
+            } else {
+                self.mesh.add_tet(q)
+            };
             if self.mark.len() <= nt as usize {
                 self.mark.resize(nt as usize + 1024, 0);
             }

@@ -24,6 +24,7 @@ pub mod configuration;
 pub mod criteria;
 pub mod engine;
 mod error;
+mod exact_int;
 pub mod flips;
 pub mod hash;
 pub mod mesh;

@@ -246,6 +246,15 @@ impl Mesh {
         }
     }
 
+    /// Overwrite live tetrahedron `t` with new vertices (neighbours reset): reuse of
+    /// a slot by a caller that replaces tetrahedra in place (the engine's cavities).
+    #[inline]
+    pub fn overwrite_tet(&mut self, t: TetId, v: [u32; 4]) {
+        debug_assert!(self.is_alive(t));
+        self.tv[t as usize] = v;
+        self.tn[t as usize] = [NONE; 4];
+    }
+
     /// Kill tetrahedron `t` and put its slot on the free list. Its neighbours keep
     /// stale references until the caller re-links them.
     pub fn remove_tet(&mut self, t: TetId) {

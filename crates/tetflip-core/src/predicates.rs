@@ -166,26 +166,38 @@ pub fn segment_crosses_triangle(a: &Point, b: &Point, c: &Point, d: &Point, e: &
     }
 }
 
+/// `max` for non-NaN values (a single `maxsd`; `f64::max` also orders NaNs).
+#[inline(always)]
+fn mx2(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
 /// [`orient3d`] behind a semi-static floating-point filter: the determinant is
 /// evaluated in floating point and its sign trusted when it exceeds an error bound
 /// scaled by the magnitudes of the differences (the bound of Meyer and Pion's
-/// FPG-generated filters); otherwise the exact adaptive predicate decides. Exact.
+/// FPG-generated filters); otherwise exact integer arithmetic decides
+/// ([`crate::exact_int`]), or the adaptive expansions when the integers would be
+/// too wide. Exact.
 #[inline]
 pub fn orient3d_filtered(a: &Point, b: &Point, c: &Point, d: &Point) -> Sign {
     let (bx, by, bz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
     let (cx, cy, cz) = (c[0] - a[0], c[1] - a[1], c[2] - a[2]);
     let (dx, dy, dz) = (d[0] - a[0], d[1] - a[1], d[2] - a[2]);
     let det = bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx);
-    let mx = bx.abs().max(cx.abs()).max(dx.abs());
-    let my = by.abs().max(cy.abs()).max(dy.abs());
-    let mz = bz.abs().max(cz.abs()).max(dz.abs());
+    let mx = mx2(mx2(bx.abs(), cx.abs()), dx.abs());
+    let my = mx2(mx2(by.abs(), cy.abs()), dy.abs());
+    let mz = mx2(mx2(bz.abs(), cz.abs()), dz.abs());
     let eps = 5.11071278299733e-15 * mx * my * mz;
     if det > eps {
         Sign::Positive
     } else if det < -eps {
         Sign::Negative
     } else {
-        orient3d(a, b, c, d)
+        crate::exact_int::orient3d(a, b, c, d).unwrap_or_else(|| orient3d(a, b, c, d))
     }
 }
 
@@ -217,10 +229,10 @@ pub fn insphere_filtered(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) 
     let cda = cz * da + dz * ac + az * cd;
     let dab = dz * ab + az * bd + bz * da;
     let det = (dl * abc - cl * dab) + (bl * cda - al * bcd);
-    let mx = ax.abs().max(bx.abs()).max(cx.abs()).max(dx.abs());
-    let my = ay.abs().max(by.abs()).max(cy.abs()).max(dy.abs());
-    let mz = az.abs().max(bz.abs()).max(cz.abs()).max(dz.abs());
-    let ml = al.max(bl).max(cl).max(dl);
+    let mx = mx2(mx2(ax.abs(), bx.abs()), mx2(cx.abs(), dx.abs()));
+    let my = mx2(mx2(ay.abs(), by.abs()), mx2(cy.abs(), dy.abs()));
+    let mz = mx2(mx2(az.abs(), bz.abs()), mx2(cz.abs(), dz.abs()));
+    let ml = mx2(mx2(al, bl), mx2(cl, dl));
     let eps = 2.5e-13 * ml * mx * my * mz;
     // det is Shewchuk's insphere: positive inside for his positive orientation,
     // which is our negative; flip for our positively oriented tetrahedra.
@@ -229,7 +241,7 @@ pub fn insphere_filtered(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) 
     } else if det < -eps {
         Sign::Positive
     } else {
-        insphere_oriented(a, b, c, d, e)
+        crate::exact_int::insphere_oriented(a, b, c, d, e).unwrap_or_else(|| insphere_oriented(a, b, c, d, e))
     }
 }
 

@@ -57,44 +57,8 @@ pub fn hilbert_index(mut x: [u32; 3]) -> u64 {
     h
 }
 
-/// Sort `idx` (indices into `points`) along the Hilbert curve of the box `lo..hi`.
-pub fn hilbert_sort(points: &[Point], idx: &mut [u32], lo: &Point, hi: &Point) {
-    let scale = |k: usize| {
-        let w = hi[k] - lo[k];
-        if w > 0.0 {
-            ((1u64 << BITS) - 1) as f64 / w
-        } else {
-            0.0
-        }
-    };
-    let s = [scale(0), scale(1), scale(2)];
-    let mut keyed: Vec<(u64, u32)> = idx
-        .iter()
-        .map(|&i| {
-            let p = &points[i as usize];
-            let q = [0, 1, 2].map(|k| (((p[k] - lo[k]) * s[k]) as u32).min((1 << BITS) - 1));
-            (hilbert_index(q), i)
-        })
-        .collect();
-    keyed.sort_unstable();
-    for (d, (_, i)) in idx.iter_mut().zip(keyed) {
-        *d = i;
-    }
-}
-
-/// The BRIO order of all points: a seeded shuffle, rounds of sizes growing by
-/// `1/RATIO` down from the full set to at most `MIN_ROUND` points, each round
-/// Hilbert-sorted. Returns point indices in insertion order.
-pub fn brio_order(points: &[Point], seed: u64) -> Vec<u32> {
-    const RATIO: usize = 8;
-    const MIN_ROUND: usize = 64;
-    let n = points.len();
-    let mut idx: Vec<u32> = (0..n as u32).collect();
-    let mut rng = Rng::new(seed);
-    for i in (1..n).rev() {
-        let j = rng.below(i as u64 + 1) as usize;
-        idx.swap(i, j);
-    }
+/// Hilbert keys of all points, quantized on their bounding box (one sequential pass).
+pub fn hilbert_keys(points: &[Point]) -> Vec<u64> {
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
     for p in points {
@@ -102,6 +66,35 @@ pub fn brio_order(points: &[Point], seed: u64) -> Vec<u32> {
             lo[k] = lo[k].min(p[k]);
             hi[k] = hi[k].max(p[k]);
         }
+    }
+    let top = ((1u64 << BITS) - 1) as f64;
+    let s = [0, 1, 2].map(|k| if hi[k] > lo[k] { top / (hi[k] - lo[k]) } else { 0.0 });
+    points
+        .iter()
+        .map(|p| {
+            // In [0, top] by construction; the clamp guards the rounding at the top.
+            let q = [0, 1, 2].map(|k| {
+                let x = (p[k] - lo[k]) * s[k];
+                (if x < top { x } else { top }) as u32
+            });
+            hilbert_index(q)
+        })
+        .collect()
+}
+
+/// The BRIO order of all points: a seeded shuffle, rounds of sizes growing by a
+/// factor `RATIO` up to the full set (the first at most `MIN_ROUND` points), each
+/// round sorted along the Hilbert curve. Returns point indices in insertion order.
+pub fn brio_order(points: &[Point], seed: u64) -> Vec<u32> {
+    const RATIO: usize = 8;
+    const MIN_ROUND: usize = 64;
+    let n = points.len();
+    let keys = hilbert_keys(points);
+    let mut idx: Vec<u32> = (0..n as u32).collect();
+    let mut rng = Rng::new(seed);
+    for i in (1..n).rev() {
+        let j = rng.below(i as u64 + 1) as usize;
+        idx.swap(i, j);
     }
     // Round boundaries: [0, b_k), [b_k, b_{k-1}), ..., [b_1, n) with b_{i+1} = b_i / RATIO.
     let mut bounds = vec![n];
@@ -111,10 +104,12 @@ pub fn brio_order(points: &[Point], seed: u64) -> Vec<u32> {
     }
     bounds.push(0);
     bounds.reverse();
+    let mut keyed: Vec<(u64, u32)> = idx.iter().map(|&i| (keys[i as usize], i)).collect();
+    drop(keys);
     for w in bounds.windows(2) {
-        hilbert_sort(points, &mut idx[w[0]..w[1]], &lo, &hi);
+        keyed[w[0]..w[1]].sort_unstable();
     }
-    idx
+    keyed.into_iter().map(|(_, i)| i).collect()
 }
 
 #[cfg(test)]

@@ -1,0 +1,65 @@
+//! Benchmark driver for bench/run.sh: reads a point file, times
+//! `engine::triangulate` (construction only, no file I/O) and prints one JSON line
+//! `{"seconds": .., "tets": ..}`.
+//!
+//! Input format (shared with bench/drivers/*): little-endian u64 point count, then
+//! `count` triples of little-endian f64 (x, y, z).
+//!
+//! Run: cargo run --release -p tetflip-core --example bench_driver -- FILE [--verify]
+//! `--verify` certifies the result afterwards (not timed) and adds
+//! `"valid": .., "delaunay": ..` to the line.
+use std::io::Read;
+use std::time::Instant;
+use tetflip_core::engine::{triangulate, Options};
+
+fn read_points(path: &str) -> std::io::Result<Vec<[f64; 3]>> {
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)?.read_to_end(&mut bytes)?;
+    let bad = |m: &str| std::io::Error::new(std::io::ErrorKind::InvalidData, m.to_string());
+    if bytes.len() < 8 {
+        return Err(bad("file shorter than its header"));
+    }
+    let n = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
+    if bytes.len() != 8 + 24 * n {
+        return Err(bad("file size does not match its point count"));
+    }
+    let f = |o: usize| f64::from_le_bytes(bytes[o..o + 8].try_into().unwrap());
+    Ok((0..n)
+        .map(|i| {
+            let o = 8 + 24 * i;
+            [f(o), f(o + 8), f(o + 16)]
+        })
+        .collect())
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let verify = args.iter().any(|a| a == "--verify");
+    let Some(path) = args.iter().find(|a| !a.starts_with("--")) else {
+        eprintln!("usage: bench_driver FILE [--verify]");
+        std::process::exit(2);
+    };
+    let points = match read_points(path) {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("bench_driver: {path}: {e}");
+            std::process::exit(2);
+        }
+    };
+    let t0 = Instant::now();
+    let tri = match triangulate(&points, Options::default()) {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("bench_driver: triangulate failed: {e}");
+            std::process::exit(1);
+        }
+    };
+    let seconds = t0.elapsed().as_secs_f64();
+    let mut line = format!("{{\"seconds\": {seconds:.6}, \"tets\": {}", tri.tets.len());
+    if verify {
+        let c = tetflip_core::certificate::certify(&points, &tri.tets);
+        line += &format!(", \"valid\": {}, \"delaunay\": {}", c.valid, c.delaunay);
+    }
+    line.push('}');
+    println!("{line}");
+}

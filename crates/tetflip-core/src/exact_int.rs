@@ -1,0 +1,312 @@
+//! Exact orientation and in-sphere signs in fixed-width integer arithmetic.
+//!
+//! Every finite double is an integer times a power of two. For the points of one
+//! predicate call, take the smallest such power among their non-zero coordinates as
+//! the unit: each coordinate becomes an exact integer, and so does each coordinate
+//! difference. When every difference fits in 62 bits — the usual case, since the
+//! points of a predicate are close together — the determinants are evaluated
+//! exactly with `i128` and a 384-bit two's-complement type:
+//!
+//! | quantity | bound |
+//! |---|---|
+//! | difference `d` | < 2⁶² |
+//! | 2×2 minor, lift `dx² + dy² + dz²` | < 2¹²⁶ |
+//! | 3×3 minor | < 2¹⁹⁰ |
+//! | in-sphere determinant | < 2³¹⁸ |
+//!
+//! Otherwise `None` is returned and the caller uses the adaptive expansions of
+//! [`crate::predicates`]. Both give the same exact sign; this one is just faster,
+//! in particular on exactly degenerate input (grids, co-spherical points), where
+//! adaptive expansions run to their most expensive stage to prove a zero.
+
+use crate::predicates::{Point, Sign};
+
+/// 384-bit two's-complement integer, little-endian limbs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Wide([u64; 6]);
+
+impl Wide {
+    #[inline]
+    fn from_i128(x: i128) -> Wide {
+        let ext = if x < 0 { u64::MAX } else { 0 };
+        Wide([x as u64, (x >> 64) as u64, ext, ext, ext, ext])
+    }
+    #[inline]
+    fn is_negative(&self) -> bool {
+        (self.0[5] as i64) < 0
+    }
+    #[inline]
+    fn is_zero(&self) -> bool {
+        self.0.iter().all(|&l| l == 0)
+    }
+    #[inline]
+    fn add(&self, o: &Wide) -> Wide {
+        let mut r = [0u64; 6];
+        let mut carry = false;
+        for i in 0..6 {
+            let (s1, c1) = self.0[i].overflowing_add(o.0[i]);
+            let (s2, c2) = s1.overflowing_add(carry as u64);
+            r[i] = s2;
+            carry = c1 || c2;
+        }
+        Wide(r)
+    }
+    #[inline]
+    fn neg(&self) -> Wide {
+        let mut r = [0u64; 6];
+        let mut carry = true;
+        for i in 0..6 {
+            let (s, c) = (!self.0[i]).overflowing_add(carry as u64);
+            r[i] = s;
+            carry = c;
+        }
+        Wide(r)
+    }
+    #[inline]
+    fn sub(&self, o: &Wide) -> Wide {
+        self.add(&o.neg())
+    }
+    /// `x · self` for `|x| < 2¹²⁷`, exact while the product fits (the callers' bounds).
+    #[inline]
+    fn mul_i128(&self, x: i128) -> Wide {
+        let neg = (x < 0) != self.is_negative();
+        let m = if self.is_negative() { self.neg() } else { *self };
+        let u = x.unsigned_abs();
+        let (u0, u1) = (u as u64, (u >> 64) as u64);
+        let mut r = [0u64; 6];
+        for (k, &ul) in [u0, u1].iter().enumerate() {
+            if ul == 0 {
+                continue;
+            }
+            let mut carry = 0u128;
+            for i in 0..(6 - k) {
+                let t = (m.0[i] as u128) * (ul as u128) + r[i + k] as u128 + carry;
+                r[i + k] = t as u64;
+                carry = t >> 64;
+            }
+        }
+        let p = Wide(r);
+        if neg {
+            p.neg()
+        } else {
+            p
+        }
+    }
+    #[inline]
+    fn sign(&self) -> Sign {
+        if self.is_negative() {
+            Sign::Negative
+        } else if self.is_zero() {
+            Sign::Zero
+        } else {
+            Sign::Positive
+        }
+    }
+}
+
+/// `x = m · 2^e` with `m` an odd integer of at most 53 bits (`(0, 0)` for zero):
+/// trailing zero bits are moved into the exponent, so that coordinates like those
+/// of a grid become small integers.
+#[inline]
+fn decompose(x: f64) -> (i64, i32) {
+    let b = x.to_bits();
+    let exp = ((b >> 52) & 0x7ff) as i32;
+    let frac = (b & ((1u64 << 52) - 1)) as i64;
+    let (m, e) = if exp == 0 {
+        (frac, -1074)
+    } else {
+        (frac | (1i64 << 52), exp - 1075)
+    };
+    if m == 0 {
+        return (0, 0);
+    }
+    let tz = m.trailing_zeros();
+    let (m, e) = (m >> tz, e + tz as i32);
+    (if (b >> 63) != 0 { -m } else { m }, e)
+}
+
+/// The coordinates of `n` points as integers in a common unit, or `None` if one
+/// does not fit in 127 bits in that unit.
+#[inline]
+fn to_ints<const N: usize>(pts: [&Point; N]) -> Option<[[i128; 3]; N]> {
+    let mut dec = [[(0i64, 0i32); 3]; N];
+    let mut base = i32::MAX;
+    for (k, p) in pts.iter().enumerate() {
+        for j in 0..3 {
+            let (m, e) = decompose(p[j]);
+            dec[k][j] = (m, e);
+            if m != 0 && e < base {
+                base = e;
+            }
+        }
+    }
+    if base == i32::MAX {
+        base = 0;
+    }
+    let mut out = [[0i128; 3]; N];
+    for k in 0..N {
+        for j in 0..3 {
+            let (m, e) = dec[k][j];
+            if m == 0 {
+                continue;
+            }
+            let sh = e - base;
+            if sh > 73 {
+                return None; // 53 + 73 = 126 bits
+            }
+            out[k][j] = (m as i128) << sh;
+        }
+    }
+    Some(out)
+}
+
+const LIMIT: i128 = 1 << 62;
+
+#[inline]
+fn diff(a: &[i128; 3], b: &[i128; 3]) -> Option<[i128; 3]> {
+    let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    if d.iter().all(|x| x.abs() < LIMIT) {
+        Some(d)
+    } else {
+        None
+    }
+}
+
+#[inline]
+fn max_abs<const N: usize>(ds: [&[i128; 3]; N]) -> i128 {
+    ds.iter().flat_map(|d| d.iter()).fold(0, |m, x| m.max(x.abs()))
+}
+
+#[inline]
+fn sign_i128(x: i128) -> Sign {
+    match x.signum() {
+        1 => Sign::Positive,
+        -1 => Sign::Negative,
+        _ => Sign::Zero,
+    }
+}
+
+/// Exact sign of `det[b − a, c − a, d − a]` (the library's [`crate::predicates::orient3d`]).
+pub fn orient3d(a: &Point, b: &Point, c: &Point, d: &Point) -> Option<Sign> {
+    let [pa, pb, pc, pd] = to_ints([a, b, c, d])?;
+    let u = diff(&pb, &pa)?;
+    let v = diff(&pc, &pa)?;
+    let w = diff(&pd, &pa)?;
+    // det = u·(v × w), each term i64·i128 < 2^62 · 2^126.
+    let m0 = v[1] * w[2] - v[2] * w[1];
+    let m1 = v[2] * w[0] - v[0] * w[2];
+    let m2 = v[0] * w[1] - v[1] * w[0];
+    if max_abs([&u, &v, &w]) < 1 << 40 {
+        // det < 6 · 2^120: plain i128.
+        return Some(sign_i128(u[0] * m0 + u[1] * m1 + u[2] * m2));
+    }
+    let det = Wide::from_i128(m0)
+        .mul_i128(u[0])
+        .add(&Wide::from_i128(m1).mul_i128(u[1]))
+        .add(&Wide::from_i128(m2).mul_i128(u[2]));
+    Some(det.sign())
+}
+
+/// Exact in-sphere sign: [`Sign::Positive`] when `e` is strictly inside the
+/// circumsphere of `abcd`, which must be positively oriented (the library's
+/// [`crate::predicates::insphere_oriented`]).
+pub fn insphere_oriented(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) -> Option<Sign> {
+    let [pa, pb, pc, pd, pe] = to_ints([a, b, c, d, e])?;
+    let [ax, ay, az] = diff(&pa, &pe)?;
+    let [bx, by, bz] = diff(&pb, &pe)?;
+    let [cx, cy, cz] = diff(&pc, &pe)?;
+    let [dx, dy, dz] = diff(&pd, &pe)?;
+    let lift = |x: i128, y: i128, z: i128| x * x + y * y + z * z;
+    let (al, bl, cl, dl) = (lift(ax, ay, az), lift(bx, by, bz), lift(cx, cy, cz), lift(dx, dy, dz));
+    let ab = ax * by - bx * ay;
+    let bc = bx * cy - cx * by;
+    let cd = cx * dy - dx * cy;
+    let da = dx * ay - ax * dy;
+    let ac = ax * cy - cx * ay;
+    let bd = bx * dy - dx * by;
+    if max_abs([&[ax, ay, az], &[bx, by, bz], &[cx, cy, cz], &[dx, dy, dz]]) < 1 << 24 {
+        // Lifts < 2^50, 3×3 minors < 2^75, determinant < 2^127: plain i128.
+        let abc = az * bc - bz * ac + cz * ab;
+        let bcd = bz * cd - cz * bd + dz * bc;
+        let cda = cz * da + dz * ac + az * cd;
+        let dab = dz * ab + az * bd + bz * da;
+        let det = (dl * abc - cl * dab) + (bl * cda - al * bcd);
+        return Some(sign_i128(det).flip());
+    }
+    let w = Wide::from_i128;
+    // 3×3 minors, as in the filtered evaluation (predicates::insphere_filtered).
+    let abc = w(bc).mul_i128(az).sub(&w(ac).mul_i128(bz)).add(&w(ab).mul_i128(cz));
+    let bcd = w(cd).mul_i128(bz).sub(&w(bd).mul_i128(cz)).add(&w(bc).mul_i128(dz));
+    let cda = w(da).mul_i128(cz).add(&w(ac).mul_i128(dz)).add(&w(cd).mul_i128(az));
+    let dab = w(ab).mul_i128(dz).add(&w(bd).mul_i128(az)).add(&w(da).mul_i128(bz));
+    let det = abc
+        .mul_i128(dl)
+        .sub(&dab.mul_i128(cl))
+        .add(&cda.mul_i128(bl).sub(&bcd.mul_i128(al)));
+    // det is Shewchuk's in-sphere determinant: positive inside for the opposite
+    // orientation to ours.
+    Some(match det.sign() {
+        Sign::Positive => Sign::Negative,
+        Sign::Negative => Sign::Positive,
+        Sign::Zero => Sign::Zero,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::predicates;
+    use crate::rng::Rng;
+
+    #[test]
+    fn wide_arithmetic() {
+        let a = Wide::from_i128(-5);
+        assert_eq!(a.mul_i128(3), Wide::from_i128(-15));
+        assert_eq!(a.mul_i128(-3), Wide::from_i128(15));
+        let big = Wide::from_i128(i128::MAX).mul_i128(i128::MAX); // ~2^254
+        assert!(!big.is_negative());
+        assert_eq!(big.sub(&big), Wide::from_i128(0));
+        assert!(big.neg().is_negative());
+        assert_eq!(big.neg().add(&big).sign(), Sign::Zero);
+    }
+
+    #[test]
+    fn agrees_with_adaptive_expansions() {
+        let mut rng = Rng::new(7);
+        let mut used = 0;
+        for i in 0..200_000 {
+            let mode = i % 4;
+            let mut pt = || -> Point {
+                let p = [rng.uniform(), rng.uniform(), rng.uniform()];
+                match mode {
+                    0 => p.map(|x| (x * 16.0).round() / 16.0), // lattice: exact zeros
+                    1 => {
+                        // on a sphere: near-degenerate
+                        let l = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+                        p.map(|x| x / l)
+                    }
+                    2 => p.map(|x| x * 1e-3 + 0.5), // clustered
+                    _ => p,
+                }
+            };
+            let (a, b, c, d, e) = (pt(), pt(), pt(), pt(), pt());
+            let o = predicates::orient3d(&a, &b, &c, &d);
+            if let Some(s) = orient3d(&a, &b, &c, &d) {
+                assert_eq!(s, o);
+            }
+            let (a, b) = if o == Sign::Negative { (b, a) } else { (a, b) };
+            if o != Sign::Zero {
+                if let Some(s) = insphere_oriented(&a, &b, &c, &d, &e) {
+                    used += 1;
+                    assert_eq!(s, predicates::insphere_oriented(&a, &b, &c, &d, &e), "case {i}");
+                }
+            }
+        }
+        assert!(used > 100_000, "integer path used {used} times");
+        // Too wide a spread of magnitudes falls back.
+        assert_eq!(
+            orient3d(&[1.0, 0.0, 0.0], &[1e-30, 0.0, 0.0], &[0.0, 1.0, 0.0], &[0.0, 0.0, 1.0]),
+            None
+        );
+    }
+}
