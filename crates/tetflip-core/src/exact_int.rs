@@ -19,6 +19,9 @@
 //! in particular on exactly degenerate input (grids, co-spherical points), where
 //! adaptive expansions run to their most expensive stage to prove a zero.
 
+// Limb loops index several arrays in step.
+#![allow(clippy::needless_range_loop)]
+
 use crate::predicates::{Point, Sign};
 
 /// 384-bit two's-complement integer, little-endian limbs.
