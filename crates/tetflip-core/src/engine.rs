@@ -172,6 +172,7 @@ impl Delaunay {
             point: points[i],
         })?;
         let scale = scale_of(&pts, &scaled);
+        drop(pts);
         if points.is_empty() {
             return Err(Error::TooFewPoints { distinct: 0 });
         }
@@ -557,32 +558,47 @@ impl Delaunay {
         let dups = vertex_of.iter().enumerate().filter(|(i, &v)| *i as u32 != v).count();
         let input_of = rep;
         let (mut tv, mut tn) = self.mesh.into_arrays();
-        // New index of every real tetrahedron slot; ghosts and dead slots get NONE.
-        let mut k = 0u32;
-        let mut new_index = vec![NONE; tv.len()];
+        let slots = tv.len();
+        // Rank structure: bit t set for every real tetrahedron; its new index is the
+        // number of real tetrahedra before it (1 bit + 1/16 word per slot, instead of
+        // a full index map).
+        let nblocks = slots.div_ceil(64);
+        let mut bits = vec![0u64; nblocks];
         for (t, v) in tv.iter().enumerate() {
             if v[0] != NONE && !v.contains(&GHOST) {
-                new_index[t] = k;
-                k += 1;
+                bits[t / 64] |= 1 << (t % 64);
             }
         }
+        let mut prefix = vec![0u32; nblocks + 1];
+        for b in 0..nblocks {
+            prefix[b + 1] = prefix[b] + bits[b].count_ones();
+        }
+        let w = prefix[nblocks] as usize;
+        let rank = |u: usize| -> u32 {
+            let (b, o) = (u / 64, u % 64);
+            if (bits[b] >> o) & 1 == 0 {
+                NONE
+            } else {
+                prefix[b] + (bits[b] & ((1u64 << o) - 1)).count_ones()
+            }
+        };
+        // Compact in place: slot t moves to rank(t) <= t.
         let mut nbfc = 0;
-        let mut w = 0;
-        for t in 0..tv.len() {
-            if new_index[t] == NONE {
+        for t in 0..slots {
+            let k = rank(t);
+            if k == NONE {
                 continue;
             }
             let v = tv[t];
             let r = tn[t];
-            tv[w] = v.map(|x| input_of[x as usize]);
-            tn[w] = r.map(|x| {
-                let u = new_index[(x >> 2) as usize];
+            tv[k as usize] = v.map(|x| input_of[x as usize]);
+            tn[k as usize] = r.map(|x| {
+                let u = rank((x >> 2) as usize);
                 if u == NONE {
                     nbfc += 1;
                 }
                 u
             });
-            w += 1;
         }
         tv.truncate(w);
         tn.truncate(w);
