@@ -29,10 +29,19 @@ fn main() {
         _ => panic!("family?"),
     };
     let t0 = Instant::now();
-    let d = Delaunay::new(&pts, Options::default()).unwrap();
+    let tri = if args.iter().any(|a| a == "--flips") {
+        let t = tetflip_core::flip_insertion::triangulate(&pts, Options::default()).unwrap();
+        println!(
+            "flips: lop {} ltp {} ntf {} sweep {}",
+            t.stats.lop, t.stats.ltp, t.stats.ntf, t.stats.nsweep
+        );
+        t
+    } else {
+        let d = Delaunay::new(&pts, Options::default()).unwrap();
+        println!("{:?}", d.counters);
+        d.into_triangulation()
+    };
     let build = t0.elapsed().as_secs_f64();
-    println!("{:?}", d.counters);
-    let tri = d.into_triangulation();
     println!("{fam} n={} tets={} build={build:.3}s", pts.len(), tri.tets.len());
     if args.iter().any(|a| a == "--verify") {
         let t1 = Instant::now();

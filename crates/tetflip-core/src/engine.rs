@@ -157,34 +157,13 @@ fn edge_key(a: u32, b: u32) -> u64 {
 impl Delaunay {
     /// Triangulate `points` (Delaunay, exact). Duplicates are merged.
     pub fn new(points: &[Point], opts: Options) -> Result<Delaunay, Error> {
-        if points.len() > i32::MAX as usize - 2 {
-            return Err(Error::TooManyPoints { count: points.len() });
-        }
-        if let Some(i) = points.iter().position(|p| !p.iter().all(|x| x.is_finite())) {
-            return Err(Error::NonFinite {
-                index: i,
-                point: points[i],
-            });
-        }
-        let pts: Vec<Point> = points.iter().map(|p| [p[0] + 0.0, p[1] + 0.0, p[2] + 0.0]).collect();
-        let scaled = exact_scaled(&pts).map_err(|i| Error::DynamicRange {
-            index: i,
-            point: points[i],
-        })?;
-        let scale = scale_of(&pts, &scaled);
-        drop(pts);
-        if points.is_empty() {
-            return Err(Error::TooFewPoints { distinct: 0 });
-        }
-        let order = spatial_sort::brio_order(&scaled, opts.seed);
+        let Prepared {
+            ranked,
+            input_of: order,
+            vertex_of,
+            scale,
+        } = prepare(points, opts.seed)?;
         let n = points.len();
-        let mut vertex_of = vec![0u32; n];
-        for (v, &i) in order.iter().enumerate() {
-            vertex_of[i as usize] = v as u32;
-        }
-        // Vertex v of the mesh is the v-th point inserted.
-        let ranked: Vec<Point> = order.iter().map(|&i| scaled[i as usize]).collect();
-        drop(scaled);
         let mut d = Delaunay {
             mesh: Mesh::new(ranked),
             scale,
@@ -216,48 +195,7 @@ impl Delaunay {
     /// The first tetrahedron: the first four affinely independent points of `order`,
     /// closed by four ghosts.
     fn start(&mut self) -> Result<[u32; 4], Error> {
-        let order: Vec<u32> = (0..self.mesh.points.len() as u32).collect();
-        let p = |i: u32| self.mesh.points[i as usize];
-        let a = order[0];
-        let mut distinct = 1;
-        let b = order.iter().copied().find(|&i| p(i) != p(a));
-        let Some(b) = b else {
-            return Err(Error::TooFewPoints { distinct });
-        };
-        distinct += 1;
-        let c = order
-            .iter()
-            .copied()
-            .find(|&i| !crate::predicates::collinear(&p(a), &p(b), &p(i)));
-        let Some(c) = c else {
-            return Err(if count_distinct(&self.mesh.points) < 4 {
-                Error::TooFewPoints {
-                    distinct: count_distinct(&self.mesh.points),
-                }
-            } else {
-                Error::Collinear
-            });
-        };
-        distinct += 1;
-        let d = order
-            .iter()
-            .copied()
-            .find(|&i| orient3d(&p(a), &p(b), &p(c), &p(i)) != Sign::Zero);
-        let Some(d) = d else {
-            let k = count_distinct(&self.mesh.points);
-            return Err(if k < 4 {
-                Error::TooFewPoints {
-                    distinct: k.max(distinct),
-                }
-            } else {
-                Error::Coplanar
-            });
-        };
-        let first = if orient3d(&p(a), &p(b), &p(c), &p(d)) == Sign::Positive {
-            [a, b, c, d]
-        } else {
-            [a, b, d, c]
-        };
+        let first = independent_four(&self.mesh.points)?;
         let t = self.mesh.add_tet(first);
         for f in 0..4 {
             let [x, y, z] = self.mesh.face(t, f);
@@ -638,6 +576,84 @@ impl Delaunay {
     pub fn scale(&self) -> f64 {
         self.scale
     }
+}
+
+/// Points ready for insertion: checked, scaled into the exact range, in BRIO
+/// order (`ranked[v]` is vertex `v`, input point `input_of[v]`; `vertex_of[i]` the
+/// vertex of input point `i`).
+pub(crate) struct Prepared {
+    pub ranked: Vec<Point>,
+    pub input_of: Vec<u32>,
+    pub vertex_of: Vec<u32>,
+    pub scale: f64,
+}
+
+/// Check, scale and order the input (shared by both insertion engines).
+pub(crate) fn prepare(points: &[Point], seed: u64) -> Result<Prepared, Error> {
+    if points.len() > i32::MAX as usize - 2 {
+        return Err(Error::TooManyPoints { count: points.len() });
+    }
+    if let Some(i) = points.iter().position(|p| !p.iter().all(|x| x.is_finite())) {
+        return Err(Error::NonFinite {
+            index: i,
+            point: points[i],
+        });
+    }
+    if points.is_empty() {
+        return Err(Error::TooFewPoints { distinct: 0 });
+    }
+    let pts: Vec<Point> = points.iter().map(|p| [p[0] + 0.0, p[1] + 0.0, p[2] + 0.0]).collect();
+    let scaled = exact_scaled(&pts).map_err(|i| Error::DynamicRange {
+        index: i,
+        point: points[i],
+    })?;
+    let scale = scale_of(&pts, &scaled);
+    drop(pts);
+    let order = spatial_sort::brio_order(&scaled, seed);
+    let mut vertex_of = vec![0u32; points.len()];
+    for (v, &i) in order.iter().enumerate() {
+        vertex_of[i as usize] = v as u32;
+    }
+    // Vertex v of the mesh is the v-th point inserted.
+    let ranked: Vec<Point> = order.iter().map(|&i| scaled[i as usize]).collect();
+    Ok(Prepared {
+        ranked,
+        input_of: order,
+        vertex_of,
+        scale,
+    })
+}
+
+/// The first four affinely independent points (in order), positively oriented,
+/// or the error saying why there are none.
+pub(crate) fn independent_four(points: &[Point]) -> Result<[u32; 4], Error> {
+    let p = |i: u32| &points[i as usize];
+    let n = points.len() as u32;
+    let a = 0;
+    let Some(b) = (0..n).find(|&i| p(i) != p(a)) else {
+        return Err(Error::TooFewPoints { distinct: 1 });
+    };
+    let Some(c) = (0..n).find(|&i| !crate::predicates::collinear(p(a), p(b), p(i))) else {
+        let k = count_distinct(points);
+        return Err(if k < 4 {
+            Error::TooFewPoints { distinct: k }
+        } else {
+            Error::Collinear
+        });
+    };
+    let Some(d) = (0..n).find(|&i| orient3d(p(a), p(b), p(c), p(i)) != Sign::Zero) else {
+        let k = count_distinct(points);
+        return Err(if k < 4 {
+            Error::TooFewPoints { distinct: k }
+        } else {
+            Error::Coplanar
+        });
+    };
+    Ok(if orient3d(p(a), p(b), p(c), p(d)) == Sign::Positive {
+        [a, b, c, d]
+    } else {
+        [a, b, d, c]
+    })
 }
 
 /// The factor that took `orig` to `scaled` (a power of two; 1 if all zero).

@@ -14,9 +14,6 @@
 //! | [`Mesh::flip22`] | `abcd, abce`, `abd`,`abe` on the hull | `acde, bcde` | Fig. 6(i), Def. 5(i) |
 //! | [`Mesh::flip44`] | `abcd, abce, abdf, abef` | `acde, bcde, adef, bdef` | Def. 5(ii) |
 
-// Small fixed arrays indexed in parallel (faces × targets): index loops read best.
-#![allow(clippy::needless_range_loop)]
-
 use crate::mesh::{face_key, pack, unpack, Mesh, TetId, FACE_VERTS, NONE};
 use crate::predicates::{orient3d, Sign};
 
@@ -29,145 +26,190 @@ pub enum FlipError {
     Mismatch,
 }
 
-/// The tetrahedra a flip created (at most four), positively oriented.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// The tetrahedra a flip created, positively oriented (inline up to four).
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Flipped {
-    tets: [TetId; 4],
+    small: [TetId; 4],
     len: u8,
+    large: Vec<TetId>,
 }
 
 impl Flipped {
     /// The new tetrahedra.
     #[inline]
     pub fn tets(&self) -> &[TetId] {
-        &self.tets[..self.len as usize]
+        if self.large.is_empty() {
+            &self.small[..self.len as usize]
+        } else {
+            &self.large
+        }
+    }
+    fn push(&mut self, t: TetId) {
+        if self.large.is_empty() && (self.len as usize) < 4 {
+            self.small[self.len as usize] = t;
+            self.len += 1;
+        } else {
+            if self.large.is_empty() {
+                self.large.extend_from_slice(&self.small[..self.len as usize]);
+            }
+            self.large.push(t);
+        }
     }
 }
 
-const MAX_OLD: usize = 4;
-const MAX_NEW: usize = 4;
+/// One face in the matching of [`Mesh::retriangulate`]: an old boundary face
+/// (`new == false`: `a` = outside reference, `b` = old apex) or a face of a new
+/// tetrahedron (`a` = `k << 2 | f`).
+#[derive(Clone, Copy, Debug)]
+struct Side {
+    key: [u32; 3],
+    new: bool,
+    a: u32,
+    b: u32,
+}
+
+/// Reusable buffers of the flip kernel (no allocation per flip once warm).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct FlipScratch {
+    nv: Vec<[u32; 4]>,
+    sides: Vec<Side>,
+    old_sorted: Vec<TetId>,
+    // Per new face: (kind, value) — kind BOUNDARY: value is the outside reference
+    // (or NONE for a kept hull face); INTERNAL: the partner as `m << 2 | g`; HULL.
+    target: Vec<[(u8, u32); 4]>,
+    old_hull: Vec<[u32; 3]>,
+    new_hull: Vec<[u32; 3]>,
+}
+
+const BOUNDARY: u8 = 0;
+const INTERNAL: u8 = 1;
+const HULL: u8 = 2;
 
 impl Mesh {
     /// Replace the tetrahedra `old` by tetrahedra with the vertex sets `new`, which must
-    /// triangulate the same polyhedron. Vertex order in `new` is free: each is oriented
-    /// positively here. Exact: refuses (and changes nothing) if a new tetrahedron is flat
-    /// or if the new faces do not match the old boundary one for one.
+    /// triangulate the same polyhedron: any flip (2-3, 3-2, 2-2, 4-4) and any split of a
+    /// tetrahedron, face or edge by a new vertex (1-4, 1-3 on the hull, 2-6, n-2n).
+    /// Vertex order in `new` is free: each is oriented positively here. Exact, and
+    /// checked before anything changes: every new tetrahedron is non-degenerate, every
+    /// new face is either shared with exactly one other new tetrahedron (apexes on
+    /// opposite sides) or is an old boundary face with the new tetrahedron on the old
+    /// side; faces left over on either side must all be hull faces, each co-planar with
+    /// one on the other side (the hull is re-triangulated only within its planes).
     pub fn retriangulate(&mut self, old: &[TetId], new: &[[u32; 4]]) -> Result<Flipped, FlipError> {
-        assert!(old.len() <= MAX_OLD && new.len() <= MAX_NEW);
+        let mut s = std::mem::take(&mut self.scratch);
+        let r = self.retriangulate_in(&mut s, old, new);
+        self.scratch = s;
+        r
+    }
+
+    fn retriangulate_in(&mut self, s: &mut FlipScratch, old: &[TetId], new: &[[u32; 4]]) -> Result<Flipped, FlipError> {
         // Orient the new tetrahedra.
-        let mut nv = [[0u32; 4]; MAX_NEW];
-        for (k, q) in new.iter().enumerate() {
+        s.nv.clear();
+        for q in new {
             let p = |i: usize| &self.points[q[i] as usize];
-            nv[k] = match orient3d(p(0), p(1), p(2), p(3)) {
+            s.nv.push(match orient3d(p(0), p(1), p(2), p(3)) {
                 Sign::Positive => *q,
                 Sign::Negative => [q[0], q[1], q[3], q[2]],
                 Sign::Zero => return Err(FlipError::Degenerate),
-            };
+            });
         }
-        let nv = &nv[..new.len()];
-        // Boundary of the old region: faces whose neighbour is not in `old`, with the
-        // outside reference and the old apex (which fixes the side the region is on).
-        let mut bkey = [[0u32; 3]; 4 * MAX_OLD];
-        let mut bext = [NONE; 4 * MAX_OLD];
-        let mut bapex = [0u32; 4 * MAX_OLD];
-        let mut nb = 0;
+        s.old_sorted.clear();
+        s.old_sorted.extend_from_slice(old);
+        s.old_sorted.sort_unstable();
+        // Every old boundary face and every new face, sorted by vertex set.
+        s.sides.clear();
         for &t in old {
             for f in 0..4 {
                 let r = self.nbr_ref(t, f);
-                let inside = r != NONE && old.contains(&(r >> 2));
-                if !inside {
-                    bkey[nb] = face_key(self.face(t, f));
-                    bext[nb] = r;
-                    bapex[nb] = self.tet(t)[f];
-                    nb += 1;
+                if r == NONE || s.old_sorted.binary_search(&(r >> 2)).is_err() {
+                    s.sides.push(Side {
+                        key: face_key(self.face(t, f)),
+                        new: false,
+                        a: r,
+                        b: self.tet(t)[f],
+                    });
                 }
             }
         }
-        let face_of = |q: &[u32; 4], f: usize| {
-            let [i, j, l] = FACE_VERTS[f];
-            [q[i], q[j], q[l]]
-        };
-        let side = |fc: [u32; 3], v: u32| {
-            let p = &self.points;
+        for (k, q) in s.nv.iter().enumerate() {
+            for (f, &[i, j, l]) in FACE_VERTS.iter().enumerate() {
+                s.sides.push(Side {
+                    key: face_key([q[i], q[j], q[l]]),
+                    new: true,
+                    a: ((k as u32) << 2) | f as u32,
+                    b: 0,
+                });
+            }
+        }
+        s.sides.sort_unstable_by_key(|x| (x.key, x.new));
+        let side = |pts: &[crate::predicates::Point], fc: [u32; 3], v: u32| {
             orient3d(
-                &p[fc[0] as usize],
-                &p[fc[1] as usize],
-                &p[fc[2] as usize],
-                &p[v as usize],
+                &pts[fc[0] as usize],
+                &pts[fc[1] as usize],
+                &pts[fc[2] as usize],
+                &pts[v as usize],
             )
         };
-        // Match every new face with an old boundary face (same side as before) or with
-        // exactly one other new face (apexes on opposite sides). Together with positive
-        // orientation this makes the new tetrahedra a valid triangulation of the region.
-        const FREE: u32 = u32::MAX - 1;
-        let mut target = [[FREE; 4]; MAX_NEW]; // boundary slot, or 0x8000_0000 | (m << 2 | g)
-        const HULL: u32 = u32::MAX - 2;
-        let mut used = [false; 4 * MAX_OLD];
-        let mut new_hull = [[0u32; 3]; 4];
-        let mut n_new_hull = 0;
-        for k in 0..nv.len() {
-            for f in 0..4 {
-                let fc = face_of(&nv[k], f);
-                let key = face_key(fc);
-                if let Some(s) = (0..nb).find(|&s| !used[s] && bkey[s] == key) {
-                    if side(fc, bapex[s]) != Sign::Positive {
+        let new_face = |nv: &[[u32; 4]], a: u32| {
+            let q = nv[(a >> 2) as usize];
+            let [i, j, l] = FACE_VERTS[(a & 3) as usize];
+            [q[i], q[j], q[l]]
+        };
+        s.target.clear();
+        s.target.resize(s.nv.len(), [(BOUNDARY, NONE); 4]);
+        s.old_hull.clear();
+        s.new_hull.clear();
+        let mut i = 0;
+        while i < s.sides.len() {
+            let mut j = i + 1;
+            while j < s.sides.len() && s.sides[j].key == s.sides[i].key {
+                j += 1;
+            }
+            match &s.sides[i..j] {
+                [o] if !o.new => {
+                    // An old face not re-created: it must leave the hull.
+                    if o.a != NONE {
                         return Err(FlipError::Mismatch);
                     }
-                    used[s] = true;
-                    target[k][f] = s as u32;
-                } else {
-                    let mut partner = None;
-                    for m in (0..nv.len()).filter(|&m| m != k) {
-                        for g in 0..4 {
-                            if face_key(face_of(&nv[m], g)) == key {
-                                if partner.is_some() {
-                                    return Err(FlipError::Mismatch);
-                                }
-                                partner = Some((m, g));
-                            }
-                        }
-                    }
-                    match partner {
-                        Some((m, g)) => {
-                            if side(fc, nv[m][g]) != Sign::Negative {
-                                return Err(FlipError::Mismatch);
-                            }
-                            target[k][f] = 0x8000_0000 | ((m as u32) << 2) | g as u32;
-                        }
-                        None => {
-                            // A new hull face (the 2-2 swap re-triangulates a planar
-                            // piece of the hull); checked below.
-                            if n_new_hull == new_hull.len() {
-                                return Err(FlipError::Mismatch);
-                            }
-                            target[k][f] = HULL;
-                            new_hull[n_new_hull] = fc;
-                            n_new_hull += 1;
-                        }
-                    }
+                    s.old_hull.push(o.key);
                 }
+                [n] => {
+                    s.target[(n.a >> 2) as usize][(n.a & 3) as usize] = (HULL, NONE);
+                    s.new_hull.push(new_face(&s.nv, n.a));
+                }
+                [o, n] if !o.new && n.new => {
+                    if side(&self.points, new_face(&s.nv, n.a), o.b) != Sign::Positive {
+                        return Err(FlipError::Mismatch);
+                    }
+                    s.target[(n.a >> 2) as usize][(n.a & 3) as usize] = (BOUNDARY, o.a);
+                    // A hull face kept on the hull.
+                }
+                [m, n] if m.new && n.new => {
+                    let apex = s.nv[(n.a >> 2) as usize][(n.a & 3) as usize];
+                    if (m.a >> 2) == (n.a >> 2) || side(&self.points, new_face(&s.nv, m.a), apex) != Sign::Negative {
+                        return Err(FlipError::Mismatch);
+                    }
+                    s.target[(m.a >> 2) as usize][(m.a & 3) as usize] = (INTERNAL, n.a);
+                    s.target[(n.a >> 2) as usize][(n.a & 3) as usize] = (INTERNAL, m.a);
+                }
+                _ => return Err(FlipError::Mismatch),
             }
+            i = j;
         }
-        // Old boundary faces left unmatched must be hull faces, and together with the
-        // new hull faces lie in one plane: the hull then changes only by a re-triangulation
-        // of a planar polygon (Definition 5(i)).
-        let mut plane: Option<[u32; 3]> = None;
-        let mut n_old_hull = 0;
-        for s in (0..nb).filter(|&s| !used[s]) {
-            if bext[s] != NONE {
-                return Err(FlipError::Mismatch);
-            }
-            n_old_hull += 1;
-            plane.get_or_insert(bkey[s]);
-        }
-        if n_old_hull != n_new_hull {
-            return Err(FlipError::Mismatch);
-        }
-        if let Some(pl) = plane {
-            let flat = |v: u32| side(pl, v) == Sign::Zero;
-            let old_flat = (0..nb).filter(|&s| !used[s]).all(|s| bkey[s].iter().all(|&v| flat(v)));
-            let new_flat = new_hull[..n_new_hull].iter().all(|fc| fc.iter().all(|&v| flat(v)));
-            if !old_flat || !new_flat {
+        // Hull faces may only be exchanged for co-planar ones.
+        let coplanar = |pts: &[crate::predicates::Point], pl: &[u32; 3], fc: &[u32; 3]| {
+            fc.iter().all(|&v| side(pts, *pl, v) == Sign::Zero)
+        };
+        if s.old_hull.len() + s.new_hull.len() > 0 {
+            let ok_new = s
+                .new_hull
+                .iter()
+                .all(|fc| s.old_hull.iter().any(|pl| coplanar(&self.points, pl, fc)));
+            let ok_old = s
+                .old_hull
+                .iter()
+                .all(|pl| s.new_hull.iter().any(|fc| coplanar(&self.points, pl, fc)));
+            if !ok_new || !ok_old {
                 return Err(FlipError::Mismatch);
             }
         }
@@ -176,27 +218,26 @@ impl Mesh {
             self.remove_tet(t);
         }
         let mut out = Flipped {
-            tets: [NONE; 4],
-            len: nv.len() as u8,
+            small: [NONE; 4],
+            len: 0,
+            large: Vec::new(),
         };
-        for (k, q) in nv.iter().enumerate() {
-            out.tets[k] = self.add_tet(*q);
+        for q in &s.nv {
+            let t = self.add_tet(*q);
+            out.push(t);
         }
-        for k in 0..nv.len() {
-            let t = out.tets[k];
+        let ids = out.tets();
+        for (k, &t) in ids.iter().enumerate() {
             for f in 0..4 {
-                let s = target[k][f];
-                if s == HULL {
-                    self.set_nbr_ref(t, f, NONE);
-                } else if s & 0x8000_0000 != 0 {
-                    let (m, g) = (((s >> 2) & 0xff) as usize, (s & 3) as usize);
-                    self.link(t, f, out.tets[m], g);
-                } else {
-                    let r = bext[s as usize];
-                    self.set_nbr_ref(t, f, r);
-                    if r != NONE {
-                        let (u, g) = unpack(r);
-                        self.set_nbr_ref(u, g, pack(t, f));
+                match s.target[k][f] {
+                    (HULL, _) => self.set_nbr_ref(t, f, NONE),
+                    (INTERNAL, x) => self.set_nbr_ref(t, f, pack(ids[(x >> 2) as usize], (x & 3) as usize)),
+                    (_, x) => {
+                        self.set_nbr_ref(t, f, x);
+                        if x != NONE {
+                            let (u, g) = unpack(x);
+                            self.set_nbr_ref(u, g, pack(t, f));
+                        }
                     }
                 }
             }

@@ -25,6 +25,7 @@ pub mod criteria;
 pub mod engine;
 mod error;
 mod exact_int;
+pub mod flip_insertion;
 pub mod flips;
 pub mod hash;
 pub mod mesh;

@@ -114,6 +114,8 @@ pub struct Mesh {
     tn: Vec<[u32; 4]>,
     free: Vec<TetId>,
     live: usize,
+    /// Buffers of the flip kernel.
+    pub(crate) scratch: crate::flips::FlipScratch,
 }
 
 impl Mesh {

@@ -120,6 +120,8 @@ pub struct Trsph {
     recheck: Vec<[u32; 3]>,
     /// Creation order of faces while building T_I (TRSPH2/3): the paper's FC array.
     births: Option<FastMap<[u32; 3], u32>>,
+    /// A tetrahedron created by the latest flip (a start for point location).
+    pub last_created: TetId,
 }
 
 impl Trsph {
@@ -146,9 +148,37 @@ impl Trsph {
             scratch_keys: Vec::new(),
             recheck: Vec::new(),
             births: None,
+            last_created: t,
         };
         s.note_hull_tet(t);
         s
+    }
+
+    /// Start from the tetrahedron `first` (positively oriented) of `points`.
+    pub fn with_first(points: Vec<Point>, first: [u32; 4], criterion: Criterion) -> Trsph {
+        let mut s = Trsph::from_mesh(Mesh::new(points), criterion);
+        let t = s.mesh.add_tet(first);
+        s.note_hull_tet(t);
+        s.last_created = t;
+        s
+    }
+
+    /// Put face `f` of `t` on S if it is interior and not there yet.
+    pub fn push_face(&mut self, t: TetId, f: usize) {
+        if self.mesh.nbr_ref(t, f) != NONE {
+            let key = face_key(self.mesh.face(t, f));
+            self.stack.push(key, t, f);
+        }
+    }
+
+    /// Tell the hull bookkeeping about tetrahedra created outside the flip loop.
+    pub fn note_new_tets(&mut self, tets: &[TetId]) {
+        for &t in tets {
+            self.note_hull_tet(t);
+        }
+        if let Some(&t) = tets.first() {
+            self.last_created = t;
+        }
     }
 
     /// Continue from an existing mesh (used to improve a given triangulation).
@@ -165,6 +195,7 @@ impl Trsph {
             scratch_keys: Vec::new(),
             recheck: Vec::new(),
             births: None,
+            last_created: 0,
         };
         let ids: Vec<TetId> = s.mesh.tet_ids().collect();
         for t in ids {
@@ -233,6 +264,9 @@ impl Trsph {
         self.hull_tets.truncate(w);
         let mut new = std::mem::take(&mut self.scratch_tets);
         self.mesh.cone_over_hull(&visible, p, &mut new);
+        if let Some(&t) = new.first() {
+            self.last_created = t;
+        }
         for (k, &nt) in new.iter().enumerate() {
             self.note_hull_tet(nt);
             if let Some(b) = &mut self.births {
@@ -343,6 +377,7 @@ impl Trsph {
             for &t in flipped.tets() {
                 self.note_hull_tet(t);
             }
+            self.last_created = flipped.tets()[0];
             // (D)
             let mut faces = std::mem::take(&mut self.recheck);
             faces_to_recheck(&cfg, &mut faces);

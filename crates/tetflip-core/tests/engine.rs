@@ -191,3 +191,49 @@ fn bad_input_errors() {
 fn fast_err(p: &[Point]) -> Error {
     engine::triangulate(p, Options::default()).unwrap_err()
 }
+
+#[test]
+fn flip_insertion_is_certified_and_agrees_with_cavities() {
+    use tetflip_core::flip_insertion;
+    let sets: Vec<(&str, Vec<Point>)> = vec![
+        ("uniform", problems::uniform(8_000, 1)),
+        ("grid", problems::grid(12, 12, 12)),
+        ("sphere", sphere(2_000, 2)),
+        ("co-spherical", problems::cospherical_integer(45)),
+        ("layers", problems::layers(10, 200, 3)),
+        ("P12", problems::p12(200)),
+        (
+            "duplicates",
+            problems::with_duplicates(&problems::uniform(1_000, 4), 0.2, 5),
+        ),
+    ];
+    for (name, pts) in sets {
+        let t = flip_insertion::triangulate(&pts, Options::default()).unwrap();
+        let c = certify(&pts, &t.tets);
+        assert!(
+            c.valid && c.delaunay,
+            "{name}: {:?} nlo {}",
+            c.errors,
+            c.non_locally_optimal
+        );
+        if name == "uniform" || name == "sphere" {
+            assert_eq!(as_sets(&t.tets), as_sets(&fast(&pts).tets), "{name}");
+        }
+        if name == "duplicates" {
+            assert_eq!(t.stats.n_duplicates, 200);
+            for (i, v) in t.duplicates() {
+                assert!(v < i && pts[i as usize] == pts[v as usize]);
+            }
+        }
+    }
+    for seed in 0..60u64 {
+        let mut pts = problems::uniform(20 + seed as usize, seed);
+        if seed % 2 == 0 {
+            pts.iter_mut().for_each(|p| *p = p.map(|x| (x * 3.0).round()));
+        }
+        if let Ok(t) = flip_insertion::triangulate(&pts, Options { seed }) {
+            let c = certify(&pts, &t.tets);
+            assert!(c.valid && c.delaunay, "seed {seed}: {:?}", c.errors);
+        }
+    }
+}
