@@ -1,0 +1,25 @@
+"""The docstring examples run, and every public name has a docstring."""
+
+import doctest
+import inspect
+
+import tetflip
+import tetflip._delaunay
+import tetflip.interpolate
+
+
+def test_docstring_examples():
+    for mod in (tetflip._delaunay, tetflip.interpolate):
+        res = doctest.testmod(mod)
+        assert res.failed == 0 and res.attempted > 0
+
+
+def test_public_names_documented():
+    names = [getattr(tetflip, n) for n in tetflip.__all__ if n != "__version__"]
+    names += [tetflip.interpolate.LinearNDInterpolator, tetflip.interpolate.griddata]
+    for obj in names:
+        assert inspect.getdoc(obj), obj
+        if inspect.isclass(obj):
+            for name, member in vars(obj).items():
+                if not name.startswith("_"):
+                    assert inspect.getdoc(member), f"{obj.__name__}.{name}"

@@ -1,0 +1,98 @@
+"""Bad input raises the documented exceptions, never crashes."""
+
+import numpy as np
+import pytest
+
+import tetflip
+
+GOOD = np.random.default_rng(41).random((20, 3))
+
+
+@pytest.mark.parametrize(
+    "points",
+    [
+        np.zeros((0, 3)),  # empty
+        [],
+        GOOD[:, :2],  # (n, 2)
+        np.c_[GOOD, GOOD[:, :1]],  # (n, 4)
+        GOOD.ravel(),  # 1-D
+        GOOD[None],  # 3-D array
+        GOOD.astype(complex),
+        np.array([["a", "b", "c"]] * 5),
+        [[0, 0, 0], [1, 0], [0, 1, 0], [0, 0, 1]],  # ragged
+        5.0,
+    ],
+    ids=["empty", "empty-list", "n2", "n4", "1d", "3d", "complex", "strings", "ragged", "scalar"],
+)
+def test_bad_shapes_raise_value_error(points):
+    with pytest.raises(ValueError):
+        tetflip.Delaunay(points)
+    with pytest.raises(ValueError):
+        tetflip.triangulate(points)
+
+
+def _with(value, where=(3, 1)):
+    p = GOOD.copy()
+    p[where] = value
+    return p
+
+
+@pytest.mark.parametrize(
+    "points, match",
+    [
+        (_with(np.nan), "non-finite"),
+        (_with(np.inf), "non-finite"),
+        (_with(-np.inf), "non-finite"),
+        (GOOD[:3], "at least 4"),
+        (np.vstack([GOOD[:3], GOOD[:3]]), "at least 4"),
+        (np.c_[GOOD[:, :2], np.zeros(20)], "co-planar"),
+        (np.c_[np.round(GOOD[:, :2] * 8) / 8, np.round(GOOD[:, :2] * 8) / 8 @ [1.0, 2.0]], "co-planar"),
+        (np.outer(np.arange(10.0), [1.0, 2.0, 3.0]), "collinear"),
+    ],
+    ids=["nan", "inf", "-inf", "three", "dups-of-three", "plane-z0", "plane", "line"],
+)
+def test_degenerate_raise_triangulation_error(points, match):
+    for make in (tetflip.Delaunay, tetflip.triangulate):
+        with pytest.raises(tetflip.TriangulationError, match=match):
+            make(points)
+    assert issubclass(tetflip.TriangulationError, ValueError)
+    with pytest.raises(ValueError):
+        tetflip.interpolate.LinearNDInterpolator(points, np.zeros(len(points)))
+
+
+def test_bad_options():
+    with pytest.raises(ValueError, match="algorithm"):
+        tetflip.triangulate(GOOD, algorithm="qhull")
+    with pytest.raises(ValueError, match="criterion"):
+        tetflip.triangulate(GOOD, criterion="volume")
+    t = tetflip.triangulate(GOOD)
+    with pytest.raises(ValueError):
+        t.improve("volume")
+
+
+def test_bad_queries():
+    t = tetflip.Delaunay(GOOD)
+    for xi in [np.zeros((5, 2)), np.zeros(4), 1.0, [["x", "y", "z"]]]:
+        with pytest.raises(ValueError):
+            t.find_simplex(xi)
+    with pytest.raises(ValueError):
+        t.lift_points(np.zeros((3, 2)))
+    with pytest.raises(ValueError):
+        t.plane_distance(np.zeros(2))
+
+
+def test_add_points_bad_input_keeps_state():
+    t = tetflip.Delaunay(GOOD, incremental=True)
+    n = t.nsimplex
+    with pytest.raises(ValueError):
+        t.add_points(np.zeros((3, 2)))
+    with pytest.raises(ValueError):
+        t.add_points([[np.nan, 0, 0]])
+    assert t.nsimplex == n and t.npoints == 20
+
+
+def test_certify_bad_input():
+    with pytest.raises(ValueError):
+        tetflip.certify(GOOD, np.zeros((3, 3), int))
+    with pytest.raises(ValueError):
+        tetflip.certify(GOOD, [[0, 1, 2, 99]])

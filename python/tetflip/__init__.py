@@ -1,0 +1,36 @@
+"""tetflip: 3-D Delaunay triangulation by face flips (B. Joe, 1989), with exact predicates.
+
+A drop-in for :class:`scipy.spatial.Delaunay` in three dimensions
+(:class:`Delaunay`), the paper's algorithms with their counters and an exact
+certificate (:func:`triangulate`, :func:`certify`), and 3-D linear interpolation
+(:mod:`tetflip.interpolate`).
+
+Orientation convention: every tetrahedron ``(a, b, c, d)`` in ``simplices`` is
+positively oriented, ``det[b - a, c - a, d - a] > 0`` (VTK's convention).
+"""
+
+from ._delaunay import (
+    Certificate,
+    Delaunay,
+    NlontConfiguration,
+    Stats,
+    Triangulation,
+    TriangulationError,
+    certify,
+    triangulate,
+)
+from . import interpolate
+from ._tetflip import __version__
+
+__all__ = [
+    "Delaunay",
+    "Triangulation",
+    "Stats",
+    "Certificate",
+    "NlontConfiguration",
+    "TriangulationError",
+    "triangulate",
+    "certify",
+    "interpolate",
+    "__version__",
+]

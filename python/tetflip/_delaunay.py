@@ -1,0 +1,846 @@
+"""`Delaunay` (scipy-compatible) and `Triangulation` (tetflip's extras)."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from typing import Any, List, Optional, Tuple, Union
+
+import numpy as np
+
+from . import _tetflip
+from ._tetflip import TriangulationError
+
+__all__ = [
+    "Delaunay",
+    "Triangulation",
+    "Stats",
+    "Certificate",
+    "NlontConfiguration",
+    "triangulate",
+    "certify",
+    "TriangulationError",
+]
+
+ALGORITHMS = ("fast", "trsph1", "trsph2", "trsph3")
+CRITERIA = ("sphere", "solid-angle")
+
+#: Default tolerance of :meth:`Delaunay.find_simplex`, in barycentric coordinates
+#: (the same order as scipy's: 100 machine epsilons).
+DEFAULT_TOL = 100 * np.finfo(np.float64).eps
+
+# Faces opposite vertex k of a positively oriented tetrahedron, listed
+# counter-clockwise seen from outside the tetrahedron.
+_OUTWARD_FACES = np.array([[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]], dtype=np.intp)
+
+
+def _index_dtype(count: int) -> type:
+    """`numpy.intc` (scipy's index type) unless `count` needs 64 bits."""
+    return np.intc if count <= np.iinfo(np.intc).max else np.int64
+
+
+def _as_index(a: np.ndarray, count: int) -> np.ndarray:
+    dt = _index_dtype(count)
+    return a if a.dtype == dt else a.astype(dt)
+
+
+def _as_points(points: Any, name: str = "points") -> np.ndarray:
+    """Validate and convert to a C-contiguous (n, 3) float64 array (no copy if it is one)."""
+    try:
+        arr = np.asarray(points)
+    except ValueError as e:  # ragged nested sequences
+        raise ValueError(f"{name} must be an array of shape (n, 3): {e}") from None
+    if arr.dtype == object or np.iscomplexobj(arr) or not (
+        np.issubdtype(arr.dtype, np.number) or arr.dtype == np.bool_
+    ):
+        raise ValueError(f"{name} must be a real numeric array of shape (n, 3), got dtype {arr.dtype}")
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise ValueError(f"{name} must have shape (n, 3) (tetflip is 3-D only), got {arr.shape}")
+    if arr.shape[0] == 0:
+        raise ValueError(f"{name} is empty: need at least 4 points")
+    return np.ascontiguousarray(arr, dtype=np.float64)
+
+
+def _as_query(xi: Any) -> Tuple[np.ndarray, Tuple[int, ...]]:
+    """(k, 3) float64 queries and the leading shape to restore."""
+    arr = np.asarray(xi, dtype=np.float64)
+    if arr.ndim == 0 or arr.shape[-1] != 3:
+        raise ValueError(f"query points must have shape (..., 3), got {arr.shape}")
+    lead = arr.shape[:-1]
+    return np.ascontiguousarray(arr.reshape(-1, 3)), lead
+
+
+@dataclass(frozen=True)
+class Stats:
+    """The counters of the paper (section 7) for one construction.
+
+    Attributes
+    ----------
+    algorithm : str
+        The paper's name of what ran (``"trsph1"``, ``"trmmsa2"``, ``"improve-solid-angle"``...).
+    n_input, n_vertices, n_duplicates : int
+        Input points, distinct points, and points merged into an earlier identical one.
+    ntet, nfac, nbfc : int
+        NTET, NFAC, NBFC: tetrahedra, faces, boundary faces.
+    lop, ltp, ntf : int
+        Faces found locally optimal (LOP), transformations applied (LTP), faces
+        non-locally optimal and non-transformable (NTF).
+    flips23, flips32, flips22, flips44 : int
+        LTP broken down by kind of flip.
+    nsweep : int
+        Faces re-pushed by the final sweep.
+    tinit, tim : float
+        Seconds for the initial triangulation (TInit) and the whole construction (TIM).
+    """
+
+    algorithm: str
+    n_input: int
+    n_vertices: int
+    n_duplicates: int
+    ntet: int
+    nfac: int
+    nbfc: int
+    lop: int
+    ltp: int
+    ntf: int
+    flips23: int
+    flips32: int
+    flips22: int
+    flips44: int
+    nsweep: int
+    tinit: float
+    tim: float
+
+
+@dataclass(frozen=True)
+class NlontConfiguration:
+    """A NLONT-configuration ``abc|de`` of the paper (Definitions 4 and 6).
+
+    Attributes
+    ----------
+    a, b, c, d, e : int
+        Point indices: interior face ``abc`` of tetrahedra ``abcd`` and ``abce``.
+    coplanar : bool
+        ``True`` for Definition 6 (``a, b, d, e`` co-planar), ``False`` for Definition 4.
+    """
+
+    a: int
+    b: int
+    c: int
+    d: int
+    e: int
+    coplanar: bool
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """The exact certificate of a triangulation (see :func:`certify`).
+
+    Attributes
+    ----------
+    valid : bool
+        The tetrahedra form a valid triangulation of the convex hull of the points
+        (every tetrahedron positively oriented, faces matched, a closed convex
+        boundary, every distinct point a vertex), checked with exact arithmetic.
+    delaunay : bool
+        Valid and every interior face locally optimal (empty circumsphere), hence
+        Delaunay by Theorem 1 of the paper.
+    pseudo_locally_optimal : bool
+        Valid and no non-locally-optimal face transformable (Definition 3).
+    errors : list of str
+        Validity violations (at most 20 listed).
+    n_points, n_vertices, ntet, nfac, nbfc, n_interior_faces : int
+        Sizes.
+    non_locally_optimal, transformable_non_locally_optimal : int
+        Interior faces failing the sphere test, and those of them that are transformable.
+    nlont : list of NlontConfiguration
+        The NLONT-configurations.
+    reoriented : int
+        How many input tetrahedra had to be swapped to positive orientation first
+        (0 for tetflip's own output; scipy's simplices have no fixed orientation).
+    """
+
+    valid: bool
+    delaunay: bool
+    pseudo_locally_optimal: bool
+    errors: List[str]
+    n_points: int
+    n_vertices: int
+    ntet: int
+    nfac: int
+    nbfc: int
+    n_interior_faces: int
+    non_locally_optimal: int
+    transformable_non_locally_optimal: int
+    nlont: List[NlontConfiguration] = field(default_factory=list)
+    reoriented: int = 0
+
+    def __bool__(self) -> bool:
+        return self.valid and self.delaunay
+
+
+def certify(points: Any, simplices: Any) -> Certificate:
+    """Certify any tetrahedral mesh of `points` exactly (not only tetflip's).
+
+    Parameters
+    ----------
+    points : array_like, shape (n, 3)
+        The point set.
+    simplices : array_like of int, shape (m, 4)
+        Tetrahedra as indices into `points`, in any orientation (negatively
+        oriented ones are swapped first; flat ones make the mesh invalid).
+
+    Returns
+    -------
+    Certificate
+        ``valid`` and ``delaunay`` tell whether the mesh is a valid triangulation of
+        the convex hull of the points and whether it is Delaunay.
+
+    Raises
+    ------
+    ValueError
+        If the shapes are wrong or an index is out of range.
+
+    Examples
+    --------
+    >>> import numpy as np, tetflip
+    >>> pts = np.random.default_rng(0).random((50, 3))
+    >>> tri = tetflip.Delaunay(pts)
+    >>> tetflip.certify(pts, tri.simplices).delaunay
+    True
+    """
+    pts = _as_points(points)
+    s = np.asarray(simplices)
+    if s.ndim != 2 or s.shape[1] != 4:
+        raise ValueError(f"simplices must have shape (m, 4), got {s.shape}")
+    if s.size and (s.min() < 0 or s.max() >= len(pts)):
+        raise ValueError("simplices name points that do not exist")
+    s = np.array(s, dtype=np.int32, order="C")
+    sign = _tetflip.orientations(pts, s)
+    neg = sign < 0
+    s[neg, 2], s[neg, 3] = s[neg, 3].copy(), s[neg, 2].copy()
+    d = _tetflip.certify(pts, s)
+    d["nlont"] = [NlontConfiguration(*n) for n in d["nlont"]]
+    return Certificate(reoriented=int(neg.sum()), **d)
+
+
+class Delaunay:
+    """Delaunay tetrahedralization of a 3-D point set: a drop-in for
+    :class:`scipy.spatial.Delaunay` in three dimensions.
+
+    Computed by face flips (B. Joe, 1989) with exact predicates, so that grids,
+    co-spherical and co-planar sets and duplicate points are ordinary input and
+    the result is always a valid Delaunay triangulation.
+
+    Parameters
+    ----------
+    points : array_like, shape (npoints, 3)
+        Coordinates of the points.
+    furthest_site : bool, optional
+        Not supported (must be ``False``); accepted for signature compatibility.
+    incremental : bool, optional
+        Allow :meth:`add_points`. tetflip re-triangulates all points on each call
+        (the result is the same as building from scratch; indices stay stable).
+    qhull_options : str, optional
+        Accepted for compatibility with scipy and ignored (there is no qhull).
+
+    Attributes
+    ----------
+    points : ndarray of double, shape (npoints, 3)
+        The input points (the same array when it already was C-contiguous float64).
+    simplices : ndarray of ints, shape (nsimplex, 4)
+        Indices of the points forming each tetrahedron. **Every tetrahedron is
+        positively oriented**: for ``(a, b, c, d)``, ``det[b - a, c - a, d - a] > 0``
+        (``d`` on the side of ``abc`` towards which ``(b - a) x (c - a)`` points; VTK's
+        convention). scipy's simplices have no fixed orientation.
+    neighbors : ndarray of ints, shape (nsimplex, 4)
+        ``neighbors[i, k]`` is the tetrahedron opposite ``simplices[i, k]``, -1 on the hull.
+    equations : ndarray of double, shape (nsimplex, 5)
+        ``[normal, offset]`` of each tetrahedron's hyperplane on the lifted paraboloid
+        (unit normal pointing away from the lower hull, i.e. its last component < 0).
+    paraboloid_scale, paraboloid_shift : float
+        The lift is ``z = paraboloid_scale * |x|**2 + paraboloid_shift``.
+    transform : ndarray of double, shape (nsimplex, 4, 3)
+        Affine transform to barycentric coordinates: for ``T = transform[i]``,
+        ``c = T[:3] @ (x - T[3])`` and the last coordinate is ``1 - c.sum()``.
+        NaN for (numerically) degenerate tetrahedra.
+    vertex_to_simplex : ndarray of ints, shape (npoints,)
+        A tetrahedron containing each point as a vertex (for a duplicate point, one
+        containing the point it duplicates).
+    convex_hull : ndarray of ints, shape (nfaces, 3)
+        Hull triangles, each counter-clockwise seen from outside.
+    coplanar : ndarray of ints, shape (ncoplanar, 3)
+        Points left out of the triangulation, as scipy's rows ``[point, simplex,
+        vertex]``: in tetflip exactly the duplicate points, each with the vertex it
+        duplicates and a tetrahedron containing that vertex.
+    vertex_neighbor_vertices : tuple of two ndarrays of ints, (indptr, indices)
+        The vertices joined to vertex ``k`` by an edge are
+        ``indices[indptr[k]:indptr[k+1]]`` (in increasing order).
+    nsimplex, npoints : int
+        Number of tetrahedra and of input points.
+    ndim : int
+        Always 3.
+    min_bound, max_bound : ndarray of double, shape (3,)
+        Bounding box of the points.
+    furthest_site : bool
+        Always ``False``.
+
+    Raises
+    ------
+    ValueError
+        Wrong shape (not ``(n, 3)``), empty or non-numeric input.
+    TriangulationError
+        (a subclass of ``ValueError``) non-finite coordinates, fewer than 4 distinct
+        points, all points collinear or co-planar, or coordinates out of the range in
+        which the predicates are exact.
+
+    Notes
+    -----
+    Indices are ``numpy.intc`` as in scipy (64-bit only if the counts need it).
+    The GIL is released while triangulating.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tetflip import Delaunay
+    >>> pts = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 1.5]], float)
+    >>> tri = Delaunay(pts)
+    >>> tri.nsimplex
+    2
+    >>> bool(tri.find_simplex([0.1, 0.1, 0.1]) >= 0)
+    True
+    """
+
+    _algorithm = "fast"
+    _criterion = "sphere"
+
+    def __init__(
+        self,
+        points: Any,
+        furthest_site: bool = False,
+        incremental: bool = False,
+        qhull_options: Optional[str] = None,
+    ) -> None:
+        if furthest_site:
+            raise NotImplementedError("furthest-site Delaunay triangulations are not supported by tetflip")
+        self._incremental = bool(incremental)
+        self._closed = False
+        self._set_points(_as_points(points))
+        self._build()
+
+    # -- construction ------------------------------------------------------
+
+    def _set_points(self, pts: np.ndarray) -> None:
+        self._points = pts
+        self._reset_cache()
+
+    def _reset_cache(self) -> None:
+        self._transform: Optional[np.ndarray] = None
+        self._vertex_to_simplex: Optional[np.ndarray] = None
+        self._convex_hull: Optional[np.ndarray] = None
+        self._vnv: Optional[Tuple[np.ndarray, np.ndarray]] = None
+        self._equations: Optional[np.ndarray] = None
+        self._locator: Any = None
+
+    def _build(self) -> None:
+        s, n, v, st = _tetflip.triangulate(self._points, self._algorithm, self._criterion)
+        self._install(s, n, v, st)
+
+    def _install(self, simplices: np.ndarray, neighbors: np.ndarray, vertex_of: np.ndarray, stats: dict) -> None:
+        self._reset_cache()
+        npts = len(self._points)
+        self._simplices = _as_index(simplices, npts)
+        self._neighbors = _as_index(neighbors, len(simplices))
+        self._vertex_of = vertex_of
+        self._stats = Stats(**stats)
+        self._compute_paraboloid()
+
+    def _compute_paraboloid(self) -> None:
+        # qhull's documented 'Qbb' rule: the lifted coordinate scaled to [0, m], m the
+        # largest absolute coordinate. (qhull's exact internal m may differ; only the
+        # consistency of lift_points, equations and plane_distance matters.)
+        p = self._points
+        sq = np.einsum("ij,ij->i", p, p)
+        lo, hi = float(sq.min()), float(sq.max())
+        m = float(np.abs(p).max())
+        if hi > lo and m > 0:
+            self._scale = m / (hi - lo)
+            self._shift = -lo * self._scale
+        else:
+            self._scale, self._shift = 1.0, 0.0
+
+    # -- scipy attributes ------------------------------------------------------
+
+    @property
+    def points(self) -> np.ndarray:
+        """Coordinates of the input points, shape (npoints, 3)."""
+        return self._points
+
+    @property
+    def simplices(self) -> np.ndarray:
+        """Positively oriented tetrahedra (point indices), shape (nsimplex, 4)."""
+        return self._simplices
+
+    @property
+    def neighbors(self) -> np.ndarray:
+        """Neighbour tetrahedra, ``[i, k]`` opposite vertex ``k``; -1 on the hull."""
+        return self._neighbors
+
+    @property
+    def nsimplex(self) -> int:
+        """Number of tetrahedra."""
+        return int(self._simplices.shape[0])
+
+    @property
+    def npoints(self) -> int:
+        """Number of input points (duplicates included)."""
+        return int(self._points.shape[0])
+
+    @property
+    def ndim(self) -> int:
+        """Dimension of the points: always 3."""
+        return 3
+
+    @property
+    def furthest_site(self) -> bool:
+        """Always ``False`` (furthest-site triangulations are not supported)."""
+        return False
+
+    @property
+    def min_bound(self) -> np.ndarray:
+        """Minimum of the points along each axis."""
+        return self._points.min(axis=0)
+
+    @property
+    def max_bound(self) -> np.ndarray:
+        """Maximum of the points along each axis."""
+        return self._points.max(axis=0)
+
+    @property
+    def paraboloid_scale(self) -> float:
+        """Scale of the lifted coordinate (see :meth:`lift_points`)."""
+        return self._scale
+
+    @property
+    def paraboloid_shift(self) -> float:
+        """Shift of the lifted coordinate (see :meth:`lift_points`)."""
+        return self._shift
+
+    @property
+    def transform(self) -> np.ndarray:
+        """Barycentric transforms, shape (nsimplex, 4, 3) (computed on first use)."""
+        if self._transform is None:
+            self._transform = _tetflip.transform(self._points, self._simplices_i32())
+        return self._transform
+
+    @property
+    def vertex_to_simplex(self) -> np.ndarray:
+        """For each point, a tetrahedron it is a vertex of (computed on first use)."""
+        if self._vertex_to_simplex is None:
+            m = self.nsimplex
+            v2s = np.full(self.npoints, -1, dtype=_index_dtype(m))
+            v2s[self._simplices.ravel()] = np.repeat(np.arange(m, dtype=v2s.dtype), 4)
+            dup = self._duplicates()
+            if dup.size:
+                v2s[dup] = v2s[self._vertex_of[dup]]
+            self._vertex_to_simplex = v2s
+        return self._vertex_to_simplex
+
+    @property
+    def convex_hull(self) -> np.ndarray:
+        """Hull triangles (point indices), outward oriented, shape (nfaces, 3)."""
+        if self._convex_hull is None:
+            t, k = np.nonzero(self._neighbors == -1)
+            faces = self._simplices[t[:, None], _OUTWARD_FACES[k]]
+            self._convex_hull = np.ascontiguousarray(faces, dtype=self._simplices.dtype)
+        return self._convex_hull
+
+    @property
+    def coplanar(self) -> np.ndarray:
+        """Points not in the triangulation: rows ``[point, simplex, vertex]`` (the duplicates)."""
+        dup = self._duplicates()
+        dt = _index_dtype(max(self.npoints, self.nsimplex))
+        out = np.empty((dup.size, 3), dtype=dt)
+        if dup.size:
+            rep = self._vertex_of[dup]
+            out[:, 0] = dup
+            out[:, 1] = self.vertex_to_simplex[rep]
+            out[:, 2] = rep
+        return out
+
+    @property
+    def vertex_neighbor_vertices(self) -> Tuple[np.ndarray, np.ndarray]:
+        """``(indptr, indices)``: neighbours of vertex k are ``indices[indptr[k]:indptr[k+1]]``."""
+        if self._vnv is None:
+            ip, ix = _tetflip.vertex_neighbor_vertices(self.npoints, self._simplices_i32())
+            self._vnv = (_as_index(ip, len(ix)), _as_index(ix, self.npoints))
+        return self._vnv
+
+    @property
+    def equations(self) -> np.ndarray:
+        """Hyperplanes ``[normal (4), offset]`` of the lifted tetrahedra, shape (nsimplex, 5)."""
+        if self._equations is None:
+            self._equations = self._compute_equations()
+        return self._equations
+
+    def _compute_equations(self) -> np.ndarray:
+        lifted = self.lift_points(self._points)
+        eq = np.empty((self.nsimplex, 5))
+        chunk = 1 << 18
+        for a in range(0, self.nsimplex, chunk):
+            s = self._simplices[a : a + chunk]
+            p = lifted[s]  # (c, 4, 4)
+            base = p[:, 3]
+            d = p[:, :3] - base[:, None, :]  # (c, 3, 4)
+            normal = np.empty((len(s), 4))
+            for i in range(4):
+                cols = [j for j in range(4) if j != i]
+                normal[:, i] = (-1) ** i * np.linalg.det(d[:, :, cols])
+            # Point away from the lower hull (scipy's convention: normal[3] < 0).
+            normal[normal[:, 3] > 0] *= -1
+            nrm = np.linalg.norm(normal, axis=1)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                normal /= nrm[:, None]
+            eq[a : a + chunk, :4] = normal
+            eq[a : a + chunk, 4] = -np.einsum("ij,ij->i", normal, base)
+        return eq
+
+    # -- helpers -------------------------------------------------------------
+
+    def _simplices_i32(self) -> np.ndarray:
+        return np.ascontiguousarray(self._simplices, dtype=np.int32)
+
+    def _duplicates(self) -> np.ndarray:
+        v = self._vertex_of
+        return np.nonzero(v != np.arange(len(v), dtype=v.dtype))[0]
+
+    def _get_locator(self) -> Any:
+        if self._locator is None:
+            self._locator = _tetflip.Locator(
+                self._points, self._simplices_i32(), np.ascontiguousarray(self._neighbors, dtype=np.int32)
+            )
+        return self._locator
+
+    def _locate(
+        self, xi: Any, bruteforce: bool = False, tol: Optional[float] = None, bary: bool = False
+    ) -> Tuple[np.ndarray, Optional[np.ndarray], Tuple[int, ...]]:
+        q, lead = _as_query(xi)
+        t = DEFAULT_TOL if tol is None else float(tol)
+        s, b = self._get_locator().find(q, t, bool(bruteforce), bool(bary))
+        return s, b, lead
+
+    # -- scipy methods ---------------------------------------------------------
+
+    def find_simplex(self, xi: Any, bruteforce: bool = False, tol: Optional[float] = None) -> np.ndarray:
+        """Find the tetrahedron containing each point.
+
+        Parameters
+        ----------
+        xi : array_like of double, shape (..., 3)
+            Points to locate.
+        bruteforce : bool, optional
+            Scan every tetrahedron instead of walking (slow; for testing).
+        tol : float, optional
+            Points outside the hull but within `tol` (in barycentric coordinates) of
+            a hull tetrahedron are assigned to it. Default ``100 * eps``.
+
+        Returns
+        -------
+        i : ndarray of int, shape (...)
+            Index of a tetrahedron containing each point, -1 outside the hull (and
+            for non-finite points). Containment is decided exactly; a point on a
+            shared face belongs to either tetrahedron.
+
+        Notes
+        -----
+        Vectorized in Rust with the GIL released: each query starts from a
+        tetrahedron near it (a bucket grid over the vertices) and walks toward it
+        by exact orientation tests.
+        """
+        s, _, lead = self._locate(xi, bruteforce, tol)
+        return _as_index(s, self.nsimplex).reshape(lead)
+
+    def lift_points(self, x: Any) -> np.ndarray:
+        """Lift points to the paraboloid: ``[x, scale * |x|**2 + shift]``.
+
+        Parameters
+        ----------
+        x : array_like, shape (..., 3)
+            Points.
+
+        Returns
+        -------
+        z : ndarray, shape (..., 4)
+            Lifted points.
+        """
+        x = np.asarray(x, dtype=np.float64)
+        if x.ndim == 0 or x.shape[-1] != 3:
+            raise ValueError(f"points must have shape (..., 3), got {x.shape}")
+        z = np.empty(x.shape[:-1] + (4,))
+        z[..., :3] = x
+        z[..., 3] = np.einsum("...i,...i->...", x, x) * self._scale + self._shift
+        return z
+
+    def plane_distance(self, xi: Any) -> np.ndarray:
+        """Distances of lifted points to the hyperplanes of all tetrahedra.
+
+        Parameters
+        ----------
+        xi : array_like, shape (..., 3)
+            Points.
+
+        Returns
+        -------
+        d : ndarray, shape (..., nsimplex)
+            ``equations[:, :4] @ lift(xi) + equations[:, 4]``: positive when the
+            lifted point is below the tetrahedron's hyperplane, i.e. the point is
+            inside its circumsphere.
+        """
+        z = self.lift_points(xi)
+        eq = self.equations
+        return z @ eq[:, :4].T + eq[:, 4]
+
+    def add_points(self, points: Any, restart: bool = False) -> None:
+        """Add points (``incremental=True`` only).
+
+        Parameters
+        ----------
+        points : array_like, shape (npoints_new, 3)
+            New points; they get the indices ``npoints, npoints + 1, ...``.
+        restart : bool, optional
+            Accepted for compatibility; tetflip always re-triangulates all points
+            (current and new), so the result equals a triangulation from scratch.
+
+        Raises
+        ------
+        RuntimeError
+            If not created with ``incremental=True``, or after :meth:`close`.
+        ValueError
+            Bad shape or values (the triangulation is then unchanged).
+        """
+        if not self._incremental or self._closed:
+            raise RuntimeError("incremental mode not enabled or already closed")
+        new = np.asarray(points, dtype=np.float64)
+        if new.ndim != 2 or new.shape[1] != 3:
+            raise ValueError(f"points must have shape (n, 3), got {new.shape}")
+        allp = np.ascontiguousarray(np.concatenate([self._points, new]))
+        s, n, v, st = _tetflip.triangulate(allp, self._algorithm, self._criterion)
+        self._points = allp
+        self._install(s, n, v, st)
+
+    def close(self) -> None:
+        """Finish incremental processing: later :meth:`add_points` calls raise ``RuntimeError``."""
+        self._closed = True
+
+    def __repr__(self) -> str:
+        return f"<{type(self).__name__}: {self.npoints} points, {self.nsimplex} tetrahedra>"
+
+
+class Triangulation(Delaunay):
+    """A triangulation built by :func:`triangulate`: every attribute and method of
+    :class:`Delaunay`, plus the paper's counters, the certificate, solid angles,
+    improvement by flips, and output to files and mesh libraries.
+
+    Parameters
+    ----------
+    points : array_like, shape (n, 3)
+        The points.
+    algorithm : {"fast", "trsph1", "trsph2", "trsph3"}
+        Construction (see :func:`triangulate`).
+    criterion : {"sphere", "solid-angle"}
+        Local optimality criterion.
+
+    Attributes
+    ----------
+    stats : Stats
+        The paper's counters and timings for the construction.
+    algorithm, criterion : str
+        What was asked for.
+
+    Notes
+    -----
+    With ``criterion="solid-angle"`` (and after :meth:`improve`) the tetrahedra are
+    in general not Delaunay; ``equations`` and ``plane_distance`` still refer to
+    them, and :meth:`find_simplex` still works (its walk is randomized).
+    """
+
+    def __init__(self, points: Any, algorithm: str = "fast", criterion: str = "sphere") -> None:
+        if algorithm not in ALGORITHMS:
+            raise ValueError(f"unknown algorithm {algorithm!r}; use one of {ALGORITHMS}")
+        if criterion not in CRITERIA:
+            raise ValueError(f"unknown criterion {criterion!r}; use one of {CRITERIA}")
+        self._algorithm = algorithm
+        self._criterion = criterion
+        super().__init__(points)
+
+    @property
+    def algorithm(self) -> str:
+        """The algorithm asked for."""
+        return self._algorithm
+
+    @property
+    def criterion(self) -> str:
+        """The local optimality criterion of the current tetrahedra."""
+        return self._criterion
+
+    @property
+    def stats(self) -> Stats:
+        """The paper's counters for the construction (see :class:`Stats`)."""
+        return self._stats
+
+    def verify(self) -> Certificate:
+        """Certify the triangulation with exact arithmetic.
+
+        Returns
+        -------
+        Certificate
+            ``valid`` (a triangulation of the convex hull of all points) and
+            ``delaunay`` (every interior face locally optimal), with details.
+        """
+        return certify(self._points, self._simplices)
+
+    def solid_angles(self) -> np.ndarray:
+        """Solid angle (steradians) at each vertex of each tetrahedron.
+
+        Returns
+        -------
+        ndarray of double, shape (nsimplex, 4)
+            ``[i, k]`` is the solid angle at vertex ``simplices[i, k]``.
+        """
+        return _tetflip.solid_angles(self._points, self._simplices_i32())
+
+    def min_solid_angle(self) -> float:
+        """The smallest solid angle of any tetrahedron (the paper's MSA), in steradians."""
+        return float(self.solid_angles().min())
+
+    def improve(self, criterion: str = "solid-angle") -> "Triangulation":
+        """Improve the triangulation by flips until locally optimal under `criterion`.
+
+        From a Delaunay triangulation with ``"solid-angle"`` this is the paper's MSA3a;
+        the minimum solid angle never decreases.
+
+        Parameters
+        ----------
+        criterion : {"solid-angle", "sphere"}
+            Criterion to optimize.
+
+        Returns
+        -------
+        Triangulation
+            A new object; this one is unchanged. Its ``stats.algorithm`` is
+            ``"improve-solid-angle"`` or ``"improve-sphere"``.
+        """
+        if criterion not in CRITERIA:
+            raise ValueError(f"unknown criterion {criterion!r}; use one of {CRITERIA}")
+        s, n, _v, st = _tetflip.improve(self._points, self._simplices_i32(), criterion)
+        out = object.__new__(type(self))
+        out._incremental = False
+        out._closed = True
+        out._algorithm = self._algorithm
+        out._criterion = criterion
+        out._points = self._points
+        out._install(s, n, self._vertex_of, st)
+        # improve() does not merge duplicates itself; keep the original counts.
+        out._stats = Stats(**{**st, "n_vertices": self._stats.n_vertices, "n_duplicates": self._stats.n_duplicates})
+        return out
+
+    def write(self, path: Union[str, "os.PathLike[str]"], neigh: bool = False, face: bool = False) -> List[str]:
+        """Write the mesh in one of the CLI's formats, chosen by the extension.
+
+        Parameters
+        ----------
+        path : str or path-like
+            ``NAME.vtu``: VTK XML UnstructuredGrid, ASCII, VTK_TETRA cells (type 10).
+            ``NAME.node`` or ``NAME.ele``: TetGen ``NAME.node`` (every input point,
+            0-based) and ``NAME.ele``.
+        neigh : bool, optional
+            Also write ``NAME.neigh`` (TetGen output only): neighbour ``k`` opposite
+            node ``k``, -1 on the hull.
+        face : bool, optional
+            Also write ``NAME.face`` (TetGen output only): hull triangles,
+            counter-clockwise seen from outside.
+
+        Returns
+        -------
+        list of str
+            The files written.
+
+        Raises
+        ------
+        ValueError
+            Unknown extension, or `neigh`/`face` with ``.vtu``.
+        """
+        from ._io import write_mesh
+
+        return write_mesh(self, path, neigh=neigh, face=face)
+
+    def to_meshio(self) -> Any:
+        """The mesh as a ``meshio.Mesh`` with one ``"tetra"`` cell block.
+
+        Raises
+        ------
+        ImportError
+            If meshio is not installed (``pip install meshio``).
+        """
+        try:
+            import meshio
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("to_meshio() needs meshio: pip install meshio") from e
+        return meshio.Mesh(self._points, [("tetra", np.asarray(self._simplices))])
+
+    def to_pyvista(self) -> Any:
+        """The mesh as a ``pyvista.UnstructuredGrid`` of VTK_TETRA cells.
+
+        Raises
+        ------
+        ImportError
+            If pyvista is not installed (``pip install pyvista``).
+        """
+        try:
+            import pyvista
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("to_pyvista() needs pyvista: pip install pyvista") from e
+        return pyvista.UnstructuredGrid({pyvista.CellType.TETRA: np.asarray(self._simplices)}, self._points)
+
+
+def triangulate(points: Any, algorithm: str = "fast", criterion: str = "sphere") -> Triangulation:
+    """Triangulate a 3-D point set with one of the paper's algorithms.
+
+    Parameters
+    ----------
+    points : array_like, shape (n, 3)
+        The points. Duplicates are merged into their first occurrence.
+    algorithm : {"fast", "trsph1", "trsph2", "trsph3"}, optional
+        ``"trsph1"``: sorted insertion outside the hull with flips after each point;
+        ``"trsph2"``/``"trsph3"``: initial triangulation first, then all its interior
+        faces flipped (newest/oldest first). ``"fast"``: the fastest engine available
+        (currently TRSPH1). TRSPH1 always ends Delaunay (Joe's theorem); TRSPH2 and
+        TRSPH3 end pseudo-locally optimal, which is Delaunay unless NLONT
+        configurations remain -- :meth:`Triangulation.verify` tells.
+    criterion : {"sphere", "solid-angle"}, optional
+        ``"sphere"`` gives the Delaunay triangulation (TRSPH*i*); ``"solid-angle"``
+        the max-min solid angle variant (TRMMSA*i*).
+
+    Returns
+    -------
+    Triangulation
+        With every :class:`Delaunay` attribute plus ``stats``, ``verify()``,
+        ``solid_angles()``, ``min_solid_angle()``, ``improve()``, ``write()``,
+        ``to_meshio()`` and ``to_pyvista()``.
+
+    Raises
+    ------
+    ValueError
+        Bad shape, unknown algorithm or criterion.
+    TriangulationError
+        (a ``ValueError``) non-finite, too few distinct, collinear or co-planar points.
+
+    Examples
+    --------
+    >>> import numpy as np, tetflip
+    >>> g = np.stack(np.meshgrid(*[np.arange(3.0)] * 3), -1).reshape(-1, 3)
+    >>> t = tetflip.triangulate(g, algorithm="trsph2")
+    >>> t.verify().delaunay
+    True
+    """
+    return Triangulation(points, algorithm=algorithm, criterion=criterion)

@@ -1,0 +1,53 @@
+"""Type stubs of the native module ``tetflip._tetflip`` (internal; use the ``tetflip`` package)."""
+
+from typing import Dict, List, Optional, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+class TriangulationError(ValueError):
+    """The points cannot be triangulated (non-finite, too few distinct, collinear, co-planar, out of range)."""
+
+_Stats = Dict[str, Union[str, int, float]]
+_Tri = Tuple[npt.NDArray[np.int32], npt.NDArray[np.int32], npt.NDArray[np.int32], _Stats]
+
+def triangulate(points: npt.NDArray[np.float64], algorithm: str, criterion: str) -> _Tri:
+    """(simplices, neighbors, vertex_of, stats) of an (n, 3) float64 array; GIL released."""
+
+def improve(points: npt.NDArray[np.float64], simplices: npt.NDArray[np.int32], criterion: str) -> _Tri:
+    """Flip positively oriented `simplices` until locally optimal under `criterion`."""
+
+def certify(
+    points: npt.NDArray[np.float64], simplices: npt.NDArray[np.int32]
+) -> Dict[str, Union[bool, int, List[str], List[Tuple[int, int, int, int, int, bool]]]]:
+    """The exact certificate as a dict (see ``tetflip.Certificate``)."""
+
+def solid_angles(points: npt.NDArray[np.float64], simplices: npt.NDArray[np.int32]) -> npt.NDArray[np.float64]:
+    """(m, 4) solid angles at the vertices."""
+
+def transform(points: npt.NDArray[np.float64], simplices: npt.NDArray[np.int32]) -> npt.NDArray[np.float64]:
+    """(m, 4, 3) barycentric transforms in scipy's layout; NaN for degenerate tetrahedra."""
+
+def vertex_neighbor_vertices(
+    n: int, simplices: npt.NDArray[np.int32]
+) -> Tuple[npt.NDArray[np.int32], npt.NDArray[np.int32]]:
+    """(indptr, indices) of the vertex adjacency, rows sorted."""
+
+def orientations(points: npt.NDArray[np.float64], simplices: npt.NDArray[np.int32]) -> npt.NDArray[np.int8]:
+    """Exact sign (+1, 0, -1) of det[b-a, c-a, d-a] for each tetrahedron."""
+
+class Locator:
+    """Point location: bucket-grid start, exact visibility walk, brute-force fallback."""
+
+    def __init__(
+        self,
+        points: npt.NDArray[np.float64],
+        simplices: npt.NDArray[np.int32],
+        neighbors: npt.NDArray[np.int32],
+    ) -> None: ...
+    def find(
+        self, xi: npt.NDArray[np.float64], tol: float, bruteforce: bool = False, want_bary: bool = False
+    ) -> Tuple[npt.NDArray[np.int32], Optional[npt.NDArray[np.float64]]]:
+        """(simplex per query, -1 outside; barycentric coordinates (k, 4) if asked)."""

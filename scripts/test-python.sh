@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Build the Python package (python/) and run its tests.
+# Needs only Python >= 3.9 with pip and Rust; creates (or reuses) python/.venv.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY="${PYTHON:-python3}"
+VENV="python/.venv"
+if [ ! -x "$VENV/bin/python" ]; then
+  "$PY" -m venv "$VENV"
+fi
+VPY="$VENV/bin/python"
+export PATH="$PWD/$VENV/bin:$PATH"   # the maturin backend runs `maturin` from PATH
+"$VPY" -m pip install -q --disable-pip-version-check \
+  "maturin==1.16.0" "numpy==2.4.6" "scipy==1.17.1" "pytest==9.0.3" "meshio==5.3.5"
+# Separate target dir: does not wait on the workspace's build lock.
+export CARGO_TARGET_DIR="$PWD/python/target"
+"$VPY" -m pip install -q --disable-pip-version-check --no-build-isolation --force-reinstall --no-deps ./python
+
+# Run from the repository root so that python/tetflip (the sources, without the
+# built extension) does not shadow the installed package.
+exec "$VENV/bin/pytest" python/tests -q
