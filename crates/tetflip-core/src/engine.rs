@@ -328,6 +328,10 @@ impl Delaunay {
         stack.push(t);
         cavity.push(t);
         while let Some(c) = stack.pop() {
+            // The four neighbours are about to be read: start their loads now.
+            for f in 0..4 {
+                self.mesh.prefetch((self.mesh.nbr_ref(c, f) >> 2) as TetId);
+            }
             for f in 0..4 {
                 let r = self.mesh.nbr_ref(c, f);
                 let (u, _) = unpack(r);

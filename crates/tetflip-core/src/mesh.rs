@@ -157,6 +157,18 @@ impl Mesh {
         self.tv[t as usize]
     }
 
+    /// Hint the processor to fetch tetrahedron `t`'s vertices (no effect elsewhere).
+    #[inline(always)]
+    pub fn prefetch(&self, t: TetId) {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(v) = self.tv.get(t as usize) {
+            // SAFETY: prefetching is a hint; the pointer is to a live element.
+            unsafe { std::arch::x86_64::_mm_prefetch(v.as_ptr() as *const i8, std::arch::x86_64::_MM_HINT_T0) };
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = t;
+    }
+
     /// The packed neighbour reference across face `f` of `t` ([`NONE`] on the hull).
     #[inline]
     pub fn nbr_ref(&self, t: TetId, f: usize) -> u32 {

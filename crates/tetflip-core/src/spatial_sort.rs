@@ -11,14 +11,20 @@
 use crate::predicates::Point;
 use crate::rng::Rng;
 
-/// Bits per axis of the Hilbert index.
+/// Bits per axis of the Hilbert index (at most).
 const BITS: u32 = 21;
 
 /// Hilbert index of a point with integer coordinates below 2^BITS, after
 /// J. Skilling, "Programming the Hilbert curve", AIP Conf. Proc. 707 (2004):
 /// axes to "transpose" form, then bits interleaved most significant first.
-pub fn hilbert_index(mut x: [u32; 3]) -> u64 {
-    let m = 1u32 << (BITS - 1);
+pub fn hilbert_index(x: [u32; 3]) -> u64 {
+    hilbert_index_bits(x, BITS)
+}
+
+/// [`hilbert_index`] on a `bits`-bit grid (coordinates below 2^bits).
+#[inline]
+pub fn hilbert_index_bits(mut x: [u32; 3], bits: u32) -> u64 {
+    let m = 1u32 << (bits - 1);
     // Inverse undo excess work.
     let mut q = m;
     while q > 1 {
@@ -49,7 +55,7 @@ pub fn hilbert_index(mut x: [u32; 3]) -> u64 {
         *v ^= t;
     }
     let mut h = 0u64;
-    for b in (0..BITS).rev() {
+    for b in (0..bits).rev() {
         for v in &x {
             h = (h << 1) | ((v >> b) & 1) as u64;
         }
@@ -67,7 +73,10 @@ pub fn hilbert_keys(points: &[Point]) -> Vec<u64> {
             hi[k] = hi[k].max(p[k]);
         }
     }
-    let top = ((1u64 << BITS) - 1) as f64;
+    // Resolution: a few bits finer than the mean point spacing; more buys nothing.
+    let per_axis = (points.len() as f64).cbrt().max(1.0);
+    let bits = ((per_axis.log2().ceil() as u32) + 6).clamp(8, BITS);
+    let top = ((1u64 << bits) - 1) as f64;
     let s = [0, 1, 2].map(|k| if hi[k] > lo[k] { top / (hi[k] - lo[k]) } else { 0.0 });
     points
         .iter()
@@ -77,7 +86,7 @@ pub fn hilbert_keys(points: &[Point]) -> Vec<u64> {
                 let x = (p[k] - lo[k]) * s[k];
                 (if x < top { x } else { top }) as u32
             });
-            hilbert_index(q)
+            hilbert_index_bits(q, bits)
         })
         .collect()
 }
