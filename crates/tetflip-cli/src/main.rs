@@ -5,6 +5,7 @@
 //! non-finite coordinate, too few / collinear / co-planar points, unknown file
 //! type, usage error); 3 I/O error.
 
+mod experiment;
 mod io;
 mod json;
 
@@ -13,7 +14,7 @@ use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use tetflip_core::certificate::{self, Certificate};
-use tetflip_core::{Algorithm, Triangulation};
+use tetflip_core::{Algorithm, Criterion, Triangulation};
 
 use crate::io::points::{read_points, PointSet};
 use crate::io::{tetgen, vtu, Error, OutputSet};
@@ -44,6 +45,12 @@ enum Command {
     /// Certify a mesh of a point set: validity and the Delaunay property (exact).
     #[command(after_help = VERIFY_HELP)]
     Verify(VerifyArgs),
+    /// Improve an existing mesh by flips until it is locally optimal under a criterion.
+    #[command(after_help = IMPROVE_HELP)]
+    Improve(ImproveArgs),
+    /// Reproduce experiments (`experiment paper`: §7 of Joe 1989, Tables 4-16 and Fig. 7).
+    #[command(subcommand)]
+    Experiment(experiment::ExperimentCommand),
 }
 
 const TRIANGULATE_HELP: &str = "\
@@ -84,6 +91,19 @@ optimal). Positive orientation means det[b-a, c-a, d-a] > 0 (VTK's convention);
 Exit codes: 0 valid and Delaunay (or valid, with --allow-non-delaunay),
 1 verification failed, 2 bad input, 3 I/O error.";
 
+const IMPROVE_HELP: &str = "\
+MESH is read as by `verify` (TetGen .ele, or .vtu connectivity with IN's points);
+its tetrahedra must be positively oriented and form a valid mesh. All interior
+faces are pushed on the stack and the local transformation procedure is applied
+until every transformable face is locally optimal under --criterion. Starting
+from TRSPH1's Delaunay triangulation with the solid-angle criterion this is the
+paper's MSA3a triangulation (§7).
+
+OUT is written as by `triangulate` (.node/.ele or .vtu; --neigh, --face), all or
+nothing.
+
+Exit codes: 0 success, 2 bad input (including an invalid mesh), 3 I/O error.";
+
 #[derive(Args)]
 struct TriangulateArgs {
     /// Input points: plain text `x y z` per line, or TetGen `.node`.
@@ -100,23 +120,78 @@ struct TriangulateArgs {
     /// Also write NAME.face with the hull faces, oriented outwards (TetGen output only).
     #[arg(long)]
     face: bool,
-    /// Construction to run.
-    #[arg(long, value_enum, default_value_t = AlgorithmArg::Trsph1)]
+    /// Construction to run (the paper's ones with --criterion solid-angle: TRMMSA1/2/3).
+    #[arg(long, value_enum, default_value_t = AlgorithmArg::Fast)]
     algorithm: AlgorithmArg,
+    /// Local optimality criterion: the sphere (Delaunay) or max-min solid angle (§6).
+    #[arg(long, value_enum, default_value_t = CriterionArg::Sphere)]
+    criterion: CriterionArg,
 }
 
+/// The `--algorithm` values; each maps to one [`Algorithm`] of the core.
 #[derive(Clone, Copy, ValueEnum)]
 enum AlgorithmArg {
-    /// TRSPH1: sorted insertion outside the hull, flips after each point (sphere criterion).
+    /// The fast engine: BRIO/Hilbert order, walking point location, Bowyer–Watson
+    /// insertion (exact); with --criterion solid-angle, then improved by solid-angle flips.
+    Fast,
+    /// TRSPH1: sorted insertion outside the hull, flips after each point.
     Trsph1,
+    /// TRSPH2: initial triangulation first, then its interior faces, newest on top.
+    Trsph2,
+    /// TRSPH3: as TRSPH2 with the oldest face on top.
+    Trsph3,
 }
 
 impl From<AlgorithmArg> for Algorithm {
     fn from(a: AlgorithmArg) -> Algorithm {
         match a {
+            AlgorithmArg::Fast => Algorithm::Fast,
             AlgorithmArg::Trsph1 => Algorithm::Trsph1,
+            AlgorithmArg::Trsph2 => Algorithm::Trsph2,
+            AlgorithmArg::Trsph3 => Algorithm::Trsph3,
         }
     }
+}
+
+/// The `--criterion` values.
+#[derive(Clone, Copy, ValueEnum)]
+enum CriterionArg {
+    /// Sphere criterion (TRSPHi): Delaunay.
+    Sphere,
+    /// Max-min solid angle criterion (TRMMSAi).
+    SolidAngle,
+}
+
+impl From<CriterionArg> for Criterion {
+    fn from(c: CriterionArg) -> Criterion {
+        match c {
+            CriterionArg::Sphere => Criterion::Sphere,
+            CriterionArg::SolidAngle => Criterion::SolidAngle,
+        }
+    }
+}
+
+#[derive(Args)]
+struct ImproveArgs {
+    /// Input points the mesh is of: plain text or TetGen `.node`.
+    input: PathBuf,
+    /// The mesh to improve: TetGen `.ele` or VTK `.vtu`.
+    mesh: PathBuf,
+    /// Output mesh: `NAME.node` or `NAME.ele` (TetGen files NAME.node + NAME.ele), or `NAME.vtu`.
+    #[arg(short, long, value_name = "OUT")]
+    output: PathBuf,
+    /// Local optimality criterion to improve under.
+    #[arg(long, value_enum, default_value_t = CriterionArg::SolidAngle)]
+    criterion: CriterionArg,
+    /// Print the counters (NTET, NFAC, LOP, LTP, NTF, flips, timings) as JSON on stdout.
+    #[arg(long)]
+    stats: bool,
+    /// Also write NAME.neigh (TetGen output only).
+    #[arg(long)]
+    neigh: bool,
+    /// Also write NAME.face with the hull faces, oriented outwards (TetGen output only).
+    #[arg(long)]
+    face: bool,
 }
 
 #[derive(Args)]
@@ -138,7 +213,7 @@ struct VerifyArgs {
 
 /// A failure and its exit code.
 #[derive(Debug)]
-enum Failure {
+pub(crate) enum Failure {
     /// Exit 1.
     Verification(String),
     /// Exit 2 or 3.
@@ -157,6 +232,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Triangulate(args) => triangulate(&args),
         Command::Verify(args) => verify(&args),
+        Command::Improve(args) => improve(&args),
+        Command::Experiment(cmd) => experiment::run(&cmd),
     };
     match result {
         Ok(code) => code,
@@ -206,28 +283,60 @@ fn with_ext(stem: &Path, ext: &str) -> PathBuf {
 
 fn triangulate(args: &TriangulateArgs) -> Result<ExitCode, Failure> {
     let kind = output_kind(&args.output)?;
-    if matches!(kind, OutputKind::Vtu(_)) && (args.neigh || args.face) {
-        return Err(Error::Input("--neigh and --face need TetGen output (.node or .ele)".into()).into());
-    }
+    check_extras(&kind, args.neigh, args.face)?;
     let PointSet { points, .. } = read_points(&args.input)?;
-    let tri = tetflip_core::triangulate(&points, args.algorithm.into()).map_err(|e| Error::in_file(&args.input, e))?;
+    let tri = tetflip_core::triangulate_with(&points, args.algorithm.into(), args.criterion.into())
+        .map_err(|e| Error::in_file(&args.input, e))?;
+    write_mesh(&kind, &points, &tri, args.neigh, args.face)?;
+    if args.stats {
+        println!("{}", stats_json(&tri).pretty());
+    }
+    Ok(ExitCode::SUCCESS)
+}
 
+fn check_extras(kind: &OutputKind, neigh: bool, face: bool) -> Result<(), Error> {
+    if matches!(kind, OutputKind::Vtu(_)) && (neigh || face) {
+        return Err(Error::Input(
+            "--neigh and --face need TetGen output (.node or .ele)".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// Write `tri` (of `points`) as `kind`, all or nothing.
+fn write_mesh(
+    kind: &OutputKind,
+    points: &[[f64; 3]],
+    tri: &Triangulation,
+    neigh: bool,
+    face: bool,
+) -> Result<(), Error> {
     let mut out = OutputSet::new();
-    match &kind {
+    match kind {
         OutputKind::TetGen(stem) => {
-            out.write(&with_ext(stem, "node"), |w| tetgen::write_node(w, &points))?;
+            out.write(&with_ext(stem, "node"), |w| tetgen::write_node(w, points))?;
             out.write(&with_ext(stem, "ele"), |w| tetgen::write_ele(w, &tri.tets))?;
-            if args.neigh {
+            if neigh {
                 out.write(&with_ext(stem, "neigh"), |w| tetgen::write_neigh(w, &tri.neighbors))?;
             }
-            if args.face {
+            if face {
                 let faces = tri.hull_faces();
                 out.write(&with_ext(stem, "face"), |w| tetgen::write_face(w, &faces))?;
             }
         }
-        OutputKind::Vtu(path) => out.write(path, |w| vtu::write_vtu(w, &points, &tri.tets))?,
+        OutputKind::Vtu(path) => out.write(path, |w| vtu::write_vtu(w, points, &tri.tets))?,
     }
-    out.commit()?;
+    out.commit()
+}
+
+fn improve(args: &ImproveArgs) -> Result<ExitCode, Failure> {
+    let kind = output_kind(&args.output)?;
+    check_extras(&kind, args.neigh, args.face)?;
+    let input = read_points(&args.input)?;
+    let tets = read_mesh(&args.input, &args.mesh, &input)?;
+    let tri = tetflip_core::trsph::improve(&input.points, &tets, args.criterion.into())
+        .map_err(|e| Error::in_file(&args.mesh, e))?;
+    write_mesh(&kind, &input.points, &tri, args.neigh, args.face)?;
     if args.stats {
         println!("{}", stats_json(&tri).pretty());
     }
@@ -261,38 +370,7 @@ fn stats_json(tri: &Triangulation) -> json::Object {
 fn verify(args: &VerifyArgs) -> Result<ExitCode, Failure> {
     let input = read_points(&args.input)?;
     let points = &input.points;
-    let mut tets = match io::extension(&args.mesh).as_str() {
-        "ele" => {
-            let base = ele_node_base(&args.mesh, &args.input, &input)?;
-            tetgen::read_ele(&args.mesh, base, points.len())?
-        }
-        "vtu" => {
-            let m = vtu::read_vtu(&args.mesh)?;
-            if m.n_points != points.len() {
-                return Err(Error::Input(format!(
-                    "{} has {} points but {} has {}",
-                    args.mesh.display(),
-                    m.n_points,
-                    args.input.display(),
-                    points.len()
-                ))
-                .into());
-            }
-            m.tets
-        }
-        ext => {
-            return Err(Error::Input(format!(
-                "{}: unknown mesh type {}; use .ele or .vtu",
-                args.mesh.display(),
-                if ext.is_empty() {
-                    "(no extension)".to_string()
-                } else {
-                    format!("\".{ext}\"")
-                }
-            ))
-            .into())
-        }
-    };
+    let mut tets = read_mesh(&args.input, &args.mesh, &input)?;
     let reoriented = if args.reorient {
         match certificate::orient_tets(points, &mut tets) {
             Ok(n) => Some(n),
@@ -314,6 +392,42 @@ fn verify(args: &VerifyArgs) -> Result<ExitCode, Failure> {
         print!("{}", certificate_text(&cert, reoriented, ok, args.allow_non_delaunay));
     }
     Ok(if ok { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}
+
+/// The tetrahedra of `mesh` (TetGen `.ele` or `.vtu`), a mesh of `input` (read from `input_path`).
+fn read_mesh(input_path: &Path, mesh: &Path, input: &PointSet) -> Result<Vec<[u32; 4]>, Error> {
+    let points = &input.points;
+    let tets = match io::extension(mesh).as_str() {
+        "ele" => {
+            let base = ele_node_base(mesh, input_path, input)?;
+            tetgen::read_ele(mesh, base, points.len())?
+        }
+        "vtu" => {
+            let m = vtu::read_vtu(mesh)?;
+            if m.n_points != points.len() {
+                return Err(Error::Input(format!(
+                    "{} has {} points but {} has {}",
+                    mesh.display(),
+                    m.n_points,
+                    input_path.display(),
+                    points.len()
+                )));
+            }
+            m.tets
+        }
+        ext => {
+            return Err(Error::Input(format!(
+                "{}: unknown mesh type {}; use .ele or .vtu",
+                mesh.display(),
+                if ext.is_empty() {
+                    "(no extension)".to_string()
+                } else {
+                    format!("\".{ext}\"")
+                }
+            )))
+        }
+    };
+    Ok(tets)
 }
 
 /// The first node index of the `.node` file a `.ele` refers to: the sibling `.node`

@@ -205,7 +205,7 @@ fn cube_to_vtu_and_verify() {
     assert!(vtu.contains("Name=\"types\" format=\"ascii\">\n          10 10 10"));
     let s = stdout(&o);
     for key in [
-        "\"algorithm\": \"trsph1\"",
+        "\"algorithm\": \"fast\"",
         "\"n_input\": 9",
         "\"n_vertices\": 9",
         "\"n_duplicates\": 0",
@@ -473,4 +473,147 @@ fn bundled_example_triangulates() {
     assert!(stdout(&o).contains("\"n_input\": 197"), "{}", stdout(&o));
     let o = run(&[&"verify", &example, &out]);
     assert_eq!(code(&o), 0, "{}{}", stdout(&o), stderr(&o));
+}
+
+#[test]
+fn algorithms_and_criteria() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "cube.txt", CUBE);
+    for (alg, crit, name) in [
+        ("fast", "sphere", "fast"),
+        ("fast", "solid-angle", "fast+improve-solid-angle"),
+        ("trsph1", "sphere", "trsph1"),
+        ("trsph2", "sphere", "trsph2"),
+        ("trsph3", "sphere", "trsph3"),
+        ("trsph1", "solid-angle", "trmmsa1"),
+        ("trsph2", "solid-angle", "trmmsa2"),
+        ("trsph3", "solid-angle", "trmmsa3"),
+    ] {
+        let out = dir.path().join(format!("{name}.vtu"));
+        let o = run(&[
+            &"triangulate",
+            &input,
+            &"-o",
+            &out,
+            &"--algorithm",
+            &alg,
+            &"--criterion",
+            &crit,
+            &"--stats",
+        ]);
+        assert_eq!(code(&o), 0, "{}", stderr(&o));
+        assert!(
+            stdout(&o).contains(&format!("\"algorithm\": \"{name}\"")),
+            "{}",
+            stdout(&o)
+        );
+        let o = run(&[&"verify", &input, &out, &"--allow-non-delaunay"]);
+        assert_eq!(code(&o), 0, "{name}: {}", stdout(&o));
+    }
+    let o = run(&[
+        &"triangulate",
+        &input,
+        &"-o",
+        &dir.path().join("x.vtu"),
+        &"--criterion",
+        &"nope",
+    ]);
+    assert_eq!(code(&o), 2);
+}
+
+/// The five points of §2: a, b, c, d, e with abcd + abce not Delaunay.
+const FIVE: &str = "0 0 0\n2 0 0\n2 2 0\n1.5 0.5 2\n1.5 0.5 -0.5\n";
+
+#[test]
+fn improve_flips_to_locally_optimal() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "five.txt", FIVE);
+    // Positively oriented abcd and acbe: valid, not Delaunay.
+    let two = write(dir.path(), "two.ele", "2 4 0\n0 0 1 2 3\n1 0 2 1 4\n");
+    assert_eq!(code(&run(&[&"verify", &input, &two])), 1);
+    let out = dir.path().join("out/better.ele");
+    let o = run(&[
+        &"improve",
+        &"--criterion",
+        &"sphere",
+        &input,
+        &two,
+        &"-o",
+        &out,
+        &"--stats",
+        &"--neigh",
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("\"algorithm\": \"improve-sphere\""),
+        "{}",
+        stdout(&o)
+    );
+    assert!(stdout(&o).contains("\"ntet\": 3"), "{}", stdout(&o));
+    assert!(dir.path().join("out/better.neigh").is_file());
+    let o = run(&[&"verify", &input, &out]);
+    assert_eq!(code(&o), 0, "{}", stdout(&o));
+
+    // Solid-angle criterion (the default) on a TRSPH1 mesh, .vtu in and out.
+    let cube = write(dir.path(), "cube.txt", CUBE);
+    let de = dir.path().join("de.vtu");
+    assert_eq!(code(&run(&[&"triangulate", &cube, &"-o", &de])), 0);
+    let sa = dir.path().join("sa.vtu");
+    let o = run(&[
+        &"improve",
+        &"--criterion",
+        &"solid-angle",
+        &cube,
+        &de,
+        &"-o",
+        &sa,
+        &"--stats",
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("\"algorithm\": \"improve-solid-angle\""),
+        "{}",
+        stdout(&o)
+    );
+    let o = run(&[&"verify", &cube, &sa, &"--allow-non-delaunay"]);
+    assert_eq!(code(&o), 0, "{}", stdout(&o));
+}
+
+#[test]
+fn improve_rejects_invalid_meshes() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "five.txt", FIVE);
+    let out = dir.path().join("out.vtu");
+    // Negatively oriented.
+    let neg = write(dir.path(), "neg.ele", "1 4 0\n0 0 2 1 3\n");
+    let o = run(&[&"improve", &input, &neg, &"-o", &out]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("neg.ele: tetrahedron 0 is negatively oriented"),
+        "{}",
+        stderr(&o)
+    );
+    // Out-of-range node index (reader error).
+    let oob = write(dir.path(), "oob.ele", "1 4 0\n0 0 1 2 9\n");
+    let o = run(&[&"improve", &input, &oob, &"-o", &out]);
+    assert_eq!(code(&o), 2);
+    // Unknown mesh type, missing mesh file.
+    assert_eq!(
+        code(&run(&[&"improve", &input, &dir.path().join("m.txt"), &"-o", &out])),
+        2
+    );
+    assert_eq!(
+        code(&run(&[
+            &"improve",
+            &input,
+            &dir.path().join("missing.ele"),
+            &"-o",
+            &out
+        ])),
+        3
+    );
+    // --neigh needs TetGen output.
+    let two = write(dir.path(), "two.ele", "2 4 0\n0 0 1 2 3\n1 0 2 1 4\n");
+    assert_eq!(code(&run(&[&"improve", &input, &two, &"-o", &out, &"--neigh"])), 2);
+    assert!(!out.exists(), "no partial output");
 }

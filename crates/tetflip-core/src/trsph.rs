@@ -329,6 +329,14 @@ impl Trsph {
                     }
                 }
                 Criterion::SolidAngle => {
+                    // A face whose five points have one triangulation only (Fig. 3,
+                    // Fig. 6(ii), 6(iii)) is locally optimal (Lemma 1(c), §5); only the
+                    // faces whose other triangulation exists but whose third tetrahedron
+                    // (or 4-4 partner) is missing are non-transformable (Defs. 2, 5).
+                    if cfg.shape == Shape::Rigid {
+                        self.stats.lop += 1;
+                        continue;
+                    }
                     if !transformable {
                         self.stats.ntf += 1;
                         continue;

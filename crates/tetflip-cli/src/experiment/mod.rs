@@ -1,0 +1,435 @@
+//! `tetflip experiment paper`: re-runs the experiments of §7 of Joe (1989) on this
+//! machine and writes a Markdown document comparing every measured quantity with
+//! the paper's published value (Tables 4–16, the non-Delaunay lists, the MSA
+//! comparisons, Fig. 7), plus a scaling study beyond the paper's sizes.
+//!
+//! Everything except timings is deterministic: the problems come from
+//! `tetflip_core::problems` with their default seeds and the core uses exact
+//! predicates. Parts of the document that depend on the clock, the machine or
+//! the command line are enclosed in `<!-- volatile:begin -->` /
+//! `<!-- volatile:end -->`, so two runs agree outside those regions.
+
+mod fit;
+mod paper_data;
+mod progress;
+mod report;
+mod svg;
+mod tables;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::{Args, Subcommand};
+use tetflip_core::certificate::{certify, sa_violations};
+use tetflip_core::problems::{self, default_seed, paper_sizes};
+use tetflip_core::solid_angle::msa;
+use tetflip_core::trsph::improve;
+use tetflip_core::{triangulate_with, Algorithm, Criterion, Point, Stats, Triangulation};
+
+use crate::io::{Error, OutputSet};
+use crate::Failure;
+
+use progress::Progress;
+
+#[derive(Subcommand)]
+pub enum ExperimentCommand {
+    /// Reproduce §7 of the paper (Tables 4–16, Fig. 7) and scale TRSPH1 beyond it.
+    Paper(PaperArgs),
+}
+
+#[derive(Args)]
+pub struct PaperArgs {
+    /// A reduced run: the 60 paper problems, and the scaling study only at a few sizes up to n = 2000.
+    #[arg(long)]
+    quick: bool,
+    /// The Markdown document to write; `fig7.svg` is written next to it.
+    #[arg(long, value_name = "FILE", default_value = "docs/paper-reproduction.md")]
+    out: PathBuf,
+    /// Largest n of the scaling study.
+    #[arg(long, value_name = "N", default_value_t = 100_000)]
+    max_n: usize,
+}
+
+/// The seven runs of one paper problem, in this order.
+pub const RUNS: [&str; 7] = ["TRSPH1", "TRSPH2", "TRSPH3", "TRMMSA1", "TRMMSA2", "TRMMSA3", "MSA3a"];
+pub const ALGS: [Algorithm; 3] = [Algorithm::Trsph1, Algorithm::Trsph2, Algorithm::Trsph3];
+
+/// One triangulation and its certificate.
+#[derive(Clone, Debug)]
+pub struct Rec {
+    pub stats: Stats,
+    pub valid: bool,
+    pub delaunay: bool,
+    pub pseudo: bool,
+    /// Interior faces not locally optimal under the sphere criterion.
+    pub nlo: usize,
+    pub msa: f64,
+    /// Transformable faces that are not SA-locally optimal (solid-angle runs only).
+    pub sa_viol: Option<usize>,
+    pub cert_s: f64,
+}
+
+/// The seven runs of problem `Pk_n`, indexed as [`RUNS`].
+pub struct PaperProblem {
+    pub k: u8,
+    pub n: usize,
+    pub runs: Vec<Rec>,
+}
+
+impl PaperProblem {
+    pub fn sph(&self, i: usize) -> &Rec {
+        &self.runs[i]
+    }
+    pub fn sa(&self, i: usize) -> &Rec {
+        &self.runs[3 + i]
+    }
+    pub fn msa3a(&self) -> &Rec {
+        &self.runs[6]
+    }
+}
+
+/// One TRSPH1 run of the scaling study.
+pub struct ScaleRec {
+    pub k: u8,
+    /// Nominal size asked for.
+    pub nominal: usize,
+    /// Actual number of points (P11's grid rounds).
+    pub n: usize,
+    pub rec: Rec,
+}
+
+/// Everything measured.
+pub struct Results {
+    pub quick: bool,
+    pub problems: Vec<PaperProblem>,
+    pub scaling: Vec<ScaleRec>,
+    pub plan: ScalePlan,
+    pub failures: Vec<String>,
+}
+
+/// The sizes of the scaling study.
+pub struct ScalePlan {
+    pub random: Vec<usize>,
+    pub p11: Vec<usize>,
+    pub p12: Vec<usize>,
+    pub max_n: usize,
+}
+
+/// Sizes of the full scaling study: the random families to 10^5; P11 (O(n^2)
+/// time) to 2·10^4; P12 (O(n^2) time and size: 4000 points give ~4·10^6
+/// tetrahedra) to 4000.
+pub const FULL_RANDOM: [usize; 5] = [1000, 3000, 10_000, 30_000, 100_000];
+pub const FULL_P11: [usize; 5] = [1000, 2000, 5000, 10_000, 20_000];
+pub const FULL_P12: [usize; 4] = [500, 1000, 2000, 4000];
+pub const QUICK_MAX_N: usize = 3000;
+pub const QUICK_RANDOM: [usize; 2] = [1000, 2000];
+pub const QUICK_P11: [usize; 2] = [1000, 2000];
+pub const QUICK_P12: [usize; 2] = [500, 750];
+
+impl ScalePlan {
+    fn new(quick: bool, max_n: usize) -> ScalePlan {
+        let cap = if quick { max_n.min(QUICK_MAX_N) } else { max_n };
+        let keep = |v: &[usize]| v.iter().copied().filter(|&n| n <= cap).collect::<Vec<_>>();
+        if quick {
+            ScalePlan {
+                random: keep(&QUICK_RANDOM),
+                p11: keep(&QUICK_P11),
+                p12: keep(&QUICK_P12),
+                max_n: cap,
+            }
+        } else {
+            ScalePlan {
+                random: keep(&FULL_RANDOM),
+                p11: keep(&FULL_P11),
+                p12: keep(&FULL_P12),
+                max_n: cap,
+            }
+        }
+    }
+
+    /// (problem, nominal n) of every run, in order.
+    fn runs(&self) -> Vec<(u8, usize)> {
+        let mut v = Vec::new();
+        for &n in &self.random {
+            for k in 1..=10u8 {
+                v.push((k, n));
+            }
+        }
+        v.extend(self.p11.iter().map(|&n| (11u8, n)));
+        v.extend(self.p12.iter().map(|&n| (12u8, n)));
+        v
+    }
+}
+
+fn record(points: &[Point], tri: &Triangulation, solid_angle: bool) -> Rec {
+    let t = Instant::now();
+    let c = certify(points, &tri.tets);
+    let sa_viol = if solid_angle {
+        Some(sa_violations(points, &tri.tets).unwrap_or(usize::MAX))
+    } else {
+        None
+    };
+    let cert_s = t.elapsed().as_secs_f64();
+    Rec {
+        stats: tri.stats.clone(),
+        valid: c.valid,
+        delaunay: c.delaunay,
+        pseudo: c.pseudo_locally_optimal,
+        nlo: c.non_locally_optimal,
+        msa: msa(points, &tri.tets),
+        sa_viol,
+        cert_s,
+    }
+}
+
+/// Problem label `Pk_n`.
+pub fn label(k: u8, n: usize) -> String {
+    format!("P{k}_{n}")
+}
+
+fn run_problem(k: u8, n: usize, reps: usize, failures: &mut Vec<String>) -> PaperProblem {
+    let pts = problems::generate(k, n, default_seed(k, n));
+    let mut runs = Vec::with_capacity(7);
+    let mut de1 = None;
+    for (ci, crit) in [Criterion::Sphere, Criterion::SolidAngle].into_iter().enumerate() {
+        for (ai, &a) in ALGS.iter().enumerate() {
+            let name = RUNS[3 * ci + ai];
+            match triangulate_with(&pts, a, crit) {
+                Ok(tri) => {
+                    let mut r = record(&pts, &tri, crit == Criterion::SolidAngle);
+                    best_time(
+                        &pts,
+                        a,
+                        crit,
+                        reps,
+                        &mut r.stats,
+                        &format!("{} {name}", label(k, n)),
+                        failures,
+                    );
+                    if ci == 0 && ai == 0 {
+                        de1 = Some(tri.tets.clone());
+                    }
+                    runs.push(r);
+                }
+                Err(e) => {
+                    failures.push(format!("{} {name}: {e}", label(k, n)));
+                    runs.push(failed_rec());
+                }
+            }
+        }
+    }
+    let m3a = de1
+        .ok_or_else(|| "no TRSPH1 triangulation".to_string())
+        .and_then(|tets| improve(&pts, &tets, Criterion::SolidAngle).map_err(|e| e.to_string()));
+    match m3a {
+        Ok(tri) => runs.push(record(&pts, &tri, true)),
+        Err(e) => {
+            failures.push(format!("{} MSA3a: {e}", label(k, n)));
+            runs.push(failed_rec());
+        }
+    }
+    let p = PaperProblem { k, n, runs };
+    check(&p, failures);
+    p
+}
+
+/// Re-run a construction until it has run `reps` times in all, keeping the
+/// smallest TIM (and its TInit) in `stats`: the runs take milliseconds, so a single
+/// one is at the mercy of the scheduler. The counters must repeat exactly.
+fn best_time(
+    pts: &[Point],
+    a: Algorithm,
+    crit: Criterion,
+    reps: usize,
+    stats: &mut Stats,
+    what: &str,
+    failures: &mut Vec<String>,
+) {
+    for _ in 1..reps {
+        let Ok(t) = triangulate_with(pts, a, crit) else { return };
+        let (mut x, mut y) = (t.stats.clone(), stats.clone());
+        (x.tim, x.tinit, y.tim, y.tinit) = (0.0, 0.0, 0.0, 0.0);
+        if x != y {
+            failures.push(format!("{what}: counters differ between two runs of the same problem"));
+            return;
+        }
+        if t.stats.tim < stats.tim {
+            stats.tim = t.stats.tim;
+            stats.tinit = t.stats.tinit;
+        }
+    }
+}
+
+fn failed_rec() -> Rec {
+    Rec {
+        stats: Stats::default(),
+        valid: false,
+        delaunay: false,
+        pseudo: false,
+        nlo: 0,
+        msa: f64::NAN,
+        sa_viol: None,
+        cert_s: 0.0,
+    }
+}
+
+/// The certificate requirements: every result valid; TRSPH*i* pseudo-locally
+/// optimal and TRSPH1 Delaunay (Joe's Conjecture 2, proved in the note added in
+/// proof); TRMMSA*i* and MSA3a SA-locally optimal; MSA3a ≥ MSADe1.
+fn check(p: &PaperProblem, failures: &mut Vec<String>) {
+    let l = label(p.k, p.n);
+    for (i, r) in p.runs.iter().enumerate() {
+        if r.stats.algorithm.is_empty() {
+            continue; // already reported
+        }
+        if !r.valid {
+            failures.push(format!("{l} {}: not a valid triangulation", RUNS[i]));
+        }
+        if i < 3 && !r.pseudo {
+            failures.push(format!("{l} {}: not pseudo-locally optimal", RUNS[i]));
+        }
+        if i >= 3 && r.sa_viol != Some(0) {
+            failures.push(format!(
+                "{l} {}: not SA-locally optimal ({:?} violations)",
+                RUNS[i], r.sa_viol
+            ));
+        }
+    }
+    if !p.sph(0).delaunay {
+        failures.push(format!(
+            "{l} TRSPH1: not Delaunay ({} non-locally-optimal faces)",
+            p.sph(0).nlo
+        ));
+    }
+    if p.msa3a().msa < p.sph(0).msa {
+        failures.push(format!("{l} MSA3a {} < MSADe1 {}", p.msa3a().msa, p.sph(0).msa));
+    }
+}
+
+fn run_scale(k: u8, nominal: usize, reps: usize, failures: &mut Vec<String>) -> ScaleRec {
+    let pts = problems::generate(k, nominal, default_seed(k, nominal));
+    let n = pts.len();
+    let rec = match triangulate_with(&pts, Algorithm::Trsph1, Criterion::Sphere) {
+        Ok(tri) => {
+            let mut r = record(&pts, &tri, false);
+            let what = format!("{} TRSPH1 (scaling)", label(k, n));
+            best_time(
+                &pts,
+                Algorithm::Trsph1,
+                Criterion::Sphere,
+                reps,
+                &mut r.stats,
+                &what,
+                failures,
+            );
+            if !(r.valid && r.delaunay) {
+                failures.push(format!(
+                    "{} TRSPH1 (scaling): valid {}, Delaunay {}",
+                    label(k, n),
+                    r.valid,
+                    r.delaunay
+                ));
+            }
+            r
+        }
+        Err(e) => {
+            failures.push(format!("{} TRSPH1 (scaling): {e}", label(k, n)));
+            failed_rec()
+        }
+    };
+    ScaleRec { k, nominal, n, rec }
+}
+
+/// Timed runs per construction at the paper's sizes (the minimum time is kept).
+pub fn paper_reps(quick: bool) -> usize {
+    if quick {
+        1
+    } else {
+        5
+    }
+}
+
+/// Timed runs per scaling run: 3 up to n = 3000 in the full run, else 1.
+pub fn scale_reps(quick: bool, n: usize) -> usize {
+    if quick || n > 3000 {
+        1
+    } else {
+        3
+    }
+}
+
+/// Run every experiment (quick or full).
+pub fn measure(quick: bool, max_n: usize) -> Results {
+    let plan = ScalePlan::new(quick, max_n);
+    let paper: Vec<(u8, usize)> = (1..=12u8)
+        .flat_map(|k| paper_sizes(k).into_iter().map(move |n| (k, n)))
+        .collect();
+    let scale = plan.runs();
+    let mut progress = Progress::new(paper.len() + scale.len());
+    let mut failures = Vec::new();
+    let mut problems = Vec::with_capacity(paper.len());
+    for &(k, n) in &paper {
+        progress.step(&format!("P{k} n={n} (paper, 7 runs)"));
+        problems.push(run_problem(k, n, paper_reps(quick), &mut failures));
+    }
+    let mut scaling = Vec::with_capacity(scale.len());
+    for &(k, n) in &scale {
+        progress.step(&format!("P{k} n={n} (scaling, TRSPH1)"));
+        scaling.push(run_scale(k, n, scale_reps(quick, n), &mut failures));
+    }
+    progress.finish();
+    Results {
+        quick,
+        problems,
+        scaling,
+        plan,
+        failures,
+    }
+}
+
+/// `tetflip experiment ...`.
+pub fn run(cmd: &ExperimentCommand) -> Result<ExitCode, Failure> {
+    match cmd {
+        ExperimentCommand::Paper(args) => paper(args),
+    }
+}
+
+fn paper(args: &PaperArgs) -> Result<ExitCode, Failure> {
+    if crate::io::extension(&args.out) != "md" {
+        return Err(Error::Input(format!("{}: the document must be a .md file", args.out.display())).into());
+    }
+    let load_before = report::load_average();
+    let start = Instant::now();
+    let results = measure(args.quick, args.max_n);
+    let wall = start.elapsed().as_secs_f64();
+    let command = std::iter::once("tetflip".to_string())
+        .chain(std::env::args().skip(1))
+        .collect::<Vec<_>>()
+        .join(" ");
+    let env = report::Environment::detect(command, wall, load_before);
+    let doc = report::document(&results, &env);
+    let fig = report::fig7(&results);
+    let svg_path = args.out.with_file_name(report::FIG7_FILE);
+    let mut out = OutputSet::new();
+    out.write(&args.out, |w| w.write_all(doc.as_bytes()))?;
+    out.write(&svg_path, |w| w.write_all(fig.as_bytes()))?;
+    out.commit()?;
+    eprintln!(
+        "tetflip: wrote {} and {} ({} paper problems, {} scaling runs, {wall:.1} s)",
+        args.out.display(),
+        svg_path.display(),
+        results.problems.len(),
+        results.scaling.len()
+    );
+    if results.failures.is_empty() {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        Err(Failure::Verification(format!(
+            "{} certification failure(s), listed in {}: {}",
+            results.failures.len(),
+            args.out.display(),
+            results.failures[0]
+        )))
+    }
+}

@@ -1,0 +1,102 @@
+//! `tetflip experiment paper --quick`: the document is complete, the figure is
+//! written next to it, and everything outside the timing parts is reproducible.
+
+use std::fs;
+use std::process::{Command, Stdio};
+
+const BIN: &str = env!("CARGO_BIN_EXE_tetflip");
+
+/// The document without its volatile (timing, machine, command) regions.
+fn masked(doc: &str) -> String {
+    let mut out = String::new();
+    let mut skip = false;
+    for line in doc.lines() {
+        match line {
+            "<!-- volatile:begin -->" => {
+                assert!(!skip, "nested volatile region");
+                skip = true;
+            }
+            "<!-- volatile:end -->" => {
+                assert!(skip, "unbalanced volatile region");
+                skip = false;
+            }
+            _ if !skip => {
+                out.push_str(line);
+                out.push('\n');
+            }
+            _ => {}
+        }
+    }
+    assert!(!skip, "unterminated volatile region");
+    out
+}
+
+#[test]
+fn quick_paper_experiment_is_complete_and_deterministic() {
+    let dirs = [tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap()];
+    // The two runs go side by side to keep the test short.
+    let children: Vec<_> = dirs
+        .iter()
+        .map(|d| {
+            Command::new(BIN)
+                .args(["experiment", "paper", "--quick", "--out"])
+                .arg(d.path().join("r.md"))
+                .stdout(Stdio::piped())
+                .stderr(Stdio::piped())
+                .spawn()
+                .expect("run tetflip")
+        })
+        .collect();
+    let mut docs = Vec::new();
+    for (child, dir) in children.into_iter().zip(&dirs) {
+        let o = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(0), "{err}");
+        // Not a terminal: one progress line per step.
+        assert!(err.contains("] 1/") && err.contains("P12 n=250"), "{err}");
+        let doc = fs::read_to_string(dir.path().join("r.md")).unwrap();
+        let svg = fs::read_to_string(dir.path().join("fig7.svg")).unwrap();
+        assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+        assert!(svg.contains("<circle") && svg.contains("TRSPH1") && svg.contains("TRMMSA1"));
+        docs.push(doc);
+    }
+    let doc = &docs[0];
+    for no in 4..=16 {
+        assert!(doc.contains(&format!("**Table {no}**")), "Table {no} missing");
+    }
+    for s in [
+        "![Fig. 7](fig7.svg)",
+        "Mode: **quick**",
+        "Build profile:",
+        "Machine:",
+        "| 100 | 288 / 288 |",
+        "Problems where TRSPH2 and TRSPH3 do not end Delaunay",
+        "**non-Delaunay, of 60**",
+        "MSA1 > MSA2",
+        "Fitted exponents",
+        "**Result: all requirements hold.**",
+        "Why our values differ",
+    ] {
+        assert!(doc.contains(s), "{s:?} missing");
+    }
+    let (a, b) = (masked(&docs[0]), masked(&docs[1]));
+    assert!(a.contains("**Table 5**") && !a.contains("TIM1 ours"));
+    assert_eq!(a, b, "non-timing parts differ between two runs");
+    assert_ne!(
+        docs[0], docs[1],
+        "the command line (temporary directory) at least differs"
+    );
+}
+
+#[test]
+fn paper_experiment_usage_errors() {
+    let d = tempfile::tempdir().unwrap();
+    let o = Command::new(BIN)
+        .args(["experiment", "paper", "--quick", "--out"])
+        .arg(d.path().join("r.txt"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let o = Command::new(BIN).args(["experiment", "nope"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}
