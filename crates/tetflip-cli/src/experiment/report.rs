@@ -1043,12 +1043,11 @@ pub fn document(r: &Results, env: &Environment) -> String {
            at equal NTET1). Nothing here is tuned to match the paper.\n\
          - **Counting conventions.** LOP and NTF depend on the order in which faces are pushed and tested and on \
            details the paper leaves open (which faces of a flip are pushed, in what order); LTP depends less on \
-           them. For TRMMSA1 the split of the tests between LOP1 and NTF1 differs strongly from Tables 14–16 \
-           (ours counts far fewer faces locally optimal and more non-transformable), while LTP1 and the total \
-           number of tests LOP1+LTP1+NTF1 (last column of Tables 14–16) are close, on P12 within a fraction of a \
-           percent: the same faces are tested and flipped, but a tested face that is not transformable is \
-           classified differently (§6 has TRMMSA test transformability first; the paper does not say how it \
-           counts a face that is both). The core's final sweep (see Certification) would add tests the paper does not make; it found \
+           them. For TRMMSA*i* a face whose five points admit only one triangulation (Fig. 3, Fig. 6(ii), 6(iii)) \
+           counts as locally optimal, as Lemma 1(c) and §5 say it is; only a face whose other triangulation \
+           exists but lacks its third tetrahedron (Definition 2(ii)) or its 4-4 partner (Definition 5(ii)) \
+           counts as non-transformable. With that reading Table 16 (P12) agrees within 1 % in LOP1, LTP1 and \
+           NTF1 and exactly in NTET1 and NFAC1. The core's final sweep (see Certification) would add tests the paper does not make; it found \
            nothing to do if its count below is 0.\n\n\
          Checks on the deterministic problems:\n\n",
     );
