@@ -107,6 +107,73 @@ impl Wide {
     }
 }
 
+/// Two's-complement 192-bit integer (3 limbs): a 3×3 minor of the in-sphere test.
+type I192 = [u64; 3];
+
+/// `d · m` exactly, for `|d| < 2^63`, `|m| < 2^127` (product < 2^190).
+#[inline]
+fn mul_64_128(d: i128, m: i128) -> I192 {
+    let neg = (d < 0) != (m < 0);
+    let a = d.unsigned_abs() as u64 as u128;
+    let b = m.unsigned_abs();
+    let lo = a * (b as u64 as u128);
+    let hi = a * (b >> 64);
+    let t = (lo >> 64) + (hi as u64 as u128);
+    let r = [lo as u64, t as u64, ((hi >> 64) + (t >> 64)) as u64];
+    if neg {
+        neg3(r)
+    } else {
+        r
+    }
+}
+
+#[inline]
+fn neg3(x: I192) -> I192 {
+    let (r0, c0) = (!x[0]).overflowing_add(1);
+    let (r1, c1) = (!x[1]).overflowing_add(c0 as u64);
+    let r2 = (!x[2]).wrapping_add(c1 as u64);
+    [r0, r1, r2]
+}
+
+#[inline]
+fn add3(a: I192, b: I192) -> I192 {
+    let (r0, c0) = a[0].overflowing_add(b[0]);
+    let (t1, c1) = a[1].overflowing_add(b[1]);
+    let (r1, c2) = t1.overflowing_add(c0 as u64);
+    let r2 = a[2].wrapping_add(b[2]).wrapping_add((c1 || c2) as u64);
+    [r0, r1, r2]
+}
+
+/// `l · m` as a 384-bit [`Wide`], for `0 <= l < 2^127` and `|m| < 2^190`.
+#[inline]
+fn mul_128_192(l: u128, m: I192) -> Wide {
+    let neg = (m[2] as i64) < 0;
+    let m = if neg { neg3(m) } else { m };
+    let l = [l as u64, (l >> 64) as u64];
+    let mut r = [0u64; 6];
+    for i in 0..3 {
+        let mut carry = 0u128;
+        for j in 0..2 {
+            let t = (m[i] as u128) * (l[j] as u128) + r[i + j] as u128 + carry;
+            r[i + j] = t as u64;
+            carry = t >> 64;
+        }
+        let mut k = i + 2;
+        while carry != 0 && k < 6 {
+            let t = r[k] as u128 + carry;
+            r[k] = t as u64;
+            carry = t >> 64;
+            k += 1;
+        }
+    }
+    let w = Wide(r);
+    if neg {
+        w.neg()
+    } else {
+        w
+    }
+}
+
 /// `x = m · 2^e` with `m` an odd integer of at most 53 bits (`(0, 0)` for zero):
 /// trailing zero bits are moved into the exponent, so that coordinates like those
 /// of a grid become small integers.
@@ -219,14 +286,16 @@ pub fn insphere_oriented(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) 
     let [bx, by, bz] = diff(&pb, &pe)?;
     let [cx, cy, cz] = diff(&pc, &pe)?;
     let [dx, dy, dz] = diff(&pd, &pe)?;
-    let lift = |x: i128, y: i128, z: i128| x * x + y * y + z * z;
+    // The differences fit in i64: products of two are single 64×64→128 multiplies.
+    let m = |a: i128, b: i128| (a as i64 as i128) * (b as i64 as i128);
+    let lift = |x: i128, y: i128, z: i128| m(x, x) + m(y, y) + m(z, z);
     let (al, bl, cl, dl) = (lift(ax, ay, az), lift(bx, by, bz), lift(cx, cy, cz), lift(dx, dy, dz));
-    let ab = ax * by - bx * ay;
-    let bc = bx * cy - cx * by;
-    let cd = cx * dy - dx * cy;
-    let da = dx * ay - ax * dy;
-    let ac = ax * cy - cx * ay;
-    let bd = bx * dy - dx * by;
+    let ab = m(ax, by) - m(bx, ay);
+    let bc = m(bx, cy) - m(cx, by);
+    let cd = m(cx, dy) - m(dx, cy);
+    let da = m(dx, ay) - m(ax, dy);
+    let ac = m(ax, cy) - m(cx, ay);
+    let bd = m(bx, dy) - m(dx, by);
     if max_abs([&[ax, ay, az], &[bx, by, bz], &[cx, cy, cz], &[dx, dy, dz]]) < 1 << 24 {
         // Lifts < 2^50, 3×3 minors < 2^75, determinant < 2^127: plain i128.
         let abc = az * bc - bz * ac + cz * ab;
@@ -236,16 +305,15 @@ pub fn insphere_oriented(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) 
         let det = (dl * abc - cl * dab) + (bl * cda - al * bcd);
         return Some(sign_i128(det).flip());
     }
-    let w = Wide::from_i128;
-    // 3×3 minors, as in the filtered evaluation (predicates::insphere_filtered).
-    let abc = w(bc).mul_i128(az).sub(&w(ac).mul_i128(bz)).add(&w(ab).mul_i128(cz));
-    let bcd = w(cd).mul_i128(bz).sub(&w(bd).mul_i128(cz)).add(&w(bc).mul_i128(dz));
-    let cda = w(da).mul_i128(cz).add(&w(ac).mul_i128(dz)).add(&w(cd).mul_i128(az));
-    let dab = w(ab).mul_i128(dz).add(&w(bd).mul_i128(az)).add(&w(da).mul_i128(bz));
-    let det = abc
-        .mul_i128(dl)
-        .sub(&dab.mul_i128(cl))
-        .add(&cda.mul_i128(bl).sub(&bcd.mul_i128(al)));
+    // 3×3 minors in 192 bits, as in the filtered evaluation (predicates::insphere_filtered).
+    let abc = add3(add3(mul_64_128(az, bc), neg3(mul_64_128(bz, ac))), mul_64_128(cz, ab));
+    let bcd = add3(add3(mul_64_128(bz, cd), neg3(mul_64_128(cz, bd))), mul_64_128(dz, bc));
+    let cda = add3(add3(mul_64_128(cz, da), mul_64_128(dz, ac)), mul_64_128(az, cd));
+    let dab = add3(add3(mul_64_128(dz, ab), mul_64_128(az, bd)), mul_64_128(bz, da));
+    // Lifts are non-negative and below 2^126.
+    let det = mul_128_192(dl as u128, abc)
+        .sub(&mul_128_192(cl as u128, dab))
+        .add(&mul_128_192(bl as u128, cda).sub(&mul_128_192(al as u128, bcd)));
     // det is Shewchuk's in-sphere determinant: positive inside for the opposite
     // orientation to ours.
     Some(match det.sign() {
