@@ -42,6 +42,12 @@ def main(argv=None):
     ap.add_argument(
         "--griddata-max-n", type=int, default=200_000, help="skip griddata (which re-triangulates) above this n"
     )
+    ap.add_argument(
+        "--scipy-transform-max-n",
+        type=int,
+        default=200_000,
+        help="skip timing scipy's transform (minutes at 1e6) above this n",
+    )
     ap.add_argument("--repeat", type=int, default=1)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--no-scipy", action="store_true", help="time tetflip only")
@@ -85,7 +91,8 @@ def main(argv=None):
         t_sp, stri = (None, None) if args.no_scipy else best(lambda: ss.Delaunay(pts), args.repeat)
         row("Delaunay(points)", t_tf, t_sp)
         t_tf, _ = best(lambda: tri.transform, 1)
-        t_sp = None if args.no_scipy else best(lambda: stri.transform, 1)[0]
+        skip_tf = args.no_scipy or n > args.scipy_transform_max_n
+        t_sp = None if skip_tf else best(lambda: stri.transform, 1)[0]
         row("transform (first access)", t_tf, t_sp)
         t_tf, _ = best(lambda: tri.vertex_neighbor_vertices, 1)
         t_sp = None if args.no_scipy else best(lambda: stri.vertex_neighbor_vertices, 1)[0]
