@@ -60,6 +60,7 @@ pub struct EngineStats {
 }
 
 /// An incremental Delaunay triangulation (with ghost tetrahedra closing the hull).
+#[derive(Clone)]
 pub struct Delaunay {
     mesh: Mesh,
     /// Power of two the input coordinates are multiplied by (see [`exact_scaled`]).
@@ -88,6 +89,7 @@ pub struct Delaunay {
 
 /// Open-addressing table matching the side faces of a cavity's new tetrahedra
 /// across the cavity's boundary edges; cleared by a generation stamp.
+#[derive(Clone)]
 struct EdgeTable {
     keys: Vec<u64>,
     vals: Vec<u32>,
@@ -459,32 +461,7 @@ impl Delaunay {
     /// The triangulation without ghosts, in input indices (a copy; see
     /// [`Delaunay::into_triangulation`]).
     pub fn triangulation(&self) -> Triangulation {
-        Delaunay {
-            mesh: self.mesh.clone(),
-            vertex_of: self.vertex_of.clone(),
-            input_of: self.input_of.clone(),
-            ..self.empty_like()
-        }
-        .into_triangulation()
-    }
-
-    fn empty_like(&self) -> Delaunay {
-        Delaunay {
-            mesh: Mesh::default(),
-            scale: self.scale,
-            vertex_of: Vec::new(),
-            input_of: Vec::new(),
-            mark: Vec::new(),
-            last: 0,
-            rng: Rng::new(0),
-            stack: Vec::new(),
-            cavity: Vec::new(),
-            boundary: Vec::new(),
-            new_tets: Vec::new(),
-            verts: Vec::new(),
-            edges: EdgeTable::new(),
-            counters: self.counters,
-        }
+        self.clone().into_triangulation()
     }
 
     /// The triangulation without ghosts, in input indices, built in place from the

@@ -127,30 +127,15 @@ pub struct Trsph {
 impl Trsph {
     /// Start from the first tetrahedron `points[0..4]` (which must not be flat).
     pub fn new(points: Vec<Point>, criterion: Criterion) -> Trsph {
-        let mut mesh = Mesh::new(points);
-        mesh.reserve(mesh.points.len() * 7);
-        let p = &mesh.points;
+        let p = &points;
         let first = match orient3d(&p[0], &p[1], &p[2], &p[3]) {
             Sign::Positive => [0, 1, 2, 3],
             Sign::Negative => [0, 1, 3, 2],
             Sign::Zero => panic!("Trsph::new: the first four vertices are co-planar"),
         };
-        let t = mesh.add_tet(first);
-        let mut s = Trsph {
-            mesh,
-            criterion,
-            stack: FaceStack::default(),
-            hull_tets: Vec::new(),
-            on_hull_list: Vec::new(),
-            stats: Stats::default(),
-            scratch_faces: Vec::new(),
-            scratch_tets: Vec::new(),
-            scratch_keys: Vec::new(),
-            recheck: Vec::new(),
-            births: None,
-            last_created: t,
-        };
-        s.note_hull_tet(t);
+        let n = points.len();
+        let mut s = Trsph::with_first(points, first, criterion);
+        s.mesh.reserve(n * 7);
         s
     }
 
