@@ -102,6 +102,57 @@ pub fn parse_coord(path: &Path, line: usize, tok: &str) -> Result<f64, Error> {
 }
 
 /// Parse a non-negative integer token (an index or a count).
+/// The numbering of the rows of a TetGen file (`.node`, `.ele`): the first row's
+/// index (0 or 1) fixes the base, and every row must continue it.
+#[derive(Default)]
+pub struct Numbering {
+    /// Index of the first row.
+    pub base: u64,
+    count: usize,
+}
+
+impl Numbering {
+    /// Check one row: `fields` fields (described by `layout` in the message) and the
+    /// next index. Returns the row's fields.
+    pub fn row<'a>(
+        &mut self,
+        path: &Path,
+        line: usize,
+        text: &'a str,
+        fields: u64,
+        layout: &str,
+        what: &str,
+    ) -> Result<Vec<&'a str>, Error> {
+        let toks: Vec<&str> = text.split_whitespace().collect();
+        if toks.len() as u64 != fields {
+            return Err(Error::at(
+                path,
+                line,
+                format!("expected {fields} fields ({layout}), found {}", toks.len()),
+            ));
+        }
+        let idx = parse_index(path, line, toks[0], &format!("{what} index"))?;
+        if self.count == 0 {
+            if idx > 1 {
+                return Err(Error::at(
+                    path,
+                    line,
+                    format!("first {what} index must be 0 or 1, found {idx}"),
+                ));
+            }
+            self.base = idx;
+        } else if idx != self.base + self.count as u64 {
+            return Err(Error::at(
+                path,
+                line,
+                format!("expected {what} index {}, found {idx}", self.base + self.count as u64),
+            ));
+        }
+        self.count += 1;
+        Ok(toks)
+    }
+}
+
 pub fn parse_index(path: &Path, line: usize, tok: &str, what: &str) -> Result<u64, Error> {
     tok.parse::<u64>()
         .map_err(|_| Error::at(path, line, format!("invalid {what} \"{tok}\"")))

@@ -8,7 +8,7 @@
 
 use std::path::Path;
 
-use super::{content_lines, parse_coord, parse_index, read_bytes, Error, Point};
+use super::{content_lines, parse_coord, parse_index, read_bytes, Error, Numbering, Point};
 
 /// Points read from a file, in file order.
 #[derive(Debug, Clone, PartialEq)]
@@ -108,37 +108,11 @@ pub fn parse_node(path: &Path, bytes: &[u8]) -> Result<PointSet, Error> {
     let fields = 4u64.saturating_add(nattr).saturating_add(nmark);
     // Do not trust the header for the allocation size.
     let mut points = Vec::with_capacity(n.min(1 << 20) as usize);
-    let mut base = 0;
+    let mut numbering = Numbering::default();
     for item in lines.by_ref() {
         let (ln, line) = item?;
-        let toks: Vec<&str> = line.split_whitespace().collect();
-        if toks.len() as u64 != fields {
-            return Err(Error::at(
-                path,
-                ln,
-                format!(
-                    "expected {fields} fields (index, 3 coordinates, {nattr} attributes, {nmark} markers), found {}",
-                    toks.len()
-                ),
-            ));
-        }
-        let idx = parse_index(path, ln, toks[0], "point index")?;
-        if points.is_empty() {
-            if idx > 1 {
-                return Err(Error::at(
-                    path,
-                    ln,
-                    format!("first point index must be 0 or 1, found {idx}"),
-                ));
-            }
-            base = idx;
-        } else if idx != base + points.len() as u64 {
-            return Err(Error::at(
-                path,
-                ln,
-                format!("expected point index {}, found {idx}", base + points.len() as u64),
-            ));
-        }
+        let layout = format!("index, 3 coordinates, {nattr} attributes, {nmark} markers");
+        let toks = numbering.row(path, ln, line, fields, &layout, "point")?;
         let mut p = [0.0; 3];
         for (c, tok) in p.iter_mut().zip(&toks[1..4]) {
             *c = parse_coord(path, ln, tok)?;
@@ -175,7 +149,7 @@ pub fn parse_node(path: &Path, bytes: &[u8]) -> Result<PointSet, Error> {
     }
     Ok(PointSet {
         points,
-        index_base: base,
+        index_base: numbering.base,
     })
 }
 

@@ -8,7 +8,7 @@
 use std::io::{self, Write};
 use std::path::Path;
 
-use super::{content_lines, fmt_f64, parse_index, read_bytes, Error, Point};
+use super::{content_lines, fmt_f64, parse_index, read_bytes, Error, Numbering, Point};
 
 /// "No neighbour" in a neighbour array (`tetflip_core::mesh::NONE`); written as -1.
 pub const NONE: u32 = u32::MAX;
@@ -110,38 +110,12 @@ pub fn parse_ele(path: &Path, bytes: &[u8], node_base: u64, n_points: usize) -> 
     };
     let fields = (1 + per).saturating_add(nattr);
     let mut tets: Vec<[u32; 4]> = Vec::with_capacity(n.min(1 << 20) as usize);
-    let mut base = 0;
+    let mut numbering = Numbering::default();
     if n > 0 {
         for item in lines.by_ref() {
             let (ln, line) = item?;
-            let toks: Vec<&str> = line.split_whitespace().collect();
-            if toks.len() as u64 != fields {
-                return Err(Error::at(
-                    path,
-                    ln,
-                    format!(
-                        "expected {fields} fields (index, {per} nodes, {nattr} attributes), found {}",
-                        toks.len()
-                    ),
-                ));
-            }
-            let idx = parse_index(path, ln, toks[0], "tetrahedron index")?;
-            if tets.is_empty() {
-                if idx > 1 {
-                    return Err(Error::at(
-                        path,
-                        ln,
-                        format!("first tetrahedron index must be 0 or 1, found {idx}"),
-                    ));
-                }
-                base = idx;
-            } else if idx != base + tets.len() as u64 {
-                return Err(Error::at(
-                    path,
-                    ln,
-                    format!("expected tetrahedron index {}, found {idx}", base + tets.len() as u64),
-                ));
-            }
+            let layout = format!("index, {per} nodes, {nattr} attributes");
+            let toks = numbering.row(path, ln, line, fields, &layout, "tetrahedron")?;
             let mut t = [0u32; 4];
             for (v, tok) in t.iter_mut().zip(&toks[1..5]) {
                 let raw = parse_index(path, ln, tok, "node index")?;
