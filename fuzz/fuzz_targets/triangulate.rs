@@ -1,0 +1,55 @@
+//! Fuzz target: arbitrary small point sets, biased towards degenerate ones
+//! (lattice coordinates, repeated points, huge and tiny magnitudes). Every
+//! algorithm must either return a documented error or a triangulation that the
+//! exact certificate accepts as valid and (for the sphere criterion) Delaunay;
+//! the fast engine and TRSPH1 must agree on the tetrahedra when no five points are
+//! co-spherical is not checked (ties allow different triangulations).
+#![no_main]
+use libfuzzer_sys::fuzz_target;
+use tetflip_core::certificate::certify;
+use tetflip_core::{engine, flip_insertion, triangulate, Algorithm, Point};
+
+fuzz_target!(|data: &[u8]| {
+    if data.len() < 2 {
+        return;
+    }
+    let mode = data[0];
+    let mut pts: Vec<Point> = Vec::new();
+    for c in data[1..].chunks_exact(3).take(60) {
+        let v = |b: u8| -> f64 {
+            match mode % 4 {
+                0 => (b % 5) as f64,                          // small lattice: grids, co-spherical sets
+                1 => (b as f64 - 128.0) / 7.0,                // coarse values, many ties
+                2 => (b as f64) * 1e290,                      // huge magnitudes
+                _ => (b as f64 - 128.0) * 1e-200 + 1e-190,    // tiny, offset
+            }
+        };
+        pts.push([v(c[0]), v(c[1]), v(c[2])]);
+    }
+    let check = |t: &tetflip_core::Triangulation, delaunay: bool| {
+        let c = certify(&pts, &t.tets);
+        assert!(c.valid, "{:?} {:?}", c.errors, pts);
+        if delaunay {
+            assert!(c.delaunay, "non-Delaunay: {pts:?}");
+        }
+    };
+    let fast = engine::triangulate(&pts, engine::Options::default());
+    let paper = triangulate(&pts, Algorithm::Trsph1);
+    match (&fast, &paper) {
+        (Ok(a), Ok(b)) => {
+            check(a, true);
+            check(b, true);
+            assert_eq!(a.tets.len() > 0, b.tets.len() > 0);
+        }
+        (Err(a), Err(b)) => assert_eq!(a, b),
+        _ => panic!("engines disagree on validity: {:?} vs {:?} for {pts:?}", fast.as_ref().err(), paper.as_ref().err()),
+    }
+    if let Ok(t) = flip_insertion::triangulate(&pts, engine::Options::default()) {
+        check(&t, true);
+    }
+    for a in [Algorithm::Trsph2, Algorithm::Trsph3] {
+        if let Ok(t) = triangulate(&pts, a) {
+            check(&t, false);
+        }
+    }
+});
