@@ -1,9 +1,10 @@
 //! Fuzz target: arbitrary small point sets, biased towards degenerate ones
 //! (lattice coordinates, repeated points, huge and tiny magnitudes). Every
 //! algorithm must either return a documented error or a triangulation that the
-//! exact certificate accepts as valid and (for the sphere criterion) Delaunay;
-//! the fast engine and TRSPH1 must agree on the tetrahedra when no five points are
-//! co-spherical is not checked (ties allow different triangulations).
+//! exact certificate accepts as valid and (for the sphere criterion) Delaunay, and
+//! the fast engine and TRSPH1 must agree on whether the input can be triangulated.
+//! (Their tetrahedra are not compared: co-spherical ties allow several Delaunay
+//! triangulations.)
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 use tetflip_core::certificate::certify;
