@@ -209,6 +209,46 @@ fn triangulate<'py>(
     }
 }
 
+/// Incremental(points): the fast engine kept between insertions, so that
+/// `insert(points)` replaces only the tetrahedra the new points conflict with
+/// (`Delaunay(..., incremental=True).add_points`).
+#[pyclass(module = "tetflip._tetflip")]
+struct Incremental {
+    inner: tetflip_core::engine::Delaunay,
+}
+
+#[pymethods]
+impl Incremental {
+    #[new]
+    fn new(py: Python<'_>, points: PyReadonlyArray2<'_, f64>) -> PyResult<Self> {
+        let pts = points_of(&points)?;
+        let pts: &[Point] = &pts;
+        let opts = tetflip_core::engine::Options::default();
+        let res =
+            py.detach(|| guarded(|| Ok(tetflip_core::engine::Delaunay::new(pts, opts).map_err(|e| e.to_string()))))?;
+        match res {
+            Ok(inner) => Ok(Incremental { inner }),
+            Err(msg) => Err(TriangulationError::new_err(msg)),
+        }
+    }
+
+    /// Insert more points (they get the next indices). On error nothing changes.
+    fn insert(&mut self, py: Python<'_>, points: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
+        let pts = points_of(&points)?;
+        let pts: &[Point] = &pts;
+        let inner = &mut self.inner;
+        let opts = tetflip_core::engine::Options::default();
+        let res = py.detach(|| guarded(|| Ok(inner.insert(pts, opts).map_err(|e| e.to_string()))))?;
+        res.map_err(TriangulationError::new_err)
+    }
+
+    /// The current triangulation: (simplices, neighbors, vertex_of, stats).
+    fn result<'py>(&self, py: Python<'py>) -> PyResult<TriTuple<'py>> {
+        let tri = py.detach(|| guarded(|| Ok(self.inner.triangulation())))?;
+        tri_to_python(py, tri)
+    }
+}
+
 /// improve(points, simplices, criterion) -> (simplices, neighbors, vertex_of, stats)
 ///
 /// Flip an existing triangulation until it is locally optimal under `criterion`.
@@ -784,6 +824,7 @@ fn orientations<'py>(
 fn _tetflip(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("TriangulationError", m.py().get_type::<TriangulationError>())?;
     m.add_function(wrap_pyfunction!(triangulate, m)?)?;
+    m.add_class::<Incremental>()?;
     m.add_function(wrap_pyfunction!(improve, m)?)?;
     m.add_function(wrap_pyfunction!(certify, m)?)?;
     m.add_function(wrap_pyfunction!(solid_angles, m)?)?;

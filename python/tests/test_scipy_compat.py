@@ -212,3 +212,24 @@ def test_qhull_options_accepted():
     assert tetflip.Delaunay(p, qhull_options="Qbb Qc Qz").nsimplex > 0
     with pytest.raises(NotImplementedError):
         tetflip.Delaunay(p, furthest_site=True)
+
+
+def test_add_points_is_incremental_and_matches_a_fresh_triangulation():
+    rng = np.random.default_rng(5)
+    a, b, c = rng.random((300, 3)), rng.random((200, 3)), rng.random((100, 3)) * 3 - 1
+    tri = tetflip.Delaunay(a, incremental=True)
+    assert tri._inc is not None
+    tri.add_points(b)
+    tri.add_points(c)  # partly outside the current hull
+    allp = np.concatenate([a, b, c])
+    fresh = tetflip.Delaunay(allp)
+    as_sets = lambda s: sorted(map(tuple, np.sort(s, axis=1)))
+    assert as_sets(tri.simplices) == as_sets(fresh.simplices)
+    assert tri.npoints == 600 and tetflip.certify(allp, tri.simplices).delaunay
+    # A bad batch raises and leaves the triangulation as it was.
+    n = tri.nsimplex
+    bad = rng.random((3, 3))
+    bad[1, 2] = np.nan
+    with pytest.raises(ValueError):
+        tri.add_points(bad)
+    assert tri.nsimplex == n and tri.npoints == 600

@@ -239,8 +239,8 @@ class Delaunay:
     furthest_site : bool, optional
         Not supported (must be ``False``); accepted for signature compatibility.
     incremental : bool, optional
-        Allow :meth:`add_points`. tetflip re-triangulates all points on each call
-        (the result is the same as building from scratch; indices stay stable).
+        Allow :meth:`add_points`, which inserts new points into the existing
+        triangulation (the fast engine is kept between calls; indices stay stable).
     qhull_options : str, optional
         Accepted for compatibility with scipy and ignored (there is no qhull).
 
@@ -343,7 +343,13 @@ class Delaunay:
         self._locator: Any = None
 
     def _build(self) -> None:
-        s, n, v, st = _tetflip.triangulate(self._points, self._algorithm, self._criterion)
+        self._inc: Any = None
+        if self._incremental and self._algorithm == "fast" and self._criterion == "sphere":
+            # Keep the engine: add_points then inserts into the existing triangulation.
+            self._inc = _tetflip.Incremental(self._points)
+            s, n, v, st = self._inc.result()
+        else:
+            s, n, v, st = _tetflip.triangulate(self._points, self._algorithm, self._criterion)
         self._install(s, n, v, st)
 
     def _install(self, simplices: np.ndarray, neighbors: np.ndarray, vertex_of: np.ndarray, stats: dict) -> None:
@@ -608,8 +614,11 @@ class Delaunay:
         points : array_like, shape (npoints_new, 3)
             New points; they get the indices ``npoints, npoints + 1, ...``.
         restart : bool, optional
-            Accepted for compatibility; tetflip always re-triangulates all points
-            (current and new), so the result equals a triangulation from scratch.
+            Start over from all points (current and new) instead of inserting the
+            new ones into the current triangulation. Both give a Delaunay
+            triangulation (the same one unless points are co-spherical). With the
+            fast engine (``Delaunay``) insertion is incremental; the paper's
+            algorithms (``triangulate(algorithm="trsph*")``) always start over.
 
         Raises
         ------
@@ -624,7 +633,13 @@ class Delaunay:
         if new.ndim != 2 or new.shape[1] != 3:
             raise ValueError(f"points must have shape (n, 3), got {new.shape}")
         allp = np.ascontiguousarray(np.concatenate([self._points, new]))
-        s, n, v, st = _tetflip.triangulate(allp, self._algorithm, self._criterion)
+        if self._inc is not None and not restart:
+            self._inc.insert(np.ascontiguousarray(new))
+            s, n, v, st = self._inc.result()
+        else:
+            s, n, v, st = _tetflip.triangulate(allp, self._algorithm, self._criterion)
+            if self._inc is not None:
+                self._inc = _tetflip.Incremental(allp)
         self._points = allp
         self._install(s, n, v, st)
 

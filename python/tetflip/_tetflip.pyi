@@ -51,3 +51,12 @@ class Locator:
         self, xi: npt.NDArray[np.float64], tol: float, bruteforce: bool = False, want_bary: bool = False
     ) -> Tuple[npt.NDArray[np.int32], Optional[npt.NDArray[np.float64]]]:
         """(simplex per query, -1 outside; barycentric coordinates (k, 4) if asked)."""
+
+class Incremental:
+    """The fast engine kept between insertions (used by ``Delaunay(incremental=True)``)."""
+
+    def __init__(self, points: npt.NDArray[np.float64]) -> None: ...
+    def insert(self, points: npt.NDArray[np.float64]) -> None:
+        """Insert more points (the next indices); on error nothing changes."""
+    def result(self) -> _Tri:
+        """(simplices, neighbors, vertex_of, stats) of the current triangulation."""
