@@ -14,16 +14,7 @@ fn main() {
             let k = (n as f64).cbrt().round() as usize;
             problems::grid(k, k, k)
         }
-        "sphere" => {
-            let mut r = tetflip_core::rng::Rng::new(2);
-            (0..n)
-                .map(|_| {
-                    let v = [r.normal(), r.normal(), r.normal()];
-                    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-                    v.map(|x| x / l)
-                })
-                .collect()
-        }
+        "sphere" => problems::sphere(n, 2),
         "offset" => problems::offset(&problems::uniform(n, 1), 1e6),
         "p12" => problems::p12(n),
         _ => panic!("family?"),

@@ -44,8 +44,8 @@ pub fn triangulate(points: &[Point3], opts: Options) -> Result<Triangulation, Er
                 vertex_of[input_of[v as usize] as usize] = w;
                 continue;
             }
-            Located::Inside(t, zeros) => {
-                split(&mut run, t, &zeros, v, &mut new);
+            Located::Inside(t, zeros, nz) => {
+                split(&mut run, t, &zeros[..nz], v, &mut new);
                 run.note_new_tets(&new);
                 for &nt in &new {
                     for f in 0..4 {
@@ -85,8 +85,8 @@ pub fn triangulate(points: &[Point3], opts: Options) -> Result<Triangulation, Er
 type Point3 = crate::predicates::Point;
 
 enum Located {
-    /// In the closed tetrahedron; the faces whose plane holds the point.
-    Inside(TetId, Vec<usize>),
+    /// In the closed tetrahedron; the faces whose plane holds the point (0 to 2).
+    Inside(TetId, [usize; 4], usize),
     /// Beyond a hull face.
     Outside,
     /// Equal to this vertex.
@@ -103,7 +103,8 @@ fn locate(run: &Trsph, v: u32, rng: &mut Rng) -> Located {
     }
     'walk: loop {
         let r = (rng.next_u64() & 3) as usize;
-        let mut zeros = Vec::new();
+        let mut zeros = [0usize; 4];
+        let mut nz = 0;
         for i in 0..4 {
             let f = (r + i) & 3;
             let [a, b, c] = m.face(t, f);
@@ -116,16 +117,19 @@ fn locate(run: &Trsph, v: u32, rng: &mut Rng) -> Located {
                     }
                     None => return Located::Outside,
                 },
-                Sign::Zero => zeros.push(f),
+                Sign::Zero => {
+                    zeros[nz] = f;
+                    nz += 1;
+                }
                 Sign::Positive => {}
             }
         }
-        if zeros.len() == 3 {
+        if nz == 3 {
             // On three face planes: a vertex of t.
-            let f = (0..4).find(|f| !zeros.contains(f)).unwrap();
+            let f = (0..4).find(|f| !zeros[..3].contains(f)).unwrap();
             return Located::Vertex(m.tet(t)[f]);
         }
-        return Located::Inside(t, zeros);
+        return Located::Inside(t, zeros, nz);
     }
 }
 

@@ -114,6 +114,19 @@ pub fn uniform(n: usize, seed: u64) -> Vec<Point> {
     generate(1, n, seed)
 }
 
+/// `n` random points on the unit sphere (normalized Gaussians): nearly, but in
+/// floating point not exactly, co-spherical.
+pub fn sphere(n: usize, seed: u64) -> Vec<Point> {
+    let mut r = Rng::new(seed);
+    (0..n)
+        .map(|_| {
+            let v = [r.normal(), r.normal(), r.normal()];
+            let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            v.map(|x| x / l)
+        })
+        .collect()
+}
+
 /// Every integer point on the sphere x² + y² + z² = r²: exactly co-spherical
 /// (and, being integers, represented exactly).
 pub fn cospherical_integer(r: i64) -> Vec<Point> {

@@ -36,23 +36,12 @@ fn certified(name: &str, pts: &[Point]) -> tetflip_core::Triangulation {
     t
 }
 
-fn sphere(n: usize, seed: u64) -> Vec<Point> {
-    let mut r = Rng::new(seed);
-    (0..n)
-        .map(|_| {
-            let v = [r.normal(), r.normal(), r.normal()];
-            let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-            v.map(|x| x / l)
-        })
-        .collect()
-}
-
 #[test]
 fn families_are_certified_delaunay() {
     certified("uniform 20k", &problems::uniform(20_000, 1));
     certified("grid 20^3", &problems::grid(20, 20, 20));
     certified("grid 3x40x5", &problems::grid(3, 40, 5));
-    certified("sphere 3k", &sphere(3_000, 2));
+    certified("sphere 3k", &problems::sphere(3_000, 2));
     certified("co-spherical r=45", &problems::cospherical_integer(45));
     certified("20 layers", &problems::layers(20, 300, 3));
     certified("offset 1e6", &problems::offset(&problems::uniform(10_000, 4), 1e6));
@@ -198,7 +187,7 @@ fn flip_insertion_is_certified_and_agrees_with_cavities() {
     let sets: Vec<(&str, Vec<Point>)> = vec![
         ("uniform", problems::uniform(8_000, 1)),
         ("grid", problems::grid(12, 12, 12)),
-        ("sphere", sphere(2_000, 2)),
+        ("sphere", problems::sphere(2_000, 2)),
         ("co-spherical", problems::cospherical_integer(45)),
         ("layers", problems::layers(10, 200, 3)),
         ("P12", problems::p12(200)),
