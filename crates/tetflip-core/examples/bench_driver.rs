@@ -1,6 +1,7 @@
 //! Benchmark driver for bench/run.sh: reads a point file, times
 //! `engine::triangulate` (construction only, no file I/O) and prints one JSON line
-//! `{"seconds": .., "tets": ..}`.
+//! `{"seconds": .., "tets": ..}`. The points are handed to the engine
+//! ([`tetflip_core::engine::triangulate_vec`]), which reorders them in place.
 //!
 //! Input format (shared with bench/drivers/*): little-endian u64 point count, then
 //! `count` triples of little-endian f64 (x, y, z).
@@ -10,7 +11,7 @@
 //! `"valid": .., "delaunay": ..` to the line.
 use std::io::Read;
 use std::time::Instant;
-use tetflip_core::engine::{triangulate, Options};
+use tetflip_core::engine::{triangulate_vec, Options};
 
 fn read_points(path: &str) -> std::io::Result<Vec<[f64; 3]>> {
     let mut bytes = Vec::new();
@@ -47,7 +48,9 @@ fn main() {
         }
     };
     let t0 = Instant::now();
-    let tri = match triangulate(&points, Options::default()) {
+    // The points are handed over (no copy), as the peers' drivers hand theirs by
+    // pointer; `--verify` reads them again.
+    let tri = match triangulate_vec(points, Options::default()) {
         Ok(t) => t,
         Err(e) => {
             eprintln!("bench_driver: triangulate failed: {e}");
@@ -57,6 +60,7 @@ fn main() {
     let seconds = t0.elapsed().as_secs_f64();
     let mut line = format!("{{\"seconds\": {seconds:.6}, \"tets\": {}", tri.tets.len());
     if verify {
+        let points = read_points(path).expect("read again");
         let c = tetflip_core::certificate::certify(&points, &tri.tets);
         line += &format!(", \"valid\": {}, \"delaunay\": {}", c.valid, c.delaunay);
     }

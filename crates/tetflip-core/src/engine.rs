@@ -25,7 +25,7 @@
 
 use crate::hash::FastMap;
 use crate::mesh::{pack, unpack, Mesh, TetId, FACE_VERTS, NONE};
-use crate::predicates::{exact_scaled, insphere_filtered, orient3d, orient3d_filtered, Point, Sign};
+use crate::predicates::{insphere_inside, orient3d, orient3d_filtered, orient3d_negative, ExactScale, Point, Sign};
 use crate::rng::Rng;
 use crate::{spatial_sort, Error, Stats, Triangulation};
 
@@ -63,12 +63,13 @@ pub struct EngineStats {
 #[derive(Clone)]
 pub struct Delaunay {
     mesh: Mesh,
-    /// Power of two the input coordinates are multiplied by (see [`exact_scaled`]).
+    /// Power of two the input coordinates are multiplied by (see
+    /// [`crate::predicates::exact_scaled`]).
     scale: f64,
-    /// `vertex_of[i]`: the mesh vertex input point `i` became (a duplicate shares
-    /// the vertex of the point it repeats). The first input point of each vertex is
+    /// Duplicates: `(i, w)` when vertex `i` repeats vertex `w` and was merged into
+    /// it (vertex `i` stays unused). The first input point of each vertex is
     /// chosen as its representative when the triangulation is handed out.
-    vertex_of: Vec<u32>,
+    merged: Vec<(u32, u32)>,
     /// `input_of[v]`: the input index of mesh vertex `v`. Vertices are numbered in
     /// insertion order, so that consecutive insertions touch nearby memory.
     input_of: Vec<u32>,
@@ -77,108 +78,178 @@ pub struct Delaunay {
     mark: Vec<u8>,
     last: TetId,
     rng: Rng,
-    stack: Vec<TetId>,
     cavity: Vec<TetId>,
-    boundary: Vec<(TetId, u8, u32)>,
-    new_tets: Vec<TetId>,
-    verts: Vec<[u32; 4]>,
+    boundary: Vec<([u32; 3], u32)>,
     edges: EdgeTable,
     /// Counters.
     pub counters: EngineStats,
 }
 
 /// Open-addressing table matching the side faces of a cavity's new tetrahedra
-/// across the cavity's boundary edges; cleared by a generation stamp.
+/// across the cavity's boundary edges; cleared by a generation stamp. One entry
+/// (key, value, stamp) is one 16-byte record, so a probe touches one cache line.
 #[derive(Clone)]
 struct EdgeTable {
-    keys: Vec<u64>,
-    vals: Vec<u32>,
-    stamp: Vec<u32>,
+    slots: Vec<EdgeSlot>,
     gen: u32,
     mask: usize,
 }
 
+#[derive(Clone, Copy, Default)]
+struct EdgeSlot {
+    key: u64,
+    val: u32,
+    stamp: u32,
+}
+
 impl EdgeTable {
     fn new() -> EdgeTable {
-        let n = 1 << 10;
+        EdgeTable::with_size(1 << 9)
+    }
+    fn with_size(n: usize) -> EdgeTable {
         EdgeTable {
-            keys: vec![0; n],
-            vals: vec![0; n],
-            stamp: vec![0; n],
+            slots: vec![EdgeSlot::default(); n],
             gen: 1,
             mask: n - 1,
         }
     }
     /// Prepare for about `edges` insertions.
+    #[inline]
     fn reset(&mut self, edges: usize) {
-        if edges * 2 > self.keys.len() {
-            let n = (edges * 2).next_power_of_two();
-            *self = EdgeTable {
-                keys: vec![0; n],
-                vals: vec![0; n],
-                stamp: vec![0; n],
-                gen: 1,
-                mask: n - 1,
-            };
+        if edges * 2 > self.slots.len() {
+            *self = EdgeTable::with_size((edges * 2).next_power_of_two());
         } else {
             self.gen = self.gen.wrapping_add(1);
             if self.gen == 0 {
-                self.stamp.iter_mut().for_each(|s| *s = 0);
+                self.slots.iter_mut().for_each(|s| s.stamp = 0);
                 self.gen = 1;
             }
         }
     }
-    /// Insert `val` under `key`, or, if the key is there, remove and return its value.
+    /// Store `val` under `key` (which is not in the table).
     #[inline]
-    fn pair(&mut self, key: u64, val: u32) -> Option<u32> {
-        let mut h = (key.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 40) as usize & self.mask;
+    fn insert(&mut self, key: u64, val: u32) {
+        let mut h = hash_edge(key) & self.mask;
+        while self.slots[h].stamp == self.gen {
+            h = (h + 1) & self.mask;
+        }
+        self.slots[h] = EdgeSlot {
+            key,
+            val,
+            stamp: self.gen,
+        };
+    }
+    /// The value stored under `key`, which must be in the table.
+    #[inline]
+    fn find(&self, key: u64) -> u32 {
+        let mut h = hash_edge(key) & self.mask;
         loop {
-            if self.stamp[h] != self.gen {
-                self.stamp[h] = self.gen;
-                self.keys[h] = key;
-                self.vals[h] = val;
-                return None;
+            let s = &self.slots[h];
+            if s.key == key && s.stamp == self.gen {
+                return s.val;
             }
-            if self.keys[h] == key {
-                // Each boundary edge is shared by exactly two new tetrahedra; the slot
-                // is not reused within this insertion.
-                self.keys[h] = u64::MAX;
-                return Some(self.vals[h]);
-            }
+            debug_assert!(s.stamp == self.gen, "edge not in the table");
             h = (h + 1) & self.mask;
         }
     }
 }
 
-#[inline]
-fn edge_key(a: u32, b: u32) -> u64 {
-    let (x, y) = if a < b { (a, b) } else { (b, a) };
-    ((x as u64) << 32) | y as u64
+#[inline(always)]
+fn hash_edge(key: u64) -> usize {
+    (key.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 40) as usize
+}
+
+/// Position of the ghost vertex in `v`, if `v` is a ghost tetrahedron.
+#[inline(always)]
+fn ghost_slot(v: [u32; 4]) -> Option<usize> {
+    if v[0].max(v[1]).max(v[2]).max(v[3]) != GHOST {
+        None
+    } else {
+        v.iter().position(|&x| x == GHOST)
+    }
+}
+
+#[inline(always)]
+fn prefetch(tv: &[[u32; 4]], t: u32) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(v) = tv.get(t as usize) {
+        // SAFETY: prefetching is a hint; the pointer is to a live element.
+        unsafe { std::arch::x86_64::_mm_prefetch(v.as_ptr() as *const i8, std::arch::x86_64::_MM_HINT_T0) };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (tv, t);
+}
+
+/// Whether tetrahedron `t` (real or ghost) conflicts with point `p`: a real one
+/// when `p` is strictly inside its circumsphere; a ghost `abc∞` when `p` is
+/// strictly beyond `abc`, or on its plane and inside its circumcircle (then the
+/// real tetrahedron under `abc` conflicts).
+#[inline(always)]
+fn conflict(tv: &[[u32; 4]], tn: &[[u32; 4]], pts: &[Point], t: TetId, p: &Point) -> bool {
+    let v = tv[t as usize];
+    let pt = |x: u32| &pts[x as usize];
+    match ghost_slot(v) {
+        None => insphere_inside(pt(v[0]), pt(v[1]), pt(v[2]), pt(v[3]), p),
+        Some(g) => {
+            let [i, j, k] = FACE_VERTS[g];
+            match orient3d_filtered(pt(v[i]), pt(v[j]), pt(v[k]), p) {
+                Sign::Positive => true,
+                Sign::Negative => false,
+                Sign::Zero => {
+                    let w = tv[(tn[t as usize][g] >> 2) as usize];
+                    insphere_inside(pt(w[0]), pt(w[1]), pt(w[2]), pt(w[3]), p)
+                }
+            }
+        }
+    }
+}
+
+/// A directed edge `a → b` as a table key.
+#[inline(always)]
+fn dir_key(a: u32, b: u32) -> u64 {
+    ((a as u64) << 32) | b as u64
 }
 
 impl Delaunay {
     /// Triangulate `points` (Delaunay, exact). Duplicates are merged.
     pub fn new(points: &[Point], opts: Options) -> Result<Delaunay, Error> {
+        Delaunay::build(prepare(points, opts.seed)?, opts)
+    }
+
+    /// [`Delaunay::new`] on points handed over: they are scaled and reordered in
+    /// place instead of copied, so the input costs no second array. Get them back
+    /// (in input order, −0 as +0) with [`Delaunay::into_triangulation_and_points`];
+    /// on an error they are dropped.
+    ///
+    /// ```
+    /// use tetflip_core::engine::{Delaunay, Options};
+    /// let pts = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.3, 0.3, 0.3]];
+    /// let d = Delaunay::from_vec(pts.clone(), Options::default()).unwrap();
+    /// let (tri, back) = d.into_triangulation_and_points();
+    /// assert_eq!(back, pts);
+    /// assert_eq!(tri.tets.len(), 4);
+    /// ```
+    pub fn from_vec(points: Vec<Point>, opts: Options) -> Result<Delaunay, Error> {
+        Delaunay::build(prepare_owned(points, opts.seed)?, opts)
+    }
+
+    fn build(prep: Prepared, opts: Options) -> Result<Delaunay, Error> {
         let Prepared {
             ranked,
-            input_of: order,
-            vertex_of,
+            input_of,
             scale,
-        } = prepare(points, opts.seed)?;
-        let n = points.len();
+        } = prep;
+        let n = ranked.len();
         let mut d = Delaunay {
             mesh: Mesh::new(ranked),
             scale,
-            vertex_of,
-            input_of: order,
+            merged: Vec::new(),
+            input_of,
             mark: Vec::new(),
             last: 0,
             rng: Rng::new(opts.seed ^ 0x5eed),
-            stack: Vec::new(),
             cavity: Vec::new(),
             boundary: Vec::new(),
-            new_tets: Vec::new(),
-            verts: Vec::new(),
             edges: EdgeTable::new(),
             counters: EngineStats::default(),
         };
@@ -186,11 +257,7 @@ impl Delaunay {
         // so that the arrays are not reallocated (and copied) near the end.
         d.mesh.reserve(n * 7 + 64);
         let first = d.start()?;
-        for v in 0..n as u32 {
-            if !first.contains(&v) {
-                d.insert_vertex(v);
-            }
-        }
+        d.insert_range(0, n as u32, first);
         Ok(d)
     }
 
@@ -211,11 +278,12 @@ impl Delaunay {
         for &g in &ghosts {
             let v = self.mesh.tet(g);
             for k in 0..3 {
-                let e = match k {
-                    0 => edge_key(v[1], v[2]),
-                    1 => edge_key(v[0], v[2]),
-                    _ => edge_key(v[0], v[1]),
+                let (a, b) = match k {
+                    0 => (v[1], v[2]),
+                    1 => (v[0], v[2]),
+                    _ => (v[0], v[1]),
                 };
+                let e = dir_key(a.min(b), a.max(b));
                 if let Some((h, j)) = table.remove(&e) {
                     self.mesh.link(g, k, h, j);
                 } else {
@@ -229,11 +297,6 @@ impl Delaunay {
     }
 
     #[inline]
-    fn pt(&self, v: u32) -> &Point {
-        &self.mesh.points[v as usize]
-    }
-
-    #[inline]
     fn is_ghost(&self, t: TetId) -> bool {
         self.mesh.tet(t).contains(&GHOST)
     }
@@ -241,56 +304,80 @@ impl Delaunay {
     /// Whether tetrahedron `t` (real or ghost) conflicts with point `p`.
     #[inline]
     fn in_conflict(&self, t: TetId, p: &Point) -> bool {
-        let v = self.mesh.tet(t);
-        match v.iter().position(|&x| x == GHOST) {
-            None => insphere_filtered(self.pt(v[0]), self.pt(v[1]), self.pt(v[2]), self.pt(v[3]), p) == Sign::Positive,
-            Some(g) => {
-                let [i, j, k] = FACE_VERTS[g];
-                match orient3d_filtered(self.pt(v[i]), self.pt(v[j]), self.pt(v[k]), p) {
-                    Sign::Positive => true,
-                    Sign::Negative => false,
-                    Sign::Zero => {
-                        // On the hull plane: in conflict iff inside the face's circumcircle,
-                        // i.e. iff the real tetrahedron under the face conflicts.
-                        let (u, _) = self.mesh.nbr(t, g).unwrap();
-                        let w = self.mesh.tet(u);
-                        insphere_filtered(self.pt(w[0]), self.pt(w[1]), self.pt(w[2]), self.pt(w[3]), p)
-                            == Sign::Positive
-                    }
-                }
+        conflict(&self.mesh.tv, &self.mesh.tn, &self.mesh.points, t, p)
+    }
+
+    /// Insert vertices `from..to`, except those in `skip`. On x86-64 processors
+    /// with AVX2 the loop runs in a copy compiled for AVX2 (chosen at run time;
+    /// the predicates stay exact: Rust never contracts `a * b + c` into an FMA).
+    fn insert_range(&mut self, from: u32, to: u32, skip: [u32; 4]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has been checked to support AVX2.
+            unsafe { self.insert_range_avx2(from, to, skip) };
+            return;
+        }
+        self.insert_range_generic(from, to, skip);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn insert_range_avx2(&mut self, from: u32, to: u32, skip: [u32; 4]) {
+        for v in from..to {
+            if !skip.contains(&v) {
+                self.insert_vertex(v);
+            }
+        }
+    }
+
+    fn insert_range_generic(&mut self, from: u32, to: u32, skip: [u32; 4]) {
+        for v in from..to {
+            if !skip.contains(&v) {
+                self.insert_vertex(v);
             }
         }
     }
 
     /// Visibility walk to the real tetrahedron containing `p`, or a ghost `p` sees.
+    #[inline(always)]
     fn locate(&mut self, p: &Point) -> TetId {
         let mut t = self.last;
         if !self.mesh.is_alive(t) || self.is_ghost(t) {
             t = self.any_real_tet();
         }
+        let (tv, tn, pts) = (&self.mesh.tv, &self.mesh.tn, &self.mesh.points[..]);
         let mut from = NONE;
+        let mut steps = 0;
+        // Two random bits per step, 32 steps per draw.
+        let mut bits = 0u64;
         'walk: loop {
-            self.counters.walk_steps += 1;
-            let v = self.mesh.tet(t);
-            if v.contains(&GHOST) {
-                return t;
+            steps += 1;
+            let v = tv[t as usize];
+            if ghost_slot(v).is_some() {
+                break;
             }
-            let r = (self.rng.next_u64() & 3) as usize;
+            if steps & 31 == 1 {
+                bits = self.rng.next_u64();
+            }
+            let r = (bits & 3) as u32;
+            bits >>= 2;
+            let nb = tn[t as usize];
             for i in 0..4 {
-                let f = (r + i) & 3;
-                let nb = self.mesh.nbr_ref(t, f);
-                if nb >> 2 == from {
+                let f = (r as usize + i) & 3;
+                if nb[f] >> 2 == from {
                     continue; // p is not beyond the face we came through
                 }
                 let [a, b, c] = FACE_VERTS[f];
-                if orient3d_filtered(self.pt(v[a]), self.pt(v[b]), self.pt(v[c]), p) == Sign::Negative {
+                if orient3d_negative(&pts[v[a] as usize], &pts[v[b] as usize], &pts[v[c] as usize], p) {
                     from = t;
-                    t = nb >> 2;
+                    t = nb[f] >> 2;
                     continue 'walk;
                 }
             }
-            return t;
+            break;
         }
+        self.counters.walk_steps += steps;
+        t
     }
 
     fn any_real_tet(&self) -> TetId {
@@ -301,70 +388,92 @@ impl Delaunay {
     }
 
     /// Insert vertex `i` (its coordinates are `mesh.points[i]`).
+    #[inline(always)]
     fn insert_vertex(&mut self, i: u32) {
         let p = self.mesh.points[i as usize];
         let t = self.locate(&p);
         let v = self.mesh.tet(t);
         if let Some(&w) = v.iter().find(|&&w| w != GHOST && self.mesh.points[w as usize] == p) {
             // A duplicate: it becomes vertex w, and vertex i stays unused.
-            self.vertex_of[self.input_of[i as usize] as usize] = w;
+            self.merged.push((i, w));
             return;
         }
         self.counters.inserted += 1;
-        if v.contains(&GHOST) {
+        if ghost_slot(v).is_some() {
             self.counters.outside += 1;
         }
         debug_assert!(self.in_conflict(t, &p));
-        // Cavity: conflict region grown from t; boundary faces recorded as
-        // (cavity tet, local face, outside neighbour ref).
-        let mut stack = std::mem::take(&mut self.stack);
+        if self.mark.len() < self.mesh.capacity() {
+            // Only existing slots are marked (below); grow ahead by an eighth.
+            self.mark
+                .resize(self.mesh.capacity() + self.mesh.capacity() / 8 + 1024, 0);
+        }
         let mut cavity = std::mem::take(&mut self.cavity);
         let mut boundary = std::mem::take(&mut self.boundary);
-        stack.clear();
-        cavity.clear();
-        boundary.clear();
-        if self.mark.len() < self.mesh.capacity() {
-            self.mark.resize(self.mesh.capacity() + 1024, 0);
-        }
-        self.mark[t as usize] = 1;
-        stack.push(t);
-        cavity.push(t);
-        while let Some(c) = stack.pop() {
-            // The four neighbours are about to be read: start their loads now.
-            for f in 0..4 {
-                self.mesh.prefetch((self.mesh.nbr_ref(c, f) >> 2) as TetId);
+        {
+            // Cavity: the conflict region grown from t across faces. Marks: 1 in the
+            // cavity, 2 tested and not in conflict. Each boundary face is recorded
+            // with its vertices (in FACE_VERTS order: the cavity tet's apex, and p,
+            // on its positive side) and the outside neighbour's reference.
+            //
+            // The buffers are used as arrays with explicit lengths, written
+            // unconditionally and advanced by the outcome of each test, so that
+            // the (unpredictable) outcomes steer data, not branches.
+            let (tv, tn, pts) = (&self.mesh.tv, &self.mesh.tn, &self.mesh.points[..]);
+            let mark = &mut self.mark[..];
+            let (mut cl, mut bl) = (1usize, 0usize);
+            if cavity.len() < 8 {
+                cavity.resize(64, 0);
             }
-            for f in 0..4 {
-                let r = self.mesh.nbr_ref(c, f);
-                let (u, _) = unpack(r);
-                match self.mark[u as usize] {
-                    1 => continue,
-                    2 => boundary.push((c, f as u8, r)),
-                    _ => {
-                        if self.in_conflict(u, &p) {
-                            self.mark[u as usize] = 1;
-                            stack.push(u);
-                            cavity.push(u);
-                        } else {
-                            self.mark[u as usize] = 2;
-                            boundary.push((c, f as u8, r));
-                        }
+            if boundary.len() < 8 {
+                boundary.resize(64, ([0; 3], 0));
+            }
+            mark[t as usize] = 1;
+            cavity[0] = t;
+            // Breadth first: the cavity list is the queue, so a tetrahedron's rows,
+            // prefetched when it was found, have time to arrive before it is expanded.
+            let mut qi = 0;
+            while qi < cl {
+                let c = cavity[qi];
+                qi += 1;
+                // Room for four more entries in each buffer.
+                if cl + 4 > cavity.len() {
+                    cavity.resize(cavity.len() * 2, 0);
+                }
+                if bl + 4 > boundary.len() {
+                    boundary.resize(boundary.len() * 2, ([0; 3], 0));
+                }
+                let nb = tn[c as usize];
+                // The four neighbours are about to be read: start their loads now.
+                for &r in &nb {
+                    prefetch(tv, r >> 2);
+                    prefetch(tn, r >> 2);
+                }
+                let m0 = nb.map(|r| mark[(r >> 2) as usize]);
+                // Test the untested neighbours (0: untested, 1: conflict, 2: not).
+                let mut m = m0;
+                for f in 0..4 {
+                    if m0[f] == 0 {
+                        m[f] = 2 - conflict(tv, tn, pts, nb[f] >> 2, &p) as u8;
                     }
                 }
+                let w = tv[c as usize];
+                for f in 0..4 {
+                    let u = nb[f] >> 2;
+                    let joins = (m[f] == 1) & (m0[f] == 0);
+                    let outside = m[f] == 2;
+                    mark[u as usize] = m0[f] | joins as u8 | (outside as u8) << 1;
+                    cavity[cl] = u;
+                    cl += joins as usize;
+                    let [a, b, d] = FACE_VERTS[f];
+                    boundary[bl] = ([w[a], w[b], w[d]], nb[f]);
+                    bl += outside as usize;
+                }
             }
+            cavity.truncate(cl);
+            boundary.truncate(bl);
         }
         self.counters.cavity_tets += cavity.len() as u64;
-        // New tetrahedra: boundary face (in FACE_VERTS order, the cavity tet's apex
-        // on its positive side, and p too: the cavity is star-shaped) + p.
-        let mut new_tets = std::mem::take(&mut self.new_tets);
-        new_tets.clear();
-        let mut verts = std::mem::take(&mut self.verts);
-        verts.clear();
-        for &(c, f, r) in &boundary {
-            let [x, y, z] = self.mesh.face(c, f as usize);
-            verts.push([x, y, z, i]);
-            self.mark[(r >> 2) as usize] = 0;
-        }
         for &c in &cavity {
             self.mark[c as usize] = 0;
         }
@@ -373,41 +482,48 @@ impl Delaunay {
         for &c in &cavity[boundary.len().min(cavity.len())..] {
             self.mesh.remove_tet(c);
         }
-        self.edges.reset(boundary.len() * 3 / 2 + 1);
-        for (k, &(_, _, r)) in boundary.iter().enumerate() {
-            let q = verts[k];
-            let nt = if k < cavity.len() {
+        // Pass 1: the new tetrahedra, linked across the boundary, and their side
+        // faces entered in the edge table under their boundary edge, directed as
+        // the face's vertex cycle runs (face s of q = [x, y, z, p] holds the
+        // boundary edge opposite q[s]: z→y, x→z, y→x).
+        self.edges.reset(boundary.len() * 3);
+        let mut last = NONE;
+        let base = cavity.len();
+        for (k, &([x, y, z], r)) in boundary.iter().enumerate() {
+            let q = [x, y, z, i];
+            let nt = if k < base {
                 self.mesh.overwrite_tet(cavity[k], q);
                 cavity[k]
             } else {
-                self.mesh.add_tet(q)
+                let nt = self.mesh.add_tet(q);
+                cavity.push(nt);
+                nt
             };
-            if self.mark.len() <= nt as usize {
-                self.mark.resize(nt as usize + 1024, 0);
+            if x.max(y).max(z) != GHOST {
+                last = nt;
             }
-            new_tets.push(nt);
-            self.mesh.set_nbr_ref(nt, 3, r);
             let (u, g) = unpack(r);
-            self.mesh.set_nbr_ref(u, g, pack(nt, 3));
-            // Side face s (s < 3) holds the boundary edge opposite q[s].
-            for s in 0..3 {
-                let key = match s {
-                    0 => edge_key(q[1], q[2]),
-                    1 => edge_key(q[0], q[2]),
-                    _ => edge_key(q[0], q[1]),
-                };
-                if let Some(other) = self.edges.pair(key, pack(nt, s)) {
-                    let (o, os) = unpack(other);
-                    self.mesh.link(nt, s, o, os);
-                }
-            }
+            self.mark[u as usize] = 0;
+            self.mesh.tn[nt as usize][3] = r;
+            self.mesh.tn[u as usize][g] = pack(nt, 3);
+            self.edges.insert(dir_key(z, y), pack(nt, 0));
+            self.edges.insert(dir_key(x, z), pack(nt, 1));
+            self.edges.insert(dir_key(y, x), pack(nt, 2));
         }
-        self.last = *new_tets.iter().find(|&&t| !self.is_ghost(t)).unwrap_or(&new_tets[0]);
-        self.stack = stack;
+        // Pass 2: each side face finds its partner, which runs the edge the other
+        // way (no branch on "first or second of the pair").
+        for (k, &([x, y, z], _)) in boundary.iter().enumerate() {
+            let nt = cavity[k] as usize;
+            self.mesh.tn[nt] = [
+                self.edges.find(dir_key(y, z)),
+                self.edges.find(dir_key(z, x)),
+                self.edges.find(dir_key(x, y)),
+                self.mesh.tn[nt][3],
+            ];
+        }
+        self.last = if last != NONE { last } else { cavity[0] };
         self.cavity = cavity;
         self.boundary = boundary;
-        self.new_tets = new_tets;
-        self.verts = verts;
     }
 
     /// Insert more points (appended after the existing ones: new point `k` gets
@@ -429,27 +545,21 @@ impl Delaunay {
         }
         // Old points back to input scale (exact), then old and new to one scale.
         let mut all: Vec<Point> = self.mesh.points.iter().map(|p| p.map(|x| x / self.scale)).collect();
-        all.extend(points.iter().map(|p| [p[0] + 0.0, p[1] + 0.0, p[2] + 0.0]));
-        let scaled = exact_scaled(&all).map_err(|i| {
+        all.extend_from_slice(points);
+        let f = ExactScale::of(&all).map_err(|i| {
             let input = if i < base { self.input_of[i] as usize } else { i };
             Error::DynamicRange {
                 index: input,
                 point: all[i],
             }
         })?;
-        self.scale = scale_of(&all, &scaled);
-        let order = spatial_sort::brio_order(&scaled[base..], opts.seed);
-        let mut pts = scaled[..base].to_vec();
-        pts.extend(order.iter().map(|&k| scaled[base + k as usize]));
+        self.scale = f.factor();
+        let order = spatial_sort::brio_order(points, opts.seed);
+        let mut pts: Vec<Point> = all[..base].iter().map(|p| f.apply(p)).collect();
+        pts.extend(order.iter().map(|&k| f.apply(&points[k as usize])));
         self.mesh.points = pts;
         self.input_of.extend(order.iter().map(|&k| (base + k as usize) as u32));
-        self.vertex_of.resize(base + points.len(), 0);
-        for (r, &k) in order.iter().enumerate() {
-            self.vertex_of[base + k as usize] = (base + r) as u32;
-        }
-        for v in base as u32..self.mesh.points.len() as u32 {
-            self.insert_vertex(v);
-        }
+        self.insert_range(base as u32, self.mesh.points.len() as u32, [NONE; 4]);
         Ok(())
     }
 
@@ -467,16 +577,58 @@ impl Delaunay {
     /// The triangulation without ghosts, in input indices, built in place from the
     /// mesh arrays (no second copy of the tetrahedra).
     pub fn into_triangulation(self) -> Triangulation {
-        let n = self.mesh.points.len();
-        // Representative of each vertex: its first input point.
-        let mut rep = vec![NONE; n];
-        for (i, &w) in self.vertex_of.iter().enumerate() {
-            rep[w as usize] = rep[w as usize].min(i as u32);
+        self.finish(false).0
+    }
+
+    /// [`Delaunay::into_triangulation`], and the points back in input order and
+    /// scale (the counterpart of [`Delaunay::from_vec`]).
+    pub fn into_triangulation_and_points(self) -> (Triangulation, Vec<Point>) {
+        let (t, p) = self.finish(true);
+        (t, p.expect("points kept"))
+    }
+
+    fn finish(self, keep_points: bool) -> (Triangulation, Option<Vec<Point>>) {
+        let Delaunay {
+            mut mesh,
+            scale,
+            merged,
+            mut input_of,
+            mark,
+            cavity,
+            boundary,
+            edges,
+            ..
+        } = self;
+        // The insertion's buffers go first, so that the peak stays that of the mesh.
+        drop((mark, cavity, boundary, edges));
+        let n = mesh.points.len();
+        let points = keep_points.then(|| {
+            let mut pts = std::mem::take(&mut mesh.points);
+            // pts[v] is input point input_of[v]: move each to its input slot.
+            permute_in_place(&mut pts, |v| input_of[v] as usize, true);
+            for p in &mut pts {
+                *p = p.map(|x| x / scale);
+            }
+            pts
+        });
+        // vertex_of[i]: the mesh vertex of input point i, then (merged vertices
+        // taking their group's) the representative input point.
+        let mut vertex_of = vec![0u32; n];
+        for (v, &i) in input_of.iter().enumerate() {
+            vertex_of[i as usize] = v as u32;
         }
-        let vertex_of: Vec<u32> = self.vertex_of.iter().map(|&w| rep[w as usize]).collect();
-        let dups = vertex_of.iter().enumerate().filter(|(i, &v)| *i as u32 != v).count();
-        let input_of = rep;
-        let (mut tv, mut tn) = self.mesh.into_arrays();
+        for &(i, w) in &merged {
+            input_of[w as usize] = input_of[w as usize].min(input_of[i as usize]);
+        }
+        for &(i, w) in &merged {
+            input_of[i as usize] = input_of[w as usize];
+        }
+        for x in vertex_of.iter_mut() {
+            *x = input_of[*x as usize];
+        }
+        let dups = merged.len();
+        drop(merged);
+        let (mut tv, mut tn) = mesh.into_arrays();
         let slots = tv.len();
         // Rank structure: bit t set for every real tetrahedron; its new index is the
         // number of real tetrahedra before it (1 bit + 1/16 word per slot, instead of
@@ -533,12 +685,15 @@ impl Delaunay {
             nfac: (4 * w + nbfc) / 2,
             ..Default::default()
         };
-        Triangulation {
-            tets: tv,
-            neighbors: tn,
-            vertex_of,
-            stats,
-        }
+        (
+            Triangulation {
+                tets: tv,
+                neighbors: tn,
+                vertex_of,
+                stats,
+            },
+            points,
+        )
     }
 
     /// The mesh, ghosts included (vertex [`GHOST`]); vertices are numbered in
@@ -560,17 +715,15 @@ impl Delaunay {
 }
 
 /// Points ready for insertion: checked, scaled into the exact range, in BRIO
-/// order (`ranked[v]` is vertex `v`, input point `input_of[v]`; `vertex_of[i]` the
-/// vertex of input point `i`).
+/// order (`ranked[v]` is vertex `v`, input point `input_of[v]`).
 pub(crate) struct Prepared {
     pub ranked: Vec<Point>,
     pub input_of: Vec<u32>,
-    pub vertex_of: Vec<u32>,
     pub scale: f64,
 }
 
-/// Check, scale and order the input (shared by both insertion engines).
-pub(crate) fn prepare(points: &[Point], seed: u64) -> Result<Prepared, Error> {
+/// The checks every input passes, and its exact scale.
+fn check(points: &[Point]) -> Result<ExactScale, Error> {
     if points.len() > i32::MAX as usize - 2 {
         return Err(Error::TooManyPoints { count: points.len() });
     }
@@ -583,26 +736,78 @@ pub(crate) fn prepare(points: &[Point], seed: u64) -> Result<Prepared, Error> {
     if points.is_empty() {
         return Err(Error::TooFewPoints { distinct: 0 });
     }
-    let pts: Vec<Point> = points.iter().map(|p| [p[0] + 0.0, p[1] + 0.0, p[2] + 0.0]).collect();
-    let scaled = exact_scaled(&pts).map_err(|i| Error::DynamicRange {
+    ExactScale::of(points).map_err(|i| Error::DynamicRange {
         index: i,
         point: points[i],
-    })?;
-    let scale = scale_of(&pts, &scaled);
-    drop(pts);
-    let order = spatial_sort::brio_order(&scaled, seed);
-    let mut vertex_of = vec![0u32; points.len()];
-    for (v, &i) in order.iter().enumerate() {
-        vertex_of[i as usize] = v as u32;
-    }
+    })
+}
+
+/// Check, scale and order the input (shared by both insertion engines). The
+/// order is computed on the input coordinates: quantizing on the bounding box
+/// does not see a power-of-two scale.
+pub(crate) fn prepare(points: &[Point], seed: u64) -> Result<Prepared, Error> {
+    let f = check(points)?;
+    let order = spatial_sort::brio_order(points, seed);
     // Vertex v of the mesh is the v-th point inserted.
-    let ranked: Vec<Point> = order.iter().map(|&i| scaled[i as usize]).collect();
+    let ranked: Vec<Point> = order.iter().map(|&i| f.apply(&points[i as usize])).collect();
     Ok(Prepared {
         ranked,
         input_of: order,
-        vertex_of,
-        scale,
+        scale: f.factor(),
     })
+}
+
+/// [`prepare`] in place: the points are reordered and scaled in their own array.
+pub(crate) fn prepare_owned(mut points: Vec<Point>, seed: u64) -> Result<Prepared, Error> {
+    let f = check(&points)?;
+    let order = spatial_sort::brio_order(&points, seed);
+    permute_in_place(&mut points, |v| order[v] as usize, false);
+    for p in &mut points {
+        *p = f.apply(p);
+    }
+    Ok(Prepared {
+        ranked: points,
+        input_of: order,
+        scale: f.factor(),
+    })
+}
+
+/// Permute `a` in place by following cycles (one bit per element of extra
+/// memory): with `inverse` false, `a[v]` becomes the old `a[src(v)]`; with
+/// `inverse` true, the old `a[v]` moves to `a[src(v)]`. `src` is a permutation.
+fn permute_in_place<T: Copy>(a: &mut [T], src: impl Fn(usize) -> usize, inverse: bool) {
+    let mut done = vec![0u64; a.len().div_ceil(64)];
+    for start in 0..a.len() {
+        if done[start / 64] >> (start % 64) & 1 != 0 {
+            continue;
+        }
+        if inverse {
+            // Carry the element at `start` forward along its cycle.
+            let mut carry = a[start];
+            let mut j = src(start);
+            done[start / 64] |= 1 << (start % 64);
+            while j != start {
+                std::mem::swap(&mut carry, &mut a[j]);
+                done[j / 64] |= 1 << (j % 64);
+                j = src(j);
+            }
+            a[start] = carry;
+        } else {
+            // Pull each element from its source along the cycle.
+            let first = a[start];
+            let mut j = start;
+            loop {
+                done[j / 64] |= 1 << (j % 64);
+                let k = src(j);
+                if k == start {
+                    a[j] = first;
+                    break;
+                }
+                a[j] = a[k];
+                j = k;
+            }
+        }
+    }
 }
 
 /// The first four affinely independent points (in order), positively oriented,
@@ -637,18 +842,6 @@ pub(crate) fn independent_four(points: &[Point]) -> Result<[u32; 4], Error> {
     })
 }
 
-/// The factor that took `orig` to `scaled` (a power of two; 1 if all zero).
-fn scale_of(orig: &[Point], scaled: &[Point]) -> f64 {
-    for (o, s) in orig.iter().zip(scaled) {
-        for k in 0..3 {
-            if o[k] != 0.0 {
-                return s[k] / o[k];
-            }
-        }
-    }
-    1.0
-}
-
 fn count_distinct(points: &[Point]) -> usize {
     let mut v: Vec<[u64; 3]> = points.iter().map(|p| p.map(f64::to_bits)).collect();
     v.sort_unstable();
@@ -660,6 +853,16 @@ fn count_distinct(points: &[Point]) -> usize {
 pub fn triangulate(points: &[Point], opts: Options) -> Result<Triangulation, Error> {
     let start = std::time::Instant::now();
     let d = Delaunay::new(points, opts)?;
+    let mut t = d.into_triangulation();
+    t.stats.tim = start.elapsed().as_secs_f64();
+    Ok(t)
+}
+
+/// [`triangulate`] on points handed over, which are reordered in place and
+/// dropped (no second copy of the input; see [`Delaunay::from_vec`]).
+pub fn triangulate_vec(points: Vec<Point>, opts: Options) -> Result<Triangulation, Error> {
+    let start = std::time::Instant::now();
+    let d = Delaunay::from_vec(points, opts)?;
     let mut t = d.into_triangulation();
     t.stats.tim = start.elapsed().as_secs_f64();
     Ok(t)

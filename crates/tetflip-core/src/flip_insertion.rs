@@ -28,8 +28,11 @@ pub fn triangulate(points: &[Point3], opts: Options) -> Result<Triangulation, Er
     let first = independent_four(&prep.ranked)?;
     let mut run = Trsph::with_first(prep.ranked, first, Criterion::Sphere);
     run.mesh.reserve(n * 7 + 64);
-    let mut vertex_of = prep.vertex_of;
     let input_of = prep.input_of;
+    let mut vertex_of = vec![0u32; n];
+    for (v, &i) in input_of.iter().enumerate() {
+        vertex_of[i as usize] = v as u32;
+    }
     let mut rng = Rng::new(opts.seed ^ 0xf11b);
     let mut new = Vec::new();
     for v in 0..n as u32 {

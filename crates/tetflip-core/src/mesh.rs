@@ -110,8 +110,8 @@ impl std::error::Error for MeshError {}
 pub struct Mesh {
     /// Vertex coordinates, indexed by vertex id.
     pub points: Vec<Point>,
-    tv: Vec<[u32; 4]>,
-    tn: Vec<[u32; 4]>,
+    pub(crate) tv: Vec<[u32; 4]>,
+    pub(crate) tn: Vec<[u32; 4]>,
     free: Vec<TetId>,
     live: usize,
     /// Buffers of the flip kernel.
@@ -245,6 +245,7 @@ impl Mesh {
     }
 
     /// Store a new tetrahedron (no neighbours yet), reusing a dead slot if any.
+    #[inline]
     pub fn add_tet(&mut self, v: [u32; 4]) -> TetId {
         self.live += 1;
         if let Some(t) = self.free.pop() {

@@ -184,6 +184,32 @@ fn mx2(a: f64, b: f64) -> f64 {
 /// too wide. Exact.
 #[inline]
 pub fn orient3d_filtered(a: &Point, b: &Point, c: &Point, d: &Point) -> Sign {
+    let (det, eps) = orient3d_approx(a, b, c, d);
+    if det > eps {
+        Sign::Positive
+    } else if det < -eps {
+        Sign::Negative
+    } else {
+        orient3d_exact(a, b, c, d)
+    }
+}
+
+/// `orient3d_filtered(a, b, c, d) == Sign::Negative`, with no branch on the sign
+/// when the filter decides (a sign that data, not control flow, carries costs no
+/// misprediction in the walk).
+#[inline]
+pub fn orient3d_negative(a: &Point, b: &Point, c: &Point, d: &Point) -> bool {
+    let (det, eps) = orient3d_approx(a, b, c, d);
+    if det.abs() > eps {
+        det < 0.0
+    } else {
+        orient3d_exact(a, b, c, d) == Sign::Negative
+    }
+}
+
+/// The floating-point determinant of [`orient3d_filtered`] and its error bound.
+#[inline(always)]
+fn orient3d_approx(a: &Point, b: &Point, c: &Point, d: &Point) -> (f64, f64) {
     let (bx, by, bz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
     let (cx, cy, cz) = (c[0] - a[0], c[1] - a[1], c[2] - a[2]);
     let (dx, dy, dz) = (d[0] - a[0], d[1] - a[1], d[2] - a[2]);
@@ -191,14 +217,13 @@ pub fn orient3d_filtered(a: &Point, b: &Point, c: &Point, d: &Point) -> Sign {
     let mx = mx2(mx2(bx.abs(), cx.abs()), dx.abs());
     let my = mx2(mx2(by.abs(), cy.abs()), dy.abs());
     let mz = mx2(mx2(bz.abs(), cz.abs()), dz.abs());
-    let eps = 5.11071278299733e-15 * mx * my * mz;
-    if det > eps {
-        Sign::Positive
-    } else if det < -eps {
-        Sign::Negative
-    } else {
-        crate::exact_int::orient3d(a, b, c, d).unwrap_or_else(|| orient3d(a, b, c, d))
-    }
+    (det, 5.11071278299733e-15 * mx * my * mz)
+}
+
+#[cold]
+#[inline(never)]
+fn orient3d_exact(a: &Point, b: &Point, c: &Point, d: &Point) -> Sign {
+    crate::exact_int::orient3d(a, b, c, d).unwrap_or_else(|| orient3d(a, b, c, d))
 }
 
 /// [`insphere_oriented`] behind a semi-static filter (see [`orient3d_filtered`]):
@@ -208,6 +233,34 @@ pub fn orient3d_filtered(a: &Point, b: &Point, c: &Point, d: &Point) -> Sign {
 /// a margin of about 4 over the forward error of this evaluation order. Exact.
 #[inline]
 pub fn insphere_filtered(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) -> Sign {
+    let (det, eps) = insphere_approx(a, b, c, d, e);
+    // det is Shewchuk's insphere: positive inside for his positive orientation,
+    // which is our negative; flip for our positively oriented tetrahedra.
+    if det > eps {
+        Sign::Negative
+    } else if det < -eps {
+        Sign::Positive
+    } else {
+        insphere_exact(a, b, c, d, e)
+    }
+}
+
+/// `insphere_filtered(a, b, c, d, e) == Sign::Positive` (`e` strictly inside),
+/// with no branch on the sign when the filter decides.
+#[inline]
+pub fn insphere_inside(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) -> bool {
+    let (det, eps) = insphere_approx(a, b, c, d, e);
+    if det.abs() > eps {
+        det < 0.0
+    } else {
+        insphere_exact(a, b, c, d, e) == Sign::Positive
+    }
+}
+
+/// The floating-point determinant of [`insphere_filtered`] (Shewchuk's sign
+/// convention) and its error bound.
+#[inline(always)]
+fn insphere_approx(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) -> (f64, f64) {
     let r = |p: &Point| {
         let (x, y, z) = (p[0] - e[0], p[1] - e[1], p[2] - e[2]);
         (x, y, z, x * x + y * y + z * z)
@@ -233,16 +286,13 @@ pub fn insphere_filtered(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) 
     let my = mx2(mx2(ay.abs(), by.abs()), mx2(cy.abs(), dy.abs()));
     let mz = mx2(mx2(az.abs(), bz.abs()), mx2(cz.abs(), dz.abs()));
     let ml = mx2(mx2(al, bl), mx2(cl, dl));
-    let eps = 2.5e-13 * ml * mx * my * mz;
-    // det is Shewchuk's insphere: positive inside for his positive orientation,
-    // which is our negative; flip for our positively oriented tetrahedra.
-    if det > eps {
-        Sign::Negative
-    } else if det < -eps {
-        Sign::Positive
-    } else {
-        crate::exact_int::insphere_oriented(a, b, c, d, e).unwrap_or_else(|| insphere_oriented(a, b, c, d, e))
-    }
+    (det, 2.5e-13 * ml * mx * my * mz)
+}
+
+#[cold]
+#[inline(never)]
+fn insphere_exact(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) -> Sign {
+    crate::exact_int::insphere_oriented(a, b, c, d, e).unwrap_or_else(|| insphere_oriented(a, b, c, d, e))
 }
 
 /// Smallest magnitude (relative to the largest coordinate) a non-zero coordinate
@@ -260,23 +310,53 @@ pub const MIN_RELATIVE_MAGNITUDE: f64 = 7.006_492_321_624_085e-46; // 2^-150
 /// degree-5 `insphere` determinant a multiple of 2⁻¹⁰¹⁰, above the smallest
 /// subnormal. Returns the index of the first point that breaks this.
 pub fn exact_scaled(points: &[Point]) -> Result<Vec<Point>, usize> {
-    let max = points.iter().flat_map(|p| p.iter()).fold(0.0f64, |m, x| m.max(x.abs()));
-    if max == 0.0 {
-        return Ok(points.to_vec());
-    }
-    // max = m · 2^k with m in [0.5, 1); multiply by 2^-k in two exact halves.
-    let k = max.log2().floor() as i32 + 1;
-    let (h1, h2) = (-k / 2, -k - (-k / 2));
-    let (s1, s2) = (2f64.powi(h1), 2f64.powi(h2));
-    let mut out = Vec::with_capacity(points.len());
-    for (i, p) in points.iter().enumerate() {
-        let q = p.map(|x| x * s1 * s2);
-        if q.iter().any(|&x| x != 0.0 && x.abs() < MIN_RELATIVE_MAGNITUDE) || q.iter().any(|&x| x.abs() >= 1.0) {
-            return Err(i);
+    let f = ExactScale::of(points)?;
+    Ok(points.iter().map(|p| f.apply(p)).collect())
+}
+
+/// The power-of-two factor of [`exact_scaled`], found and checked without
+/// copying the points; [`ExactScale::apply`] scales one point (and turns −0 into
+/// +0, so that equal points have equal bits).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExactScale {
+    // The factor 2^-k in two exact halves (2^-k alone may not be representable).
+    s1: f64,
+    s2: f64,
+}
+
+impl ExactScale {
+    /// The factor for `points` (all finite), or the index of the first point whose
+    /// coordinates span too wide a range for exact predicates.
+    pub fn of(points: &[Point]) -> Result<ExactScale, usize> {
+        let max = points.iter().flat_map(|p| p.iter()).fold(0.0f64, |m, x| m.max(x.abs()));
+        if max == 0.0 {
+            return Ok(ExactScale { s1: 1.0, s2: 1.0 });
         }
-        out.push(q);
+        // max = m · 2^k with m in [0.5, 1); multiply by 2^-k in two exact halves.
+        let k = max.log2().floor() as i32 + 1;
+        let (h1, h2) = (-k / 2, -k - (-k / 2));
+        let f = ExactScale {
+            s1: 2f64.powi(h1),
+            s2: 2f64.powi(h2),
+        };
+        let bad = |x: f64| x != 0.0 && x.abs() < MIN_RELATIVE_MAGNITUDE || x.abs() >= 1.0;
+        match points.iter().position(|p| f.apply(p).iter().any(|&x| bad(x))) {
+            Some(i) => Err(i),
+            None => Ok(f),
+        }
     }
-    Ok(out)
+
+    /// `p` scaled (exactly).
+    #[inline]
+    pub fn apply(&self, p: &Point) -> Point {
+        p.map(|x| x * self.s1 * self.s2 + 0.0)
+    }
+
+    /// The factor as one number (a power of two; infinite if the factor is beyond
+    /// the range of `f64`, which only coordinates near the subnormal range need).
+    pub fn factor(&self) -> f64 {
+        self.s1 * self.s2
+    }
 }
 
 #[cfg(test)]

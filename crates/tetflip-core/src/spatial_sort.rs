@@ -63,8 +63,90 @@ pub fn hilbert_index_bits(mut x: [u32; 3], bits: u32) -> u64 {
     h
 }
 
+/// Skilling's transform as a finite-state machine, three bits (one level) per
+/// table lookup instead of a loop over axes and bits; equal to
+/// [`hilbert_index_bits`] (tested).
+///
+/// Skilling's steps act level by level, most significant first: the bits of a
+/// level, as transformed by the levels above, decide a signed permutation of the
+/// axes that is applied to every lower level; the Gray code of the level's bits
+/// is then XORed with the parity `t` of the Gray bits `x₂` above it. The state is
+/// (accumulated signed permutation, parity); the table maps (state, raw octant) to
+/// (output digit, next state).
+pub struct HilbertTable {
+    /// `next[state * 8 + octant]` = `digit | next_state << 3`.
+    next: Vec<u16>,
+}
+
+impl Default for HilbertTable {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl HilbertTable {
+    /// Build the table (reachable states only, by breadth-first search).
+    pub fn new() -> HilbertTable {
+        // A state: current bit j = raw bit perm[j] ^ flip[j], and the parity t.
+        type State = ([usize; 3], [u32; 3], u32);
+        let start: State = ([0, 1, 2], [0; 3], 0);
+        let mut states = vec![start];
+        let mut next: Vec<u16> = Vec::new();
+        let mut k = 0;
+        while k < states.len() {
+            let (perm, flip, t) = states[k];
+            for oct in 0..8u32 {
+                let raw = [(oct >> 2) & 1, (oct >> 1) & 1, oct & 1];
+                let c = [0, 1, 2].map(|j| raw[perm[j]] ^ flip[j]);
+                // The level's own output digit.
+                let g1 = c[1] ^ c[0];
+                let g2 = c[2] ^ g1;
+                let digit = ((c[0] ^ t) << 2) | ((g1 ^ t) << 1) | (g2 ^ t);
+                // The transform Skilling applies to the lower levels, in his order.
+                let (mut p, mut f) = (perm, flip);
+                for (i, &ci) in c.iter().enumerate() {
+                    if ci != 0 {
+                        f[0] ^= 1;
+                    } else {
+                        p.swap(0, i);
+                        f.swap(0, i);
+                    }
+                }
+                let s: State = (p, f, t ^ g2);
+                let id = states.iter().position(|&x| x == s).unwrap_or_else(|| {
+                    states.push(s);
+                    states.len() - 1
+                });
+                next.push(digit as u16 | (id as u16) << 3);
+            }
+            k += 1;
+        }
+        HilbertTable { next }
+    }
+
+    /// The Hilbert index of `x` on a `bits`-bit grid (coordinates below 2^bits).
+    #[inline]
+    pub fn index(&self, x: [u32; 3], bits: u32) -> u64 {
+        let mut h = 0u64;
+        let mut state = 0usize;
+        for b in (0..bits).rev() {
+            let oct = (((x[0] >> b) & 1) << 2 | ((x[1] >> b) & 1) << 1 | ((x[2] >> b) & 1)) as usize;
+            let e = self.next[state * 8 + oct];
+            h = (h << 3) | (e & 7) as u64;
+            state = (e >> 3) as usize;
+        }
+        h
+    }
+}
+
 /// Hilbert keys of all points, quantized on their bounding box (one sequential pass).
 pub fn hilbert_keys(points: &[Point]) -> Vec<u64> {
+    let key = hilbert_key_fn(points);
+    points.iter().map(key).collect()
+}
+
+/// The key function of [`hilbert_keys`] for this point set.
+fn hilbert_key_fn(points: &[Point]) -> impl Fn(&Point) -> u64 {
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
     for p in points {
@@ -78,17 +160,15 @@ pub fn hilbert_keys(points: &[Point]) -> Vec<u64> {
     let bits = ((per_axis.log2().ceil() as u32) + 6).clamp(8, BITS);
     let top = ((1u64 << bits) - 1) as f64;
     let s = [0, 1, 2].map(|k| if hi[k] > lo[k] { top / (hi[k] - lo[k]) } else { 0.0 });
-    points
-        .iter()
-        .map(|p| {
-            // In [0, top] by construction; the clamp guards the rounding at the top.
-            let q = [0, 1, 2].map(|k| {
-                let x = (p[k] - lo[k]) * s[k];
-                (if x < top { x } else { top }) as u32
-            });
-            hilbert_index_bits(q, bits)
-        })
-        .collect()
+    let table = HilbertTable::new();
+    move |p: &Point| {
+        // In [0, top] by construction; the clamp guards the rounding at the top.
+        let q = [0, 1, 2].map(|k| {
+            let x = (p[k] - lo[k]) * s[k];
+            (if x < top { x } else { top }) as u32
+        });
+        table.index(q, bits)
+    }
 }
 
 /// The BRIO order of all points: a seeded shuffle, rounds of sizes growing by a
@@ -98,12 +178,14 @@ pub fn brio_order(points: &[Point], seed: u64) -> Vec<u32> {
     const RATIO: usize = 8;
     const MIN_ROUND: usize = 64;
     let n = points.len();
-    let keys = hilbert_keys(points);
-    let mut idx: Vec<u32> = (0..n as u32).collect();
+    // (key, index) pairs, shuffled in place (the same swaps as shuffling the
+    // indices alone), then each round sorted by key.
+    let key = hilbert_key_fn(points);
+    let mut keyed: Vec<(u64, u32)> = points.iter().zip(0..n as u32).map(|(p, i)| (key(p), i)).collect();
     let mut rng = Rng::new(seed);
     for i in (1..n).rev() {
         let j = rng.below(i as u64 + 1) as usize;
-        idx.swap(i, j);
+        keyed.swap(i, j);
     }
     // Round boundaries: [0, b_k), [b_k, b_{k-1}), ..., [b_1, n) with b_{i+1} = b_i / RATIO.
     let mut bounds = vec![n];
@@ -113,8 +195,6 @@ pub fn brio_order(points: &[Point], seed: u64) -> Vec<u32> {
     }
     bounds.push(0);
     bounds.reverse();
-    let mut keyed: Vec<(u64, u32)> = idx.iter().map(|&i| (keys[i as usize], i)).collect();
-    drop(keys);
     for w in bounds.windows(2) {
         keyed[w[0]..w[1]].sort_unstable();
     }
@@ -143,6 +223,18 @@ mod tests {
         for w in cells.windows(2) {
             let d: u32 = (0..3).map(|k| w[0].1[k].abs_diff(w[1].1[k])).sum();
             assert_eq!(d, 1, "{:?} -> {:?}", w[0], w[1]);
+        }
+    }
+
+    #[test]
+    fn table_equals_skilling() {
+        let table = HilbertTable::new();
+        let mut rng = Rng::new(7);
+        for bits in [1, 2, 3, 8, 13, 21] {
+            for _ in 0..2000 {
+                let x = [0; 3].map(|_| (rng.next_u64() as u32) & ((1u32 << bits) - 1).max(1));
+                assert_eq!(table.index(x, bits), hilbert_index_bits(x, bits), "{x:?} bits {bits}");
+            }
         }
     }
 

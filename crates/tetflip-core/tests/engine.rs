@@ -226,3 +226,28 @@ fn flip_insertion_is_certified_and_agrees_with_cavities() {
         }
     }
 }
+
+#[test]
+fn handed_over_points_give_the_same_triangulation_and_come_back() {
+    // Duplicates, negative zeros and a scale far from 1: the in-place path
+    // (reorder and rescale the caller's array) must agree with the copying one.
+    let mut pts = problems::with_duplicates(&problems::uniform(3000, 11), 0.1, 5);
+    for p in pts.iter_mut() {
+        *p = p.map(|x| (x - 0.5) * 2.5e-200);
+    }
+    pts.push([-0.0, 0.0, -0.0]);
+    pts.push([0.0, 0.0, 0.0]);
+    let a = fast(&pts);
+    let d = Delaunay::from_vec(pts.clone(), Options::default()).unwrap();
+    let (b, back) = d.into_triangulation_and_points();
+    assert_eq!(a.tets, b.tets);
+    assert_eq!(a.neighbors, b.neighbors);
+    assert_eq!(a.vertex_of, b.vertex_of);
+    assert_eq!(a.stats.n_duplicates, b.stats.n_duplicates);
+    assert_eq!(back.len(), pts.len());
+    for (x, y) in back.iter().zip(&pts) {
+        assert_eq!(x, y); // equal values (−0 comes back as +0)
+    }
+    let c = engine::triangulate_vec(pts.clone(), Options::default()).unwrap();
+    assert_eq!(a.tets, c.tets);
+}
