@@ -1,7 +1,7 @@
 //! Benchmark driver for bench/run.sh: reads a point file, times
 //! `engine::triangulate` (construction only, no file I/O) and prints one JSON line
 //! `{"seconds": .., "tets": ..}`. The points are handed to the engine
-//! ([`tetflip_core::engine::triangulate_vec`]), which reorders them in place.
+//! ([`tetflip_core::engine::triangulate_vec`]), which frees them before it inserts.
 //!
 //! Input format (shared with bench/drivers/*): little-endian u64 point count, then
 //! `count` triples of little-endian f64 (x, y, z).

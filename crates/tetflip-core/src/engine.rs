@@ -216,8 +216,9 @@ impl Delaunay {
         Delaunay::build(prepare(points, opts.seed)?, opts)
     }
 
-    /// [`Delaunay::new`] on points handed over: they are scaled and reordered in
-    /// place instead of copied, so the input costs no second array. Get them back
+    /// [`Delaunay::new`] on points handed over: they are copied into insertion
+    /// order and the input freed before the first insertion, so the input costs no
+    /// array beside the mesh at the run's peak (its end). Get them back
     /// (in input order, −0 as +0) with [`Delaunay::into_triangulation_and_points`];
     /// on an error they are dropped.
     ///
@@ -444,10 +445,18 @@ impl Delaunay {
                     boundary.resize(boundary.len() * 2, ([0; 3], 0));
                 }
                 let nb = tn[c as usize];
-                // The four neighbours are about to be read: start their loads now.
+                // The four neighbours are about to be read: start their loads now,
+                // and those of the next tetrahedron in the queue (its row is
+                // already on its way), one expansion ahead.
                 for &r in &nb {
                     prefetch(tv, r >> 2);
                     prefetch(tn, r >> 2);
+                }
+                if qi < cl {
+                    for &r in &tn[cavity[qi] as usize] {
+                        prefetch(tv, r >> 2);
+                        prefetch(tn, r >> 2);
+                    }
                 }
                 let m0 = nb.map(|r| mark[(r >> 2) as usize]);
                 // Test the untested neighbours (0: untested, 1: conflict, 2: not).
@@ -492,7 +501,8 @@ impl Delaunay {
         for (k, &([x, y, z], r)) in boundary.iter().enumerate() {
             let q = [x, y, z, i];
             let nt = if k < base {
-                self.mesh.overwrite_tet(cavity[k], q);
+                // The slot's neighbours are all written in pass 2.
+                self.mesh.tv[cavity[k] as usize] = q;
                 cavity[k]
             } else {
                 let nt = self.mesh.add_tet(q);
@@ -504,7 +514,6 @@ impl Delaunay {
             }
             let (u, g) = unpack(r);
             self.mark[u as usize] = 0;
-            self.mesh.tn[nt as usize][3] = r;
             self.mesh.tn[u as usize][g] = pack(nt, 3);
             self.edges.insert(dir_key(z, y), pack(nt, 0));
             self.edges.insert(dir_key(x, z), pack(nt, 1));
@@ -512,13 +521,12 @@ impl Delaunay {
         }
         // Pass 2: each side face finds its partner, which runs the edge the other
         // way (no branch on "first or second of the pair").
-        for (k, &([x, y, z], _)) in boundary.iter().enumerate() {
-            let nt = cavity[k] as usize;
-            self.mesh.tn[nt] = [
+        for (k, &([x, y, z], r)) in boundary.iter().enumerate() {
+            self.mesh.tn[cavity[k] as usize] = [
                 self.edges.find(dir_key(y, z)),
                 self.edges.find(dir_key(z, x)),
                 self.edges.find(dir_key(x, y)),
-                self.mesh.tn[nt][3],
+                r,
             ];
         }
         self.last = if last != NONE { last } else { cavity[0] };
@@ -581,7 +589,8 @@ impl Delaunay {
     }
 
     /// [`Delaunay::into_triangulation`], and the points back in input order and
-    /// scale (the counterpart of [`Delaunay::from_vec`]).
+    /// scale (the counterpart of [`Delaunay::from_vec`]; the copy back is made
+    /// while the mesh is still whole, so it adds one point array to the peak).
     pub fn into_triangulation_and_points(self) -> (Triangulation, Vec<Point>) {
         let (t, p) = self.finish(true);
         (t, p.expect("points kept"))
@@ -603,13 +612,13 @@ impl Delaunay {
         drop((mark, cavity, boundary, edges));
         let n = mesh.points.len();
         let points = keep_points.then(|| {
-            let mut pts = std::mem::take(&mut mesh.points);
-            // pts[v] is input point input_of[v]: move each to its input slot.
-            permute_in_place(&mut pts, |v| input_of[v] as usize, true);
-            for p in &mut pts {
-                *p = p.map(|x| x / scale);
+            // pts[v] is input point input_of[v]: scatter them back to input order.
+            let pts = std::mem::take(&mut mesh.points);
+            let mut out = vec![[0.0; 3]; n];
+            for (v, p) in pts.iter().enumerate() {
+                out[input_of[v] as usize] = p.map(|x| x / scale);
             }
-            pts
+            out
         });
         // vertex_of[i]: the mesh vertex of input point i, then (merged vertices
         // taking their group's) the representative input point.
@@ -757,57 +766,14 @@ pub(crate) fn prepare(points: &[Point], seed: u64) -> Result<Prepared, Error> {
     })
 }
 
-/// [`prepare`] in place: the points are reordered and scaled in their own array.
-pub(crate) fn prepare_owned(mut points: Vec<Point>, seed: u64) -> Result<Prepared, Error> {
-    let f = check(&points)?;
-    let order = spatial_sort::brio_order(&points, seed);
-    permute_in_place(&mut points, |v| order[v] as usize, false);
-    for p in &mut points {
-        *p = f.apply(p);
-    }
-    Ok(Prepared {
-        ranked: points,
-        input_of: order,
-        scale: f.factor(),
-    })
-}
-
-/// Permute `a` in place by following cycles (one bit per element of extra
-/// memory): with `inverse` false, `a[v]` becomes the old `a[src(v)]`; with
-/// `inverse` true, the old `a[v]` moves to `a[src(v)]`. `src` is a permutation.
-fn permute_in_place<T: Copy>(a: &mut [T], src: impl Fn(usize) -> usize, inverse: bool) {
-    let mut done = vec![0u64; a.len().div_ceil(64)];
-    for start in 0..a.len() {
-        if done[start / 64] >> (start % 64) & 1 != 0 {
-            continue;
-        }
-        if inverse {
-            // Carry the element at `start` forward along its cycle.
-            let mut carry = a[start];
-            let mut j = src(start);
-            done[start / 64] |= 1 << (start % 64);
-            while j != start {
-                std::mem::swap(&mut carry, &mut a[j]);
-                done[j / 64] |= 1 << (j % 64);
-                j = src(j);
-            }
-            a[start] = carry;
-        } else {
-            // Pull each element from its source along the cycle.
-            let first = a[start];
-            let mut j = start;
-            loop {
-                done[j / 64] |= 1 << (j % 64);
-                let k = src(j);
-                if k == start {
-                    a[j] = first;
-                    break;
-                }
-                a[j] = a[k];
-                j = k;
-            }
-        }
-    }
+/// [`prepare`] on points handed over: they are gathered into insertion order and
+/// the input array freed at once, so the two never outlive this call (the
+/// run's peak is at its end, when the mesh is full). A gather, unlike an
+/// in-place permutation, reads independent addresses the processor overlaps.
+pub(crate) fn prepare_owned(points: Vec<Point>, seed: u64) -> Result<Prepared, Error> {
+    let prep = prepare(&points, seed)?;
+    drop(points);
+    Ok(prep)
 }
 
 /// The first four affinely independent points (in order), positively oriented,
@@ -858,7 +824,7 @@ pub fn triangulate(points: &[Point], opts: Options) -> Result<Triangulation, Err
     Ok(t)
 }
 
-/// [`triangulate`] on points handed over, which are reordered in place and
+/// [`triangulate`] on points handed over, which are copied into insertion order and
 /// dropped (no second copy of the input; see [`Delaunay::from_vec`]).
 pub fn triangulate_vec(points: Vec<Point>, opts: Options) -> Result<Triangulation, Error> {
     let start = std::time::Instant::now();
