@@ -25,7 +25,9 @@
 
 use crate::hash::FastMap;
 use crate::mesh::{pack, unpack, Mesh, TetId, FACE_VERTS, NONE};
-use crate::predicates::{insphere_inside, orient3d, orient3d_filtered, orient3d_negative, ExactScale, Point, Sign};
+use crate::predicates::{
+    insphere_inside, insphere_inside4, orient3d, orient3d_filtered, orient3d_negative, ExactScale, Point, Sign,
+};
 use crate::rng::Rng;
 use crate::{spatial_sort, Error, Stats, Triangulation};
 
@@ -461,9 +463,30 @@ impl Delaunay {
                 let m0 = nb.map(|r| mark[(r >> 2) as usize]);
                 // Test the untested neighbours (0: untested, 1: conflict, 2: not).
                 let mut m = m0;
+                // Real tetrahedra are tested four at a time (one vector lane each),
+                // ghosts one by one.
+                let mut lanes = [[&p; 4]; 4];
+                let mut lane_face = [0usize; 4];
+                let mut nl = 0;
                 for f in 0..4 {
                     if m0[f] == 0 {
-                        m[f] = 2 - conflict(tv, tn, pts, nb[f] >> 2, &p) as u8;
+                        let v = tv[(nb[f] >> 2) as usize];
+                        if ghost_slot(v).is_some() {
+                            m[f] = 2 - conflict(tv, tn, pts, nb[f] >> 2, &p) as u8;
+                        } else {
+                            lanes[nl] = v.map(|x| &pts[x as usize]);
+                            lane_face[nl] = f;
+                            nl += 1;
+                        }
+                    }
+                }
+                if nl > 0 {
+                    for k in nl..4 {
+                        lanes[k] = lanes[0];
+                    }
+                    let inside = insphere_inside4(&lanes, &p, nl);
+                    for k in 0..nl {
+                        m[lane_face[k]] = 2 - inside[k] as u8;
                     }
                 }
                 let w = tv[c as usize];

@@ -257,6 +257,61 @@ pub fn insphere_inside(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) ->
     }
 }
 
+/// [`insphere_inside`] for four tetrahedra against one point, computed lane by
+/// lane in arrays of four (which the compiler turns into vector instructions):
+/// `inside[k]` for the tetrahedron `t[k]`. Lanes `k >= lanes` are not evaluated
+/// exactly and their results are meaningless.
+#[inline(always)]
+pub fn insphere_inside4(t: &[[&Point; 4]; 4], e: &Point, lanes: usize) -> [bool; 4] {
+    let mut r = [[[0.0f64; 4]; 4]; 4]; // r[vertex][coordinate x, y, z, lift][lane]
+    for k in 0..4 {
+        for v in 0..4 {
+            let p = t[k][v];
+            let (x, y, z) = (p[0] - e[0], p[1] - e[1], p[2] - e[2]);
+            r[v][0][k] = x;
+            r[v][1][k] = y;
+            r[v][2][k] = z;
+            r[v][3][k] = x * x + y * y + z * z;
+        }
+    }
+    let [a, b, c, d] = r;
+    let mut det = [0.0; 4];
+    let mut eps = [0.0; 4];
+    for k in 0..4 {
+        let (ax, ay, az, al) = (a[0][k], a[1][k], a[2][k], a[3][k]);
+        let (bx, by, bz, bl) = (b[0][k], b[1][k], b[2][k], b[3][k]);
+        let (cx, cy, cz, cl) = (c[0][k], c[1][k], c[2][k], c[3][k]);
+        let (dx, dy, dz, dl) = (d[0][k], d[1][k], d[2][k], d[3][k]);
+        // The same evaluation, operation for operation, as `insphere_approx`.
+        let ab = ax * by - bx * ay;
+        let bc = bx * cy - cx * by;
+        let cd = cx * dy - dx * cy;
+        let da = dx * ay - ax * dy;
+        let ac = ax * cy - cx * ay;
+        let bd = bx * dy - dx * by;
+        let abc = az * bc - bz * ac + cz * ab;
+        let bcd = bz * cd - cz * bd + dz * bc;
+        let cda = cz * da + dz * ac + az * cd;
+        let dab = dz * ab + az * bd + bz * da;
+        det[k] = (dl * abc - cl * dab) + (bl * cda - al * bcd);
+        let mx = mx2(mx2(ax.abs(), bx.abs()), mx2(cx.abs(), dx.abs()));
+        let my = mx2(mx2(ay.abs(), by.abs()), mx2(cy.abs(), dy.abs()));
+        let mz = mx2(mx2(az.abs(), bz.abs()), mx2(cz.abs(), dz.abs()));
+        let ml = mx2(mx2(al, bl), mx2(cl, dl));
+        eps[k] = 2.5e-13 * ml * mx * my * mz;
+    }
+    let mut inside = [false; 4];
+    for k in 0..lanes {
+        inside[k] = if det[k].abs() > eps[k] {
+            det[k] < 0.0
+        } else {
+            let [p, q, u, v] = t[k];
+            insphere_exact(p, q, u, v, e) == Sign::Positive
+        };
+    }
+    inside
+}
+
 /// The floating-point determinant of [`insphere_filtered`] (Shewchuk's sign
 /// convention) and its error bound.
 #[inline(always)]
@@ -522,5 +577,50 @@ mod tests {
             segment_crosses_triangle(&a, &b, &c, &[0.0, 0.0, 1.0], &[2.0, 2.0, -1.0]),
             Crossing::Interior
         );
+    }
+
+    #[test]
+    fn four_lane_insphere_equals_the_scalar_one() {
+        // Random tetrahedra and points, and exactly co-spherical ones (the lattice
+        // cube's corners and centre-symmetric points), where the filter defers.
+        let mut rng = crate::rng::Rng::new(5);
+        let mut pts: Vec<Point> = (0..64).map(|_| [rng.uniform(), rng.uniform(), rng.uniform()]).collect();
+        for x in [0.0, 1.0] {
+            for y in [0.0, 1.0] {
+                for z in [0.0, 1.0] {
+                    pts.push([x, y, z]);
+                }
+            }
+        }
+        let n = pts.len();
+        for round in 0..4000 {
+            let mut t = [[&pts[0]; 4]; 4];
+            for lane in t.iter_mut() {
+                loop {
+                    let pick: [usize; 4] = if round % 3 == 0 {
+                        [0; 4].map(|_| 64 + rng.below(8) as usize)
+                    } else {
+                        [0; 4].map(|_| rng.below(n as u64) as usize)
+                    };
+                    let [a, b, c, d] = pick.map(|i| &pts[i]);
+                    if orient3d(a, b, c, d) == Sign::Positive {
+                        *lane = [a, b, c, d];
+                        break;
+                    }
+                }
+            }
+            let e = if round % 3 == 0 {
+                &pts[64 + rng.below(8) as usize]
+            } else {
+                &pts[rng.below(n as u64) as usize]
+            };
+            let lanes = 1 + round % 4;
+            let got = insphere_inside4(&t, e, lanes);
+            for k in 0..lanes {
+                let [a, b, c, d] = t[k];
+                assert_eq!(got[k], insphere_inside(a, b, c, d, e), "round {round} lane {k}");
+                assert_eq!(got[k], insphere_oriented(a, b, c, d, e) == Sign::Positive);
+            }
+        }
     }
 }
