@@ -9,17 +9,49 @@ Families:
   clusters  100 Gaussian clusters, centres uniform in the cube, sigma in [0.01, 0.05]
   grid      integer grid k^3, k = round(n^(1/3)) (so 1e6 -> 100^3), lexicographic order
   sphere    normalized Gaussians: on the unit sphere up to rounding (nearly co-spherical)
+  cosphere  exactly co-spherical: n of the integer points (a²+b²−c²−d², 2(bc+ad), 2(bd−ac))
+            with a²+b²+c²+d² = M, all on the sphere of radius M centred at 0 (checked in
+            integers), M = 3²·5·7·11·13, 3·5·7·11·13·17 or 3²·5·7·11·13·17 (the first with enough points), a seeded
+            random subset
   offset    uniform in the cube + 1e6 in each coordinate
   p12       Joe's P12: k = n//2 points (cos(i a), sin(i a), 0), a = 2 pi / k, i = 1..k,
             and m = n - k points (0, 0, (i-1)/(m-1)), i = 1..m; n(n-2)/4 tetrahedra
 """
 import argparse
+import math
 import os
 import sys
 
 import numpy as np
 
-FAMILIES = ["uniform", "clusters", "grid", "sphere", "offset", "p12"]
+FAMILIES = ["uniform", "clusters", "grid", "sphere", "offset", "p12", "cosphere"]
+
+
+# Odd M with many representations as a sum of four squares (8·σ(M) of them), and
+# the number of distinct points each gives (cosphere_points(M)).
+COSPHERE_M = (45045, 255255, 765765)
+COSPHERE_MAX_N = 1_000_000
+
+
+def cosphere_points(m):
+    """All distinct integer points R(q)·(m, 0, 0)/m for quaternions q with |q|² = m."""
+    s = math.isqrt(m)
+    r = np.arange(-s, s + 1, dtype=np.int64)
+    b, c = np.meshgrid(r, r, indexing="ij")
+    b, c = b.ravel(), c.ravel()
+    out = []
+    for a in range(-s, s + 1):
+        d2 = m - a * a - b * b - c * c
+        ok = d2 >= 0
+        bb, cc, d2 = b[ok], c[ok], d2[ok]
+        d = np.sqrt(d2).round().astype(np.int64)  # exact below 2^52; checked next
+        sq = d * d == d2
+        bb, cc, d = bb[sq], cc[sq], d[sq]
+        for dd in (d, -d):
+            out.append(np.stack([a * a + bb * bb - cc * cc - dd * dd, 2 * (bb * cc + a * dd), 2 * (bb * dd - a * cc)], axis=1))
+    pts = np.unique(np.concatenate(out), axis=0)
+    assert np.all((pts * pts).sum(axis=1) == m * m), "not co-spherical"
+    return pts
 
 
 def make(family, n, seed=12345):
@@ -37,6 +69,12 @@ def make(family, n, seed=12345):
     if family == "sphere":
         v = rng.standard_normal((n, 3))
         return v / np.linalg.norm(v, axis=1)[:, None]
+    if family == "cosphere":
+        for m in COSPHERE_M:
+            pts = cosphere_points(m)
+            if len(pts) >= n:
+                return pts[np.sort(rng.choice(len(pts), n, replace=False))].astype(np.float64)
+        raise SystemExit(f"cosphere: at most {len(pts)} points")
     if family == "grid":
         k = int(round(n ** (1.0 / 3.0)))
         i, j, l = np.meshgrid(np.arange(k), np.arange(k), np.arange(k), indexing="ij")

@@ -208,6 +208,10 @@ def main():
     cases = []
     for f in fams:
         for n in (P12_SIZES if f == "p12" else sizes):
+            if f == "cosphere" and n > gen.COSPHERE_MAX_N:
+                print(f"[skip] cosphere n={n}: the generator has {gen.COSPHERE_MAX_N} points at most",
+                      file=sys.stderr)
+                continue
             cases.append((f, n))
 
     os.makedirs(RESULTS, exist_ok=True)
@@ -234,8 +238,8 @@ def main():
         skip = {}
         if "scipy" in tools and real_n > a.scipy_max_n:
             skip["scipy"] = f"skipped (n > {sci(a.scipy_max_n)})"
-        elif "scipy" in tools and fam == "sphere" and real_n > a.scipy_sphere_max_n:
-            skip["scipy"] = f"skipped (sphere, n > {sci(a.scipy_sphere_max_n)})"
+        elif "scipy" in tools and fam in ("sphere", "cosphere") and real_n > a.scipy_sphere_max_n:
+            skip["scipy"] = f"skipped ({fam}, n > {sci(a.scipy_sphere_max_n)})"
         for rep in range(repeat):
             k = (rep + ci) % len(tools)
             order = tools[k:] + tools[:k]
@@ -393,8 +397,10 @@ def render(rows, tools, repeat, date, command, mach, vers, total, raw_path, a):
                "points per cell): any Delaunay triangulation splits each cell into 5 or 6 tetrahedra, so "
                "counts may differ, but never exceed 6(k−1)³. The sphere's points are nearly but not "
                "exactly co-spherical in floating point, so its Delaunay triangulation is unique, as are "
-               "those of uniform, clusters and offset: a differing count there is flagged."
-               "")
+               "those of uniform, clusters and offset: a differing count there is flagged. cosphere = a "
+               "seeded subset of the integer points on one sphere (exactly co-spherical, checked in "
+               "integers when generated): every triangulation of their hull is Delaunay, so the counts "
+               "differ between tools and none is wrong; fewer tetrahedra is better.")
     if "scipy" in tools:
         out.append(f"- scipy is skipped above n = {sci(a.scipy_max_n)} (on the sphere above "
                    f"n = {sci(a.scipy_sphere_max_n)}, where Qhull takes minutes) and runs "

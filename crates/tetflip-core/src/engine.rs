@@ -26,7 +26,7 @@
 use crate::hash::FastMap;
 use crate::mesh::{pack, unpack, Mesh, TetId, FACE_VERTS, NONE};
 use crate::predicates::{
-    insphere_inside, insphere_inside4, orient3d, orient3d_filtered, orient3d_negative, ExactScale, Point, Sign,
+    insphere_inside, insphere_inside4, orient3d, orient3d_filtered, orient3d_negative4, ExactScale, Point, Sign,
 };
 use crate::rng::Rng;
 use crate::{spatial_sort, Error, Stats, Triangulation};
@@ -353,7 +353,7 @@ impl Delaunay {
         let mut steps = 0;
         // Two random bits per step, 32 steps per draw.
         let mut bits = 0u64;
-        'walk: loop {
+        loop {
             steps += 1;
             let v = tv[t as usize];
             if ghost_slot(v).is_some() {
@@ -365,19 +365,21 @@ impl Delaunay {
             let r = (bits & 3) as u32;
             bits >>= 2;
             let nb = tn[t as usize];
-            for i in 0..4 {
-                let f = (r as usize + i) & 3;
-                if nb[f] >> 2 == from {
-                    continue; // p is not beyond the face we came through
-                }
-                let [a, b, c] = FACE_VERTS[f];
-                if orient3d_negative(&pts[v[a] as usize], &pts[v[b] as usize], &pts[v[c] as usize], p) {
-                    from = t;
-                    t = nb[f] >> 2;
-                    continue 'walk;
-                }
+            // All four faces tested at once (one vector lane each); p must be
+            // strictly beyond, and not back through the face we came from. The
+            // first such face in a random rotation is taken.
+            let faces = FACE_VERTS.map(|[a, b, c]| [&pts[v[a] as usize], &pts[v[b] as usize], &pts[v[c] as usize]]);
+            let neg = orient3d_negative4(&faces, p);
+            let mut beyond = 0u32;
+            for f in 0..4 {
+                beyond |= ((neg[f] & (nb[f] >> 2 != from)) as u32) << f;
             }
-            break;
+            if beyond == 0 {
+                break;
+            }
+            let f = (((beyond | beyond << 4) >> r).trailing_zeros() + r) & 3;
+            from = t;
+            t = nb[f as usize] >> 2;
         }
         self.counters.walk_steps += steps;
         t

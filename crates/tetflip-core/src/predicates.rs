@@ -207,6 +207,46 @@ pub fn orient3d_negative(a: &Point, b: &Point, c: &Point, d: &Point) -> bool {
     }
 }
 
+/// [`orient3d_negative`] for four triangles against one point, lane by lane (see
+/// [`insphere_inside4`]): `out[k]` when `d` is strictly on the negative side of
+/// the triangle `f[k]`.
+#[inline(always)]
+pub fn orient3d_negative4(f: &[[&Point; 3]; 4], d: &Point) -> [bool; 4] {
+    let mut r = [[[0.0f64; 4]; 3]; 3]; // r[vector b−a, c−a, d−a][coordinate][lane]
+    for k in 0..4 {
+        let [a, b, c] = f[k];
+        for j in 0..3 {
+            r[0][j][k] = b[j] - a[j];
+            r[1][j][k] = c[j] - a[j];
+            r[2][j][k] = d[j] - a[j];
+        }
+    }
+    let [b, c, e] = r;
+    let mut det = [0.0; 4];
+    let mut eps = [0.0; 4];
+    for k in 0..4 {
+        let (bx, by, bz) = (b[0][k], b[1][k], b[2][k]);
+        let (cx, cy, cz) = (c[0][k], c[1][k], c[2][k]);
+        let (dx, dy, dz) = (e[0][k], e[1][k], e[2][k]);
+        // The same evaluation, operation for operation, as `orient3d_approx`.
+        det[k] = bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx);
+        let mx = mx2(mx2(bx.abs(), cx.abs()), dx.abs());
+        let my = mx2(mx2(by.abs(), cy.abs()), dy.abs());
+        let mz = mx2(mx2(bz.abs(), cz.abs()), dz.abs());
+        eps[k] = 5.11071278299733e-15 * mx * my * mz;
+    }
+    let mut out = [false; 4];
+    for k in 0..4 {
+        out[k] = if det[k].abs() > eps[k] {
+            det[k] < 0.0
+        } else {
+            let [a, b, c] = f[k];
+            orient3d_exact(a, b, c, d) == Sign::Negative
+        };
+    }
+    out
+}
+
 /// The floating-point determinant of [`orient3d_filtered`] and its error bound.
 #[inline(always)]
 fn orient3d_approx(a: &Point, b: &Point, c: &Point, d: &Point) -> (f64, f64) {
@@ -620,6 +660,25 @@ mod tests {
                 let [a, b, c, d] = t[k];
                 assert_eq!(got[k], insphere_inside(a, b, c, d, e), "round {round} lane {k}");
                 assert_eq!(got[k], insphere_oriented(a, b, c, d, e) == Sign::Positive);
+            }
+        }
+    }
+
+    #[test]
+    fn four_lane_orient_equals_the_scalar_one() {
+        let mut rng = crate::rng::Rng::new(6);
+        // A coarse lattice, so that many quadruples are co-planar (zero sign).
+        let pts: Vec<Point> = (0..200)
+            .map(|_| [0; 3].map(|_| (rng.below(4) as f64) * 0.25 + if rng.below(2) == 0 { 0.0 } else { 0.1 }))
+            .collect();
+        for _ in 0..5000 {
+            let f = [0; 4].map(|_| [0; 3].map(|_| &pts[rng.below(200) as usize]));
+            let d = &pts[rng.below(200) as usize];
+            let got = orient3d_negative4(&f, d);
+            for k in 0..4 {
+                let [a, b, c] = f[k];
+                assert_eq!(got[k], orient3d_negative(a, b, c, d));
+                assert_eq!(got[k], orient3d(a, b, c, d) == Sign::Negative);
             }
         }
     }
