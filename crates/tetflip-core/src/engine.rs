@@ -83,6 +83,8 @@ pub struct Delaunay {
     cavity: Vec<TetId>,
     boundary: Vec<([u32; 3], u32)>,
     edges: EdgeTable,
+    /// Cavity faces whose far side was still untested when they were met.
+    deferred: Vec<(TetId, u8)>,
     /// Counters.
     pub counters: EngineStats,
 }
@@ -254,6 +256,7 @@ impl Delaunay {
             cavity: Vec::new(),
             boundary: Vec::new(),
             edges: EdgeTable::new(),
+            deferred: Vec::new(),
             counters: EngineStats::default(),
         };
         // Uniform points give about 6.75 tetrahedra per point; reserve a little more
@@ -436,72 +439,96 @@ impl Delaunay {
             mark[t as usize] = 1;
             cavity[0] = t;
             // Breadth first: the cavity list is the queue, so a tetrahedron's rows,
-            // prefetched when it was found, have time to arrive before it is expanded.
+            // prefetched when it was found, have time to arrive before it is
+            // expanded. Untested neighbours wait (mark 3) until four are pending,
+            // then are tested together, one vector lane each. A face met again
+            // while its far side is pending is settled at the end (`deferred`).
+            let deferred = &mut self.deferred;
+            deferred.clear();
+            let mut pend = [(0u32, 0u32, 0u8); 8];
+            let mut np = 0usize;
             let mut qi = 0;
-            while qi < cl {
-                let c = cavity[qi];
-                qi += 1;
-                // Room for four more entries in each buffer.
+            loop {
+                while np < 4 && qi < cl {
+                    let c = cavity[qi];
+                    qi += 1;
+                    if bl + 4 > boundary.len() {
+                        boundary.resize(boundary.len() * 2, ([0; 3], 0));
+                    }
+                    let nb = tn[c as usize];
+                    for &r in &nb {
+                        prefetch(tv, r >> 2);
+                        prefetch(tn, r >> 2);
+                    }
+                    let w = tv[c as usize];
+                    for f in 0..4 {
+                        let u = nb[f] >> 2;
+                        match mark[u as usize] {
+                            0 => {
+                                mark[u as usize] = 3;
+                                pend[np] = (u, c, f as u8);
+                                np += 1;
+                            }
+                            1 => {}
+                            2 => {
+                                let [a, b, d] = FACE_VERTS[f];
+                                boundary[bl] = ([w[a], w[b], w[d]], nb[f]);
+                                bl += 1;
+                            }
+                            _ => deferred.push((c, f as u8)),
+                        }
+                    }
+                }
+                if np == 0 {
+                    break;
+                }
+                let k = np.min(4);
                 if cl + 4 > cavity.len() {
                     cavity.resize(cavity.len() * 2, 0);
                 }
                 if bl + 4 > boundary.len() {
                     boundary.resize(boundary.len() * 2, ([0; 3], 0));
                 }
-                let nb = tn[c as usize];
-                // The four neighbours are about to be read: start their loads now,
-                // and those of the next tetrahedron in the queue (its row is
-                // already on its way), one expansion ahead.
-                for &r in &nb {
-                    prefetch(tv, r >> 2);
-                    prefetch(tn, r >> 2);
-                }
-                if qi < cl {
-                    for &r in &tn[cavity[qi] as usize] {
-                        prefetch(tv, r >> 2);
-                        prefetch(tn, r >> 2);
-                    }
-                }
-                let m0 = nb.map(|r| mark[(r >> 2) as usize]);
-                // Test the untested neighbours (0: untested, 1: conflict, 2: not).
-                let mut m = m0;
-                // Real tetrahedra are tested four at a time (one vector lane each),
-                // ghosts one by one.
                 let mut lanes = [[&p; 4]; 4];
-                let mut lane_face = [0usize; 4];
-                let mut nl = 0;
-                for f in 0..4 {
-                    if m0[f] == 0 {
-                        let v = tv[(nb[f] >> 2) as usize];
-                        if ghost_slot(v).is_some() {
-                            m[f] = 2 - conflict(tv, tn, pts, nb[f] >> 2, &p) as u8;
-                        } else {
-                            lanes[nl] = v.map(|x| &pts[x as usize]);
-                            lane_face[nl] = f;
-                            nl += 1;
-                        }
+                let mut real = [true; 4];
+                let mut inside = [false; 4];
+                for j in 0..k {
+                    let v = tv[pend[j].0 as usize];
+                    if ghost_slot(v).is_some() {
+                        real[j] = false;
+                        inside[j] = conflict(tv, tn, pts, pend[j].0, &p);
+                    } else {
+                        lanes[j] = v.map(|x| &pts[x as usize]);
                     }
                 }
-                if nl > 0 {
-                    for k in nl..4 {
-                        lanes[k] = lanes[0];
-                    }
-                    let inside = insphere_inside4(&lanes, &p, nl);
-                    for k in 0..nl {
-                        m[lane_face[k]] = 2 - inside[k] as u8;
-                    }
+                for j in k..4 {
+                    lanes[j] = lanes[0];
                 }
-                let w = tv[c as usize];
-                for f in 0..4 {
-                    let u = nb[f] >> 2;
-                    let joins = (m[f] == 1) & (m0[f] == 0);
-                    let outside = m[f] == 2;
-                    mark[u as usize] = m0[f] | joins as u8 | (outside as u8) << 1;
+                let lane_inside = insphere_inside4(&lanes, &p, k);
+                for j in 0..k {
+                    let (u, c, f) = pend[j];
+                    let ins = if real[j] { lane_inside[j] } else { inside[j] };
+                    mark[u as usize] = 2 - ins as u8;
                     cavity[cl] = u;
-                    cl += joins as usize;
-                    let [a, b, d] = FACE_VERTS[f];
-                    boundary[bl] = ([w[a], w[b], w[d]], nb[f]);
-                    bl += outside as usize;
+                    cl += ins as usize;
+                    let w = tv[c as usize];
+                    let [a, b, d] = FACE_VERTS[f as usize];
+                    boundary[bl] = ([w[a], w[b], w[d]], tn[c as usize][f as usize]);
+                    bl += !ins as usize;
+                }
+                pend.copy_within(k..np, 0);
+                np -= k;
+            }
+            for &(c, f) in deferred.iter() {
+                let r = tn[c as usize][f as usize];
+                if mark[(r >> 2) as usize] == 2 {
+                    if bl + 1 > boundary.len() {
+                        boundary.resize(boundary.len() * 2, ([0; 3], 0));
+                    }
+                    let w = tv[c as usize];
+                    let [a, b, d] = FACE_VERTS[f as usize];
+                    boundary[bl] = ([w[a], w[b], w[d]], r);
+                    bl += 1;
                 }
             }
             cavity.truncate(cl);
