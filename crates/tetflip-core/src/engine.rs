@@ -489,25 +489,33 @@ impl Delaunay {
                 if bl + 4 > boundary.len() {
                     boundary.resize(boundary.len() * 2, ([0; 3], 0));
                 }
+                // Real tetrahedra in the vector lanes (packed), ghosts one by one.
                 let mut lanes = [[&p; 4]; 4];
-                let mut real = [true; 4];
+                let mut lane_of = [0usize; 4];
                 let mut inside = [false; 4];
+                let mut nl = 0;
                 for j in 0..k {
                     let v = tv[pend[j].0 as usize];
                     if ghost_slot(v).is_some() {
-                        real[j] = false;
                         inside[j] = conflict(tv, tn, pts, pend[j].0, &p);
                     } else {
-                        lanes[j] = v.map(|x| &pts[x as usize]);
+                        lanes[nl] = v.map(|x| &pts[x as usize]);
+                        lane_of[nl] = j;
+                        nl += 1;
                     }
                 }
-                for j in k..4 {
-                    lanes[j] = lanes[0];
+                if nl > 0 {
+                    for l in nl..4 {
+                        lanes[l] = lanes[0];
+                    }
+                    let lane_inside = insphere_inside4(&lanes, &p, nl);
+                    for l in 0..nl {
+                        inside[lane_of[l]] = lane_inside[l];
+                    }
                 }
-                let lane_inside = insphere_inside4(&lanes, &p, k);
                 for j in 0..k {
                     let (u, c, f) = pend[j];
-                    let ins = if real[j] { lane_inside[j] } else { inside[j] };
+                    let ins = inside[j];
                     mark[u as usize] = 2 - ins as u8;
                     cavity[cl] = u;
                     cl += ins as usize;
