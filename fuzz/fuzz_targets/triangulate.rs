@@ -45,6 +45,12 @@ fuzz_target!(|data: &[u8]| {
         (Err(a), Err(b)) => assert_eq!(a, b),
         _ => panic!("engines disagree on validity: {:?} vs {:?} for {pts:?}", fast.as_ref().err(), paper.as_ref().err()),
     }
+    // The handed-over input path gives the same triangulation as the copying one.
+    match (engine::triangulate_vec(pts.clone(), engine::Options::default()), &fast) {
+        (Ok(v), Ok(a)) => assert_eq!((&v.tets, &v.neighbors, &v.vertex_of), (&a.tets, &a.neighbors, &a.vertex_of)),
+        (Err(v), Err(a)) => assert_eq!(&v, a),
+        (v, a) => panic!("input paths disagree: {:?} vs {:?}", v.err(), a.as_ref().err()),
+    }
     if let Ok(t) = flip_insertion::triangulate(&pts, engine::Options::default()) {
         check(&t, true);
     }

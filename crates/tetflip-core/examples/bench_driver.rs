@@ -6,12 +6,12 @@
 //! Input format (shared with bench/drivers/*): little-endian u64 point count, then
 //! `count` triples of little-endian f64 (x, y, z).
 //!
-//! Run: cargo run --release -p tetflip-core --example bench_driver -- FILE [--verify]
+//! Run: cargo run --release -p tetflip-core --example bench_driver -- FILE [--verify] [--pull]
 //! `--verify` certifies the result afterwards (not timed) and adds
 //! `"valid": .., "delaunay": ..` to the line.
 use std::io::Read;
 use std::time::Instant;
-use tetflip_core::engine::{triangulate_vec, Options};
+use tetflip_core::engine::{triangulate_vec, Options, Ties};
 
 fn read_points(path: &str) -> std::io::Result<Vec<[f64; 3]>> {
     let mut bytes = Vec::new();
@@ -36,8 +36,14 @@ fn read_points(path: &str) -> std::io::Result<Vec<[f64; 3]>> {
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let verify = args.iter().any(|a| a == "--verify");
+    // `--pull`: break co-spherical ties by the pulling perturbation (engine::Ties::Pull).
+    let ties = if args.iter().any(|a| a == "--pull") {
+        Ties::Pull
+    } else {
+        Ties::Strict
+    };
     let Some(path) = args.iter().find(|a| !a.starts_with("--")) else {
-        eprintln!("usage: bench_driver FILE [--verify]");
+        eprintln!("usage: bench_driver FILE [--verify] [--pull]");
         std::process::exit(2);
     };
     let points = match read_points(path) {
@@ -50,7 +56,11 @@ fn main() {
     let t0 = Instant::now();
     // The points are handed over (no copy), as the peers' drivers hand theirs by
     // pointer; `--verify` reads them again.
-    let tri = match triangulate_vec(points, Options::default()) {
+    let opts = Options {
+        ties,
+        ..Options::default()
+    };
+    let tri = match triangulate_vec(points, opts) {
         Ok(t) => t,
         Err(e) => {
             eprintln!("bench_driver: triangulate failed: {e}");

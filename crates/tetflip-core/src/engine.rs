@@ -26,7 +26,7 @@
 use crate::hash::FastMap;
 use crate::mesh::{pack, unpack, Mesh, TetId, FACE_VERTS, NONE};
 use crate::predicates::{
-    insphere_inside, insphere_inside4, orient3d, orient3d_filtered, orient3d_negative4, ExactScale, Point, Sign,
+    insphere_filtered, insphere_side4, orient3d, orient3d_filtered, orient3d_negative4, ExactScale, Point, Sign,
 };
 use crate::rng::Rng;
 use crate::{spatial_sort, Error, Stats, Triangulation};
@@ -38,14 +38,34 @@ pub const GHOST: u32 = u32::MAX - 1;
 #[derive(Clone, Copy, Debug)]
 pub struct Options {
     /// Seed of the BRIO shuffle and of the walk's random face choice: the output is
-    /// a function of the points and this seed.
+    /// a function of the points, this seed and `ties`.
     pub seed: u64,
+    /// How a point exactly on a circumsphere is treated.
+    pub ties: Ties,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { seed: 0x7e7f_1105 }
+        Options {
+            seed: 0x7e7f_1105,
+            ties: Ties::Strict,
+        }
     }
+}
+
+/// Where points are co-spherical, many triangulations are Delaunay; this picks one.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Ties {
+    /// A point exactly on a circumsphere is outside it: the cavities are smallest
+    /// and insertion fastest (on n co-spherical points, about 4n tetrahedra).
+    #[default]
+    Strict,
+    /// Symbolic perturbation that lowers earlier vertices' lifts ([`sos_inside`]):
+    /// on co-spherical sets the pulling triangulation from the earliest vertices,
+    /// with the fewest tetrahedra (about 2n on n points in convex position), at the
+    /// price of larger cavities on degenerate input (the 100³ grid takes about
+    /// 1.6× longer).
+    Pull,
 }
 
 /// Engine counters (beyond [`Stats`]).
@@ -80,6 +100,8 @@ pub struct Delaunay {
     mark: Vec<u8>,
     last: TetId,
     rng: Rng,
+    /// [`Ties::Pull`].
+    pull: bool,
     cavity: Vec<TetId>,
     boundary: Vec<([u32; 3], u32)>,
     edges: EdgeTable,
@@ -184,28 +206,61 @@ fn prefetch(tv: &[[u32; 4]], t: u32) {
     let _ = (tv, t);
 }
 
-/// Whether tetrahedron `t` (real or ghost) conflicts with point `p`: a real one
-/// when `p` is strictly inside its circumsphere; a ghost `abc∞` when `p` is
-/// strictly beyond `abc`, or on its plane and inside its circumcircle (then the
-/// real tetrahedron under `abc` conflicts).
+/// Whether tetrahedron `t` (real or ghost) conflicts with point `p` (vertex
+/// `pv`): a real one when `p` is inside its circumsphere; a ghost `abc∞` when `p`
+/// is strictly beyond `abc`, or on its plane and inside its circumcircle (then the
+/// real tetrahedron under `abc` conflicts). "Inside" is strict, or with `pull`
+/// exact ties (co-spherical points) are broken by [`sos_inside`].
 #[inline(always)]
-fn conflict(tv: &[[u32; 4]], tn: &[[u32; 4]], pts: &[Point], t: TetId, p: &Point) -> bool {
+fn conflict(tv: &[[u32; 4]], tn: &[[u32; 4]], pts: &[Point], t: TetId, p: &Point, pv: u32, pull: bool) -> bool {
     let v = tv[t as usize];
     let pt = |x: u32| &pts[x as usize];
+    let real = |w: [u32; 4]| match insphere_filtered(pt(w[0]), pt(w[1]), pt(w[2]), pt(w[3]), p) {
+        Sign::Positive => true,
+        Sign::Negative => false,
+        Sign::Zero => pull && sos_inside(pts, w, p, pv),
+    };
     match ghost_slot(v) {
-        None => insphere_inside(pt(v[0]), pt(v[1]), pt(v[2]), pt(v[3]), p),
+        None => real(v),
         Some(g) => {
             let [i, j, k] = FACE_VERTS[g];
             match orient3d_filtered(pt(v[i]), pt(v[j]), pt(v[k]), p) {
                 Sign::Positive => true,
                 Sign::Negative => false,
-                Sign::Zero => {
-                    let w = tv[(tn[t as usize][g] >> 2) as usize];
-                    insphere_inside(pt(w[0]), pt(w[1]), pt(w[2]), pt(w[3]), p)
-                }
+                Sign::Zero => real(tv[(tn[t as usize][g] >> 2) as usize]),
             }
         }
     }
+}
+
+/// The in-sphere test for `p` (vertex `pv`) on the circumsphere of the real,
+/// positively oriented tetrahedron `v` exactly: decided by symbolic perturbation
+/// (Edelsbrunner and Mücke's simulation of simplicity). Each vertex's lifted
+/// height |x|² is lowered by ε^(index+1), so earlier vertices weigh more; the
+/// in-sphere determinant is linear in the lifts, and its sign is that of the
+/// first non-vanishing term in index order. Lowering `p` moves it inside;
+/// lowering vertex `v[s]` tilts the sphere about the opposite face, moving `p`
+/// outside when `p` is on `v[s]`'s side of that face and inside when beyond it,
+/// and not at all when `p` is on its plane. On co-spherical sets this makes the
+/// result the pulling triangulation from the earliest vertices (about 2n
+/// tetrahedra for n points in convex position), and it is Delaunay either way.
+#[cold]
+#[inline(never)]
+fn sos_inside(pts: &[Point], v: [u32; 4], p: &Point, pv: u32) -> bool {
+    let mut order = [(v[0], 0usize), (v[1], 1), (v[2], 2), (v[3], 3), (pv, 4)];
+    order.sort_unstable();
+    for (_, s) in order {
+        if s == 4 {
+            return true;
+        }
+        let [a, b, c] = FACE_VERTS[s];
+        match orient3d_filtered(&pts[v[a] as usize], &pts[v[b] as usize], &pts[v[c] as usize], p) {
+            Sign::Positive => return false,
+            Sign::Negative => return true,
+            Sign::Zero => {}
+        }
+    }
+    unreachable!("p is the last vertex of the order")
 }
 
 /// A directed edge `a → b` as a table key.
@@ -253,6 +308,7 @@ impl Delaunay {
             mark: Vec::new(),
             last: 0,
             rng: Rng::new(opts.seed ^ 0x5eed),
+            pull: opts.ties == Ties::Pull,
             cavity: Vec::new(),
             boundary: Vec::new(),
             edges: EdgeTable::new(),
@@ -309,8 +365,8 @@ impl Delaunay {
 
     /// Whether tetrahedron `t` (real or ghost) conflicts with point `p`.
     #[inline]
-    fn in_conflict(&self, t: TetId, p: &Point) -> bool {
-        conflict(&self.mesh.tv, &self.mesh.tn, &self.mesh.points, t, p)
+    fn in_conflict(&self, t: TetId, p: &Point, pv: u32) -> bool {
+        conflict(&self.mesh.tv, &self.mesh.tn, &self.mesh.points, t, p, pv, self.pull)
     }
 
     /// Insert vertices `from..to`, except those in `skip`. On x86-64 processors
@@ -410,7 +466,7 @@ impl Delaunay {
         if ghost_slot(v).is_some() {
             self.counters.outside += 1;
         }
-        debug_assert!(self.in_conflict(t, &p));
+        debug_assert!(self.in_conflict(t, &p, i));
         if self.mark.len() < self.mesh.capacity() {
             // Only existing slots are marked (below); grow ahead by an eighth.
             self.mark
@@ -429,6 +485,7 @@ impl Delaunay {
             // the (unpredictable) outcomes steer data, not branches.
             let (tv, tn, pts) = (&self.mesh.tv, &self.mesh.tn, &self.mesh.points[..]);
             let mark = &mut self.mark[..];
+            let pull = self.pull;
             let (mut cl, mut bl) = (1usize, 0usize);
             if cavity.len() < 8 {
                 cavity.resize(64, 0);
@@ -497,7 +554,7 @@ impl Delaunay {
                 for j in 0..k {
                     let v = tv[pend[j].0 as usize];
                     if ghost_slot(v).is_some() {
-                        inside[j] = conflict(tv, tn, pts, pend[j].0, &p);
+                        inside[j] = conflict(tv, tn, pts, pend[j].0, &p, i, pull);
                     } else {
                         lanes[nl] = v.map(|x| &pts[x as usize]);
                         lane_of[nl] = j;
@@ -508,9 +565,14 @@ impl Delaunay {
                     for l in nl..4 {
                         lanes[l] = lanes[0];
                     }
-                    let lane_inside = insphere_inside4(&lanes, &p, nl);
+                    let side = insphere_side4(&lanes, &p, nl);
                     for l in 0..nl {
-                        inside[lane_of[l]] = lane_inside[l];
+                        let j = lane_of[l];
+                        inside[j] = if side[l] == Sign::Zero {
+                            pull && sos_inside(pts, tv[pend[j].0 as usize], &p, i)
+                        } else {
+                            side[l] == Sign::Positive
+                        };
                     }
                 }
                 for j in 0..k {

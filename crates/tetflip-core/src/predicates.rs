@@ -297,12 +297,12 @@ pub fn insphere_inside(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) ->
     }
 }
 
-/// [`insphere_inside`] for four tetrahedra against one point, computed lane by
+/// [`insphere_filtered`] for four tetrahedra against one point, computed lane by
 /// lane in arrays of four (which the compiler turns into vector instructions):
-/// `inside[k]` for the tetrahedron `t[k]`. Lanes `k >= lanes` are not evaluated
-/// exactly and their results are meaningless.
+/// the sign for the tetrahedron `t[k]` (positive: `e` strictly inside). Lanes
+/// `k >= lanes` are not evaluated exactly and read [`Sign::Zero`].
 #[inline(always)]
-pub fn insphere_inside4(t: &[[&Point; 4]; 4], e: &Point, lanes: usize) -> [bool; 4] {
+pub fn insphere_side4(t: &[[&Point; 4]; 4], e: &Point, lanes: usize) -> [Sign; 4] {
     let mut r = [[[0.0f64; 4]; 4]; 4]; // r[vertex][coordinate x, y, z, lift][lane]
     for k in 0..4 {
         for v in 0..4 {
@@ -340,16 +340,18 @@ pub fn insphere_inside4(t: &[[&Point; 4]; 4], e: &Point, lanes: usize) -> [bool;
         let ml = mx2(mx2(al, bl), mx2(cl, dl));
         eps[k] = 2.5e-13 * ml * mx * my * mz;
     }
-    let mut inside = [false; 4];
+    let mut side = [Sign::Zero; 4];
     for k in 0..lanes {
-        inside[k] = if det[k].abs() > eps[k] {
-            det[k] < 0.0
+        side[k] = if det[k].abs() > eps[k] {
+            // Shewchuk's sign convention is the opposite of ours (see
+            // insphere_filtered); the sign is picked as data, not by a branch.
+            [Sign::Negative, Sign::Positive][(det[k] < 0.0) as usize]
         } else {
             let [p, q, u, v] = t[k];
-            insphere_exact(p, q, u, v, e) == Sign::Positive
+            insphere_exact(p, q, u, v, e)
         };
     }
-    inside
+    side
 }
 
 /// The floating-point determinant of [`insphere_filtered`] (Shewchuk's sign
@@ -620,7 +622,7 @@ mod tests {
     }
 
     #[test]
-    fn four_lane_insphere_equals_the_scalar_one() {
+    fn four_lane_insphere_equals_the_scalar_one_zeros_included() {
         // Random tetrahedra and points, and exactly co-spherical ones (the lattice
         // cube's corners and centre-symmetric points), where the filter defers.
         let mut rng = crate::rng::Rng::new(5);
@@ -655,11 +657,11 @@ mod tests {
                 &pts[rng.below(n as u64) as usize]
             };
             let lanes = 1 + round % 4;
-            let got = insphere_inside4(&t, e, lanes);
+            let got = insphere_side4(&t, e, lanes);
             for k in 0..lanes {
                 let [a, b, c, d] = t[k];
-                assert_eq!(got[k], insphere_inside(a, b, c, d, e), "round {round} lane {k}");
-                assert_eq!(got[k], insphere_oriented(a, b, c, d, e) == Sign::Positive);
+                assert_eq!(got[k], insphere_filtered(a, b, c, d, e), "round {round} lane {k}");
+                assert_eq!(got[k], insphere_oriented(a, b, c, d, e));
             }
         }
     }

@@ -82,7 +82,14 @@ fn deterministic_for_a_seed() {
     assert_eq!(a.tets, b.tets);
     assert_eq!(a.neighbors, b.neighbors);
     // Another seed gives the same tetrahedra as sets (the DT is unique here).
-    let c = engine::triangulate(&pts, Options { seed: 99 }).unwrap();
+    let c = engine::triangulate(
+        &pts,
+        Options {
+            seed: 99,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     assert_eq!(as_sets(&a.tets), as_sets(&c.tets));
     // On a grid (many Delaunay triangulations) the same seed gives the same one.
     let g = problems::grid(8, 8, 8);
@@ -141,7 +148,13 @@ fn random_small_and_degenerate_sets() {
             2 => pts = problems::with_duplicates(&pts, 0.5, seed),
             _ => {}
         }
-        match engine::triangulate(&pts, Options { seed }) {
+        match engine::triangulate(
+            &pts,
+            Options {
+                seed,
+                ..Default::default()
+            },
+        ) {
             Ok(t) => {
                 let c = certify(&pts, &t.tets);
                 assert!(c.valid && c.delaunay, "seed {seed}: {:?}", c.errors);
@@ -220,7 +233,13 @@ fn flip_insertion_is_certified_and_agrees_with_cavities() {
         if seed % 2 == 0 {
             pts.iter_mut().for_each(|p| *p = p.map(|x| (x * 3.0).round()));
         }
-        if let Ok(t) = flip_insertion::triangulate(&pts, Options { seed }) {
+        if let Ok(t) = flip_insertion::triangulate(
+            &pts,
+            Options {
+                seed,
+                ..Default::default()
+            },
+        ) {
             let c = certify(&pts, &t.tets);
             assert!(c.valid && c.delaunay, "seed {seed}: {:?}", c.errors);
         }
@@ -250,4 +269,48 @@ fn handed_over_points_give_the_same_triangulation_and_come_back() {
     }
     let c = engine::triangulate_vec(pts.clone(), Options::default()).unwrap();
     assert_eq!(a.tets, c.tets);
+}
+
+#[test]
+fn pulled_ties_give_the_small_triangulation_of_cospherical_points() {
+    use tetflip_core::engine::Ties;
+    let pull = Options {
+        ties: Ties::Pull,
+        ..Default::default()
+    };
+    // Exactly co-spherical: every triangulation of the hull is Delaunay; the
+    // perturbation pulls from the earliest vertices, about 2n tetrahedra.
+    let pts = problems::cospherical_integer(15);
+    let n = pts.len();
+    let strict = fast(&pts);
+    let pulled = engine::triangulate(&pts, pull).unwrap();
+    for (name, t) in [("strict", &strict), ("pull", &pulled)] {
+        let c = certify(&pts, &t.tets);
+        assert!(c.valid && c.delaunay, "{name}: {:?}", c.errors);
+    }
+    assert!(
+        pulled.tets.len() <= 2 * n,
+        "{} tetrahedra for {n} points",
+        pulled.tets.len()
+    );
+    assert!(pulled.tets.len() < strict.tets.len());
+    // Degenerate families stay valid and Delaunay under the perturbation, and it
+    // changes nothing where the Delaunay triangulation is unique.
+    for (name, pts) in [
+        ("grid", problems::grid(9, 9, 9)),
+        ("layers", problems::layers(6, 80, 3)),
+        (
+            "duplicates",
+            problems::with_duplicates(&problems::grid(5, 5, 5), 0.2, 4),
+        ),
+    ] {
+        let t = engine::triangulate(&pts, pull).unwrap();
+        let c = certify(&pts, &t.tets);
+        assert!(c.valid && c.delaunay, "{name}: {:?}", c.errors);
+    }
+    let u = problems::uniform(3000, 4);
+    assert_eq!(
+        as_sets(&fast(&u).tets),
+        as_sets(&engine::triangulate(&u, pull).unwrap().tets)
+    );
 }
