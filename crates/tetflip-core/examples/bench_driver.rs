@@ -6,7 +6,7 @@
 //! Input format (shared with bench/drivers/*): little-endian u64 point count, then
 //! `count` triples of little-endian f64 (x, y, z).
 //!
-//! Run: cargo run --release -p tetflip-core --example bench_driver -- FILE [--verify] [--pull]
+//! Run: cargo run --release -p tetflip-core --example bench_driver -- FILE [--verify] [--ties strict|pull|auto]
 //! `--verify` certifies the result afterwards (not timed) and adds
 //! `"valid": .., "delaunay": ..` to the line.
 use std::io::Read;
@@ -36,14 +36,28 @@ fn read_points(path: &str) -> std::io::Result<Vec<[f64; 3]>> {
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let verify = args.iter().any(|a| a == "--verify");
-    // `--pull`: break co-spherical ties by the pulling perturbation (engine::Ties::Pull).
-    let ties = if args.iter().any(|a| a == "--pull") {
-        Ties::Pull
-    } else {
-        Ties::Strict
+    // `--ties strict|pull|auto` (engine::Ties; default auto).
+    let ties = match args
+        .iter()
+        .position(|a| a == "--ties")
+        .and_then(|i| args.get(i + 1))
+        .map(String::as_str)
+    {
+        None | Some("auto") => Ties::Auto,
+        Some("strict") => Ties::Strict,
+        Some("pull") => Ties::Pull,
+        Some(other) => {
+            eprintln!("bench_driver: --ties {other}: expected strict, pull or auto");
+            std::process::exit(2);
+        }
     };
-    let Some(path) = args.iter().find(|a| !a.starts_with("--")) else {
-        eprintln!("usage: bench_driver FILE [--verify] [--pull]");
+    let Some(path) = args
+        .iter()
+        .enumerate()
+        .find(|(i, a)| !a.starts_with("--") && (*i == 0 || args[i - 1] != "--ties"))
+        .map(|(_, a)| a)
+    else {
+        eprintln!("usage: bench_driver FILE [--verify] [--ties strict|pull|auto]");
         std::process::exit(2);
     };
     let points = match read_points(path) {

@@ -48,7 +48,7 @@ impl Default for Options {
     fn default() -> Self {
         Options {
             seed: 0x7e7f_1105,
-            ties: Ties::Strict,
+            ties: Ties::Auto,
         }
     }
 }
@@ -56,9 +56,14 @@ impl Default for Options {
 /// Where points are co-spherical, many triangulations are Delaunay; this picks one.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Ties {
+    /// [`Ties::Pull`] when all the points lie on one sphere (then every
+    /// triangulation of their hull is Delaunay, and the pulled one has the fewest
+    /// tetrahedra), [`Ties::Strict`] otherwise. Checked exactly before the first
+    /// insertion, stopping at the first point off the sphere of the first four.
+    #[default]
+    Auto,
     /// A point exactly on a circumsphere is outside it: the cavities are smallest
     /// and insertion fastest (on n co-spherical points, about 4n tetrahedra).
-    #[default]
     Strict,
     /// Symbolic perturbation that lowers earlier vertices' lifts ([`sos_inside`]):
     /// on co-spherical sets the pulling triangulation from the earliest vertices,
@@ -308,7 +313,7 @@ impl Delaunay {
             mark: Vec::new(),
             last: 0,
             rng: Rng::new(opts.seed ^ 0x5eed),
-            pull: opts.ties == Ties::Pull,
+            pull: false,
             cavity: Vec::new(),
             boundary: Vec::new(),
             edges: EdgeTable::new(),
@@ -319,8 +324,20 @@ impl Delaunay {
         // so that the arrays are not reallocated (and copied) near the end.
         d.mesh.reserve(n * 7 + 64);
         let first = d.start()?;
+        d.pull = match opts.ties {
+            Ties::Pull => true,
+            Ties::Strict => false,
+            Ties::Auto => d.all_cospherical(first),
+        };
         d.insert_range(0, n as u32, first);
         Ok(d)
+    }
+
+    /// Whether every point lies on the circumsphere of the first tetrahedron.
+    fn all_cospherical(&self, first: [u32; 4]) -> bool {
+        let pts = &self.mesh.points;
+        let [a, b, c, d] = first.map(|v| &pts[v as usize]);
+        pts.iter().all(|p| insphere_filtered(a, b, c, d, p) == Sign::Zero)
     }
 
     /// The first tetrahedron: the first four affinely independent points of `order`,

@@ -282,8 +282,34 @@ fn pulled_ties_give_the_small_triangulation_of_cospherical_points() {
     // perturbation pulls from the earliest vertices, about 2n tetrahedra.
     let pts = problems::cospherical_integer(15);
     let n = pts.len();
-    let strict = fast(&pts);
-    let pulled = engine::triangulate(&pts, pull).unwrap();
+    let with = |ties| {
+        engine::triangulate(
+            &pts,
+            Options {
+                ties,
+                ..Default::default()
+            },
+        )
+        .unwrap()
+    };
+    let strict = with(Ties::Strict);
+    let pulled = with(Ties::Pull);
+    // The default (Auto) pulls exactly when all points are co-spherical.
+    assert_eq!(fast(&pts).tets, pulled.tets);
+    let mut off = pts.clone();
+    off.push([0.5, 0.25, 0.125]);
+    assert_eq!(
+        fast(&off).tets,
+        engine::triangulate(
+            &off,
+            Options {
+                ties: Ties::Strict,
+                ..Default::default()
+            }
+        )
+        .unwrap()
+        .tets
+    );
     for (name, t) in [("strict", &strict), ("pull", &pulled)] {
         let c = certify(&pts, &t.tets);
         assert!(c.valid && c.delaunay, "{name}: {:?}", c.errors);
