@@ -51,6 +51,12 @@ fuzz_target!(|data: &[u8]| {
         (Err(v), Err(a)) => assert_eq!(&v, a),
         (v, a) => panic!("input paths disagree: {:?} vs {:?}", v.err(), a.as_ref().err()),
     }
+    // Both tie-breaking rules give Delaunay triangulations.
+    for ties in [engine::Ties::Strict, engine::Ties::Pull] {
+        if let Ok(t) = engine::triangulate(&pts, engine::Options { ties, ..Default::default() }) {
+            check(&t, true);
+        }
+    }
     if let Ok(t) = flip_insertion::triangulate(&pts, engine::Options::default()) {
         check(&t, true);
     }
