@@ -221,19 +221,10 @@ pub fn orient3d_negative4(f: &[[&Point; 3]; 4], d: &Point) -> [bool; 4] {
             r[2][j][k] = d[j] - a[j];
         }
     }
-    let [b, c, e] = r;
     let mut det = [0.0; 4];
     let mut eps = [0.0; 4];
     for k in 0..4 {
-        let (bx, by, bz) = (b[0][k], b[1][k], b[2][k]);
-        let (cx, cy, cz) = (c[0][k], c[1][k], c[2][k]);
-        let (dx, dy, dz) = (e[0][k], e[1][k], e[2][k]);
-        // The same evaluation, operation for operation, as `orient3d_approx`.
-        det[k] = bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx);
-        let mx = mx2(mx2(bx.abs(), cx.abs()), dx.abs());
-        let my = mx2(mx2(by.abs(), cy.abs()), dy.abs());
-        let mz = mx2(mx2(bz.abs(), cz.abs()), dz.abs());
-        eps[k] = 5.11071278299733e-15 * mx * my * mz;
+        (det[k], eps[k]) = orient3d_det_eps([0, 1, 2].map(|v| [r[v][0][k], r[v][1][k], r[v][2][k]]));
     }
     let mut out = [false; 4];
     for k in 0..4 {
@@ -250,9 +241,15 @@ pub fn orient3d_negative4(f: &[[&Point; 3]; 4], d: &Point) -> [bool; 4] {
 /// The floating-point determinant of [`orient3d_filtered`] and its error bound.
 #[inline(always)]
 fn orient3d_approx(a: &Point, b: &Point, c: &Point, d: &Point) -> (f64, f64) {
-    let (bx, by, bz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
-    let (cx, cy, cz) = (c[0] - a[0], c[1] - a[1], c[2] - a[2]);
-    let (dx, dy, dz) = (d[0] - a[0], d[1] - a[1], d[2] - a[2]);
+    let r = |p: &Point| [p[0] - a[0], p[1] - a[1], p[2] - a[2]];
+    orient3d_det_eps([r(b), r(c), r(d)])
+}
+
+/// `det[b − a, c − a, d − a]` from the three differences, and its error bound
+/// `5.1e-15 · Mx · My · Mz` (the largest coordinate magnitudes).
+#[inline(always)]
+fn orient3d_det_eps(r: [[f64; 3]; 3]) -> (f64, f64) {
+    let [[bx, by, bz], [cx, cy, cz], [dx, dy, dz]] = r;
     let det = bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx);
     let mx = mx2(mx2(bx.abs(), cx.abs()), dx.abs());
     let my = mx2(mx2(by.abs(), cy.abs()), dy.abs());
@@ -314,31 +311,10 @@ pub fn insphere_side4(t: &[[&Point; 4]; 4], e: &Point, lanes: usize) -> [Sign; 4
             r[v][3][k] = x * x + y * y + z * z;
         }
     }
-    let [a, b, c, d] = r;
     let mut det = [0.0; 4];
     let mut eps = [0.0; 4];
     for k in 0..4 {
-        let (ax, ay, az, al) = (a[0][k], a[1][k], a[2][k], a[3][k]);
-        let (bx, by, bz, bl) = (b[0][k], b[1][k], b[2][k], b[3][k]);
-        let (cx, cy, cz, cl) = (c[0][k], c[1][k], c[2][k], c[3][k]);
-        let (dx, dy, dz, dl) = (d[0][k], d[1][k], d[2][k], d[3][k]);
-        // The same evaluation, operation for operation, as `insphere_approx`.
-        let ab = ax * by - bx * ay;
-        let bc = bx * cy - cx * by;
-        let cd = cx * dy - dx * cy;
-        let da = dx * ay - ax * dy;
-        let ac = ax * cy - cx * ay;
-        let bd = bx * dy - dx * by;
-        let abc = az * bc - bz * ac + cz * ab;
-        let bcd = bz * cd - cz * bd + dz * bc;
-        let cda = cz * da + dz * ac + az * cd;
-        let dab = dz * ab + az * bd + bz * da;
-        det[k] = (dl * abc - cl * dab) + (bl * cda - al * bcd);
-        let mx = mx2(mx2(ax.abs(), bx.abs()), mx2(cx.abs(), dx.abs()));
-        let my = mx2(mx2(ay.abs(), by.abs()), mx2(cy.abs(), dy.abs()));
-        let mz = mx2(mx2(az.abs(), bz.abs()), mx2(cz.abs(), dz.abs()));
-        let ml = mx2(mx2(al, bl), mx2(cl, dl));
-        eps[k] = 2.5e-13 * ml * mx * my * mz;
+        (det[k], eps[k]) = insphere_det_eps([0, 1, 2, 3].map(|v| [r[v][0][k], r[v][1][k], r[v][2][k], r[v][3][k]]));
     }
     let mut side = [Sign::Zero; 4];
     for k in 0..lanes {
@@ -360,12 +336,17 @@ pub fn insphere_side4(t: &[[&Point; 4]; 4], e: &Point, lanes: usize) -> [Sign; 4
 fn insphere_approx(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) -> (f64, f64) {
     let r = |p: &Point| {
         let (x, y, z) = (p[0] - e[0], p[1] - e[1], p[2] - e[2]);
-        (x, y, z, x * x + y * y + z * z)
+        [x, y, z, x * x + y * y + z * z]
     };
-    let (ax, ay, az, al) = r(a);
-    let (bx, by, bz, bl) = r(b);
-    let (cx, cy, cz, cl) = r(c);
-    let (dx, dy, dz, dl) = r(d);
+    insphere_det_eps([r(a), r(b), r(c), r(d)])
+}
+
+/// The in-sphere determinant (Shewchuk's sign convention) of four points given
+/// relative to the fifth, `[x, y, z, x² + y² + z²]` each, and its error bound
+/// `2.5e-13 · L · Mx · My · Mz` (the largest lift and coordinate magnitudes).
+#[inline(always)]
+fn insphere_det_eps(r: [[f64; 4]; 4]) -> (f64, f64) {
+    let [[ax, ay, az, al], [bx, by, bz, bl], [cx, cy, cz, cl], [dx, dy, dz, dl]] = r;
     // 2x2 minors of the x, y columns.
     let ab = ax * by - bx * ay;
     let bc = bx * cy - cx * by;
