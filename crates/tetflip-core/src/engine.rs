@@ -9,16 +9,23 @@
 //! circumcircle (then the real tetrahedron under `abc` conflicts too). Ghosts are
 //! dropped (their faces become [`NONE`]) when the triangulation is handed out.
 //!
-//! Inserting `p` (every sign exact: [`orient3d_filtered`], [`insphere_filtered`]):
+//! Inserting `p` (every sign exact: [`orient3d_filtered`], [`insphere_filtered`] and
+//! their four-lane forms [`orient3d_negative4`], [`insphere_side4`]):
 //! 1. *locate*: walk from the last tetrahedron created, leaving each tetrahedron
-//!    through a face that has `p` strictly beyond it, the faces tried in a random
-//!    rotation so the walk cannot cycle; it ends in a real tetrahedron containing
-//!    `p` (closed) or in a ghost that `p` sees;
+//!    through a face that has `p` strictly beyond it (its four faces tested at
+//!    once), the first such face in a random rotation so the walk cannot cycle; it
+//!    ends in a real tetrahedron containing `p` (closed) or in a ghost that `p` sees;
 //! 2. *cavity*: grow the set of tetrahedra in conflict with `p` (those whose open
-//!    circumball contains `p`) from there, across faces; it is star-shaped from `p`,
-//!    including when `p` is co-spherical with, or co-planar to, some faces;
+//!    circumball contains `p`, ties broken as [`Ties`] says) from there, breadth
+//!    first across faces, the untested neighbours tested four at a time; it is
+//!    star-shaped from `p`, including when `p` is co-spherical with, or co-planar
+//!    to, some faces;
 //! 3. *fill*: join `p` to every boundary face of the cavity, reusing the freed
-//!    slots, and link the new tetrahedra to each other across the cavity's edges.
+//!    slots, and link the new tetrahedra to each other across the cavity's edges
+//!    (a table of directed edges: each entered once, then its reverse looked up).
+//!
+//! On x86-64 with AVX2 the insertion loop runs in a copy compiled for AVX2, chosen
+//! at run time, which turns the four-lane predicates into vector instructions.
 //!
 //! A point equal to a vertex of the tetrahedron it is located in is a duplicate and
 //! is merged into that vertex.
@@ -65,7 +72,7 @@ pub enum Ties {
     /// A point exactly on a circumsphere is outside it: the cavities are smallest
     /// and insertion fastest (on n co-spherical points, about 4n tetrahedra).
     Strict,
-    /// Symbolic perturbation that lowers earlier vertices' lifts ([`sos_inside`]):
+    /// Symbolic perturbation that lowers earlier vertices' lifts (`sos_inside` in engine.rs):
     /// on co-spherical sets the pulling triangulation from the earliest vertices,
     /// with the fewest tetrahedra (about 2n on n points in convex position), at the
     /// price of larger cavities on degenerate input (the 100³ grid takes about

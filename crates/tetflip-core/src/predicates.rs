@@ -208,7 +208,7 @@ pub fn orient3d_negative(a: &Point, b: &Point, c: &Point, d: &Point) -> bool {
 }
 
 /// [`orient3d_negative`] for four triangles against one point, lane by lane (see
-/// [`insphere_inside4`]): `out[k]` when `d` is strictly on the negative side of
+/// [`insphere_side4`]): `out[k]` when `d` is strictly on the negative side of
 /// the triangle `f[k]`.
 #[inline(always)]
 pub fn orient3d_negative4(f: &[[&Point; 3]; 4], d: &Point) -> [bool; 4] {
