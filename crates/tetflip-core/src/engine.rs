@@ -76,7 +76,7 @@ pub enum Ties {
     /// on co-spherical sets the pulling triangulation from the earliest vertices,
     /// with the fewest tetrahedra (about 2n on n points in convex position), at the
     /// price of larger cavities on degenerate input (the 100³ grid takes about
-    /// 1.6× longer).
+    /// twice as long).
     Pull,
 }
 
