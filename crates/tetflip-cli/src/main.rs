@@ -126,6 +126,21 @@ struct TriangulateArgs {
     /// Local optimality criterion: the sphere (Delaunay) or max-min solid angle (§6).
     #[arg(long, value_enum, default_value_t = CriterionArg::Sphere)]
     criterion: CriterionArg,
+    /// Which Delaunay triangulation of co-spherical points the fast engine builds
+    /// (--algorithm fast, --criterion sphere).
+    #[arg(long, value_enum, default_value_t = TiesArg::Auto)]
+    ties: TiesArg,
+}
+
+/// The `--ties` values; each maps to one `engine::Ties` of the core.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum TiesArg {
+    /// `pull` when all points lie on one sphere, `strict` otherwise.
+    Auto,
+    /// A point on a circumsphere counts as outside it: the fastest.
+    Strict,
+    /// Symbolic perturbation: the pulling triangulation of co-spherical points (fewest tetrahedra).
+    Pull,
 }
 
 /// The `--algorithm` values; each maps to one [`Algorithm`] of the core.
@@ -285,8 +300,22 @@ fn triangulate(args: &TriangulateArgs) -> Result<ExitCode, Failure> {
     let kind = output_kind(&args.output)?;
     check_extras(&kind, args.neigh, args.face)?;
     let PointSet { points, .. } = read_points(&args.input)?;
-    let tri = tetflip_core::triangulate_with(&points, args.algorithm.into(), args.criterion.into())
-        .map_err(|e| Error::in_file(&args.input, e))?;
+    let tri = if args.ties == TiesArg::Auto {
+        tetflip_core::triangulate_with(&points, args.algorithm.into(), args.criterion.into())
+    } else if matches!(args.algorithm, AlgorithmArg::Fast) && matches!(args.criterion, CriterionArg::Sphere) {
+        let ties = match args.ties {
+            TiesArg::Strict => tetflip_core::engine::Ties::Strict,
+            _ => tetflip_core::engine::Ties::Pull,
+        };
+        let opts = tetflip_core::engine::Options {
+            ties,
+            ..Default::default()
+        };
+        tetflip_core::engine::triangulate(&points, opts)
+    } else {
+        return Err(Error::Input("--ties strict|pull needs --algorithm fast and --criterion sphere".into()).into());
+    }
+    .map_err(|e| Error::in_file(&args.input, e))?;
     write_mesh(&kind, &points, &tri, args.neigh, args.face)?;
     if args.stats {
         println!("{}", stats_json(&tri).pretty());

@@ -617,3 +617,43 @@ fn improve_rejects_invalid_meshes() {
     assert_eq!(code(&run(&[&"improve", &input, &two, &"-o", &out, &"--neigh"])), 2);
     assert!(!out.exists(), "no partial output");
 }
+
+#[test]
+fn ties_choose_among_the_delaunay_triangulations_of_cospherical_points() {
+    // The integer points on the sphere x² + y² + z² = 25.
+    let mut text = String::new();
+    for x in -5i32..=5 {
+        for y in -5i32..=5 {
+            for z in -5i32..=5 {
+                if x * x + y * y + z * z == 25 {
+                    text += &format!("{x} {y} {z}\n");
+                }
+            }
+        }
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "sphere.txt", &text);
+    let count = |ties: &str| {
+        let out = dir.path().join(format!("{ties}.ele"));
+        let o = run(&[&"triangulate", &input, &"-o", &out, &"--ties", &ties]);
+        assert_eq!(code(&o), 0, "{}", stderr(&o));
+        let v = run(&[&"verify", &input, &out]);
+        assert_eq!(code(&v), 0, "{}", stdout(&v));
+        table(&out).1.len()
+    };
+    let (auto, strict, pull) = (count("auto"), count("strict"), count("pull"));
+    assert_eq!(auto, pull, "all points co-spherical: auto pulls");
+    assert!(pull < strict, "pull {pull} strict {strict}");
+    let o = run(&[
+        &"triangulate",
+        &input,
+        &"-o",
+        &dir.path().join("x.ele"),
+        &"--ties",
+        &"pull",
+        &"--algorithm",
+        &"trsph1",
+    ]);
+    assert_eq!(code(&o), 2);
+    assert!(stderr(&o).contains("--ties"), "{}", stderr(&o));
+}
