@@ -31,7 +31,7 @@
 //! is merged into that vertex.
 
 use crate::hash::FastMap;
-use crate::mesh::{pack, unpack, Mesh, TetId, FACE_VERTS, NONE};
+use crate::mesh::{pack, prefetch_row, unpack, Mesh, TetId, FACE_VERTS, NONE};
 use crate::predicates::{
     insphere_filtered, insphere_side4, orient3d, orient3d_filtered, orient3d_negative4, ExactScale, Point, Sign,
 };
@@ -205,17 +205,6 @@ fn ghost_slot(v: [u32; 4]) -> Option<usize> {
     } else {
         v.iter().position(|&x| x == GHOST)
     }
-}
-
-#[inline(always)]
-fn prefetch(tv: &[[u32; 4]], t: u32) {
-    #[cfg(target_arch = "x86_64")]
-    if let Some(v) = tv.get(t as usize) {
-        // SAFETY: prefetching is a hint; the pointer is to a live element.
-        unsafe { std::arch::x86_64::_mm_prefetch(v.as_ptr() as *const i8, std::arch::x86_64::_MM_HINT_T0) };
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = (tv, t);
 }
 
 /// Whether tetrahedron `t` (real or ghost) conflicts with point `p` (vertex
@@ -538,8 +527,8 @@ impl Delaunay {
                     }
                     let nb = tn[c as usize];
                     for &r in &nb {
-                        prefetch(tv, r >> 2);
-                        prefetch(tn, r >> 2);
+                        prefetch_row(tv, r >> 2);
+                        prefetch_row(tn, r >> 2);
                     }
                     let w = tv[c as usize];
                     for f in 0..4 {

@@ -105,6 +105,19 @@ impl std::fmt::Display for MeshError {
 }
 impl std::error::Error for MeshError {}
 
+/// Hint the processor to fetch row `t` of a tetrahedron array (vertices or
+/// neighbours); no effect off x86-64 or out of range.
+#[inline(always)]
+pub(crate) fn prefetch_row(rows: &[[u32; 4]], t: u32) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(v) = rows.get(t as usize) {
+        // SAFETY: prefetching is a hint; the pointer is to an element of `rows`.
+        unsafe { std::arch::x86_64::_mm_prefetch(v.as_ptr() as *const i8, std::arch::x86_64::_MM_HINT_T0) };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (rows, t);
+}
+
 /// A tetrahedral mesh over a fixed array of points.
 #[derive(Clone, Debug, Default)]
 pub struct Mesh {
@@ -155,18 +168,6 @@ impl Mesh {
     #[inline]
     pub fn tet(&self, t: TetId) -> [u32; 4] {
         self.tv[t as usize]
-    }
-
-    /// Hint the processor to fetch tetrahedron `t`'s vertices (no effect elsewhere).
-    #[inline(always)]
-    pub fn prefetch(&self, t: TetId) {
-        #[cfg(target_arch = "x86_64")]
-        if let Some(v) = self.tv.get(t as usize) {
-            // SAFETY: prefetching is a hint; the pointer is to a live element.
-            unsafe { std::arch::x86_64::_mm_prefetch(v.as_ptr() as *const i8, std::arch::x86_64::_MM_HINT_T0) };
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        let _ = t;
     }
 
     /// The packed neighbour reference across face `f` of `t` ([`NONE`] on the hull).
@@ -259,15 +260,6 @@ impl Mesh {
             self.tn.push([NONE; 4]);
             t
         }
-    }
-
-    /// Overwrite live tetrahedron `t` with new vertices (neighbours reset): reuse of
-    /// a slot by a caller that replaces tetrahedra in place (the engine's cavities).
-    #[inline]
-    pub fn overwrite_tet(&mut self, t: TetId, v: [u32; 4]) {
-        debug_assert!(self.is_alive(t));
-        self.tv[t as usize] = v;
-        self.tn[t as usize] = [NONE; 4];
     }
 
     /// Kill tetrahedron `t` and put its slot on the free list. Its neighbours keep
