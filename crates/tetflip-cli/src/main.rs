@@ -108,18 +108,8 @@ Exit codes: 0 success, 2 bad input (including an invalid mesh), 3 I/O error.";
 struct TriangulateArgs {
     /// Input points: plain text `x y z` per line, or TetGen `.node`.
     input: PathBuf,
-    /// Output mesh: `NAME.node` or `NAME.ele` (TetGen files NAME.node + NAME.ele), or `NAME.vtu`.
-    #[arg(short, long, value_name = "OUT")]
-    output: PathBuf,
-    /// Print the counters (NTET, NFAC, LOP, LTP, NTF, flips, timings, duplicates) as JSON on stdout.
-    #[arg(long)]
-    stats: bool,
-    /// Also write NAME.neigh (TetGen output only).
-    #[arg(long)]
-    neigh: bool,
-    /// Also write NAME.face with the hull faces, oriented outwards (TetGen output only).
-    #[arg(long)]
-    face: bool,
+    #[command(flatten)]
+    out: MeshOutput,
     /// Construction to run (the paper's ones with --criterion solid-angle: TRMMSA1/2/3).
     #[arg(long, value_enum, default_value_t = AlgorithmArg::Fast)]
     algorithm: AlgorithmArg,
@@ -192,13 +182,20 @@ struct ImproveArgs {
     input: PathBuf,
     /// The mesh to improve: TetGen `.ele` or VTK `.vtu`.
     mesh: PathBuf,
-    /// Output mesh: `NAME.node` or `NAME.ele` (TetGen files NAME.node + NAME.ele), or `NAME.vtu`.
-    #[arg(short, long, value_name = "OUT")]
-    output: PathBuf,
+    #[command(flatten)]
+    out: MeshOutput,
     /// Local optimality criterion to improve under.
     #[arg(long, value_enum, default_value_t = CriterionArg::SolidAngle)]
     criterion: CriterionArg,
-    /// Print the counters (NTET, NFAC, LOP, LTP, NTF, flips, timings) as JSON on stdout.
+}
+
+/// Where and how `triangulate` and `improve` write their mesh.
+#[derive(Args)]
+struct MeshOutput {
+    /// Output mesh: `NAME.node` or `NAME.ele` (TetGen files NAME.node + NAME.ele), or `NAME.vtu`.
+    #[arg(short, long, value_name = "OUT")]
+    output: PathBuf,
+    /// Print the counters (NTET, NFAC, LOP, LTP, NTF, flips, timings, duplicates) as JSON on stdout.
     #[arg(long)]
     stats: bool,
     /// Also write NAME.neigh (TetGen output only).
@@ -207,6 +204,43 @@ struct ImproveArgs {
     /// Also write NAME.face with the hull faces, oriented outwards (TetGen output only).
     #[arg(long)]
     face: bool,
+}
+
+impl MeshOutput {
+    /// The output's kind, checked against the extras asked for (before any work).
+    fn kind(&self) -> Result<OutputKind, Error> {
+        let kind = output_kind(&self.output)?;
+        if matches!(kind, OutputKind::Vtu(_)) && (self.neigh || self.face) {
+            return Err(Error::Input(
+                "--neigh and --face need TetGen output (.node or .ele)".into(),
+            ));
+        }
+        Ok(kind)
+    }
+
+    /// Write `tri` (of `points`) as `kind`, all or nothing, then the counters if asked.
+    fn emit(&self, kind: &OutputKind, points: &[[f64; 3]], tri: &Triangulation) -> Result<(), Error> {
+        let mut out = OutputSet::new();
+        match kind {
+            OutputKind::TetGen(stem) => {
+                out.write(&with_ext(stem, "node"), |w| tetgen::write_node(w, points))?;
+                out.write(&with_ext(stem, "ele"), |w| tetgen::write_ele(w, &tri.tets))?;
+                if self.neigh {
+                    out.write(&with_ext(stem, "neigh"), |w| tetgen::write_neigh(w, &tri.neighbors))?;
+                }
+                if self.face {
+                    let faces = tri.hull_faces();
+                    out.write(&with_ext(stem, "face"), |w| tetgen::write_face(w, &faces))?;
+                }
+            }
+            OutputKind::Vtu(path) => out.write(path, |w| vtu::write_vtu(w, points, &tri.tets))?,
+        }
+        out.commit()?;
+        if self.stats {
+            println!("{}", stats_json(tri).pretty());
+        }
+        Ok(())
+    }
 }
 
 #[derive(Args)]
@@ -297,8 +331,7 @@ fn with_ext(stem: &Path, ext: &str) -> PathBuf {
 }
 
 fn triangulate(args: &TriangulateArgs) -> Result<ExitCode, Failure> {
-    let kind = output_kind(&args.output)?;
-    check_extras(&kind, args.neigh, args.face)?;
+    let kind = args.out.kind()?;
     let PointSet { points, .. } = read_points(&args.input)?;
     let tri = if args.ties == TiesArg::Auto {
         tetflip_core::triangulate_with(&points, args.algorithm.into(), args.criterion.into())
@@ -316,59 +349,17 @@ fn triangulate(args: &TriangulateArgs) -> Result<ExitCode, Failure> {
         return Err(Error::Input("--ties strict|pull needs --algorithm fast and --criterion sphere".into()).into());
     }
     .map_err(|e| Error::in_file(&args.input, e))?;
-    write_mesh(&kind, &points, &tri, args.neigh, args.face)?;
-    if args.stats {
-        println!("{}", stats_json(&tri).pretty());
-    }
+    args.out.emit(&kind, &points, &tri)?;
     Ok(ExitCode::SUCCESS)
 }
 
-fn check_extras(kind: &OutputKind, neigh: bool, face: bool) -> Result<(), Error> {
-    if matches!(kind, OutputKind::Vtu(_)) && (neigh || face) {
-        return Err(Error::Input(
-            "--neigh and --face need TetGen output (.node or .ele)".into(),
-        ));
-    }
-    Ok(())
-}
-
-/// Write `tri` (of `points`) as `kind`, all or nothing.
-fn write_mesh(
-    kind: &OutputKind,
-    points: &[[f64; 3]],
-    tri: &Triangulation,
-    neigh: bool,
-    face: bool,
-) -> Result<(), Error> {
-    let mut out = OutputSet::new();
-    match kind {
-        OutputKind::TetGen(stem) => {
-            out.write(&with_ext(stem, "node"), |w| tetgen::write_node(w, points))?;
-            out.write(&with_ext(stem, "ele"), |w| tetgen::write_ele(w, &tri.tets))?;
-            if neigh {
-                out.write(&with_ext(stem, "neigh"), |w| tetgen::write_neigh(w, &tri.neighbors))?;
-            }
-            if face {
-                let faces = tri.hull_faces();
-                out.write(&with_ext(stem, "face"), |w| tetgen::write_face(w, &faces))?;
-            }
-        }
-        OutputKind::Vtu(path) => out.write(path, |w| vtu::write_vtu(w, points, &tri.tets))?,
-    }
-    out.commit()
-}
-
 fn improve(args: &ImproveArgs) -> Result<ExitCode, Failure> {
-    let kind = output_kind(&args.output)?;
-    check_extras(&kind, args.neigh, args.face)?;
+    let kind = args.out.kind()?;
     let input = read_points(&args.input)?;
     let tets = read_mesh(&args.input, &args.mesh, &input)?;
     let tri = tetflip_core::trsph::improve(&input.points, &tets, args.criterion.into())
         .map_err(|e| Error::in_file(&args.mesh, e))?;
-    write_mesh(&kind, &input.points, &tri, args.neigh, args.face)?;
-    if args.stats {
-        println!("{}", stats_json(&tri).pretty());
-    }
+    args.out.emit(&kind, &input.points, &tri)?;
     Ok(ExitCode::SUCCESS)
 }
 
