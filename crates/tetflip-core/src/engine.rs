@@ -264,6 +264,16 @@ fn sos_inside(pts: &[Point], v: [u32; 4], p: &Point, pv: u32) -> bool {
     unreachable!("p is the last vertex of the order")
 }
 
+/// Make `buf` at least `len` long (by doubling), so that the writes up to `len`
+/// that follow need no check: the cavity's buffers are used as arrays with
+/// explicit lengths.
+#[inline(always)]
+fn room<T: Copy + Default>(buf: &mut Vec<T>, len: usize) {
+    if buf.len() < len {
+        buf.resize((buf.len() * 2).max(len).max(64), T::default());
+    }
+}
+
 /// A directed edge `a → b` as a table key.
 #[inline(always)]
 fn dir_key(a: u32, b: u32) -> u64 {
@@ -500,12 +510,8 @@ impl Delaunay {
             let mark = &mut self.mark[..];
             let pull = self.pull;
             let (mut cl, mut bl) = (1usize, 0usize);
-            if cavity.len() < 8 {
-                cavity.resize(64, 0);
-            }
-            if boundary.len() < 8 {
-                boundary.resize(64, ([0; 3], 0));
-            }
+            room(&mut cavity, 8);
+            room(&mut boundary, 8);
             mark[t as usize] = 1;
             cavity[0] = t;
             // Breadth first: the cavity list is the queue, so a tetrahedron's rows,
@@ -522,9 +528,7 @@ impl Delaunay {
                 while np < 4 && qi < cl {
                     let c = cavity[qi];
                     qi += 1;
-                    if bl + 4 > boundary.len() {
-                        boundary.resize(boundary.len() * 2, ([0; 3], 0));
-                    }
+                    room(&mut boundary, bl + 4);
                     let nb = tn[c as usize];
                     for &r in &nb {
                         prefetch_row(tv, r >> 2);
@@ -553,12 +557,8 @@ impl Delaunay {
                     break;
                 }
                 let k = np.min(4);
-                if cl + 4 > cavity.len() {
-                    cavity.resize(cavity.len() * 2, 0);
-                }
-                if bl + 4 > boundary.len() {
-                    boundary.resize(boundary.len() * 2, ([0; 3], 0));
-                }
+                room(&mut cavity, cl + 4);
+                room(&mut boundary, bl + 4);
                 // Real tetrahedra in the vector lanes (packed), ghosts one by one.
                 let mut lanes = [[&p; 4]; 4];
                 let mut lane_of = [0usize; 4];
@@ -605,9 +605,7 @@ impl Delaunay {
             for &(c, f) in deferred.iter() {
                 let r = tn[c as usize][f as usize];
                 if mark[(r >> 2) as usize] == 2 {
-                    if bl + 1 > boundary.len() {
-                        boundary.resize(boundary.len() * 2, ([0; 3], 0));
-                    }
+                    room(&mut boundary, bl + 1);
                     let w = tv[c as usize];
                     let [a, b, d] = FACE_VERTS[f as usize];
                     boundary[bl] = ([w[a], w[b], w[d]], r);
