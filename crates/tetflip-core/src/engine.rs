@@ -383,7 +383,7 @@ impl Delaunay {
 
     #[inline]
     fn is_ghost(&self, t: TetId) -> bool {
-        self.mesh.tet(t).contains(&GHOST)
+        ghost_slot(self.mesh.tet(t)).is_some()
     }
 
     /// Whether tetrahedron `t` (real or ghost) conflicts with point `p`.
