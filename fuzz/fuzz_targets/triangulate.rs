@@ -35,7 +35,7 @@ fuzz_target!(|data: &[u8]| {
         }
     };
     let fast = engine::triangulate(&pts, engine::Options::default());
-    let paper = triangulate(&pts, Algorithm::Trsph1);
+    let paper = triangulate(&pts, &Options::new(Algorithm::Trsph1));
     match (&fast, &paper) {
         (Ok(a), Ok(b)) => {
             check(a, true);

@@ -69,6 +69,21 @@ impl Object {
         self
     }
 
+    /// Add every field of a core field list ([`tetflip_core::Stats::fields`],
+    /// [`tetflip_core::Certificate::fields`]).
+    pub fn fields(mut self, fields: &[tetflip_core::Field]) -> Object {
+        use tetflip_core::Value;
+        for &(k, v) in fields {
+            self = match v {
+                Value::Str(s) => self.str(k, s),
+                Value::Int(i) => self.int(k, i),
+                Value::Float(x) => self.num(k, x),
+                Value::Bool(b) => self.bool(k, b),
+            };
+        }
+        self
+    }
+
     /// Add a string field.
     pub fn str(self, key: &str, value: &str) -> Object {
         self.raw(key, string(value))

@@ -14,7 +14,7 @@ use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use tetflip_core::certificate::{self, Certificate};
-use tetflip_core::{Algorithm, Criterion, Triangulation};
+use tetflip_core::{Algorithm, Criterion, Options, Ties, Triangulation};
 
 use crate::io::points::{read_points, PointSet};
 use crate::io::{tetgen, vtu, Error, OutputSet};
@@ -116,13 +116,17 @@ struct TriangulateArgs {
     /// Local optimality criterion: the sphere (Delaunay) or max-min solid angle (§6).
     #[arg(long, value_enum, default_value_t = CriterionArg::Sphere)]
     criterion: CriterionArg,
-    /// Which Delaunay triangulation of co-spherical points the fast engine builds
-    /// (--algorithm fast, --criterion sphere).
+    /// Which Delaunay triangulation of co-spherical points the fast engines build
+    /// (--algorithm fast or fast-flips; fast-flips takes auto or strict).
     #[arg(long, value_enum, default_value_t = TiesArg::Auto)]
     ties: TiesArg,
+    /// Seed of the fast engines' BRIO shuffle and walk (the output is a function
+    /// of the points and the options).
+    #[arg(long)]
+    seed: Option<u64>,
 }
 
-/// The `--ties` values; each maps to one `engine::Ties` of the core.
+/// The `--ties` values; each maps to one [`Ties`] of the core.
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum TiesArg {
     /// `pull` when all points lie on one sphere, `strict` otherwise.
@@ -131,6 +135,16 @@ enum TiesArg {
     Strict,
     /// Symbolic perturbation: the pulling triangulation of co-spherical points (fewest tetrahedra).
     Pull,
+}
+
+impl From<TiesArg> for Ties {
+    fn from(t: TiesArg) -> Ties {
+        match t {
+            TiesArg::Auto => Ties::Auto,
+            TiesArg::Strict => Ties::Strict,
+            TiesArg::Pull => Ties::Pull,
+        }
+    }
 }
 
 /// The `--algorithm` values; each maps to one [`Algorithm`] of the core.
@@ -145,6 +159,8 @@ enum AlgorithmArg {
     Trsph2,
     /// TRSPH3: as TRSPH2 with the oldest face on top.
     Trsph3,
+    /// The fast engine's order and walk with insertion by flips (for comparison).
+    FastFlips,
 }
 
 impl From<AlgorithmArg> for Algorithm {
@@ -154,6 +170,7 @@ impl From<AlgorithmArg> for Algorithm {
             AlgorithmArg::Trsph1 => Algorithm::Trsph1,
             AlgorithmArg::Trsph2 => Algorithm::Trsph2,
             AlgorithmArg::Trsph3 => Algorithm::Trsph3,
+            AlgorithmArg::FastFlips => Algorithm::FastFlips,
         }
     }
 }
@@ -333,22 +350,17 @@ fn with_ext(stem: &Path, ext: &str) -> PathBuf {
 fn triangulate(args: &TriangulateArgs) -> Result<ExitCode, Failure> {
     let kind = args.out.kind()?;
     let PointSet { points, .. } = read_points(&args.input)?;
-    let tri = if args.ties == TiesArg::Auto {
-        tetflip_core::triangulate_with(&points, args.algorithm.into(), args.criterion.into())
-    } else if matches!(args.algorithm, AlgorithmArg::Fast) && matches!(args.criterion, CriterionArg::Sphere) {
-        let ties = match args.ties {
-            TiesArg::Strict => tetflip_core::engine::Ties::Strict,
-            _ => tetflip_core::engine::Ties::Pull,
-        };
-        let opts = tetflip_core::engine::Options {
-            ties,
-            ..Default::default()
-        };
-        tetflip_core::engine::triangulate(&points, opts)
-    } else {
-        return Err(Error::Input("--ties strict|pull needs --algorithm fast and --criterion sphere".into()).into());
-    }
-    .map_err(|e| Error::in_file(&args.input, e))?;
+    let options = Options {
+        algorithm: args.algorithm.into(),
+        criterion: args.criterion.into(),
+        ties: args.ties.into(),
+        seed: args.seed.unwrap_or(Options::default().seed),
+    };
+    let tri = match tetflip_core::triangulate(&points, &options) {
+        Ok(t) => t,
+        Err(e @ tetflip_core::Error::Unsupported { .. }) => return Err(Error::Input(e.to_string()).into()),
+        Err(e) => return Err(Error::in_file(&args.input, e).into()),
+    };
     args.out.emit(&kind, &points, &tri)?;
     Ok(ExitCode::SUCCESS)
 }
@@ -357,34 +369,15 @@ fn improve(args: &ImproveArgs) -> Result<ExitCode, Failure> {
     let kind = args.out.kind()?;
     let input = read_points(&args.input)?;
     let tets = read_mesh(&args.input, &args.mesh, &input)?;
-    let tri = tetflip_core::trsph::improve(&input.points, &tets, args.criterion.into())
+    let tri = tetflip_core::improve(&input.points, &tets, args.criterion.into())
         .map_err(|e| Error::in_file(&args.mesh, e))?;
     args.out.emit(&kind, &input.points, &tri)?;
     Ok(ExitCode::SUCCESS)
 }
 
 fn stats_json(tri: &Triangulation) -> json::Object {
-    let s = &tri.stats;
     let dups = json::array(tri.duplicates().map(|(i, v)| format!("[{i}, {v}]")));
-    json::Object::new()
-        .str("algorithm", s.algorithm)
-        .int("n_input", s.n_input as u64)
-        .int("n_vertices", s.n_vertices as u64)
-        .int("n_duplicates", s.n_duplicates as u64)
-        .int("ntet", s.ntet as u64)
-        .int("nfac", s.nfac as u64)
-        .int("nbfc", s.nbfc as u64)
-        .int("lop", s.lop)
-        .int("ltp", s.ltp)
-        .int("ntf", s.ntf)
-        .int("flips23", s.flips23)
-        .int("flips32", s.flips32)
-        .int("flips22", s.flips22)
-        .int("flips44", s.flips44)
-        .int("nsweep", s.nsweep)
-        .num("tinit", s.tinit)
-        .num("tim", s.tim)
-        .raw("duplicates", dups)
+    json::Object::new().fields(&tri.stats.fields()).raw("duplicates", dups)
 }
 
 fn verify(args: &VerifyArgs) -> Result<ExitCode, Failure> {
@@ -562,20 +555,5 @@ fn certificate_json(cert: &Certificate, reoriented: Option<usize>, ok: bool) -> 
     if let Some(n) = reoriented {
         o = o.int("reoriented", n as u64);
     }
-    o.bool("valid", cert.valid)
-        .raw("errors", errors)
-        .int("n_points", cert.n_points as u64)
-        .int("n_vertices", cert.n_vertices as u64)
-        .int("ntet", cert.ntet as u64)
-        .int("nfac", cert.nfac as u64)
-        .int("nbfc", cert.nbfc as u64)
-        .int("n_interior_faces", cert.n_interior_faces as u64)
-        .int("non_locally_optimal", cert.non_locally_optimal as u64)
-        .bool("delaunay", cert.delaunay)
-        .bool("pseudo_locally_optimal", cert.pseudo_locally_optimal)
-        .int(
-            "transformable_non_locally_optimal",
-            cert.transformable_non_locally_optimal as u64,
-        )
-        .raw("nlont", nlont)
+    o.fields(&cert.fields()).raw("errors", errors).raw("nlont", nlont)
 }

@@ -6,12 +6,12 @@
 //! Input format (shared with bench/drivers/*): little-endian u64 point count, then
 //! `count` triples of little-endian f64 (x, y, z).
 //!
-//! Run: cargo run --release -p tetflip-core --example bench_driver -- FILE [--verify] [--ties strict|pull|auto]
+//! Run: cargo run --release -p tetflip-core --example bench_driver -- FILE [--verify] [--checksum] [--ties strict|pull|auto]
 //! `--verify` certifies the result afterwards (not timed) and adds
 //! `"valid": .., "delaunay": ..` to the line.
 use std::io::Read;
 use std::time::Instant;
-use tetflip_core::engine::{triangulate_vec, Options, Ties};
+use tetflip_core::{triangulate_vec, Options, Ties};
 
 fn read_points(path: &str) -> std::io::Result<Vec<[f64; 3]>> {
     let mut bytes = Vec::new();
@@ -31,6 +31,27 @@ fn read_points(path: &str) -> std::io::Result<Vec<[f64; 3]>> {
             [f(o), f(o + 8), f(o + 16)]
         })
         .collect())
+}
+
+/// FNV-1a over the canonical output: each tetrahedron's vertex set sorted, the
+/// list sorted (independent of tetrahedron order and vertex rotation).
+fn checksum(tets: &[[u32; 4]]) -> u64 {
+    let mut v: Vec<[u32; 4]> = tets
+        .iter()
+        .map(|t| {
+            let mut s = *t;
+            s.sort_unstable();
+            s
+        })
+        .collect();
+    v.sort_unstable();
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    for x in v.iter().flatten() {
+        for b in x.to_le_bytes() {
+            h = (h ^ b as u64).wrapping_mul(0x100_0000_01b3);
+        }
+    }
+    h
 }
 
 fn main() {
@@ -74,7 +95,7 @@ fn main() {
         ties,
         ..Options::default()
     };
-    let tri = match triangulate_vec(points, opts) {
+    let tri = match triangulate_vec(points, &opts) {
         Ok(t) => t,
         Err(e) => {
             eprintln!("bench_driver: triangulate failed: {e}");
@@ -83,6 +104,9 @@ fn main() {
     };
     let seconds = t0.elapsed().as_secs_f64();
     let mut line = format!("{{\"seconds\": {seconds:.6}, \"tets\": {}", tri.tets.len());
+    if args.iter().any(|a| a == "--checksum") {
+        line += &format!(", \"checksum\": \"{:016x}\"", checksum(&tri.tets));
+    }
     if verify {
         let points = read_points(path).expect("read again");
         let c = tetflip_core::certificate::certify(&points, &tri.tets);

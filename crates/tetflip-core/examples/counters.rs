@@ -2,7 +2,7 @@
 //! reproduction is `tetflip experiment paper`).
 //! Run: cargo run --release -p tetflip-core --example counters
 use tetflip_core::problems::{self, default_seed, paper_sizes};
-use tetflip_core::{certificate::certify, triangulate, Algorithm};
+use tetflip_core::{certificate::certify, triangulate, Algorithm, Options};
 
 fn main() {
     println!(
@@ -12,7 +12,7 @@ fn main() {
     for k in 1..=12u8 {
         for n in paper_sizes(k) {
             let pts = problems::generate(k, n, default_seed(k, n));
-            let t = triangulate(&pts, Algorithm::Trsph1).unwrap();
+            let t = triangulate(&pts, &Options::new(Algorithm::Trsph1)).unwrap();
             let c = certify(&pts, &t.tets);
             let s = &t.stats;
             println!(

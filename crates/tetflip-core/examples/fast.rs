@@ -1,8 +1,8 @@
 //! Time the fast engine on a family (quick look; the benchmark harness is bench/).
 //! Run: cargo run --release -p tetflip-core --example fast -- [n] [family] [--verify]
 use std::time::Instant;
-use tetflip_core::engine::{Delaunay, Options};
 use tetflip_core::problems;
+use tetflip_core::{triangulate, Algorithm, Delaunay, Options};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -21,15 +21,15 @@ fn main() {
     };
     let t0 = Instant::now();
     let tri = if args.iter().any(|a| a == "--flips") {
-        let t = tetflip_core::flip_insertion::triangulate(&pts, Options::default()).unwrap();
+        let t = triangulate(&pts, &Options::new(Algorithm::FastFlips)).unwrap();
         println!(
             "flips: lop {} ltp {} ntf {} sweep {}",
             t.stats.lop, t.stats.ltp, t.stats.ntf, t.stats.nsweep
         );
         t
     } else {
-        let d = Delaunay::new(&pts, Options::default()).unwrap();
-        println!("{:?}", d.counters);
+        let d = Delaunay::new(&pts, &Options::default()).unwrap();
+        println!("{:?}", d.counters());
         d.into_triangulation()
     };
     let build = t0.elapsed().as_secs_f64();

@@ -1,10 +1,10 @@
 //! Quick look at TRSPH2/3 and TRMMSA1/2/3 on the 60 problems of §7.
 //! Run: cargo run --release -p tetflip-core --example variants
 use tetflip_core::certificate::certify;
+use tetflip_core::geometry::solid_angle::msa;
+use tetflip_core::improve;
 use tetflip_core::problems::{self, default_seed, paper_sizes};
-use tetflip_core::solid_angle::msa;
-use tetflip_core::trsph::improve;
-use tetflip_core::{triangulate_with, Algorithm, Criterion};
+use tetflip_core::{triangulate, Algorithm, Criterion, Options};
 
 fn main() {
     let algs = [Algorithm::Trsph1, Algorithm::Trsph2, Algorithm::Trsph3];
@@ -14,7 +14,7 @@ fn main() {
             let pts = problems::generate(k, n, default_seed(k, n));
             let mut line = format!("P{k:<2} {n:>4}");
             for (i, &a) in algs.iter().enumerate() {
-                let t = triangulate_with(&pts, a, Criterion::Sphere).unwrap();
+                let t = triangulate(&pts, &Options::new(a).criterion(Criterion::Sphere)).unwrap();
                 let c = certify(&pts, &t.tets);
                 assert!(c.valid && c.pseudo_locally_optimal);
                 if !c.delaunay {
@@ -27,12 +27,12 @@ fn main() {
                     t.stats.ltp
                 );
             }
-            let de = triangulate_with(&pts, Algorithm::Trsph1, Criterion::Sphere).unwrap();
+            let de = triangulate(&pts, &Options::new(Algorithm::Trsph1).criterion(Criterion::Sphere)).unwrap();
             let msade = msa(&pts, &de.tets);
             let m3a = improve(&pts, &de.tets, Criterion::SolidAngle).unwrap();
             let mut ms = Vec::new();
             for &a in &algs {
-                let t = triangulate_with(&pts, a, Criterion::SolidAngle).unwrap();
+                let t = triangulate(&pts, &Options::new(a).criterion(Criterion::SolidAngle)).unwrap();
                 assert!(certify(&pts, &t.tets).valid);
                 ms.push(msa(&pts, &t.tets));
             }

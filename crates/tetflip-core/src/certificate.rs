@@ -21,10 +21,12 @@
 //! whether the triangulation is pseudo-locally optimal (Definition 3: none of those
 //! faces is transformable) and lists its NLONT-configurations (Definitions 4 and 6).
 
-use crate::configuration::{classify, Shape};
-use crate::hash::{FastMap, FastSet};
-use crate::mesh::Mesh;
-use crate::predicates::{exact_scaled, insphere_oriented, orient3d, Point, Sign};
+use crate::geometry::predicates::{insphere_oriented, orient3d, Point, Sign};
+use crate::geometry::scale::exact_scaled;
+use crate::mesh::{Mesh, NONE};
+use crate::paper::configuration::{classify, Shape};
+use crate::util::hash::{FastMap, FastSet};
+use crate::{Error, Field, Value};
 
 /// A NLONT-configuration `abc|de` (Definitions 4 and 6): interior face `abc` of
 /// tetrahedra `abcd`, `abce`, not locally optimal and not transformable. For
@@ -34,11 +36,17 @@ use crate::predicates::{exact_scaled, insphere_oriented, orient3d, Point, Sign};
 /// `abd` and `abe` do not share their fourth vertex.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Nlont {
+    /// Vertex `a` of the face (an end of the edge involved).
     pub a: u32,
+    /// Vertex `b` of the face (the other end of the edge).
     pub b: u32,
+    /// Vertex `c` of the face.
     pub c: u32,
+    /// The apex `d` of `abcd`.
     pub d: u32,
+    /// The apex `e` of `abce`.
     pub e: u32,
+    /// Definition 6 (co-planar) rather than Definition 4.
     pub coplanar: bool,
 }
 
@@ -62,9 +70,11 @@ pub struct Certificate {
     pub n_points: usize,
     /// Number of points used as vertices.
     pub n_vertices: usize,
-    /// NTET, NFAC, NBFC.
+    /// NTET: tetrahedra.
     pub ntet: usize,
+    /// NFAC: faces (interior and boundary).
     pub nfac: usize,
+    /// NBFC: boundary faces.
     pub nbfc: usize,
     /// Interior faces.
     pub n_interior_faces: usize,
@@ -109,9 +119,44 @@ pub fn orient_tets(points: &[Point], tets: &mut [[u32; 4]]) -> Result<usize, usi
     Ok(swapped)
 }
 
+impl Certificate {
+    /// Every scalar entry under its name, in a fixed order: the one field list
+    /// that every writer reads (`errors` and `nlont` are lists, written apart).
+    pub fn fields(&self) -> [Field; 11] {
+        use Value::{Bool, Int};
+        [
+            ("valid", Bool(self.valid)),
+            ("n_points", Int(self.n_points as u64)),
+            ("n_vertices", Int(self.n_vertices as u64)),
+            ("ntet", Int(self.ntet as u64)),
+            ("nfac", Int(self.nfac as u64)),
+            ("nbfc", Int(self.nbfc as u64)),
+            ("n_interior_faces", Int(self.n_interior_faces as u64)),
+            ("non_locally_optimal", Int(self.non_locally_optimal as u64)),
+            ("delaunay", Bool(self.delaunay)),
+            ("pseudo_locally_optimal", Bool(self.pseudo_locally_optimal)),
+            (
+                "transformable_non_locally_optimal",
+                Int(self.transformable_non_locally_optimal as u64),
+            ),
+        ]
+    }
+}
+
 /// Certify `tets` (indices into `points`, positively oriented) as a triangulation of
 /// the convex hull of `points`, and report on its Delaunay property.
 pub fn certify(points: &[Point], tets: &[[u32; 4]]) -> Certificate {
+    check(points, tets, None)
+}
+
+/// [`certify`], and check the neighbour array handed out with the tetrahedra
+/// (as in [`crate::Triangulation::neighbors`]): `neighbors[t][k]` must be the
+/// tetrahedron across the face opposite vertex `k` of `t`, or [`NONE`] on the hull.
+pub fn certify_mesh(points: &[Point], tets: &[[u32; 4]], neighbors: &[[u32; 4]]) -> Certificate {
+    check(points, tets, Some(neighbors))
+}
+
+fn check(points: &[Point], tets: &[[u32; 4]], neighbors: Option<&[[u32; 4]]>) -> Certificate {
     let mut cert = Certificate {
         n_points: points.len(),
         ntet: tets.len(),
@@ -150,6 +195,32 @@ pub fn certify(points: &[Point], tets: &[[u32; 4]]) -> Certificate {
             return cert;
         }
     };
+    if let Some(nb) = neighbors {
+        if nb.len() != tets.len() {
+            err(
+                &mut cert,
+                format!("{} neighbour rows for {} tetrahedra", nb.len(), tets.len()),
+            );
+        } else {
+            // Mesh::from_tets keeps tetrahedron t in slot t.
+            for (t, row) in nb.iter().enumerate() {
+                for (k, &got) in row.iter().enumerate() {
+                    let want = mesh.nbr(t as u32, k).map_or(NONE, |(u, _)| u);
+                    if got != want {
+                        let show = |x: u32| if x == NONE { "none".to_string() } else { x.to_string() };
+                        err(
+                            &mut cert,
+                            format!(
+                                "neighbors[{t}][{k}] is {} but the tetrahedron across that face is {}",
+                                show(got),
+                                show(want)
+                            ),
+                        );
+                    }
+                }
+            }
+        }
+    }
     let hull = mesh.hull_faces();
     cert.nbfc = hull.len();
     cert.nfac = (4 * tets.len() + hull.len()) / 2;
@@ -320,8 +391,9 @@ pub fn as_sets(tets: &[[u32; 4]]) -> Vec<[u32; 4]> {
 
 /// Definition 8: the number of transformable interior faces of `tets` that are not
 /// locally optimal under the max-min solid angle criterion (0 iff SA-locally optimal).
-pub fn sa_violations(points: &[Point], tets: &[[u32; 4]]) -> Result<usize, crate::mesh::MeshError> {
-    let scaled = exact_scaled(points).map_err(|i| crate::mesh::MeshError::Range { point: i })?;
+pub fn sa_violations(points: &[Point], tets: &[[u32; 4]]) -> Result<usize, Error> {
+    crate::input::check(points, 0)?;
+    let scaled = crate::input::exact_scale(points, |i| i)?.apply_all(points);
     let mesh = Mesh::from_tets(scaled, tets)?;
     let mut bad = 0;
     for t in mesh.tet_ids() {
@@ -331,7 +403,7 @@ pub fn sa_violations(points: &[Point], tets: &[[u32; 4]]) -> Result<usize, crate
                 _ => continue,
             }
             let cfg = classify(&mesh, t, f).unwrap();
-            if cfg.shape.transformable() && !crate::criteria::solid_angle_locally_optimal(&mesh, &cfg) {
+            if cfg.shape.transformable() && !crate::paper::criteria::solid_angle_locally_optimal(&mesh, &cfg) {
                 bad += 1;
             }
         }

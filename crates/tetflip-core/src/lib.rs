@@ -4,47 +4,57 @@
 //! Barry Joe, *Three-dimensional triangulations from local transformations*,
 //! SIAM J. Sci. Stat. Comput. 10 (1989) 718–741.
 //!
-//! The data path is: points → [`order`] (lexicographic sort, duplicates merged,
-//! §5 reordering) → [`trsph`] (insertion outside the hull and flips until
-//! pseudo-locally optimal, through the one [`flips`] kernel on the one [`mesh`]) →
-//! [`certificate`] (exact check of validity and of Theorem 1) → output.
+//! One front door: [`triangulate`] with [`Options`] (which [`Algorithm`], which
+//! [`Criterion`], how co-spherical [`Ties`] are broken, the `seed`), returning a
+//! [`Triangulation`] or an [`Error`]. [`improve`] flips an existing mesh until it is
+//! locally optimal, [`certify`] checks any mesh exactly (Theorem 1), [`Delaunay`]
+//! keeps the fast engine for incremental insertion, and [`query`] locates points
+//! in a finished triangulation.
+//!
+//! The data path is: points → checked and scaled ([`geometry::scale`]) → sorted
+//! (the paper's lexicographic order, or BRIO/Hilbert for the fast engine) →
+//! inserted and flipped (the paper's stack of faces, or Bowyer–Watson cavities) on
+//! the one mesh through the one flip kernel → [`Triangulation`] →
+//! [`certify`] → output.
 //!
 //! ```
-//! use tetflip_core::{triangulate, Algorithm, certificate::certify};
+//! use tetflip_core::{certify, triangulate, Algorithm, Options};
 //! // The five points of §2 of the paper.
 //! let pts = [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [2.0, 2.0, 0.0], [1.5, 0.5, 2.0], [1.5, 0.5, -0.5]];
-//! let tri = triangulate(&pts, Algorithm::Trsph1).unwrap();
+//! let tri = triangulate(&pts, &Options::new(Algorithm::Trsph1)).unwrap();
 //! assert_eq!(tri.tets.len(), 3);
 //! let cert = certify(&pts, &tri.tets);
 //! assert!(cert.valid && cert.delaunay);
 //! ```
+#![warn(missing_docs)]
+#![deny(rustdoc::broken_intra_doc_links)]
 
 pub mod certificate;
-pub mod configuration;
-pub mod criteria;
-pub mod engine;
+mod engine;
 mod error;
-mod exact_int;
-pub mod flip_insertion;
-pub mod flips;
-pub mod hash;
-pub mod mesh;
-pub mod order;
-pub mod predicates;
-pub mod problems;
-pub mod rng;
-pub mod solid_angle;
-pub mod spatial_sort;
+pub mod geometry;
+mod input;
+mod mesh;
+mod paper;
+pub mod query;
 mod stats;
-pub mod trsph;
+mod triangulation;
+mod util;
 
-pub use criteria::Criterion;
+pub use certificate::{certify, certify_mesh, Certificate};
+pub use engine::{Delaunay, EngineStats};
 pub use error::Error;
-pub use predicates::Point;
-pub use stats::Stats;
+pub use geometry::{Point, Sign};
+pub use input::MAX_POINTS;
+pub use mesh::{FACE_VERTS, NONE};
+pub use paper::criteria::Criterion;
+pub use paper::problems;
+pub use stats::{Field, Stats, Value};
+pub use triangulation::Triangulation;
+pub use util::rng::Rng;
 
 /// Which construction to run.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Algorithm {
     /// TRSPH1 (§4, §5): sorted insertion outside the hull, flips after each point.
     Trsph1,
@@ -53,77 +63,222 @@ pub enum Algorithm {
     Trsph2,
     /// TRSPH3 (§4): as TRSPH2 with the faces pushed backwards (the oldest on top).
     Trsph3,
-    /// The fast engine ([`engine`]): BRIO/Hilbert order, walking point location,
+    /// The fast engine: BRIO/Hilbert order, walking point location,
     /// Bowyer–Watson insertion; Delaunay, exact. With the solid-angle criterion its
-    /// result is then improved by solid-angle flips ([`trsph::improve`]).
+    /// result is then improved by solid-angle flips ([`improve`]).
+    #[default]
     Fast,
+    /// The fast engine's order and walk, with insertion by splitting the simplex
+    /// that contains each point and flipping until Delaunay (Joe 1991), through the
+    /// paper's stack of faces: the flip-based alternative to cavities.
+    FastFlips,
 }
 
 impl Algorithm {
-    /// The paper's name.
+    /// Every algorithm, in the order of the paper then the engines.
+    pub const ALL: [Algorithm; 5] = [
+        Algorithm::Trsph1,
+        Algorithm::Trsph2,
+        Algorithm::Trsph3,
+        Algorithm::Fast,
+        Algorithm::FastFlips,
+    ];
+
+    /// The name used on the command line, in Python and in reports.
     pub fn name(self) -> &'static str {
         match self {
             Algorithm::Trsph1 => "trsph1",
             Algorithm::Trsph2 => "trsph2",
             Algorithm::Trsph3 => "trsph3",
             Algorithm::Fast => "fast",
+            Algorithm::FastFlips => "fast-flips",
+        }
+    }
+
+    /// The algorithm of a [`Algorithm::name`].
+    pub fn from_name(name: &str) -> Option<Algorithm> {
+        Algorithm::ALL.into_iter().find(|a| a.name() == name)
+    }
+
+    /// The paper's name of this algorithm run with `criterion`: TRSPH*i* for the
+    /// sphere criterion, TRMMSA*i* for the solid-angle one.
+    pub fn paper_name(self, criterion: Criterion) -> &'static str {
+        match (self, criterion) {
+            (Algorithm::Trsph1, Criterion::Sphere) => "trsph1",
+            (Algorithm::Trsph2, Criterion::Sphere) => "trsph2",
+            (Algorithm::Trsph3, Criterion::Sphere) => "trsph3",
+            (Algorithm::Trsph1, Criterion::SolidAngle) => "trmmsa1",
+            (Algorithm::Trsph2, Criterion::SolidAngle) => "trmmsa2",
+            (Algorithm::Trsph3, Criterion::SolidAngle) => "trmmsa3",
+            (Algorithm::Fast, Criterion::Sphere) => "fast",
+            (Algorithm::Fast, Criterion::SolidAngle) => "fast+improve-solid-angle",
+            (Algorithm::FastFlips, Criterion::Sphere) => "fast-flips",
+            (Algorithm::FastFlips, Criterion::SolidAngle) => "fast-flips+improve-solid-angle",
         }
     }
 }
 
-/// A triangulation of a point set, in terms of the caller's point indices.
-#[derive(Clone, Debug)]
-pub struct Triangulation {
-    /// Tetrahedra as indices into the input points, each positively oriented
-    /// ([`predicates::orient3d`] > 0). Duplicate input points do not appear: each
-    /// is represented by the first input point with the same coordinates.
-    pub tets: Vec<[u32; 4]>,
-    /// `neighbors[t][k]`: the tetrahedron across the face opposite vertex `k` of
-    /// tetrahedron `t`, or [`mesh::NONE`] on the convex hull.
-    pub neighbors: Vec<[u32; 4]>,
-    /// `vertex_of[i]`: the input index of the vertex that input point `i` is; equal
-    /// to `i` unless point `i` duplicates an earlier one.
-    pub vertex_of: Vec<u32>,
-    /// The paper's counters and timings.
-    pub stats: Stats,
+/// Where points are co-spherical, many triangulations are Delaunay; this picks one
+/// (the fast engine; the paper's algorithms keep every co-spherical face, which
+/// Definition 1 calls locally optimal).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Ties {
+    /// [`Ties::Pull`] when all the points lie on one sphere (then every
+    /// triangulation of their hull is Delaunay, and the pulled one has the fewest
+    /// tetrahedra), [`Ties::Strict`] otherwise. Checked exactly before the first
+    /// insertion, stopping at the first point off the sphere of the first four,
+    /// and again for the points of each later [`Delaunay::insert`].
+    #[default]
+    Auto,
+    /// A point exactly on a circumsphere is outside it: the cavities are smallest
+    /// and insertion fastest (on n co-spherical points, about 4n tetrahedra).
+    Strict,
+    /// Symbolic perturbation that lowers earlier vertices' lifts: on co-spherical
+    /// sets the pulling triangulation from the earliest vertices, with the fewest
+    /// tetrahedra (about 2n on n points in convex position), at the price of
+    /// larger cavities on degenerate input (the 100³ grid takes about twice as
+    /// long).
+    Pull,
 }
 
-impl Triangulation {
-    /// Hull faces, each oriented outwards (counter-clockwise seen from outside).
-    pub fn hull_faces(&self) -> Vec<[u32; 3]> {
-        let mut out = Vec::new();
-        for (t, nb) in self.neighbors.iter().enumerate() {
-            for (k, &r) in nb.iter().enumerate() {
-                if r == mesh::NONE {
-                    let [i, j, l] = mesh::FACE_VERTS[k];
-                    let v = self.tets[t];
-                    out.push([v[i], v[l], v[j]]);
-                }
-            }
+impl Ties {
+    /// The name used on the command line and in Python.
+    pub fn name(self) -> &'static str {
+        match self {
+            Ties::Auto => "auto",
+            Ties::Strict => "strict",
+            Ties::Pull => "pull",
         }
-        out
     }
 
-    /// Input indices of duplicate points and the vertex each was merged into.
-    pub fn duplicates(&self) -> impl Iterator<Item = (u32, u32)> + '_ {
-        self.vertex_of
-            .iter()
-            .enumerate()
-            .filter(|(i, &v)| *i as u32 != v)
-            .map(|(i, &v)| (i as u32, v))
+    /// The tie rule of a [`Ties::name`].
+    pub fn from_name(name: &str) -> Option<Ties> {
+        [Ties::Auto, Ties::Strict, Ties::Pull]
+            .into_iter()
+            .find(|t| t.name() == name)
     }
 }
 
-/// Triangulate `points` with the given algorithm and the sphere criterion.
+/// Everything that selects a construction. The output is a function of the
+/// points and these options.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Options {
+    /// Which construction to run (default: [`Algorithm::Fast`]).
+    pub algorithm: Algorithm,
+    /// The local optimality criterion (default: [`Criterion::Sphere`], Delaunay;
+    /// with [`Criterion::SolidAngle`] TRSPH*i* becomes TRMMSA*i*).
+    pub criterion: Criterion,
+    /// How co-spherical ties are broken (fast engines only; default
+    /// [`Ties::Auto`]).
+    pub ties: Ties,
+    /// Seed of the fast engines' BRIO shuffle and of the walk's random face
+    /// choice (the paper's algorithms are deterministic and do not use it).
+    pub seed: u64,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            algorithm: Algorithm::Fast,
+            criterion: Criterion::Sphere,
+            ties: Ties::Auto,
+            seed: 0x7e7f_1105,
+        }
+    }
+}
+
+impl Options {
+    /// The default options with `algorithm`.
+    pub fn new(algorithm: Algorithm) -> Options {
+        Options {
+            algorithm,
+            ..Options::default()
+        }
+    }
+
+    /// These options with `criterion`.
+    pub fn criterion(self, criterion: Criterion) -> Options {
+        Options { criterion, ..self }
+    }
+
+    /// These options with `ties`.
+    pub fn ties(self, ties: Ties) -> Options {
+        Options { ties, ..self }
+    }
+
+    /// These options with `seed`.
+    pub fn seed(self, seed: u64) -> Options {
+        Options { seed, ..self }
+    }
+
+    fn check(&self) -> Result<(), Error> {
+        let fast = matches!(self.algorithm, Algorithm::Fast | Algorithm::FastFlips);
+        if !fast && self.ties != Ties::Auto {
+            return Err(Error::Unsupported {
+                what: "ties strict|pull needs a fast engine (the paper's algorithms keep co-spherical faces)",
+            });
+        }
+        if self.algorithm == Algorithm::FastFlips && self.ties == Ties::Pull {
+            return Err(Error::Unsupported {
+                what: "ties pull needs the fast engine (insertion by flips keeps co-spherical faces)",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Triangulate `points` as `options` say.
 ///
 /// Errors (never panics) on non-finite coordinates, fewer than four distinct
-/// points, or all points collinear or co-planar.
-pub fn triangulate(points: &[Point], algorithm: Algorithm) -> Result<Triangulation, Error> {
-    triangulate_with(points, algorithm, Criterion::Sphere)
+/// points, all points collinear or co-planar, coordinates out of the exact range,
+/// or options a construction does not support.
+pub fn triangulate(points: &[Point], options: &Options) -> Result<Triangulation, Error> {
+    options.check()?;
+    let start = std::time::Instant::now();
+    let mut tri = match options.algorithm {
+        Algorithm::Fast => engine::triangulate(points, &options.criterion(Criterion::Sphere))?,
+        Algorithm::FastFlips => engine::flip_insertion::triangulate(points, options.seed)?,
+        a => return paper::trsph::run(points, a, options.criterion),
+    };
+    finish_fast(points, &mut tri, options, start)?;
+    Ok(tri)
 }
 
-/// Triangulate with an algorithm and a local optimality criterion: TRSPH*i* with
-/// [`Criterion::Sphere`], TRMMSA*i* with [`Criterion::SolidAngle`].
-pub fn triangulate_with(points: &[Point], algorithm: Algorithm, criterion: Criterion) -> Result<Triangulation, Error> {
-    trsph::run(points, algorithm, criterion)
+/// [`triangulate`] on points handed over: the fast engine copies them into
+/// insertion order and frees them before it inserts, so that the input costs no
+/// array beside the mesh at the run's peak.
+pub fn triangulate_vec(points: Vec<Point>, options: &Options) -> Result<Triangulation, Error> {
+    if options.algorithm != Algorithm::Fast || options.criterion != Criterion::Sphere {
+        return triangulate(&points, options);
+    }
+    options.check()?;
+    engine::triangulate_vec(points, options)
+}
+
+/// The solid-angle improvement of a fast engine's result, and the final counters.
+fn finish_fast(
+    points: &[Point],
+    tri: &mut Triangulation,
+    options: &Options,
+    start: std::time::Instant,
+) -> Result<(), Error> {
+    if options.criterion == Criterion::SolidAngle {
+        let vertex_of = std::mem::take(&mut tri.vertex_of);
+        let dups = tri.stats.n_duplicates;
+        *tri = paper::improve::improve(points, &tri.tets, Criterion::SolidAngle)?;
+        tri.vertex_of = vertex_of;
+        tri.stats.n_duplicates = dups;
+    }
+    tri.stats.algorithm = options.algorithm.paper_name(options.criterion);
+    tri.stats.tim = start.elapsed().as_secs_f64();
+    Ok(())
+}
+
+/// Improve a valid triangulation by flips under `criterion` until it is locally
+/// optimal (for the solid-angle criterion: SA-locally optimal, Definition 8).
+/// Starting from a Delaunay triangulation with the solid-angle criterion this is
+/// the paper's MSA3a. `tets` are indices into `points`, positively oriented; an
+/// invalid mesh is an [`Error`] naming the first tetrahedron or face at fault.
+pub fn improve(points: &[Point], tets: &[[u32; 4]], criterion: Criterion) -> Result<Triangulation, Error> {
+    paper::improve::improve(points, tets, criterion)
 }

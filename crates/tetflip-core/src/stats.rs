@@ -1,3 +1,5 @@
+//! The counters of a construction, and the one list of their names.
+
 /// The counters of §7 of the paper, plus bookkeeping about the input.
 ///
 /// `lop + ltp + ntf` is the number of faces taken off the stack and tested.
@@ -38,4 +40,48 @@ pub struct Stats {
     pub tinit: f64,
     /// TIM: seconds for the whole construction.
     pub tim: f64,
+}
+
+/// A counter's or certificate entry's value, for writers that do not know the
+/// field list (the CLI's JSON, Python's dicts, the experiment report).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Value {
+    /// A name.
+    Str(&'static str),
+    /// A count.
+    Int(u64),
+    /// Seconds, or a measure.
+    Float(f64),
+    /// A yes or no.
+    Bool(bool),
+}
+
+/// One named entry of [`Stats::fields`] or [`crate::Certificate::fields`].
+pub type Field = (&'static str, Value);
+
+impl Stats {
+    /// Every counter under its name, in a fixed order: the one field list that
+    /// every writer reads.
+    pub fn fields(&self) -> [Field; 17] {
+        use Value::{Float, Int, Str};
+        [
+            ("algorithm", Str(self.algorithm)),
+            ("n_input", Int(self.n_input as u64)),
+            ("n_vertices", Int(self.n_vertices as u64)),
+            ("n_duplicates", Int(self.n_duplicates as u64)),
+            ("ntet", Int(self.ntet as u64)),
+            ("nfac", Int(self.nfac as u64)),
+            ("nbfc", Int(self.nbfc as u64)),
+            ("lop", Int(self.lop)),
+            ("ltp", Int(self.ltp)),
+            ("ntf", Int(self.ntf)),
+            ("flips23", Int(self.flips23)),
+            ("flips32", Int(self.flips32)),
+            ("flips22", Int(self.flips22)),
+            ("flips44", Int(self.flips44)),
+            ("nsweep", Int(self.nsweep)),
+            ("tinit", Float(self.tinit)),
+            ("tim", Float(self.tim)),
+        ]
+    }
 }

@@ -3,13 +3,13 @@
 //! triangulation is unique.
 
 use tetflip_core::certificate::{as_sets, certify};
-use tetflip_core::engine::{self, Delaunay, Options};
 use tetflip_core::problems::{self, default_seed, paper_sizes};
-use tetflip_core::rng::Rng;
+use tetflip_core::Rng;
 use tetflip_core::{triangulate, Algorithm, Error, Point};
+use tetflip_core::{triangulate_vec, Delaunay, Options, Ties, NONE};
 
 fn fast(pts: &[Point]) -> tetflip_core::Triangulation {
-    engine::triangulate(pts, Options::default()).expect("triangulate")
+    triangulate(pts, &Options::default()).expect("triangulate")
 }
 
 fn certified(name: &str, pts: &[Point]) -> tetflip_core::Triangulation {
@@ -25,7 +25,7 @@ fn certified(name: &str, pts: &[Point]) -> tetflip_core::Triangulation {
     // Neighbours: symmetric and consistent with the hull.
     for (i, nb) in t.neighbors.iter().enumerate() {
         for &u in nb {
-            if u != tetflip_core::mesh::NONE {
+            if u != NONE {
                 assert!(
                     t.neighbors[u as usize].contains(&(i as u32)),
                     "{name}: asymmetric neighbours"
@@ -67,7 +67,7 @@ fn all_60_paper_problems() {
             // Where no five points are co-spherical the Delaunay triangulation is
             // unique: it must equal TRSPH1's.
             if k <= 10 {
-                let paper = triangulate(&pts, Algorithm::Trsph1).unwrap();
+                let paper = triangulate(&pts, &Options::new(Algorithm::Trsph1)).unwrap();
                 assert_eq!(as_sets(&t.tets), as_sets(&paper.tets), "P{k}_{n}");
             }
         }
@@ -82,9 +82,9 @@ fn deterministic_for_a_seed() {
     assert_eq!(a.tets, b.tets);
     assert_eq!(a.neighbors, b.neighbors);
     // Another seed gives the same tetrahedra as sets (the DT is unique here).
-    let c = engine::triangulate(
+    let c = triangulate(
         &pts,
-        Options {
+        &Options {
             seed: 99,
             ..Default::default()
         },
@@ -116,20 +116,20 @@ fn duplicates_are_merged_to_the_first_occurrence() {
 #[test]
 fn incremental_insert_matches_batch() {
     let pts = problems::uniform(6_000, 10);
-    let mut d = Delaunay::new(&pts[..1_000], Options::default()).unwrap();
-    d.insert(&pts[1_000..4_000], Options::default()).unwrap();
-    d.insert(&pts[4_000..], Options::default()).unwrap();
+    let mut d = Delaunay::new(&pts[..1_000], &Options::default()).unwrap();
+    d.insert(&pts[1_000..4_000]).unwrap();
+    d.insert(&pts[4_000..]).unwrap();
     let t = d.into_triangulation();
     let c = certify(&pts, &t.tets);
     assert!(c.valid && c.delaunay, "{:?}", c.errors);
     assert_eq!(as_sets(&t.tets), as_sets(&fast(&pts).tets));
     // Inserting far outside, at a larger scale (forces a rescale of the old points).
-    let mut d = Delaunay::new(&pts[..500], Options::default()).unwrap();
+    let mut d = Delaunay::new(&pts[..500], &Options::default()).unwrap();
     let far: Vec<Point> = problems::uniform(300, 11)
         .into_iter()
         .map(|p| p.map(|x| x * 1e5 - 5e4))
         .collect();
-    d.insert(&far, Options::default()).unwrap();
+    d.insert(&far).unwrap();
     let mut all = pts[..500].to_vec();
     all.extend(&far);
     let t = d.into_triangulation();
@@ -148,9 +148,9 @@ fn random_small_and_degenerate_sets() {
             2 => pts = problems::with_duplicates(&pts, 0.5, seed),
             _ => {}
         }
-        match engine::triangulate(
+        match triangulate(
             &pts,
-            Options {
+            &Options {
                 seed,
                 ..Default::default()
             },
@@ -162,7 +162,11 @@ fn random_small_and_degenerate_sets() {
             Err(e) => {
                 // Only degenerate snapped sets may be refused, and TRSPH1 must agree.
                 assert!(seed % 4 == 0 || seed % 4 == 1, "seed {seed}: {e}");
-                assert_eq!(triangulate(&pts, Algorithm::Trsph1).unwrap_err(), e, "seed {seed}");
+                assert_eq!(
+                    triangulate(&pts, &Options::new(Algorithm::Trsph1)).unwrap_err(),
+                    e,
+                    "seed {seed}"
+                );
             }
         }
     }
@@ -191,12 +195,11 @@ fn bad_input_errors() {
 }
 
 fn fast_err(p: &[Point]) -> Error {
-    engine::triangulate(p, Options::default()).unwrap_err()
+    triangulate(p, &Options::default()).unwrap_err()
 }
 
 #[test]
 fn flip_insertion_is_certified_and_agrees_with_cavities() {
-    use tetflip_core::flip_insertion;
     let sets: Vec<(&str, Vec<Point>)> = vec![
         ("uniform", problems::uniform(8_000, 1)),
         ("grid", problems::grid(12, 12, 12)),
@@ -210,7 +213,7 @@ fn flip_insertion_is_certified_and_agrees_with_cavities() {
         ),
     ];
     for (name, pts) in sets {
-        let t = flip_insertion::triangulate(&pts, Options::default()).unwrap();
+        let t = triangulate(&pts, &Options::new(Algorithm::FastFlips)).unwrap();
         let c = certify(&pts, &t.tets);
         assert!(
             c.valid && c.delaunay,
@@ -233,11 +236,11 @@ fn flip_insertion_is_certified_and_agrees_with_cavities() {
         if seed % 2 == 0 {
             pts.iter_mut().for_each(|p| *p = p.map(|x| (x * 3.0).round()));
         }
-        if let Ok(t) = flip_insertion::triangulate(
+        if let Ok(t) = triangulate(
             &pts,
-            Options {
+            &Options {
                 seed,
-                ..Default::default()
+                ..Options::new(Algorithm::FastFlips)
             },
         ) {
             let c = certify(&pts, &t.tets);
@@ -257,7 +260,7 @@ fn handed_over_points_give_the_same_triangulation_and_come_back() {
     pts.push([-0.0, 0.0, -0.0]);
     pts.push([0.0, 0.0, 0.0]);
     let a = fast(&pts);
-    let d = Delaunay::from_vec(pts.clone(), Options::default()).unwrap();
+    let d = Delaunay::from_vec(pts.clone(), &Options::default()).unwrap();
     let (b, back) = d.into_triangulation_and_points();
     assert_eq!(a.tets, b.tets);
     assert_eq!(a.neighbors, b.neighbors);
@@ -267,13 +270,12 @@ fn handed_over_points_give_the_same_triangulation_and_come_back() {
     for (x, y) in back.iter().zip(&pts) {
         assert_eq!(x, y); // equal values (−0 comes back as +0)
     }
-    let c = engine::triangulate_vec(pts.clone(), Options::default()).unwrap();
+    let c = triangulate_vec(pts.clone(), &Options::default()).unwrap();
     assert_eq!(a.tets, c.tets);
 }
 
 #[test]
 fn pulled_ties_give_the_small_triangulation_of_cospherical_points() {
-    use tetflip_core::engine::Ties;
     let pull = Options {
         ties: Ties::Pull,
         ..Default::default()
@@ -283,9 +285,9 @@ fn pulled_ties_give_the_small_triangulation_of_cospherical_points() {
     let pts = problems::cospherical_integer(15);
     let n = pts.len();
     let with = |ties| {
-        engine::triangulate(
+        triangulate(
             &pts,
-            Options {
+            &Options {
                 ties,
                 ..Default::default()
             },
@@ -300,9 +302,9 @@ fn pulled_ties_give_the_small_triangulation_of_cospherical_points() {
     off.push([0.5, 0.25, 0.125]);
     assert_eq!(
         fast(&off).tets,
-        engine::triangulate(
+        triangulate(
             &off,
-            Options {
+            &Options {
                 ties: Ties::Strict,
                 ..Default::default()
             }
@@ -330,13 +332,10 @@ fn pulled_ties_give_the_small_triangulation_of_cospherical_points() {
             problems::with_duplicates(&problems::grid(5, 5, 5), 0.2, 4),
         ),
     ] {
-        let t = engine::triangulate(&pts, pull).unwrap();
+        let t = triangulate(&pts, &pull).unwrap();
         let c = certify(&pts, &t.tets);
         assert!(c.valid && c.delaunay, "{name}: {:?}", c.errors);
     }
     let u = problems::uniform(3000, 4);
-    assert_eq!(
-        as_sets(&fast(&u).tets),
-        as_sets(&engine::triangulate(&u, pull).unwrap().tets)
-    );
+    assert_eq!(as_sets(&fast(&u).tets), as_sets(&triangulate(&u, &pull).unwrap().tets));
 }

@@ -2,12 +2,12 @@
 //! 60 problems of §7, the degenerate families, and Tables 7 and 10.
 
 use tetflip_core::certificate::{as_sets, certify, orient_tets, Certificate};
+use tetflip_core::geometry::solid_angle::msa;
 use tetflip_core::problems::{self, default_seed, paper_sizes};
-use tetflip_core::solid_angle::msa;
-use tetflip_core::{triangulate, Algorithm, Point, Triangulation};
+use tetflip_core::{triangulate, Algorithm, Options, Point, Triangulation};
 
 fn trsph1(pts: &[Point]) -> Triangulation {
-    triangulate(pts, Algorithm::Trsph1).expect("triangulate")
+    triangulate(pts, &Options::new(Algorithm::Trsph1)).expect("triangulate")
 }
 
 /// TRSPH1's output must be a valid Delaunay triangulation, with consistent counters.
@@ -275,7 +275,7 @@ fn small_random_sets_many_seeds() {
         if seed % 5 == 0 {
             pts = problems::with_duplicates(&pts, 0.3, seed);
         }
-        match triangulate(&pts, Algorithm::Trsph1) {
+        match triangulate(&pts, &Options::new(Algorithm::Trsph1)) {
             Ok(tri) => {
                 let cert = certify(&pts, &tri.tets);
                 assert!(
@@ -321,25 +321,31 @@ fn degenerate_inputs_are_errors() {
     use tetflip_core::Error;
     let same = vec![[1.0, 2.0, 3.0]; 10];
     assert_eq!(
-        triangulate(&same, Algorithm::Trsph1).unwrap_err(),
+        triangulate(&same, &Options::new(Algorithm::Trsph1)).unwrap_err(),
         Error::TooFewPoints { distinct: 1 }
     );
     let flat: Vec<Point> = problems::uniform(50, 2)
         .into_iter()
         .map(|p| [p[0], p[1], 7.0])
         .collect();
-    assert_eq!(triangulate(&flat, Algorithm::Trsph1).unwrap_err(), Error::Coplanar);
+    assert_eq!(
+        triangulate(&flat, &Options::new(Algorithm::Trsph1)).unwrap_err(),
+        Error::Coplanar
+    );
     let line: Vec<Point> = (0..9).map(|i| [i as f64, 1.0, 2.0]).collect();
-    assert_eq!(triangulate(&line, Algorithm::Trsph1).unwrap_err(), Error::Collinear);
+    assert_eq!(
+        triangulate(&line, &Options::new(Algorithm::Trsph1)).unwrap_err(),
+        Error::Collinear
+    );
     let mut nan = problems::uniform(10, 3);
     nan[4][1] = f64::NAN;
     assert!(matches!(
-        triangulate(&nan, Algorithm::Trsph1).unwrap_err(),
+        triangulate(&nan, &Options::new(Algorithm::Trsph1)).unwrap_err(),
         Error::NonFinite { index: 4, .. }
     ));
     nan[4][1] = f64::INFINITY;
     assert!(matches!(
-        triangulate(&nan, Algorithm::Trsph1).unwrap_err(),
+        triangulate(&nan, &Options::new(Algorithm::Trsph1)).unwrap_err(),
         Error::NonFinite { index: 4, .. }
     ));
 }

@@ -22,10 +22,10 @@ use std::time::Instant;
 
 use clap::{Args, Subcommand};
 use tetflip_core::certificate::{certify, sa_violations};
+use tetflip_core::geometry::solid_angle::msa;
+use tetflip_core::improve;
 use tetflip_core::problems::{self, default_seed, paper_sizes};
-use tetflip_core::solid_angle::msa;
-use tetflip_core::trsph::improve;
-use tetflip_core::{triangulate_with, Algorithm, Criterion, Point, Stats, Triangulation};
+use tetflip_core::{triangulate, Algorithm, Criterion, Options, Point, Stats, Triangulation};
 
 use crate::io::{Error, OutputSet};
 use crate::Failure;
@@ -195,7 +195,7 @@ fn run_problem(k: u8, n: usize, reps: usize, failures: &mut Vec<String>) -> Pape
     for (ci, crit) in [Criterion::Sphere, Criterion::SolidAngle].into_iter().enumerate() {
         for (ai, &a) in ALGS.iter().enumerate() {
             let name = RUNS[3 * ci + ai];
-            match triangulate_with(&pts, a, crit) {
+            match triangulate(&pts, &Options::new(a).criterion(crit)) {
                 Ok(tri) => {
                     let mut r = record(&pts, &tri, crit == Criterion::SolidAngle);
                     best_time(
@@ -247,7 +247,9 @@ fn best_time(
     failures: &mut Vec<String>,
 ) {
     for _ in 1..reps {
-        let Ok(t) = triangulate_with(pts, a, crit) else { return };
+        let Ok(t) = triangulate(pts, &Options::new(a).criterion(crit)) else {
+            return;
+        };
         let (mut x, mut y) = (t.stats.clone(), stats.clone());
         (x.tim, x.tinit, y.tim, y.tinit) = (0.0, 0.0, 0.0, 0.0);
         if x != y {
@@ -310,7 +312,7 @@ fn check(p: &PaperProblem, failures: &mut Vec<String>) {
 fn run_scale(k: u8, nominal: usize, reps: usize, failures: &mut Vec<String>) -> ScaleRec {
     let pts = problems::generate(k, nominal, default_seed(k, nominal));
     let n = pts.len();
-    let rec = match triangulate_with(&pts, Algorithm::Trsph1, Criterion::Sphere) {
+    let rec = match triangulate(&pts, &Options::new(Algorithm::Trsph1).criterion(Criterion::Sphere)) {
         Ok(tri) => {
             let mut r = record(&pts, &tri, false);
             let what = format!("{} TRSPH1 (scaling)", label(k, n));

@@ -7,10 +7,10 @@
 //! Fig. 6 the same exact test is the 2-D in-circle test of edge `ab` in the plane
 //! `abde`, as §5 requires, because that plane cuts the sphere in the circle `abd`.
 
-use crate::configuration::{alternative, FaceConfig};
+use crate::geometry::predicates::{insphere_oriented, Sign};
+use crate::geometry::solid_angle::min_solid_angle;
 use crate::mesh::Mesh;
-use crate::predicates::{insphere_oriented, Sign};
-use crate::solid_angle::min_solid_angle;
+use crate::paper::configuration::{alternative, FaceConfig};
 
 /// The criterion a construction optimizes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
@@ -69,7 +69,7 @@ pub fn solid_angle_locally_optimal(m: &Mesh, cfg: &FaceConfig) -> bool {
 /// algorithm and the checker round the same way on exact ties.
 pub fn tet_min_solid_angle(m: &Mesh, q: [u32; 4]) -> f64 {
     let mut p = q.map(|v| &m.points[v as usize]);
-    p.sort_unstable_by(|a, b| crate::order::lex(a, b));
+    p.sort_unstable_by(|a, b| crate::paper::order::lex(a, b));
     min_solid_angle(p)
 }
 /// Definition 1, exactly.

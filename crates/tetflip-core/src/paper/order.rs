@@ -7,14 +7,14 @@
 //! fewer vertices moved to the front are the only exception, and they start the
 //! triangulation.)
 
-use crate::predicates::{collinear, exact_scaled, orient3d, Point, Sign};
-use crate::Error;
+use crate::geometry::predicates::{collinear, orient3d, Point, Sign};
+use crate::{input, Error};
 
 /// Distinct points in insertion order, with the maps back to the input.
 #[derive(Clone, Debug)]
 pub struct Ordered {
     /// Distinct points in insertion order, scaled by a power of two into (−1, 1)
-    /// ([`exact_scaled`]): the mesh's vertex `v` is `points[v]`.
+    /// ([`crate::geometry::scale::exact_scaled`]): the mesh's vertex `v` is `points[v]`.
     pub points: Vec<Point>,
     /// `input_index[v]`: index in the input of mesh vertex `v`.
     pub input_index: Vec<u32>,
@@ -26,22 +26,11 @@ pub struct Ordered {
 /// Check the input, sort it lexicographically by (x, y, z), merge exact duplicates
 /// and apply the §5 reordering.
 pub fn lexicographic(points: &[Point]) -> Result<Ordered, Error> {
-    if points.len() > i32::MAX as usize {
-        return Err(Error::TooManyPoints { count: points.len() });
-    }
-    if let Some(i) = points.iter().position(|p| !p.iter().all(|x| x.is_finite())) {
-        return Err(Error::NonFinite {
-            index: i,
-            point: points[i],
-        });
-    }
+    input::check(points, 0)?;
     // +0.0 normalizes −0.0, so that (−0, 0, 0) and (0, 0, 0) are one point; the
     // power-of-two scaling keeps the predicates exact (and the order unchanged).
     let pts: Vec<Point> = points.iter().map(|p| [p[0] + 0.0, p[1] + 0.0, p[2] + 0.0]).collect();
-    let pts = exact_scaled(&pts).map_err(|i| Error::DynamicRange {
-        index: i,
-        point: points[i],
-    })?;
+    let pts = input::exact_scale(&pts, |i| i)?.apply_all(&pts);
     let mut idx: Vec<u32> = (0..pts.len() as u32).collect();
     // Stable: among equal points the first in input order comes first.
     idx.sort_by(|&i, &j| lex(&pts[i as usize], &pts[j as usize]));

@@ -3,14 +3,14 @@
 //!
 //! For the two tetrahedra `abcd`, `abce` sharing face `abc`, the exact position of
 //! the point where segment `de` crosses the plane of `abc`
-//! ([`crate::predicates::segment_crosses_triangle`]) says which other triangulation of
+//! ([`crate::geometry::predicates::segment_crosses_triangle`]) says which other triangulation of
 //! the five points exists, if any; the mesh then says whether the tetrahedra that
 //! other triangulation replaces are present. [`classify`] labels the vertices so that
 //! the edge involved (if any) is always `ab`, as the paper does.
 
-use crate::flips::{FlipError, Flipped};
+use crate::geometry::predicates::{segment_crosses_triangle, Crossing};
+use crate::mesh::flips::{FlipError, FlipScratch, Flipped};
 use crate::mesh::{Mesh, TetId};
-use crate::predicates::{segment_crosses_triangle, Crossing};
 
 /// What the local transformation procedure can do with a face.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -146,10 +146,10 @@ pub fn alternative(cfg: &FaceConfig) -> Option<([[u32; 4]; 4], usize)> {
 /// Apply the local transformation procedure to a transformable face: replace
 /// [`FaceConfig::old_tets`] by [`alternative`] through the flip kernel
 /// (the 2-3, 3-2, 2-2 or 4-4 swap).
-pub fn transform(m: &mut Mesh, cfg: &FaceConfig) -> Result<Flipped, FlipError> {
+pub fn transform(m: &mut Mesh, s: &mut FlipScratch, cfg: &FaceConfig) -> Result<Flipped, FlipError> {
     let (new, k) = alternative(cfg).ok_or(FlipError::Mismatch)?;
     let (old, n) = cfg.old_tets();
-    m.retriangulate(&old[..n], &new[..k])
+    m.retriangulate(s, &old[..n], &new[..k])
 }
 
 /// The faces, as vertex triples, that statement (D) of TRSPH1 (and §5 for the

@@ -22,8 +22,11 @@ pub type Point = [f64; 3];
 /// The sign of an exact determinant.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Sign {
+    /// Negative determinant.
     Negative = -1,
+    /// Zero: degenerate.
     Zero = 0,
+    /// Positive determinant.
     Positive = 1,
 }
 
@@ -66,7 +69,7 @@ fn co(p: &Point) -> Coord3D<f64> {
 /// Exact orientation of `d` relative to the oriented plane `abc` (see the module docs).
 ///
 /// ```
-/// use tetflip_core::predicates::{orient3d, Sign};
+/// use tetflip_core::geometry::predicates::{orient3d, Sign};
 /// let (a, b, c, d) = ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
 /// assert_eq!(orient3d(&a, &b, &c, &d), Sign::Positive);
 /// assert_eq!(orient3d(&b, &a, &c, &d), Sign::Negative);
@@ -180,7 +183,7 @@ fn mx2(a: f64, b: f64) -> f64 {
 /// evaluated in floating point and its sign trusted when it exceeds an error bound
 /// scaled by the magnitudes of the differences (the bound of Meyer and Pion's
 /// FPG-generated filters); otherwise exact integer arithmetic decides
-/// ([`crate::exact_int`]), or the adaptive expansions when the integers would be
+/// ([`crate::geometry::exact_int`]), or the adaptive expansions when the integers would be
 /// too wide. Exact.
 #[inline]
 pub fn orient3d_filtered(a: &Point, b: &Point, c: &Point, d: &Point) -> Sign {
@@ -260,7 +263,7 @@ fn orient3d_det_eps(r: [[f64; 3]; 3]) -> (f64, f64) {
 #[cold]
 #[inline(never)]
 fn orient3d_exact(a: &Point, b: &Point, c: &Point, d: &Point) -> Sign {
-    crate::exact_int::orient3d(a, b, c, d).unwrap_or_else(|| orient3d(a, b, c, d))
+    crate::geometry::exact_int::orient3d(a, b, c, d).unwrap_or_else(|| orient3d(a, b, c, d))
 }
 
 /// [`insphere_oriented`] behind a semi-static filter (see [`orient3d_filtered`]):
@@ -370,76 +373,13 @@ fn insphere_det_eps(r: [[f64; 4]; 4]) -> (f64, f64) {
 #[cold]
 #[inline(never)]
 fn insphere_exact(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) -> Sign {
-    crate::exact_int::insphere_oriented(a, b, c, d, e).unwrap_or_else(|| insphere_oriented(a, b, c, d, e))
-}
-
-/// Smallest magnitude (relative to the largest coordinate) a non-zero coordinate
-/// may have for the predicates to stay exact; see [`exact_scaled`].
-pub const MIN_RELATIVE_MAGNITUDE: f64 = 7.006_492_321_624_085e-46; // 2^-150
-
-/// Rescale finite points by a power of two so that every coordinate lies in
-/// (−1, 1), the range in which the predicates are exact.
-///
-/// Shewchuk's expansions are exact only while no product overflows or underflows.
-/// Scaling by a power of two is itself exact and changes no sign, so it removes
-/// overflow (coordinates near 1e300 would otherwise overflow `insphere`). Underflow
-/// is ruled out by requiring every non-zero scaled coordinate to be at least
-/// 2⁻¹⁵⁰: then every coordinate is a multiple of 2⁻²⁰², and every term of the
-/// degree-5 `insphere` determinant a multiple of 2⁻¹⁰¹⁰, above the smallest
-/// subnormal. Returns the index of the first point that breaks this.
-pub fn exact_scaled(points: &[Point]) -> Result<Vec<Point>, usize> {
-    let f = ExactScale::of(points)?;
-    Ok(points.iter().map(|p| f.apply(p)).collect())
-}
-
-/// The power-of-two factor of [`exact_scaled`], found and checked without
-/// copying the points; [`ExactScale::apply`] scales one point (and turns −0 into
-/// +0, so that equal points have equal bits).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ExactScale {
-    // The factor 2^-k in two exact halves (2^-k alone may not be representable).
-    s1: f64,
-    s2: f64,
-}
-
-impl ExactScale {
-    /// The factor for `points` (all finite), or the index of the first point whose
-    /// coordinates span too wide a range for exact predicates.
-    pub fn of(points: &[Point]) -> Result<ExactScale, usize> {
-        let max = points.iter().flat_map(|p| p.iter()).fold(0.0f64, |m, x| m.max(x.abs()));
-        if max == 0.0 {
-            return Ok(ExactScale { s1: 1.0, s2: 1.0 });
-        }
-        // max = m · 2^k with m in [0.5, 1); multiply by 2^-k in two exact halves.
-        let k = max.log2().floor() as i32 + 1;
-        let (h1, h2) = (-k / 2, -k - (-k / 2));
-        let f = ExactScale {
-            s1: 2f64.powi(h1),
-            s2: 2f64.powi(h2),
-        };
-        let bad = |x: f64| x != 0.0 && x.abs() < MIN_RELATIVE_MAGNITUDE || x.abs() >= 1.0;
-        match points.iter().position(|p| f.apply(p).iter().any(|&x| bad(x))) {
-            Some(i) => Err(i),
-            None => Ok(f),
-        }
-    }
-
-    /// `p` scaled (exactly).
-    #[inline]
-    pub fn apply(&self, p: &Point) -> Point {
-        p.map(|x| x * self.s1 * self.s2 + 0.0)
-    }
-
-    /// The factor as one number (a power of two; infinite if the factor is beyond
-    /// the range of `f64`, which only coordinates near the subnormal range need).
-    pub fn factor(&self) -> f64 {
-        self.s1 * self.s2
-    }
+    crate::geometry::exact_int::insphere_oriented(a, b, c, d, e).unwrap_or_else(|| insphere_oriented(a, b, c, d, e))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::scale::exact_scaled;
 
     const O: Point = [0.0, 0.0, 0.0];
     const X: Point = [1.0, 0.0, 0.0];
@@ -513,7 +453,7 @@ mod tests {
 
     #[test]
     fn filtered_predicates_agree_with_exact() {
-        let mut rng = crate::rng::Rng::new(42);
+        let mut rng = crate::util::rng::Rng::new(42);
         let mut pt = |snap: bool| {
             let p = [rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5];
             if snap {
@@ -606,7 +546,7 @@ mod tests {
     fn four_lane_insphere_equals_the_scalar_one_zeros_included() {
         // Random tetrahedra and points, and exactly co-spherical ones (the lattice
         // cube's corners and centre-symmetric points), where the filter defers.
-        let mut rng = crate::rng::Rng::new(5);
+        let mut rng = crate::util::rng::Rng::new(5);
         let mut pts: Vec<Point> = (0..64).map(|_| [rng.uniform(), rng.uniform(), rng.uniform()]).collect();
         for x in [0.0, 1.0] {
             for y in [0.0, 1.0] {
@@ -649,7 +589,7 @@ mod tests {
 
     #[test]
     fn four_lane_orient_equals_the_scalar_one() {
-        let mut rng = crate::rng::Rng::new(6);
+        let mut rng = crate::util::rng::Rng::new(6);
         // A coarse lattice, so that many quadruples are co-planar (zero sign).
         let pts: Vec<Point> = (0..200)
             .map(|_| [0; 3].map(|_| (rng.below(4) as f64) * 0.25 + if rng.below(2) == 0 { 0.0 } else { 0.1 }))

@@ -7,13 +7,18 @@
 //! recycled through a free list, so flips allocate nothing once the arrays are warm.
 //!
 //! Invariants kept by every mutation (and checked by [`Mesh::is_valid`]):
-//! - every live tetrahedron is positively oriented ([`crate::predicates::orient3d`]);
+//! - every live tetrahedron is positively oriented ([`crate::geometry::predicates::orient3d`]);
 //! - `nbr(t, i) = (u, j)` iff `nbr(u, j) = (t, i)`, and then the two tetrahedra share
 //!   exactly the three vertices of face `i` of `t`, with their fourth vertices on
 //!   opposite sides of it.
 
-use crate::hash::FastMap;
-use crate::predicates::{orient3d, Point, Sign};
+mod check;
+pub(crate) mod flips;
+pub(crate) mod walk;
+
+use crate::geometry::predicates::{orient3d, Point, Sign};
+use crate::util::hash::FastMap;
+use crate::Error;
 
 /// "No tetrahedron": a hull face's neighbour, a dead tetrahedron's first vertex.
 pub const NONE: u32 = u32::MAX;
@@ -23,6 +28,21 @@ pub const NONE: u32 = u32::MAX;
 /// positively oriented tetrahedron `v`. Seen from outside the tetrahedron, the face
 /// is clockwise; reverse it for an outward-facing hull triangle.
 pub const FACE_VERTS: [[usize; 3]; 4] = [[1, 3, 2], [0, 2, 3], [0, 3, 1], [0, 1, 2]];
+
+/// The vertex at infinity of the fast engine's ghost tetrahedra: each hull face
+/// `abc` carries a tetrahedron `abc∞` (see [`crate::engine`]).
+pub(crate) const GHOST: u32 = u32::MAX - 1;
+
+/// Position of the ghost vertex in `v`, if `v` is a ghost tetrahedron: the one
+/// ghost test (a dead slot, first vertex [`NONE`], is not a ghost).
+#[inline(always)]
+pub(crate) fn ghost_slot(v: [u32; 4]) -> Option<usize> {
+    if v[0].max(v[1]).max(v[2]).max(v[3]) != GHOST {
+        None
+    } else {
+        v.iter().position(|&x| x == GHOST)
+    }
+}
 
 /// Index of a tetrahedron in the mesh arrays.
 pub type TetId = u32;
@@ -56,55 +76,6 @@ pub fn face_key(mut k: [u32; 3]) -> [u32; 3] {
     k
 }
 
-/// Errors building a mesh from a list of tetrahedra.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub enum MeshError {
-    /// Tetrahedron `tet` names a vertex index not below the number of points.
-    VertexOutOfRange { tet: usize, vertex: u32 },
-    /// Tetrahedron `tet` repeats a vertex.
-    RepeatedVertex { tet: usize },
-    /// Tetrahedron `tet` is flat or negatively oriented.
-    BadOrientation { tet: usize, sign: Sign },
-    /// A face is shared by more than two tetrahedra.
-    NonManifoldFace { face: [u32; 3], tets: Vec<usize> },
-    /// Two tetrahedra sharing `face` have their fourth vertices on the same side.
-    SameSide { face: [u32; 3], tets: [usize; 2] },
-    /// More tetrahedra than the packed neighbour references can address (2³⁰).
-    TooLarge,
-    /// A point is non-finite or its coordinates span too wide a range for exact
-    /// predicates ([`crate::predicates::exact_scaled`]).
-    Range { point: usize },
-}
-
-impl std::fmt::Display for MeshError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            MeshError::VertexOutOfRange { tet, vertex } => {
-                write!(f, "tetrahedron {tet} names vertex {vertex}, which does not exist")
-            }
-            MeshError::RepeatedVertex { tet } => write!(f, "tetrahedron {tet} repeats a vertex"),
-            MeshError::BadOrientation { tet, sign } => match sign {
-                Sign::Zero => write!(f, "tetrahedron {tet} is flat (its four vertices are co-planar)"),
-                _ => write!(f, "tetrahedron {tet} is negatively oriented"),
-            },
-            MeshError::NonManifoldFace { face, tets } => {
-                write!(f, "face {face:?} is shared by {} tetrahedra {tets:?}", tets.len())
-            }
-            MeshError::SameSide { face, tets } => write!(
-                f,
-                "tetrahedra {} and {} sharing face {face:?} lie on the same side of it",
-                tets[0], tets[1]
-            ),
-            MeshError::TooLarge => write!(f, "too many tetrahedra (at most 2^30)"),
-            MeshError::Range { point } => write!(
-                f,
-                "point {point} is non-finite or too small next to the largest coordinate for exact predicates"
-            ),
-        }
-    }
-}
-impl std::error::Error for MeshError {}
-
 /// Hint the processor to fetch row `t` of a tetrahedron array (vertices or
 /// neighbours); no effect off x86-64 or out of range.
 #[inline(always)]
@@ -127,8 +98,6 @@ pub struct Mesh {
     pub(crate) tn: Vec<[u32; 4]>,
     free: Vec<TetId>,
     live: usize,
-    /// Buffers of the flip kernel.
-    pub(crate) scratch: crate::flips::FlipScratch,
 }
 
 impl Mesh {
@@ -162,6 +131,12 @@ impl Mesh {
     #[inline]
     pub fn is_alive(&self, t: TetId) -> bool {
         (t as usize) < self.tv.len() && self.tv[t as usize][0] != NONE
+    }
+
+    /// Whether live tetrahedron `t` is a ghost (has the vertex [`GHOST`]).
+    #[inline]
+    pub(crate) fn is_ghost(&self, t: TetId) -> bool {
+        ghost_slot(self.tv[t as usize]).is_some()
     }
 
     /// The four vertices of `t`.
@@ -294,22 +269,22 @@ impl Mesh {
     }
 
     /// Build a mesh (with adjacency) from positively oriented tetrahedra.
-    pub fn from_tets(points: Vec<Point>, tets: &[[u32; 4]]) -> Result<Mesh, MeshError> {
+    pub fn from_tets(points: Vec<Point>, tets: &[[u32; 4]]) -> Result<Mesh, Error> {
         if tets.len() >= (1 << 30) {
-            return Err(MeshError::TooLarge);
+            return Err(Error::TooManyTets);
         }
         let n = points.len() as u32;
         for (i, t) in tets.iter().enumerate() {
             if let Some(&v) = t.iter().find(|&&v| v >= n) {
-                return Err(MeshError::VertexOutOfRange { tet: i, vertex: v });
+                return Err(Error::VertexOutOfRange { tet: i, vertex: v });
             }
             if t[0] == t[1] || t[0] == t[2] || t[0] == t[3] || t[1] == t[2] || t[1] == t[3] || t[2] == t[3] {
-                return Err(MeshError::RepeatedVertex { tet: i });
+                return Err(Error::RepeatedVertex { tet: i });
             }
             let p = |k: usize| &points[t[k] as usize];
             let s = orient3d(p(0), p(1), p(2), p(3));
             if s != Sign::Positive {
-                return Err(MeshError::BadOrientation { tet: i, sign: s });
+                return Err(Error::BadOrientation { tet: i, sign: s });
             }
         }
         let mut m = Mesh::new(points);
@@ -331,14 +306,14 @@ impl Mesh {
                         if m.tn[u as usize][g] != NONE {
                             // u.g was already paired: a third tetrahedron on this face.
                             let (w, _) = unpack(m.tn[u as usize][g]);
-                            return Err(MeshError::NonManifoldFace {
+                            return Err(Error::NonManifoldFace {
                                 face: key,
                                 tets: vec![w as usize, u as usize, t as usize],
                             });
                         }
                         let e = m.tv[u as usize][g];
                         if m.side_of_face(t, f, &m.points[e as usize]) != Sign::Negative {
-                            return Err(MeshError::SameSide {
+                            return Err(Error::SameSide {
                                 face: key,
                                 tets: [u as usize, t as usize],
                             });
@@ -353,53 +328,6 @@ impl Mesh {
         Ok(m)
     }
 
-    /// Check every invariant of the representation. Meant for tests and debugging;
-    /// O(number of tetrahedra). Returns the first violation found.
-    pub fn is_valid(&self) -> Result<(), String> {
-        let mut live = 0;
-        for t in 0..self.tv.len() as u32 {
-            if !self.is_alive(t) {
-                continue;
-            }
-            live += 1;
-            let v = self.tv[t as usize];
-            let p = |k: usize| &self.points[v[k] as usize];
-            if v.iter().any(|&x| x as usize >= self.points.len()) {
-                return Err(format!("tet {t} {v:?} names a missing vertex"));
-            }
-            if orient3d(p(0), p(1), p(2), p(3)) != Sign::Positive {
-                return Err(format!("tet {t} {v:?} is not positively oriented"));
-            }
-            for f in 0..4 {
-                let r = self.tn[t as usize][f];
-                if r == NONE {
-                    continue;
-                }
-                let (u, g) = unpack(r);
-                if !self.is_alive(u) {
-                    return Err(format!("tet {t} face {f} points to dead tet {u}"));
-                }
-                if self.tn[u as usize][g] != pack(t, f) {
-                    return Err(format!("tet {t} face {f} -> ({u},{g}) is not reciprocated"));
-                }
-                if face_key(self.face(t, f)) != face_key(self.face(u, g)) {
-                    return Err(format!(
-                        "tets {t} and {u} are linked but do not share face {:?}",
-                        self.face(t, f)
-                    ));
-                }
-                let e = self.tv[u as usize][g];
-                if self.side_of_face(t, f, &self.points[e as usize]) != Sign::Negative {
-                    return Err(format!("tets {t} and {u} lie on the same side of their common face"));
-                }
-            }
-        }
-        if live != self.live {
-            return Err(format!("live count {} but {} live slots", self.live, live));
-        }
-        Ok(())
-    }
-
     /// Grow the mesh by the cone from `p` (vertex id) over the given hull faces
     /// (beneath–beyond step): one new tetrahedron per face, glued to the tetrahedron
     /// under the face and to each other across the edges they share. The faces must
@@ -407,38 +335,62 @@ impl Mesh {
     /// the result is again a triangulation of its convex hull. Returns the new
     /// tetrahedra in the order of `faces`; new tetrahedron `k` has `p` at local index 3
     /// and its face 3 is `faces[k]`.
-    pub fn cone_over_hull(&mut self, faces: &[(TetId, usize)], p: u32, out: &mut Vec<TetId>) {
+    pub(crate) fn cone_over_hull(&mut self, faces: &[(TetId, usize)], p: u32, out: &mut Vec<TetId>) {
         out.clear();
-        // Side faces of the new tetrahedra meet along edges (u, v) of the patch; each
-        // interior patch edge is seen from exactly two new tetrahedra.
-        let mut edges: FastMap<(u32, u32), u32> = FastMap::default();
+        let mut edges = EdgeLinker::default();
         for &(t, f) in faces {
             debug_assert_eq!(self.tn[t as usize][f], NONE);
-            // The face seen from outside is clockwise in FACE_VERTS order reversed:
-            // [a, c, b] has the old tetrahedron's apex on its negative side, so the new
-            // tetrahedron (a, c, b, p) is positive because p is beyond the face.
+            // [a, c, b] has the old tetrahedron's apex on its negative side, so the
+            // new tetrahedron (a, c, b, p) is positive because p is beyond the face.
             let [a, b, c] = self.face(t, f);
             let nt = self.add_tet([a, c, b, p]);
             self.link(nt, 3, t, f);
             out.push(nt);
-            for g in 0..3 {
-                // Face g of the new tet is opposite its vertex g; its edge on the patch
-                // is made of the two other patch vertices.
-                let v = self.tv[nt as usize];
-                let (x, y) = match g {
-                    0 => (v[1], v[2]),
-                    1 => (v[0], v[2]),
-                    _ => (v[0], v[1]),
-                };
-                let key = if x < y { (x, y) } else { (y, x) };
-                match edges.remove(&key) {
-                    Some(r) => {
-                        let (u, h) = unpack(r);
-                        self.link(nt, g, u, h);
-                    }
-                    None => {
-                        edges.insert(key, pack(nt, g));
-                    }
+            // Faces 0..3 of the new tetrahedron stand on the patch's edges.
+            edges.link_sides(self, nt, 3);
+        }
+    }
+
+    /// Close the hull by ghost tetrahedra (the fast engine's representation):
+    /// every real face without a neighbour gets a ghost `abc∞` ([`GHOST`] at
+    /// local index 3) across it, and the ghosts are linked to each other across
+    /// the hull edges.
+    pub(crate) fn close_hull(&mut self) {
+        let mut edges = EdgeLinker::default();
+        let open: Vec<(TetId, usize)> = self.hull_faces();
+        for (t, f) in open {
+            let [x, y, z] = self.face(t, f);
+            let g = self.add_tet([x, z, y, GHOST]);
+            self.link(t, f, g, 3);
+            edges.link_sides(self, g, 3);
+        }
+    }
+}
+
+/// Links the side faces of tetrahedra standing on a patch of faces (a cone over
+/// hull faces, or the ghosts on the hull): each patch edge is met twice, and the
+/// second time the two side faces through it are linked.
+#[derive(Default)]
+struct EdgeLinker {
+    open: FastMap<(u32, u32), u32>,
+}
+
+impl EdgeLinker {
+    /// Enter or link the three faces of `t` other than `base` (each holds one edge
+    /// of the base face: the two base vertices it contains).
+    fn link_sides(&mut self, m: &mut Mesh, t: TetId, base: usize) {
+        let v = m.tv[t as usize];
+        for g in (0..4).filter(|&g| g != base) {
+            let mut e = (0..4).filter(|&k| k != g && k != base).map(|k| v[k]);
+            let (x, y) = (e.next().unwrap(), e.next().unwrap());
+            let key = (x.min(y), x.max(y));
+            match self.open.remove(&key) {
+                Some(r) => {
+                    let (u, h) = unpack(r);
+                    m.link(t, g, u, h);
+                }
+                None => {
+                    self.open.insert(key, pack(t, g));
                 }
             }
         }
@@ -485,15 +437,15 @@ mod tests {
         assert_eq!(m.opposite_vertex(0, 0), Some(4));
         assert!(matches!(
             Mesh::from_tets(pts.clone(), &[[0, 2, 1, 3]]),
-            Err(MeshError::BadOrientation { .. })
+            Err(Error::BadOrientation { .. })
         ));
         assert!(matches!(
             Mesh::from_tets(pts.clone(), &[[0, 1, 2, 9]]),
-            Err(MeshError::VertexOutOfRange { .. })
+            Err(Error::VertexOutOfRange { .. })
         ));
         assert!(matches!(
             Mesh::from_tets(pts, &[[0, 1, 1, 3]]),
-            Err(MeshError::RepeatedVertex { .. })
+            Err(Error::RepeatedVertex { .. })
         ));
     }
 

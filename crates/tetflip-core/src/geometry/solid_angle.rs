@@ -7,7 +7,7 @@
 //! defines it as the spherical excess α + β + γ − π of the dihedral angles at the
 //! edges through `d`; the tests check the two agree.
 
-use crate::predicates::Point;
+use crate::geometry::predicates::Point;
 
 #[inline]
 fn sub(a: &Point, b: &Point) -> [f64; 3] {

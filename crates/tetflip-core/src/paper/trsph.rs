@@ -31,76 +31,15 @@
 
 use std::time::Instant;
 
-use crate::configuration::{classify, faces_to_recheck, transform, Shape};
-use crate::criteria::Criterion;
-use crate::hash::FastMap;
-use crate::mesh::{face_key, Mesh, MeshError, TetId, NONE};
-use crate::order;
-use crate::predicates::{orient3d, Point, Sign};
+use crate::geometry::predicates::{orient3d, Point, Sign};
+use crate::mesh::flips::FlipScratch;
+use crate::mesh::{face_key, Mesh, TetId, NONE};
+use crate::paper::configuration::{classify, faces_to_recheck, transform, Shape};
+use crate::paper::criteria::Criterion;
+use crate::paper::order;
+use crate::paper::stack::FaceStack;
+use crate::util::hash::FastMap;
 use crate::{Algorithm, Error, Stats, Triangulation};
-
-/// One entry of stack S.
-#[derive(Clone, Copy, Debug)]
-struct Entry {
-    key: [u32; 3],
-    tet: TetId,
-    face: u8,
-    live: bool,
-}
-
-/// Stack S of faces not known to be locally optimal or non-transformable.
-#[derive(Default)]
-struct FaceStack {
-    items: Vec<Entry>,
-    index: FastMap<[u32; 3], u32>,
-}
-
-impl FaceStack {
-    fn contains(&self, key: &[u32; 3]) -> bool {
-        self.index.contains_key(key)
-    }
-    /// Push unless already in S ("not yet in S", statement (D)).
-    fn push(&mut self, key: [u32; 3], tet: TetId, face: usize) -> bool {
-        if self.index.contains_key(&key) {
-            return false;
-        }
-        self.index.insert(key, self.items.len() as u32);
-        self.items.push(Entry {
-            key,
-            tet,
-            face: face as u8,
-            live: true,
-        });
-        true
-    }
-    /// Pop the top live face; dead entries (faces a flip destroyed) are dropped.
-    fn pop(&mut self) -> Option<Entry> {
-        while let Some(e) = self.items.pop() {
-            if e.live {
-                self.index.remove(&e.key);
-                return Some(e);
-            }
-        }
-        None
-    }
-    /// After a flip: `key` was a face of a removed tetrahedron. If it is in S,
-    /// re-point it at `carrier` (a new tetrahedron that has the face) or mark it dead.
-    fn refresh(&mut self, key: &[u32; 3], carrier: Option<(TetId, usize)>) {
-        if let Some(&slot) = self.index.get(key) {
-            let e = &mut self.items[slot as usize];
-            match carrier {
-                Some((t, f)) => {
-                    e.tet = t;
-                    e.face = f as u8;
-                }
-                None => {
-                    e.live = false;
-                    self.index.remove(key);
-                }
-            }
-        }
-    }
-}
 
 /// The state of a TRSPH / TRMMSA run: the mesh, stack S, the hull bookkeeping of
 /// step (A), and the counters.
@@ -122,6 +61,8 @@ pub struct Trsph {
     births: Option<FastMap<[u32; 3], u32>>,
     /// A tetrahedron created by the latest flip (a start for point location).
     pub last_created: TetId,
+    /// Buffers of the flip kernel.
+    pub flips: FlipScratch,
 }
 
 impl Trsph {
@@ -181,6 +122,7 @@ impl Trsph {
             recheck: Vec::new(),
             births: None,
             last_created: 0,
+            flips: FlipScratch::default(),
         };
         let ids: Vec<TetId> = s.mesh.tet_ids().collect();
         for t in ids {
@@ -340,7 +282,7 @@ impl Trsph {
                     keys.push(face_key(self.mesh.face(t, f)));
                 }
             }
-            let flipped = match transform(&mut self.mesh, &cfg) {
+            let flipped = match transform(&mut self.mesh, &mut self.flips, &cfg) {
                 Ok(x) => x,
                 Err(_) => {
                     // Cannot happen for a face classified transformable (the kernel
@@ -458,46 +400,17 @@ impl Trsph {
     }
 }
 
-/// The paper's name of an algorithm run with a criterion: TRSPH*i* for the
-/// sphere criterion, TRMMSA*i* for the solid-angle one.
-pub fn paper_name(algorithm: Algorithm, criterion: Criterion) -> &'static str {
-    match (algorithm, criterion) {
-        (Algorithm::Trsph1, Criterion::Sphere) => "trsph1",
-        (Algorithm::Trsph2, Criterion::Sphere) => "trsph2",
-        (Algorithm::Trsph3, Criterion::Sphere) => "trsph3",
-        (Algorithm::Trsph1, Criterion::SolidAngle) => "trmmsa1",
-        (Algorithm::Trsph2, Criterion::SolidAngle) => "trmmsa2",
-        (Algorithm::Trsph3, Criterion::SolidAngle) => "trmmsa3",
-        (Algorithm::Fast, Criterion::Sphere) => "fast",
-        (Algorithm::Fast, Criterion::SolidAngle) => "fast+improve-solid-angle",
-    }
-}
-
 /// Run TRSPH*i* (sphere criterion) or TRMMSA*i* (solid-angle criterion).
 ///
 /// - *i* = 1: insert each vertex (step (A)) and empty the stack after each.
 /// - *i* = 2, 3: build the initial triangulation T_I by step (A) alone, push all
 ///   its interior faces in the order they were created (2: forward, so the newest
 ///   face is on top; 3: backward, the oldest on top), then empty the stack.
-pub fn run(points: &[Point], algorithm: Algorithm, criterion: Criterion) -> Result<Triangulation, Error> {
+pub(crate) fn run(points: &[Point], algorithm: Algorithm, criterion: Criterion) -> Result<Triangulation, Error> {
     let start = Instant::now();
-    if algorithm == Algorithm::Fast {
-        let mut tri = crate::engine::triangulate(points, crate::engine::Options::default())?;
-        if criterion == Criterion::SolidAngle {
-            let dups: Vec<u32> = tri.vertex_of.clone();
-            let st = tri.stats.clone();
-            // The engine's output is a valid triangulation: improve cannot fail on it.
-            tri = improve(points, &tri.tets, criterion).map_err(|_| Error::Coplanar)?;
-            tri.vertex_of = dups;
-            tri.stats.n_duplicates = st.n_duplicates;
-        }
-        tri.stats.algorithm = paper_name(algorithm, criterion);
-        tri.stats.tim = start.elapsed().as_secs_f64();
-        return Ok(tri);
-    }
     let ord = order::lexicographic(points)?;
     let n = ord.points.len() as u32;
-    let mut run = Trsph::new(ord.points.clone(), criterion);
+    let mut run = Trsph::new(ord.points, criterion);
     let tinit;
     match algorithm {
         Algorithm::Trsph1 => {
@@ -510,7 +423,6 @@ pub fn run(points: &[Point], algorithm: Algorithm, criterion: Criterion) -> Resu
             }
             tinit = t;
         }
-        Algorithm::Fast => unreachable!("dispatched above"),
         Algorithm::Trsph2 | Algorithm::Trsph3 => {
             run.record_births();
             for i in 4..n {
@@ -520,100 +432,33 @@ pub fn run(points: &[Point], algorithm: Algorithm, criterion: Criterion) -> Resu
             run.push_all_interior_faces(algorithm == Algorithm::Trsph3);
             run.process_stack();
         }
+        Algorithm::Fast | Algorithm::FastFlips => unreachable!("the fast engines are not the paper's"),
     }
     run.sweep();
     let mut stats = std::mem::take(&mut run.stats);
-    stats.algorithm = paper_name(algorithm, criterion);
+    stats.algorithm = algorithm.paper_name(criterion);
     stats.tinit = tinit;
     stats.tim = start.elapsed().as_secs_f64();
-    Ok(finish(&run.mesh, &ord, points.len(), stats))
-}
-
-/// Improve a valid triangulation by flips under `criterion` until it is locally
-/// optimal (for the solid-angle criterion: SA-locally optimal, Definition 8). Starting
-/// from TRSPH1's Delaunay triangulation with the solid-angle criterion this is the
-/// paper's MSA3a: all interior faces are pushed in reverse array order (as TRSPH3
-/// does), then the stack is emptied. `tets` are indices into `points`, positively
-/// oriented. The result never has a smaller minimum solid angle than the input
-/// under the solid-angle criterion (each flip raises the local minimum).
-pub fn improve(points: &[Point], tets: &[[u32; 4]], criterion: Criterion) -> Result<Triangulation, MeshError> {
-    let start = Instant::now();
-    let n = points.len();
-    let scaled = crate::predicates::exact_scaled(points).map_err(|i| MeshError::Range { point: i })?;
-    let mesh = Mesh::from_tets(scaled.clone(), tets)?;
-    let mut run = Trsph::from_mesh(mesh, criterion);
-    run.push_all_interior_faces(true);
-    run.process_stack();
-    run.sweep();
-    let mut stats = std::mem::take(&mut run.stats);
-    stats.algorithm = match criterion {
-        Criterion::Sphere => "improve-sphere",
-        Criterion::SolidAngle => "improve-solid-angle",
-    };
-    stats.tim = start.elapsed().as_secs_f64();
-    let ord = order::Ordered {
-        points: scaled,
-        input_index: (0..n as u32).collect(),
-        vertex_of: (0..n as u32).collect(),
-    };
-    let mut tri = finish(&run.mesh, &ord, n, stats);
-    // Points the input did not use are not vertices, whatever the reason.
-    let mut used = vec![false; n];
-    for t in &tri.tets {
-        for &v in t {
-            used[v as usize] = true;
-        }
-    }
-    tri.stats.n_vertices = used.iter().filter(|&&u| u).count();
-    tri.stats.n_duplicates = 0;
-    Ok(tri)
+    Ok(Triangulation::from_mesh(
+        run.mesh,
+        &ord.input_index,
+        ord.vertex_of,
+        stats,
+    ))
 }
 
 /// TRSPH1 with the sphere criterion: a Delaunay triangulation of `points`
-/// (Joe proved TRSPH1 always yields one; [`crate::certificate::certify`] checks it).
-pub fn trsph1(points: &[Point]) -> Result<Triangulation, Error> {
+/// (Joe proved TRSPH1 always yields one; [`crate::certify`] checks it).
+#[cfg(test)]
+pub(crate) fn trsph1(points: &[Point]) -> Result<Triangulation, Error> {
     run(points, Algorithm::Trsph1, Criterion::Sphere)
-}
-
-/// Translate a finished mesh back to input indices, with the counters filled in.
-pub(crate) fn finish(mesh: &Mesh, ord: &order::Ordered, n_input: usize, mut stats: Stats) -> Triangulation {
-    let mut slot_to_out = vec![NONE; mesh.capacity()];
-    let ids: Vec<TetId> = mesh.tet_ids().collect();
-    for (k, &t) in ids.iter().enumerate() {
-        slot_to_out[t as usize] = k as u32;
-    }
-    let mut tets = Vec::with_capacity(ids.len());
-    let mut neighbors = Vec::with_capacity(ids.len());
-    let mut nbfc = 0;
-    for &t in &ids {
-        tets.push(mesh.tet(t).map(|v| ord.input_index[v as usize]));
-        neighbors.push([0, 1, 2, 3].map(|f| match mesh.nbr(t, f) {
-            Some((u, _)) => slot_to_out[u as usize],
-            None => {
-                nbfc += 1;
-                NONE
-            }
-        }));
-    }
-    stats.n_input = n_input;
-    stats.n_vertices = ord.points.len();
-    stats.n_duplicates = n_input - ord.points.len();
-    stats.ntet = tets.len();
-    stats.nbfc = nbfc;
-    stats.nfac = (4 * tets.len() + nbfc) / 2;
-    Triangulation {
-        tets,
-        neighbors,
-        vertex_of: ord.vertex_of.clone(),
-        stats,
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::certificate::certify;
-    use crate::problems;
+    use crate::paper::problems;
 
     /// After each insertion and its flips, the mesh is valid and T_i is
     /// pseudo-locally optimal (the loop invariant of TRSPH1), here even Delaunay.

@@ -8,8 +8,8 @@
 //! cost of randomized incremental construction; the curve order keeps consecutive
 //! points close, so the walk from the last tetrahedron is short.
 
-use crate::predicates::Point;
-use crate::rng::Rng;
+use crate::geometry::predicates::Point;
+use crate::util::rng::Rng;
 
 /// Bits per axis of the Hilbert index (at most).
 const BITS: u32 = 21;
@@ -17,13 +17,15 @@ const BITS: u32 = 21;
 /// Hilbert index of a point with integer coordinates below 2^BITS, after
 /// J. Skilling, "Programming the Hilbert curve", AIP Conf. Proc. 707 (2004):
 /// axes to "transpose" form, then bits interleaved most significant first.
-pub fn hilbert_index(x: [u32; 3]) -> u64 {
+#[cfg(test)]
+pub(crate) fn hilbert_index(x: [u32; 3]) -> u64 {
     hilbert_index_bits(x, BITS)
 }
 
 /// [`hilbert_index`] on a `bits`-bit grid (coordinates below 2^bits).
 #[inline]
-pub fn hilbert_index_bits(mut x: [u32; 3], bits: u32) -> u64 {
+#[cfg(test)]
+pub(crate) fn hilbert_index_bits(mut x: [u32; 3], bits: u32) -> u64 {
     let m = 1u32 << (bits - 1);
     // Inverse undo excess work.
     let mut q = m;
@@ -139,13 +141,7 @@ impl HilbertTable {
     }
 }
 
-/// Hilbert keys of all points, quantized on their bounding box (one sequential pass).
-pub fn hilbert_keys(points: &[Point]) -> Vec<u64> {
-    let key = hilbert_key_fn(points);
-    points.iter().map(key).collect()
-}
-
-/// The key function of [`hilbert_keys`] for this point set.
+/// The Hilbert key function for this point set, quantized on its bounding box.
 fn hilbert_key_fn(points: &[Point]) -> impl Fn(&Point) -> u64 {
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
@@ -240,7 +236,7 @@ mod tests {
 
     #[test]
     fn brio_is_a_deterministic_permutation() {
-        let pts = crate::problems::uniform(10_000, 3);
+        let pts = crate::paper::problems::uniform(10_000, 3);
         let a = brio_order(&pts, 1);
         assert_eq!(a, brio_order(&pts, 1));
         let mut s = a.clone();

@@ -5,35 +5,37 @@
 //! located by the same kind of visibility walk, then inserted by splitting what
 //! contains it — the tetrahedron (1-4), the face (2-6, or 1-3 on the hull), the edge
 //! (n-2n, open on the hull) — through the one flip kernel
-//! ([`crate::mesh::Mesh::retriangulate`]), and the faces of the new tetrahedra go on
-//! the stack of the paper's algorithm ([`crate::trsph::Trsph::process_stack`]), which
+//! (`Mesh::retriangulate`), and the faces of the new tetrahedra go on
+//! the stack of the paper's algorithm ([`crate::paper::trsph::Trsph::process_stack`]), which
 //! flips until the triangulation is Delaunay again (Joe, *Construction of
 //! three-dimensional Delaunay triangulations using local transformations*, CAGD 8,
 //! 1991). A point outside the hull is added as TRSPH1's step (A) does. A final sweep
-//! ([`crate::trsph::Trsph::sweep`]) guarantees the result.
+//! ([`crate::paper::trsph::Trsph::sweep`]) guarantees the result.
 
-use crate::criteria::Criterion;
-use crate::engine::{independent_four, prepare, Options};
-use crate::mesh::TetId;
-use crate::predicates::{orient3d_filtered, Sign};
-use crate::rng::Rng;
-use crate::trsph::Trsph;
-use crate::{Error, Stats, Triangulation};
+use super::prepare::{independent_four, prepare};
+use crate::geometry::predicates::{orient3d_filtered, Sign};
+use crate::mesh::walk::{walk, WalkEnd};
+use crate::mesh::{Mesh, TetId};
+use crate::paper::criteria::Criterion;
+use crate::paper::trsph::Trsph;
+use crate::util::rng::Rng;
+use crate::{Error, Point, Stats, Triangulation};
 
 /// Delaunay triangulation of `points` by point insertion and flips.
-pub fn triangulate(points: &[Point3], opts: Options) -> Result<Triangulation, Error> {
+pub(crate) fn triangulate(points: &[Point], seed: u64) -> Result<Triangulation, Error> {
     let start = std::time::Instant::now();
-    let prep = prepare(points, opts.seed)?;
+    let prep = prepare(points, seed)?;
     let n = prep.ranked.len();
     let first = independent_four(&prep.ranked)?;
     let mut run = Trsph::with_first(prep.ranked, first, Criterion::Sphere);
     run.mesh.reserve(n * 7 + 64);
     let input_of = prep.input_of;
+    // The mesh vertex each input point became (itself unless a duplicate).
     let mut vertex_of = vec![0u32; n];
     for (v, &i) in input_of.iter().enumerate() {
         vertex_of[i as usize] = v as u32;
     }
-    let mut rng = Rng::new(opts.seed ^ 0xf11b);
+    let mut rng = Rng::new(seed ^ 0xf11b);
     let mut new = Vec::new();
     for v in 0..n as u32 {
         if first.contains(&v) {
@@ -65,27 +67,13 @@ pub fn triangulate(points: &[Point3], opts: Options) -> Result<Triangulation, Er
     for (i, &w) in vertex_of.iter().enumerate() {
         rep[w as usize] = rep[w as usize].min(i as u32);
     }
-    let identity = crate::order::Ordered {
-        points: Vec::new(),
-        input_index: rep.clone(),
-        vertex_of: vertex_of.iter().map(|&w| rep[w as usize]).collect(),
-    };
+    let vertex_of: Vec<u32> = vertex_of.iter().map(|&w| rep[w as usize]).collect();
     let mut stats: Stats = std::mem::take(&mut run.stats);
     stats.algorithm = "fast-flips";
-    let mut tri = crate::trsph::finish(&run.mesh, &identity, n, stats);
-    let dups = tri
-        .vertex_of
-        .iter()
-        .enumerate()
-        .filter(|(i, &v)| *i as u32 != v)
-        .count();
-    tri.stats.n_vertices = n - dups;
-    tri.stats.n_duplicates = dups;
+    let mut tri = Triangulation::from_mesh(run.mesh, &rep, vertex_of, stats);
     tri.stats.tim = start.elapsed().as_secs_f64();
     Ok(tri)
 }
-
-type Point3 = crate::predicates::Point;
 
 enum Located {
     /// In the closed tetrahedron; the faces whose plane holds the point (0 to 2).
@@ -96,7 +84,8 @@ enum Located {
     Vertex(u32),
 }
 
-/// Visibility walk from the last tetrahedron created, faces tried in a random rotation.
+/// The one walk ([`walk`]) from the last tetrahedron created, then which faces
+/// of the tetrahedron it ends in hold the point.
 fn locate(run: &Trsph, v: u32, rng: &mut Rng) -> Located {
     let m = &run.mesh;
     let p = m.points[v as usize];
@@ -104,43 +93,34 @@ fn locate(run: &Trsph, v: u32, rng: &mut Rng) -> Located {
     if !m.is_alive(t) {
         t = m.tet_ids().next().unwrap();
     }
-    'walk: loop {
-        let r = (rng.next_u64() & 3) as usize;
-        let mut zeros = [0usize; 4];
-        let mut nz = 0;
-        for i in 0..4 {
-            let f = (r + i) & 3;
-            let [a, b, c] = m.face(t, f);
-            let pt = |x: u32| &m.points[x as usize];
-            match orient3d_filtered(pt(a), pt(b), pt(c), &p) {
-                Sign::Negative => match m.nbr(t, f) {
-                    Some((u, _)) => {
-                        t = u;
-                        continue 'walk;
-                    }
-                    None => return Located::Outside,
-                },
-                Sign::Zero => {
-                    zeros[nz] = f;
-                    nz += 1;
-                }
-                Sign::Positive => {}
-            }
+    let t = match walk(&m.tv, &m.tn, &m.points, t, &p, rng, u64::MAX).0 {
+        WalkEnd::Inside(t) => t,
+        WalkEnd::Outside(..) => return Located::Outside,
+        e @ (WalkEnd::Ghost(_) | WalkEnd::Lost) => unreachable!("an open triangulation: {e:?}"),
+    };
+    let mut zeros = [0usize; 4];
+    let mut nz = 0;
+    for f in 0..4 {
+        let [a, b, c] = m.face(t, f);
+        let pt = |x: u32| &m.points[x as usize];
+        if orient3d_filtered(pt(a), pt(b), pt(c), &p) == Sign::Zero {
+            zeros[nz] = f;
+            nz += 1;
         }
-        if nz == 3 {
-            // On three face planes: a vertex of t.
-            let f = (0..4).find(|f| !zeros[..3].contains(f)).unwrap();
-            return Located::Vertex(m.tet(t)[f]);
-        }
-        return Located::Inside(t, zeros, nz);
     }
+    if nz == 3 {
+        // On three face planes: a vertex of t.
+        let f = (0..4).find(|f| !zeros[..3].contains(f)).unwrap();
+        return Located::Vertex(m.tet(t)[f]);
+    }
+    Located::Inside(t, zeros, nz)
 }
 
 /// Split the simplex of `t` that contains vertex `v` in its interior: the
 /// tetrahedron (no zero face), a face (one), or an edge (two).
 fn split(run: &mut Trsph, t: TetId, zeros: &[usize], v: u32, new: &mut Vec<TetId>) {
     let m = &mut run.mesh;
-    let join = |m: &crate::mesh::Mesh, t: TetId, skip: &[usize]| -> Vec<[u32; 4]> {
+    let join = |m: &Mesh, t: TetId, skip: &[usize]| -> Vec<[u32; 4]> {
         (0..4)
             .filter(|f| !skip.contains(f))
             .map(|f| {
@@ -175,14 +155,14 @@ fn split(run: &mut Trsph, t: TetId, zeros: &[usize], v: u32, new: &mut Vec<TetId
         }
     };
     let out = m
-        .retriangulate(&old, &tets)
+        .retriangulate(&mut run.flips, &old, &tets)
         .expect("splitting a simplex that contains the point is always valid");
     new.clear();
     new.extend_from_slice(out.tets());
 }
 
 /// All tetrahedra around edge `ab`, starting from `t` (open rings stop at the hull).
-fn edge_ring(m: &crate::mesh::Mesh, t: TetId, a: u32, b: u32) -> Vec<TetId> {
+fn edge_ring(m: &Mesh, t: TetId, a: u32, b: u32) -> Vec<TetId> {
     let mut ring = vec![t];
     for dir in 0..2 {
         let mut cur = t;

@@ -1,9 +1,9 @@
 //! The test problems of §7 (P1–P12) and the degenerate families used beyond them.
 //! Every generator is deterministic: the same arguments give the same points on
-//! every machine ([`crate::rng::Rng`] is SplitMix64, no platform randomness).
+//! every machine ([`crate::util::rng::Rng`] is SplitMix64, no platform randomness).
 
-use crate::predicates::Point;
-use crate::rng::Rng;
+use crate::geometry::predicates::Point;
+use crate::util::rng::Rng;
 
 /// The paper's sizes: n = 100…500 for P1–P11, 50…250 for P12.
 pub fn paper_sizes(problem: u8) -> [usize; 5] {

@@ -15,14 +15,14 @@
 //! | in-sphere determinant | < 2³¹⁸ |
 //!
 //! Otherwise `None` is returned and the caller uses the adaptive expansions of
-//! [`crate::predicates`]. Both give the same exact sign; this one is just faster,
+//! [`crate::geometry::predicates`]. Both give the same exact sign; this one is just faster,
 //! in particular on exactly degenerate input (grids, co-spherical points), where
 //! adaptive expansions run to their most expensive stage to prove a zero.
 
 // Limb loops index several arrays in step.
 #![allow(clippy::needless_range_loop)]
 
-use crate::predicates::{Point, Sign};
+use crate::geometry::predicates::{Point, Sign};
 
 /// 384-bit two's-complement integer, little-endian limbs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -256,7 +256,7 @@ fn sign_i128(x: i128) -> Sign {
     }
 }
 
-/// Exact sign of `det[b − a, c − a, d − a]` (the library's [`crate::predicates::orient3d`]).
+/// Exact sign of `det[b − a, c − a, d − a]` (the library's [`crate::geometry::predicates::orient3d`]).
 pub fn orient3d(a: &Point, b: &Point, c: &Point, d: &Point) -> Option<Sign> {
     let [pa, pb, pc, pd] = to_ints([a, b, c, d])?;
     let u = diff(&pb, &pa)?;
@@ -279,7 +279,7 @@ pub fn orient3d(a: &Point, b: &Point, c: &Point, d: &Point) -> Option<Sign> {
 
 /// Exact in-sphere sign: [`Sign::Positive`] when `e` is strictly inside the
 /// circumsphere of `abcd`, which must be positively oriented (the library's
-/// [`crate::predicates::insphere_oriented`]).
+/// [`crate::geometry::predicates::insphere_oriented`]).
 pub fn insphere_oriented(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) -> Option<Sign> {
     let [pa, pb, pc, pd, pe] = to_ints([a, b, c, d, e])?;
     let [ax, ay, az] = diff(&pa, &pe)?;
@@ -326,8 +326,8 @@ pub fn insphere_oriented(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::predicates;
-    use crate::rng::Rng;
+    use crate::geometry::predicates;
+    use crate::util::rng::Rng;
 
     #[test]
     fn wide_arithmetic() {

@@ -14,8 +14,8 @@
 //! | [`Mesh::flip22`] | `abcd, abce`, `abd`,`abe` on the hull | `acde, bcde` | Fig. 6(i), Def. 5(i) |
 //! | [`Mesh::flip44`] | `abcd, abce, abdf, abef` | `acde, bcde, adef, bdef` | Def. 5(ii) |
 
+use crate::geometry::predicates::{orient3d, Sign};
 use crate::mesh::{face_key, pack, unpack, Mesh, TetId, FACE_VERTS, NONE};
-use crate::predicates::{orient3d, Sign};
 
 /// Why a flip was refused (the mesh is left unchanged).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -95,14 +95,12 @@ impl Mesh {
     /// opposite sides) or is an old boundary face with the new tetrahedron on the old
     /// side; faces left over on either side must all be hull faces, each co-planar with
     /// one on the other side (the hull is re-triangulated only within its planes).
-    pub fn retriangulate(&mut self, old: &[TetId], new: &[[u32; 4]]) -> Result<Flipped, FlipError> {
-        let mut s = std::mem::take(&mut self.scratch);
-        let r = self.retriangulate_in(&mut s, old, new);
-        self.scratch = s;
-        r
-    }
-
-    fn retriangulate_in(&mut self, s: &mut FlipScratch, old: &[TetId], new: &[[u32; 4]]) -> Result<Flipped, FlipError> {
+    pub(crate) fn retriangulate(
+        &mut self,
+        s: &mut FlipScratch,
+        old: &[TetId],
+        new: &[[u32; 4]],
+    ) -> Result<Flipped, FlipError> {
         // Orient the new tetrahedra.
         s.nv.clear();
         for q in new {
@@ -142,7 +140,7 @@ impl Mesh {
             }
         }
         s.sides.sort_unstable_by_key(|x| (x.key, x.new));
-        let side = |pts: &[crate::predicates::Point], fc: [u32; 3], v: u32| {
+        let side = |pts: &[crate::geometry::predicates::Point], fc: [u32; 3], v: u32| {
             orient3d(
                 &pts[fc[0] as usize],
                 &pts[fc[1] as usize],
@@ -197,7 +195,7 @@ impl Mesh {
             i = j;
         }
         // Hull faces may only be exchanged for co-planar ones.
-        let coplanar = |pts: &[crate::predicates::Point], pl: &[u32; 3], fc: &[u32; 3]| {
+        let coplanar = |pts: &[crate::geometry::predicates::Point], pl: &[u32; 3], fc: &[u32; 3]| {
             fc.iter().all(|&v| side(pts, *pl, v) == Sign::Zero)
         };
         if s.old_hull.len() + s.new_hull.len() > 0 {
@@ -244,22 +242,33 @@ impl Mesh {
         }
         Ok(out)
     }
+}
 
+// The named flips spell out the table above; the algorithms reach the kernel
+// through `configuration::transform`, the tests through these.
+#[cfg_attr(not(test), allow(dead_code))]
+impl Mesh {
     /// 2-3 flip of face `f` of `t`: with `t = abcd` (`d` opposite face `f`) and its
     /// neighbour `abce`, make `abde, bcde, cade`. Valid when segment `de` crosses the
     /// interior of `abc`.
-    pub fn flip23(&mut self, t: TetId, f: usize) -> Result<Flipped, FlipError> {
+    pub(crate) fn flip23(&mut self, s: &mut FlipScratch, t: TetId, f: usize) -> Result<Flipped, FlipError> {
         let (u, g) = self.nbr(t, f).ok_or(FlipError::Mismatch)?;
         let [a, b, c] = self.face(t, f);
         let d = self.tet(t)[f];
         let e = self.tet(u)[g];
-        self.retriangulate(&[t, u], &[[a, b, d, e], [b, c, d, e], [c, a, d, e]])
+        self.retriangulate(s, &[t, u], &[[a, b, d, e], [b, c, d, e], [c, a, d, e]])
     }
 
     /// 3-2 flip removing edge `ab`, shared by exactly the three tetrahedra `tets`
     /// (`abcd, abce, abde`): make `acde, bcde`. Valid when `ab` crosses the interior
     /// of triangle `cde`.
-    pub fn flip32(&mut self, tets: [TetId; 3], a: u32, b: u32) -> Result<Flipped, FlipError> {
+    pub(crate) fn flip32(
+        &mut self,
+        s: &mut FlipScratch,
+        tets: [TetId; 3],
+        a: u32,
+        b: u32,
+    ) -> Result<Flipped, FlipError> {
         let mut ring = [NONE; 3];
         let mut n = 0;
         for &t in &tets {
@@ -277,20 +286,30 @@ impl Mesh {
             return Err(FlipError::Mismatch);
         }
         let [c, d, e] = ring;
-        self.retriangulate(&tets, &[[a, c, d, e], [b, c, d, e]])
+        self.retriangulate(s, &tets, &[[a, c, d, e], [b, c, d, e]])
     }
 
     /// 2-2 flip on the hull (Fig. 6(i), Definition 5(i)): `abcd, abce` with `a, b, d, e`
     /// co-planar and `abd`, `abe` hull faces become `acde, bcde`.
-    pub fn flip22(&mut self, tets: [TetId; 2], a: u32, b: u32, c: u32, d: u32, e: u32) -> Result<Flipped, FlipError> {
-        self.retriangulate(&tets, &[[a, c, d, e], [b, c, d, e]])
+    pub(crate) fn flip22(
+        &mut self,
+        s: &mut FlipScratch,
+        tets: [TetId; 2],
+        a: u32,
+        b: u32,
+        c: u32,
+        d: u32,
+        e: u32,
+    ) -> Result<Flipped, FlipError> {
+        self.retriangulate(s, &tets, &[[a, c, d, e], [b, c, d, e]])
     }
 
     /// Simultaneous 4-4 flip (Definition 5(ii)): `abcd, abce, abdf, abef` around edge
     /// `ab`, with `a, b, d, e` co-planar, become `acde, bcde, adef, bdef`.
     #[allow(clippy::too_many_arguments)]
-    pub fn flip44(
+    pub(crate) fn flip44(
         &mut self,
+        s: &mut FlipScratch,
         tets: [TetId; 4],
         a: u32,
         b: u32,
@@ -299,14 +318,14 @@ impl Mesh {
         e: u32,
         f: u32,
     ) -> Result<Flipped, FlipError> {
-        self.retriangulate(&tets, &[[a, c, d, e], [b, c, d, e], [a, d, e, f], [b, d, e, f]])
+        self.retriangulate(s, &tets, &[[a, c, d, e], [b, c, d, e], [a, d, e, f], [b, d, e, f]])
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::predicates::Point;
+    use crate::geometry::predicates::Point;
 
     fn oriented(pts: &[Point], mut q: [u32; 4]) -> [u32; 4] {
         let p = |i: usize| &pts[q[i] as usize];
@@ -362,14 +381,15 @@ mod tests {
         let h0 = hull(&m);
         let t = (0..2).find(|&t| m.local_index(t, 3).is_some()).unwrap();
         let f = m.local_index(t, 3).unwrap();
-        let out = m.flip23(t, f).unwrap();
+        let out = m.flip23(&mut FlipScratch::default(), t, f).unwrap();
         m.is_valid().unwrap();
         assert_eq!(out.tets().len(), 3);
         assert_eq!(sets(&m), vec![[0, 1, 3, 4], [0, 2, 3, 4], [1, 2, 3, 4]]);
         assert_eq!(hull(&m), h0);
         // Back: remove edge de = (3,4).
         let ts: Vec<_> = m.tet_ids().collect();
-        m.flip32([ts[0], ts[1], ts[2]], 3, 4).unwrap();
+        m.flip32(&mut FlipScratch::default(), [ts[0], ts[1], ts[2]], 3, 4)
+            .unwrap();
         m.is_valid().unwrap();
         assert_eq!(sets(&m), vec![[0, 1, 2, 3], [0, 1, 2, 4]]);
         assert_eq!(hull(&m), h0);
@@ -390,7 +410,7 @@ mod tests {
         let t = (0..2).find(|&t| m.local_index(t, 3).is_some()).unwrap();
         let f = m.local_index(t, 3).unwrap();
         // The three new tetrahedra would overlap: refused, mesh unchanged.
-        match m.flip23(t, f) {
+        match m.flip23(&mut FlipScratch::default(), t, f) {
             Err(_) => assert_eq!(sets(&m), before),
             Ok(_) => panic!("2-3 flip of a non-convex pair must be refused"),
         }
@@ -410,7 +430,9 @@ mod tests {
         let h0 = hull(&m);
         m.is_valid().unwrap();
         let ts: Vec<_> = m.tet_ids().collect();
-        let out = m.flip22([ts[0], ts[1]], 0, 1, 2, 3, 4).unwrap();
+        let out = m
+            .flip22(&mut FlipScratch::default(), [ts[0], ts[1]], 0, 1, 2, 3, 4)
+            .unwrap();
         m.is_valid().unwrap();
         assert_eq!(out.tets().len(), 2);
         assert_eq!(sets(&m), vec![[0, 2, 3, 4], [1, 2, 3, 4]]);
@@ -437,13 +459,33 @@ mod tests {
         m.is_valid().unwrap();
         let h0 = hull(&m);
         let ts: Vec<_> = m.tet_ids().collect();
-        m.flip44([ts[0], ts[1], ts[2], ts[3]], 0, 1, 2, 3, 4, 5).unwrap();
+        m.flip44(
+            &mut FlipScratch::default(),
+            [ts[0], ts[1], ts[2], ts[3]],
+            0,
+            1,
+            2,
+            3,
+            4,
+            5,
+        )
+        .unwrap();
         m.is_valid().unwrap();
         assert_eq!(sets(&m), vec![[0, 2, 3, 4], [0, 3, 4, 5], [1, 2, 3, 4], [1, 3, 4, 5]]);
         assert_eq!(hull(&m), h0);
         // And back again, around the new edge de.
         let ts: Vec<_> = m.tet_ids().collect();
-        m.flip44([ts[0], ts[1], ts[2], ts[3]], 3, 4, 2, 0, 1, 5).unwrap();
+        m.flip44(
+            &mut FlipScratch::default(),
+            [ts[0], ts[1], ts[2], ts[3]],
+            3,
+            4,
+            2,
+            0,
+            1,
+            5,
+        )
+        .unwrap();
         m.is_valid().unwrap();
         assert_eq!(sets(&m), vec![[0, 1, 2, 3], [0, 1, 2, 4], [0, 1, 3, 5], [0, 1, 4, 5]]);
     }
@@ -470,7 +512,7 @@ mod tests {
             .unwrap();
         let f = m.local_index(t, 3).unwrap();
         let n = m.num_tets();
-        m.flip23(t, f).unwrap();
+        m.flip23(&mut FlipScratch::default(), t, f).unwrap();
         m.is_valid().unwrap();
         assert_eq!(m.num_tets(), n + 1);
     }

@@ -1,0 +1,345 @@
+//! Phase 2 of an insertion, *dig*: the cavity of a new point, the set of
+//! tetrahedra (real and ghost) in conflict with it, grown breadth first from the
+//! tetrahedron the walk found, and the faces that bound it.
+
+use crate::geometry::predicates::{insphere_filtered, insphere_side4, orient3d_filtered, Point, Sign};
+use crate::mesh::{ghost_slot, prefetch_row, TetId, FACE_VERTS};
+
+/// The state of a tetrahedron slot during one insertion. Every slot is
+/// [`Mark::Untested`] between insertions.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[repr(u8)]
+pub(crate) enum Mark {
+    /// Not met yet.
+    #[default]
+    Untested = 0,
+    /// In conflict: part of the cavity.
+    InCavity = 1,
+    /// Tested, not in conflict: across a boundary face of the cavity.
+    Outside = 2,
+    /// Met, waiting for its conflict test (four are tested at once).
+    Pending = 3,
+}
+
+impl Mark {
+    /// The mark a conflict test's outcome gives, without a branch.
+    #[inline(always)]
+    fn tested(inside: bool) -> Mark {
+        if inside {
+            Mark::InCavity
+        } else {
+            Mark::Outside
+        }
+    }
+}
+
+/// A boundary face of a cavity: its vertices in [`FACE_VERTS`] order of the
+/// cavity tetrahedron it belongs to (so the new point is on its positive side),
+/// and the packed reference of the tetrahedron outside it.
+pub(crate) type BoundaryFace = ([u32; 3], u32);
+
+/// The cavity of one insertion and the buffers it is dug with (kept between
+/// insertions, so that digging allocates nothing once they are warm).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Cavity {
+    /// The tetrahedra in conflict, in the order they were found.
+    pub cells: Vec<TetId>,
+    /// Its boundary faces.
+    pub boundary: Vec<BoundaryFace>,
+    /// Per tetrahedron slot: its [`Mark`] in the current insertion.
+    mark: Vec<Mark>,
+    /// Cavity faces whose far side was still pending when they were met.
+    deferred: Vec<(TetId, u8)>,
+}
+
+/// Whether tetrahedron `t` (real or ghost) conflicts with point `p` (vertex
+/// `pv`): a real one when `p` is inside its circumsphere; a ghost `abc∞` when `p`
+/// is strictly beyond `abc`, or on its plane and inside its circumcircle (then the
+/// real tetrahedron under `abc` conflicts). "Inside" is strict, or with `pull`
+/// exact ties (co-spherical points) are broken by [`sos_inside`].
+#[inline(always)]
+pub(crate) fn conflict(
+    tv: &[[u32; 4]],
+    tn: &[[u32; 4]],
+    pts: &[Point],
+    t: TetId,
+    p: &Point,
+    pv: u32,
+    pull: bool,
+) -> bool {
+    let v = tv[t as usize];
+    let pt = |x: u32| &pts[x as usize];
+    let real = |w: [u32; 4]| match insphere_filtered(pt(w[0]), pt(w[1]), pt(w[2]), pt(w[3]), p) {
+        Sign::Positive => true,
+        Sign::Negative => false,
+        Sign::Zero => pull && sos_inside(pts, w, p, pv),
+    };
+    match ghost_slot(v) {
+        None => real(v),
+        Some(g) => {
+            let [i, j, k] = FACE_VERTS[g];
+            match orient3d_filtered(pt(v[i]), pt(v[j]), pt(v[k]), p) {
+                Sign::Positive => true,
+                Sign::Negative => false,
+                Sign::Zero => real(tv[(tn[t as usize][g] >> 2) as usize]),
+            }
+        }
+    }
+}
+
+/// The in-sphere test for `p` (vertex `pv`) on the circumsphere of the real,
+/// positively oriented tetrahedron `v` exactly: decided by symbolic perturbation
+/// (Edelsbrunner and Mücke's simulation of simplicity). Each vertex's lifted
+/// height |x|² is lowered by ε^(index+1), so earlier vertices weigh more; the
+/// in-sphere determinant is linear in the lifts, and its sign is that of the
+/// first non-vanishing term in index order. Lowering `p` moves it inside;
+/// lowering vertex `v[s]` tilts the sphere about the opposite face, moving `p`
+/// outside when `p` is on `v[s]`'s side of that face and inside when beyond it,
+/// and not at all when `p` is on its plane. On co-spherical sets this makes the
+/// result the pulling triangulation from the earliest vertices (about 2n
+/// tetrahedra for n points in convex position), and it is Delaunay either way.
+#[cold]
+#[inline(never)]
+pub(crate) fn sos_inside(pts: &[Point], v: [u32; 4], p: &Point, pv: u32) -> bool {
+    let mut order = [(v[0], 0usize), (v[1], 1), (v[2], 2), (v[3], 3), (pv, 4)];
+    order.sort_unstable();
+    for (_, s) in order {
+        if s == 4 {
+            return true;
+        }
+        let [a, b, c] = FACE_VERTS[s];
+        match orient3d_filtered(&pts[v[a] as usize], &pts[v[b] as usize], &pts[v[c] as usize], p) {
+            Sign::Positive => return false,
+            Sign::Negative => return true,
+            Sign::Zero => {}
+        }
+    }
+    unreachable!("p is the last vertex of the order")
+}
+
+/// Make `buf` at least `len` long (by doubling), so that the writes up to `len`
+/// that follow need no check: the cavity's buffers are used as arrays with
+/// explicit lengths.
+#[inline(always)]
+fn room<T: Copy + Default>(buf: &mut Vec<T>, len: usize) {
+    if buf.len() < len {
+        buf.resize((buf.len() * 2).max(len).max(64), T::default());
+    }
+}
+
+impl Cavity {
+    /// Make room for marks on `slots` tetrahedron slots (grown ahead by an eighth).
+    #[inline(always)]
+    pub fn reserve_marks(&mut self, slots: usize) {
+        if self.mark.len() < slots {
+            self.mark.resize(slots + slots / 8 + 1024, Mark::Untested);
+        }
+    }
+
+    /// Dig the cavity of point `p` (vertex `pv`) from `t`, which conflicts with
+    /// it: [`Cavity::cells`] and [`Cavity::boundary`] are set, and every cell
+    /// and every tetrahedron outside the boundary are left marked (see
+    /// [`Cavity::clear_marks`]).
+    ///
+    /// Breadth first: the cell list is the queue, so a tetrahedron's rows,
+    /// prefetched when it was found, have time to arrive before it is expanded.
+    /// Untested neighbours wait ([`Mark::Pending`]) until four are pending, then
+    /// are tested together, one vector lane each; ghosts are tested one by one. A
+    /// face met again while its far side is pending is settled at the end. The
+    /// buffers are written unconditionally and their lengths advanced by the
+    /// outcome of each test, so that the (unpredictable) outcomes steer data, not
+    /// branches.
+    #[inline(always)]
+    pub fn dig(&mut self, tv: &[[u32; 4]], tn: &[[u32; 4]], pts: &[Point], t: TetId, p: &Point, pv: u32, pull: bool) {
+        let Cavity {
+            cells: cavity,
+            boundary,
+            mark,
+            deferred,
+        } = self;
+        // Invariant: cavity[..cl] are the cells found, cavity[..qi] those expanded;
+        // boundary[..bl] the boundary faces settled; pend[..np] the neighbours
+        // waiting for their test (marked Pending).
+        let (mut cl, mut bl) = (1usize, 0usize);
+        room(cavity, 8);
+        room(boundary, 8);
+        mark[t as usize] = Mark::InCavity;
+        cavity[0] = t;
+        deferred.clear();
+        let mut pend = [(0u32, 0u32, 0u8); 8];
+        let mut np = 0usize;
+        let mut qi = 0;
+        loop {
+            while np < 4 && qi < cl {
+                let c = cavity[qi];
+                qi += 1;
+                room(boundary, bl + 4);
+                let nb = tn[c as usize];
+                for &r in &nb {
+                    prefetch_row(tv, r >> 2);
+                    prefetch_row(tn, r >> 2);
+                }
+                let w = tv[c as usize];
+                for f in 0..4 {
+                    let u = nb[f] >> 2;
+                    match mark[u as usize] {
+                        Mark::Untested => {
+                            mark[u as usize] = Mark::Pending;
+                            pend[np] = (u, c, f as u8);
+                            np += 1;
+                        }
+                        Mark::InCavity => {}
+                        Mark::Outside => {
+                            let [a, b, d] = FACE_VERTS[f];
+                            boundary[bl] = ([w[a], w[b], w[d]], nb[f]);
+                            bl += 1;
+                        }
+                        Mark::Pending => deferred.push((c, f as u8)),
+                    }
+                }
+            }
+            if np == 0 {
+                break;
+            }
+            let k = np.min(4);
+            room(cavity, cl + 4);
+            room(boundary, bl + 4);
+            let inside = test_pending(tv, tn, pts, &pend[..k], p, pv, pull);
+            for j in 0..k {
+                let (u, c, f) = pend[j];
+                let ins = inside[j];
+                mark[u as usize] = Mark::tested(ins);
+                cavity[cl] = u;
+                cl += ins as usize;
+                let w = tv[c as usize];
+                let [a, b, d] = FACE_VERTS[f as usize];
+                boundary[bl] = ([w[a], w[b], w[d]], tn[c as usize][f as usize]);
+                bl += !ins as usize;
+            }
+            pend.copy_within(k..np, 0);
+            np -= k;
+        }
+        for &(c, f) in deferred.iter() {
+            let r = tn[c as usize][f as usize];
+            if mark[(r >> 2) as usize] == Mark::Outside {
+                room(boundary, bl + 1);
+                let w = tv[c as usize];
+                let [a, b, d] = FACE_VERTS[f as usize];
+                boundary[bl] = ([w[a], w[b], w[d]], r);
+                bl += 1;
+            }
+        }
+        cavity.truncate(cl);
+        boundary.truncate(bl);
+    }
+
+    /// Reset the marks [`Cavity::dig`] left: on the cells here, and on the
+    /// tetrahedra outside the boundary when the filler re-links them.
+    #[inline(always)]
+    pub fn clear_marks(&mut self) {
+        for &c in &self.cells {
+            self.mark[c as usize] = Mark::Untested;
+        }
+    }
+
+    /// Reset the mark of the tetrahedron `u` outside the boundary.
+    #[inline(always)]
+    pub fn clear_mark(&mut self, u: TetId) {
+        self.mark[u as usize] = Mark::Untested;
+    }
+
+    /// Whether no slot is marked (between insertions).
+    #[cfg(debug_assertions)]
+    pub fn marks_clear(&self) -> bool {
+        self.mark.iter().all(|&m| m == Mark::Untested)
+    }
+}
+
+/// Conflict tests of up to four pending tetrahedra `(u, _, _)`: real ones in the
+/// vector lanes (packed), ghosts one by one.
+#[inline(always)]
+fn test_pending(
+    tv: &[[u32; 4]],
+    tn: &[[u32; 4]],
+    pts: &[Point],
+    pend: &[(u32, u32, u8)],
+    p: &Point,
+    pv: u32,
+    pull: bool,
+) -> [bool; 4] {
+    let mut lanes = [[p; 4]; 4];
+    let mut lane_of = [0usize; 4];
+    let mut inside = [false; 4];
+    let mut nl = 0;
+    for (j, &(u, _, _)) in pend.iter().enumerate() {
+        let v = tv[u as usize];
+        if ghost_slot(v).is_some() {
+            inside[j] = conflict(tv, tn, pts, u, p, pv, pull);
+        } else {
+            lanes[nl] = v.map(|x| &pts[x as usize]);
+            lane_of[nl] = j;
+            nl += 1;
+        }
+    }
+    if nl > 0 {
+        for l in nl..4 {
+            lanes[l] = lanes[0];
+        }
+        let side = insphere_side4(&lanes, p, nl);
+        for l in 0..nl {
+            let j = lane_of[l];
+            inside[j] = if side[l] == Sign::Zero {
+                pull && sos_inside(pts, tv[pend[j].0 as usize], p, pv)
+            } else {
+                side[l] == Sign::Positive
+            };
+        }
+    }
+    inside
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::{Mesh, GHOST};
+
+    /// Two tetrahedra sharing a face, closed by ghosts: the cavity of a point
+    /// inside one circumsphere only, and of one inside both.
+    #[test]
+    fn dig_finds_the_conflict_region_and_its_boundary() {
+        let pts = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [2.0, 2.0, 2.0],
+            [0.1, 0.1, 0.1],
+            [0.3, 0.3, 0.3],
+        ];
+        let mut m = Mesh::from_tets(pts, &[[0, 1, 2, 3], [1, 2, 3, 4]]).unwrap();
+        m.close_hull();
+        m.is_valid_closed().unwrap();
+        let mut c = Cavity::default();
+        c.reserve_marks(m.capacity());
+        let start = m.tet_ids().find(|&t| m.tet(t) == [0, 1, 2, 3]).unwrap();
+        // Inside the circumsphere of 0123 only (it is inside that tetrahedron).
+        c.dig(&m.tv, &m.tn, &m.points, start, &m.points[5], 5, false);
+        assert_eq!(c.cells, vec![start]);
+        assert_eq!(c.boundary.len(), 4);
+        c.clear_marks();
+        for r in c.boundary.clone().into_iter().map(|(_, r)| r) {
+            c.clear_mark(r >> 2);
+        }
+        assert!(c.marks_clear());
+        // The centre of the pair: both real tetrahedra, no ghost.
+        c.dig(&m.tv, &m.tn, &m.points, start, &m.points[6], 6, false);
+        assert_eq!(c.cells.len(), 2);
+        assert!(c.cells.iter().all(|&t| !m.tet(t).contains(&GHOST)));
+        assert_eq!(c.boundary.len(), 6);
+    }
+
+    #[test]
+    fn marks_are_one_byte() {
+        assert_eq!(std::mem::size_of::<Mark>(), 1);
+    }
+}

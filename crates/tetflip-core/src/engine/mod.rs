@@ -1,0 +1,442 @@
+//! The fast engine: incremental Delaunay construction in BRIO/Hilbert order with a
+//! visibility walk and Bowyer–Watson cavities, on the same [`Mesh`].
+//!
+//! The convex hull is closed by *ghost* tetrahedra: each hull face `abc` carries a
+//! tetrahedron `abc∞` whose fourth vertex is [`GHOST`], a vertex "at infinity" in
+//! the outward direction. Every face then has a neighbour, and a point outside the
+//! hull is inserted exactly like one inside: the ghost `abc∞` conflicts with `p`
+//! when `p` is strictly beyond `abc`, or on its plane and strictly inside its
+//! circumcircle (then the real tetrahedron under `abc` conflicts too). Ghosts are
+//! dropped (their faces become [`NONE`]) when the triangulation is handed out.
+//!
+//! Inserting `p` ([`Delaunay::insert_vertex`]) is three phases, every sign exact:
+//! 1. *walk* ([`crate::mesh::walk`]): from the last tetrahedron created to the
+//!    real tetrahedron containing `p` (closed), or to a ghost that `p` sees;
+//! 2. *dig* ([`cavity`]): the tetrahedra in conflict with `p` (those whose open
+//!    circumball contains `p`, ties broken as [`Ties`] says), grown from there
+//!    breadth first, the untested neighbours tested four at a time; the cavity is
+//!    star-shaped from `p`, including when `p` is co-spherical with, or co-planar
+//!    to, some faces;
+//! 3. *fill* ([`fill`]): join `p` to every boundary face of the cavity, reusing
+//!    the freed slots, and link the new tetrahedra to each other across the
+//!    cavity's edges (a table of directed edges).
+//!
+//! Before them, *prepare* ([`prepare`]) checks, scales and orders the input; after
+//! the last, [`Triangulation::from_mesh`] drops the ghosts. With debug assertions
+//! the whole mesh is checked ([`Mesh::is_valid_closed`]) after every insertion.
+//!
+//! On x86-64 with AVX2 the insertion loop runs in a copy compiled for AVX2, chosen
+//! at run time, which turns the four-lane predicates into vector instructions.
+//!
+//! A point equal to a vertex of the tetrahedron it is located in is a duplicate and
+//! is merged into that vertex.
+
+mod cavity;
+mod fill;
+pub(crate) mod flip_insertion;
+mod prepare;
+pub(crate) mod spatial_sort;
+
+use self::cavity::Cavity;
+use self::fill::EdgeTable;
+pub(crate) use self::prepare::independent_four;
+use self::prepare::{on_sphere, prepare, prepare_owned, Prepared};
+use crate::mesh::walk::{walk, WalkEnd};
+use crate::mesh::{ghost_slot, Mesh, TetId, GHOST, NONE};
+use crate::util::rng::Rng;
+use crate::{input, Algorithm, Criterion, Error, Options, Stats, Ties, Triangulation};
+
+/// Counters of the fast engine (beyond [`Stats`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct EngineStats {
+    /// Points inserted (excluding duplicates).
+    pub inserted: u64,
+    /// Tetrahedra visited by the walks.
+    pub walk_steps: u64,
+    /// Tetrahedra removed by cavities (real and ghost).
+    pub cavity_tets: u64,
+    /// Points found outside the current hull.
+    pub outside: u64,
+}
+
+/// An incremental Delaunay triangulation: the fast engine kept between
+/// insertions, so that [`Delaunay::insert`] replaces only the tetrahedra the new
+/// points conflict with.
+///
+/// ```
+/// use tetflip_core::{Delaunay, Options};
+/// let pts = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+/// let mut d = Delaunay::new(&pts, &Options::default()).unwrap();
+/// d.insert(&[[0.3, 0.3, 0.3]]).unwrap();
+/// let tri = d.into_triangulation();
+/// assert_eq!(tri.tets.len(), 4);
+/// ```
+#[derive(Clone)]
+pub struct Delaunay {
+    mesh: Mesh,
+    /// Power of two the input coordinates are multiplied by (see
+    /// [`crate::geometry::scale::ExactScale`]).
+    scale: f64,
+    /// Duplicates: `(i, w)` when vertex `i` repeats vertex `w` and was merged into
+    /// it (vertex `i` stays unused). The first input point of each vertex is
+    /// chosen as its representative when the triangulation is handed out.
+    merged: Vec<(u32, u32)>,
+    /// `input_of[v]`: the input index of mesh vertex `v`. Vertices are numbered in
+    /// insertion order, so that consecutive insertions touch nearby memory.
+    input_of: Vec<u32>,
+    /// The tetrahedron the next walk starts from.
+    last: TetId,
+    rng: Rng,
+    options: Options,
+    /// Co-spherical ties are broken by symbolic perturbation ([`Ties::Pull`]).
+    pull: bool,
+    /// The first tetrahedron's vertices, while [`Ties::Auto`] still pulls (all
+    /// points so far on its circumsphere).
+    sphere: Option<[u32; 4]>,
+    cavity: Cavity,
+    edges: EdgeTable,
+    counters: EngineStats,
+}
+
+impl Delaunay {
+    /// Triangulate `points` (Delaunay, exact; duplicates are merged). `options`
+    /// must name [`Algorithm::Fast`] and [`Criterion::Sphere`]; its `seed` and
+    /// `ties` hold for every later [`Delaunay::insert`] too.
+    pub fn new(points: &[Point], options: &Options) -> Result<Delaunay, Error> {
+        check_options(options)?;
+        Delaunay::build(prepare(points, options.seed)?, options)
+    }
+
+    /// [`Delaunay::new`] on points handed over: they are copied into insertion
+    /// order and the input freed before the first insertion, so the input costs no
+    /// array beside the mesh at the run's peak (its end). Get them back
+    /// (in input order, −0 as +0) with [`Delaunay::into_triangulation_and_points`];
+    /// on an error they are dropped.
+    ///
+    /// ```
+    /// use tetflip_core::{Delaunay, Options};
+    /// let pts = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.3, 0.3, 0.3]];
+    /// let d = Delaunay::from_vec(pts.clone(), &Options::default()).unwrap();
+    /// let (tri, back) = d.into_triangulation_and_points();
+    /// assert_eq!(back, pts);
+    /// assert_eq!(tri.tets.len(), 4);
+    /// ```
+    pub fn from_vec(points: Vec<Point>, options: &Options) -> Result<Delaunay, Error> {
+        check_options(options)?;
+        Delaunay::build(prepare_owned(points, options.seed)?, options)
+    }
+
+    fn build(prep: Prepared, options: &Options) -> Result<Delaunay, Error> {
+        let Prepared {
+            ranked,
+            input_of,
+            scale,
+        } = prep;
+        let n = ranked.len();
+        let mut d = Delaunay {
+            mesh: Mesh::new(ranked),
+            scale,
+            merged: Vec::new(),
+            input_of,
+            last: 0,
+            rng: Rng::new(options.seed ^ 0x5eed),
+            options: *options,
+            pull: false,
+            sphere: None,
+            cavity: Cavity::default(),
+            edges: EdgeTable::default(),
+            counters: EngineStats::default(),
+        };
+        // Uniform points give about 6.75 tetrahedra per point; reserve a little more
+        // so that the arrays are not reallocated (and copied) near the end.
+        d.mesh.reserve(n * 7 + 64);
+        let first = d.start()?;
+        d.pull = match options.ties {
+            Ties::Pull => true,
+            Ties::Strict => false,
+            Ties::Auto => on_sphere(&d.mesh.points, first.map(|v| d.mesh.points[v as usize])),
+        };
+        if options.ties == Ties::Auto && d.pull {
+            d.sphere = Some(first);
+        }
+        d.insert_range(0, n as u32, first);
+        Ok(d)
+    }
+
+    /// The first tetrahedron: the first four affinely independent points of the
+    /// order, closed by four ghosts.
+    fn start(&mut self) -> Result<[u32; 4], Error> {
+        let first = independent_four(&self.mesh.points)?;
+        let t = self.mesh.add_tet(first);
+        self.mesh.close_hull();
+        self.counters.inserted = 4;
+        self.last = t;
+        Ok(first)
+    }
+
+    /// Insert vertices `from..to`, except those in `skip`. On x86-64 processors
+    /// with AVX2 the loop runs in a copy compiled for AVX2 (chosen at run time;
+    /// the predicates stay exact: Rust never contracts `a * b + c` into an FMA).
+    fn insert_range(&mut self, from: u32, to: u32, skip: [u32; 4]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has been checked to support AVX2.
+            unsafe { self.insert_range_avx2(from, to, skip) };
+            return;
+        }
+        self.insert_range_generic(from, to, skip);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn insert_range_avx2(&mut self, from: u32, to: u32, skip: [u32; 4]) {
+        for v in from..to {
+            if !skip.contains(&v) {
+                self.insert_vertex(v);
+            }
+        }
+    }
+
+    fn insert_range_generic(&mut self, from: u32, to: u32, skip: [u32; 4]) {
+        for v in from..to {
+            if !skip.contains(&v) {
+                self.insert_vertex(v);
+            }
+        }
+    }
+
+    /// Insert vertex `i` (its coordinates are `mesh.points[i]`): walk, dig, fill.
+    #[inline(always)]
+    fn insert_vertex(&mut self, i: u32) {
+        let p = self.mesh.points[i as usize];
+        let t = self.locate(&p);
+        let v = self.mesh.tet(t);
+        if let Some(&w) = v.iter().find(|&&w| w != GHOST && self.mesh.points[w as usize] == p) {
+            // A duplicate: it becomes vertex w, and vertex i stays unused.
+            self.merged.push((i, w));
+            return;
+        }
+        self.counters.inserted += 1;
+        self.counters.outside += ghost_slot(v).is_some() as u64;
+        let m = &mut self.mesh;
+        debug_assert!(cavity::conflict(&m.tv, &m.tn, &m.points, t, &p, i, self.pull));
+        self.cavity.reserve_marks(m.capacity());
+        self.cavity.dig(&m.tv, &m.tn, &m.points, t, &p, i, self.pull);
+        self.counters.cavity_tets += self.cavity.cells.len() as u64;
+        self.last = fill::fill(m, &mut self.cavity, &mut self.edges, i);
+        #[cfg(debug_assertions)]
+        self.check_after_insertion(i);
+    }
+
+    /// Phase 1: the walk to the real tetrahedron containing `p`, or a ghost `p`
+    /// sees (the mesh is closed, so the walk ends at one of them).
+    #[inline(always)]
+    fn locate(&mut self, p: &Point) -> TetId {
+        let mut t = self.last;
+        if !self.mesh.is_alive(t) || self.mesh.is_ghost(t) {
+            t = self.any_real_tet();
+        }
+        let m = &self.mesh;
+        let (end, steps) = walk(&m.tv, &m.tn, &m.points, t, p, &mut self.rng, u64::MAX);
+        self.counters.walk_steps += steps;
+        match end {
+            WalkEnd::Inside(t) | WalkEnd::Ghost(t) => t,
+            WalkEnd::Outside(..) | WalkEnd::Lost => unreachable!("a closed Delaunay mesh: {end:?}"),
+        }
+    }
+
+    fn any_real_tet(&self) -> TetId {
+        self.mesh
+            .tet_ids()
+            .find(|&t| !self.mesh.is_ghost(t))
+            .expect("a triangulation has a real tetrahedron")
+    }
+
+    /// Debug builds: the whole mesh after inserting vertex `i` (Geogram's debug
+    /// mode does the same), and the marks all cleared. Quadratic: for tests.
+    #[cfg(debug_assertions)]
+    fn check_after_insertion(&self, i: u32) {
+        // Bounded so that debug runs of large inputs stay usable.
+        if self.mesh.num_tets() <= 4096 {
+            if let Err(e) = self.mesh.is_valid_closed() {
+                panic!("engine: the mesh is invalid after inserting vertex {i}: {e}");
+            }
+            debug_assert!(self.cavity.marks_clear(), "marks left after inserting vertex {i}");
+        }
+    }
+
+    /// Insert more points (appended after the existing ones: new point `k` gets
+    /// input index `npoints() + k`), with the options given at construction.
+    /// Incremental: only the tetrahedra in conflict with the new points are
+    /// replaced. Coordinates are rescaled together with the old ones (by a power
+    /// of two, which changes no predicate) if they need it. Under [`Ties::Auto`]
+    /// co-spherical ties stay pulled while every point lies on one sphere. On an
+    /// error nothing changes.
+    pub fn insert(&mut self, points: &[Point]) -> Result<(), Error> {
+        let base = self.mesh.points.len();
+        input::check(points, base)?;
+        // Old points back to input scale (exact), then old and new to one scale.
+        let mut all: Vec<Point> = self.mesh.points.iter().map(|p| p.map(|x| x / self.scale)).collect();
+        all.extend_from_slice(points);
+        let input_of = &self.input_of;
+        let f = input::exact_scale(&all, |i| if i < base { input_of[i] as usize } else { i })?;
+        self.scale = f.factor();
+        let order = spatial_sort::brio_order(points, self.options.seed);
+        let mut pts: Vec<Point> = all[..base].iter().map(|p| f.apply(p)).collect();
+        pts.extend(order.iter().map(|&k| f.apply(&points[k as usize])));
+        self.mesh.points = pts;
+        self.input_of.extend(order.iter().map(|&k| (base + k as usize) as u32));
+        if let Some(first) = self.sphere {
+            let sphere = first.map(|v| self.mesh.points[v as usize]);
+            self.pull = on_sphere(&self.mesh.points[base..], sphere);
+            if !self.pull {
+                self.sphere = None;
+            }
+        }
+        self.insert_range(base as u32, self.mesh.points.len() as u32, [NONE; 4]);
+        Ok(())
+    }
+
+    /// Number of points (inserted or merged).
+    pub fn npoints(&self) -> usize {
+        self.mesh.points.len()
+    }
+
+    /// The engine's counters so far.
+    pub fn counters(&self) -> EngineStats {
+        self.counters
+    }
+
+    /// The triangulation without ghosts, in input indices (a copy; see
+    /// [`Delaunay::into_triangulation`]).
+    pub fn triangulation(&self) -> Triangulation {
+        self.clone().into_triangulation()
+    }
+
+    /// The triangulation without ghosts, in input indices, built in place from the
+    /// mesh arrays (no second copy of the tetrahedra).
+    pub fn into_triangulation(self) -> Triangulation {
+        self.finish(false).0
+    }
+
+    /// [`Delaunay::into_triangulation`], and the points back in input order and
+    /// scale (the counterpart of [`Delaunay::from_vec`]; the copy back is made
+    /// while the mesh is still whole, so it adds one point array to the peak).
+    pub fn into_triangulation_and_points(self) -> (Triangulation, Vec<Point>) {
+        let (t, p) = self.finish(true);
+        (t, p.expect("points kept"))
+    }
+
+    fn finish(self, keep_points: bool) -> (Triangulation, Option<Vec<Point>>) {
+        let Delaunay {
+            mut mesh,
+            scale,
+            merged,
+            mut input_of,
+            cavity,
+            edges,
+            ..
+        } = self;
+        // The insertion's buffers go first, so that the peak stays that of the mesh.
+        drop((cavity, edges));
+        let n = mesh.points.len();
+        let points = keep_points.then(|| {
+            // pts[v] is input point input_of[v]: scatter them back to input order.
+            let pts = std::mem::take(&mut mesh.points);
+            let mut out = vec![[0.0; 3]; n];
+            for (v, p) in pts.iter().enumerate() {
+                out[input_of[v] as usize] = p.map(|x| x / scale);
+            }
+            out
+        });
+        // vertex_of[i]: the mesh vertex of input point i, then (merged vertices
+        // taking their group's) the representative input point.
+        let mut vertex_of = vec![0u32; n];
+        for (v, &i) in input_of.iter().enumerate() {
+            vertex_of[i as usize] = v as u32;
+        }
+        for &(i, w) in &merged {
+            input_of[w as usize] = input_of[w as usize].min(input_of[i as usize]);
+        }
+        for &(i, w) in &merged {
+            input_of[i as usize] = input_of[w as usize];
+        }
+        for x in vertex_of.iter_mut() {
+            *x = input_of[*x as usize];
+        }
+        drop(merged);
+        let stats = Stats {
+            algorithm: "fast",
+            ..Default::default()
+        };
+        (Triangulation::from_mesh(mesh, &input_of, vertex_of, stats), points)
+    }
+}
+
+/// The incremental engine builds Delaunay triangulations only.
+fn check_options(options: &Options) -> Result<(), Error> {
+    if options.algorithm != Algorithm::Fast || options.criterion != Criterion::Sphere {
+        return Err(Error::Unsupported {
+            what: "incremental insertion (Delaunay) runs the fast engine with the sphere criterion only",
+        });
+    }
+    Ok(())
+}
+
+use crate::geometry::predicates::Point;
+
+/// Delaunay triangulation of `points` with the fast engine.
+pub(crate) fn triangulate(points: &[Point], options: &Options) -> Result<Triangulation, Error> {
+    let start = std::time::Instant::now();
+    let mut t = Delaunay::new(points, options)?.into_triangulation();
+    t.stats.tim = start.elapsed().as_secs_f64();
+    Ok(t)
+}
+
+/// [`triangulate`] on points handed over (see [`Delaunay::from_vec`]).
+pub(crate) fn triangulate_vec(points: Vec<Point>, options: &Options) -> Result<Triangulation, Error> {
+    let start = std::time::Instant::now();
+    let mut t = Delaunay::from_vec(points, options)?.into_triangulation();
+    t.stats.tim = start.elapsed().as_secs_f64();
+    Ok(t)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::paper::problems;
+
+    #[test]
+    fn every_insertion_keeps_the_closed_mesh_valid() {
+        // Debug builds check the whole mesh after each insertion; here explicitly too.
+        for pts in [
+            problems::uniform(200, 1),
+            problems::grid(4, 4, 4),
+            problems::cospherical_integer(5),
+        ] {
+            let d = Delaunay::new(&pts, &Options::default()).unwrap();
+            d.mesh.is_valid_closed().unwrap();
+            assert!(d.cavity.marks_clear());
+        }
+    }
+
+    #[test]
+    fn insert_honours_auto_ties() {
+        let s = problems::cospherical_integer(5);
+        let mut d = Delaunay::new(&s, &Options::default()).unwrap();
+        assert!(d.pull);
+        d.insert(&[[0.5, 0.25, 0.125]]).unwrap();
+        assert!(!d.pull, "a point off the sphere ends the pulling");
+        d.mesh.is_valid_closed().unwrap();
+    }
+
+    #[test]
+    fn refuses_options_it_cannot_honour() {
+        let pts = problems::uniform(10, 1);
+        let o = Options {
+            algorithm: Algorithm::Trsph1,
+            ..Options::default()
+        };
+        assert!(matches!(Delaunay::new(&pts, &o), Err(Error::Unsupported { .. })));
+    }
+}

@@ -1,0 +1,121 @@
+//! Phase 0, *prepare*: the input checked, scaled into the exact range, put in
+//! BRIO/Hilbert order and gathered, and the first tetrahedron found.
+
+use super::spatial_sort;
+use crate::geometry::predicates::{collinear, insphere_filtered, orient3d, Point, Sign};
+use crate::{input, Error};
+
+/// Points ready for insertion: checked, scaled into the exact range, in BRIO
+/// order (`ranked[v]` is vertex `v`, input point `input_of[v]`).
+pub(crate) struct Prepared {
+    pub ranked: Vec<Point>,
+    pub input_of: Vec<u32>,
+    pub scale: f64,
+}
+
+/// Check, scale and order the input (shared by both insertion engines). The
+/// order is computed on the input coordinates: quantizing on the bounding box
+/// does not see a power-of-two scale.
+pub(crate) fn prepare(points: &[Point], seed: u64) -> Result<Prepared, Error> {
+    input::check(points, 0)?;
+    if points.is_empty() {
+        return Err(Error::TooFewPoints { distinct: 0 });
+    }
+    let f = input::exact_scale(points, |i| i)?;
+    let order = spatial_sort::brio_order(points, seed);
+    // Vertex v of the mesh is the v-th point inserted.
+    let ranked: Vec<Point> = order.iter().map(|&i| f.apply(&points[i as usize])).collect();
+    Ok(Prepared {
+        ranked,
+        input_of: order,
+        scale: f.factor(),
+    })
+}
+
+/// [`prepare`] on points handed over: they are gathered into insertion order and
+/// the input array freed at once, so the two never outlive this call (the
+/// run's peak is at its end, when the mesh is full). A gather, unlike an
+/// in-place permutation, reads independent addresses the processor overlaps.
+pub(crate) fn prepare_owned(points: Vec<Point>, seed: u64) -> Result<Prepared, Error> {
+    let prep = prepare(&points, seed)?;
+    drop(points);
+    Ok(prep)
+}
+
+/// The first four affinely independent points (in order), positively oriented,
+/// or the error saying why there are none.
+pub(crate) fn independent_four(points: &[Point]) -> Result<[u32; 4], Error> {
+    let p = |i: u32| &points[i as usize];
+    let n = points.len() as u32;
+    let a = 0;
+    let Some(b) = (0..n).find(|&i| p(i) != p(a)) else {
+        return Err(Error::TooFewPoints { distinct: 1 });
+    };
+    let Some(c) = (0..n).find(|&i| !collinear(p(a), p(b), p(i))) else {
+        let k = count_distinct(points);
+        return Err(if k < 4 {
+            Error::TooFewPoints { distinct: k }
+        } else {
+            Error::Collinear
+        });
+    };
+    let Some(d) = (0..n).find(|&i| orient3d(p(a), p(b), p(c), p(i)) != Sign::Zero) else {
+        let k = count_distinct(points);
+        return Err(if k < 4 {
+            Error::TooFewPoints { distinct: k }
+        } else {
+            Error::Coplanar
+        });
+    };
+    Ok(if orient3d(p(a), p(b), p(c), p(d)) == Sign::Positive {
+        [a, b, c, d]
+    } else {
+        [a, b, d, c]
+    })
+}
+
+fn count_distinct(points: &[Point]) -> usize {
+    let mut v: Vec<[u64; 3]> = points.iter().map(|p| p.map(f64::to_bits)).collect();
+    v.sort_unstable();
+    v.dedup();
+    v.len()
+}
+
+/// Whether every point lies on the circumsphere of the tetrahedron `sphere`.
+pub(crate) fn on_sphere(points: &[Point], sphere: [Point; 4]) -> bool {
+    let [a, b, c, d] = &sphere;
+    points.iter().all(|p| insphere_filtered(a, b, c, d, p) == Sign::Zero)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn prepare_orders_every_point_once_and_scales_exactly() {
+        let pts: Vec<Point> = (0..50)
+            .map(|i| [i as f64 * 4.0, (i * i % 7) as f64, -(i as f64)])
+            .collect();
+        let prep = prepare(&pts, 3).unwrap();
+        let mut seen = prep.input_of.clone();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..50).collect::<Vec<u32>>());
+        for (v, &i) in prep.input_of.iter().enumerate() {
+            assert_eq!(prep.ranked[v].map(|x| x / prep.scale), pts[i as usize]);
+            assert!(prep.ranked[v].iter().all(|x| x.abs() < 1.0));
+        }
+    }
+
+    #[test]
+    fn first_tetrahedron_or_the_reason_there_is_none() {
+        let flat = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]];
+        assert_eq!(independent_four(&flat), Err(Error::Coplanar));
+        let few = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+        assert_eq!(independent_four(&few), Err(Error::TooFewPoints { distinct: 3 }));
+        let ok = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]];
+        let f = independent_four(&ok).unwrap();
+        let p = |k: usize| &ok[f[k] as usize];
+        assert_eq!(orient3d(p(0), p(1), p(2), p(3)), Sign::Positive);
+        assert!(on_sphere(&ok, f.map(|v| ok[v as usize])));
+    }
+}

@@ -1,0 +1,54 @@
+//! The one check every input passes, whichever algorithm it goes to.
+
+use crate::geometry::predicates::Point;
+use crate::geometry::scale::ExactScale;
+use crate::Error;
+
+/// The most points a triangulation can have: vertex indices are `u32`, with
+/// [`crate::NONE`] and the engine's ghost vertex reserved, and they are handed to
+/// Python as `int32`.
+pub const MAX_POINTS: usize = i32::MAX as usize - 2;
+
+/// Check `points`, which come after `base` points already accepted (their
+/// indices in errors count from `base`): not too many, every coordinate finite.
+pub(crate) fn check(points: &[Point], base: usize) -> Result<(), Error> {
+    if base + points.len() > MAX_POINTS {
+        return Err(Error::TooManyPoints {
+            count: base + points.len(),
+        });
+    }
+    if let Some(i) = points.iter().position(|p| !p.iter().all(|x| x.is_finite())) {
+        return Err(Error::NonFinite {
+            index: base + i,
+            point: points[i],
+        });
+    }
+    Ok(())
+}
+
+/// The exact scale of checked `points` ([`ExactScale::of`]), or the error naming
+/// the first point out of range; `input_index` maps a position in `points` to the
+/// caller's point index.
+pub(crate) fn exact_scale(points: &[Point], input_index: impl Fn(usize) -> usize) -> Result<ExactScale, Error> {
+    ExactScale::of(points).map_err(|i| Error::DynamicRange {
+        index: input_index(i),
+        point: points[i],
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_the_first_bad_point_counting_from_base() {
+        let p = [[0.0, 0.0, 0.0], [f64::NAN, 0.0, 0.0]];
+        assert!(matches!(check(&p, 10), Err(Error::NonFinite { index: 11, .. })));
+        assert!(check(&p[..1], 0).is_ok());
+        let r = [[1.0, 0.0, 0.0], [1e-60, 0.0, 0.0]];
+        assert!(matches!(
+            exact_scale(&r, |i| i + 5),
+            Err(Error::DynamicRange { index: 6, .. })
+        ));
+    }
+}

@@ -1,0 +1,128 @@
+//! Point location by a visibility walk: the one walk of the library, used by the
+//! fast engine ([`crate::engine`], phase 1 of an insertion), by insertion by
+//! flips, and by point location in a finished triangulation ([`crate::query`]).
+//!
+//! From a start tetrahedron, leave each tetrahedron through a face that has the
+//! point strictly beyond it (its four faces tested at once, exactly), never back
+//! through the face just entered; among such faces take the first in a random
+//! rotation, so that the walk cannot cycle (it terminates with probability one on
+//! any triangulation, Devillers, Pion and Teillaud 2002). It stops in a real
+//! tetrahedron that contains the point (closed), at a ghost tetrahedron (the
+//! engine's closed meshes: the point sees that hull face), or at a hull face with
+//! no neighbour (open meshes: the point is outside).
+
+use crate::geometry::predicates::{orient3d_negative4, Point};
+use crate::mesh::{ghost_slot, TetId, FACE_VERTS, NONE};
+use crate::util::rng::Rng;
+
+/// Where a walk ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum WalkEnd {
+    /// A real tetrahedron that contains the point (closed).
+    Inside(TetId),
+    /// A ghost tetrahedron whose hull face the point sees (closed meshes).
+    Ghost(TetId),
+    /// Tetrahedron `t`'s face `f` is a hull face with the point strictly beyond
+    /// it (open meshes).
+    Outside(TetId, usize),
+    /// The step limit was reached (only on a mesh that is not a triangulation).
+    Lost,
+}
+
+/// Walk from `start` towards `p` over the tetrahedra `tv` and packed neighbour
+/// references `tn` of points `pts`, for at most `limit` steps; returns the end
+/// and the number of tetrahedra visited.
+#[inline(always)]
+pub(crate) fn walk(
+    tv: &[[u32; 4]],
+    tn: &[[u32; 4]],
+    pts: &[Point],
+    start: TetId,
+    p: &Point,
+    rng: &mut Rng,
+    limit: u64,
+) -> (WalkEnd, u64) {
+    let mut t = start;
+    let mut from = NONE;
+    let mut steps = 0;
+    // Two random bits per step, 32 steps per draw.
+    let mut bits = 0u64;
+    loop {
+        steps += 1;
+        let v = tv[t as usize];
+        if ghost_slot(v).is_some() {
+            return (WalkEnd::Ghost(t), steps);
+        }
+        if steps > limit {
+            return (WalkEnd::Lost, steps);
+        }
+        if steps & 31 == 1 {
+            bits = rng.next_u64();
+        }
+        let r = (bits & 3) as u32;
+        bits >>= 2;
+        let nb = tn[t as usize];
+        // All four faces tested at once (one vector lane each); p must be strictly
+        // beyond, and not back through the face we came from.
+        let faces = FACE_VERTS.map(|[a, b, c]| [&pts[v[a] as usize], &pts[v[b] as usize], &pts[v[c] as usize]]);
+        let neg = orient3d_negative4(&faces, p);
+        let mut beyond = 0u32;
+        for f in 0..4 {
+            beyond |= ((neg[f] & (nb[f] >> 2 != from)) as u32) << f;
+        }
+        if beyond == 0 {
+            return (WalkEnd::Inside(t), steps);
+        }
+        let f = (((beyond | beyond << 4) >> r).trailing_zeros() + r) & 3;
+        let next = nb[f as usize];
+        if next == NONE {
+            return (WalkEnd::Outside(t, f as usize), steps);
+        }
+        from = t;
+        t = next >> 2;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::Mesh;
+
+    fn two_tets() -> Mesh {
+        let pts = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [2.0, 2.0, 2.0],
+        ];
+        Mesh::from_tets(pts, &[[0, 1, 2, 3], [1, 2, 3, 4]]).unwrap()
+    }
+
+    #[test]
+    fn walks_inside_and_out_of_an_open_mesh() {
+        let m = two_tets();
+        let mut rng = Rng::new(1);
+        let (end, steps) = walk(&m.tv, &m.tn, &m.points, 0, &[0.9, 0.9, 0.9], &mut rng, u64::MAX);
+        assert_eq!(end, WalkEnd::Inside(1));
+        assert_eq!(steps, 2);
+        // A vertex is in the closed tetrahedron.
+        let (end, _) = walk(&m.tv, &m.tn, &m.points, 1, &[0.0, 0.0, 0.0], &mut rng, u64::MAX);
+        assert_eq!(end, WalkEnd::Inside(0));
+        match walk(&m.tv, &m.tn, &m.points, 0, &[-1.0, 0.2, 0.2], &mut rng, u64::MAX).0 {
+            WalkEnd::Outside(t, f) => assert!(m.nbr(t, f).is_none()),
+            e => panic!("{e:?}"),
+        }
+    }
+
+    #[test]
+    fn stops_at_a_ghost_of_a_closed_mesh() {
+        let mut m = two_tets();
+        m.close_hull();
+        let mut rng = Rng::new(2);
+        match walk(&m.tv, &m.tn, &m.points, 0, &[-1.0, 0.2, 0.2], &mut rng, u64::MAX).0 {
+            WalkEnd::Ghost(g) => assert!(ghost_slot(m.tet(g)).is_some()),
+            e => panic!("{e:?}"),
+        }
+    }
+}

@@ -1,0 +1,119 @@
+//! The result every algorithm hands out, and the one finisher that turns a mesh
+//! into it.
+
+use crate::mesh::{ghost_slot, Mesh, FACE_VERTS, NONE};
+use crate::Stats;
+
+/// A triangulation of a point set, in terms of the caller's point indices.
+#[derive(Clone, Debug)]
+pub struct Triangulation {
+    /// Tetrahedra as indices into the input points, each positively oriented
+    /// ([`crate::geometry::predicates::orient3d`] > 0). Duplicate input points do
+    /// not appear: each is represented by the first input point with the same
+    /// coordinates.
+    pub tets: Vec<[u32; 4]>,
+    /// `neighbors[t][k]`: the tetrahedron across the face opposite vertex `k` of
+    /// tetrahedron `t`, or [`NONE`] on the convex hull.
+    pub neighbors: Vec<[u32; 4]>,
+    /// `vertex_of[i]`: the input index of the vertex that input point `i` is; equal
+    /// to `i` unless point `i` duplicates an earlier one.
+    pub vertex_of: Vec<u32>,
+    /// The paper's counters and timings.
+    pub stats: Stats,
+}
+
+impl Triangulation {
+    /// Hull faces, each oriented outwards (counter-clockwise seen from outside).
+    pub fn hull_faces(&self) -> Vec<[u32; 3]> {
+        let mut out = Vec::new();
+        for (t, nb) in self.neighbors.iter().enumerate() {
+            for (k, &r) in nb.iter().enumerate() {
+                if r == NONE {
+                    let [i, j, l] = FACE_VERTS[k];
+                    let v = self.tets[t];
+                    out.push([v[i], v[l], v[j]]);
+                }
+            }
+        }
+        out
+    }
+
+    /// Input indices of duplicate points and the vertex each was merged into.
+    pub fn duplicates(&self) -> impl Iterator<Item = (u32, u32)> + '_ {
+        self.vertex_of
+            .iter()
+            .enumerate()
+            .filter(|(i, &v)| *i as u32 != v)
+            .map(|(i, &v)| (i as u32, v))
+    }
+
+    /// The finisher every algorithm ends with: the live real tetrahedra of `mesh`
+    /// (dead slots and ghosts dropped) in slot order, their vertices renamed by
+    /// `output_of` (mesh vertex → input index), neighbours renumbered (a face
+    /// against a ghost or nothing becomes [`NONE`]), and the counters NTET, NFAC,
+    /// NBFC and the vertex counts (from `vertex_of`) filled in. Compacts the mesh's
+    /// arrays in place, so that no second copy of the tetrahedra exists.
+    pub(crate) fn from_mesh(mesh: Mesh, output_of: &[u32], vertex_of: Vec<u32>, mut stats: Stats) -> Triangulation {
+        let (mut tv, mut tn) = mesh.into_arrays();
+        let slots = tv.len();
+        // Rank structure: bit t set for every real tetrahedron; its new index is the
+        // number of real tetrahedra before it (1 bit + 1/16 word per slot, instead of
+        // a full index map).
+        let nblocks = slots.div_ceil(64);
+        let mut bits = vec![0u64; nblocks];
+        for (t, v) in tv.iter().enumerate() {
+            if v[0] != NONE && ghost_slot(*v).is_none() {
+                bits[t / 64] |= 1 << (t % 64);
+            }
+        }
+        let mut prefix = vec![0u32; nblocks + 1];
+        for b in 0..nblocks {
+            prefix[b + 1] = prefix[b] + bits[b].count_ones();
+        }
+        let w = prefix[nblocks] as usize;
+        let rank = |u: usize| -> u32 {
+            let (b, o) = (u / 64, u % 64);
+            if (bits[b] >> o) & 1 == 0 {
+                NONE
+            } else {
+                prefix[b] + (bits[b] & ((1u64 << o) - 1)).count_ones()
+            }
+        };
+        // Compact in place: slot t moves to rank(t) <= t.
+        let mut nbfc = 0;
+        for t in 0..slots {
+            let k = rank(t);
+            if k == NONE {
+                continue;
+            }
+            let v = tv[t];
+            let r = tn[t];
+            tv[k as usize] = v.map(|x| output_of[x as usize]);
+            tn[k as usize] = r.map(|x| {
+                let u = if x == NONE { NONE } else { rank((x >> 2) as usize) };
+                if u == NONE {
+                    nbfc += 1;
+                }
+                u
+            });
+        }
+        tv.truncate(w);
+        tn.truncate(w);
+        tv.shrink_to_fit();
+        tn.shrink_to_fit();
+        let n = vertex_of.len();
+        let distinct = vertex_of.iter().enumerate().filter(|&(i, &v)| i as u32 == v).count();
+        stats.n_input = n;
+        stats.n_vertices = distinct;
+        stats.n_duplicates = n - distinct;
+        stats.ntet = w;
+        stats.nbfc = nbfc;
+        stats.nfac = (4 * w + nbfc) / 2;
+        Triangulation {
+            tets: tv,
+            neighbors: tn,
+            vertex_of,
+            stats,
+        }
+    }
+}
