@@ -11,7 +11,10 @@ fi
 VPY="$VENV/bin/python"
 export PATH="$PWD/$VENV/bin:$PATH"   # the maturin backend runs `maturin` from PATH
 "$VPY" -m pip install -q --disable-pip-version-check \
-  "maturin==1.16.0" "numpy==2.4.6" "scipy==1.17.1" "pytest==9.0.3" "meshio==5.3.5"
+  "maturin==1.16.0" "numpy==2.4.6" "scipy==1.17.1" "pytest==9.0.3" "meshio==5.3.5" "ruff==0.17.5"
+# Lint the Python code (python/pyproject.toml [tool.ruff]).
+"$VENV/bin/ruff" check python
+"$VENV/bin/ruff" format --check python
 # Separate target dir: does not wait on the workspace's build lock.
 export CARGO_TARGET_DIR="$PWD/python/target"
 "$VPY" -m pip install -q --disable-pip-version-check --no-build-isolation --force-reinstall --no-deps ./python

@@ -86,7 +86,7 @@ def main(argv=None):
             sp = "" if t_sp is None else f"{t_sp:.3f}"
             print(f"| {n:>9,} | {task:<34} | {t_tf:>9.3f} | {sp:>9} | {ratio:>6} |", flush=True)
 
-        print(f"\n| n | task | tetflip (s) | scipy (s) | scipy/tetflip |\n|---:|---|---:|---:|---:|", flush=True)
+        print("\n| n | task | tetflip (s) | scipy (s) | scipy/tetflip |\n|---:|---|---:|---:|---:|", flush=True)
         t_tf, tri = best(lambda: tetflip.Delaunay(pts), args.repeat)
         t_sp, stri = (None, None) if args.no_scipy else best(lambda: ss.Delaunay(pts), args.repeat)
         row("Delaunay(points)", t_tf, t_sp)

@@ -1,8 +1,9 @@
 //! `tetflip._tetflip`: the native half of the `tetflip` Python package.
 //!
-//! Thin PyO3 wrappers over `tetflip-core` plus the few array kernels that are too
-//! slow in NumPy (point location by walking, the barycentric transform, the vertex
-//! adjacency in CSR form). Every function takes C-contiguous `float64` / `int32`
+//! Bindings only: thin PyO3 wrappers over `tetflip-core`'s front door
+//! (`triangulate` with `Options`, `improve`, `certify`, `Delaunay`) and its
+//! `query` module (point location, barycentric transforms, vertex adjacency,
+//! orientations). Every function takes C-contiguous `float64` / `int32`
 //! arrays (the Python layer converts, without copying when the input already is
 //! so), releases the GIL for the heavy part and returns new NumPy arrays that own
 //! the Rust buffers (no copy on the way out). Errors are Python exceptions: the
@@ -18,9 +19,8 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use tetflip_core::mesh::NONE;
-use tetflip_core::predicates::{orient3d, Sign};
-use tetflip_core::{Algorithm, Criterion, Point, Triangulation};
+use tetflip_core::query;
+use tetflip_core::{Algorithm, Criterion, Options, Point, Ties, Triangulation, Value};
 
 create_exception!(
     tetflip,
@@ -30,18 +30,21 @@ create_exception!(
      or out of the exact range)."
 );
 
-/// The one place that maps the user-facing algorithm names to core algorithms.
-fn parse_algorithm(name: &str) -> PyResult<Algorithm> {
-    match name {
-        // BRIO/Hilbert order, walking location, Bowyer–Watson insertion (exact).
-        "fast" => Ok(Algorithm::Fast),
-        "trsph1" => Ok(Algorithm::Trsph1),
-        "trsph2" => Ok(Algorithm::Trsph2),
-        "trsph3" => Ok(Algorithm::Trsph3),
-        _ => Err(PyValueError::new_err(format!(
-            "unknown algorithm {name:?}; use 'fast', 'trsph1', 'trsph2' or 'trsph3'"
-        ))),
-    }
+/// The options from the user-facing names (the core's `Algorithm::name`,
+/// `Ties::name`), checked here so that a bad name is a `ValueError`.
+fn parse_options(algorithm: &str, criterion: &str, ties: &str, seed: Option<u64>) -> PyResult<Options> {
+    let algorithm = Algorithm::from_name(algorithm).ok_or_else(|| {
+        let names: Vec<&str> = Algorithm::ALL.iter().map(|a| a.name()).collect();
+        PyValueError::new_err(format!("unknown algorithm {algorithm:?}; use one of {names:?}"))
+    })?;
+    let ties = Ties::from_name(ties)
+        .ok_or_else(|| PyValueError::new_err(format!("unknown ties {ties:?}; use 'auto', 'strict' or 'pull'")))?;
+    Ok(Options {
+        algorithm,
+        criterion: parse_criterion(criterion)?,
+        ties,
+        seed: seed.unwrap_or(Options::default().seed),
+    })
 }
 
 fn parse_criterion(name: &str) -> PyResult<Criterion> {
@@ -130,26 +133,22 @@ fn quads_to_numpy<'py>(py: Python<'py>, v: Vec<[u32; 4]>) -> Bound<'py, PyArray2
     Array2::from_shape_vec((m, 4), flat).expect("shape").into_pyarray(py)
 }
 
+/// Set every entry of a core field list on a dict.
+fn set_fields(d: &Bound<'_, PyDict>, fields: &[tetflip_core::Field]) -> PyResult<()> {
+    for &(k, v) in fields {
+        match v {
+            Value::Str(s) => d.set_item(k, s)?,
+            Value::Int(i) => d.set_item(k, i)?,
+            Value::Float(x) => d.set_item(k, x)?,
+            Value::Bool(b) => d.set_item(k, b)?,
+        }
+    }
+    Ok(())
+}
+
 fn stats_dict<'py>(py: Python<'py>, tri: &Triangulation) -> PyResult<Bound<'py, PyDict>> {
-    let s = &tri.stats;
     let d = PyDict::new(py);
-    d.set_item("algorithm", s.algorithm)?;
-    d.set_item("n_input", s.n_input)?;
-    d.set_item("n_vertices", s.n_vertices)?;
-    d.set_item("n_duplicates", s.n_duplicates)?;
-    d.set_item("ntet", s.ntet)?;
-    d.set_item("nfac", s.nfac)?;
-    d.set_item("nbfc", s.nbfc)?;
-    d.set_item("lop", s.lop)?;
-    d.set_item("ltp", s.ltp)?;
-    d.set_item("ntf", s.ntf)?;
-    d.set_item("flips23", s.flips23)?;
-    d.set_item("flips32", s.flips32)?;
-    d.set_item("flips22", s.flips22)?;
-    d.set_item("flips44", s.flips44)?;
-    d.set_item("nsweep", s.nsweep)?;
-    d.set_item("tinit", s.tinit)?;
-    d.set_item("tim", s.tim)?;
+    set_fields(&d, &tri.stats.fields())?;
     Ok(d)
 }
 
@@ -183,26 +182,24 @@ fn tri_to_python<'py>(py: Python<'py>, tri: Triangulation) -> PyResult<TriTuple<
     ))
 }
 
-/// triangulate(points, algorithm, criterion) -> (simplices, neighbors, vertex_of, stats)
+/// triangulate(points, algorithm, criterion, ties="auto", seed=None)
+///     -> (simplices, neighbors, vertex_of, stats)
 ///
 /// Triangulate an (n, 3) float64 array. The GIL is released meanwhile.
 #[pyfunction]
+#[pyo3(signature = (points, algorithm, criterion, ties="auto", seed=None))]
 fn triangulate<'py>(
     py: Python<'py>,
     points: PyReadonlyArray2<'py, f64>,
     algorithm: &str,
     criterion: &str,
+    ties: &str,
+    seed: Option<u64>,
 ) -> PyResult<TriTuple<'py>> {
-    let a = parse_algorithm(algorithm)?;
-    let c = parse_criterion(criterion)?;
+    let opts = parse_options(algorithm, criterion, ties, seed)?;
     let pts = points_of(&points)?;
     let pts: &[Point] = &pts;
-    let res = py.detach(|| {
-        guarded(|| match tetflip_core::triangulate_with(pts, a, c) {
-            Ok(t) => Ok(Ok(t)),
-            Err(e) => Ok(Err(e.to_string())),
-        })
-    })?;
+    let res = py.detach(|| guarded(|| Ok(tetflip_core::triangulate(pts, &opts).map_err(|e| e.to_string()))))?;
     match res {
         Ok(tri) => tri_to_python(py, tri),
         Err(msg) => Err(TriangulationError::new_err(msg)),
@@ -214,18 +211,18 @@ fn triangulate<'py>(
 /// (`Delaunay(..., incremental=True).add_points`).
 #[pyclass(module = "tetflip._tetflip")]
 struct Incremental {
-    inner: tetflip_core::engine::Delaunay,
+    inner: tetflip_core::Delaunay,
 }
 
 #[pymethods]
 impl Incremental {
     #[new]
-    fn new(py: Python<'_>, points: PyReadonlyArray2<'_, f64>) -> PyResult<Self> {
+    #[pyo3(signature = (points, ties="auto", seed=None))]
+    fn new(py: Python<'_>, points: PyReadonlyArray2<'_, f64>, ties: &str, seed: Option<u64>) -> PyResult<Self> {
+        let opts = parse_options("fast", "sphere", ties, seed)?;
         let pts = points_of(&points)?;
         let pts: &[Point] = &pts;
-        let opts = tetflip_core::engine::Options::default();
-        let res =
-            py.detach(|| guarded(|| Ok(tetflip_core::engine::Delaunay::new(pts, opts).map_err(|e| e.to_string()))))?;
+        let res = py.detach(|| guarded(|| Ok(tetflip_core::Delaunay::new(pts, &opts).map_err(|e| e.to_string()))))?;
         match res {
             Ok(inner) => Ok(Incremental { inner }),
             Err(msg) => Err(TriangulationError::new_err(msg)),
@@ -237,8 +234,7 @@ impl Incremental {
         let pts = points_of(&points)?;
         let pts: &[Point] = &pts;
         let inner = &mut self.inner;
-        let opts = tetflip_core::engine::Options::default();
-        let res = py.detach(|| guarded(|| Ok(inner.insert(pts, opts).map_err(|e| e.to_string()))))?;
+        let res = py.detach(|| guarded(|| Ok(inner.insert(pts).map_err(|e| e.to_string()))))?;
         res.map_err(TriangulationError::new_err)
     }
 
@@ -264,7 +260,7 @@ fn improve<'py>(
     let pts: &[Point] = &pts;
     let tets = tets_of(&simplices, pts.len(), "simplices")?;
     let res = py.detach(|| {
-        guarded(|| match tetflip_core::trsph::improve(pts, &tets, c) {
+        guarded(|| match tetflip_core::improve(pts, &tets, c) {
             Ok(t) => Ok(Ok(t)),
             Err(e) => Ok(Err(e.to_string())),
         })
@@ -287,21 +283,8 @@ fn certify<'py>(
     let tets = tets_of(&simplices, pts.len(), "simplices")?;
     let cert = py.detach(|| guarded(|| Ok(tetflip_core::certificate::certify(pts, &tets))))?;
     let d = PyDict::new(py);
-    d.set_item("valid", cert.valid)?;
+    set_fields(&d, &cert.fields())?;
     d.set_item("errors", cert.errors.clone())?;
-    d.set_item("n_points", cert.n_points)?;
-    d.set_item("n_vertices", cert.n_vertices)?;
-    d.set_item("ntet", cert.ntet)?;
-    d.set_item("nfac", cert.nfac)?;
-    d.set_item("nbfc", cert.nbfc)?;
-    d.set_item("n_interior_faces", cert.n_interior_faces)?;
-    d.set_item("non_locally_optimal", cert.non_locally_optimal)?;
-    d.set_item("delaunay", cert.delaunay)?;
-    d.set_item("pseudo_locally_optimal", cert.pseudo_locally_optimal)?;
-    d.set_item(
-        "transformable_non_locally_optimal",
-        cert.transformable_non_locally_optimal,
-    )?;
     let nl: Vec<(u32, u32, u32, u32, u32, bool)> = cert
         .nlont
         .iter()
@@ -323,76 +306,12 @@ fn solid_angles<'py>(
     let tets = tets_of(&simplices, pts.len(), "simplices")?;
     let out: Vec<f64> = py.detach(|| {
         tets.iter()
-            .flat_map(|t| tetflip_core::solid_angle::solid_angles(t.map(|v| &pts[v as usize])))
+            .flat_map(|t| tetflip_core::geometry::solid_angle::solid_angles(t.map(|v| &pts[v as usize])))
             .collect()
     });
     Ok(Array2::from_shape_vec((tets.len(), 4), out)
         .expect("shape")
         .into_pyarray(py))
-}
-
-// ---------------------------------------------------------------------------
-// Barycentric transform
-// ---------------------------------------------------------------------------
-
-/// The affine map to barycentric coordinates of tetrahedron `p`: `Tinv` (3 × 3, row
-/// major) with `c[0..3] = Tinv · (x − p[3])`, `c[3] = 1 − Σ c`, where `T` has columns
-/// `p[j] − p[3]`. `None` when `T` is singular or too ill-conditioned (estimated
-/// reciprocal condition number in the 1-norm below machine epsilon).
-fn inverse_transform(p: [&Point; 4]) -> Option<[[f64; 3]; 3]> {
-    let r = p[3];
-    // t[i][j] = p[j][i] - r[i]
-    let mut t = [[0.0; 3]; 3];
-    for i in 0..3 {
-        for j in 0..3 {
-            t[i][j] = p[j][i] - r[i];
-        }
-    }
-    let c00 = t[1][1] * t[2][2] - t[1][2] * t[2][1];
-    let c01 = t[1][2] * t[2][0] - t[1][0] * t[2][2];
-    let c02 = t[1][0] * t[2][1] - t[1][1] * t[2][0];
-    let det = t[0][0] * c00 + t[0][1] * c01 + t[0][2] * c02;
-    if det == 0.0 || !det.is_finite() {
-        return None;
-    }
-    let inv_det = 1.0 / det;
-    let inv = [
-        [
-            c00 * inv_det,
-            (t[0][2] * t[2][1] - t[0][1] * t[2][2]) * inv_det,
-            (t[0][1] * t[1][2] - t[0][2] * t[1][1]) * inv_det,
-        ],
-        [
-            c01 * inv_det,
-            (t[0][0] * t[2][2] - t[0][2] * t[2][0]) * inv_det,
-            (t[0][2] * t[1][0] - t[0][0] * t[1][2]) * inv_det,
-        ],
-        [
-            c02 * inv_det,
-            (t[0][1] * t[2][0] - t[0][0] * t[2][1]) * inv_det,
-            (t[0][0] * t[1][1] - t[0][1] * t[1][0]) * inv_det,
-        ],
-    ];
-    let norm1 = |m: &[[f64; 3]; 3]| {
-        (0..3)
-            .map(|j| (0..3).map(|i| m[i][j].abs()).sum::<f64>())
-            .fold(0.0, f64::max)
-    };
-    let rcond = 1.0 / (norm1(&t) * norm1(&inv));
-    // NaN (0 · ∞) counts as singular too.
-    if rcond.is_nan() || rcond < f64::EPSILON {
-        return None;
-    }
-    Some(inv)
-}
-
-#[inline]
-fn barycentric(inv: &[[f64; 3]; 3], r: &Point, x: &Point) -> [f64; 4] {
-    let d = [x[0] - r[0], x[1] - r[1], x[2] - r[2]];
-    let c0 = inv[0][0] * d[0] + inv[0][1] * d[1] + inv[0][2] * d[2];
-    let c1 = inv[1][0] * d[0] + inv[1][1] * d[1] + inv[1][2] * d[2];
-    let c2 = inv[2][0] * d[0] + inv[2][1] * d[1] + inv[2][2] * d[2];
-    [c0, c1, c2, 1.0 - c0 - c1 - c2]
 }
 
 /// transform(points, simplices) -> (m, 4, 3) float64, scipy's `Delaunay.transform`
@@ -411,7 +330,7 @@ fn transform<'py>(
         let mut out = Vec::with_capacity(tets.len() * 12);
         for t in &tets {
             let p = t.map(|v| &pts[v as usize]);
-            match inverse_transform(p) {
+            match query::barycentric_transform(p) {
                 Some(inv) => {
                     for row in inv {
                         out.extend_from_slice(&row);
@@ -428,10 +347,6 @@ fn transform<'py>(
         .into_pyarray(py))
 }
 
-// ---------------------------------------------------------------------------
-// Vertex adjacency
-// ---------------------------------------------------------------------------
-
 /// vertex_neighbor_vertices(n, simplices) -> (indptr, indices): the vertices joined
 /// to vertex `i` by an edge are `indices[indptr[i]:indptr[i+1]]`, in increasing order.
 #[pyfunction]
@@ -441,199 +356,25 @@ fn vertex_neighbor_vertices<'py>(
     simplices: PyReadonlyArray2<'py, i32>,
 ) -> PyResult<Csr<'py>> {
     let tets = tets_of(&simplices, n, "simplices")?;
-    let (indptr, indices) = py.detach(|| {
-        let mut count = vec![0usize; n + 1];
-        for t in &tets {
-            for &v in t {
-                count[v as usize + 1] += 3;
-            }
-        }
-        for i in 0..n {
-            count[i + 1] += count[i];
-        }
-        let mut fill = count.clone();
-        let mut raw = vec![0u32; count[n]];
-        for t in &tets {
-            for a in 0..4 {
-                for b in 0..4 {
-                    if a != b {
-                        let v = t[a] as usize;
-                        raw[fill[v]] = t[b];
-                        fill[v] += 1;
-                    }
-                }
-            }
-        }
-        let mut indptr = Vec::with_capacity(n + 1);
-        let mut indices: Vec<i32> = Vec::with_capacity(raw.len() / 4 + 8);
-        indptr.push(0i32);
-        for v in 0..n {
-            let row = &mut raw[count[v]..count[v + 1]];
-            row.sort_unstable();
-            let mut last = u32::MAX;
-            for &w in row.iter() {
-                if w != last {
-                    indices.push(w as i32);
-                    last = w;
-                }
-            }
-            indptr.push(indices.len() as i32);
-        }
-        (indptr, indices)
-    });
+    let (indptr, indices) = py
+        .detach(|| query::vertex_neighbors(n, &tets))
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let as_i32 = |v: Vec<u32>| -> Vec<i32> { v.into_iter().map(|x| x as i32).collect() };
     Ok((
-        Array1::from_vec(indptr).into_pyarray(py),
-        Array1::from_vec(indices).into_pyarray(py),
+        Array1::from_vec(as_i32(indptr)).into_pyarray(py),
+        Array1::from_vec(as_i32(indices)).into_pyarray(py),
     ))
 }
 
-// ---------------------------------------------------------------------------
-// Point location
-// ---------------------------------------------------------------------------
-
-/// Point location in a tetrahedral mesh: a bucket grid of vertices for a start
-/// tetrahedron near each query, then a visibility walk with exact orientation
-/// tests (randomized face order, so it terminates on any triangulation with
-/// probability one), with a brute-force scan as the last resort.
+/// Locator(points, simplices, neighbors): the core's point location
+/// (`tetflip_core::query::Locator`).
 #[pyclass(module = "tetflip._tetflip", frozen)]
 struct Locator {
-    points: Vec<Point>,
-    tets: Vec<[u32; 4]>,
-    nbrs: Vec<[u32; 4]>,
-    lo: Point,
-    inv_cell: [f64; 3],
-    res: [usize; 3],
-    grid: Vec<u32>,
-}
-
-struct Rng(u64);
-impl Rng {
-    #[inline]
-    fn next(&mut self) -> u64 {
-        // xorshift64*
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-}
-
-enum Found {
-    In(u32),
-    /// Outside the hull, leaving through a hull face of this tetrahedron.
-    Out(u32),
-    Lost,
-}
-
-impl Locator {
-    fn cell_of(&self, q: &Point) -> usize {
-        let mut idx = [0usize; 3];
-        for k in 0..3 {
-            let f = (q[k] - self.lo[k]) * self.inv_cell[k];
-            idx[k] = if f.is_nan() || f < 0.0 {
-                0
-            } else {
-                (f as usize).min(self.res[k] - 1)
-            };
-        }
-        (idx[2] * self.res[1] + idx[1]) * self.res[0] + idx[0]
-    }
-
-    #[inline]
-    fn side(&self, t: u32, k: usize, q: &Point) -> Sign {
-        let v = self.tets[t as usize];
-        let mut p = v.map(|i| &self.points[i as usize]);
-        p[k] = q;
-        orient3d(p[0], p[1], p[2], p[3])
-    }
-
-    fn walk(&self, q: &Point, start: u32, rng: &mut Rng) -> Found {
-        let limit = 2000 + 4 * self.tets.len().min(250_000);
-        let mut t = start;
-        for _ in 0..limit {
-            let off = (rng.next() >> 62) as usize;
-            let mut next = None;
-            for j in 0..4 {
-                let k = (j + off) & 3;
-                if self.side(t, k, q) == Sign::Negative {
-                    next = Some(k);
-                    break;
-                }
-            }
-            match next {
-                None => return Found::In(t),
-                Some(k) => {
-                    let n = self.nbrs[t as usize][k];
-                    if n == NONE {
-                        return Found::Out(t);
-                    }
-                    t = n;
-                }
-            }
-        }
-        Found::Lost
-    }
-
-    fn brute(&self, q: &Point) -> Option<u32> {
-        (0..self.tets.len() as u32).find(|&t| (0..4).all(|k| self.side(t, k, q) != Sign::Negative))
-    }
-
-    fn bary(&self, t: u32, q: &Point) -> [f64; 4] {
-        let p = self.tets[t as usize].map(|i| &self.points[i as usize]);
-        match inverse_transform(p) {
-            Some(inv) => barycentric(&inv, p[3], q),
-            None => [f64::NAN; 4],
-        }
-    }
-
-    /// The simplex containing `q` (exactly), else one within `tol` in barycentric
-    /// coordinates of the hull tetrahedron the walk left by, else NONE.
-    fn locate(&self, q: &Point, tol: f64, bruteforce: bool, rng: &mut Rng) -> u32 {
-        if !q.iter().all(|x| x.is_finite()) || self.tets.is_empty() {
-            return NONE;
-        }
-        let found = if bruteforce {
-            Found::Lost
-        } else {
-            self.walk(q, self.grid[self.cell_of(q)], rng)
-        };
-        match found {
-            Found::In(t) => t,
-            Found::Out(t) => {
-                let c = self.bary(t, q);
-                if tol > 0.0 && c.iter().all(|&x| x >= -tol && x <= 1.0 + tol) {
-                    t
-                } else {
-                    NONE
-                }
-            }
-            Found::Lost => match self.brute(q) {
-                Some(t) => t,
-                None if tol > 0.0 => {
-                    // The tetrahedron with the largest smallest barycentric coordinate.
-                    let mut best = (f64::NEG_INFINITY, NONE);
-                    for t in 0..self.tets.len() as u32 {
-                        let c = self.bary(t, q);
-                        let m = c.iter().cloned().fold(f64::INFINITY, f64::min);
-                        if m > best.0 {
-                            best = (m, t);
-                        }
-                    }
-                    if best.0 >= -tol {
-                        best.1
-                    } else {
-                        NONE
-                    }
-                }
-                None => NONE,
-            },
-        }
-    }
+    inner: query::Locator,
 }
 
 #[pymethods]
 impl Locator {
-    /// Locator(points, simplices, neighbors)
     #[new]
     fn new(
         py: Python<'_>,
@@ -650,21 +391,16 @@ impl Locator {
                 tets.len()
             )));
         }
-        let nv = neighbors.as_array();
-        let mut nbrs = Vec::with_capacity(tets.len());
-        for (i, r) in nv.rows().into_iter().enumerate() {
-            let mut t = [NONE; 4];
-            for k in 0..4 {
-                let x = r[k];
-                if x >= 0 && (x as usize) < tets.len() {
-                    t[k] = x as u32;
-                } else if x != -1 {
-                    return Err(PyValueError::new_err(format!("neighbors[{i}] names tetrahedron {x}")));
-                }
-            }
-            nbrs.push(t);
-        }
-        Ok(py.detach(move || Locator::build(pts, tets, nbrs)))
+        let nbrs: Vec<[u32; 4]> = neighbors
+            .as_array()
+            .rows()
+            .into_iter()
+            .map(|r| [r[0] as u32, r[1] as u32, r[2] as u32, r[3] as u32])
+            .collect();
+        let inner = py
+            .detach(|| guarded(|| Ok(query::Locator::new(&pts, &tets, &nbrs))))?
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(Locator { inner })
     }
 
     /// find(xi, tol, bruteforce, want_bary) -> (simplex (k,), barycentric (k, 4) or None)
@@ -679,24 +415,17 @@ impl Locator {
     ) -> PyResult<Located<'py>> {
         let q = points_of(&xi)?;
         let q: &[Point] = &q;
+        let loc = &self.inner;
         let (s, b) = py.detach(|| {
             guarded(|| {
-                let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+                let mut rng = tetflip_core::Rng::new(0x9E37_79B9_7F4A_7C15);
                 let mut s = Vec::with_capacity(q.len());
-                let mut b = if want_bary {
-                    Vec::with_capacity(q.len() * 4)
-                } else {
-                    Vec::new()
-                };
+                let mut b = Vec::with_capacity(if want_bary { q.len() * 4 } else { 0 });
                 for x in q {
-                    let t = self.locate(x, tol, bruteforce, &mut rng);
-                    s.push(if t == NONE { -1 } else { t as i32 });
+                    let t = loc.locate_with(x, tol, bruteforce, &mut rng);
+                    s.push(t.map_or(-1, |t| t as i32));
                     if want_bary {
-                        if t == NONE {
-                            b.extend_from_slice(&[f64::NAN; 4]);
-                        } else {
-                            b.extend_from_slice(&self.bary(t, x));
-                        }
+                        b.extend_from_slice(&t.map_or([f64::NAN; 4], |t| loc.barycentric(t, x)));
                     }
                 }
                 Ok((s, b))
@@ -712,94 +441,8 @@ impl Locator {
     }
 }
 
-impl Locator {
-    fn build(points: Vec<Point>, tets: Vec<[u32; 4]>, nbrs: Vec<[u32; 4]>) -> Locator {
-        let mut lo = [f64::INFINITY; 3];
-        let mut hi = [f64::NEG_INFINITY; 3];
-        let mut owner = vec![NONE; points.len()];
-        for (t, v) in tets.iter().enumerate() {
-            for &i in v {
-                owner[i as usize] = t as u32;
-            }
-        }
-        let mut nv = 0usize;
-        for (i, p) in points.iter().enumerate() {
-            if owner[i] == NONE {
-                continue;
-            }
-            nv += 1;
-            for k in 0..3 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
-        }
-        if nv == 0 {
-            return Locator {
-                points,
-                tets,
-                nbrs,
-                lo: [0.0; 3],
-                inv_cell: [0.0; 3],
-                res: [1, 1, 1],
-                grid: vec![NONE],
-            };
-        }
-        // About two vertices per cell, at most 2^24 cells, cells roughly cubic.
-        let ext: Vec<f64> = (0..3).map(|k| (hi[k] - lo[k]).max(0.0)).collect();
-        let maxext = ext.iter().cloned().fold(0.0, f64::max);
-        let target = ((nv / 2).max(1) as f64).min((1u64 << 24) as f64);
-        let mut res = [1usize; 3];
-        let mut inv_cell = [0.0; 3];
-        if maxext > 0.0 {
-            let vol: f64 = ext.iter().map(|&e| e.max(maxext * 1e-3)).product();
-            let h = (vol / target).cbrt();
-            for k in 0..3 {
-                res[k] = ((ext[k] / h).ceil() as usize).clamp(1, 1024);
-                inv_cell[k] = if ext[k] > 0.0 { res[k] as f64 / ext[k] } else { 0.0 };
-            }
-        }
-        let mut loc = Locator {
-            points,
-            tets,
-            nbrs,
-            lo,
-            inv_cell,
-            res,
-            grid: Vec::new(),
-        };
-        let ncell = res[0] * res[1] * res[2];
-        let mut grid = vec![NONE; ncell];
-        for (i, p) in loc.points.iter().enumerate() {
-            if owner[i] != NONE {
-                let c = loc.cell_of(p);
-                if grid[c] == NONE {
-                    grid[c] = owner[i];
-                }
-            }
-        }
-        // Empty cells take the nearest non-empty cell along the storage order.
-        let mut last = NONE;
-        for g in grid.iter_mut() {
-            if *g == NONE {
-                *g = last;
-            } else {
-                last = *g;
-            }
-        }
-        let mut last = NONE;
-        for g in grid.iter_mut().rev() {
-            if *g == NONE {
-                *g = last;
-            } else {
-                last = *g;
-            }
-        }
-        loc.grid = grid;
-        loc
-    }
-}
-
-/// Exact orientation of each tetrahedron: +1, 0 or −1 (`det[b−a, c−a, d−a]`).
+/// Exact orientation of each tetrahedron: +1, 0 or −1 (`det[b−a, c−a, d−a]`), on the
+/// points scaled into the exact range.
 #[pyfunction]
 fn orientations<'py>(
     py: Python<'py>,
@@ -809,14 +452,12 @@ fn orientations<'py>(
     let pts = points_of(&points)?;
     let pts: &[Point] = &pts;
     let tets = tets_of(&simplices, pts.len(), "simplices")?;
-    let out: Vec<i8> = py.detach(|| {
-        tets.iter()
-            .map(|t| {
-                let p = t.map(|v| &pts[v as usize]);
-                orient3d(p[0], p[1], p[2], p[3]).as_i32() as i8
-            })
-            .collect()
-    });
+    let out: Vec<i8> = py
+        .detach(|| query::orientations(pts, &tets))
+        .map_err(|e| TriangulationError::new_err(e.to_string()))?
+        .into_iter()
+        .map(|s| s.as_i32() as i8)
+        .collect();
     Ok(Array1::from_vec(out).into_pyarray(py))
 }
 

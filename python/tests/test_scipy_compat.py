@@ -5,8 +5,9 @@ import pytest
 
 scipy_spatial = pytest.importorskip("scipy.spatial")
 
-import tetflip
-from conftest import vertex_set_index
+from conftest import vertex_set_index  # noqa: E402
+
+import tetflip  # noqa: E402
 
 
 def both(points):
@@ -55,9 +56,9 @@ def test_neighbors_agree(general_points):
     for i, simp in enumerate(t.simplices):
         j = t_to_s[i]
         for k, v in enumerate(simp):
-            l = int(np.nonzero(s.simplices[j] == v)[0][0])
+            kk = int(np.nonzero(s.simplices[j] == v)[0][0])
             mine = t.neighbors[i, k]
-            theirs = s.neighbors[j, l]
+            theirs = s.neighbors[j, kk]
             assert (mine == -1) == (theirs == -1)
             if mine != -1:
                 assert t_to_s[mine] == theirs
@@ -223,7 +224,10 @@ def test_add_points_is_incremental_and_matches_a_fresh_triangulation():
     tri.add_points(c)  # partly outside the current hull
     allp = np.concatenate([a, b, c])
     fresh = tetflip.Delaunay(allp)
-    as_sets = lambda s: sorted(map(tuple, np.sort(s, axis=1)))
+
+    def as_sets(s):
+        return sorted(map(tuple, np.sort(s, axis=1)))
+
     assert as_sets(tri.simplices) == as_sets(fresh.simplices)
     assert tri.npoints == 600 and tetflip.certify(allp, tri.simplices).delaunay
     # A bad batch raises and leaves the triangulation as it was.

@@ -104,7 +104,7 @@ def test_write_vtu(tmp_path):
 
 
 def _rows(path):
-    lines = [l.split() for l in open(path) if l.strip() and not l.startswith("#")]
+    lines = [row.split() for row in open(path) if row.strip() and not row.startswith("#")]
     return lines[0], np.array(lines[1:], float)
 
 

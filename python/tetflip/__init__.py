@@ -9,6 +9,7 @@ Orientation convention: every tetrahedron ``(a, b, c, d)`` in ``simplices`` is
 positively oriented, ``det[b - a, c - a, d - a] > 0`` (VTK's convention).
 """
 
+from . import interpolate
 from ._delaunay import (
     Certificate,
     Delaunay,
@@ -19,7 +20,6 @@ from ._delaunay import (
     certify,
     triangulate,
 )
-from . import interpolate
 from ._tetflip import __version__
 
 __all__ = [

@@ -22,7 +22,8 @@ __all__ = [
     "TriangulationError",
 ]
 
-ALGORITHMS = ("fast", "trsph1", "trsph2", "trsph3")
+ALGORITHMS = ("fast", "trsph1", "trsph2", "trsph3", "fast-flips")
+TIES = ("auto", "strict", "pull")
 CRITERIA = ("sphere", "solid-angle")
 
 #: Default tolerance of :meth:`Delaunay.find_simplex`, in barycentric coordinates
@@ -50,8 +51,10 @@ def _as_points(points: Any, name: str = "points") -> np.ndarray:
         arr = np.asarray(points)
     except ValueError as e:  # ragged nested sequences
         raise ValueError(f"{name} must be an array of shape (n, 3): {e}") from None
-    if arr.dtype == object or np.iscomplexobj(arr) or not (
-        np.issubdtype(arr.dtype, np.number) or arr.dtype == np.bool_
+    if (
+        arr.dtype == object
+        or np.iscomplexobj(arr)
+        or not (np.issubdtype(arr.dtype, np.number) or arr.dtype == np.bool_)
     ):
         raise ValueError(f"{name} must be a real numeric array of shape (n, 3), got dtype {arr.dtype}")
     if arr.ndim != 2 or arr.shape[1] != 3:
@@ -313,6 +316,8 @@ class Delaunay:
 
     _algorithm = "fast"
     _criterion = "sphere"
+    _ties = "auto"
+    _seed: Optional[int] = None
 
     def __init__(
         self,
@@ -320,7 +325,16 @@ class Delaunay:
         furthest_site: bool = False,
         incremental: bool = False,
         qhull_options: Optional[str] = None,
+        *,
+        ties: Optional[str] = None,
+        seed: Optional[int] = None,
     ) -> None:
+        if ties is not None:
+            if ties not in TIES:
+                raise ValueError(f"unknown ties {ties!r}; use one of {TIES}")
+            self._ties = ties
+        if seed is not None:
+            self._seed = int(seed)
         if furthest_site:
             raise NotImplementedError("furthest-site Delaunay triangulations are not supported by tetflip")
         self._incremental = bool(incremental)
@@ -346,10 +360,10 @@ class Delaunay:
         self._inc: Any = None
         if self._incremental and self._algorithm == "fast" and self._criterion == "sphere":
             # Keep the engine: add_points then inserts into the existing triangulation.
-            self._inc = _tetflip.Incremental(self._points)
+            self._inc = _tetflip.Incremental(self._points, self._ties, self._seed)
             s, n, v, st = self._inc.result()
         else:
-            s, n, v, st = _tetflip.triangulate(self._points, self._algorithm, self._criterion)
+            s, n, v, st = _tetflip.triangulate(self._points, self._algorithm, self._criterion, self._ties, self._seed)
         self._install(s, n, v, st)
 
     def _install(self, simplices: np.ndarray, neighbors: np.ndarray, vertex_of: np.ndarray, stats: dict) -> None:
@@ -637,9 +651,9 @@ class Delaunay:
             self._inc.insert(np.ascontiguousarray(new))
             s, n, v, st = self._inc.result()
         else:
-            s, n, v, st = _tetflip.triangulate(allp, self._algorithm, self._criterion)
+            s, n, v, st = _tetflip.triangulate(allp, self._algorithm, self._criterion, self._ties, self._seed)
             if self._inc is not None:
-                self._inc = _tetflip.Incremental(allp)
+                self._inc = _tetflip.Incremental(allp, self._ties, self._seed)
         self._points = allp
         self._install(s, n, v, st)
 
@@ -679,14 +693,22 @@ class Triangulation(Delaunay):
     them, and :meth:`find_simplex` still works (its walk is randomized).
     """
 
-    def __init__(self, points: Any, algorithm: str = "fast", criterion: str = "sphere") -> None:
+    def __init__(
+        self,
+        points: Any,
+        algorithm: str = "fast",
+        criterion: str = "sphere",
+        *,
+        ties: str = "auto",
+        seed: Optional[int] = None,
+    ) -> None:
         if algorithm not in ALGORITHMS:
             raise ValueError(f"unknown algorithm {algorithm!r}; use one of {ALGORITHMS}")
         if criterion not in CRITERIA:
             raise ValueError(f"unknown criterion {criterion!r}; use one of {CRITERIA}")
         self._algorithm = algorithm
         self._criterion = criterion
-        super().__init__(points)
+        super().__init__(points, ties=ties, seed=seed)
 
     @property
     def algorithm(self) -> str:
@@ -818,23 +840,40 @@ class Triangulation(Delaunay):
         return pyvista.UnstructuredGrid({pyvista.CellType.TETRA: np.asarray(self._simplices)}, self._points)
 
 
-def triangulate(points: Any, algorithm: str = "fast", criterion: str = "sphere") -> Triangulation:
+def triangulate(
+    points: Any,
+    algorithm: str = "fast",
+    criterion: str = "sphere",
+    *,
+    ties: str = "auto",
+    seed: Optional[int] = None,
+) -> Triangulation:
     """Triangulate a 3-D point set with one of the paper's algorithms.
 
     Parameters
     ----------
     points : array_like, shape (n, 3)
         The points. Duplicates are merged into their first occurrence.
-    algorithm : {"fast", "trsph1", "trsph2", "trsph3"}, optional
-        ``"trsph1"``: sorted insertion outside the hull with flips after each point;
-        ``"trsph2"``/``"trsph3"``: initial triangulation first, then all its interior
-        faces flipped (newest/oldest first). ``"fast"``: the fastest engine available
-        (currently TRSPH1). TRSPH1 always ends Delaunay (Joe's theorem); TRSPH2 and
-        TRSPH3 end pseudo-locally optimal, which is Delaunay unless NLONT
+    algorithm : {"fast", "trsph1", "trsph2", "trsph3", "fast-flips"}, optional
+        ``"fast"`` (the default): BRIO/Hilbert order, walking point location and
+        Bowyer-Watson insertion, exact. ``"trsph1"``: sorted insertion outside the
+        hull with flips after each point; ``"trsph2"``/``"trsph3"``: initial
+        triangulation first, then all its interior faces flipped (newest/oldest
+        first). ``"fast-flips"``: the fast engine's order with insertion by flips.
+        TRSPH1 always ends Delaunay (Joe's theorem); TRSPH2 and TRSPH3 end
+        pseudo-locally optimal, which is Delaunay unless NLONT
         configurations remain -- :meth:`Triangulation.verify` tells.
     criterion : {"sphere", "solid-angle"}, optional
         ``"sphere"`` gives the Delaunay triangulation (TRSPH*i*); ``"solid-angle"``
         the max-min solid angle variant (TRMMSA*i*).
+    ties : {"auto", "strict", "pull"}, optional
+        Which Delaunay triangulation of co-spherical points the fast engines build:
+        ``"pull"`` the one with the fewest tetrahedra (symbolic perturbation),
+        ``"strict"`` the fastest, ``"auto"`` pulls when all points lie on one sphere.
+        The paper's algorithms take ``"auto"`` only.
+    seed : int, optional
+        Seed of the fast engines' shuffle and walk; the output is a function of
+        the points and these options.
 
     Returns
     -------
@@ -858,4 +897,4 @@ def triangulate(points: Any, algorithm: str = "fast", criterion: str = "sphere")
     >>> t.verify().delaunay
     True
     """
-    return Triangulation(points, algorithm=algorithm, criterion=criterion)
+    return Triangulation(points, algorithm=algorithm, criterion=criterion, ties=ties, seed=seed)

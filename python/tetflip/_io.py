@@ -31,7 +31,8 @@ def _vtu(path: str, points: np.ndarray, tets: np.ndarray) -> None:
         f.write('<?xml version="1.0"?>\n<!-- written by tetflip -->\n')
         f.write('<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">\n')
         f.write(f'  <UnstructuredGrid>\n    <Piece NumberOfPoints="{n}" NumberOfCells="{m}">\n')
-        f.write('      <Points>\n        <DataArray type="Float64" Name="Points" NumberOfComponents="3" format="ascii">\n')
+        f.write("      <Points>\n")
+        f.write('        <DataArray type="Float64" Name="Points" NumberOfComponents="3" format="ascii">\n')
         for p in points.tolist():
             f.write(f"          {p[0]!r} {p[1]!r} {p[2]!r}\n")
         f.write("        </DataArray>\n      </Points>\n      <Cells>\n")

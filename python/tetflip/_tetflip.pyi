@@ -13,7 +13,13 @@ class TriangulationError(ValueError):
 _Stats = Dict[str, Union[str, int, float]]
 _Tri = Tuple[npt.NDArray[np.int32], npt.NDArray[np.int32], npt.NDArray[np.int32], _Stats]
 
-def triangulate(points: npt.NDArray[np.float64], algorithm: str, criterion: str) -> _Tri:
+def triangulate(
+    points: npt.NDArray[np.float64],
+    algorithm: str,
+    criterion: str,
+    ties: str = "auto",
+    seed: Optional[int] = None,
+) -> _Tri:
     """(simplices, neighbors, vertex_of, stats) of an (n, 3) float64 array; GIL released."""
 
 def improve(points: npt.NDArray[np.float64], simplices: npt.NDArray[np.int32], criterion: str) -> _Tri:
@@ -55,7 +61,7 @@ class Locator:
 class Incremental:
     """The fast engine kept between insertions (used by ``Delaunay(incremental=True)``)."""
 
-    def __init__(self, points: npt.NDArray[np.float64]) -> None: ...
+    def __init__(self, points: npt.NDArray[np.float64], ties: str = "auto", seed: Optional[int] = None) -> None: ...
     def insert(self, points: npt.NDArray[np.float64]) -> None:
         """Insert more points (the next indices); on error nothing changes."""
     def result(self) -> _Tri:

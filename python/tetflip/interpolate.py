@@ -98,9 +98,7 @@ class LinearNDInterpolator:
         self.points = pts
         vals = np.asarray(values)
         if vals.ndim == 0 or vals.shape[0] != len(pts):
-            raise ValueError(
-                f"values must have shape (npoints, ...) with npoints = {len(pts)}, got {vals.shape}"
-            )
+            raise ValueError(f"values must have shape (npoints, ...) with npoints = {len(pts)}, got {vals.shape}")
         if vals.dtype == object or not (np.issubdtype(vals.dtype, np.number) or vals.dtype == np.bool_):
             raise ValueError(f"values must be numeric, got dtype {vals.dtype}")
         self._is_complex = bool(np.iscomplexobj(vals))

@@ -655,5 +655,5 @@ fn ties_choose_among_the_delaunay_triangulations_of_cospherical_points() {
         &"trsph1",
     ]);
     assert_eq!(code(&o), 2);
-    assert!(stderr(&o).contains("--ties"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("ties"), "{}", stderr(&o));
 }

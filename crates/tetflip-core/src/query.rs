@@ -1,5 +1,5 @@
 //! Queries on a finished triangulation: exact orientations, point location (the
-//! one walk of [`crate::mesh::walk`], started near each query from a bucket grid),
+//! one visibility walk of the library (`mesh::walk`), started near each query from a bucket grid),
 //! barycentric transforms, and the vertex adjacency in CSR form.
 //!
 //! These serve every binding alike (the Python package's `find_simplex`,

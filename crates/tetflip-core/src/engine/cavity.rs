@@ -3,7 +3,7 @@
 //! tetrahedron the walk found, and the faces that bound it.
 
 use crate::geometry::predicates::{insphere_filtered, insphere_side4, orient3d_filtered, Point, Sign};
-use crate::mesh::{ghost_slot, prefetch_row, TetId, FACE_VERTS};
+use crate::mesh::{ghost_slot, prefetch_row, Mesh, TetId, FACE_VERTS};
 
 /// The state of a tetrahedron slot during one insertion. Every slot is
 /// [`Mark::Untested`] between insertions.
@@ -150,7 +150,8 @@ impl Cavity {
     /// outcome of each test, so that the (unpredictable) outcomes steer data, not
     /// branches.
     #[inline(always)]
-    pub fn dig(&mut self, tv: &[[u32; 4]], tn: &[[u32; 4]], pts: &[Point], t: TetId, p: &Point, pv: u32, pull: bool) {
+    pub fn dig(&mut self, mesh: &Mesh, t: TetId, p: &Point, pv: u32, pull: bool) {
+        let (tv, tn, pts) = (&mesh.tv[..], &mesh.tn[..], &mesh.points[..]);
         let Cavity {
             cells: cavity,
             boundary,
@@ -301,7 +302,7 @@ fn test_pending(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::{Mesh, GHOST};
+    use crate::mesh::GHOST;
 
     /// Two tetrahedra sharing a face, closed by ghosts: the cavity of a point
     /// inside one circumsphere only, and of one inside both.
@@ -323,7 +324,7 @@ mod tests {
         c.reserve_marks(m.capacity());
         let start = m.tet_ids().find(|&t| m.tet(t) == [0, 1, 2, 3]).unwrap();
         // Inside the circumsphere of 0123 only (it is inside that tetrahedron).
-        c.dig(&m.tv, &m.tn, &m.points, start, &m.points[5], 5, false);
+        c.dig(&m, start, &m.points[5], 5, false);
         assert_eq!(c.cells, vec![start]);
         assert_eq!(c.boundary.len(), 4);
         c.clear_marks();
@@ -332,7 +333,7 @@ mod tests {
         }
         assert!(c.marks_clear());
         // The centre of the pair: both real tetrahedra, no ghost.
-        c.dig(&m.tv, &m.tn, &m.points, start, &m.points[6], 6, false);
+        c.dig(&m, start, &m.points[6], 6, false);
         assert_eq!(c.cells.len(), 2);
         assert!(c.cells.iter().all(|&t| !m.tet(t).contains(&GHOST)));
         assert_eq!(c.boundary.len(), 6);

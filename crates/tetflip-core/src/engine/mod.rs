@@ -221,7 +221,7 @@ impl Delaunay {
         let m = &mut self.mesh;
         debug_assert!(cavity::conflict(&m.tv, &m.tn, &m.points, t, &p, i, self.pull));
         self.cavity.reserve_marks(m.capacity());
-        self.cavity.dig(&m.tv, &m.tn, &m.points, t, &p, i, self.pull);
+        self.cavity.dig(m, t, &p, i, self.pull);
         self.counters.cavity_tets += self.cavity.cells.len() as u64;
         self.last = fill::fill(m, &mut self.cavity, &mut self.edges, i);
         #[cfg(debug_assertions)]

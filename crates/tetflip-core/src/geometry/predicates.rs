@@ -183,7 +183,7 @@ fn mx2(a: f64, b: f64) -> f64 {
 /// evaluated in floating point and its sign trusted when it exceeds an error bound
 /// scaled by the magnitudes of the differences (the bound of Meyer and Pion's
 /// FPG-generated filters); otherwise exact integer arithmetic decides
-/// ([`crate::geometry::exact_int`]), or the adaptive expansions when the integers would be
+/// (`geometry::exact_int`), or the adaptive expansions when the integers would be
 /// too wide. Exact.
 #[inline]
 pub fn orient3d_filtered(a: &Point, b: &Point, c: &Point, d: &Point) -> Sign {

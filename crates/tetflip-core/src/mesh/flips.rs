@@ -291,6 +291,7 @@ impl Mesh {
 
     /// 2-2 flip on the hull (Fig. 6(i), Definition 5(i)): `abcd, abce` with `a, b, d, e`
     /// co-planar and `abd`, `abe` hull faces become `acde, bcde`.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn flip22(
         &mut self,
         s: &mut FlipScratch,

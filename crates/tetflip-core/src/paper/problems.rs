@@ -149,7 +149,7 @@ pub fn cospherical_integer(r: i64) -> Vec<Point> {
     v
 }
 
-/// `layers` co-planar layers z = 0, 1, …, each with `per_layer` uniform points in [0,1]².
+/// `layers` co-planar layers z = 0, 1, …, each with `per_layer` uniform points in \[0,1\]².
 pub fn layers(layers: usize, per_layer: usize, seed: u64) -> Vec<Point> {
     let mut rng = Rng::new(seed);
     let mut v = Vec::with_capacity(layers * per_layer);
