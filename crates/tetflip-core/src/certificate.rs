@@ -23,7 +23,7 @@
 
 use crate::geometry::predicates::{insphere_oriented, orient3d, Point, Sign};
 use crate::geometry::scale::exact_scaled;
-use crate::mesh::{Mesh, NONE};
+use crate::mesh::{Mesh, TetId, NONE};
 use crate::paper::configuration::{classify, Shape};
 use crate::util::hash::{FastMap, FastSet};
 use crate::{Error, Field, Value};
@@ -162,25 +162,19 @@ fn check(points: &[Point], tets: &[[u32; 4]], neighbors: Option<&[[u32; 4]]>) ->
         ntet: tets.len(),
         ..Default::default()
     };
-    let mut nerr = 0usize;
-    let mut err = |cert: &mut Certificate, msg: String| {
-        nerr += 1;
-        if cert.errors.len() < MAX_ERRORS {
-            cert.errors.push(msg);
-        }
-    };
+    let mut err = Errors::default();
     if let Some(i) = points.iter().position(|p| !p.iter().all(|x| x.is_finite())) {
-        err(&mut cert, format!("point {i} has a non-finite coordinate"));
+        err.push(&mut cert, format!("point {i} has a non-finite coordinate"));
         return cert;
     }
     if tets.is_empty() {
-        err(&mut cert, "no tetrahedra".into());
+        err.push(&mut cert, "no tetrahedra".into());
         return cert;
     }
     let scaled = match exact_scaled(points) {
         Ok(s) => s,
         Err(i) => {
-            err(
+            err.push(
                 &mut cert,
                 format!("point {i} has a coordinate too small next to the largest (below 2^-150) for exact predicates"),
             );
@@ -191,42 +185,81 @@ fn check(points: &[Point], tets: &[[u32; 4]], neighbors: Option<&[[u32; 4]]>) ->
     let mesh = match Mesh::from_tets(points.to_vec(), tets) {
         Ok(m) => m,
         Err(e) => {
-            err(&mut cert, e.to_string());
+            err.push(&mut cert, e.to_string());
             return cert;
         }
     };
     if let Some(nb) = neighbors {
-        if nb.len() != tets.len() {
-            err(
-                &mut cert,
-                format!("{} neighbour rows for {} tetrahedra", nb.len(), tets.len()),
-            );
-        } else {
-            // Mesh::from_tets keeps tetrahedron t in slot t.
-            for (t, row) in nb.iter().enumerate() {
-                for (k, &got) in row.iter().enumerate() {
-                    let want = mesh.nbr(t as u32, k).map_or(NONE, |(u, _)| u);
-                    if got != want {
-                        let show = |x: u32| if x == NONE { "none".to_string() } else { x.to_string() };
-                        err(
-                            &mut cert,
-                            format!(
-                                "neighbors[{t}][{k}] is {} but the tetrahedron across that face is {}",
-                                show(got),
-                                show(want)
-                            ),
-                        );
-                    }
-                }
-            }
-        }
+        check_neighbors(&mut cert, &mut err, &mesh, nb);
     }
     let hull = mesh.hull_faces();
     cert.nbfc = hull.len();
     cert.nfac = (4 * tets.len() + hull.len()) / 2;
     cert.n_interior_faces = cert.nfac - cert.nbfc;
 
-    // 3. The boundary: closed, convex at every edge, one sphere.
+    check_boundary(&mut cert, &mut err, &mesh, &hull);
+    check_ball(&mut cert, &mut err, &mesh, points, tets, &hull);
+    if err.n > cert.errors.len() {
+        let more = err.n - cert.errors.len();
+        cert.errors.push(format!("... and {more} more"));
+    }
+    cert.valid = err.n == 0;
+    if !cert.valid {
+        return cert;
+    }
+
+    delaunay_faces(&mut cert, &mesh, points);
+    cert.delaunay = cert.non_locally_optimal == 0;
+    cert.pseudo_locally_optimal = cert.transformable_non_locally_optimal == 0;
+    cert
+}
+
+/// Violations counted (all) and listed (the first [`MAX_ERRORS`]).
+#[derive(Default)]
+struct Errors {
+    n: usize,
+}
+
+impl Errors {
+    fn push(&mut self, cert: &mut Certificate, msg: String) {
+        self.n += 1;
+        if cert.errors.len() < MAX_ERRORS {
+            cert.errors.push(msg);
+        }
+    }
+}
+
+/// The neighbour array handed out agrees with the adjacency of the tetrahedra.
+fn check_neighbors(cert: &mut Certificate, err: &mut Errors, mesh: &Mesh, nb: &[[u32; 4]]) {
+    if nb.len() != mesh.num_tets() {
+        err.push(
+            cert,
+            format!("{} neighbour rows for {} tetrahedra", nb.len(), mesh.num_tets()),
+        );
+    } else {
+        // Mesh::from_tets keeps tetrahedron t in slot t.
+        for (t, row) in nb.iter().enumerate() {
+            for (k, &got) in row.iter().enumerate() {
+                let want = mesh.nbr(t as u32, k).map_or(NONE, |(u, _)| u);
+                if got != want {
+                    let show = |x: u32| if x == NONE { "none".to_string() } else { x.to_string() };
+                    err.push(
+                        cert,
+                        format!(
+                            "neighbors[{t}][{k}] is {} but the tetrahedron across that face is {}",
+                            show(got),
+                            show(want)
+                        ),
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// 3. The boundary: closed, convex at every edge, one sphere.
+fn check_boundary(cert: &mut Certificate, err: &mut Errors, mesh: &Mesh, hull: &[(TetId, usize)]) {
+    let points = &mesh.points;
     let mut edge_faces: FastMap<(u32, u32), [u32; 3]> = FastMap::default(); // -> [count, face#1, face#2]
     for (h, &(t, f)) in hull.iter().enumerate() {
         let v = mesh.face(t, f);
@@ -246,8 +279,8 @@ fn check(points: &[Point], tets: &[[u32; 4]], neighbors: Option<&[[u32; 4]]>) ->
         bverts.insert(x);
         bverts.insert(y);
         if e[0] != 2 {
-            err(
-                &mut cert,
+            err.push(
+                cert,
                 format!("boundary edge ({x}, {y}) is in {} boundary faces, not 2", e[0]),
             );
             continue;
@@ -258,8 +291,8 @@ fn check(points: &[Point], tets: &[[u32; 4]], neighbors: Option<&[[u32; 4]]>) ->
             let (t2, f2) = hull[e[j] as usize];
             let far = mesh.face(t2, f2).into_iter().find(|&w| w != x && w != y).unwrap();
             if mesh.side_of_face(t1, f1, &points[far as usize]) == Sign::Negative {
-                err(
-                    &mut cert,
+                err.push(
+                    cert,
                     format!(
                         "the boundary is not convex at edge ({x}, {y}): vertex {far} is outside boundary face {:?}",
                         mesh.face(t1, f1)
@@ -275,8 +308,20 @@ fn check(points: &[Point], tets: &[[u32; 4]], neighbors: Option<&[[u32; 4]]>) ->
             bverts.len(),
             2 * bverts.len() as i64 - 4
         );
-        err(&mut cert, msg);
+        err.push(cert, msg);
     }
+}
+
+/// The complex is a ball (Euler characteristic), every point is inside the hull
+/// (exhaustively where affordable), and every distinct point is a vertex.
+fn check_ball(
+    cert: &mut Certificate,
+    err: &mut Errors,
+    mesh: &Mesh,
+    points: &[Point],
+    tets: &[[u32; 4]],
+    hull: &[(TetId, usize)],
+) {
     // Euler characteristic of the complex.
     let mut used = vec![false; points.len()];
     let mut edges: FastSet<(u32, u32)> = FastSet::default();
@@ -292,8 +337,8 @@ fn check(points: &[Point], tets: &[[u32; 4]], neighbors: Option<&[[u32; 4]]>) ->
     cert.n_vertices = used.iter().filter(|&&u| u).count();
     let chi = cert.n_vertices as i64 - edges.len() as i64 + cert.nfac as i64 - tets.len() as i64;
     if chi != 1 {
-        err(
-            &mut cert,
+        err.push(
+            cert,
             format!("Euler characteristic V - E + F - T = {chi}, not 1: the tetrahedra do not form a ball"),
         );
     }
@@ -305,8 +350,8 @@ fn check(points: &[Point], tets: &[[u32; 4]], neighbors: Option<&[[u32; 4]]>) ->
                 .iter()
                 .find(|&&(t, f)| mesh.side_of_face(t, f, p) == Sign::Negative)
             {
-                err(
-                    &mut cert,
+                err.push(
+                    cert,
                     format!("point {i} is outside boundary face {:?}", mesh.face(t, f)),
                 );
             }
@@ -322,22 +367,17 @@ fn check(points: &[Point], tets: &[[u32; 4]], neighbors: Option<&[[u32; 4]]>) ->
     }
     for (i, p) in points.iter().enumerate() {
         if !used[i] && !coords.contains(&bits(p)) {
-            err(
-                &mut cert,
+            err.push(
+                cert,
                 format!("point {i} is not a vertex of any tetrahedron (and duplicates none)"),
             );
         }
     }
-    if nerr > cert.errors.len() {
-        let more = nerr - cert.errors.len();
-        cert.errors.push(format!("... and {more} more"));
-    }
-    cert.valid = nerr == 0;
-    if !cert.valid {
-        return cert;
-    }
+}
 
-    // Theorem 1 and Definitions 3, 4, 6.
+/// Theorem 1 and Definitions 3, 4, 6: the non-locally-optimal interior faces, the
+/// transformable ones among them, and the NLONT-configurations.
+fn delaunay_faces(cert: &mut Certificate, mesh: &Mesh, points: &[Point]) {
     for t in mesh.tet_ids() {
         for f in 0..4 {
             let Some((u, _)) = mesh.nbr(t, f) else {
@@ -353,7 +393,7 @@ fn check(points: &[Point], tets: &[[u32; 4]], neighbors: Option<&[[u32; 4]]>) ->
                 continue;
             }
             cert.non_locally_optimal += 1;
-            let cfg = classify(&mesh, t, f).unwrap();
+            let cfg = classify(mesh, t, f).unwrap();
             if cfg.shape.transformable() {
                 cert.transformable_non_locally_optimal += 1;
             } else {
@@ -369,9 +409,6 @@ fn check(points: &[Point], tets: &[[u32; 4]], neighbors: Option<&[[u32; 4]]>) ->
             }
         }
     }
-    cert.delaunay = cert.non_locally_optimal == 0;
-    cert.pseudo_locally_optimal = cert.transformable_non_locally_optimal == 0;
-    cert
 }
 
 /// Sorted vertex sets of tetrahedra: compares triangulations independently of
@@ -409,4 +446,38 @@ pub fn sa_violations(points: &[Point], tets: &[[u32; 4]]) -> Result<usize, Error
         }
     }
     Ok(bad)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{problems, triangulate, Options};
+
+    #[test]
+    fn the_neighbour_array_handed_out_is_checked() {
+        let pts = problems::uniform(200, 3);
+        let tri = triangulate(&pts, &Options::default()).unwrap();
+        let c = certify_mesh(&pts, &tri.tets, &tri.neighbors);
+        assert!(c.valid && c.delaunay, "{:?}", c.errors);
+        let mut bad = tri.neighbors.clone();
+        let k = bad[5].iter().position(|&u| u != NONE).unwrap();
+        bad[5][k] = NONE;
+        let c = certify_mesh(&pts, &tri.tets, &bad);
+        assert!(!c.valid);
+        assert!(
+            c.errors[0].starts_with(&format!("neighbors[5][{k}] is none")),
+            "{:?}",
+            c.errors
+        );
+        assert!(!certify_mesh(&pts, &tri.tets, &bad[1..]).valid);
+    }
+
+    #[test]
+    fn fields_name_every_scalar_once() {
+        let c = Certificate::default();
+        let mut names: Vec<&str> = c.fields().iter().map(|f| f.0).collect();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), c.fields().len());
+    }
 }

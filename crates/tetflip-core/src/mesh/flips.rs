@@ -101,6 +101,14 @@ impl Mesh {
         old: &[TetId],
         new: &[[u32; 4]],
     ) -> Result<Flipped, FlipError> {
+        self.orient_new(s, new)?;
+        self.collect_sides(s, old);
+        self.match_sides(s)?;
+        Ok(self.commit(s, old))
+    }
+
+    /// Step 1: the new tetrahedra, each positively oriented (none may be flat).
+    fn orient_new(&self, s: &mut FlipScratch, new: &[[u32; 4]]) -> Result<(), FlipError> {
         // Orient the new tetrahedra.
         s.nv.clear();
         for q in new {
@@ -111,10 +119,14 @@ impl Mesh {
                 Sign::Zero => return Err(FlipError::Degenerate),
             });
         }
+        Ok(())
+    }
+
+    /// Step 2: every old boundary face and every new face, sorted by vertex set.
+    fn collect_sides(&self, s: &mut FlipScratch, old: &[TetId]) {
         s.old_sorted.clear();
         s.old_sorted.extend_from_slice(old);
         s.old_sorted.sort_unstable();
-        // Every old boundary face and every new face, sorted by vertex set.
         s.sides.clear();
         for &t in old {
             for f in 0..4 {
@@ -140,6 +152,13 @@ impl Mesh {
             }
         }
         s.sides.sort_unstable_by_key(|x| (x.key, x.new));
+    }
+
+    /// Step 3: each new face is matched with one other new face (apexes on
+    /// opposite sides) or one old boundary face (the new apex on the old side), or
+    /// is on the hull; old faces left over must be hull faces; hull faces may
+    /// only be exchanged for co-planar ones. Fills `s.target`.
+    fn match_sides(&self, s: &mut FlipScratch) -> Result<(), FlipError> {
         let side = |pts: &[crate::geometry::predicates::Point], fc: [u32; 3], v: u32| {
             orient3d(
                 &pts[fc[0] as usize],
@@ -211,7 +230,12 @@ impl Mesh {
                 return Err(FlipError::Mismatch);
             }
         }
-        // Commit: free the old slots first so that the new tetrahedra reuse them.
+        Ok(())
+    }
+
+    /// Step 4: swap the tetrahedra in and link them, the old slots freed first so
+    /// that the new tetrahedra reuse them.
+    fn commit(&mut self, s: &FlipScratch, old: &[TetId]) -> Flipped {
         for &t in old {
             self.remove_tet(t);
         }
@@ -240,7 +264,7 @@ impl Mesh {
                 }
             }
         }
-        Ok(out)
+        out
     }
 }
 
