@@ -461,6 +461,62 @@ fn orientations<'py>(
     Ok(Array1::from_vec(out).into_pyarray(py))
 }
 
+/// write_mesh(path, points, simplices, neighbors, neigh=False, face=False) -> [paths]
+///
+/// Write a mesh with the CLI's writers (`tetflip-io`), all or nothing: TetGen
+/// `.node`/`.ele` (plus `.neigh`, `.face` with the hull faces oriented outwards) or
+/// VTK `.vtu`, chosen by the extension. Errors are `ValueError` (bad path or
+/// extension) or `OSError` (the file system refused).
+#[pyfunction]
+#[pyo3(signature = (path, points, simplices, neighbors, neigh=false, face=false))]
+fn write_mesh(
+    py: Python<'_>,
+    path: std::path::PathBuf,
+    points: PyReadonlyArray2<'_, f64>,
+    simplices: PyReadonlyArray2<'_, i32>,
+    neighbors: PyReadonlyArray2<'_, i32>,
+    neigh: bool,
+    face: bool,
+) -> PyResult<Vec<String>> {
+    let pts = points_of(&points)?;
+    let pts: &[Point] = &pts;
+    let tets = tets_of(&simplices, pts.len(), "simplices")?;
+    let nbrs: Vec<[u32; 4]> = neighbors
+        .as_array()
+        .rows()
+        .into_iter()
+        .map(|r| [r[0] as u32, r[1] as u32, r[2] as u32, r[3] as u32])
+        .collect();
+    if nbrs.len() != tets.len() {
+        return Err(PyValueError::new_err(format!(
+            "neighbors has {} rows for {} simplices",
+            nbrs.len(),
+            tets.len()
+        )));
+    }
+    let files = tetflip_io::MeshFiles::new(&path, neigh, face).map_err(io_error)?;
+    let written = py.detach(|| {
+        let hull = if face {
+            query::hull_faces(&tets, &nbrs)
+        } else {
+            Vec::new()
+        };
+        files.write(pts, &tets, &nbrs, &hull)
+    });
+    Ok(written
+        .map_err(io_error)?
+        .into_iter()
+        .map(|p| p.to_string_lossy().into_owned())
+        .collect())
+}
+
+fn io_error(e: tetflip_io::Error) -> PyErr {
+    match e {
+        tetflip_io::Error::Input(m) => PyValueError::new_err(m),
+        tetflip_io::Error::Io(m) => pyo3::exceptions::PyOSError::new_err(m),
+    }
+}
+
 #[pymodule]
 fn _tetflip(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("TriangulationError", m.py().get_type::<TriangulationError>())?;
@@ -473,6 +529,7 @@ fn _tetflip(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(vertex_neighbor_vertices, m)?)?;
     m.add_function(wrap_pyfunction!(orientations, m)?)?;
     m.add_class::<Locator>()?;
+    m.add_function(wrap_pyfunction!(write_mesh, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -151,3 +151,35 @@ def test_gil_released():
     elapsed = time.perf_counter() - t0
     # With the GIL held for the whole construction the loop could hardly run.
     assert spins > min(50, elapsed / 0.0005 / 10), (spins, elapsed)
+
+
+def _cospherical(r2=3 * 5 * 7):
+    r = int(np.ceil(np.sqrt(r2)))
+    g = np.arange(-r, r + 1)
+    x, y, z = np.meshgrid(g, g, g, indexing="ij")
+    keep = x * x + y * y + z * z == r2
+    return np.stack([x[keep], y[keep], z[keep]], axis=1).astype(float)
+
+
+def test_ties_and_seed_reach_the_engine():
+    pts = _cospherical()
+    pull = tetflip.Delaunay(pts, ties="pull")
+    strict = tetflip.Delaunay(pts, ties="strict")
+    auto = tetflip.Delaunay(pts)
+    assert pull.nsimplex < strict.nsimplex
+    np.testing.assert_array_equal(auto.simplices, pull.simplices)
+    for t in (pull, strict):
+        assert tetflip.certify(pts, t.simplices).delaunay
+    t = tetflip.triangulate(pts, ties="strict", seed=5)
+    assert t.stats.ntet == t.nsimplex and t.verify().delaunay
+    # A seed changes the insertion order, not a unique Delaunay triangulation.
+    a = tetflip.Delaunay(PTS[:300], seed=1)
+    b = tetflip.Delaunay(PTS[:300], seed=2)
+    assert sorted(map(tuple, np.sort(a.simplices, 1))) == sorted(map(tuple, np.sort(b.simplices, 1)))
+    with pytest.raises(ValueError):
+        tetflip.Delaunay(pts, ties="sideways")
+    with pytest.raises(tetflip.TriangulationError, match="ties"):
+        tetflip.triangulate(pts, algorithm="trsph1", ties="pull")
+    inc = tetflip.Delaunay(pts[:40], incremental=True, ties="strict")
+    inc.add_points(pts[40:])
+    assert tetflip.certify(pts, inc.simplices).delaunay

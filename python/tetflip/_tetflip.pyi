@@ -44,6 +44,16 @@ def vertex_neighbor_vertices(
 def orientations(points: npt.NDArray[np.float64], simplices: npt.NDArray[np.int32]) -> npt.NDArray[np.int8]:
     """Exact sign (+1, 0, -1) of det[b-a, c-a, d-a] for each tetrahedron."""
 
+def write_mesh(
+    path: str,
+    points: npt.NDArray[np.float64],
+    simplices: npt.NDArray[np.int32],
+    neighbors: npt.NDArray[np.int32],
+    neigh: bool = False,
+    face: bool = False,
+) -> List[str]:
+    """Write a mesh with the CLI's writers (TetGen or VTU by extension); the paths written."""
+
 class Locator:
     """Point location: bucket-grid start, exact visibility walk, brute-force fallback."""
 

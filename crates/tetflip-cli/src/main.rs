@@ -6,7 +6,6 @@
 //! type, usage error); 3 I/O error.
 
 mod experiment;
-mod io;
 mod json;
 
 use std::path::{Path, PathBuf};
@@ -16,8 +15,9 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use tetflip_core::certificate::{self, Certificate};
 use tetflip_core::{Algorithm, Criterion, Options, Ties, Triangulation};
 
-use crate::io::points::{read_points, PointSet};
-use crate::io::{tetgen, vtu, Error, OutputSet};
+use tetflip_io as io;
+use tetflip_io::points::{read_points, PointSet};
+use tetflip_io::{tetgen, vtu, Error, MeshFiles};
 
 const AFTER_HELP: &str = "\
 Exit codes: 0 success, 1 verification failed, 2 bad input (parse error, non-finite
@@ -225,34 +225,14 @@ struct MeshOutput {
 
 impl MeshOutput {
     /// The output's kind, checked against the extras asked for (before any work).
-    fn kind(&self) -> Result<OutputKind, Error> {
-        let kind = output_kind(&self.output)?;
-        if matches!(kind, OutputKind::Vtu(_)) && (self.neigh || self.face) {
-            return Err(Error::Input(
-                "--neigh and --face need TetGen output (.node or .ele)".into(),
-            ));
-        }
-        Ok(kind)
+    fn kind(&self) -> Result<MeshFiles, Error> {
+        MeshFiles::new(&self.output, self.neigh, self.face)
     }
 
     /// Write `tri` (of `points`) as `kind`, all or nothing, then the counters if asked.
-    fn emit(&self, kind: &OutputKind, points: &[[f64; 3]], tri: &Triangulation) -> Result<(), Error> {
-        let mut out = OutputSet::new();
-        match kind {
-            OutputKind::TetGen(stem) => {
-                out.write(&with_ext(stem, "node"), |w| tetgen::write_node(w, points))?;
-                out.write(&with_ext(stem, "ele"), |w| tetgen::write_ele(w, &tri.tets))?;
-                if self.neigh {
-                    out.write(&with_ext(stem, "neigh"), |w| tetgen::write_neigh(w, &tri.neighbors))?;
-                }
-                if self.face {
-                    let faces = tri.hull_faces();
-                    out.write(&with_ext(stem, "face"), |w| tetgen::write_face(w, &faces))?;
-                }
-            }
-            OutputKind::Vtu(path) => out.write(path, |w| vtu::write_vtu(w, points, &tri.tets))?,
-        }
-        out.commit()?;
+    fn emit(&self, kind: &MeshFiles, points: &[[f64; 3]], tri: &Triangulation) -> Result<(), Error> {
+        let hull = if self.face { tri.hull_faces() } else { Vec::new() };
+        kind.write(points, &tri.tets, &tri.neighbors, &hull)?;
         if self.stats {
             println!("{}", stats_json(tri).pretty());
         }
@@ -313,38 +293,6 @@ fn main() -> ExitCode {
             ExitCode::from(code)
         }
     }
-}
-
-/// What `triangulate` writes.
-enum OutputKind {
-    /// TetGen files with this stem path (no extension).
-    TetGen(PathBuf),
-    /// One `.vtu` file.
-    Vtu(PathBuf),
-}
-
-fn output_kind(out: &Path) -> Result<OutputKind, Error> {
-    match io::extension(out).as_str() {
-        "node" | "ele" => Ok(OutputKind::TetGen(out.with_extension(""))),
-        "vtu" => Ok(OutputKind::Vtu(out.to_path_buf())),
-        ext => Err(Error::Input(format!(
-            "{}: unknown output type {}; use .node, .ele or .vtu",
-            out.display(),
-            if ext.is_empty() {
-                "(no extension)".to_string()
-            } else {
-                format!("\".{ext}\"")
-            }
-        ))),
-    }
-}
-
-/// `stem` + `.ext` (keeping any dots already in the stem's file name).
-fn with_ext(stem: &Path, ext: &str) -> PathBuf {
-    let mut s = stem.as_os_str().to_os_string();
-    s.push(".");
-    s.push(ext);
-    PathBuf::from(s)
 }
 
 fn triangulate(args: &TriangulateArgs) -> Result<ExitCode, Failure> {

@@ -33,20 +33,11 @@ fn read_points(path: &str) -> std::io::Result<Vec<[f64; 3]>> {
         .collect())
 }
 
-/// FNV-1a over the canonical output: each tetrahedron's vertex set sorted, the
-/// list sorted (independent of tetrahedron order and vertex rotation).
+/// FNV-1a over the canonical output ([`tetflip_core::certificate::as_sets`]: each
+/// tetrahedron's vertex set sorted, the list sorted).
 fn checksum(tets: &[[u32; 4]]) -> u64 {
-    let mut v: Vec<[u32; 4]> = tets
-        .iter()
-        .map(|t| {
-            let mut s = *t;
-            s.sort_unstable();
-            s
-        })
-        .collect();
-    v.sort_unstable();
     let mut h = 0xcbf2_9ce4_8422_2325u64;
-    for x in v.iter().flatten() {
+    for x in tetflip_core::certificate::as_sets(tets).iter().flatten() {
         for b in x.to_le_bytes() {
             h = (h ^ b as u64).wrapping_mul(0x100_0000_01b3);
         }

@@ -20,7 +20,7 @@
 use crate::geometry::predicates::{orient3d, Point, Sign};
 use crate::geometry::scale::ExactScale;
 use crate::mesh::walk::{walk, WalkEnd};
-use crate::mesh::{pack, NONE};
+use crate::mesh::{pack, FACE_VERTS, NONE};
 use crate::util::rng::Rng;
 use crate::{input, Error};
 
@@ -109,6 +109,21 @@ pub fn barycentric(inv: &[[f64; 3]; 3], r: &Point, x: &Point) -> [f64; 4] {
     let c1 = inv[1][0] * d[0] + inv[1][1] * d[1] + inv[1][2] * d[2];
     let c2 = inv[2][0] * d[0] + inv[2][1] * d[1] + inv[2][2] * d[2];
     [c0, c1, c2, 1.0 - c0 - c1 - c2]
+}
+
+/// The hull faces of `tets` (the faces whose neighbour is [`NONE`]), each
+/// oriented outwards (counter-clockwise seen from outside), in tetrahedron order.
+pub fn hull_faces(tets: &[[u32; 4]], neighbors: &[[u32; 4]]) -> Vec<[u32; 3]> {
+    let mut out = Vec::new();
+    for (v, nb) in tets.iter().zip(neighbors) {
+        for (k, &r) in nb.iter().enumerate() {
+            if r == NONE {
+                let [i, j, l] = FACE_VERTS[k];
+                out.push([v[i], v[l], v[j]]);
+            }
+        }
+    }
+    out
 }
 
 /// The vertex adjacency in CSR form: the vertices joined to vertex `i` by an edge

@@ -1,7 +1,7 @@
 //! The result every algorithm hands out, and the one finisher that turns a mesh
 //! into it.
 
-use crate::mesh::{ghost_slot, Mesh, FACE_VERTS, NONE};
+use crate::mesh::{ghost_slot, Mesh, NONE};
 use crate::Stats;
 
 /// A triangulation of a point set, in terms of the caller's point indices.
@@ -25,17 +25,7 @@ pub struct Triangulation {
 impl Triangulation {
     /// Hull faces, each oriented outwards (counter-clockwise seen from outside).
     pub fn hull_faces(&self) -> Vec<[u32; 3]> {
-        let mut out = Vec::new();
-        for (t, nb) in self.neighbors.iter().enumerate() {
-            for (k, &r) in nb.iter().enumerate() {
-                if r == NONE {
-                    let [i, j, l] = FACE_VERTS[k];
-                    let v = self.tets[t];
-                    out.push([v[i], v[l], v[j]]);
-                }
-            }
-        }
-        out
+        crate::query::hull_faces(&self.tets, &self.neighbors)
     }
 
     /// Input indices of duplicate points and the vertex each was merged into.

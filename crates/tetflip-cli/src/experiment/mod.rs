@@ -27,8 +27,8 @@ use tetflip_core::improve;
 use tetflip_core::problems::{self, default_seed, paper_sizes};
 use tetflip_core::{triangulate, Algorithm, Criterion, Options, Point, Stats, Triangulation};
 
-use crate::io::{Error, OutputSet};
 use crate::Failure;
+use tetflip_io::{Error, OutputSet};
 
 use progress::Progress;
 
@@ -398,7 +398,7 @@ pub fn run(cmd: &ExperimentCommand) -> Result<ExitCode, Failure> {
 }
 
 fn paper(args: &PaperArgs) -> Result<ExitCode, Failure> {
-    if crate::io::extension(&args.out) != "md" {
+    if tetflip_io::extension(&args.out) != "md" {
         return Err(Error::Input(format!("{}: the document must be a .md file", args.out.display())).into());
     }
     let load_before = report::load_average();

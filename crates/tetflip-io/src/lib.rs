@@ -1,4 +1,7 @@
-//! Reading and writing files: point sets ([`points`]), TetGen meshes ([`tetgen`]) and
+//! # tetflip-io
+//!
+//! The file formats of tetflip, shared by the `tetflip` binary and the Python
+//! package (the core library does no I/O). Reading and writing files: point sets ([`points`]), TetGen meshes ([`tetgen`]) and
 //! VTK XML unstructured grids ([`vtu`]), plus the error type every reader and writer
 //! returns and the all-or-nothing output writer ([`OutputSet`]).
 //!
@@ -252,6 +255,96 @@ fn create_temp(dir: &Path, name: &str) -> Result<(PathBuf, File), Error> {
     }
     let e = last.unwrap_or_else(|| std::io::Error::other("no free temporary name"));
     Err(Error::io("cannot create a temporary file in", dir, &e))
+}
+
+/// Where and in which format a mesh is written, from the output path's extension:
+/// TetGen (`NAME.node` or `NAME.ele`: the files `NAME.node`, `NAME.ele`, and on
+/// request `NAME.neigh`, `NAME.face`) or VTK (`NAME.vtu`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct MeshFiles {
+    kind: MeshKind,
+    neigh: bool,
+    face: bool,
+}
+
+#[derive(Clone, Debug, PartialEq, Eq)]
+enum MeshKind {
+    /// TetGen files with this stem path (no extension).
+    TetGen(PathBuf),
+    /// One `.vtu` file.
+    Vtu(PathBuf),
+}
+
+impl MeshFiles {
+    /// The files for output path `out`, with the TetGen extras `neigh` (the
+    /// neighbour array) and `face` (the hull faces); checked before any work.
+    pub fn new(out: &Path, neigh: bool, face: bool) -> Result<MeshFiles, Error> {
+        let kind = match extension(out).as_str() {
+            "node" | "ele" => MeshKind::TetGen(out.with_extension("")),
+            "vtu" => MeshKind::Vtu(out.to_path_buf()),
+            ext => {
+                return Err(Error::Input(format!(
+                    "{}: unknown output type {}; use .node, .ele or .vtu",
+                    out.display(),
+                    if ext.is_empty() {
+                        "(no extension)".to_string()
+                    } else {
+                        format!("\".{ext}\"")
+                    }
+                )))
+            }
+        };
+        if matches!(kind, MeshKind::Vtu(_)) && (neigh || face) {
+            return Err(Error::Input(
+                "--neigh and --face need TetGen output (.node or .ele)".into(),
+            ));
+        }
+        Ok(MeshFiles { kind, neigh, face })
+    }
+
+    /// Write the mesh, all or nothing: `tets` of `points` (positively oriented),
+    /// their `neighbors` (for `.neigh`) and the `hull` faces oriented outwards
+    /// (for `.face`). Returns the paths written.
+    pub fn write(
+        &self,
+        points: &[Point],
+        tets: &[[u32; 4]],
+        neighbors: &[[u32; 4]],
+        hull: &[[u32; 3]],
+    ) -> Result<Vec<PathBuf>, Error> {
+        let mut out = OutputSet::new();
+        let mut paths = Vec::new();
+        let mut file = |out: &mut OutputSet, path: PathBuf, f: &dyn Fn(&mut dyn Write) -> std::io::Result<()>| {
+            let r = out.write(&path, |w| f(w));
+            paths.push(path);
+            r
+        };
+        match &self.kind {
+            MeshKind::TetGen(stem) => {
+                file(&mut out, with_ext(stem, "node"), &|w| tetgen::write_node(w, points))?;
+                file(&mut out, with_ext(stem, "ele"), &|w| tetgen::write_ele(w, tets))?;
+                if self.neigh {
+                    file(&mut out, with_ext(stem, "neigh"), &|w| {
+                        tetgen::write_neigh(w, neighbors)
+                    })?;
+                }
+                if self.face {
+                    file(&mut out, with_ext(stem, "face"), &|w| tetgen::write_face(w, hull))?;
+                }
+            }
+            MeshKind::Vtu(path) => file(&mut out, path.clone(), &|w| vtu::write_vtu(w, points, tets))?,
+        }
+        out.commit()?;
+        Ok(paths)
+    }
+}
+
+/// `stem` + `.ext` (keeping any dots already in the stem's file name).
+fn with_ext(stem: &Path, ext: &str) -> PathBuf {
+    let mut s = stem.as_os_str().to_os_string();
+    s.push(".");
+    s.push(ext);
+    PathBuf::from(s)
 }
 
 #[cfg(test)]
