@@ -16,7 +16,12 @@ if cargo clippy --version >/dev/null 2>&1; then
   # Separate target dirs, as the Python build and the fuzz build use.
   CARGO_TARGET_DIR="$PWD/python/target" cargo clippy --manifest-path python/Cargo.toml --all-targets --locked -- -D warnings
   # Builds the fuzz target too (as a plain binary; `cargo +nightly fuzz run` instruments it).
-  CARGO_TARGET_DIR="$PWD/fuzz/target" cargo clippy --manifest-path fuzz/Cargo.toml --all-targets --locked -- -D warnings
+  # libfuzzer-sys compiles libFuzzer, which needs a C++ compiler.
+  if command -v c++ >/dev/null 2>&1; then
+    CARGO_TARGET_DIR="$PWD/fuzz/target" cargo clippy --manifest-path fuzz/Cargo.toml --all-targets --locked -- -D warnings
+  else
+    echo "test.sh: no C++ compiler, fuzz target not built" >&2
+  fi
 else
   echo "test.sh: clippy missing, lint skipped" >&2
 fi

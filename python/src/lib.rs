@@ -121,6 +121,23 @@ fn tets_of(a: &PyReadonlyArray2<'_, i32>, n: usize, what: &str) -> PyResult<Vec<
     Ok(out)
 }
 
+/// An `(m, 4)` int32 neighbour array (−1 on the hull) as the core's rows (−1
+/// becomes `NONE`, the same bits; any other negative value an index the core
+/// rejects).
+fn neighbors_of(a: &PyReadonlyArray2<'_, i32>, m: usize) -> PyResult<Vec<[u32; 4]>> {
+    let shape = a.shape();
+    if shape != [m, 4] {
+        return Err(PyValueError::new_err(format!(
+            "neighbors must have shape ({m}, 4), got {shape:?}"
+        )));
+    }
+    Ok(a.as_array()
+        .rows()
+        .into_iter()
+        .map(|r| [r[0] as u32, r[1] as u32, r[2] as u32, r[3] as u32])
+        .collect())
+}
+
 /// `Vec<[u32; 4]>` as an `(m, 4)` int32 array, `NONE` becoming −1 (same bits).
 fn quads_to_numpy<'py>(py: Python<'py>, v: Vec<[u32; 4]>) -> Bound<'py, PyArray2<i32>> {
     let m = v.len();
@@ -384,19 +401,7 @@ impl Locator {
     ) -> PyResult<Locator> {
         let pts = points_of(&points)?.into_owned();
         let tets = tets_of(&simplices, pts.len(), "simplices")?;
-        let nshape = neighbors.shape();
-        if nshape != [tets.len(), 4] {
-            return Err(PyValueError::new_err(format!(
-                "neighbors must have shape ({}, 4), got {nshape:?}",
-                tets.len()
-            )));
-        }
-        let nbrs: Vec<[u32; 4]> = neighbors
-            .as_array()
-            .rows()
-            .into_iter()
-            .map(|r| [r[0] as u32, r[1] as u32, r[2] as u32, r[3] as u32])
-            .collect();
+        let nbrs = neighbors_of(&neighbors, tets.len())?;
         let inner = py
             .detach(|| guarded(|| Ok(query::Locator::new(&pts, &tets, &nbrs))))?
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
@@ -481,19 +486,7 @@ fn write_mesh(
     let pts = points_of(&points)?;
     let pts: &[Point] = &pts;
     let tets = tets_of(&simplices, pts.len(), "simplices")?;
-    let nbrs: Vec<[u32; 4]> = neighbors
-        .as_array()
-        .rows()
-        .into_iter()
-        .map(|r| [r[0] as u32, r[1] as u32, r[2] as u32, r[3] as u32])
-        .collect();
-    if nbrs.len() != tets.len() {
-        return Err(PyValueError::new_err(format!(
-            "neighbors has {} rows for {} simplices",
-            nbrs.len(),
-            tets.len()
-        )));
-    }
+    let nbrs = neighbors_of(&neighbors, tets.len())?;
     let files = tetflip_io::MeshFiles::new(&path, neigh, face).map_err(io_error)?;
     let written = py.detach(|| {
         let hull = if face {

@@ -376,17 +376,7 @@ fn read_mesh(input_path: &Path, mesh: &Path, input: &PointSet) -> Result<Vec<[u3
             }
             m.tets
         }
-        ext => {
-            return Err(Error::Input(format!(
-                "{}: unknown mesh type {}; use .ele or .vtu",
-                mesh.display(),
-                if ext.is_empty() {
-                    "(no extension)".to_string()
-                } else {
-                    format!("\".{ext}\"")
-                }
-            )))
-        }
+        _ => return Err(io::unknown_type(mesh, "mesh", ".ele or .vtu")),
     };
     Ok(tets)
 }

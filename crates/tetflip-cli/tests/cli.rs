@@ -488,6 +488,7 @@ fn algorithms_and_criteria() {
         ("trsph1", "solid-angle", "trmmsa1"),
         ("trsph2", "solid-angle", "trmmsa2"),
         ("trsph3", "solid-angle", "trmmsa3"),
+        ("fast-flips", "sphere", "fast-flips"),
     ] {
         let out = dir.path().join(format!("{name}.vtu"));
         let o = run(&[
@@ -656,4 +657,27 @@ fn ties_choose_among_the_delaunay_triangulations_of_cospherical_points() {
     ]);
     assert_eq!(code(&o), 2);
     assert!(stderr(&o).contains("ties"), "{}", stderr(&o));
+}
+
+#[test]
+fn seed_is_an_option_of_the_fast_engine() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "cube.txt", CUBE);
+    for seed in ["1", "99"] {
+        let out = dir.path().join(format!("s{seed}.vtu"));
+        let o = run(&[&"triangulate", &input, &"-o", &out, &"--seed", &seed, &"--stats"]);
+        assert_eq!(code(&o), 0, "{}", stderr(&o));
+        assert!(stdout(&o).contains("\"algorithm\": \"fast\""), "{}", stdout(&o));
+        let v = run(&[&"verify", &input, &out]);
+        assert_eq!(code(&v), 0, "{}", stdout(&v));
+    }
+    let o = run(&[
+        &"triangulate",
+        &input,
+        &"-o",
+        &dir.path().join("x.vtu"),
+        &"--seed",
+        &"minus",
+    ]);
+    assert_eq!(code(&o), 2);
 }

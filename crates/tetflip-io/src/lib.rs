@@ -282,17 +282,7 @@ impl MeshFiles {
         let kind = match extension(out).as_str() {
             "node" | "ele" => MeshKind::TetGen(out.with_extension("")),
             "vtu" => MeshKind::Vtu(out.to_path_buf()),
-            ext => {
-                return Err(Error::Input(format!(
-                    "{}: unknown output type {}; use .node, .ele or .vtu",
-                    out.display(),
-                    if ext.is_empty() {
-                        "(no extension)".to_string()
-                    } else {
-                        format!("\".{ext}\"")
-                    }
-                )))
-            }
+            _ => return Err(unknown_type(out, "output", ".node, .ele or .vtu")),
         };
         if matches!(kind, MeshKind::Vtu(_)) && (neigh || face) {
             return Err(Error::Input(
@@ -337,6 +327,21 @@ impl MeshFiles {
         out.commit()?;
         Ok(paths)
     }
+}
+
+/// The error for a file whose extension names no format of this kind
+/// (`what`: "output", "mesh"; `choices`: the extensions that do).
+pub fn unknown_type(path: &Path, what: &str, choices: &str) -> Error {
+    let ext = extension(path);
+    let shown = if ext.is_empty() {
+        "(no extension)".to_string()
+    } else {
+        format!("\".{ext}\"")
+    };
+    Error::Input(format!(
+        "{}: unknown {what} type {shown}; use {choices}",
+        path.display()
+    ))
 }
 
 /// `stem` + `.ext` (keeping any dots already in the stem's file name).

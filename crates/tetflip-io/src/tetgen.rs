@@ -10,7 +10,7 @@ use std::path::Path;
 
 use super::{content_lines, fmt_f64, parse_index, read_bytes, Error, Numbering, Point};
 
-/// "No neighbour" in a neighbour array (`tetflip_core::mesh::NONE`); written as -1.
+/// "No neighbour" in a neighbour array (`tetflip_core::NONE`); written as -1.
 pub const NONE: u32 = u32::MAX;
 
 const BANNER: &str = "# written by tetflip";

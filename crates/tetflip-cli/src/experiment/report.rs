@@ -609,7 +609,7 @@ fn msa_section(r: &Results) -> String {
     format!(
         "MSA*i* is the minimum solid angle (radians) of TRMMSA*i*'s triangulation, MSADe1 that of TRSPH1's \
          Delaunay triangulation, MSA3a that of the Delaunay triangulation improved by the max-min solid angle \
-         flips (`tetflip improve --criterion solid-angle`, core `trsph::improve`).\n\n\
+         flips (`tetflip improve --criterion solid-angle`, core `tetflip_core::improve`).\n\n\
          **Table 13**: minimum solid angles for the paper's 30 listed problems (ours / paper).\n\n{}\n\
          **Comparisons of §7** over the random problems P1–P10 (MSA12 = max(MSA1, MSA2)), computed from ours. \
          “=” means equal to a relative 10⁻⁹ (the same minimum tetrahedron); the paper's ≅ reads as ≥ (it writes \
