@@ -99,7 +99,7 @@ const BRUTE_FORCE_LIMIT: usize = 20_000_000;
 /// Orient every tetrahedron positively (swapping two vertices of the negative ones).
 /// Returns how many were swapped, or the index of the first flat tetrahedron.
 pub fn orient_tets(points: &[Point], tets: &mut [[u32; 4]]) -> Result<usize, usize> {
-    let scaled = exact_scaled(points).unwrap_or_else(|_| points.to_vec());
+    let scaled = exact_scaled(points);
     let points = &scaled[..];
     let mut swapped = 0;
     for (i, t) in tets.iter_mut().enumerate() {
@@ -171,16 +171,7 @@ fn check(points: &[Point], tets: &[[u32; 4]], neighbors: Option<&[[u32; 4]]>) ->
         err.push(&mut cert, "no tetrahedra".into());
         return cert;
     }
-    let scaled = match exact_scaled(points) {
-        Ok(s) => s,
-        Err(i) => {
-            err.push(
-                &mut cert,
-                format!("point {i} has a coordinate too small next to the largest (below 2^-150) for exact predicates"),
-            );
-            return cert;
-        }
-    };
+    let scaled = exact_scaled(points);
     let points = &scaled[..];
     let mesh = match Mesh::from_tets(points.to_vec(), tets) {
         Ok(m) => m,
@@ -430,7 +421,7 @@ pub fn as_sets(tets: &[[u32; 4]]) -> Vec<[u32; 4]> {
 /// locally optimal under the max-min solid angle criterion (0 iff SA-locally optimal).
 pub fn sa_violations(points: &[Point], tets: &[[u32; 4]]) -> Result<usize, Error> {
     crate::input::check(points, 0)?;
-    let scaled = crate::input::exact_scale(points, |i| i)?.apply_all(points);
+    let scaled = exact_scaled(points);
     let mesh = Mesh::from_tets(scaled, tets)?;
     let mut bad = 0;
     for t in mesh.tet_ids() {

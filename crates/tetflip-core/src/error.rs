@@ -24,14 +24,6 @@ pub enum Error {
     Collinear,
     /// All points lie in one plane.
     Coplanar,
-    /// Point `index` has a non-zero coordinate so small next to the largest one
-    /// (below 2⁻¹⁵⁰ of it) that exact arithmetic could underflow.
-    DynamicRange {
-        /// The point's index.
-        index: usize,
-        /// Its coordinates.
-        point: [f64; 3],
-    },
     /// More points than 32-bit vertex indices can address ([`crate::MAX_POINTS`]).
     TooManyPoints {
         /// How many points were given.
@@ -102,13 +94,12 @@ impl fmt::Display for Error {
             }
             Error::Collinear => write!(f, "all points are collinear: there is no tetrahedron to build"),
             Error::Coplanar => write!(f, "all points are co-planar: there is no tetrahedron to build"),
-            Error::DynamicRange { index, point } => write!(
-                f,
-                "point {index} ({} {} {}) has a coordinate too small next to the largest coordinate (ratio below 2^-150) for exact predicates",
-                point[0], point[1], point[2]
-            ),
             Error::TooManyPoints { count } => {
-                write!(f, "{count} points is more than the {} a triangulation can have", crate::MAX_POINTS)
+                write!(
+                    f,
+                    "{count} points is more than the {} a triangulation can have",
+                    crate::MAX_POINTS
+                )
             }
             Error::VertexOutOfRange { tet, vertex } => {
                 write!(f, "tetrahedron {tet} names vertex {vertex}, which does not exist")

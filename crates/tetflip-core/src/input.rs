@@ -26,14 +26,9 @@ pub(crate) fn check(points: &[Point], base: usize) -> Result<(), Error> {
     Ok(())
 }
 
-/// The exact scale of checked `points` ([`ExactScale::of`]), or the error naming
-/// the first point out of range; `input_index` maps a position in `points` to the
-/// caller's point index.
-pub(crate) fn exact_scale(points: &[Point], input_index: impl Fn(usize) -> usize) -> Result<ExactScale, Error> {
-    ExactScale::of(points).map_err(|i| Error::DynamicRange {
-        index: input_index(i),
-        point: points[i],
-    })
+/// The exact scale of checked `points` ([`ExactScale::of`]).
+pub(crate) fn exact_scale(points: &[Point]) -> ExactScale {
+    ExactScale::of(points)
 }
 
 #[cfg(test)]
@@ -45,10 +40,10 @@ mod tests {
         let p = [[0.0, 0.0, 0.0], [f64::NAN, 0.0, 0.0]];
         assert!(matches!(check(&p, 10), Err(Error::NonFinite { index: 11, .. })));
         assert!(check(&p[..1], 0).is_ok());
-        let r = [[1.0, 0.0, 0.0], [1e-60, 0.0, 0.0]];
-        assert!(matches!(
-            exact_scale(&r, |i| i + 5),
-            Err(Error::DynamicRange { index: 6, .. })
-        ));
+        // Any finite magnitudes: 1 next to 1e-300 scales exactly.
+        let r = [[1.0, 0.0, 0.0], [1e-300, 0.0, 0.0]];
+        let f = exact_scale(&r);
+        let back: Vec<Point> = f.apply_all(&r).iter().map(|p| p.map(|x| x / f.factor())).collect();
+        assert_eq!(back, r);
     }
 }

@@ -76,16 +76,18 @@ impl Triangulation {
             if k == NONE {
                 continue;
             }
-            let v = tv[t];
-            let r = tn[t];
-            tv[k as usize] = v.map(|x| output_of[x as usize]);
-            tn[k as usize] = r.map(|x| {
-                let u = if x == NONE { NONE } else { rank((x >> 2) as usize) };
-                if u == NONE {
-                    nbfc += 1;
+            let (v, r) = (tv[t], tn[t]);
+            let mut w = [0u32; 4];
+            let mut n = [NONE; 4];
+            for j in 0..4 {
+                w[j] = output_of[v[j] as usize];
+                if r[j] != NONE {
+                    n[j] = rank((r[j] >> 2) as usize);
                 }
-                u
-            });
+                nbfc += (n[j] == NONE) as usize;
+            }
+            tv[k as usize] = w;
+            tn[k as usize] = n;
         }
         tv.truncate(w);
         tn.truncate(w);

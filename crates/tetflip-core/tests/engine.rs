@@ -339,3 +339,47 @@ fn pulled_ties_give_the_small_triangulation_of_cospherical_points() {
     let u = problems::uniform(3000, 4);
     assert_eq!(as_sets(&fast(&u).tets), as_sets(&triangulate(&u, &pull).unwrap().tets));
 }
+
+/// No magnitude-ratio limit: any finite input is triangulated, by every
+/// algorithm, and certified exactly. (A unit cube of points plus ten points at
+/// 1e150 used to be refused: "ratio below 2^-150".)
+#[test]
+fn any_finite_magnitudes_are_triangulated_and_certified() {
+    let mut rng = Rng::new(9);
+    let cube: Vec<Point> = (0..200)
+        .map(|_| [rng.uniform(), rng.uniform(), rng.uniform()])
+        .collect();
+    let far = |s: f64, rng: &mut Rng| -> Vec<Point> {
+        (0..10)
+            .map(|_| {
+                [
+                    (rng.uniform() - 0.5) * s,
+                    (rng.uniform() - 0.5) * s,
+                    (rng.uniform() - 0.5) * s,
+                ]
+            })
+            .collect()
+    };
+    let mut sets: Vec<(&str, Vec<Point>)> = Vec::new();
+    sets.push(("cube + 1e150", [cube.clone(), far(1e150, &mut rng)].concat()));
+    sets.push(("cube + 1e-300 cluster", [cube.clone(), far(1e-300, &mut rng)].concat()));
+    sets.push((
+        "1e300 next to 1e-300",
+        [far(1e300, &mut rng), far(1e-300, &mut rng), far(1.0, &mut rng)].concat(),
+    ));
+    sets.push((
+        "subnormals",
+        cube.iter().map(|p| p.map(|x| (x * 1000.0).round() * 5e-324)).collect(),
+    ));
+    sets.push((
+        "near f64::MAX",
+        cube.iter().map(|p| p.map(|x| (x - 0.5) * f64::MAX)).collect(),
+    ));
+    for (name, pts) in &sets {
+        for a in [Algorithm::Fast, Algorithm::FastFlips, Algorithm::Trsph1] {
+            let t = triangulate(pts, &Options::new(a)).unwrap_or_else(|e| panic!("{name} {a:?}: {e}"));
+            let c = tetflip_core::certify_mesh(pts, &t.tets, &t.neighbors);
+            assert!(c.valid && c.delaunay, "{name} {a:?}: {:?}", c.errors);
+        }
+    }
+}

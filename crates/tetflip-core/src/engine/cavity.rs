@@ -2,7 +2,7 @@
 //! tetrahedra (real and ghost) in conflict with it, grown breadth first from the
 //! tetrahedron the walk found, and the faces that bound it.
 
-use crate::geometry::predicates::{insphere_filtered, insphere_side4, orient3d_filtered, Point, Sign};
+use crate::geometry::predicates::{insphere_filtered, insphere_side4_with, orient3d_filtered, Point, Sign};
 use crate::mesh::{ghost_slot, prefetch_row, Mesh, TetId, FACE_VERTS};
 
 /// The state of a tetrahedron slot during one insertion. Every slot is
@@ -150,7 +150,7 @@ impl Cavity {
     /// outcome of each test, so that the (unpredictable) outcomes steer data, not
     /// branches.
     #[inline(always)]
-    pub fn dig(&mut self, mesh: &Mesh, t: TetId, p: &Point, pv: u32, pull: bool) {
+    pub fn dig<const G: bool>(&mut self, mesh: &Mesh, t: TetId, p: &Point, pv: u32, pull: bool) {
         let (tv, tn, pts) = (&mesh.tv[..], &mesh.tn[..], &mesh.points[..]);
         let Cavity {
             cells: cavity,
@@ -205,7 +205,7 @@ impl Cavity {
             let k = np.min(4);
             room(cavity, cl + 4);
             room(boundary, bl + 4);
-            let inside = test_pending(tv, tn, pts, &pend[..k], p, pv, pull);
+            let inside = test_pending::<G>(tv, tn, pts, &pend[..k], p, pv, pull);
             for j in 0..k {
                 let (u, c, f) = pend[j];
                 let ins = inside[j];
@@ -257,9 +257,10 @@ impl Cavity {
 }
 
 /// Conflict tests of up to four pending tetrahedra `(u, _, _)`: real ones in the
-/// vector lanes (packed), ghosts one by one.
+/// vector lanes (packed), ghosts one by one. `G`: whether the filters guard
+/// against underflow.
 #[inline(always)]
-fn test_pending(
+fn test_pending<const G: bool>(
     tv: &[[u32; 4]],
     tn: &[[u32; 4]],
     pts: &[Point],
@@ -286,7 +287,7 @@ fn test_pending(
         for l in nl..4 {
             lanes[l] = lanes[0];
         }
-        let side = insphere_side4(&lanes, p, nl);
+        let side = insphere_side4_with::<G>(&lanes, p, nl);
         for l in 0..nl {
             let j = lane_of[l];
             inside[j] = if side[l] == Sign::Zero {
@@ -324,7 +325,7 @@ mod tests {
         c.reserve_marks(m.capacity());
         let start = m.tet_ids().find(|&t| m.tet(t) == [0, 1, 2, 3]).unwrap();
         // Inside the circumsphere of 0123 only (it is inside that tetrahedron).
-        c.dig(&m, start, &m.points[5], 5, false);
+        c.dig::<true>(&m, start, &m.points[5], 5, false);
         assert_eq!(c.cells, vec![start]);
         assert_eq!(c.boundary.len(), 4);
         c.clear_marks();
@@ -333,7 +334,7 @@ mod tests {
         }
         assert!(c.marks_clear());
         // The centre of the pair: both real tetrahedra, no ghost.
-        c.dig(&m, start, &m.points[6], 6, false);
+        c.dig::<true>(&m, start, &m.points[6], 6, false);
         assert_eq!(c.cells.len(), 2);
         assert!(c.cells.iter().all(|&t| !m.tet(t).contains(&GHOST)));
         assert_eq!(c.boundary.len(), 6);

@@ -93,7 +93,7 @@ fn locate(run: &Trsph, v: u32, rng: &mut Rng) -> Located {
     if !m.is_alive(t) {
         t = m.tet_ids().next().unwrap();
     }
-    let t = match walk(&m.tv, &m.tn, &m.points, t, &p, rng, u64::MAX).0 {
+    let t = match walk::<true>(&m.tv, &m.tn, &m.points, t, &p, rng, u64::MAX).0 {
         WalkEnd::Inside(t) => t,
         WalkEnd::Outside(..) => return Located::Outside,
         e @ (WalkEnd::Ghost(_) | WalkEnd::Lost) => unreachable!("an open triangulation: {e:?}"),

@@ -41,6 +41,7 @@ use self::cavity::Cavity;
 use self::fill::EdgeTable;
 pub(crate) use self::prepare::independent_four;
 use self::prepare::{on_sphere, prepare, prepare_owned, Prepared};
+use crate::geometry::predicates::unguarded_filters_exact;
 use crate::mesh::walk::{walk, WalkEnd};
 use crate::mesh::{ghost_slot, Mesh, TetId, GHOST, NONE};
 use crate::util::rng::Rng;
@@ -177,39 +178,53 @@ impl Delaunay {
     /// Insert vertices `from..to`, except those in `skip`. On x86-64 processors
     /// with AVX2 the loop runs in a copy compiled for AVX2 (chosen at run time;
     /// the predicates stay exact: Rust never contracts `a * b + c` into an FMA).
+    ///
+    /// The filters' underflow guard is left out when every coordinate qualifies
+    /// (`predicates::unguarded_filters_exact`, checked once): the usual case.
     fn insert_range(&mut self, from: u32, to: u32, skip: [u32; 4]) {
+        let unguarded = unguarded_filters_exact(&self.mesh.points);
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor has been checked to support AVX2.
-            unsafe { self.insert_range_avx2(from, to, skip) };
+            unsafe {
+                if unguarded {
+                    self.insert_range_avx2::<false>(from, to, skip)
+                } else {
+                    self.insert_range_avx2::<true>(from, to, skip)
+                }
+            };
             return;
         }
-        self.insert_range_generic(from, to, skip);
+        if unguarded {
+            self.insert_range_generic::<false>(from, to, skip)
+        } else {
+            self.insert_range_generic::<true>(from, to, skip)
+        }
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn insert_range_avx2(&mut self, from: u32, to: u32, skip: [u32; 4]) {
+    fn insert_range_avx2<const G: bool>(&mut self, from: u32, to: u32, skip: [u32; 4]) {
         for v in from..to {
             if !skip.contains(&v) {
-                self.insert_vertex(v);
+                self.insert_vertex::<G>(v);
             }
         }
     }
 
-    fn insert_range_generic(&mut self, from: u32, to: u32, skip: [u32; 4]) {
+    fn insert_range_generic<const G: bool>(&mut self, from: u32, to: u32, skip: [u32; 4]) {
         for v in from..to {
             if !skip.contains(&v) {
-                self.insert_vertex(v);
+                self.insert_vertex::<G>(v);
             }
         }
     }
 
     /// Insert vertex `i` (its coordinates are `mesh.points[i]`): walk, dig, fill.
     #[inline(always)]
-    fn insert_vertex(&mut self, i: u32) {
+    fn insert_vertex<const G: bool>(&mut self, i: u32) {
         let p = self.mesh.points[i as usize];
-        let t = self.locate(&p);
+        let t = self.locate::<G>(&p);
         let v = self.mesh.tet(t);
         if let Some(&w) = v.iter().find(|&&w| w != GHOST && self.mesh.points[w as usize] == p) {
             // A duplicate: it becomes vertex w, and vertex i stays unused.
@@ -221,7 +236,7 @@ impl Delaunay {
         let m = &mut self.mesh;
         debug_assert!(cavity::conflict(&m.tv, &m.tn, &m.points, t, &p, i, self.pull));
         self.cavity.reserve_marks(m.capacity());
-        self.cavity.dig(m, t, &p, i, self.pull);
+        self.cavity.dig::<G>(m, t, &p, i, self.pull);
         self.counters.cavity_tets += self.cavity.cells.len() as u64;
         self.last = fill::fill(m, &mut self.cavity, &mut self.edges, i);
         #[cfg(debug_assertions)]
@@ -231,13 +246,13 @@ impl Delaunay {
     /// Phase 1: the walk to the real tetrahedron containing `p`, or a ghost `p`
     /// sees (the mesh is closed, so the walk ends at one of them).
     #[inline(always)]
-    fn locate(&mut self, p: &Point) -> TetId {
+    fn locate<const G: bool>(&mut self, p: &Point) -> TetId {
         let mut t = self.last;
         if !self.mesh.is_alive(t) || self.mesh.is_ghost(t) {
             t = self.any_real_tet();
         }
         let m = &self.mesh;
-        let (end, steps) = walk(&m.tv, &m.tn, &m.points, t, p, &mut self.rng, u64::MAX);
+        let (end, steps) = walk::<G>(&m.tv, &m.tn, &m.points, t, p, &mut self.rng, u64::MAX);
         self.counters.walk_steps += steps;
         match end {
             WalkEnd::Inside(t) | WalkEnd::Ghost(t) => t,
@@ -278,8 +293,7 @@ impl Delaunay {
         // Old points back to input scale (exact), then old and new to one scale.
         let mut all: Vec<Point> = self.mesh.points.iter().map(|p| p.map(|x| x / self.scale)).collect();
         all.extend_from_slice(points);
-        let input_of = &self.input_of;
-        let f = input::exact_scale(&all, |i| if i < base { input_of[i] as usize } else { i })?;
+        let f = input::exact_scale(&all);
         self.scale = f.factor();
         let order = spatial_sort::brio_order(points, self.options.seed);
         let mut pts: Vec<Point> = all[..base].iter().map(|p| f.apply(p)).collect();

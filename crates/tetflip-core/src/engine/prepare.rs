@@ -21,7 +21,7 @@ pub(crate) fn prepare(points: &[Point], seed: u64) -> Result<Prepared, Error> {
     if points.is_empty() {
         return Err(Error::TooFewPoints { distinct: 0 });
     }
-    let f = input::exact_scale(points, |i| i)?;
+    let f = input::exact_scale(points);
     let order = spatial_sort::brio_order(points, seed);
     // Vertex v of the mesh is the v-th point inserted.
     let ranked: Vec<Point> = order.iter().map(|&i| f.apply(&points[i as usize])).collect();

@@ -257,6 +257,7 @@ fn sign_i128(x: i128) -> Sign {
 }
 
 /// Exact sign of `det[b − a, c − a, d − a]` (the library's [`crate::geometry::predicates::orient3d`]).
+#[inline(always)]
 pub fn orient3d(a: &Point, b: &Point, c: &Point, d: &Point) -> Option<Sign> {
     let [pa, pb, pc, pd] = to_ints([a, b, c, d])?;
     let u = diff(&pb, &pa)?;
@@ -280,6 +281,7 @@ pub fn orient3d(a: &Point, b: &Point, c: &Point, d: &Point) -> Option<Sign> {
 /// Exact in-sphere sign: [`Sign::Positive`] when `e` is strictly inside the
 /// circumsphere of `abcd`, which must be positively oriented (the library's
 /// [`crate::geometry::predicates::insphere_oriented`]).
+#[inline(always)]
 pub fn insphere_oriented(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) -> Option<Sign> {
     let [pa, pb, pc, pd, pe] = to_ints([a, b, c, d, e])?;
     let [ax, ay, az] = diff(&pa, &pe)?;

@@ -5,6 +5,7 @@
 //! after the input was brought into the exact range by [`scale`]. [`solid_angle`]
 //! holds the floating-point measures of §6 (solid angles, MSA).
 
+pub(crate) mod exact_big;
 pub(crate) mod exact_int;
 pub mod predicates;
 pub mod scale;

@@ -1,9 +1,18 @@
 //! Exact geometric predicates. Every sign the library acts on comes from here.
 //!
-//! The two primitives are Shewchuk's adaptive exact `orient3d` and `insphere`
-//! (through the `robust` crate); everything else — the side of a face, whether a
-//! segment crosses a triangle, co-planarity — is a combination of their signs, so
-//! every answer is exact for any finite `f64` input.
+//! The two primitives are `orient3d` and `insphere`; everything else — the side
+//! of a face, whether a segment crosses a triangle, co-planarity — is a
+//! combination of their signs. Each is exact for any finite `f64` input, of any
+//! magnitude (subnormals, 1e300, and both in one call), by four tiers, each
+//! taken only when the one before cannot decide:
+//! 1. a semi-static floating-point filter, trusted only where its error bound
+//!    holds despite underflow and overflow (no coordinate's differences all below
+//!    [`FILTER_MIN_COMPONENT`], the bound not above [`FILTER_MAX`]);
+//! 2. exact fixed-width integers (`geometry::exact_int`) when the coordinates of
+//!    the call span few enough bits;
+//! 3. Shewchuk's adaptive expansions (the `robust` crate) when every coordinate is
+//!    in the range where they cannot underflow or overflow ([`expansions_exact`]);
+//! 4. arbitrary-precision integers (`geometry::exact_big`) otherwise.
 //!
 //! # Orientation convention (the only one in the library)
 //!
@@ -76,8 +85,65 @@ fn co(p: &Point) -> Coord3D<f64> {
 /// ```
 #[inline]
 pub fn orient3d(a: &Point, b: &Point, c: &Point, d: &Point) -> Sign {
-    // robust::orient3d(a,b,c,d) = det[a−d, b−d, c−d] = −det[b−a, c−a, d−a].
-    Sign::of(robust::orient3d(co(a), co(b), co(c), co(d))).flip()
+    orient3d_filtered(a, b, c, d)
+}
+
+/// Largest error bound a filter is trusted with: above it, a partial sum in the
+/// floating-point evaluation may have overflowed.
+pub const FILTER_MAX: f64 = 5.282945311356653e269; // 2^896
+/// Smallest largest-difference per coordinate (`min(Mx, My, Mz)`) a filter is
+/// trusted with. Above it, a partial product that underflows errs by at most
+/// 2⁻¹⁰⁷⁵, which multiplied by the other factors stays inside the bound's slack:
+/// all of them together at most 2⁻³⁰ of the bound for the in-sphere test's last
+/// products (whose bound has a margin of 4), and below 2⁻⁴⁰⁰ of it everywhere
+/// else. Below it the filter defers to the exact tiers.
+pub const FILTER_MIN_COMPONENT: f64 = 6.223015277861142e-61; // 2^-200
+
+/// A filter's error bound made infinite (never trusted) where its premises fail:
+/// a coordinate's largest difference `mmin` below [`FILTER_MIN_COMPONENT`], or
+/// the bound above [`FILTER_MAX`]. A select, not a branch.
+/// With `G` false the guard is left out, for callers that have checked once that
+/// every coordinate they pass qualifies ([`unguarded_filters_exact`]).
+#[inline(always)]
+fn guarded<const G: bool>(eps: f64, mmin: f64) -> f64 {
+    if !G || (mmin >= FILTER_MIN_COMPONENT) & (eps <= FILTER_MAX) {
+        eps
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// Whether the filters' guard can be left out for these points: every coordinate
+/// is zero or a multiple of 2⁻²⁰⁰ below 1 in magnitude, so that every non-zero
+/// coordinate difference is at least 2⁻²⁰⁰ and every bound far below
+/// [`FILTER_MAX`]. Points scaled by [`crate::geometry::scale::ExactScale`] from
+/// ordinary input qualify.
+pub(crate) fn unguarded_filters_exact(points: &[Point]) -> bool {
+    points
+        .iter()
+        .flat_map(|p| p.iter())
+        .all(|&x| x == 0.0 || (x.abs() < 1.0 && crate::geometry::scale::lowest_bit(x) >= -200))
+}
+
+/// Whether the filter's verdict stands: the determinant is beyond the (guarded)
+/// error bound.
+#[inline(always)]
+fn trusted(det: f64, eps: f64) -> bool {
+    det.abs() > eps
+}
+
+/// Whether Shewchuk's adaptive expansions are exact on these points: every
+/// non-zero coordinate between 2⁻¹⁵² and 2¹⁹⁰ in magnitude, so that every
+/// coordinate is a multiple of 2⁻²⁰⁴ and no product of degree 5 or less
+/// underflows or overflows (with the lifts, the in-sphere determinant stays
+/// below 2¹⁰¹⁰).
+#[inline]
+pub fn expansions_exact(pts: &[&Point]) -> bool {
+    const LO: f64 = 1.7516230804060213e-46; // 2^-152
+    const HI: f64 = 1.5692754338466702e57; // 2^190
+    pts.iter()
+        .flat_map(|p| p.iter())
+        .all(|&x| x == 0.0 || (x.abs() >= LO && x.abs() <= HI))
 }
 
 /// Exact position of `e` relative to the circumsphere of the tetrahedron `abcd`,
@@ -98,9 +164,7 @@ pub fn insphere(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) -> Sign {
 /// (one exact determinant instead of two).
 #[inline]
 pub fn insphere_oriented(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) -> Sign {
-    // robust::insphere is positive inside when robust::orient3d(a,b,c,d) > 0, which is
-    // our negative orientation; for our positive orientation the sign is reversed.
-    Sign::of(robust::insphere(co(a), co(b), co(c), co(d), co(e))).flip()
+    insphere_filtered(a, b, c, d, e)
 }
 
 /// Exact co-planarity of four points.
@@ -111,12 +175,17 @@ pub fn coplanar(a: &Point, b: &Point, c: &Point, d: &Point) -> bool {
 
 /// Exact collinearity of three points (all three projections of the triangle are flat).
 pub fn collinear(a: &Point, b: &Point, c: &Point) -> bool {
+    let direct = expansions_exact(&[a, b, c]);
     let pr = |i: usize, j: usize| {
-        robust::orient2d(
-            robust::Coord { x: a[i], y: a[j] },
-            robust::Coord { x: b[i], y: b[j] },
-            robust::Coord { x: c[i], y: c[j] },
-        ) == 0.0
+        if direct {
+            robust::orient2d(
+                robust::Coord { x: a[i], y: a[j] },
+                robust::Coord { x: b[i], y: b[j] },
+                robust::Coord { x: c[i], y: c[j] },
+            ) == 0.0
+        } else {
+            crate::geometry::exact_big::orient2d(a, b, c, i, j) == Sign::Zero
+        }
     };
     pr(0, 1) && pr(1, 2) && pr(0, 2)
 }
@@ -179,6 +248,17 @@ fn mx2(a: f64, b: f64) -> f64 {
     }
 }
 
+/// The smallest of three non-NaN values.
+#[inline(always)]
+fn mn3(a: f64, b: f64, c: f64) -> f64 {
+    let m = if a < b { a } else { b };
+    if m < c {
+        m
+    } else {
+        c
+    }
+}
+
 /// [`orient3d`] behind a semi-static floating-point filter: the determinant is
 /// evaluated in floating point and its sign trusted when it exceeds an error bound
 /// scaled by the magnitudes of the differences (the bound of Meyer and Pion's
@@ -188,10 +268,8 @@ fn mx2(a: f64, b: f64) -> f64 {
 #[inline]
 pub fn orient3d_filtered(a: &Point, b: &Point, c: &Point, d: &Point) -> Sign {
     let (det, eps) = orient3d_approx(a, b, c, d);
-    if det > eps {
-        Sign::Positive
-    } else if det < -eps {
-        Sign::Negative
+    if trusted(det, eps) {
+        Sign::of(det)
     } else {
         orient3d_exact(a, b, c, d)
     }
@@ -203,7 +281,7 @@ pub fn orient3d_filtered(a: &Point, b: &Point, c: &Point, d: &Point) -> Sign {
 #[inline]
 pub fn orient3d_negative(a: &Point, b: &Point, c: &Point, d: &Point) -> bool {
     let (det, eps) = orient3d_approx(a, b, c, d);
-    if det.abs() > eps {
+    if trusted(det, eps) {
         det < 0.0
     } else {
         orient3d_exact(a, b, c, d) == Sign::Negative
@@ -215,6 +293,12 @@ pub fn orient3d_negative(a: &Point, b: &Point, c: &Point, d: &Point) -> bool {
 /// the triangle `f[k]`.
 #[inline(always)]
 pub fn orient3d_negative4(f: &[[&Point; 3]; 4], d: &Point) -> [bool; 4] {
+    orient3d_negative4_with::<true>(f, d)
+}
+
+/// [`orient3d_negative4`], with the filter's guard only if `G`.
+#[inline(always)]
+pub(crate) fn orient3d_negative4_with<const G: bool>(f: &[[&Point; 3]; 4], d: &Point) -> [bool; 4] {
     let mut r = [[[0.0f64; 4]; 3]; 3]; // r[vector b−a, c−a, d−a][coordinate][lane]
     for k in 0..4 {
         let [a, b, c] = f[k];
@@ -227,11 +311,11 @@ pub fn orient3d_negative4(f: &[[&Point; 3]; 4], d: &Point) -> [bool; 4] {
     let mut det = [0.0; 4];
     let mut eps = [0.0; 4];
     for k in 0..4 {
-        (det[k], eps[k]) = orient3d_det_eps([0, 1, 2].map(|v| [r[v][0][k], r[v][1][k], r[v][2][k]]));
+        (det[k], eps[k]) = orient3d_det_eps::<G>([0, 1, 2].map(|v| [r[v][0][k], r[v][1][k], r[v][2][k]]));
     }
     let mut out = [false; 4];
     for k in 0..4 {
-        out[k] = if det[k].abs() > eps[k] {
+        out[k] = if trusted(det[k], eps[k]) {
             det[k] < 0.0
         } else {
             let [a, b, c] = f[k];
@@ -245,25 +329,36 @@ pub fn orient3d_negative4(f: &[[&Point; 3]; 4], d: &Point) -> [bool; 4] {
 #[inline(always)]
 fn orient3d_approx(a: &Point, b: &Point, c: &Point, d: &Point) -> (f64, f64) {
     let r = |p: &Point| [p[0] - a[0], p[1] - a[1], p[2] - a[2]];
-    orient3d_det_eps([r(b), r(c), r(d)])
+    orient3d_det_eps::<true>([r(b), r(c), r(d)])
 }
 
 /// `det[b − a, c − a, d − a]` from the three differences, and its error bound
 /// `5.1e-15 · Mx · My · Mz` (the largest coordinate magnitudes).
 #[inline(always)]
-fn orient3d_det_eps(r: [[f64; 3]; 3]) -> (f64, f64) {
+fn orient3d_det_eps<const G: bool>(r: [[f64; 3]; 3]) -> (f64, f64) {
     let [[bx, by, bz], [cx, cy, cz], [dx, dy, dz]] = r;
     let det = bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx);
     let mx = mx2(mx2(bx.abs(), cx.abs()), dx.abs());
     let my = mx2(mx2(by.abs(), cy.abs()), dy.abs());
     let mz = mx2(mx2(bz.abs(), cz.abs()), dz.abs());
-    (det, 5.11071278299733e-15 * mx * my * mz)
+    // Meyer and Pion's bound 5.11071278299733e-15, rounded up in its tenth digit:
+    // the slack (5e-13 of the bound) covers the absolute errors of underflowed
+    // products (see FILTER_MIN_COMPONENT).
+    (det, guarded::<G>(5.110712783e-15 * mx * my * mz, mn3(mx, my, mz)))
 }
 
 #[cold]
 #[inline(never)]
 fn orient3d_exact(a: &Point, b: &Point, c: &Point, d: &Point) -> Sign {
-    crate::geometry::exact_int::orient3d(a, b, c, d).unwrap_or_else(|| orient3d(a, b, c, d))
+    if let Some(s) = crate::geometry::exact_int::orient3d(a, b, c, d) {
+        return s;
+    }
+    if expansions_exact(&[a, b, c, d]) {
+        // robust::orient3d(a,b,c,d) = det[a−d, b−d, c−d] = −det[b−a, c−a, d−a].
+        Sign::of(robust::orient3d(co(a), co(b), co(c), co(d))).flip()
+    } else {
+        crate::geometry::exact_big::orient3d(a, b, c, d)
+    }
 }
 
 /// [`insphere_oriented`] behind a semi-static filter (see [`orient3d_filtered`]):
@@ -276,10 +371,8 @@ pub fn insphere_filtered(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) 
     let (det, eps) = insphere_approx(a, b, c, d, e);
     // det is Shewchuk's insphere: positive inside for his positive orientation,
     // which is our negative; flip for our positively oriented tetrahedra.
-    if det > eps {
-        Sign::Negative
-    } else if det < -eps {
-        Sign::Positive
+    if trusted(det, eps) {
+        Sign::of(det).flip()
     } else {
         insphere_exact(a, b, c, d, e)
     }
@@ -290,7 +383,7 @@ pub fn insphere_filtered(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) 
 #[inline]
 pub fn insphere_inside(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) -> bool {
     let (det, eps) = insphere_approx(a, b, c, d, e);
-    if det.abs() > eps {
+    if trusted(det, eps) {
         det < 0.0
     } else {
         insphere_exact(a, b, c, d, e) == Sign::Positive
@@ -303,6 +396,12 @@ pub fn insphere_inside(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) ->
 /// `k >= lanes` are not evaluated exactly and read [`Sign::Zero`].
 #[inline(always)]
 pub fn insphere_side4(t: &[[&Point; 4]; 4], e: &Point, lanes: usize) -> [Sign; 4] {
+    insphere_side4_with::<true>(t, e, lanes)
+}
+
+/// [`insphere_side4`], with the filter's guard only if `G`.
+#[inline(always)]
+pub(crate) fn insphere_side4_with<const G: bool>(t: &[[&Point; 4]; 4], e: &Point, lanes: usize) -> [Sign; 4] {
     let mut r = [[[0.0f64; 4]; 4]; 4]; // r[vertex][coordinate x, y, z, lift][lane]
     for k in 0..4 {
         for v in 0..4 {
@@ -317,11 +416,12 @@ pub fn insphere_side4(t: &[[&Point; 4]; 4], e: &Point, lanes: usize) -> [Sign; 4
     let mut det = [0.0; 4];
     let mut eps = [0.0; 4];
     for k in 0..4 {
-        (det[k], eps[k]) = insphere_det_eps([0, 1, 2, 3].map(|v| [r[v][0][k], r[v][1][k], r[v][2][k], r[v][3][k]]));
+        (det[k], eps[k]) =
+            insphere_det_eps::<G>([0, 1, 2, 3].map(|v| [r[v][0][k], r[v][1][k], r[v][2][k], r[v][3][k]]));
     }
     let mut side = [Sign::Zero; 4];
     for k in 0..lanes {
-        side[k] = if det[k].abs() > eps[k] {
+        side[k] = if trusted(det[k], eps[k]) {
             // Shewchuk's sign convention is the opposite of ours (see
             // insphere_filtered); the sign is picked as data, not by a branch.
             [Sign::Negative, Sign::Positive][(det[k] < 0.0) as usize]
@@ -341,14 +441,14 @@ fn insphere_approx(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) -> (f6
         let (x, y, z) = (p[0] - e[0], p[1] - e[1], p[2] - e[2]);
         [x, y, z, x * x + y * y + z * z]
     };
-    insphere_det_eps([r(a), r(b), r(c), r(d)])
+    insphere_det_eps::<true>([r(a), r(b), r(c), r(d)])
 }
 
 /// The in-sphere determinant (Shewchuk's sign convention) of four points given
 /// relative to the fifth, `[x, y, z, x² + y² + z²]` each, and its error bound
 /// `2.5e-13 · L · Mx · My · Mz` (the largest lift and coordinate magnitudes).
 #[inline(always)]
-fn insphere_det_eps(r: [[f64; 4]; 4]) -> (f64, f64) {
+fn insphere_det_eps<const G: bool>(r: [[f64; 4]; 4]) -> (f64, f64) {
     let [[ax, ay, az, al], [bx, by, bz, bl], [cx, cy, cz, cl], [dx, dy, dz, dl]] = r;
     // 2x2 minors of the x, y columns.
     let ab = ax * by - bx * ay;
@@ -367,13 +467,22 @@ fn insphere_det_eps(r: [[f64; 4]; 4]) -> (f64, f64) {
     let my = mx2(mx2(ay.abs(), by.abs()), mx2(cy.abs(), dy.abs()));
     let mz = mx2(mx2(az.abs(), bz.abs()), mx2(cz.abs(), dz.abs()));
     let ml = mx2(mx2(al, bl), mx2(cl, dl));
-    (det, 2.5e-13 * ml * mx * my * mz)
+    (det, guarded::<G>(2.5e-13 * ml * mx * my * mz, mn3(mx, my, mz)))
 }
 
 #[cold]
 #[inline(never)]
 fn insphere_exact(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) -> Sign {
-    crate::geometry::exact_int::insphere_oriented(a, b, c, d, e).unwrap_or_else(|| insphere_oriented(a, b, c, d, e))
+    if let Some(s) = crate::geometry::exact_int::insphere_oriented(a, b, c, d, e) {
+        return s;
+    }
+    if expansions_exact(&[a, b, c, d, e]) {
+        // robust::insphere is positive inside when robust::orient3d(a,b,c,d) > 0,
+        // which is our negative orientation; for ours the sign is reversed.
+        Sign::of(robust::insphere(co(a), co(b), co(c), co(d), co(e))).flip()
+    } else {
+        crate::geometry::exact_big::insphere_oriented(a, b, c, d, e)
+    }
 }
 
 #[cfg(test)]
@@ -430,7 +539,7 @@ mod tests {
             [0.0, 0.0, big],
             [big / 4.0, big / 4.0, big / 4.0],
         ];
-        let s = exact_scaled(&pts).unwrap();
+        let s = exact_scaled(&pts);
         assert!(s.iter().flatten().all(|x| x.abs() < 1.0));
         assert_eq!(orient3d(&s[0], &s[1], &s[2], &s[3]), Sign::Positive);
         assert_eq!(insphere(&s[0], &s[1], &s[2], &s[3], &s[4]), Sign::Positive);
@@ -443,11 +552,18 @@ mod tests {
             [0.0, 1e-300, 0.0],
             [0.0, 0.0, 1e-300],
         ];
-        let t = exact_scaled(&tiny).unwrap();
+        let t = exact_scaled(&tiny);
         assert_eq!(orient3d(&t[0], &t[1], &t[2], &t[3]), Sign::Positive);
-        // A range wider than 2^150 between coordinates cannot be kept exact.
-        assert_eq!(exact_scaled(&[[1.0, 0.0, 0.0], [1e-60, 0.0, 0.0]]), Err(1));
-        let m = exact_scaled(&[[f64::MAX, 0.0, 0.0]]).unwrap()[0][0];
+        // Any range: 1 next to 1e-300 scales exactly (nothing rounds)...
+        let wide = [[1.0, 0.0, 0.0], [1e-300, 0.0, 0.0]];
+        let w = exact_scaled(&wide);
+        assert_eq!(w[1][0] / w[0][0], 1e-300);
+        // ... and the smallest subnormal next to the largest double stays itself.
+        let extreme = [[f64::MAX, 0.0, 0.0], [5e-324, 0.0, 0.0]];
+        let e = exact_scaled(&extreme);
+        assert_eq!(e[1][0], 5e-324);
+        assert_eq!(e[0][0], f64::MAX);
+        let m = exact_scaled(&[[f64::MAX, 0.0, 0.0]])[0][0];
         assert!(m > 0.25 && m < 1.0);
     }
 
@@ -603,6 +719,84 @@ mod tests {
                 assert_eq!(got[k], orient3d_negative(a, b, c, d));
                 assert_eq!(got[k], orient3d(a, b, c, d) == Sign::Negative);
             }
+        }
+    }
+
+    /// Random points at a magnitude, optionally mixed with points at another one,
+    /// or on a lattice (many exact zeros).
+    fn sample(rng: &mut crate::util::rng::Rng, scale: f64, other: f64, lattice: bool) -> Point {
+        let mut p = [0.0; 3];
+        for x in p.iter_mut() {
+            let u = rng.uniform() - 0.5;
+            let s = if rng.below(4) == 0 { other } else { scale };
+            *x = if lattice { (u * 8.0).round() * s } else { u * s };
+        }
+        p
+    }
+
+    /// The public predicates against the big-integer tier on every magnitude of
+    /// the double range, mixed magnitudes and lattices included: no wrong sign.
+    /// (Before the filters had an underflow guard, points near 1e-105 gave wrong
+    /// orientations in hundreds of 3000 cases.)
+    #[test]
+    fn every_tier_agrees_with_exact_big_integers_across_the_double_range() {
+        use crate::geometry::exact_big;
+        let mut rng = crate::util::rng::Rng::new(7);
+        let scales: [f64; 11] = [
+            1.0, 1e-105, 1e-160, 1e-200, 1e-300, 1e-310, 5e-320, 1e100, 1e200, 1e300, 1e307,
+        ];
+        let mut cases = 0;
+        for &scale in &scales {
+            for other in [scale, 1.0, 1e-150 * scale.max(1e-150), 1e150] {
+                if !(other * 0.5).is_finite() {
+                    continue;
+                }
+                for lattice in [false, true] {
+                    for _ in 0..150 {
+                        let [a, b, c, d, e] = [(); 5].map(|_| sample(&mut rng, scale, other, lattice));
+                        let o = exact_big::orient3d(&a, &b, &c, &d);
+                        assert_eq!(orient3d(&a, &b, &c, &d), o, "orient3d at {scale:e}/{other:e}");
+                        assert_eq!(orient3d_filtered(&a, &b, &c, &d), o);
+                        assert_eq!(orient3d_negative(&a, &b, &c, &d), o == Sign::Negative);
+                        let f = [[&a, &b, &c]; 4];
+                        assert_eq!(orient3d_negative4(&f, &d)[0], o == Sign::Negative);
+                        // The in-sphere tests take a positively oriented tetrahedron.
+                        let (a, b) = if o == Sign::Negative { (b, a) } else { (a, b) };
+                        if o != Sign::Zero {
+                            let s = exact_big::insphere_oriented(&a, &b, &c, &d, &e);
+                            assert_eq!(
+                                insphere_oriented(&a, &b, &c, &d, &e),
+                                s,
+                                "insphere at {scale:e}/{other:e}"
+                            );
+                            assert_eq!(insphere_filtered(&a, &b, &c, &d, &e), s);
+                            assert_eq!(insphere_inside(&a, &b, &c, &d, &e), s == Sign::Positive);
+                            assert_eq!(insphere_side4(&[[&a, &b, &c, &d]; 4], &e, 1)[0], s);
+                            assert_eq!(
+                                insphere(&b, &a, &c, &d, &e),
+                                s,
+                                "{scale:e}/{other:e} {a:?} {b:?} {c:?} {d:?} {e:?} o={:?}",
+                                orient3d(&b, &a, &c, &d)
+                            );
+                        }
+                        cases += 1;
+                    }
+                }
+            }
+        }
+        assert!(cases > 10_000, "{cases}");
+    }
+
+    /// Degenerate configurations at extreme magnitudes: exact zeros must be found.
+    #[test]
+    fn exact_zeros_at_every_magnitude() {
+        for s in [1.0, 1e-105, 1e-300, 5e-324 * 1024.0, 1e300] {
+            let (a, b, c) = ([0.0, 0.0, 0.0], [s, 0.0, 0.0], [0.0, s, 0.0]);
+            assert_eq!(orient3d(&a, &b, &c, &[s, s, 0.0]), Sign::Zero, "{s:e}");
+            assert!(collinear(&a, &b, &[2.0 * s, 0.0, 0.0]));
+            assert!(!collinear(&a, &b, &c));
+            let d = [0.0, 0.0, s];
+            assert_eq!(insphere_oriented(&a, &b, &c, &d, &[s, s, s]), Sign::Zero, "{s:e}");
         }
     }
 }

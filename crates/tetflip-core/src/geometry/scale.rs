@@ -1,30 +1,19 @@
-//! Exact rescaling: a power of two that brings every coordinate into the range
-//! where the predicates of [`super::predicates`] are exact.
+//! Exact rescaling: a power of two that brings the coordinates near 1, where the
+//! fast tiers of [`super::predicates`] decide almost every sign. The predicates
+//! are exact on any finite input; the scale only keeps them fast. Scaling by a
+//! power of two changes no sign, and the factor is chosen so that it changes no
+//! coordinate beyond its exponent (nothing rounds into the subnormal range).
 
 use super::Point;
 
-/// Smallest magnitude (relative to the largest coordinate) a non-zero coordinate
-/// may have for the predicates to stay exact; see [`exact_scaled`].
-pub const MIN_RELATIVE_MAGNITUDE: f64 = 7.006_492_321_624_085e-46; // 2^-150
-
-/// Rescale finite points by a power of two so that every coordinate lies in
-/// (−1, 1), the range in which the predicates are exact.
-///
-/// Shewchuk's expansions are exact only while no product overflows or underflows.
-/// Scaling by a power of two is itself exact and changes no sign, so it removes
-/// overflow (coordinates near 1e300 would otherwise overflow `insphere`). Underflow
-/// is ruled out by requiring every non-zero scaled coordinate to be at least
-/// 2⁻¹⁵⁰: then every coordinate is a multiple of 2⁻²⁰², and every term of the
-/// degree-5 `insphere` determinant a multiple of 2⁻¹⁰¹⁰, above the smallest
-/// subnormal. Returns the index of the first point that breaks this.
-pub fn exact_scaled(points: &[Point]) -> Result<Vec<Point>, usize> {
-    let f = ExactScale::of(points)?;
-    Ok(points.iter().map(|p| f.apply(p)).collect())
+/// Rescale finite points by [`ExactScale::of`] (exactly).
+pub fn exact_scaled(points: &[Point]) -> Vec<Point> {
+    ExactScale::of(points).apply_all(points)
 }
 
-/// The power-of-two factor of [`exact_scaled`], found and checked without
-/// copying the points; [`ExactScale::apply`] scales one point (and turns −0 into
-/// +0, so that equal points have equal bits).
+/// A power-of-two factor for a point set, found without copying the points;
+/// [`ExactScale::apply`] scales one point (and turns −0 into +0, so that equal
+/// points have equal bits).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ExactScale {
     // The factor 2^-k in two exact halves (2^-k alone may not be representable).
@@ -32,25 +21,38 @@ pub struct ExactScale {
     s2: f64,
 }
 
+/// The exponent of the lowest set bit of a non-zero finite `x`.
+pub(crate) fn lowest_bit(x: f64) -> i32 {
+    let b = x.to_bits();
+    let exp = ((b >> 52) & 0x7ff) as i32;
+    let frac = b & ((1 << 52) - 1);
+    let (m, e) = if exp == 0 {
+        (frac, -1074)
+    } else {
+        (frac | (1 << 52), exp - 1075)
+    };
+    e + m.trailing_zeros() as i32
+}
+
 impl ExactScale {
-    /// The factor for `points` (all finite), or the index of the first point whose
-    /// coordinates span too wide a range for exact predicates.
-    pub fn of(points: &[Point]) -> Result<ExactScale, usize> {
-        let max = points.iter().flat_map(|p| p.iter()).fold(0.0f64, |m, x| m.max(x.abs()));
+    /// The factor for finite `points`: the power of two that brings the largest
+    /// magnitude into [0.5, 1), or, where that would round a tiny coordinate (its
+    /// lowest bit below 2⁻¹⁰⁷⁴), the smallest reduction that rounds none.
+    pub fn of(points: &[Point]) -> ExactScale {
+        let coords = || points.iter().flat_map(|p| p.iter()).filter(|x| **x != 0.0);
+        let max = coords().fold(0.0f64, |m, x| m.max(x.abs()));
         if max == 0.0 {
-            return Ok(ExactScale { s1: 1.0, s2: 1.0 });
+            return ExactScale { s1: 1.0, s2: 1.0 };
         }
-        // max = m · 2^k with m in [0.5, 1); multiply by 2^-k in two exact halves.
+        // max = m · 2^k with m in [0.5, 1); multiply by 2^-k in two exact halves,
+        // k at most what keeps every lowest bit at or above 2^-1074.
         let k = max.log2().floor() as i32 + 1;
+        let low = coords().map(|&x| lowest_bit(x)).min().unwrap_or(0);
+        let k = k.min(low + 1074);
         let (h1, h2) = (-k / 2, -k - (-k / 2));
-        let f = ExactScale {
+        ExactScale {
             s1: 2f64.powi(h1),
             s2: 2f64.powi(h2),
-        };
-        let bad = |x: f64| x != 0.0 && x.abs() < MIN_RELATIVE_MAGNITUDE || x.abs() >= 1.0;
-        match points.iter().position(|p| f.apply(p).iter().any(|&x| bad(x))) {
-            Some(i) => Err(i),
-            None => Ok(f),
         }
     }
 

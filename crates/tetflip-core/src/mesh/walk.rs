@@ -11,7 +11,7 @@
 //! engine's closed meshes: the point sees that hull face), or at a hull face with
 //! no neighbour (open meshes: the point is outside).
 
-use crate::geometry::predicates::{orient3d_negative4, Point};
+use crate::geometry::predicates::{orient3d_negative4_with, Point};
 use crate::mesh::{ghost_slot, TetId, FACE_VERTS, NONE};
 use crate::util::rng::Rng;
 
@@ -31,9 +31,10 @@ pub(crate) enum WalkEnd {
 
 /// Walk from `start` towards `p` over the tetrahedra `tv` and packed neighbour
 /// references `tn` of points `pts`, for at most `limit` steps; returns the end
-/// and the number of tetrahedra visited.
+/// and the number of tetrahedra visited. `G`: whether the predicates' filters
+/// guard against underflow (see `predicates::unguarded_filters_exact`).
 #[inline(always)]
-pub(crate) fn walk(
+pub(crate) fn walk<const G: bool>(
     tv: &[[u32; 4]],
     tn: &[[u32; 4]],
     pts: &[Point],
@@ -64,8 +65,21 @@ pub(crate) fn walk(
         let nb = tn[t as usize];
         // All four faces tested at once (one vector lane each); p must be strictly
         // beyond, and not back through the face we came from.
-        let faces = FACE_VERTS.map(|[a, b, c]| [&pts[v[a] as usize], &pts[v[b] as usize], &pts[v[c] as usize]]);
-        let neg = orient3d_negative4(&faces, p);
+        // FACE_VERTS, written out (no closure for the optimizer to weigh).
+        let q = [
+            &pts[v[0] as usize],
+            &pts[v[1] as usize],
+            &pts[v[2] as usize],
+            &pts[v[3] as usize],
+        ];
+        let faces = [
+            [q[1], q[3], q[2]],
+            [q[0], q[2], q[3]],
+            [q[0], q[3], q[1]],
+            [q[0], q[1], q[2]],
+        ];
+        debug_assert_eq!(FACE_VERTS, [[1, 3, 2], [0, 2, 3], [0, 3, 1], [0, 1, 2]]);
+        let neg = orient3d_negative4_with::<G>(&faces, p);
         let mut beyond = 0u32;
         for f in 0..4 {
             beyond |= ((neg[f] & (nb[f] >> 2 != from)) as u32) << f;
@@ -103,13 +117,13 @@ mod tests {
     fn walks_inside_and_out_of_an_open_mesh() {
         let m = two_tets();
         let mut rng = Rng::new(1);
-        let (end, steps) = walk(&m.tv, &m.tn, &m.points, 0, &[0.9, 0.9, 0.9], &mut rng, u64::MAX);
+        let (end, steps) = walk::<true>(&m.tv, &m.tn, &m.points, 0, &[0.9, 0.9, 0.9], &mut rng, u64::MAX);
         assert_eq!(end, WalkEnd::Inside(1));
         assert_eq!(steps, 2);
         // A vertex is in the closed tetrahedron.
-        let (end, _) = walk(&m.tv, &m.tn, &m.points, 1, &[0.0, 0.0, 0.0], &mut rng, u64::MAX);
+        let (end, _) = walk::<true>(&m.tv, &m.tn, &m.points, 1, &[0.0, 0.0, 0.0], &mut rng, u64::MAX);
         assert_eq!(end, WalkEnd::Inside(0));
-        match walk(&m.tv, &m.tn, &m.points, 0, &[-1.0, 0.2, 0.2], &mut rng, u64::MAX).0 {
+        match walk::<true>(&m.tv, &m.tn, &m.points, 0, &[-1.0, 0.2, 0.2], &mut rng, u64::MAX).0 {
             WalkEnd::Outside(t, f) => assert!(m.nbr(t, f).is_none()),
             e => panic!("{e:?}"),
         }
@@ -120,7 +134,7 @@ mod tests {
         let mut m = two_tets();
         m.close_hull();
         let mut rng = Rng::new(2);
-        match walk(&m.tv, &m.tn, &m.points, 0, &[-1.0, 0.2, 0.2], &mut rng, u64::MAX).0 {
+        match walk::<true>(&m.tv, &m.tn, &m.points, 0, &[-1.0, 0.2, 0.2], &mut rng, u64::MAX).0 {
             WalkEnd::Ghost(g) => assert!(ghost_slot(m.tet(g)).is_some()),
             e => panic!("{e:?}"),
         }

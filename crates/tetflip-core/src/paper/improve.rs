@@ -19,7 +19,7 @@ pub(crate) fn improve(points: &[Point], tets: &[[u32; 4]], criterion: Criterion)
     let start = Instant::now();
     let n = points.len();
     input::check(points, 0)?;
-    let scaled = input::exact_scale(points, |i| i)?.apply_all(points);
+    let scaled = input::exact_scale(points).apply_all(points);
     let mesh = Mesh::from_tets(scaled, tets)?;
     let mut run = Trsph::from_mesh(mesh, criterion);
     run.push_all_interior_faces(true);

@@ -30,7 +30,7 @@ pub fn lexicographic(points: &[Point]) -> Result<Ordered, Error> {
     // +0.0 normalizes −0.0, so that (−0, 0, 0) and (0, 0, 0) are one point; the
     // power-of-two scaling keeps the predicates exact (and the order unchanged).
     let pts: Vec<Point> = points.iter().map(|p| [p[0] + 0.0, p[1] + 0.0, p[2] + 0.0]).collect();
-    let pts = input::exact_scale(&pts, |i| i)?.apply_all(&pts);
+    let pts = input::exact_scale(&pts).apply_all(&pts);
     let mut idx: Vec<u32> = (0..pts.len() as u32).collect();
     // Stable: among equal points the first in input order comes first.
     idx.sort_by(|&i, &j| lex(&pts[i as usize], &pts[j as usize]));
