@@ -1,0 +1,135 @@
+//! The hostile-input table of docs/hostile-inputs.md, row by row: each input is
+//! either triangulated and certified (`tetflip verify` exits 0), or refused with
+//! exit code 2 and the exact message, and no output file.
+
+use std::fs;
+use std::path::Path;
+use std::process::Command;
+
+const BIN: &str = env!("CARGO_BIN_EXE_tetflip");
+
+/// What a row must do.
+enum Expect {
+    /// Triangulated with every algorithm, written, and certified Delaunay.
+    Certified,
+    /// Refused: exit code 2 and this message after `tetflip: error: FILE`.
+    Refused(&'static str),
+}
+
+/// A seeded stream of numbers in [0, 1) (SplitMix64), so the rows are fixed.
+struct Uniform(u64);
+impl Uniform {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+fn text(rows: &[[f64; 3]]) -> String {
+    rows.iter().map(|p| format!("{:?} {:?} {:?}\n", p[0], p[1], p[2])).collect()
+}
+
+/// The rows: name, file content, expectation.
+fn rows() -> Vec<(&'static str, String, Expect)> {
+    let mut u = Uniform(1);
+    let cube: Vec<[f64; 3]> = (0..60).map(|_| [u.next(), u.next(), u.next()]).collect();
+    let scaled = |s: f64| -> Vec<[f64; 3]> { cube.iter().map(|p| p.map(|x| x * s)).collect() };
+    let with = |extra: &str| format!("{}{extra}", text(&cube));
+    let mut far: Vec<[f64; 3]> = cube.clone();
+    far.extend((0..10).map(|_| [(u.next() - 0.5) * 1e150, (u.next() - 0.5) * 1e150, (u.next() - 0.5) * 1e150]));
+    let big = (1u64 << 53) as f64;
+    let near53: Vec<[f64; 3]> = (0..60)
+        .map(|_| [big - (u.next() * 16.0).floor(), big - (u.next() * 16.0).floor(), big - (u.next() * 16.0).floor()])
+        .collect();
+    let subnormal: Vec<[f64; 3]> = cube.iter().map(|p| p.map(|x| (x * 1000.0).round() * 5e-324)).collect();
+    let flat = |s: f64| -> Vec<[f64; 3]> { cube.iter().map(|p| [p[0] * s, p[1] * s, s]).collect() };
+    let line: Vec<[f64; 3]> = cube.iter().map(|p| [p[0], 2.0 * p[0], 4.0 * p[0]]).collect();
+    vec![
+        ("NaN", with("0.5 nan 0.5\n"), Expect::Refused(":61: non-finite coordinate \"nan\"")),
+        ("+inf", with("0.5 0.5 inf\n"), Expect::Refused(":61: non-finite coordinate \"inf\"")),
+        ("-inf", with("-inf 0.5 0.5\n"), Expect::Refused(":61: non-finite coordinate \"-inf\"")),
+        ("1e300", text(&scaled(1e300)), Expect::Certified),
+        ("1e-300", text(&scaled(1e-300)), Expect::Certified),
+        ("subnormals", text(&subnormal), Expect::Certified),
+        ("mixed 1 and 1e150", text(&far), Expect::Certified),
+        ("integers near 2^53", text(&near53), Expect::Certified),
+        ("-0.0 and 0.0", with("-0.0 0.0 -0.0\n0.0 0.0 0.0\n0.0 -0.0 0.0\n"), Expect::Certified),
+        (
+            "all duplicates",
+            "0.5 0.25 0.125\n".repeat(20),
+            Expect::Refused(": need at least 4 distinct points to triangulate, got 1"),
+        ),
+        (
+            "3 points",
+            text(&cube[..3]),
+            Expect::Refused(": need at least 4 distinct points to triangulate, got 3"),
+        ),
+        (
+            "all co-planar",
+            text(&flat(1.0)),
+            Expect::Refused(": all points are co-planar: there is no tetrahedron to build"),
+        ),
+        (
+            "all co-planar at 1e300",
+            text(&flat(1e300)),
+            Expect::Refused(": all points are co-planar: there is no tetrahedron to build"),
+        ),
+        (
+            "all collinear",
+            text(&line),
+            Expect::Refused(": all points are collinear: there is no tetrahedron to build"),
+        ),
+        (
+            "empty file",
+            String::new(),
+            Expect::Refused(": no points found (the file is empty or only comments)"),
+        ),
+        (
+            "a huge line without newline",
+            vec!["1.0"; 3_000_000].join(" "),
+            Expect::Refused(":1: expected 3 coordinates, found 3000000"),
+        ),
+    ]
+}
+
+#[test]
+fn every_row_of_the_hostile_input_table() {
+    let dir = tempfile::tempdir().unwrap();
+    for (k, (name, content, expect)) in rows().into_iter().enumerate() {
+        let input = dir.path().join(format!("row{k}.txt"));
+        fs::write(&input, &content).unwrap();
+        match expect {
+            Expect::Certified => {
+                for alg in ["fast", "trsph1", "fast-flips"] {
+                    let out = dir.path().join(format!("row{k}-{alg}.ele"));
+                    let o = Command::new(BIN)
+                        .args(["triangulate".as_ref(), input.as_os_str(), "-o".as_ref(), out.as_os_str()])
+                        .args(["--algorithm", alg])
+                        .output()
+                        .unwrap();
+                    assert_eq!(o.status.code(), Some(0), "{name} {alg}: {}", String::from_utf8_lossy(&o.stderr));
+                    let v = Command::new(BIN)
+                        .args(["verify".as_ref(), input.as_os_str(), out.as_os_str()])
+                        .output()
+                        .unwrap();
+                    assert_eq!(v.status.code(), Some(0), "{name} {alg}: {}", String::from_utf8_lossy(&v.stdout));
+                }
+            }
+            Expect::Refused(msg) => {
+                let out = dir.path().join(format!("row{k}.ele"));
+                let o = Command::new(BIN)
+                    .args(["triangulate".as_ref(), input.as_os_str(), "-o".as_ref(), out.as_os_str()])
+                    .output()
+                    .unwrap();
+                assert_eq!(o.status.code(), Some(2), "{name}");
+                let want = format!("tetflip: error: {}{msg}\n", input.display());
+                assert_eq!(String::from_utf8_lossy(&o.stderr), want, "{name}");
+                assert!(!Path::new(&out).exists(), "{name}: no partial output");
+                assert!(!out.with_extension("node").exists(), "{name}: no partial output");
+            }
+        }
+    }
+}
