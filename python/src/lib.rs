@@ -27,7 +27,7 @@ create_exception!(
     TriangulationError,
     PyValueError,
     "The points cannot be triangulated (non-finite, too few distinct, collinear, co-planar, \
-     or out of the exact range)."
+     or too many)."
 );
 
 /// The options from the user-facing names (the core's `Algorithm::name`,
@@ -446,8 +446,8 @@ impl Locator {
     }
 }
 
-/// Exact orientation of each tetrahedron: +1, 0 or −1 (`det[b−a, c−a, d−a]`), on the
-/// points scaled into the exact range.
+/// Exact orientation of each tetrahedron: +1, 0 or −1 (`det[b−a, c−a, d−a]`), at any
+/// magnitude.
 #[pyfunction]
 fn orientations<'py>(
     py: Python<'py>,

@@ -260,13 +260,21 @@ class Delaunay:
         ``neighbors[i, k]`` is the tetrahedron opposite ``simplices[i, k]``, -1 on the hull.
     equations : ndarray of double, shape (nsimplex, 5)
         ``[normal, offset]`` of each tetrahedron's hyperplane on the lifted paraboloid
-        (unit normal pointing away from the lower hull, i.e. its last component < 0).
+        (unit normal pointing away from the lower hull, i.e. its last component < 0),
+        through the vertices lifted with exact ``|x|**2`` (formed from differences, so
+        that nearly co-spherical points keep their accuracy).
     paraboloid_scale, paraboloid_shift : float
-        The lift is ``z = paraboloid_scale * |x|**2 + paraboloid_shift``.
+        The lift is ``z = paraboloid_scale * |x|**2 + paraboloid_shift``, with scipy's
+        values (qhull's ``Qbb`` with ``Qz``: ``z`` runs from 0 at ``min |x|**2`` to
+        ``max |coordinate|`` at ``1.1 * max |x|**2``).
     transform : ndarray of double, shape (nsimplex, 4, 3)
         Affine transform to barycentric coordinates: for ``T = transform[i]``,
         ``c = T[:3] @ (x - T[3])`` and the last coordinate is ``1 - c.sum()``.
-        NaN for (numerically) degenerate tetrahedra.
+        Computed from the exact differences of the vertices (double-double where
+        needed) and certified: for every point ``x`` of the tetrahedron the four
+        coordinates are within ``1e-10`` of the exact ones. NaN rows where no
+        double-precision transform is that accurate (nearly flat tetrahedra whose
+        thickness is a few ulps of their extent).
     vertex_to_simplex : ndarray of ints, shape (npoints,)
         A tetrahedron containing each point as a vertex (for a duplicate point, one
         containing the point it duplicates).
@@ -376,17 +384,22 @@ class Delaunay:
         self._compute_paraboloid()
 
     def _compute_paraboloid(self) -> None:
-        # qhull's documented 'Qbb' rule: the lifted coordinate scaled to [0, m], m the
-        # largest absolute coordinate. (qhull's exact internal m may differ; only the
-        # consistency of lift_points, equations and plane_distance matters.)
+        # As scipy (qhull options "Qbb Qz"): qhull lifts each point to |x|**2, adds the
+        # point at infinity "Qz" (the mean of the points, lifted to 1.1 * max |x|**2),
+        # and "Qbb" scales the lifted coordinate from [low, high] = [min |x|**2,
+        # 1.1 * max |x|**2] to [0, m], m the largest absolute input coordinate.
+        # (Scaling to [min, max] of the input points alone blows up the rounding
+        # noise of |x|**2 when the points are nearly co-spherical.)
         p = self._points
         sq = np.einsum("ij,ij->i", p, p)
-        lo, hi = float(sq.min()), float(sq.max())
+        low = float(sq.min())
+        high = float(sq.max()) * 1.1
         m = float(np.abs(p).max())
-        if hi > lo and m > 0:
-            self._scale = m / (hi - lo)
-            self._shift = -lo * self._scale
-        else:
+        scale = m / (high - low) if high > low else float("nan")
+        if np.isfinite(scale) and scale > 0 and np.isfinite(-low * scale):
+            self._scale = scale
+            self._shift = -low * scale
+        else:  # no finite scale (|x|**2 overflows): lift unscaled
             self._scale, self._shift = 1.0, 0.0
 
     # -- scipy attributes ------------------------------------------------------
@@ -504,25 +517,38 @@ class Delaunay:
         return self._equations
 
     def _compute_equations(self) -> np.ndarray:
-        lifted = self.lift_points(self._points)
+        # The hyperplane through the 4 lifted vertices, formed relative to the last
+        # vertex r: rows [x_j - r, z_j - z_r], where the lifted differences are
+        # scale * (x_j - r) . (x_j + r), not differences of two rounded lifts (which
+        # cancel catastrophically when the points are nearly co-spherical). The normal
+        # is the 4-D cross product of the 3 rows (cofactors), normalised to unit
+        # length and pointing away from the lower hull (normal[3] < 0), as scipy's.
+        p = self._points
         eq = np.empty((self.nsimplex, 5))
         chunk = 1 << 18
         for a in range(0, self.nsimplex, chunk):
             s = self._simplices[a : a + chunk]
-            p = lifted[s]  # (c, 4, 4)
-            base = p[:, 3]
-            d = p[:, :3] - base[:, None, :]  # (c, 3, 4)
+            x = p[s]  # (c, 4, 3)
+            r = x[:, 3]
+            d = np.empty((len(s), 3, 4))
+            d[:, :, :3] = x[:, :3] - r[:, None, :]
+            d[:, :, 3] = self._scale * np.einsum("ijk,ijk->ij", d[:, :, :3], x[:, :3] + r[:, None, :])
             normal = np.empty((len(s), 4))
             for i in range(4):
-                cols = [j for j in range(4) if j != i]
-                normal[:, i] = (-1) ** i * np.linalg.det(d[:, :, cols])
-            # Point away from the lower hull (scipy's convention: normal[3] < 0).
+                c = [j for j in range(4) if j != i]
+                m = d[:, :, c]  # (c, 3, 3)
+                det = (
+                    m[:, 0, 0] * (m[:, 1, 1] * m[:, 2, 2] - m[:, 1, 2] * m[:, 2, 1])
+                    - m[:, 0, 1] * (m[:, 1, 0] * m[:, 2, 2] - m[:, 1, 2] * m[:, 2, 0])
+                    + m[:, 0, 2] * (m[:, 1, 0] * m[:, 2, 1] - m[:, 1, 1] * m[:, 2, 0])
+                )
+                normal[:, i] = -det if i % 2 else det
             normal[normal[:, 3] > 0] *= -1
-            nrm = np.linalg.norm(normal, axis=1)
             with np.errstate(invalid="ignore", divide="ignore"):
-                normal /= nrm[:, None]
+                normal /= np.linalg.norm(normal, axis=1)[:, None]
+            zr = self._scale * np.einsum("ij,ij->i", r, r) + self._shift
             eq[a : a + chunk, :4] = normal
-            eq[a : a + chunk, 4] = -np.einsum("ij,ij->i", normal, base)
+            eq[a : a + chunk, 4] = -(np.einsum("ij,ij->i", normal[:, :3], r) + normal[:, 3] * zr)
         return eq
 
     # -- helpers -------------------------------------------------------------

@@ -681,3 +681,34 @@ fn seed_is_an_option_of_the_fast_engine() {
     ]);
     assert_eq!(code(&o), 2);
 }
+
+/// Same input and options, byte-identical files: every algorithm and format.
+#[test]
+fn output_files_are_deterministic() {
+    let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/cube.xyz");
+    let dir = tempfile::tempdir().unwrap();
+    for alg in ["fast", "trsph1", "trsph2", "trsph3", "fast-flips"] {
+        for (ext, extra) in [("ele", vec!["--neigh", "--face"]), ("vtu", vec![])] {
+            let mut outs = Vec::new();
+            for run_no in 0..2 {
+                let out = dir.path().join(format!("{alg}-{run_no}.{ext}"));
+                let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> =
+                    vec![&"triangulate", &example, &"-o", &out, &"--algorithm", &alg];
+                for e in &extra {
+                    args.push(e);
+                }
+                let o = run(&args);
+                assert_eq!(code(&o), 0, "{alg}: {}", stderr(&o));
+                let files: Vec<Vec<u8>> = match ext {
+                    "ele" => ["node", "ele", "neigh", "face"]
+                        .iter()
+                        .map(|x| fs::read(out.with_extension(x)).unwrap())
+                        .collect(),
+                    _ => vec![fs::read(&out).unwrap()],
+                };
+                outs.push(files);
+            }
+            assert!(outs[0] == outs[1], "{alg} .{ext}: two runs differ");
+        }
+    }
+}

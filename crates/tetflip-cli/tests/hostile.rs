@@ -29,7 +29,9 @@ impl Uniform {
 }
 
 fn text(rows: &[[f64; 3]]) -> String {
-    rows.iter().map(|p| format!("{:?} {:?} {:?}\n", p[0], p[1], p[2])).collect()
+    rows.iter()
+        .map(|p| format!("{:?} {:?} {:?}\n", p[0], p[1], p[2]))
+        .collect()
 }
 
 /// The rows: name, file content, expectation.
@@ -39,24 +41,52 @@ fn rows() -> Vec<(&'static str, String, Expect)> {
     let scaled = |s: f64| -> Vec<[f64; 3]> { cube.iter().map(|p| p.map(|x| x * s)).collect() };
     let with = |extra: &str| format!("{}{extra}", text(&cube));
     let mut far: Vec<[f64; 3]> = cube.clone();
-    far.extend((0..10).map(|_| [(u.next() - 0.5) * 1e150, (u.next() - 0.5) * 1e150, (u.next() - 0.5) * 1e150]));
+    far.extend((0..10).map(|_| {
+        [
+            (u.next() - 0.5) * 1e150,
+            (u.next() - 0.5) * 1e150,
+            (u.next() - 0.5) * 1e150,
+        ]
+    }));
     let big = (1u64 << 53) as f64;
     let near53: Vec<[f64; 3]> = (0..60)
-        .map(|_| [big - (u.next() * 16.0).floor(), big - (u.next() * 16.0).floor(), big - (u.next() * 16.0).floor()])
+        .map(|_| {
+            [
+                big - (u.next() * 16.0).floor(),
+                big - (u.next() * 16.0).floor(),
+                big - (u.next() * 16.0).floor(),
+            ]
+        })
         .collect();
     let subnormal: Vec<[f64; 3]> = cube.iter().map(|p| p.map(|x| (x * 1000.0).round() * 5e-324)).collect();
     let flat = |s: f64| -> Vec<[f64; 3]> { cube.iter().map(|p| [p[0] * s, p[1] * s, s]).collect() };
     let line: Vec<[f64; 3]> = cube.iter().map(|p| [p[0], 2.0 * p[0], 4.0 * p[0]]).collect();
     vec![
-        ("NaN", with("0.5 nan 0.5\n"), Expect::Refused(":61: non-finite coordinate \"nan\"")),
-        ("+inf", with("0.5 0.5 inf\n"), Expect::Refused(":61: non-finite coordinate \"inf\"")),
-        ("-inf", with("-inf 0.5 0.5\n"), Expect::Refused(":61: non-finite coordinate \"-inf\"")),
+        (
+            "NaN",
+            with("0.5 nan 0.5\n"),
+            Expect::Refused(":61: non-finite coordinate \"nan\""),
+        ),
+        (
+            "+inf",
+            with("0.5 0.5 inf\n"),
+            Expect::Refused(":61: non-finite coordinate \"inf\""),
+        ),
+        (
+            "-inf",
+            with("-inf 0.5 0.5\n"),
+            Expect::Refused(":61: non-finite coordinate \"-inf\""),
+        ),
         ("1e300", text(&scaled(1e300)), Expect::Certified),
         ("1e-300", text(&scaled(1e-300)), Expect::Certified),
         ("subnormals", text(&subnormal), Expect::Certified),
         ("mixed 1 and 1e150", text(&far), Expect::Certified),
         ("integers near 2^53", text(&near53), Expect::Certified),
-        ("-0.0 and 0.0", with("-0.0 0.0 -0.0\n0.0 0.0 0.0\n0.0 -0.0 0.0\n"), Expect::Certified),
+        (
+            "-0.0 and 0.0",
+            with("-0.0 0.0 -0.0\n0.0 0.0 0.0\n0.0 -0.0 0.0\n"),
+            Expect::Certified,
+        ),
         (
             "all duplicates",
             "0.5 0.25 0.125\n".repeat(20),
@@ -106,22 +136,42 @@ fn every_row_of_the_hostile_input_table() {
                 for alg in ["fast", "trsph1", "fast-flips"] {
                     let out = dir.path().join(format!("row{k}-{alg}.ele"));
                     let o = Command::new(BIN)
-                        .args(["triangulate".as_ref(), input.as_os_str(), "-o".as_ref(), out.as_os_str()])
+                        .args([
+                            "triangulate".as_ref(),
+                            input.as_os_str(),
+                            "-o".as_ref(),
+                            out.as_os_str(),
+                        ])
                         .args(["--algorithm", alg])
                         .output()
                         .unwrap();
-                    assert_eq!(o.status.code(), Some(0), "{name} {alg}: {}", String::from_utf8_lossy(&o.stderr));
+                    assert_eq!(
+                        o.status.code(),
+                        Some(0),
+                        "{name} {alg}: {}",
+                        String::from_utf8_lossy(&o.stderr)
+                    );
                     let v = Command::new(BIN)
                         .args(["verify".as_ref(), input.as_os_str(), out.as_os_str()])
                         .output()
                         .unwrap();
-                    assert_eq!(v.status.code(), Some(0), "{name} {alg}: {}", String::from_utf8_lossy(&v.stdout));
+                    assert_eq!(
+                        v.status.code(),
+                        Some(0),
+                        "{name} {alg}: {}",
+                        String::from_utf8_lossy(&v.stdout)
+                    );
                 }
             }
             Expect::Refused(msg) => {
                 let out = dir.path().join(format!("row{k}.ele"));
                 let o = Command::new(BIN)
-                    .args(["triangulate".as_ref(), input.as_os_str(), "-o".as_ref(), out.as_os_str()])
+                    .args([
+                        "triangulate".as_ref(),
+                        input.as_os_str(),
+                        "-o".as_ref(),
+                        out.as_os_str(),
+                    ])
                     .output()
                     .unwrap();
                 assert_eq!(o.status.code(), Some(2), "{name}");

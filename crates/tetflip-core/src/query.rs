@@ -18,7 +18,6 @@
 //! ```
 
 use crate::geometry::predicates::{orient3d, Point, Sign};
-use crate::geometry::scale::ExactScale;
 use crate::mesh::walk::{walk, WalkEnd};
 use crate::mesh::{pack, FACE_VERTS, NONE};
 use crate::util::rng::Rng;
@@ -34,17 +33,16 @@ fn check_tets(tets: &[[u32; 4]], n: usize) -> Result<(), Error> {
     Ok(())
 }
 
-/// The exact orientation of each tetrahedron (`det[b−a, c−a, d−a]`), on the
-/// points scaled into the exact range.
+/// The exact orientation of each tetrahedron (`det[b−a, c−a, d−a]`), at any
+/// magnitude.
 pub fn orientations(points: &[Point], tets: &[[u32; 4]]) -> Result<Vec<Sign>, Error> {
     check_tets(tets, points.len())?;
     input::check(points, 0)?;
-    let f = input::exact_scale(points);
     Ok(tets
         .iter()
         .map(|t| {
-            let [a, b, c, d] = t.map(|v| f.apply(&points[v as usize]));
-            orient3d(&a, &b, &c, &d)
+            let [a, b, c, d] = t.map(|v| &points[v as usize]);
+            orient3d(a, b, c, d)
         })
         .collect())
 }
@@ -63,7 +61,7 @@ pub const BARYCENTRIC_TOL: f64 = 1e-10;
 /// barycentric coordinates of `x` (to first order in the unit roundoff; outside the
 /// tetrahedron the error grows in proportion to the distance, measured in the
 /// tetrahedron's own extent along each axis). Otherwise the result is `None`: `T`
-/// is singular, so ill-conditioned that no double-precision matrix reaches that
+/// is singular or so ill-conditioned that no double-precision matrix reaches that
 /// accuracy (roughly, a condition number above 10⁵ in the tetrahedron's own scale
 /// along each axis), or the coordinates overflow.
 ///
@@ -386,19 +384,20 @@ pub fn vertex_neighbors(n: usize, tets: &[[u32; 4]]) -> Result<(Vec<u32>, Vec<u3
 
 /// Point location in a triangulation: a bucket grid of vertices gives a start
 /// tetrahedron near each query, then the visibility walk with exact orientation
-/// tests (on the points scaled into the exact range) finds the tetrahedron that
+/// tests (exact at any magnitude, on the caller's coordinates, so that no query is
+/// rounded) finds the tetrahedron that
 /// contains it; a brute-force scan is the last resort, on a mesh that is not a
 /// triangulation.
 #[derive(Clone, Debug)]
 pub struct Locator {
-    /// Scaled points.
     points: Vec<Point>,
-    scale: ExactScale,
     tets: Vec<[u32; 4]>,
     /// Packed neighbour references (`u << 2 | face in u`, [`NONE`] on the hull).
     nbrs: Vec<[u32; 4]>,
     lo: Point,
-    inv_cell: [f64; 3],
+    /// The vertices' bounding box extents (cell k of axis j spans
+    /// `lo[j] + ext[j] · [k, k + 1) / res[j]`).
+    ext: [f64; 3],
     res: [usize; 3],
     grid: Vec<u32>,
 }
@@ -415,15 +414,13 @@ impl Locator {
                 face: 0,
             });
         }
-        let scale = input::exact_scale(points);
         let nbrs = pack_neighbors(neighbors)?;
         let mut loc = Locator {
-            points: scale.apply_all(points),
-            scale,
+            points: points.to_vec(),
             tets: tets.to_vec(),
             nbrs,
             lo: [0.0; 3],
-            inv_cell: [0.0; 3],
+            ext: [0.0; 3],
             res: [1, 1, 1],
             grid: vec![NONE],
         };
@@ -457,20 +454,24 @@ impl Locator {
         if nv == 0 {
             return;
         }
-        let ext: Vec<f64> = (0..3).map(|k| (hi[k] - lo[k]).max(0.0)).collect();
+        // Extents relative to the largest, so that no product under- or overflows
+        // whatever the magnitude of the points (subnormals to 1e308).
+        let ext: [f64; 3] = std::array::from_fn(|k| (hi[k] - lo[k]).max(0.0));
         let maxext = ext.iter().cloned().fold(0.0, f64::max);
         let target = ((nv / 2).max(1) as f64).min((1u64 << 24) as f64);
         let mut res = [1usize; 3];
-        let mut inv_cell = [0.0; 3];
-        if maxext > 0.0 {
-            let vol: f64 = ext.iter().map(|&e| e.max(maxext * 1e-3)).product();
-            let h = (vol / target).cbrt();
+        if maxext > 0.0 && maxext.is_finite() {
+            let rel = ext.map(|e| (e / maxext).max(1e-3));
+            let h = (rel.iter().product::<f64>() / target).cbrt();
             for k in 0..3 {
-                res[k] = ((ext[k] / h).ceil() as usize).clamp(1, 1024);
-                inv_cell[k] = if ext[k] > 0.0 { res[k] as f64 / ext[k] } else { 0.0 };
+                res[k] = if ext[k] > 0.0 {
+                    ((ext[k] / maxext / h).ceil() as usize).clamp(1, 1024)
+                } else {
+                    1
+                };
             }
         }
-        (self.lo, self.inv_cell, self.res) = (lo, inv_cell, res);
+        (self.lo, self.ext, self.res) = (lo, ext, res);
         let mut grid = vec![NONE; res[0] * res[1] * res[2]];
         for (i, p) in self.points.iter().enumerate() {
             if owner[i] != NONE {
@@ -501,7 +502,7 @@ impl Locator {
     fn cell_of(&self, q: &Point) -> usize {
         let mut idx = [0usize; 3];
         for k in 0..3 {
-            let f = (q[k] - self.lo[k]) * self.inv_cell[k];
+            let f = (q[k] - self.lo[k]) / self.ext[k] * self.res[k] as f64;
             idx[k] = if f.is_nan() || f < 0.0 {
                 0
             } else {
@@ -523,11 +524,10 @@ impl Locator {
         (0..self.tets.len() as u32).find(|&t| (0..4).all(|k| self.side(t, k, q) != Sign::Negative))
     }
 
-    /// Barycentric coordinates of `q` (input scale) in tetrahedron `t`; NaN for
+    /// Barycentric coordinates of `q` in tetrahedron `t`; NaN for
     /// a degenerate tetrahedron.
     pub fn barycentric(&self, t: u32, q: &Point) -> [f64; 4] {
-        let q = self.scale.apply(q);
-        self.bary_scaled(t, &q)
+        self.bary_scaled(t, q)
     }
 
     fn bary_scaled(&self, t: u32, q: &Point) -> [f64; 4] {
@@ -552,12 +552,8 @@ impl Locator {
         if !q.iter().all(|x| x.is_finite()) || self.tets.is_empty() {
             return None;
         }
-        let q = self.scale.apply(q);
-        // Far outside the points' box (which lies in (-1, 1)^3): outside the hull,
-        // and kept away from the predicates' overflow range.
-        if q.iter().any(|x| x.abs() > 1e30) {
-            return None;
-        }
+        // The predicates are exact at any magnitude: the query walks as given.
+        let q = *q;
         let limit = 2000 + 4 * self.tets.len().min(250_000) as u64;
         let end = if bruteforce {
             WalkEnd::Lost
