@@ -8,7 +8,7 @@ import numpy.typing as npt
 __version__: str
 
 class TriangulationError(ValueError):
-    """The points cannot be triangulated (non-finite, too few distinct, collinear, co-planar, out of range)."""
+    """The points cannot be triangulated (non-finite, too few distinct, collinear, co-planar, or too many)."""
 
 _Stats = Dict[str, Union[str, int, float]]
 _Tri = Tuple[npt.NDArray[np.int32], npt.NDArray[np.int32], npt.NDArray[np.int32], _Stats]

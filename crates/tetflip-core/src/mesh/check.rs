@@ -24,6 +24,7 @@ impl Mesh {
     /// neighbour, every ghost has exactly one ghost vertex and its real face
     /// against a real tetrahedron, and the hull is convex at every hull edge (the
     /// hull face across it is not strictly beyond this one's plane).
+    #[cfg_attr(not(any(test, debug_assertions)), allow(dead_code))] // debug builds and tests
     pub(crate) fn is_valid_closed(&self) -> Result<(), String> {
         self.check(true)
     }
