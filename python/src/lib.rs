@@ -11,6 +11,8 @@
 //! unexpected a `RuntimeError`; a Rust panic never crosses into Python.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray2, PyUntypedArrayMethods};
@@ -216,11 +218,48 @@ fn triangulate<'py>(
     let opts = parse_options(algorithm, criterion, ties, seed)?;
     let pts = points_of(&points)?;
     let pts: &[Point] = &pts;
-    let res = py.detach(|| guarded(|| Ok(tetflip_core::triangulate(pts, &opts).map_err(|e| e.to_string()))))?;
-    match res {
-        Ok(tri) => tri_to_python(py, tri),
-        Err(msg) => Err(TriangulationError::new_err(msg)),
-    }
+    let tri = interruptible(py, |cancel| tetflip_core::triangulate_cancellable(pts, &opts, cancel))?;
+    tri_to_python(py, tri)
+}
+
+/// Run `work` on a worker thread while this one, holding the GIL only between
+/// naps, checks for signals: Ctrl-C (or any Python signal handler that raises)
+/// sets the cancel flag, the worker stops within milliseconds, and the
+/// exception (`KeyboardInterrupt`) propagates. Errors of the core become
+/// `TriangulationError`; a panic in the worker, a `RuntimeError`.
+fn interruptible<T: Send>(
+    py: Python<'_>,
+    work: impl FnOnce(&Arc<AtomicBool>) -> Result<T, tetflip_core::Error> + Send,
+) -> PyResult<T> {
+    let cancel = Arc::new(AtomicBool::new(false));
+    std::thread::scope(|s| {
+        let worker = s.spawn(|| catch_unwind(AssertUnwindSafe(|| work(&cancel))));
+        let mut interrupted = None;
+        while !worker.is_finished() {
+            if interrupted.is_none() {
+                if let Err(e) = py.check_signals() {
+                    cancel.store(true, Ordering::Relaxed);
+                    interrupted = Some(e);
+                }
+            }
+            py.detach(|| std::thread::sleep(std::time::Duration::from_millis(5)));
+        }
+        let result = worker.join().expect("the worker catches its panics");
+        if let Some(e) = interrupted {
+            return Err(e);
+        }
+        match result {
+            Ok(Ok(t)) => Ok(t),
+            Ok(Err(e)) => Err(TriangulationError::new_err(e.to_string())),
+            Err(p) => Err(PyRuntimeError::new_err(format!(
+                "internal error in tetflip: {}",
+                p.downcast_ref::<String>()
+                    .cloned()
+                    .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+                    .unwrap_or_else(|| "unknown panic".into())
+            ))),
+        }
+    })
 }
 
 /// Incremental(points): the fast engine kept between insertions, so that
@@ -239,11 +278,10 @@ impl Incremental {
         let opts = parse_options("fast", "sphere", ties, seed)?;
         let pts = points_of(&points)?;
         let pts: &[Point] = &pts;
-        let res = py.detach(|| guarded(|| Ok(tetflip_core::Delaunay::new(pts, &opts).map_err(|e| e.to_string()))))?;
-        match res {
-            Ok(inner) => Ok(Incremental { inner }),
-            Err(msg) => Err(TriangulationError::new_err(msg)),
-        }
+        let inner = interruptible(py, |cancel| {
+            tetflip_core::Delaunay::new_cancellable(pts, &opts, cancel.clone())
+        })?;
+        Ok(Incremental { inner })
     }
 
     /// Insert more points (they get the next indices). On error nothing changes.

@@ -74,6 +74,8 @@ pub enum Error {
         /// The face (opposite that vertex).
         face: usize,
     },
+    /// The construction was cancelled ([`crate::triangulate_cancellable`]).
+    Cancelled,
     /// The options ask for something the chosen construction does not do.
     Unsupported {
         /// What, in words.
@@ -122,6 +124,7 @@ impl fmt::Display for Error {
                 f,
                 "neighbour {face} of tetrahedron {tet} is not a tetrahedron that has it as a neighbour"
             ),
+            Error::Cancelled => write!(f, "cancelled"),
             Error::Unsupported { what } => write!(f, "unsupported: {what}"),
         }
     }

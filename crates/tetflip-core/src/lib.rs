@@ -233,12 +233,39 @@ impl Options {
 /// points, all points collinear or co-planar, coordinates out of the exact range,
 /// or options a construction does not support.
 pub fn triangulate(points: &[Point], options: &Options) -> Result<Triangulation, Error> {
+    run(points, options, None)
+}
+
+/// [`triangulate`], stopped with [`Error::Cancelled`] soon after `cancel` is set
+/// by another thread (it is read every few thousand insertions). This is how the
+/// Python package turns Ctrl-C into `KeyboardInterrupt` during a long call.
+///
+/// ```
+/// use std::sync::{atomic::AtomicBool, Arc};
+/// use tetflip_core::{problems, triangulate_cancellable, Error, Options};
+/// let stop = Arc::new(AtomicBool::new(true)); // already set: stops at once
+/// let r = triangulate_cancellable(&problems::uniform(10_000, 1), &Options::default(), &stop);
+/// assert_eq!(r.unwrap_err(), Error::Cancelled);
+/// ```
+pub fn triangulate_cancellable(
+    points: &[Point],
+    options: &Options,
+    cancel: &std::sync::Arc<std::sync::atomic::AtomicBool>,
+) -> Result<Triangulation, Error> {
+    run(points, options, Some(cancel))
+}
+
+fn run(
+    points: &[Point],
+    options: &Options,
+    cancel: Option<&std::sync::Arc<std::sync::atomic::AtomicBool>>,
+) -> Result<Triangulation, Error> {
     options.check()?;
     let start = std::time::Instant::now();
     let mut tri = match options.algorithm {
-        Algorithm::Fast => engine::triangulate(points, &options.criterion(Criterion::Sphere))?,
-        Algorithm::FastFlips => engine::flip_insertion::triangulate(points, options.seed)?,
-        a => return paper::trsph::run(points, a, options.criterion),
+        Algorithm::Fast => engine::triangulate(points, &options.criterion(Criterion::Sphere), cancel.cloned())?,
+        Algorithm::FastFlips => engine::flip_insertion::triangulate(points, options.seed, cancel.map(|c| &**c))?,
+        a => return paper::trsph::run(points, a, options.criterion, cancel.map(|c| &**c)),
     };
     finish_fast(points, &mut tri, options, start)?;
     Ok(tri)

@@ -12,6 +12,8 @@
 //! 1991). A point outside the hull is added as TRSPH1's step (A) does. A final sweep
 //! ([`crate::paper::trsph::Trsph::sweep`]) guarantees the result.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use super::prepare::{independent_four, prepare};
 use crate::geometry::predicates::{orient3d_filtered, Sign};
 use crate::mesh::walk::{walk, WalkEnd};
@@ -22,7 +24,8 @@ use crate::util::rng::Rng;
 use crate::{Error, Point, Stats, Triangulation};
 
 /// Delaunay triangulation of `points` by point insertion and flips.
-pub(crate) fn triangulate(points: &[Point], seed: u64) -> Result<Triangulation, Error> {
+/// `cancel`, when set by another thread, stops it with [`Error::Cancelled`].
+pub(crate) fn triangulate(points: &[Point], seed: u64, cancel: Option<&AtomicBool>) -> Result<Triangulation, Error> {
     let start = std::time::Instant::now();
     let prep = prepare(points, seed)?;
     let n = prep.ranked.len();
@@ -38,6 +41,9 @@ pub(crate) fn triangulate(points: &[Point], seed: u64) -> Result<Triangulation, 
     let mut rng = Rng::new(seed ^ 0xf11b);
     let mut new = Vec::new();
     for v in 0..n as u32 {
+        if v % 1024 == 0 && cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+            return Err(Error::Cancelled);
+        }
         if first.contains(&v) {
             continue;
         }

@@ -41,6 +41,9 @@ use self::cavity::Cavity;
 use self::fill::EdgeTable;
 pub(crate) use self::prepare::independent_four;
 use self::prepare::{on_sphere, prepare, prepare_owned, Prepared};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
 use crate::geometry::predicates::unguarded_filters_exact;
 use crate::mesh::walk::{walk, WalkEnd};
 use crate::mesh::{ghost_slot, Mesh, TetId, GHOST, NONE};
@@ -97,6 +100,8 @@ pub struct Delaunay {
     cavity: Cavity,
     edges: EdgeTable,
     counters: EngineStats,
+    /// Set by another thread to stop a construction ([`Delaunay::new_cancellable`]).
+    cancel: Option<Arc<AtomicBool>>,
 }
 
 impl Delaunay {
@@ -105,7 +110,14 @@ impl Delaunay {
     /// `ties` hold for every later [`Delaunay::insert`] too.
     pub fn new(points: &[Point], options: &Options) -> Result<Delaunay, Error> {
         check_options(options)?;
-        Delaunay::build(prepare(points, options.seed)?, options)
+        Delaunay::build(prepare(points, options.seed)?, options, None)
+    }
+
+    /// [`Delaunay::new`], stopped with [`Error::Cancelled`] soon after `cancel` is
+    /// set (it is read every 4096 insertions, so within milliseconds).
+    pub fn new_cancellable(points: &[Point], options: &Options, cancel: Arc<AtomicBool>) -> Result<Delaunay, Error> {
+        check_options(options)?;
+        Delaunay::build(prepare(points, options.seed)?, options, Some(cancel))
     }
 
     /// [`Delaunay::new`] on points handed over: they are copied into insertion
@@ -124,10 +136,10 @@ impl Delaunay {
     /// ```
     pub fn from_vec(points: Vec<Point>, options: &Options) -> Result<Delaunay, Error> {
         check_options(options)?;
-        Delaunay::build(prepare_owned(points, options.seed)?, options)
+        Delaunay::build(prepare_owned(points, options.seed)?, options, None)
     }
 
-    fn build(prep: Prepared, options: &Options) -> Result<Delaunay, Error> {
+    fn build(prep: Prepared, options: &Options, cancel: Option<Arc<AtomicBool>>) -> Result<Delaunay, Error> {
         let Prepared {
             ranked,
             input_of,
@@ -147,6 +159,7 @@ impl Delaunay {
             cavity: Cavity::default(),
             edges: EdgeTable::default(),
             counters: EngineStats::default(),
+            cancel,
         };
         // Uniform points give about 6.75 tetrahedra per point; reserve a little more
         // so that the arrays are not reallocated (and copied) near the end.
@@ -160,7 +173,10 @@ impl Delaunay {
         if options.ties == Ties::Auto && d.pull {
             d.sphere = Some(first);
         }
-        d.insert_range(0, n as u32, first);
+        if !d.insert_range(0, n as u32, first) {
+            return Err(Error::Cancelled);
+        }
+        d.cancel = None;
         Ok(d)
     }
 
@@ -181,19 +197,20 @@ impl Delaunay {
     ///
     /// The filters' underflow guard is left out when every coordinate qualifies
     /// (`predicates::unguarded_filters_exact`, checked once): the usual case.
-    fn insert_range(&mut self, from: u32, to: u32, skip: [u32; 4]) {
+    ///
+    /// Returns false if cancelled before the end.
+    fn insert_range(&mut self, from: u32, to: u32, skip: [u32; 4]) -> bool {
         let unguarded = unguarded_filters_exact(&self.mesh.points);
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor has been checked to support AVX2.
-            unsafe {
+            return unsafe {
                 if unguarded {
                     self.insert_range_avx2::<false>(from, to, skip)
                 } else {
                     self.insert_range_avx2::<true>(from, to, skip)
                 }
             };
-            return;
         }
         if unguarded {
             self.insert_range_generic::<false>(from, to, skip)
@@ -204,20 +221,33 @@ impl Delaunay {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn insert_range_avx2<const G: bool>(&mut self, from: u32, to: u32, skip: [u32; 4]) {
+    fn insert_range_avx2<const G: bool>(&mut self, from: u32, to: u32, skip: [u32; 4]) -> bool {
         for v in from..to {
+            if v % 4096 == 0 && self.cancelled() {
+                return false;
+            }
             if !skip.contains(&v) {
                 self.insert_vertex::<G>(v);
             }
         }
+        true
     }
 
-    fn insert_range_generic<const G: bool>(&mut self, from: u32, to: u32, skip: [u32; 4]) {
+    fn insert_range_generic<const G: bool>(&mut self, from: u32, to: u32, skip: [u32; 4]) -> bool {
         for v in from..to {
+            if v % 4096 == 0 && self.cancelled() {
+                return false;
+            }
             if !skip.contains(&v) {
                 self.insert_vertex::<G>(v);
             }
         }
+        true
+    }
+
+    #[inline]
+    fn cancelled(&self) -> bool {
+        self.cancel.as_ref().is_some_and(|c| c.load(Ordering::Relaxed))
     }
 
     /// Insert vertex `i` (its coordinates are `mesh.points[i]`): walk, dig, fill.
@@ -307,7 +337,8 @@ impl Delaunay {
                 self.sphere = None;
             }
         }
-        self.insert_range(base as u32, self.mesh.points.len() as u32, [NONE; 4]);
+        let done = self.insert_range(base as u32, self.mesh.points.len() as u32, [NONE; 4]);
+        debug_assert!(done, "insertions are cancellable only during construction");
         Ok(())
     }
 
@@ -400,9 +431,14 @@ fn check_options(options: &Options) -> Result<(), Error> {
 use crate::geometry::predicates::Point;
 
 /// Delaunay triangulation of `points` with the fast engine.
-pub(crate) fn triangulate(points: &[Point], options: &Options) -> Result<Triangulation, Error> {
+pub(crate) fn triangulate(
+    points: &[Point],
+    options: &Options,
+    cancel: Option<Arc<AtomicBool>>,
+) -> Result<Triangulation, Error> {
     let start = std::time::Instant::now();
-    let mut t = Delaunay::new(points, options)?.into_triangulation();
+    check_options(options)?;
+    let mut t = Delaunay::build(prepare(points, options.seed)?, options, cancel)?.into_triangulation();
     t.stats.tim = start.elapsed().as_secs_f64();
     Ok(t)
 }

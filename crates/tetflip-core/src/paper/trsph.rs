@@ -29,6 +29,7 @@
 //! strictly beyond the face as oriented by its own tetrahedron", which is what is
 //! tested here, exactly (the rounded centroid would not be exact).
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use crate::geometry::predicates::{orient3d, Point, Sign};
@@ -406,7 +407,16 @@ impl Trsph {
 /// - *i* = 2, 3: build the initial triangulation T_I by step (A) alone, push all
 ///   its interior faces in the order they were created (2: forward, so the newest
 ///   face is on top; 3: backward, the oldest on top), then empty the stack.
-pub(crate) fn run(points: &[Point], algorithm: Algorithm, criterion: Criterion) -> Result<Triangulation, Error> {
+///
+/// `cancel`, when set by another thread, stops the run with [`Error::Cancelled`]
+/// (read before every 256th insertion).
+pub(crate) fn run(
+    points: &[Point],
+    algorithm: Algorithm,
+    criterion: Criterion,
+    cancel: Option<&AtomicBool>,
+) -> Result<Triangulation, Error> {
+    let cancelled = |i: u32| i % 256 == 0 && cancel.is_some_and(|c| c.load(Ordering::Relaxed));
     let start = Instant::now();
     let ord = order::lexicographic(points)?;
     let n = ord.points.len() as u32;
@@ -416,6 +426,9 @@ pub(crate) fn run(points: &[Point], algorithm: Algorithm, criterion: Criterion) 
         Algorithm::Trsph1 => {
             let mut t = start.elapsed().as_secs_f64();
             for i in 4..n {
+                if cancelled(i) {
+                    return Err(Error::Cancelled);
+                }
                 let a = Instant::now();
                 run.insert_outside(i, true);
                 t += a.elapsed().as_secs_f64();
@@ -426,6 +439,9 @@ pub(crate) fn run(points: &[Point], algorithm: Algorithm, criterion: Criterion) 
         Algorithm::Trsph2 | Algorithm::Trsph3 => {
             run.record_births();
             for i in 4..n {
+                if cancelled(i) {
+                    return Err(Error::Cancelled);
+                }
                 run.insert_outside(i, false);
             }
             tinit = start.elapsed().as_secs_f64();
@@ -451,7 +467,7 @@ pub(crate) fn run(points: &[Point], algorithm: Algorithm, criterion: Criterion) 
 /// (Joe proved TRSPH1 always yields one; [`crate::certify`] checks it).
 #[cfg(test)]
 pub(crate) fn trsph1(points: &[Point]) -> Result<Triangulation, Error> {
-    run(points, Algorithm::Trsph1, Criterion::Sphere)
+    run(points, Algorithm::Trsph1, Criterion::Sphere, None)
 }
 
 #[cfg(test)]

@@ -1,0 +1,47 @@
+"""Ctrl-C during a long call raises KeyboardInterrupt promptly (the engine is
+cancelled), and the package stays usable afterwards."""
+
+import _thread
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import tetflip
+
+
+def _interrupted(call, after=0.3):
+    timer = threading.Timer(after, _thread.interrupt_main)
+    timer.start()
+    t0 = time.perf_counter()
+    finished = []
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            call()
+            finished.append(True)
+            # The call finished first: wait for the interrupt so that it is not
+            # delivered to a later test (the assertion below then fails).
+            time.sleep(10)
+    finally:
+        timer.cancel()
+    assert not finished, "the call finished before the interrupt: make the input larger"
+    return time.perf_counter() - t0
+
+
+@pytest.mark.parametrize(
+    "algorithm,n",
+    [("fast", 1_500_000), ("trsph1", 200_000), ("fast-flips", 1_000_000)],
+)
+def test_ctrl_c_interrupts_a_long_triangulation(algorithm, n):
+    pts = np.random.default_rng(0).random((n, 3))
+    took = _interrupted(lambda: tetflip.triangulate(pts, algorithm=algorithm))
+    assert took < 2.0, f"{algorithm}: KeyboardInterrupt after {took:.2f} s"
+    # Still usable.
+    assert tetflip.Delaunay(pts[:100]).nsimplex > 0
+
+
+def test_ctrl_c_interrupts_incremental_construction():
+    pts = np.random.default_rng(1).random((1_500_000, 3))
+    took = _interrupted(lambda: tetflip.Delaunay(pts, incremental=True))
+    assert took < 2.0
