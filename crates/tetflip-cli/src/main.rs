@@ -275,6 +275,8 @@ impl From<Error> for Failure {
 fn main() -> ExitCode {
     // clap exits with 2 on usage errors and 0 for --help / --version.
     let cli = Cli::parse();
+    // Ctrl-C while writing leaves no temporary file behind.
+    tetflip_io::remove_temporaries_on_interrupt();
     let result = match cli.command {
         Command::Triangulate(args) => triangulate(&args),
         Command::Verify(args) => verify(&args),

@@ -183,3 +183,57 @@ fn every_row_of_the_hostile_input_table() {
         }
     }
 }
+
+/// Ctrl-C at any moment (reading, triangulating or writing) leaves no file
+/// behind: neither output nor temporary.
+#[cfg(unix)]
+#[test]
+fn an_interrupted_run_leaves_no_file() {
+    use std::time::{Duration, Instant};
+    let dir = tempfile::tempdir().unwrap();
+    let mut u = Uniform(5);
+    let pts: Vec<[f64; 3]> = (0..150_000).map(|_| [u.next(), u.next(), u.next()]).collect();
+    let input = dir.path().join("big.txt");
+    fs::write(&input, text(&pts)).unwrap();
+    let out_dir = dir.path().join("out");
+    // A full run, to know how long one takes here.
+    let t0 = Instant::now();
+    let full = Command::new(BIN)
+        .args([
+            "triangulate".as_ref(),
+            input.as_os_str(),
+            "-o".as_ref(),
+            out_dir.join("m.ele").as_os_str(),
+        ])
+        .args(["--neigh", "--face"])
+        .output()
+        .unwrap();
+    assert_eq!(full.status.code(), Some(0));
+    let total = t0.elapsed();
+    fs::remove_dir_all(&out_dir).unwrap();
+    for frac in [0.1, 0.3, 0.5, 0.7, 0.85, 0.95] {
+        let mut child = Command::new(BIN)
+            .args([
+                "triangulate".as_ref(),
+                input.as_os_str(),
+                "-o".as_ref(),
+                out_dir.join("m.ele").as_os_str(),
+            ])
+            .args(["--neigh", "--face"])
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_secs_f64(total.as_secs_f64() * frac));
+        let _ = Command::new("kill").args(["-INT", &child.id().to_string()]).status();
+        let status = child.wait().unwrap();
+        let left: Vec<_> = fs::read_dir(&out_dir)
+            .map(|r| r.map(|e| e.unwrap().file_name()).collect())
+            .unwrap_or_default();
+        if status.success() {
+            // Finished before the signal: the complete set, nothing else.
+            assert_eq!(left.len(), 4, "{left:?}");
+            fs::remove_dir_all(&out_dir).unwrap();
+        } else {
+            assert!(left.is_empty(), "after Ctrl-C at {frac} of the run: {left:?}");
+        }
+    }
+}

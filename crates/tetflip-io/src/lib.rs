@@ -177,6 +177,8 @@ pub fn fmt_f64(v: f64) -> String {
 pub struct OutputSet {
     /// (temporary path, final path) of each file written so far.
     files: Vec<(PathBuf, PathBuf)>,
+    /// Their slots in the interrupt table (see [`remove_temporaries_on_interrupt`]).
+    slots: Vec<usize>,
     committed: bool,
 }
 
@@ -204,6 +206,8 @@ impl OutputSet {
         let (tmp, file) = create_temp(&dir, &name)?;
         // Record first so a failed write is cleaned up too.
         self.files.push((tmp.clone(), target.to_path_buf()));
+        #[cfg(unix)]
+        self.slots.extend(interrupt::register(&tmp));
         let mut w = BufWriter::new(file);
         fill(&mut w)
             .and_then(|()| w.flush())
@@ -238,7 +242,85 @@ impl Drop for OutputSet {
                 let _ = fs::remove_file(tmp);
             }
         }
+        #[cfg(unix)]
+        for &i in &self.slots {
+            interrupt::unregister(i);
+        }
     }
+}
+
+/// Temporary files removed if the process is interrupted (SIGINT, SIGTERM, SIGHUP)
+/// before they are committed or dropped: a fixed table of C strings that the
+/// signal handler can walk with async-signal-safe calls only (`unlink`, then the
+/// default action re-raised).
+#[cfg(unix)]
+mod interrupt {
+    use std::ffi::CString;
+    use std::os::unix::ffi::OsStrExt;
+    use std::path::Path;
+    use std::ptr::null_mut;
+    use std::sync::atomic::{AtomicPtr, Ordering};
+
+    const SLOTS: usize = 32;
+    static TEMPS: [AtomicPtr<libc::c_char>; SLOTS] = [const { AtomicPtr::new(null_mut()) }; SLOTS];
+
+    /// Remember `path` for the handler; `None` if the table is full (the file is
+    /// then only removed on ordinary failure).
+    pub(crate) fn register(path: &Path) -> Option<usize> {
+        let c = CString::new(path.as_os_str().as_bytes()).ok()?.into_raw();
+        for (i, slot) in TEMPS.iter().enumerate() {
+            if slot
+                .compare_exchange(null_mut(), c, Ordering::SeqCst, Ordering::SeqCst)
+                .is_ok()
+            {
+                return Some(i);
+            }
+        }
+        // SAFETY: `c` came from CString::into_raw just above and was not stored.
+        drop(unsafe { CString::from_raw(c) });
+        None
+    }
+
+    /// Forget slot `i` (the file was renamed into place or removed).
+    pub(crate) fn unregister(i: usize) {
+        let p = TEMPS[i].swap(null_mut(), Ordering::SeqCst);
+        if !p.is_null() {
+            // SAFETY: every pointer in the table came from CString::into_raw.
+            drop(unsafe { CString::from_raw(p) });
+        }
+    }
+
+    extern "C" fn on_signal(sig: libc::c_int) {
+        for slot in &TEMPS {
+            let p = slot.load(Ordering::SeqCst);
+            if !p.is_null() {
+                // SAFETY: p is a NUL-terminated path; unlink is async-signal-safe.
+                unsafe { libc::unlink(p) };
+            }
+        }
+        // SAFETY: restoring the default action and re-raising are async-signal-safe.
+        unsafe {
+            libc::signal(sig, libc::SIG_DFL);
+            libc::raise(sig);
+        }
+    }
+
+    pub(crate) fn install() {
+        let handler = on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
+        for sig in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
+            // SAFETY: installing a handler that only makes async-signal-safe calls.
+            unsafe { libc::signal(sig, handler) };
+        }
+    }
+}
+
+/// Make an interrupted process (Ctrl-C, SIGTERM, SIGHUP) remove the temporary
+/// files of every uncommitted [`OutputSet`] before it dies, so that no partial
+/// file is left behind. For programs (the `tetflip` binary); a library embedded
+/// in another runtime (Python) leaves signals to its host. No effect off Unix.
+pub fn remove_temporaries_on_interrupt() {
+    #[cfg(unix)]
+    interrupt::install();
 }
 
 /// Create a fresh temporary file `.NAME.tmp-PID-K` in `dir`.
