@@ -371,7 +371,7 @@ fn solid_angles<'py>(
 
 /// transform(points, simplices) -> (m, 4, 3) float64, scipy's `Delaunay.transform`
 /// layout: `[:, :3, :]` the inverse of `T`, `[:, 3, :]` the last vertex; NaN rows
-/// for degenerate tetrahedra.
+/// where no transform accurate to 1e-10 exists (`tetflip_core::query::barycentric_transform`).
 #[pyfunction]
 fn transform<'py>(
     py: Python<'py>,

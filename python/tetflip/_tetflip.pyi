@@ -34,7 +34,7 @@ def solid_angles(points: npt.NDArray[np.float64], simplices: npt.NDArray[np.int3
     """(m, 4) solid angles at the vertices."""
 
 def transform(points: npt.NDArray[np.float64], simplices: npt.NDArray[np.int32]) -> npt.NDArray[np.float64]:
-    """(m, 4, 3) barycentric transforms in scipy's layout; NaN for degenerate tetrahedra."""
+    """(m, 4, 3) barycentric transforms in scipy's layout; NaN rows where no transform accurate to 1e-10 exists."""
 
 def vertex_neighbor_vertices(
     n: int, simplices: npt.NDArray[np.int32]
