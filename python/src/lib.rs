@@ -61,17 +61,17 @@ fn parse_criterion(name: &str) -> PyResult<Criterion> {
 
 /// Run `f` and turn a panic into a `RuntimeError`.
 fn guarded<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
-    match catch_unwind(AssertUnwindSafe(f)) {
-        Ok(r) => r,
-        Err(e) => {
-            let msg = e
-                .downcast_ref::<String>()
-                .cloned()
-                .or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string()))
-                .unwrap_or_else(|| "unknown panic".into());
-            Err(PyRuntimeError::new_err(format!("internal error in tetflip: {msg}")))
-        }
-    }
+    catch_unwind(AssertUnwindSafe(f)).unwrap_or_else(|e| Err(panic_error(e)))
+}
+
+/// A caught panic as the `RuntimeError` Python sees.
+fn panic_error(e: Box<dyn std::any::Any + Send>) -> PyErr {
+    let msg = e
+        .downcast_ref::<String>()
+        .cloned()
+        .or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string()))
+        .unwrap_or_else(|| "unknown panic".into());
+    PyRuntimeError::new_err(format!("internal error in tetflip: {msg}"))
 }
 
 /// View an `(n, 3)` float64 array as points: without a copy when it is C-contiguous.
@@ -251,13 +251,7 @@ fn interruptible<T: Send>(
         match result {
             Ok(Ok(t)) => Ok(t),
             Ok(Err(e)) => Err(TriangulationError::new_err(e.to_string())),
-            Err(p) => Err(PyRuntimeError::new_err(format!(
-                "internal error in tetflip: {}",
-                p.downcast_ref::<String>()
-                    .cloned()
-                    .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-                    .unwrap_or_else(|| "unknown panic".into())
-            ))),
+            Err(p) => Err(panic_error(p)),
         }
     })
 }

@@ -6,6 +6,8 @@ use std::fs;
 use std::path::Path;
 use std::process::Command;
 
+use tetflip_core::Rng;
+
 const BIN: &str = env!("CARGO_BIN_EXE_tetflip");
 
 /// What a row must do.
@@ -16,16 +18,16 @@ enum Expect {
     Refused(&'static str),
 }
 
-/// A seeded stream of numbers in [0, 1) (SplitMix64), so the rows are fixed.
-struct Uniform(u64);
-impl Uniform {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
+/// `tetflip triangulate INPUT -o OUT`.
+fn triangulate(input: &Path, out: &Path) -> Command {
+    let mut c = Command::new(BIN);
+    c.args([
+        "triangulate".as_ref(),
+        input.as_os_str(),
+        "-o".as_ref(),
+        out.as_os_str(),
+    ]);
+    c
 }
 
 fn text(rows: &[[f64; 3]]) -> String {
@@ -36,25 +38,25 @@ fn text(rows: &[[f64; 3]]) -> String {
 
 /// The rows: name, file content, expectation.
 fn rows() -> Vec<(&'static str, String, Expect)> {
-    let mut u = Uniform(1);
-    let cube: Vec<[f64; 3]> = (0..60).map(|_| [u.next(), u.next(), u.next()]).collect();
+    let mut u = Rng::new(1);
+    let cube: Vec<[f64; 3]> = (0..60).map(|_| [u.uniform(), u.uniform(), u.uniform()]).collect();
     let scaled = |s: f64| -> Vec<[f64; 3]> { cube.iter().map(|p| p.map(|x| x * s)).collect() };
     let with = |extra: &str| format!("{}{extra}", text(&cube));
     let mut far: Vec<[f64; 3]> = cube.clone();
     far.extend((0..10).map(|_| {
         [
-            (u.next() - 0.5) * 1e150,
-            (u.next() - 0.5) * 1e150,
-            (u.next() - 0.5) * 1e150,
+            (u.uniform() - 0.5) * 1e150,
+            (u.uniform() - 0.5) * 1e150,
+            (u.uniform() - 0.5) * 1e150,
         ]
     }));
     let big = (1u64 << 53) as f64;
     let near53: Vec<[f64; 3]> = (0..60)
         .map(|_| {
             [
-                big - (u.next() * 16.0).floor(),
-                big - (u.next() * 16.0).floor(),
-                big - (u.next() * 16.0).floor(),
+                big - (u.uniform() * 16.0).floor(),
+                big - (u.uniform() * 16.0).floor(),
+                big - (u.uniform() * 16.0).floor(),
             ]
         })
         .collect();
@@ -135,16 +137,7 @@ fn every_row_of_the_hostile_input_table() {
             Expect::Certified => {
                 for alg in ["fast", "trsph1", "fast-flips"] {
                     let out = dir.path().join(format!("row{k}-{alg}.ele"));
-                    let o = Command::new(BIN)
-                        .args([
-                            "triangulate".as_ref(),
-                            input.as_os_str(),
-                            "-o".as_ref(),
-                            out.as_os_str(),
-                        ])
-                        .args(["--algorithm", alg])
-                        .output()
-                        .unwrap();
+                    let o = triangulate(&input, &out).args(["--algorithm", alg]).output().unwrap();
                     assert_eq!(
                         o.status.code(),
                         Some(0),
@@ -165,15 +158,7 @@ fn every_row_of_the_hostile_input_table() {
             }
             Expect::Refused(msg) => {
                 let out = dir.path().join(format!("row{k}.ele"));
-                let o = Command::new(BIN)
-                    .args([
-                        "triangulate".as_ref(),
-                        input.as_os_str(),
-                        "-o".as_ref(),
-                        out.as_os_str(),
-                    ])
-                    .output()
-                    .unwrap();
+                let o = triangulate(&input, &out).output().unwrap();
                 assert_eq!(o.status.code(), Some(2), "{name}");
                 let want = format!("tetflip: error: {}{msg}\n", input.display());
                 assert_eq!(String::from_utf8_lossy(&o.stderr), want, "{name}");
@@ -191,20 +176,14 @@ fn every_row_of_the_hostile_input_table() {
 fn an_interrupted_run_leaves_no_file() {
     use std::time::{Duration, Instant};
     let dir = tempfile::tempdir().unwrap();
-    let mut u = Uniform(5);
-    let pts: Vec<[f64; 3]> = (0..150_000).map(|_| [u.next(), u.next(), u.next()]).collect();
+    let mut u = Rng::new(5);
+    let pts: Vec<[f64; 3]> = (0..150_000).map(|_| [u.uniform(), u.uniform(), u.uniform()]).collect();
     let input = dir.path().join("big.txt");
     fs::write(&input, text(&pts)).unwrap();
     let out_dir = dir.path().join("out");
     // A full run, to know how long one takes here.
     let t0 = Instant::now();
-    let full = Command::new(BIN)
-        .args([
-            "triangulate".as_ref(),
-            input.as_os_str(),
-            "-o".as_ref(),
-            out_dir.join("m.ele").as_os_str(),
-        ])
+    let full = triangulate(&input, &out_dir.join("m.ele"))
         .args(["--neigh", "--face"])
         .output()
         .unwrap();
@@ -212,13 +191,7 @@ fn an_interrupted_run_leaves_no_file() {
     let total = t0.elapsed();
     fs::remove_dir_all(&out_dir).unwrap();
     for frac in [0.1, 0.3, 0.5, 0.7, 0.85, 0.95] {
-        let mut child = Command::new(BIN)
-            .args([
-                "triangulate".as_ref(),
-                input.as_os_str(),
-                "-o".as_ref(),
-                out_dir.join("m.ele").as_os_str(),
-            ])
+        let mut child = triangulate(&input, &out_dir.join("m.ele"))
             .args(["--neigh", "--face"])
             .spawn()
             .unwrap();

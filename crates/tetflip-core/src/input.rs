@@ -1,7 +1,6 @@
 //! The one check every input passes, whichever algorithm it goes to.
 
 use crate::geometry::predicates::Point;
-use crate::geometry::scale::ExactScale;
 use crate::Error;
 
 /// The most points a triangulation can have: vertex indices are `u32`, with
@@ -26,11 +25,6 @@ pub(crate) fn check(points: &[Point], base: usize) -> Result<(), Error> {
     Ok(())
 }
 
-/// The exact scale of checked `points` ([`ExactScale::of`]).
-pub(crate) fn exact_scale(points: &[Point]) -> ExactScale {
-    ExactScale::of(points)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -42,7 +36,7 @@ mod tests {
         assert!(check(&p[..1], 0).is_ok());
         // Any finite magnitudes: 1 next to 1e-300 scales exactly.
         let r = [[1.0, 0.0, 0.0], [1e-300, 0.0, 0.0]];
-        let f = exact_scale(&r);
+        let f = crate::geometry::scale::ExactScale::of(&r);
         let back: Vec<Point> = f.apply_all(&r).iter().map(|p| p.map(|x| x / f.factor())).collect();
         assert_eq!(back, r);
     }

@@ -527,10 +527,6 @@ impl Locator {
     /// Barycentric coordinates of `q` in tetrahedron `t`; NaN for
     /// a degenerate tetrahedron.
     pub fn barycentric(&self, t: u32, q: &Point) -> [f64; 4] {
-        self.bary_scaled(t, q)
-    }
-
-    fn bary_scaled(&self, t: u32, q: &Point) -> [f64; 4] {
         let p = self.tets[t as usize].map(|i| &self.points[i as usize]);
         match barycentric_transform(p) {
             Some(inv) => barycentric(&inv, p[3], q),
@@ -552,26 +548,26 @@ impl Locator {
         if !q.iter().all(|x| x.is_finite()) || self.tets.is_empty() {
             return None;
         }
-        // The predicates are exact at any magnitude: the query walks as given.
-        let q = *q;
+        // The predicates are exact at any magnitude: the query walks as given
+        // (not scaled, so that it is never rounded).
         let limit = 2000 + 4 * self.tets.len().min(250_000) as u64;
         let end = if bruteforce {
             WalkEnd::Lost
         } else {
-            let start = self.grid[self.cell_of(&q)];
-            walk::<true>(&self.tets, &self.nbrs, &self.points, start, &q, rng, limit).0
+            let start = self.grid[self.cell_of(q)];
+            walk::<true>(&self.tets, &self.nbrs, &self.points, start, q, rng, limit).0
         };
         let within = |c: [f64; 4]| tol > 0.0 && c.iter().all(|&x| x >= -tol && x <= 1.0 + tol);
         match end {
             WalkEnd::Inside(t) => Some(t),
-            WalkEnd::Outside(t, _) => within(self.bary_scaled(t, &q)).then_some(t),
-            WalkEnd::Ghost(_) | WalkEnd::Lost => match self.brute(&q) {
+            WalkEnd::Outside(t, _) => within(self.barycentric(t, q)).then_some(t),
+            WalkEnd::Ghost(_) | WalkEnd::Lost => match self.brute(q) {
                 Some(t) => Some(t),
                 None if tol > 0.0 => {
                     // The tetrahedron with the largest smallest barycentric coordinate.
                     let mut best = (f64::NEG_INFINITY, NONE);
                     for t in 0..self.tets.len() as u32 {
-                        let m = self.bary_scaled(t, &q).iter().cloned().fold(f64::INFINITY, f64::min);
+                        let m = self.barycentric(t, q).iter().cloned().fold(f64::INFINITY, f64::min);
                         if m > best.0 {
                             best = (m, t);
                         }

@@ -7,20 +7,12 @@
 
 use std::path::Path;
 
+use tetflip_core::Rng;
 use tetflip_io::{points, tetgen, vtu};
 
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
+/// `0..n` from the project's one generator.
+fn below(rng: &mut Rng, n: usize) -> usize {
+    rng.below(n.max(1) as u64) as usize
 }
 
 const TOKENS: &[&str] = &[
@@ -51,27 +43,27 @@ const TOKENS: &[&str] = &[
 /// One mutation of `seed`.
 fn mutate(rng: &mut Rng, seed: &[u8]) -> Vec<u8> {
     let mut v = seed.to_vec();
-    for _ in 0..1 + rng.below(4) {
-        let at = rng.below(v.len() + 1);
-        match rng.below(5) {
+    for _ in 0..1 + below(rng, 4) {
+        let at = below(rng, v.len() + 1);
+        match below(rng, 5) {
             0 if !v.is_empty() => {
-                let i = rng.below(v.len());
-                v[i] ^= 1 << rng.below(8);
+                let i = below(rng, v.len());
+                v[i] ^= 1 << below(rng, 8);
             }
-            1 => v.insert(at, rng.next() as u8),
+            1 => v.insert(at, rng.next_u64() as u8),
             2 if at < v.len() => {
-                let end = (at + 1 + rng.below(16)).min(v.len());
+                let end = (at + 1 + below(rng, 16)).min(v.len());
                 v.drain(at..end);
             }
             3 if at < v.len() => {
-                let end = (at + 1 + rng.below(64)).min(v.len());
+                let end = (at + 1 + below(rng, 64)).min(v.len());
                 let chunk = v[at..end].to_vec();
-                for _ in 0..1 + rng.below(3) {
+                for _ in 0..1 + below(rng, 3) {
                     v.splice(at..at, chunk.iter().copied());
                 }
             }
             _ => {
-                let t = TOKENS[rng.below(TOKENS.len())].as_bytes();
+                let t = TOKENS[below(rng, TOKENS.len())].as_bytes();
                 v.splice(at..at, t.iter().copied());
             }
         }
@@ -108,7 +100,7 @@ const RUNS: usize = 20_000;
 
 #[test]
 fn plain_and_node_parsers_never_panic() {
-    let mut rng = Rng(1);
+    let mut rng = Rng::new(1);
     for (seed, node) in [(plain_seed(), false), (node_seed(), true)] {
         for _ in 0..RUNS {
             let data = mutate(&mut rng, &seed);
@@ -130,11 +122,11 @@ fn plain_and_node_parsers_never_panic() {
 
 #[test]
 fn ele_parser_never_panics() {
-    let mut rng = Rng(2);
+    let mut rng = Rng::new(2);
     let seed = ele_seed();
     for _ in 0..RUNS {
         let data = mutate(&mut rng, &seed);
-        let (base, n) = (rng.below(2) as u64, rng.below(8));
+        let (base, n) = (below(&mut rng, 2) as u64, below(&mut rng, 8));
         match tetgen::parse_ele(Path::new("m.ele"), &data, base, n) {
             Ok(tets) => assert!(tets.iter().flatten().all(|&v| (v as usize) < n)),
             Err(e) => assert!(e.to_string().starts_with("m.ele"), "{e}"),
@@ -144,7 +136,7 @@ fn ele_parser_never_panics() {
 
 #[test]
 fn vtu_parser_never_panics() {
-    let mut rng = Rng(3);
+    let mut rng = Rng::new(3);
     let seed = vtu_seed();
     assert!(vtu::parse_vtu(Path::new("m.vtu"), &seed).is_ok());
     for _ in 0..RUNS {

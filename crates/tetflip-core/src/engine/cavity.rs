@@ -309,16 +309,9 @@ mod tests {
     /// inside one circumsphere only, and of one inside both.
     #[test]
     fn dig_finds_the_conflict_region_and_its_boundary() {
-        let pts = vec![
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.0, 0.0, 1.0],
-            [2.0, 2.0, 2.0],
-            [0.1, 0.1, 0.1],
-            [0.3, 0.3, 0.3],
-        ];
-        let mut m = Mesh::from_tets(pts, &[[0, 1, 2, 3], [1, 2, 3, 4]]).unwrap();
+        let mut m = crate::mesh::tests::two_tets();
+        // The two query points, vertices 5 and 6.
+        m.points.extend([[0.1, 0.1, 0.1], [0.3, 0.3, 0.3]]);
         m.close_hull();
         m.is_valid_closed().unwrap();
         let mut c = Cavity::default();

@@ -44,7 +44,8 @@ use self::prepare::{on_sphere, prepare, prepare_owned, Prepared};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-use crate::geometry::predicates::unguarded_filters_exact;
+use crate::geometry::predicates::{unguarded_filters_exact, Point};
+use crate::geometry::scale::ExactScale;
 use crate::mesh::walk::{walk, WalkEnd};
 use crate::mesh::{ghost_slot, Mesh, TetId, GHOST, NONE};
 use crate::util::rng::Rng;
@@ -109,15 +110,13 @@ impl Delaunay {
     /// must name [`Algorithm::Fast`] and [`Criterion::Sphere`]; its `seed` and
     /// `ties` hold for every later [`Delaunay::insert`] too.
     pub fn new(points: &[Point], options: &Options) -> Result<Delaunay, Error> {
-        check_options(options)?;
-        Delaunay::build(prepare(points, options.seed)?, options, None)
+        Delaunay::build(options, None, |seed| prepare(points, seed))
     }
 
     /// [`Delaunay::new`], stopped with [`Error::Cancelled`] soon after `cancel` is
     /// set (it is read every 4096 insertions, so within milliseconds).
     pub fn new_cancellable(points: &[Point], options: &Options, cancel: Arc<AtomicBool>) -> Result<Delaunay, Error> {
-        check_options(options)?;
-        Delaunay::build(prepare(points, options.seed)?, options, Some(cancel))
+        Delaunay::build(options, Some(cancel), |seed| prepare(points, seed))
     }
 
     /// [`Delaunay::new`] on points handed over: they are copied into insertion
@@ -135,16 +134,22 @@ impl Delaunay {
     /// assert_eq!(tri.tets.len(), 4);
     /// ```
     pub fn from_vec(points: Vec<Point>, options: &Options) -> Result<Delaunay, Error> {
-        check_options(options)?;
-        Delaunay::build(prepare_owned(points, options.seed)?, options, None)
+        Delaunay::build(options, None, |seed| prepare_owned(points, seed))
     }
 
-    fn build(prep: Prepared, options: &Options, cancel: Option<Arc<AtomicBool>>) -> Result<Delaunay, Error> {
+    /// The one construction: options checked, then the input prepared (by
+    /// `prepare`, from the seed), then every vertex inserted.
+    fn build(
+        options: &Options,
+        cancel: Option<Arc<AtomicBool>>,
+        prepare: impl FnOnce(u64) -> Result<Prepared, Error>,
+    ) -> Result<Delaunay, Error> {
+        check_options(options)?;
         let Prepared {
             ranked,
             input_of,
             scale,
-        } = prep;
+        } = prepare(options.seed)?;
         let n = ranked.len();
         let mut d = Delaunay {
             mesh: Mesh::new(ranked),
@@ -213,27 +218,22 @@ impl Delaunay {
             };
         }
         if unguarded {
-            self.insert_range_generic::<false>(from, to, skip)
+            self.insert_loop::<false>(from, to, skip)
         } else {
-            self.insert_range_generic::<true>(from, to, skip)
+            self.insert_loop::<true>(from, to, skip)
         }
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     fn insert_range_avx2<const G: bool>(&mut self, from: u32, to: u32, skip: [u32; 4]) -> bool {
-        for v in from..to {
-            if v % 4096 == 0 && self.cancelled() {
-                return false;
-            }
-            if !skip.contains(&v) {
-                self.insert_vertex::<G>(v);
-            }
-        }
-        true
+        self.insert_loop::<G>(from, to, skip)
     }
 
-    fn insert_range_generic<const G: bool>(&mut self, from: u32, to: u32, skip: [u32; 4]) -> bool {
+    /// The insertion loop both copies run: vertices `from..to` but `skip`, the
+    /// cancel flag read every 4096 of them. Returns false if cancelled.
+    #[inline(always)]
+    fn insert_loop<const G: bool>(&mut self, from: u32, to: u32, skip: [u32; 4]) -> bool {
         for v in from..to {
             if v % 4096 == 0 && self.cancelled() {
                 return false;
@@ -323,7 +323,7 @@ impl Delaunay {
         // Old points back to input scale (exact), then old and new to one scale.
         let mut all: Vec<Point> = self.mesh.points.iter().map(|p| p.map(|x| x / self.scale)).collect();
         all.extend_from_slice(points);
-        let f = input::exact_scale(&all);
+        let f = ExactScale::of(&all);
         self.scale = f.factor();
         let order = spatial_sort::brio_order(points, self.options.seed);
         let mut pts: Vec<Point> = all[..base].iter().map(|p| f.apply(p)).collect();
@@ -428,8 +428,6 @@ fn check_options(options: &Options) -> Result<(), Error> {
     Ok(())
 }
 
-use crate::geometry::predicates::Point;
-
 /// Delaunay triangulation of `points` with the fast engine.
 pub(crate) fn triangulate(
     points: &[Point],
@@ -437,8 +435,7 @@ pub(crate) fn triangulate(
     cancel: Option<Arc<AtomicBool>>,
 ) -> Result<Triangulation, Error> {
     let start = std::time::Instant::now();
-    check_options(options)?;
-    let mut t = Delaunay::build(prepare(points, options.seed)?, options, cancel)?.into_triangulation();
+    let mut t = Delaunay::build(options, cancel, |seed| prepare(points, seed))?.into_triangulation();
     t.stats.tim = start.elapsed().as_secs_f64();
     Ok(t)
 }

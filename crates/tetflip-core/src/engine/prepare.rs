@@ -3,6 +3,7 @@
 
 use super::spatial_sort;
 use crate::geometry::predicates::{collinear, insphere_filtered, orient3d, Point, Sign};
+use crate::geometry::scale::ExactScale;
 use crate::{input, Error};
 
 /// Points ready for insertion: checked, scaled into the exact range, in BRIO
@@ -21,7 +22,7 @@ pub(crate) fn prepare(points: &[Point], seed: u64) -> Result<Prepared, Error> {
     if points.is_empty() {
         return Err(Error::TooFewPoints { distinct: 0 });
     }
-    let f = input::exact_scale(points);
+    let f = ExactScale::of(points);
     let order = spatial_sort::brio_order(points, seed);
     // Vertex v of the mesh is the v-th point inserted.
     let ranked: Vec<Point> = order.iter().map(|&i| f.apply(&points[i as usize])).collect();

@@ -14,6 +14,7 @@
 
 use std::cmp::Ordering;
 
+use crate::geometry::exact_int::decompose;
 use crate::geometry::predicates::{Point, Sign};
 
 /// A signed integer of any size: sign and magnitude, little-endian 64-bit limbs,
@@ -167,22 +168,6 @@ impl Big {
         r.trim();
         r
     }
-}
-
-/// `x = m · 2^e` with `m` an integer (`|m| < 2^53`); `(0, 0)` for zero.
-fn decompose(x: f64) -> (i64, i32) {
-    if x == 0.0 {
-        return (0, 0);
-    }
-    let b = x.to_bits();
-    let exp = ((b >> 52) & 0x7ff) as i32;
-    let frac = (b & ((1 << 52) - 1)) as i64;
-    let (m, e) = if exp == 0 {
-        (frac, -1074)
-    } else {
-        (frac | (1 << 52), exp - 1075)
-    };
-    (if x < 0.0 { -m } else { m }, e)
 }
 
 /// The coordinates of the points as exact integers in their common unit.

@@ -176,9 +176,10 @@ fn mul_128_192(l: u128, m: I192) -> Wide {
 
 /// `x = m · 2^e` with `m` an odd integer of at most 53 bits (`(0, 0)` for zero):
 /// trailing zero bits are moved into the exponent, so that coordinates like those
-/// of a grid become small integers.
+/// of a grid become small integers. The one decomposition of a double: the
+/// big-integer tier and the exact scale use it too.
 #[inline]
-fn decompose(x: f64) -> (i64, i32) {
+pub(crate) fn decompose(x: f64) -> (i64, i32) {
     let b = x.to_bits();
     let exp = ((b >> 52) & 0x7ff) as i32;
     let frac = (b & ((1u64 << 52) - 1)) as i64;

@@ -22,16 +22,9 @@ pub struct ExactScale {
 }
 
 /// The exponent of the lowest set bit of a non-zero finite `x`.
+#[inline]
 pub(crate) fn lowest_bit(x: f64) -> i32 {
-    let b = x.to_bits();
-    let exp = ((b >> 52) & 0x7ff) as i32;
-    let frac = b & ((1 << 52) - 1);
-    let (m, e) = if exp == 0 {
-        (frac, -1074)
-    } else {
-        (frac | (1 << 52), exp - 1075)
-    };
-    e + m.trailing_zeros() as i32
+    super::exact_int::decompose(x).1
 }
 
 impl ExactScale {

@@ -398,8 +398,21 @@ impl EdgeLinker {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+
+    /// Two tetrahedra sharing the face 1 2 3: the unit corner and one over it,
+    /// whose circumsphere stays clear of the origin.
+    pub(crate) fn two_tets() -> Mesh {
+        let pts = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [2.0, 2.0, 2.0],
+        ];
+        Mesh::from_tets(pts, &[[0, 1, 2, 3], [1, 2, 3, 4]]).unwrap()
+    }
 
     fn unit() -> Vec<Point> {
         vec![

@@ -100,18 +100,7 @@ pub(crate) fn walk<const G: bool>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::Mesh;
-
-    fn two_tets() -> Mesh {
-        let pts = vec![
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.0, 0.0, 1.0],
-            [2.0, 2.0, 2.0],
-        ];
-        Mesh::from_tets(pts, &[[0, 1, 2, 3], [1, 2, 3, 4]]).unwrap()
-    }
+    use crate::mesh::tests::two_tets;
 
     #[test]
     fn walks_inside_and_out_of_an_open_mesh() {

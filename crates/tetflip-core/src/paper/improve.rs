@@ -3,6 +3,7 @@
 
 use std::time::Instant;
 
+use crate::geometry::scale::exact_scaled;
 use crate::mesh::Mesh;
 use crate::paper::criteria::Criterion;
 use crate::paper::trsph::Trsph;
@@ -19,7 +20,7 @@ pub(crate) fn improve(points: &[Point], tets: &[[u32; 4]], criterion: Criterion)
     let start = Instant::now();
     let n = points.len();
     input::check(points, 0)?;
-    let scaled = input::exact_scale(points).apply_all(points);
+    let scaled = exact_scaled(points);
     let mesh = Mesh::from_tets(scaled, tets)?;
     let mut run = Trsph::from_mesh(mesh, criterion);
     run.push_all_interior_faces(true);

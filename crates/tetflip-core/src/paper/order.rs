@@ -8,6 +8,7 @@
 //! triangulation.)
 
 use crate::geometry::predicates::{collinear, orient3d, Point, Sign};
+use crate::geometry::scale::exact_scaled;
 use crate::{input, Error};
 
 /// Distinct points in insertion order, with the maps back to the input.
@@ -30,7 +31,7 @@ pub fn lexicographic(points: &[Point]) -> Result<Ordered, Error> {
     // +0.0 normalizes −0.0, so that (−0, 0, 0) and (0, 0, 0) are one point; the
     // power-of-two scaling keeps the predicates exact (and the order unchanged).
     let pts: Vec<Point> = points.iter().map(|p| [p[0] + 0.0, p[1] + 0.0, p[2] + 0.0]).collect();
-    let pts = input::exact_scale(&pts).apply_all(&pts);
+    let pts = exact_scaled(&pts);
     let mut idx: Vec<u32> = (0..pts.len() as u32).collect();
     // Stable: among equal points the first in input order comes first.
     idx.sort_by(|&i, &j| lex(&pts[i as usize], &pts[j as usize]));
