@@ -34,18 +34,25 @@ create_exception!(
 
 /// The options from the user-facing names (the core's `Algorithm::name`,
 /// `Ties::name`), checked here so that a bad name is a `ValueError`.
-fn parse_options(algorithm: &str, criterion: &str, ties: &str, seed: Option<u64>) -> PyResult<Options> {
+fn parse_options(algorithm: &str, criterion: &str, ties: &str, seed: Option<u64>, workers: i64) -> PyResult<Options> {
     let algorithm = Algorithm::from_name(algorithm).ok_or_else(|| {
         let names: Vec<&str> = Algorithm::ALL.iter().map(|a| a.name()).collect();
         PyValueError::new_err(format!("unknown algorithm {algorithm:?}; use one of {names:?}"))
     })?;
     let ties = Ties::from_name(ties)
         .ok_or_else(|| PyValueError::new_err(format!("unknown ties {ties:?}; use 'auto', 'strict' or 'pull'")))?;
+    // scipy's convention: -1 for every core, else a positive count.
+    let threads = match workers {
+        -1 => 0,
+        w if w >= 1 => w as usize,
+        w => return Err(PyValueError::new_err(format!("workers must be -1 (all cores) or at least 1, got {w}"))),
+    };
     Ok(Options {
         algorithm,
         criterion: parse_criterion(criterion)?,
         ties,
         seed: seed.unwrap_or(Options::default().seed),
+        threads,
     })
 }
 
@@ -201,12 +208,12 @@ fn tri_to_python<'py>(py: Python<'py>, tri: Triangulation) -> PyResult<TriTuple<
     ))
 }
 
-/// triangulate(points, algorithm, criterion, ties="auto", seed=None)
+/// triangulate(points, algorithm, criterion, ties="auto", seed=None, workers=-1)
 ///     -> (simplices, neighbors, vertex_of, stats)
 ///
 /// Triangulate an (n, 3) float64 array. The GIL is released meanwhile.
 #[pyfunction]
-#[pyo3(signature = (points, algorithm, criterion, ties="auto", seed=None))]
+#[pyo3(signature = (points, algorithm, criterion, ties="auto", seed=None, workers=-1))]
 fn triangulate<'py>(
     py: Python<'py>,
     points: PyReadonlyArray2<'py, f64>,
@@ -214,8 +221,9 @@ fn triangulate<'py>(
     criterion: &str,
     ties: &str,
     seed: Option<u64>,
+    workers: i64,
 ) -> PyResult<TriTuple<'py>> {
-    let opts = parse_options(algorithm, criterion, ties, seed)?;
+    let opts = parse_options(algorithm, criterion, ties, seed, workers)?;
     let pts = points_of(&points)?;
     let pts: &[Point] = &pts;
     let tri = interruptible(py, |cancel| tetflip_core::triangulate_cancellable(pts, &opts, cancel))?;
@@ -267,9 +275,15 @@ struct Incremental {
 #[pymethods]
 impl Incremental {
     #[new]
-    #[pyo3(signature = (points, ties="auto", seed=None))]
-    fn new(py: Python<'_>, points: PyReadonlyArray2<'_, f64>, ties: &str, seed: Option<u64>) -> PyResult<Self> {
-        let opts = parse_options("fast", "sphere", ties, seed)?;
+    #[pyo3(signature = (points, ties="auto", seed=None, workers=-1))]
+    fn new(
+        py: Python<'_>,
+        points: PyReadonlyArray2<'_, f64>,
+        ties: &str,
+        seed: Option<u64>,
+        workers: i64,
+    ) -> PyResult<Self> {
+        let opts = parse_options("fast", "sphere", ties, seed, workers)?;
         let pts = points_of(&points)?;
         let pts: &[Point] = &pts;
         let inner = interruptible(py, |cancel| {

@@ -246,6 +246,16 @@ class Delaunay:
         triangulation (the fast engine is kept between calls; indices stay stable).
     qhull_options : str, optional
         Accepted for compatibility with scipy and ignored (there is no qhull).
+    ties : {"auto", "strict", "pull"}, optional (keyword only)
+        Which Delaunay triangulation of co-spherical points is built (see
+        :func:`triangulate`).
+    seed : int, optional (keyword only)
+        Seed of the shuffle and the walk.
+    workers : int, optional (keyword only)
+        Threads (scipy's name): -1, the default, one per core, or a count. Every
+        count of 2 or more gives the same simplices in the same order; 1 runs
+        the sequential engine, whose simplices are the same set wherever the
+        Delaunay triangulation is unique (general position, or ``ties="pull"``).
 
     Attributes
     ----------
@@ -326,6 +336,7 @@ class Delaunay:
     _criterion = "sphere"
     _ties = "auto"
     _seed: Optional[int] = None
+    _workers = -1
 
     def __init__(
         self,
@@ -336,6 +347,7 @@ class Delaunay:
         *,
         ties: Optional[str] = None,
         seed: Optional[int] = None,
+        workers: int = -1,
     ) -> None:
         if ties is not None:
             if ties not in TIES:
@@ -343,6 +355,10 @@ class Delaunay:
             self._ties = ties
         if seed is not None:
             self._seed = int(seed)
+        workers = int(workers)
+        if workers != -1 and workers < 1:
+            raise ValueError(f"workers must be -1 (all cores) or at least 1, got {workers}")
+        self._workers = workers
         if furthest_site:
             raise NotImplementedError("furthest-site Delaunay triangulations are not supported by tetflip")
         self._incremental = bool(incremental)
@@ -368,10 +384,12 @@ class Delaunay:
         self._inc: Any = None
         if self._incremental and self._algorithm == "fast" and self._criterion == "sphere":
             # Keep the engine: add_points then inserts into the existing triangulation.
-            self._inc = _tetflip.Incremental(self._points, self._ties, self._seed)
+            self._inc = _tetflip.Incremental(self._points, self._ties, self._seed, self._workers)
             s, n, v, st = self._inc.result()
         else:
-            s, n, v, st = _tetflip.triangulate(self._points, self._algorithm, self._criterion, self._ties, self._seed)
+            s, n, v, st = _tetflip.triangulate(
+                self._points, self._algorithm, self._criterion, self._ties, self._seed, self._workers
+            )
         self._install(s, n, v, st)
 
     def _install(self, simplices: np.ndarray, neighbors: np.ndarray, vertex_of: np.ndarray, stats: dict) -> None:
@@ -677,9 +695,11 @@ class Delaunay:
             self._inc.insert(np.ascontiguousarray(new))
             s, n, v, st = self._inc.result()
         else:
-            s, n, v, st = _tetflip.triangulate(allp, self._algorithm, self._criterion, self._ties, self._seed)
+            s, n, v, st = _tetflip.triangulate(
+                allp, self._algorithm, self._criterion, self._ties, self._seed, self._workers
+            )
             if self._inc is not None:
-                self._inc = _tetflip.Incremental(allp, self._ties, self._seed)
+                self._inc = _tetflip.Incremental(allp, self._ties, self._seed, self._workers)
         self._points = allp
         self._install(s, n, v, st)
 
@@ -727,6 +747,7 @@ class Triangulation(Delaunay):
         *,
         ties: str = "auto",
         seed: Optional[int] = None,
+        workers: int = -1,
     ) -> None:
         if algorithm not in ALGORITHMS:
             raise ValueError(f"unknown algorithm {algorithm!r}; use one of {ALGORITHMS}")
@@ -734,7 +755,7 @@ class Triangulation(Delaunay):
             raise ValueError(f"unknown criterion {criterion!r}; use one of {CRITERIA}")
         self._algorithm = algorithm
         self._criterion = criterion
-        super().__init__(points, ties=ties, seed=seed)
+        super().__init__(points, ties=ties, seed=seed, workers=workers)
 
     @property
     def algorithm(self) -> str:
@@ -873,6 +894,7 @@ def triangulate(
     *,
     ties: str = "auto",
     seed: Optional[int] = None,
+    workers: int = -1,
 ) -> Triangulation:
     """Triangulate a 3-D point set with one of the paper's algorithms.
 
@@ -900,6 +922,12 @@ def triangulate(
     seed : int, optional
         Seed of the fast engines' shuffle and walk; the output is a function of
         the points and these options.
+    workers : int, optional
+        Threads of the fast engine (scipy's name): -1, the default, one per core.
+        Every count of 2 or more gives the same triangulation, simplex for
+        simplex; 1 runs the sequential engine, whose simplices are the same set
+        wherever the Delaunay triangulation is unique (general position, or
+        ``ties="pull"``).
 
     Returns
     -------
@@ -923,4 +951,4 @@ def triangulate(
     >>> t.verify().delaunay
     True
     """
-    return Triangulation(points, algorithm=algorithm, criterion=criterion, ties=ties, seed=seed)
+    return Triangulation(points, algorithm=algorithm, criterion=criterion, ties=ties, seed=seed, workers=workers)

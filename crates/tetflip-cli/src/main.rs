@@ -124,6 +124,12 @@ struct TriangulateArgs {
     /// of the points and the options).
     #[arg(long)]
     seed: Option<u64>,
+    /// Threads of the fast engine (0: one per core). Any count of 2 or more
+    /// writes the same files; 1 runs the sequential engine, whose tetrahedra are
+    /// the same set where the Delaunay triangulation is unique (general
+    /// position, or --ties pull).
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
 }
 
 /// The `--ties` values; each maps to one [`Ties`] of the core.
@@ -305,6 +311,7 @@ fn triangulate(args: &TriangulateArgs) -> Result<ExitCode, Failure> {
         criterion: args.criterion.into(),
         ties: args.ties.into(),
         seed: args.seed.unwrap_or(Options::default().seed),
+        threads: args.threads,
     };
     let tri = match tetflip_core::triangulate(&points, &options) {
         Ok(t) => t,

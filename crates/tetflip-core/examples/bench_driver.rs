@@ -6,7 +6,8 @@
 //! Input format (shared with bench/drivers/*): little-endian u64 point count, then
 //! `count` triples of little-endian f64 (x, y, z).
 //!
-//! Run: cargo run --release -p tetflip-core --example bench_driver -- FILE [--verify] [--checksum] [--ties strict|pull|auto]
+//! Run: cargo run --release -p tetflip-core --example bench_driver -- FILE [--verify] [--checksum] [--ties strict|pull|auto] [--threads N]
+//! (`--threads`: 0 = one per core, the default 1 = the sequential engine).
 //! `--verify` certifies the result afterwards (not timed) and adds
 //! `"valid": .., "delaunay": ..` to the line.
 use std::io::Read;
@@ -63,13 +64,21 @@ fn main() {
             std::process::exit(2);
         }
     };
+    let threads: usize = match args.iter().position(|a| a == "--threads").map(|i| args.get(i + 1)) {
+        None => 1,
+        Some(Some(t)) if t.parse::<usize>().is_ok() => t.parse().unwrap(),
+        Some(t) => {
+            eprintln!("bench_driver: --threads {t:?}: expected a count (0 = one per core)");
+            std::process::exit(2);
+        }
+    };
     let Some(path) = args
         .iter()
         .enumerate()
-        .find(|(i, a)| !a.starts_with("--") && (*i == 0 || args[i - 1] != "--ties"))
+        .find(|(i, a)| !a.starts_with("--") && (*i == 0 || (args[i - 1] != "--ties" && args[i - 1] != "--threads")))
         .map(|(_, a)| a)
     else {
-        eprintln!("usage: bench_driver FILE [--verify] [--ties strict|pull|auto]");
+        eprintln!("usage: bench_driver FILE [--verify] [--checksum] [--ties strict|pull|auto] [--threads N]");
         std::process::exit(2);
     };
     let points = match read_points(path) {
@@ -84,6 +93,7 @@ fn main() {
     // pointer; `--verify` reads them again.
     let opts = Options {
         ties,
+        threads,
         ..Options::default()
     };
     let tri = match triangulate_vec(points, &opts) {

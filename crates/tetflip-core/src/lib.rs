@@ -174,6 +174,13 @@ pub struct Options {
     /// Seed of the fast engines' BRIO shuffle and of the walk's random face
     /// choice (the paper's algorithms are deterministic and do not use it).
     pub seed: u64,
+    /// Threads of the fast engine ([`Algorithm::Fast`], also in
+    /// [`Delaunay::insert`]); 0 (the default) means one per core. With 2 or
+    /// more, large BRIO rounds are split into regions fixed by the input and the
+    /// seed, which the threads share out, so that every count of 2 or more gives
+    /// the same output (see [`Options::threads`]); 1 runs the sequential engine.
+    /// The other algorithms run on one thread.
+    pub threads: usize,
 }
 
 impl Default for Options {
@@ -183,6 +190,7 @@ impl Default for Options {
             criterion: Criterion::Sphere,
             ties: Ties::Auto,
             seed: 0x7e7f_1105,
+            threads: 0,
         }
     }
 }
@@ -209,6 +217,40 @@ impl Options {
     /// These options with `seed`.
     pub fn seed(self, seed: u64) -> Options {
         Options { seed, ..self }
+    }
+
+    /// These options with `threads` (0: one per core).
+    ///
+    /// Every thread count of 2 or more gives the same triangulation, tetrahedron
+    /// for tetrahedron in the same order, on degenerate input too and with every
+    /// [`Ties`] rule: the threads only share out regions that the input and the
+    /// seed fix. One thread runs the sequential engine; its tetrahedra are the
+    /// same set wherever the Delaunay triangulation is unique: points in general
+    /// position, or any points with [`Ties::Pull`] (whose perturbation is keyed
+    /// by the BRIO rank, which no thread count changes).
+    ///
+    /// ```
+    /// use tetflip_core::{certificate::as_sets, problems, triangulate, Options, Ties};
+    /// let pts = problems::grid(40, 40, 40);
+    /// let o = Options::default().ties(Ties::Strict);
+    /// let two = triangulate(&pts, &o.threads(2)).unwrap();
+    /// let five = triangulate(&pts, &o.threads(5)).unwrap();
+    /// assert_eq!((&two.tets, &two.neighbors), (&five.tets, &five.neighbors));
+    /// let pull = Options::default().ties(Ties::Pull);
+    /// let one = triangulate(&pts, &pull.threads(1)).unwrap();
+    /// let four = triangulate(&pts, &pull.threads(4)).unwrap();
+    /// assert_eq!(as_sets(&one.tets), as_sets(&four.tets));
+    /// ```
+    pub fn threads(self, threads: usize) -> Options {
+        Options { threads, ..self }
+    }
+
+    /// The thread count [`Options::threads`] stands for.
+    pub fn thread_count(&self) -> usize {
+        match self.threads {
+            0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+            t => t,
+        }
     }
 
     fn check(&self) -> Result<(), Error> {

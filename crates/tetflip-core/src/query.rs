@@ -561,7 +561,7 @@ impl Locator {
         match end {
             WalkEnd::Inside(t) => Some(t),
             WalkEnd::Outside(t, _) => within(self.barycentric(t, q)).then_some(t),
-            WalkEnd::Ghost(_) | WalkEnd::Lost => match self.brute(q) {
+            WalkEnd::Ghost(_) | WalkEnd::Lost | WalkEnd::Foreign(_) => match self.brute(q) {
                 Some(t) => Some(t),
                 None if tol > 0.0 => {
                     // The tetrahedron with the largest smallest barycentric coordinate.

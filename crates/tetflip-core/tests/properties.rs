@@ -81,6 +81,7 @@ fn algorithms() -> impl Strategy<Value = Options> {
                 criterion,
                 ties,
                 seed,
+                threads: 0,
             }
         })
 }

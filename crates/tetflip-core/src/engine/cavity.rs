@@ -3,10 +3,12 @@
 //! tetrahedron the walk found, and the faces that bound it.
 
 use crate::geometry::predicates::{insphere_filtered, insphere_side4_with, orient3d_filtered, Point, Sign};
-use crate::mesh::{ghost_slot, prefetch_row, Mesh, TetId, FACE_VERTS};
+use crate::mesh::store::{Store, TetRead};
+use crate::mesh::{ghost_slot, TetId, FACE_VERTS};
 
 /// The state of a tetrahedron slot during one insertion. Every slot is
-/// [`Mark::Untested`] between insertions.
+/// [`Mark::Untested`] between insertions. (The marks live with the mesh's
+/// arrays, in the engine, and are reached through the [`Store`].)
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[repr(u8)]
 pub(crate) enum Mark {
@@ -46,8 +48,6 @@ pub(crate) struct Cavity {
     pub cells: Vec<TetId>,
     /// Its boundary faces.
     pub boundary: Vec<BoundaryFace>,
-    /// Per tetrahedron slot: its [`Mark`] in the current insertion.
-    mark: Vec<Mark>,
     /// Cavity faces whose far side was still pending when they were met.
     deferred: Vec<(TetId, u8)>,
 }
@@ -58,16 +58,8 @@ pub(crate) struct Cavity {
 /// real tetrahedron under `abc` conflicts). "Inside" is strict, or with `pull`
 /// exact ties (co-spherical points) are broken by [`sos_inside`].
 #[inline(always)]
-pub(crate) fn conflict(
-    tv: &[[u32; 4]],
-    tn: &[[u32; 4]],
-    pts: &[Point],
-    t: TetId,
-    p: &Point,
-    pv: u32,
-    pull: bool,
-) -> bool {
-    let v = tv[t as usize];
+pub(crate) fn conflict<S: TetRead>(s: &S, pts: &[Point], t: TetId, p: &Point, pv: u32, pull: bool) -> bool {
+    let v = s.tv(t);
     let pt = |x: u32| &pts[x as usize];
     let real = |w: [u32; 4]| match insphere_filtered(pt(w[0]), pt(w[1]), pt(w[2]), pt(w[3]), p) {
         Sign::Positive => true,
@@ -81,7 +73,7 @@ pub(crate) fn conflict(
             match orient3d_filtered(pt(v[i]), pt(v[j]), pt(v[k]), p) {
                 Sign::Positive => true,
                 Sign::Negative => false,
-                Sign::Zero => real(tv[(tn[t as usize][g] >> 2) as usize]),
+                Sign::Zero => real(s.tv(s.tn(t)[g] >> 2)),
             }
         }
     }
@@ -127,19 +119,21 @@ fn room<T: Copy + Default>(buf: &mut Vec<T>, len: usize) {
     }
 }
 
-impl Cavity {
-    /// Make room for marks on `slots` tetrahedron slots (grown ahead by an eighth).
-    #[inline(always)]
-    pub fn reserve_marks(&mut self, slots: usize) {
-        if self.mark.len() < slots {
-            self.mark.resize(slots + slots / 8 + 1024, Mark::Untested);
-        }
+/// Make `marks` cover `slots` tetrahedron slots (grown ahead by an eighth).
+#[inline(always)]
+pub(crate) fn reserve_marks(marks: &mut Vec<Mark>, slots: usize) {
+    if marks.len() < slots {
+        marks.resize(slots + slots / 8 + 1024, Mark::Untested);
     }
+}
 
+impl Cavity {
     /// Dig the cavity of point `p` (vertex `pv`) from `t`, which conflicts with
-    /// it: [`Cavity::cells`] and [`Cavity::boundary`] are set, and every cell
-    /// and every tetrahedron outside the boundary are left marked (see
-    /// [`Cavity::clear_marks`]).
+    /// it and which the store owns: [`Cavity::cells`] and [`Cavity::boundary`]
+    /// are set, and every cell and every owned tetrahedron outside the boundary
+    /// are left marked (see [`Cavity::clear_marks`]). Returns false, with every
+    /// mark cleared, if a tetrahedron the store does not own is in conflict (a
+    /// parallel pass then defers `p`); with one thread it is always true.
     ///
     /// Breadth first: the cell list is the queue, so a tetrahedron's rows,
     /// prefetched when it was found, have time to arrive before it is expanded.
@@ -148,14 +142,21 @@ impl Cavity {
     /// face met again while its far side is pending is settled at the end. The
     /// buffers are written unconditionally and their lengths advanced by the
     /// outcome of each test, so that the (unpredictable) outcomes steer data, not
-    /// branches.
+    /// branches. A neighbour the store does not own is tested at once, and
+    /// never marked; if it is in conflict the dig ends.
     #[inline(always)]
-    pub fn dig<const G: bool>(&mut self, mesh: &Mesh, t: TetId, p: &Point, pv: u32, pull: bool) {
-        let (tv, tn, pts) = (&mesh.tv[..], &mesh.tn[..], &mesh.points[..]);
+    pub fn dig<const G: bool, S: Store>(
+        &mut self,
+        s: &mut S,
+        pts: &[Point],
+        t: TetId,
+        p: &Point,
+        pv: u32,
+        pull: bool,
+    ) -> bool {
         let Cavity {
             cells: cavity,
             boundary,
-            mark,
             deferred,
         } = self;
         // Invariant: cavity[..cl] are the cells found, cavity[..qi] those expanded;
@@ -164,7 +165,7 @@ impl Cavity {
         let (mut cl, mut bl) = (1usize, 0usize);
         room(cavity, 8);
         room(boundary, 8);
-        mark[t as usize] = Mark::InCavity;
+        s.set_mark(t, Mark::InCavity);
         cavity[0] = t;
         deferred.clear();
         let mut pend = [(0u32, 0u32, 0u8); 8];
@@ -175,19 +176,39 @@ impl Cavity {
                 let c = cavity[qi];
                 qi += 1;
                 room(boundary, bl + 4);
-                let nb = tn[c as usize];
+                let nb = s.tn(c);
                 for &r in &nb {
-                    prefetch_row(tv, r >> 2);
-                    prefetch_row(tn, r >> 2);
+                    s.prefetch(r >> 2);
                 }
-                let w = tv[c as usize];
+                let w = s.tv(c);
                 for f in 0..4 {
                     let u = nb[f] >> 2;
-                    match mark[u as usize] {
+                    match s.mark(u) {
                         Mark::Untested => {
-                            mark[u as usize] = Mark::Pending;
-                            pend[np] = (u, c, f as u8);
-                            np += 1;
+                            if s.owns_tet(u) {
+                                s.set_mark(u, Mark::Pending);
+                                pend[np] = (u, c, f as u8);
+                                np += 1;
+                            } else if conflict(s, pts, u, p, pv, pull) {
+                                // A cell this thread may not change: give up,
+                                // leaving no mark.
+                                for &x in &cavity[..cl] {
+                                    s.set_mark(x, Mark::Untested);
+                                }
+                                for &(x, _, _) in &pend[..np] {
+                                    s.set_mark(x, Mark::Untested);
+                                }
+                                for &(_, r) in &boundary[..bl] {
+                                    s.clear_outside_mark(r >> 2);
+                                }
+                                return false;
+                            } else {
+                                // Outside, and never marked (other threads may
+                                // read its mark): met again, it is tested again.
+                                let [a, b, d] = FACE_VERTS[f];
+                                boundary[bl] = ([w[a], w[b], w[d]], nb[f]);
+                                bl += 1;
+                            }
                         }
                         Mark::InCavity => {}
                         Mark::Outside => {
@@ -205,26 +226,26 @@ impl Cavity {
             let k = np.min(4);
             room(cavity, cl + 4);
             room(boundary, bl + 4);
-            let inside = test_pending::<G>(tv, tn, pts, &pend[..k], p, pv, pull);
+            let inside = test_pending::<G, S>(s, pts, &pend[..k], p, pv, pull);
             for j in 0..k {
                 let (u, c, f) = pend[j];
                 let ins = inside[j];
-                mark[u as usize] = Mark::tested(ins);
+                s.set_mark(u, Mark::tested(ins));
                 cavity[cl] = u;
                 cl += ins as usize;
-                let w = tv[c as usize];
+                let w = s.tv(c);
                 let [a, b, d] = FACE_VERTS[f as usize];
-                boundary[bl] = ([w[a], w[b], w[d]], tn[c as usize][f as usize]);
+                boundary[bl] = ([w[a], w[b], w[d]], s.tn(c)[f as usize]);
                 bl += !ins as usize;
             }
             pend.copy_within(k..np, 0);
             np -= k;
         }
         for &(c, f) in deferred.iter() {
-            let r = tn[c as usize][f as usize];
-            if mark[(r >> 2) as usize] == Mark::Outside {
+            let r = s.tn(c)[f as usize];
+            if s.mark(r >> 2) == Mark::Outside {
                 room(boundary, bl + 1);
-                let w = tv[c as usize];
+                let w = s.tv(c);
                 let [a, b, d] = FACE_VERTS[f as usize];
                 boundary[bl] = ([w[a], w[b], w[d]], r);
                 bl += 1;
@@ -232,37 +253,41 @@ impl Cavity {
         }
         cavity.truncate(cl);
         boundary.truncate(bl);
+        true
     }
 
-    /// Reset the marks [`Cavity::dig`] left: on the cells here, and on the
-    /// tetrahedra outside the boundary when the filler re-links them.
+    /// Reset the marks of the cells (those outside the boundary are reset by
+    /// the filler as it re-links them, or by [`Cavity::clear_all_marks`]).
     #[inline(always)]
-    pub fn clear_marks(&mut self) {
+    pub fn clear_marks<S: Store>(&self, s: &mut S) {
         for &c in &self.cells {
-            self.mark[c as usize] = Mark::Untested;
+            s.set_mark(c, Mark::Untested);
         }
     }
 
-    /// Reset the mark of the tetrahedron `u` outside the boundary.
-    #[inline(always)]
-    pub fn clear_mark(&mut self, u: TetId) {
-        self.mark[u as usize] = Mark::Untested;
+    /// Reset every mark a successful [`Cavity::dig`] left, without filling (a
+    /// cavity given up).
+    #[inline]
+    pub fn clear_all_marks<S: Store>(&self, s: &mut S) {
+        self.clear_marks(s);
+        for &(_, r) in &self.boundary {
+            s.clear_outside_mark(r >> 2);
+        }
     }
+}
 
-    /// Whether no slot is marked (between insertions).
-    #[cfg(debug_assertions)]
-    pub fn marks_clear(&self) -> bool {
-        self.mark.iter().all(|&m| m == Mark::Untested)
-    }
+/// Whether no slot is marked (between insertions).
+#[cfg(debug_assertions)]
+pub(crate) fn marks_clear(marks: &[Mark]) -> bool {
+    marks.iter().all(|&m| m == Mark::Untested)
 }
 
 /// Conflict tests of up to four pending tetrahedra `(u, _, _)`: real ones in the
 /// vector lanes (packed), ghosts one by one. `G`: whether the filters guard
 /// against underflow.
 #[inline(always)]
-fn test_pending<const G: bool>(
-    tv: &[[u32; 4]],
-    tn: &[[u32; 4]],
+fn test_pending<const G: bool, S: TetRead>(
+    s: &S,
     pts: &[Point],
     pend: &[(u32, u32, u8)],
     p: &Point,
@@ -274,9 +299,9 @@ fn test_pending<const G: bool>(
     let mut inside = [false; 4];
     let mut nl = 0;
     for (j, &(u, _, _)) in pend.iter().enumerate() {
-        let v = tv[u as usize];
+        let v = s.tv(u);
         if ghost_slot(v).is_some() {
-            inside[j] = conflict(tv, tn, pts, u, p, pv, pull);
+            inside[j] = conflict(s, pts, u, p, pv, pull);
         } else {
             lanes[nl] = v.map(|x| &pts[x as usize]);
             lane_of[nl] = j;
@@ -291,7 +316,7 @@ fn test_pending<const G: bool>(
         for l in 0..nl {
             let j = lane_of[l];
             inside[j] = if side[l] == Sign::Zero {
-                pull && sos_inside(pts, tv[pend[j].0 as usize], p, pv)
+                pull && sos_inside(pts, s.tv(pend[j].0), p, pv)
             } else {
                 side[l] == Sign::Positive
             };
@@ -303,6 +328,7 @@ fn test_pending<const G: bool>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::mesh::store::SeqStore;
     use crate::mesh::GHOST;
 
     /// Two tetrahedra sharing a face, closed by ghosts: the cavity of a point
@@ -314,22 +340,21 @@ mod tests {
         m.points.extend([[0.1, 0.1, 0.1], [0.3, 0.3, 0.3]]);
         m.close_hull();
         m.is_valid_closed().unwrap();
-        let mut c = Cavity::default();
-        c.reserve_marks(m.capacity());
+        let mut marks = Vec::new();
+        reserve_marks(&mut marks, m.capacity());
         let start = m.tet_ids().find(|&t| m.tet(t) == [0, 1, 2, 3]).unwrap();
+        let (mut s, pts) = SeqStore::split(&mut m, &mut marks);
+        let mut c = Cavity::default();
         // Inside the circumsphere of 0123 only (it is inside that tetrahedron).
-        c.dig::<true>(&m, start, &m.points[5], 5, false);
+        assert!(c.dig::<true, _>(&mut s, &pts, start, &pts[5], 5, false));
         assert_eq!(c.cells, vec![start]);
         assert_eq!(c.boundary.len(), 4);
-        c.clear_marks();
-        for r in c.boundary.clone().into_iter().map(|(_, r)| r) {
-            c.clear_mark(r >> 2);
-        }
-        assert!(c.marks_clear());
+        c.clear_all_marks(&mut s);
+        assert!(marks_clear(s.marks));
         // The centre of the pair: both real tetrahedra, no ghost.
-        c.dig::<true>(&m, start, &m.points[6], 6, false);
+        assert!(c.dig::<true, _>(&mut s, &pts, start, &pts[6], 6, false));
         assert_eq!(c.cells.len(), 2);
-        assert!(c.cells.iter().all(|&t| !m.tet(t).contains(&GHOST)));
+        assert!(c.cells.iter().all(|&t| !s.tv(t).contains(&GHOST)));
         assert_eq!(c.boundary.len(), 6);
     }
 

@@ -3,7 +3,8 @@
 //! outside across the boundary and to each other across the cavity's edges.
 
 use super::cavity::Cavity;
-use crate::mesh::{pack, unpack, Mesh, TetId, GHOST, NONE};
+use crate::mesh::store::Store;
+use crate::mesh::{pack, unpack, TetId, GHOST, NONE};
 
 /// Open-addressing table matching the side faces of a cavity's new tetrahedra
 /// across the cavity's boundary edges; cleared by a generation stamp. One entry
@@ -91,17 +92,19 @@ fn dir_key(a: u32, b: u32) -> u64 {
 /// Replace the cavity of vertex `i` by the tetrahedra joining `i` to its boundary
 /// faces (`cavity.cells` becomes the list of new tetrahedra), and clear the marks
 /// the cavity left. Returns a new real tetrahedron (a start for the next walk),
-/// or a new ghost if all are ghosts.
+/// or a new ghost if all are ghosts. The store must have room
+/// ([`Store::has_room`]) for `boundary.len() - cells.len()` new slots.
 ///
-/// There are always at least as many new tetrahedra as cells (a cavity of k
-/// tetrahedra has at least k + 3 faces), so every cell's slot is reused.
+/// Each new tetrahedron takes a cell's slot while there are any, then a new one.
 #[inline(always)]
-pub(crate) fn fill(mesh: &mut Mesh, cavity: &mut Cavity, edges: &mut EdgeTable, i: u32) -> TetId {
-    cavity.clear_marks();
+pub(crate) fn fill<S: Store>(s: &mut S, cavity: &mut Cavity, edges: &mut EdgeTable, i: u32) -> TetId {
+    cavity.clear_marks(s);
     let base = cavity.cells.len();
+    // A cavity may hold more cells than boundary faces: the extra slots go.
     for &c in &cavity.cells[cavity.boundary.len().min(base)..] {
-        mesh.remove_tet(c);
+        s.release(c);
     }
+    cavity.cells.truncate(cavity.boundary.len());
     // Pass 1: the new tetrahedra, linked across the boundary, and their side
     // faces entered in the edge table under their boundary edge, directed as the
     // face's vertex cycle runs (face s of q = [x, y, z, p] holds the boundary
@@ -114,10 +117,10 @@ pub(crate) fn fill(mesh: &mut Mesh, cavity: &mut Cavity, edges: &mut EdgeTable, 
         let nt = if k < base {
             // The slot's neighbours are all written in pass 2.
             let nt = cavity.cells[k];
-            mesh.tv[nt as usize] = q;
+            s.set_tv(nt, q);
             nt
         } else {
-            let nt = mesh.add_tet(q);
+            let nt = s.alloc(q);
             cavity.cells.push(nt);
             nt
         };
@@ -125,8 +128,8 @@ pub(crate) fn fill(mesh: &mut Mesh, cavity: &mut Cavity, edges: &mut EdgeTable, 
             last = nt;
         }
         let (u, g) = unpack(r);
-        cavity.clear_mark(u);
-        mesh.tn[u as usize][g] = pack(nt, 3);
+        s.clear_outside_mark(u);
+        s.set_tn_at(u, g, pack(nt, 3));
         edges.insert(dir_key(z, y), pack(nt, 0));
         edges.insert(dir_key(x, z), pack(nt, 1));
         edges.insert(dir_key(y, x), pack(nt, 2));
@@ -134,12 +137,15 @@ pub(crate) fn fill(mesh: &mut Mesh, cavity: &mut Cavity, edges: &mut EdgeTable, 
     // Pass 2: each side face finds its partner, which runs the edge the other way
     // (no branch on "first or second of the pair").
     for (k, &([x, y, z], r)) in cavity.boundary.iter().enumerate() {
-        mesh.tn[cavity.cells[k] as usize] = [
-            edges.find(dir_key(y, z)),
-            edges.find(dir_key(z, x)),
-            edges.find(dir_key(x, y)),
-            r,
-        ];
+        s.set_tn(
+            cavity.cells[k],
+            [
+                edges.find(dir_key(y, z)),
+                edges.find(dir_key(z, x)),
+                edges.find(dir_key(x, y)),
+                r,
+            ],
+        );
     }
     if last != NONE {
         last

@@ -102,7 +102,7 @@ fn locate(run: &Trsph, v: u32, rng: &mut Rng) -> Located {
     let t = match walk::<true>(&m.tv, &m.tn, &m.points, t, &p, rng, u64::MAX).0 {
         WalkEnd::Inside(t) => t,
         WalkEnd::Outside(..) => return Located::Outside,
-        e @ (WalkEnd::Ghost(_) | WalkEnd::Lost) => unreachable!("an open triangulation: {e:?}"),
+        e @ (WalkEnd::Ghost(_) | WalkEnd::Lost | WalkEnd::Foreign(_)) => unreachable!("an open triangulation: {e:?}"),
     };
     let mut zeros = [0usize; 4];
     let mut nz = 0;

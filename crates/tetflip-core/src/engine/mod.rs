@@ -31,14 +31,16 @@
 //! A point equal to a vertex of the tetrahedron it is located in is a duplicate and
 //! is merged into that vertex.
 
-mod cavity;
+pub(crate) mod cavity;
 mod fill;
 pub(crate) mod flip_insertion;
+mod parallel;
 mod prepare;
 pub(crate) mod spatial_sort;
 
-use self::cavity::Cavity;
+use self::cavity::{reserve_marks, Cavity, Mark};
 use self::fill::EdgeTable;
+use self::parallel::Plan;
 pub(crate) use self::prepare::independent_four;
 use self::prepare::{on_sphere, prepare, prepare_owned, Prepared};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -46,6 +48,7 @@ use std::sync::Arc;
 
 use crate::geometry::predicates::{unguarded_filters_exact, Point};
 use crate::geometry::scale::ExactScale;
+use crate::mesh::store::SeqStore;
 use crate::mesh::walk::{walk, WalkEnd};
 use crate::mesh::{ghost_slot, Mesh, TetId, GHOST, NONE};
 use crate::util::rng::Rng;
@@ -62,6 +65,10 @@ pub struct EngineStats {
     pub cavity_tets: u64,
     /// Points found outside the current hull.
     pub outside: u64,
+    /// Points a parallel pass deferred (each time).
+    pub deferred: u64,
+    /// Parallel passes run.
+    pub passes: u64,
 }
 
 /// An incremental Delaunay triangulation: the fast engine kept between
@@ -99,10 +106,14 @@ pub struct Delaunay {
     /// points so far on its circumsphere).
     sphere: Option<[u32; 4]>,
     cavity: Cavity,
+    /// Per tetrahedron slot: its [`Mark`] in the current insertion.
+    marks: Vec<Mark>,
     edges: EdgeTable,
     counters: EngineStats,
     /// Set by another thread to stop a construction ([`Delaunay::new_cancellable`]).
     cancel: Option<Arc<AtomicBool>>,
+    /// How rounds are split for the threads.
+    plan: Plan,
 }
 
 impl Delaunay {
@@ -110,13 +121,13 @@ impl Delaunay {
     /// must name [`Algorithm::Fast`] and [`Criterion::Sphere`]; its `seed` and
     /// `ties` hold for every later [`Delaunay::insert`] too.
     pub fn new(points: &[Point], options: &Options) -> Result<Delaunay, Error> {
-        Delaunay::build(options, None, |seed| prepare(points, seed))
+        Delaunay::build(options, None, Plan::default(), |seed| prepare(points, seed))
     }
 
     /// [`Delaunay::new`], stopped with [`Error::Cancelled`] soon after `cancel` is
     /// set (it is read every 4096 insertions, so within milliseconds).
     pub fn new_cancellable(points: &[Point], options: &Options, cancel: Arc<AtomicBool>) -> Result<Delaunay, Error> {
-        Delaunay::build(options, Some(cancel), |seed| prepare(points, seed))
+        Delaunay::build(options, Some(cancel), Plan::default(), |seed| prepare(points, seed))
     }
 
     /// [`Delaunay::new`] on points handed over: they are copied into insertion
@@ -134,7 +145,7 @@ impl Delaunay {
     /// assert_eq!(tri.tets.len(), 4);
     /// ```
     pub fn from_vec(points: Vec<Point>, options: &Options) -> Result<Delaunay, Error> {
-        Delaunay::build(options, None, |seed| prepare_owned(points, seed))
+        Delaunay::build(options, None, Plan::default(), |seed| prepare_owned(points, seed))
     }
 
     /// The one construction: options checked, then the input prepared (by
@@ -142,6 +153,7 @@ impl Delaunay {
     fn build(
         options: &Options,
         cancel: Option<Arc<AtomicBool>>,
+        plan: Plan,
         prepare: impl FnOnce(u64) -> Result<Prepared, Error>,
     ) -> Result<Delaunay, Error> {
         check_options(options)?;
@@ -149,6 +161,8 @@ impl Delaunay {
             ranked,
             input_of,
             scale,
+            keys,
+            rounds,
         } = prepare(options.seed)?;
         let n = ranked.len();
         let mut d = Delaunay {
@@ -162,9 +176,11 @@ impl Delaunay {
             pull: false,
             sphere: None,
             cavity: Cavity::default(),
+            marks: Vec::new(),
             edges: EdgeTable::default(),
             counters: EngineStats::default(),
             cancel,
+            plan,
         };
         // Uniform points give about 6.75 tetrahedra per point; reserve a little more
         // so that the arrays are not reallocated (and copied) near the end.
@@ -178,7 +194,7 @@ impl Delaunay {
         if options.ties == Ties::Auto && d.pull {
             d.sphere = Some(first);
         }
-        if !d.insert_range(0, n as u32, first) {
+        if !d.insert_rounds(&keys, &rounds, first, &plan) {
             return Err(Error::Cancelled);
         }
         d.cancel = None;
@@ -196,51 +212,55 @@ impl Delaunay {
         Ok(first)
     }
 
-    /// Insert vertices `from..to`, except those in `skip`. On x86-64 processors
-    /// with AVX2 the loop runs in a copy compiled for AVX2 (chosen at run time;
-    /// the predicates stay exact: Rust never contracts `a * b + c` into an FMA).
+    /// Insert vertices `from..to`, except those in `skip`, on this thread.
+    /// Returns false if cancelled before the end.
+    fn insert_range(&mut self, from: u32, to: u32, skip: [u32; 4]) -> bool {
+        self.insert_seq((from..to).filter(|v| !skip.contains(v)))
+    }
+
+    /// Insert vertices `vs` in order, on this thread. On x86-64 processors with
+    /// AVX2 the loop runs in a copy compiled for AVX2 (chosen at run time; the
+    /// predicates stay exact: Rust never contracts `a * b + c` into an FMA).
     ///
     /// The filters' underflow guard is left out when every coordinate qualifies
     /// (`predicates::unguarded_filters_exact`, checked once): the usual case.
     ///
     /// Returns false if cancelled before the end.
-    fn insert_range(&mut self, from: u32, to: u32, skip: [u32; 4]) -> bool {
+    fn insert_seq(&mut self, vs: impl Iterator<Item = u32>) -> bool {
         let unguarded = unguarded_filters_exact(&self.mesh.points);
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor has been checked to support AVX2.
             return unsafe {
                 if unguarded {
-                    self.insert_range_avx2::<false>(from, to, skip)
+                    self.insert_seq_avx2::<false>(vs)
                 } else {
-                    self.insert_range_avx2::<true>(from, to, skip)
+                    self.insert_seq_avx2::<true>(vs)
                 }
             };
         }
         if unguarded {
-            self.insert_loop::<false>(from, to, skip)
+            self.insert_loop::<false>(vs)
         } else {
-            self.insert_loop::<true>(from, to, skip)
+            self.insert_loop::<true>(vs)
         }
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn insert_range_avx2<const G: bool>(&mut self, from: u32, to: u32, skip: [u32; 4]) -> bool {
-        self.insert_loop::<G>(from, to, skip)
+    fn insert_seq_avx2<const G: bool>(&mut self, vs: impl Iterator<Item = u32>) -> bool {
+        self.insert_loop::<G>(vs)
     }
 
-    /// The insertion loop both copies run: vertices `from..to` but `skip`, the
-    /// cancel flag read every 4096 of them. Returns false if cancelled.
+    /// The insertion loop both copies run, the cancel flag read every 4096
+    /// vertices. Returns false if cancelled.
     #[inline(always)]
-    fn insert_loop<const G: bool>(&mut self, from: u32, to: u32, skip: [u32; 4]) -> bool {
-        for v in from..to {
-            if v % 4096 == 0 && self.cancelled() {
+    fn insert_loop<const G: bool>(&mut self, vs: impl Iterator<Item = u32>) -> bool {
+        for (k, v) in vs.enumerate() {
+            if k % 4096 == 0 && self.cancelled() {
                 return false;
             }
-            if !skip.contains(&v) {
-                self.insert_vertex::<G>(v);
-            }
+            self.insert_vertex::<G>(v);
         }
         true
     }
@@ -263,12 +283,13 @@ impl Delaunay {
         }
         self.counters.inserted += 1;
         self.counters.outside += ghost_slot(v).is_some() as u64;
-        let m = &mut self.mesh;
-        debug_assert!(cavity::conflict(&m.tv, &m.tn, &m.points, t, &p, i, self.pull));
-        self.cavity.reserve_marks(m.capacity());
-        self.cavity.dig::<G>(m, t, &p, i, self.pull);
+        reserve_marks(&mut self.marks, self.mesh.capacity());
+        let (mut s, pts) = SeqStore::split(&mut self.mesh, &mut self.marks);
+        debug_assert!(cavity::conflict(&s, pts, t, &p, i, self.pull));
+        let dug = self.cavity.dig::<G, _>(&mut s, pts, t, &p, i, self.pull);
+        debug_assert!(dug, "one thread owns every tetrahedron");
         self.counters.cavity_tets += self.cavity.cells.len() as u64;
-        self.last = fill::fill(m, &mut self.cavity, &mut self.edges, i);
+        self.last = fill::fill(&mut s, &mut self.cavity, &mut self.edges, i);
         #[cfg(debug_assertions)]
         self.check_after_insertion(i);
     }
@@ -286,7 +307,9 @@ impl Delaunay {
         self.counters.walk_steps += steps;
         match end {
             WalkEnd::Inside(t) | WalkEnd::Ghost(t) => t,
-            WalkEnd::Outside(..) | WalkEnd::Lost => unreachable!("a closed Delaunay mesh: {end:?}"),
+            WalkEnd::Outside(..) | WalkEnd::Lost | WalkEnd::Foreign(_) => {
+                unreachable!("a closed Delaunay mesh: {end:?}")
+            }
         }
     }
 
@@ -306,7 +329,10 @@ impl Delaunay {
             if let Err(e) = self.mesh.is_valid_closed() {
                 panic!("engine: the mesh is invalid after inserting vertex {i}: {e}");
             }
-            debug_assert!(self.cavity.marks_clear(), "marks left after inserting vertex {i}");
+            debug_assert!(
+                cavity::marks_clear(&self.marks),
+                "marks left after inserting vertex {i}"
+            );
         }
     }
 
@@ -325,9 +351,16 @@ impl Delaunay {
         all.extend_from_slice(points);
         let f = ExactScale::of(&all);
         self.scale = f.factor();
-        let order = spatial_sort::brio_order(points, self.options.seed);
+        // One Hilbert key function for old and new points: the regions of the
+        // parallel passes hold both.
+        let key = spatial_sort::hilbert_key_fn(&all);
+        let brio = spatial_sort::brio(points, self.options.seed, &key);
+        let order = brio.order;
         let mut pts: Vec<Point> = all[..base].iter().map(|p| f.apply(p)).collect();
         pts.extend(order.iter().map(|&k| f.apply(&points[k as usize])));
+        let mut keys: Vec<u64> = all[..base].iter().map(&key).collect();
+        keys.extend_from_slice(&brio.keys);
+        drop(all);
         self.mesh.points = pts;
         self.input_of.extend(order.iter().map(|&k| (base + k as usize) as u32));
         if let Some(first) = self.sphere {
@@ -337,7 +370,9 @@ impl Delaunay {
                 self.sphere = None;
             }
         }
-        let done = self.insert_range(base as u32, self.mesh.points.len() as u32, [NONE; 4]);
+        let rounds: Vec<usize> = brio.rounds.iter().map(|r| base + r).collect();
+        let plan = self.plan;
+        let done = self.insert_rounds(&keys, &rounds, [NONE; 4], &plan);
         debug_assert!(done, "insertions are cancellable only during construction");
         Ok(())
     }
@@ -379,11 +414,12 @@ impl Delaunay {
             merged,
             mut input_of,
             cavity,
+            marks,
             edges,
             ..
         } = self;
         // The insertion's buffers go first, so that the peak stays that of the mesh.
-        drop((cavity, edges));
+        drop((cavity, marks, edges));
         let n = mesh.points.len();
         let points = keep_points.then(|| {
             // pts[v] is input point input_of[v]: scatter them back to input order.
@@ -435,7 +471,7 @@ pub(crate) fn triangulate(
     cancel: Option<Arc<AtomicBool>>,
 ) -> Result<Triangulation, Error> {
     let start = std::time::Instant::now();
-    let mut t = Delaunay::build(options, cancel, |seed| prepare(points, seed))?.into_triangulation();
+    let mut t = Delaunay::build(options, cancel, Plan::default(), |seed| prepare(points, seed))?.into_triangulation();
     t.stats.tim = start.elapsed().as_secs_f64();
     Ok(t)
 }
@@ -463,7 +499,7 @@ mod tests {
         ] {
             let d = Delaunay::new(&pts, &Options::default()).unwrap();
             d.mesh.is_valid_closed().unwrap();
-            assert!(d.cavity.marks_clear());
+            assert!(cavity::marks_clear(&d.marks));
         }
     }
 

@@ -7,11 +7,14 @@ use crate::geometry::scale::ExactScale;
 use crate::{input, Error};
 
 /// Points ready for insertion: checked, scaled into the exact range, in BRIO
-/// order (`ranked[v]` is vertex `v`, input point `input_of[v]`).
+/// order (`ranked[v]` is vertex `v`, input point `input_of[v]`), with each
+/// vertex's Hilbert key and the BRIO rounds (for the parallel passes).
 pub(crate) struct Prepared {
     pub ranked: Vec<Point>,
     pub input_of: Vec<u32>,
     pub scale: f64,
+    pub keys: Vec<u64>,
+    pub rounds: Vec<usize>,
 }
 
 /// Check, scale and order the input (shared by both insertion engines). The
@@ -23,13 +26,15 @@ pub(crate) fn prepare(points: &[Point], seed: u64) -> Result<Prepared, Error> {
         return Err(Error::TooFewPoints { distinct: 0 });
     }
     let f = ExactScale::of(points);
-    let order = spatial_sort::brio_order(points, seed);
+    let brio = spatial_sort::brio(points, seed, &spatial_sort::hilbert_key_fn(points));
     // Vertex v of the mesh is the v-th point inserted.
-    let ranked: Vec<Point> = order.iter().map(|&i| f.apply(&points[i as usize])).collect();
+    let ranked: Vec<Point> = brio.order.iter().map(|&i| f.apply(&points[i as usize])).collect();
     Ok(Prepared {
         ranked,
-        input_of: order,
+        input_of: brio.order,
         scale: f.factor(),
+        keys: brio.keys,
+        rounds: brio.rounds,
     })
 }
 

@@ -142,7 +142,14 @@ impl HilbertTable {
 }
 
 /// The Hilbert key function for this point set, quantized on its bounding box.
-fn hilbert_key_fn(points: &[Point]) -> impl Fn(&Point) -> u64 {
+pub(crate) fn hilbert_key_fn(points: &[Point]) -> impl Fn(&Point) -> u64 + Sync {
+    shifted_key_fn(points, [0.0; 3])
+}
+
+/// [`hilbert_key_fn`] on the bounding box's grid shifted by `shift` (fractions
+/// of the box in [0, 1), wrapping around): another curve through the same
+/// points, with its borders elsewhere (the parallel passes' regions).
+pub(crate) fn shifted_key_fn(points: &[Point], shift: [f64; 3]) -> impl Fn(&Point) -> u64 + Sync {
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
     for p in points {
@@ -156,27 +163,44 @@ fn hilbert_key_fn(points: &[Point]) -> impl Fn(&Point) -> u64 {
     let bits = ((per_axis.log2().ceil() as u32) + 6).clamp(8, BITS);
     let top = ((1u64 << bits) - 1) as f64;
     let s = [0, 1, 2].map(|k| if hi[k] > lo[k] { top / (hi[k] - lo[k]) } else { 0.0 });
+    let off = shift.map(|f| f * top);
     let table = HilbertTable::new();
     move |p: &Point| {
-        // In [0, top] by construction; the clamp guards the rounding at the top.
+        // In [0, top] by construction; the clamp guards the rounding at the top
+        // (and a point outside the box, from a later insertion, is clamped in).
         let q = [0, 1, 2].map(|k| {
             let x = (p[k] - lo[k]) * s[k];
-            (if x < top { x } else { top }) as u32
+            let x = (if x < top { x } else { top }) + off[k];
+            (if x > top { x - top } else { x }) as u32
         });
         table.index(q, bits)
     }
 }
 
+/// A BRIO order: point indices in insertion order, each one's Hilbert key, and
+/// where the rounds start and end (`rounds[r]..rounds[r + 1]`; each round is
+/// sorted by key).
+pub(crate) struct Brio {
+    pub order: Vec<u32>,
+    pub keys: Vec<u64>,
+    pub rounds: Vec<usize>,
+}
+
 /// The BRIO order of all points: a seeded shuffle, rounds of sizes growing by a
 /// factor `RATIO` up to the full set (the first at most `MIN_ROUND` points), each
 /// round sorted along the Hilbert curve. Returns point indices in insertion order.
+#[cfg(test)]
 pub fn brio_order(points: &[Point], seed: u64) -> Vec<u32> {
+    brio(points, seed, &hilbert_key_fn(points)).order
+}
+
+/// [`brio_order`] with the keys and the rounds, for a given key function.
+pub(crate) fn brio(points: &[Point], seed: u64, key: &(impl Fn(&Point) -> u64 + Sync)) -> Brio {
     const RATIO: usize = 8;
     const MIN_ROUND: usize = 64;
     let n = points.len();
     // (key, index) pairs, shuffled in place (the same swaps as shuffling the
     // indices alone), then each round sorted by key.
-    let key = hilbert_key_fn(points);
     let mut keyed: Vec<(u64, u32)> = points.iter().zip(0..n as u32).map(|(p, i)| (key(p), i)).collect();
     let mut rng = Rng::new(seed);
     for i in (1..n).rev() {
@@ -194,7 +218,13 @@ pub fn brio_order(points: &[Point], seed: u64) -> Vec<u32> {
     for w in bounds.windows(2) {
         keyed[w[0]..w[1]].sort_unstable();
     }
-    keyed.into_iter().map(|(_, i)| i).collect()
+    bounds.dedup();
+    let (keys, order) = keyed.into_iter().unzip();
+    Brio {
+        order,
+        keys,
+        rounds: bounds,
+    }
 }
 
 #[cfg(test)]

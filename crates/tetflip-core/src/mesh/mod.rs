@@ -14,6 +14,7 @@
 
 mod check;
 pub(crate) mod flips;
+pub(crate) mod store;
 pub(crate) mod walk;
 
 use crate::geometry::predicates::{orient3d, Point, Sign};
@@ -223,27 +224,37 @@ impl Mesh {
     /// Store a new tetrahedron (no neighbours yet), reusing a dead slot if any.
     #[inline]
     pub fn add_tet(&mut self, v: [u32; 4]) -> TetId {
-        self.live += 1;
-        if let Some(t) = self.free.pop() {
-            self.tv[t as usize] = v;
-            self.tn[t as usize] = [NONE; 4];
-            t
-        } else {
-            let t = self.tv.len() as TetId;
-            assert!(t < (1 << 30), "tetflip: more than 2^30 tetrahedra");
-            self.tv.push(v);
-            self.tn.push([NONE; 4]);
-            t
-        }
+        add_tet(&mut self.tv, &mut self.tn, &mut self.free, &mut self.live, v)
     }
 
     /// Kill tetrahedron `t` and put its slot on the free list. Its neighbours keep
     /// stale references until the caller re-links them.
     pub fn remove_tet(&mut self, t: TetId) {
         debug_assert!(self.is_alive(t));
-        self.tv[t as usize] = [NONE; 4];
-        self.free.push(t);
-        self.live -= 1;
+        remove_tet(&mut self.tv, &mut self.free, &mut self.live, t)
+    }
+
+    /// Up to `k` slots from the free list (for a thread of a parallel pass).
+    pub(crate) fn take_free(&mut self, k: usize) -> Vec<TetId> {
+        let at = self.free.len().saturating_sub(k);
+        self.free.split_off(at)
+    }
+
+    /// `k` new dead slots at the end of the arrays (for a thread of a parallel
+    /// pass to fill).
+    pub(crate) fn grow_dead(&mut self, k: usize) -> std::ops::Range<u32> {
+        let start = self.tv.len();
+        assert!(start + k < (1 << 30), "tetflip: more than 2^30 tetrahedra");
+        self.tv.resize(start + k, [NONE; 4]);
+        self.tn.resize(start + k, [NONE; 4]);
+        start as u32..(start + k) as u32
+    }
+
+    /// Hand back dead slots (after a parallel pass), and count the live
+    /// tetrahedra it added (`live`, net).
+    pub(crate) fn give_back(&mut self, free: impl IntoIterator<Item = TetId>, live: i64) {
+        self.free.extend(free);
+        self.live = (self.live as i64 + live) as usize;
     }
 
     /// Make face `f` of `t` and face `g` of `u` neighbours.
@@ -365,6 +376,37 @@ impl Mesh {
             edges.link_sides(self, g, 3);
         }
     }
+}
+
+/// [`Mesh::add_tet`] on the mesh's parts (also for [`store::SeqStore`]).
+#[inline(always)]
+fn add_tet(
+    tv: &mut Vec<[u32; 4]>,
+    tn: &mut Vec<[u32; 4]>,
+    free: &mut Vec<TetId>,
+    live: &mut usize,
+    v: [u32; 4],
+) -> TetId {
+    *live += 1;
+    if let Some(t) = free.pop() {
+        tv[t as usize] = v;
+        tn[t as usize] = [NONE; 4];
+        t
+    } else {
+        let t = tv.len() as TetId;
+        assert!(t < (1 << 30), "tetflip: more than 2^30 tetrahedra");
+        tv.push(v);
+        tn.push([NONE; 4]);
+        t
+    }
+}
+
+/// [`Mesh::remove_tet`] on the mesh's parts.
+#[inline(always)]
+fn remove_tet(tv: &mut [[u32; 4]], free: &mut Vec<TetId>, live: &mut usize, t: TetId) {
+    tv[t as usize] = [NONE; 4];
+    free.push(t);
+    *live -= 1;
 }
 
 /// Links the side faces of tetrahedra standing on a patch of faces (a cone over

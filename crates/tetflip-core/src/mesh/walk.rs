@@ -11,6 +11,7 @@
 //! engine's closed meshes: the point sees that hull face), or at a hull face with
 //! no neighbour (open meshes: the point is outside).
 
+use super::store::{Slices, TetRead};
 use crate::geometry::predicates::{orient3d_negative4_with, Point};
 use crate::mesh::{ghost_slot, TetId, FACE_VERTS, NONE};
 use crate::util::rng::Rng;
@@ -27,6 +28,10 @@ pub(crate) enum WalkEnd {
     Outside(TetId, usize),
     /// The step limit was reached (only on a mesh that is not a triangulation).
     Lost,
+    /// The way on is another thread's (a parallel pass: see
+    /// [`crate::mesh::store`]); the last tetrahedron reached (or [`NONE`] if
+    /// the start itself was not to be entered).
+    Foreign(TetId),
 }
 
 /// Walk from `start` towards `p` over the tetrahedra `tv` and packed neighbour
@@ -43,6 +48,21 @@ pub(crate) fn walk<const G: bool>(
     rng: &mut Rng,
     limit: u64,
 ) -> (WalkEnd, u64) {
+    walk_in::<G, _>(&Slices { tv, tn }, pts, start, p, rng, limit)
+}
+
+/// [`walk`] through any [`TetRead`]: it goes round tetrahedra it may not enter
+/// where another face leads towards `p`, and stops ([`WalkEnd::Foreign`]) where
+/// none does.
+#[inline(always)]
+pub(crate) fn walk_in<const G: bool, S: TetRead>(
+    s: &S,
+    pts: &[Point],
+    start: TetId,
+    p: &Point,
+    rng: &mut Rng,
+    limit: u64,
+) -> (WalkEnd, u64) {
     let mut t = start;
     let mut from = NONE;
     let mut steps = 0;
@@ -50,7 +70,10 @@ pub(crate) fn walk<const G: bool>(
     let mut bits = 0u64;
     loop {
         steps += 1;
-        let v = tv[t as usize];
+        if S::RESTRICTED && steps == 1 && !s.may_enter_tet(t) {
+            return (WalkEnd::Foreign(NONE), steps);
+        }
+        let v = s.tv(t);
         if ghost_slot(v).is_some() {
             return (WalkEnd::Ghost(t), steps);
         }
@@ -62,7 +85,7 @@ pub(crate) fn walk<const G: bool>(
         }
         let r = (bits & 3) as u32;
         bits >>= 2;
-        let nb = tn[t as usize];
+        let nb = s.tn(t);
         // All four faces tested at once (one vector lane each); p must be strictly
         // beyond, and not back through the face we came from.
         // FACE_VERTS, written out (no closure for the optimizer to weigh).
@@ -87,7 +110,19 @@ pub(crate) fn walk<const G: bool>(
         if beyond == 0 {
             return (WalkEnd::Inside(t), steps);
         }
-        let f = (((beyond | beyond << 4) >> r).trailing_zeros() + r) & 3;
+        let pick = |beyond: u32| (((beyond | beyond << 4) >> r).trailing_zeros() + r) & 3;
+        let mut f = pick(beyond);
+        if S::RESTRICTED {
+            // Another face p is beyond, where the chosen one leads into another
+            // thread's tetrahedra.
+            while nb[f as usize] != NONE && !s.may_enter_tet(nb[f as usize] >> 2) {
+                beyond &= !(1 << f);
+                if beyond == 0 {
+                    return (WalkEnd::Foreign(t), steps);
+                }
+                f = pick(beyond);
+            }
+        }
         let next = nb[f as usize];
         if next == NONE {
             return (WalkEnd::Outside(t, f as usize), steps);

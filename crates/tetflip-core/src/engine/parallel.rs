@@ -1,0 +1,609 @@
+//! The parallel engine: each large BRIO round inserted in *passes*, each pass
+//! splitting the round's remaining points into regions that threads insert at
+//! once (after HXT: Marot, Pellerin and Remacle, "One machine, one minute, three
+//! billion tetrahedra", 2019).
+//!
+//! A pass cuts the Hilbert curve at the keys of evenly spaced remaining points:
+//! region `j` holds every vertex (inserted or not) whose key lies between cut `j`
+//! and cut `j + 1`. The thread of a region inserts its points in order, as the
+//! sequential engine does (walk, dig, fill), but may change only tetrahedra whose
+//! real vertices all lie in its region ([`RegionStore`]): a point whose walk meets
+//! another region's tetrahedra, whose cavity reaches a tetrahedron it does not
+//! own, or that finds its region's reserve of slots spent is *deferred*. The next
+//! pass cuts the curve elsewhere (shifted by part of a region) and fewer regions
+//! share the deferred points; when too few are left for regions, they are
+//! inserted one thread, in order.
+//!
+//! **The same answer for any thread count.** What a region's thread does depends
+//! only on the rows it owns and on frozen ones (whose vertices lie in several
+//! regions, and which nobody changes during the pass), never on how far the
+//! other threads have got; the cuts, the region count, the slots each region
+//! fills and the walks' random choices are functions of the input and the seed.
+//! The threads only share the regions out, so 1, 2 or 64 threads produce the same
+//! mesh, slot for slot, with every tie rule ([`crate::Ties`]), degenerate input
+//! included. The cost: points deferred at region borders are walked to twice,
+//! and the sequential tail of each round.
+
+use std::ops::Range;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use rayon::prelude::*;
+
+use super::cavity::{reserve_marks, Cavity};
+use super::fill::{self, EdgeTable};
+use super::{spatial_sort, Delaunay, EngineStats};
+use crate::geometry::predicates::{unguarded_filters_exact, Point};
+use crate::mesh::store::{owner_of, RegionStore, SharedMesh, Slices, Store, TetRead, DEAD, FROZEN};
+use crate::mesh::walk::{walk, walk_in, WalkEnd};
+use crate::mesh::{TetId, GHOST, NONE};
+use crate::util::rng::Rng;
+
+/// How rounds are split (functions of the input only, never of the thread
+/// count: see the module's documentation).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Plan {
+    /// Rounds with fewer points run on one thread.
+    pub min_round: usize,
+    /// Points per region (the region count of a pass is the remaining points
+    /// over this, at most `max_regions`; below two regions the pass is not run).
+    pub region_points: usize,
+    /// At most this many regions.
+    pub max_regions: usize,
+    /// At most this many passes per round.
+    pub max_passes: usize,
+    /// The passes stop when fewer points than this (or than 1/64 of the
+    /// round) are left; those are inserted on one thread.
+    pub tail: usize,
+}
+
+impl Default for Plan {
+    fn default() -> Plan {
+        Plan {
+            min_round: 1 << 15,
+            region_points: 1 << 17,
+            max_regions: 64,
+            max_passes: 8,
+            tail: 4096,
+        }
+    }
+}
+
+/// Vertices per task where per-vertex work is shared out.
+const CHUNK: usize = 1 << 16;
+
+/// Slots a region may fill per point it holds (about 6.5 tetrahedra per point
+/// are made on uniform input; a region that runs out defers the rest).
+const SLOTS_PER_POINT: usize = 7;
+const SLOTS_EXTRA: usize = 256;
+
+/// One region of a pass: its points, its store and its results.
+struct Region<'a> {
+    store: RegionStore<'a>,
+    points: &'a [(u32, TetId)],
+    rng: Rng,
+    cavity: Cavity,
+    edges: EdgeTable,
+    deferred: Vec<(u32, TetId)>,
+    merged: Vec<(u32, u32)>,
+    counters: EngineStats,
+    last: TetId,
+    cancelled: bool,
+}
+
+impl Delaunay {
+    /// Insert the vertices of the BRIO `rounds` (from the first vertex of the
+    /// round that holds `from`), except `skip`: small rounds on one thread, the
+    /// others in parallel passes. `keys[v]` is vertex `v`'s Hilbert key. Returns
+    /// false if cancelled.
+    pub(super) fn insert_rounds(&mut self, keys: &[u64], rounds: &[usize], skip: [u32; 4], plan: &Plan) -> bool {
+        let threads = self.options.thread_count();
+        if threads == 1 {
+            // The sequential engine: every vertex in BRIO order.
+            let (a, b) = (rounds[0] as u32, *rounds.last().unwrap() as u32);
+            return self.insert_range(a, b, skip);
+        }
+        // (Were the pool not to start, the regions would run on this thread:
+        // the same result.)
+        let pool = rounds
+            .windows(2)
+            .any(|w| w[1] - w[0] >= plan.min_round)
+            .then(|| rayon::ThreadPoolBuilder::new().num_threads(threads).build().ok())
+            .flatten();
+        for (r, w) in rounds.windows(2).enumerate() {
+            let (a, b) = (w[0] as u32, w[1] as u32);
+            let done = if (b - a) as usize >= plan.min_round {
+                self.insert_round_parallel(keys, a..b, skip, plan, r as u64, pool.as_ref())
+            } else {
+                self.insert_range(a, b, skip)
+            };
+            if !done {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// One round in passes, then its deferred points on one thread.
+    fn insert_round_parallel(
+        &mut self,
+        keys: &[u64],
+        round: Range<u32>,
+        skip: [u32; 4],
+        plan: &Plan,
+        round_no: u64,
+        pool: Option<&rayon::ThreadPool>,
+    ) -> bool {
+        // (point, hint): the hint is a tetrahedron near the point, where its walk
+        // ended when it was deferred ([`NONE`] at first).
+        let mut pending: Vec<(u32, TetId)> = round.clone().filter(|v| !skip.contains(v)).map(|v| (v, NONE)).collect();
+        let mut region_of = vec![0u8; round.end as usize];
+        let mut owner = Vec::new();
+        let unguarded = unguarded_filters_exact(&self.mesh.points);
+        // The round's region count. Pass 0 cuts the BRIO curve; each later pass
+        // another Hilbert curve, on the grid shifted by a non-dyadic fraction of
+        // the box, so that its borders (mostly planes of the curve's octree)
+        // fall where the points deferred at the last borders are. The cuts make
+        // regions of equally many pending points.
+        let m = (round.end - round.start) as usize;
+        // A power of two, so that common thread counts share the regions evenly.
+        let regions = (m / plan.region_points).clamp(2, plan.max_regions);
+        let regions = 1 << regions.ilog2();
+        let mut pass_keys: Vec<u64> = Vec::new();
+        for pass in 0..plan.max_passes {
+            if pending.len() < plan.tail.max(m / 64) {
+                break;
+            }
+            if pass > 0 {
+                let shift = [3.0, 5.0, 7.0].map(|d: f64| (pass as f64 / d).fract());
+                let pts = &self.mesh.points[..round.end as usize];
+                let key = spatial_sort::shifted_key_fn(pts, shift);
+                pass_keys.resize(pts.len(), 0);
+                let fill = |chunk: &mut [u64], base: usize| {
+                    for (i, k) in chunk.iter_mut().enumerate() {
+                        *k = key(&pts[base + i]);
+                    }
+                };
+                match pool {
+                    Some(pool) => pool.install(|| {
+                        pass_keys
+                            .par_chunks_mut(CHUNK)
+                            .enumerate()
+                            .for_each(|(c, chunk)| fill(chunk, c * CHUNK))
+                    }),
+                    None => fill(&mut pass_keys, 0),
+                }
+                pending.sort_by_key(|&(v, _)| pass_keys[v as usize]);
+            }
+            let keys_now: &[u64] = if pass == 0 { keys } else { &pass_keys };
+            let k = pending.len();
+            let mut cuts: Vec<u64> = (1..regions)
+                .map(|j| keys_now[pending[j * k / regions].0 as usize])
+                .collect();
+            cuts.dedup();
+            let seed = self.options.seed ^ round_no.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ (pass as u64) << 48;
+            match self.pass(
+                keys_now,
+                &pending,
+                &mut region_of,
+                &mut owner,
+                &cuts,
+                seed,
+                unguarded,
+                pool,
+            ) {
+                Some(deferred) => pending = deferred,
+                None => return false,
+            }
+        }
+        // The rest in order, on one thread (the sequential engine's loop).
+        self.insert_tail(&pending)
+    }
+
+    /// One pass over `pending` (in key order) in the regions `cuts` (increasing
+    /// keys) make: region `j` holds the keys in `[cuts[j - 1], cuts[j])`. Returns
+    /// the deferred points in key order, or `None` if cancelled.
+    #[allow(clippy::too_many_arguments)]
+    fn pass(
+        &mut self,
+        keys: &[u64],
+        pending: &[(u32, TetId)],
+        region_of: &mut [u8],
+        owner: &mut Vec<u8>,
+        cuts: &[u64],
+        seed: u64,
+        unguarded: bool,
+        pool: Option<&rayon::ThreadPool>,
+    ) -> Option<Vec<(u32, TetId)>> {
+        // Region j's points are pending[at[j]..at[j + 1]].
+        let regions = cuts.len() + 1;
+        let mut at = vec![0];
+        at.extend(
+            cuts.iter()
+                .map(|c| pending.partition_point(|&(v, _)| keys[v as usize] < *c)),
+        );
+        at.push(pending.len());
+        let fill_regions = |chunk: &mut [u8], base: usize| {
+            for (i, r) in chunk.iter_mut().enumerate() {
+                *r = cuts.partition_point(|&c| c <= keys[base + i]) as u8;
+            }
+        };
+        match pool {
+            Some(pool) => pool.install(|| {
+                region_of
+                    .par_chunks_mut(CHUNK)
+                    .enumerate()
+                    .for_each(|(c, chunk)| fill_regions(chunk, c * CHUNK))
+            }),
+            None => fill_regions(region_of, 0),
+        }
+        // Slots: from the free list, then fresh ones, reserved per region.
+        let mut slots = Vec::with_capacity(regions);
+        for j in 0..regions {
+            let need = (at[j + 1] - at[j]) * SLOTS_PER_POINT + SLOTS_EXTRA;
+            let free = self.mesh.take_free(need);
+            let fresh = self.mesh.grow_dead(need - free.len());
+            slots.push((free, fresh));
+        }
+        // Who owns each slot.
+        let region_of: &[u8] = region_of;
+        owner.resize(self.mesh.capacity(), DEAD);
+        {
+            let tv = &self.mesh.tv;
+            let fill_owners = |chunk: &mut [u8], base: usize| {
+                for (i, o) in chunk.iter_mut().enumerate() {
+                    *o = owner_of(tv[base + i], region_of);
+                }
+            };
+            match pool {
+                Some(pool) => pool.install(|| {
+                    owner
+                        .par_chunks_mut(CHUNK)
+                        .enumerate()
+                        .for_each(|(c, chunk)| fill_owners(chunk, c * CHUNK))
+                }),
+                None => fill_owners(owner, 0),
+            }
+        }
+        // Each region's walks start where the first of its points is, or, if
+        // that tetrahedron is wholly another region's, where its middle point
+        // is (walked to on one thread, region after region, before the pass).
+        let mut starts = Vec::with_capacity(regions);
+        let mut t = self.start_tet();
+        for j in 0..regions {
+            if at[j] < at[j + 1] {
+                for i in [at[j], (at[j] + at[j + 1]) / 2] {
+                    let p = self.mesh.points[pending[i].0 as usize];
+                    let m = &self.mesh;
+                    let mut rng = Rng::new(seed ^ j as u64);
+                    t = off_ghost(&Slices { tv: &m.tv, tn: &m.tn }, t);
+                    t = match walk::<true>(&m.tv, &m.tn, &m.points, t, &p, &mut rng, u64::MAX).0 {
+                        WalkEnd::Inside(t) | WalkEnd::Ghost(t) => t,
+                        e => unreachable!("a closed Delaunay mesh: {e:?}"),
+                    };
+                    if owner[t as usize] == j as u8 || owner[t as usize] == FROZEN {
+                        break;
+                    }
+                }
+            }
+            starts.push(t);
+        }
+        reserve_marks(&mut self.marks, self.mesh.capacity());
+        let (shared, pts) = SharedMesh::split(&mut self.mesh, owner, &mut self.marks);
+        let pull = self.pull;
+        let cancel = self.cancel.as_deref();
+        let mut work: Vec<Region> = slots
+            .into_iter()
+            .enumerate()
+            .map(|(j, (free, fresh))| Region {
+                store: RegionStore {
+                    shared,
+                    region: j as u8,
+                    free,
+                    fresh,
+                    live: 0,
+                },
+                points: &pending[at[j]..at[j + 1]],
+                rng: Rng::new(seed ^ 0x5eed ^ (j as u64) << 8),
+                cavity: Cavity::default(),
+                edges: EdgeTable::default(),
+                deferred: Vec::new(),
+                merged: Vec::new(),
+                counters: EngineStats::default(),
+                last: starts[j],
+                cancelled: false,
+            })
+            .collect();
+        let run = |r: &mut Region| r.run(pts, pull, unguarded, cancel);
+        match pool {
+            Some(pool) => pool.install(|| work.par_iter_mut().for_each(run)),
+            None => work.iter_mut().for_each(run),
+        }
+        // Results back in region order (so in key order).
+        let mut deferred = Vec::new();
+        let mut cancelled = false;
+        let mut last = None;
+        let mut back = Vec::new();
+        for r in work {
+            deferred.extend_from_slice(&r.deferred);
+            self.merged.extend_from_slice(&r.merged);
+            let c = r.counters;
+            self.counters.inserted += c.inserted;
+            self.counters.walk_steps += c.walk_steps;
+            self.counters.cavity_tets += c.cavity_tets;
+            self.counters.outside += c.outside;
+            self.counters.deferred += r.deferred.len() as u64;
+            cancelled |= r.cancelled;
+            if r.counters.inserted > 0 {
+                last = Some(r.last);
+            }
+            back.push((r.store.free, r.store.fresh, r.store.live));
+        }
+        for (free, fresh, live) in back {
+            self.mesh.give_back(free.into_iter().chain(fresh), live);
+        }
+        if let Some(t) = last {
+            self.last = t;
+        }
+        #[cfg(debug_assertions)]
+        if self.mesh.num_tets() <= 1 << 16 {
+            if let Err(e) = self.mesh.is_valid_closed() {
+                panic!("engine: the mesh is invalid after a parallel pass: {e}");
+            }
+            debug_assert!(
+                super::cavity::marks_clear(&self.marks),
+                "marks left after a parallel pass"
+            );
+        }
+        self.counters.passes += 1;
+        (!cancelled).then_some(deferred)
+    }
+
+    /// The points passes left, on this thread, each walked to from its hint
+    /// where that is still alive (they are far apart). Returns false if
+    /// cancelled.
+    fn insert_tail(&mut self, pending: &[(u32, TetId)]) -> bool {
+        let unguarded = unguarded_filters_exact(&self.mesh.points);
+        for (k, &(v, hint)) in pending.iter().enumerate() {
+            if k % 4096 == 0 && self.cancelled() {
+                return false;
+            }
+            if hint != NONE && self.mesh.is_alive(hint) {
+                self.last = hint;
+            }
+            if unguarded {
+                self.insert_vertex::<false>(v);
+            } else {
+                self.insert_vertex::<true>(v);
+            }
+        }
+        true
+    }
+
+    /// A live tetrahedron to start a walk from.
+    fn start_tet(&self) -> TetId {
+        if self.mesh.is_alive(self.last) {
+            self.last
+        } else {
+            self.any_real_tet()
+        }
+    }
+}
+
+/// `t`, or the real tetrahedron under it if it is a ghost (a walk from a ghost
+/// would end at once). In a region that tetrahedron is mine or frozen: it
+/// shares the ghost's three real vertices.
+#[inline(always)]
+fn off_ghost<S: TetRead>(s: &S, t: TetId) -> TetId {
+    match crate::mesh::ghost_slot(s.tv(t)) {
+        Some(g) => s.tn(t)[g] >> 2,
+        None => t,
+    }
+}
+
+impl Region<'_> {
+    /// Insert this region's points in order, deferring those it cannot.
+    fn run(&mut self, pts: &[Point], pull: bool, unguarded: bool, cancel: Option<&AtomicBool>) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has been checked to support AVX2.
+            unsafe {
+                if unguarded {
+                    self.run_avx2::<false>(pts, pull, cancel)
+                } else {
+                    self.run_avx2::<true>(pts, pull, cancel)
+                }
+            };
+            return;
+        }
+        if unguarded {
+            self.run_loop::<false>(pts, pull, cancel)
+        } else {
+            self.run_loop::<true>(pts, pull, cancel)
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn run_avx2<const G: bool>(&mut self, pts: &[Point], pull: bool, cancel: Option<&AtomicBool>) {
+        self.run_loop::<G>(pts, pull, cancel)
+    }
+
+    #[inline(always)]
+    fn run_loop<const G: bool>(&mut self, pts: &[Point], pull: bool, cancel: Option<&AtomicBool>) {
+        for k in 0..self.points.len() {
+            if k % 4096 == 0 && cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+                self.cancelled = true;
+                return;
+            }
+            let (i, hint) = self.points[k];
+            if let Err(near) = self.insert::<G>(pts, i, hint, pull) {
+                self.deferred.push((i, near));
+            }
+        }
+    }
+
+    /// Insert vertex `i` if this region can: walk (from `hint` if this thread
+    /// may enter it, else from the last tetrahedron made), dig, fill, as one
+    /// thread does. Where another region's tetrahedra or a frozen one would be
+    /// changed, give up with nothing changed: `Err` of a tetrahedron near `i`
+    /// (the next pass's hint).
+    #[inline(always)]
+    fn insert<const G: bool>(&mut self, pts: &[Point], i: u32, hint: TetId, pull: bool) -> Result<(), TetId> {
+        let p = pts[i as usize];
+        let s = &mut self.store;
+        // The hint, if it is alive and not another thread's (whose owner is
+        // read first: only then is its row stable).
+        let start = if hint != NONE && s.may_enter_tet(hint) && s.tv(hint)[0] != NONE {
+            hint
+        } else {
+            self.last
+        };
+        let start = off_ghost(s, start);
+        let (end, steps) = walk_in::<G, _>(s, pts, start, &p, &mut self.rng, u64::MAX);
+        self.counters.walk_steps += steps;
+        let t = match end {
+            WalkEnd::Inside(t) | WalkEnd::Ghost(t) if s.owns_tet(t) => t,
+            // Frozen: a stable start for the next walk, near.
+            WalkEnd::Inside(t) | WalkEnd::Ghost(t) => {
+                self.last = t;
+                return Err(t);
+            }
+            WalkEnd::Foreign(t) => return Err(if t == NONE { hint } else { t }),
+            e => unreachable!("a closed Delaunay mesh: {e:?}"),
+        };
+        let v = s.tv(t);
+        if let Some(&w) = v.iter().find(|&&w| w != GHOST && pts[w as usize] == p) {
+            self.merged.push((i, w));
+            return Ok(());
+        }
+        if !self.cavity.dig::<G, _>(s, pts, t, &p, i, pull) {
+            self.last = t;
+            return Err(t);
+        }
+        let grows = self.cavity.boundary.len().saturating_sub(self.cavity.cells.len());
+        if !s.has_room(grows) {
+            self.cavity.clear_all_marks(s);
+            return Err(t);
+        }
+        self.counters.inserted += 1;
+        self.counters.outside += crate::mesh::ghost_slot(v).is_some() as u64;
+        self.counters.cavity_tets += self.cavity.cells.len() as u64;
+        self.last = fill::fill(s, &mut self.cavity, &mut self.edges, i);
+        #[cfg(debug_assertions)]
+        for &c in &self.cavity.cells {
+            for (f, r) in s.tn(c).into_iter().enumerate() {
+                let back = s.tn(r >> 2)[(r & 3) as usize];
+                debug_assert_eq!(
+                    back,
+                    crate::mesh::pack(c, f),
+                    "vertex {i}: tetrahedron {c} face {f} not linked back"
+                );
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::prepare::prepare;
+    use crate::paper::problems;
+    use crate::{certificate, certify_mesh, Options, Ties, Triangulation};
+
+    /// Small regions, so that inputs of a few thousand points run many passes.
+    fn small() -> Plan {
+        Plan {
+            min_round: 256,
+            region_points: 64,
+            max_regions: 16,
+            max_passes: 8,
+            tail: 16,
+        }
+    }
+
+    fn run(pts: &[Point], o: &Options, plan: Plan) -> (Triangulation, EngineStats) {
+        let d = Delaunay::build(o, None, plan, |seed| prepare(pts, seed)).unwrap();
+        let c = d.counters();
+        (d.into_triangulation(), c)
+    }
+
+    fn inputs() -> Vec<(&'static str, Vec<Point>)> {
+        vec![
+            ("uniform", problems::uniform(3000, 5)),
+            ("grid", problems::grid(13, 14, 15)),
+            ("cosphere", problems::cospherical_integer(325)),
+            ("layers", problems::layers(6, 400, 3)),
+            (
+                "duplicates",
+                problems::with_duplicates(&problems::uniform(2000, 6), 0.2, 7),
+            ),
+        ]
+    }
+
+    #[test]
+    fn every_thread_count_gives_the_same_mesh() {
+        for (name, pts) in inputs() {
+            for ties in [Ties::Auto, Ties::Strict, Ties::Pull] {
+                let o = Options::default().ties(ties);
+                let (two, c) = run(&pts, &o.threads(2), small());
+                assert!(c.passes > 0 && c.deferred > 0, "{name}: the passes ran ({c:?})");
+                let cert = certify_mesh(&pts, &two.tets, &two.neighbors);
+                assert!(cert.valid && cert.delaunay, "{name} {ties:?}: {:?}", cert.errors);
+                for threads in [3, 4, 8] {
+                    let (t, _) = run(&pts, &o.threads(threads), small());
+                    assert!(
+                        t.tets == two.tets && t.neighbors == two.neighbors && t.vertex_of == two.vertex_of,
+                        "{name} {ties:?}: {threads} threads differ from 2"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn one_thread_and_many_agree_where_the_triangulation_is_unique() {
+        // Pulled ties make the Delaunay triangulation unique (the perturbation is
+        // keyed by the BRIO rank, which no thread count changes); so does
+        // general position.
+        for (name, pts) in inputs() {
+            for ties in [Ties::Pull, Ties::Strict] {
+                if ties == Ties::Strict && name != "uniform" {
+                    continue;
+                }
+                let o = Options::default().ties(ties);
+                let (one, c) = run(&pts, &o.threads(1), small());
+                assert_eq!(c.passes, 0);
+                let (four, _) = run(&pts, &o.threads(4), small());
+                assert_eq!(
+                    certificate::as_sets(&one.tets),
+                    certificate::as_sets(&four.tets),
+                    "{name} {ties:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn incremental_insertion_runs_in_passes_too() {
+        let pts = problems::uniform(4000, 9);
+        let o = Options::default().threads(3);
+        let mut d = Delaunay::build(&o, None, small(), |seed| prepare(&pts[..1000], seed)).unwrap();
+        let before = d.counters().passes;
+        d.insert(&pts[1000..]).unwrap();
+        assert!(d.counters().passes > before);
+        let t = d.into_triangulation();
+        let cert = certify_mesh(&pts, &t.tets, &t.neighbors);
+        assert!(cert.valid && cert.delaunay, "{:?}", cert.errors);
+    }
+
+    #[test]
+    fn a_cancelled_parallel_construction_stops() {
+        let pts = problems::uniform(5000, 2);
+        let cancel = std::sync::Arc::new(AtomicBool::new(true));
+        let r = Delaunay::build(&Options::default().threads(2), Some(cancel), small(), |seed| {
+            prepare(&pts, seed)
+        });
+        assert!(matches!(r, Err(crate::Error::Cancelled)));
+    }
+}

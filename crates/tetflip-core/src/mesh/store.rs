@@ -1,0 +1,378 @@
+//! How the insertion phases (walk, dig, fill) reach the tetrahedron arrays: one
+//! code path, two kinds of access.
+//!
+//! - [`Slices`] and [`SeqStore`]: the mesh's own arrays, one thread (every
+//!   tetrahedron may be read and written; the ownership tests are constant
+//!   `true` and compile away).
+//! - [`RegionStore`] (the parallel engine, [`crate::engine::parallel`]): the same
+//!   arrays seen as atomic cells by several threads at once, each owning one
+//!   *region* of the vertices. A thread may change a tetrahedron only when all
+//!   its real vertices lie in its region ("mine"); one whose vertices lie in
+//!   several regions is *frozen* for the pass (read by anyone, changed by nobody,
+//!   except that each of its faces is re-linked by the one thread whose cavity
+//!   lies across it). The neighbour of a tetrahedron of mine shares three
+//!   vertices with it, so it is mine or frozen, never another thread's: digging
+//!   from my tetrahedra reads only rows nobody else writes. Every access is a
+//!   relaxed atomic load or store (plain moves on x86-64), so the threads never
+//!   race in the language's sense, and every decision a thread takes depends
+//!   only on rows that are stable during the pass: the result does not depend on
+//!   timing. Who owns a tetrahedron is kept per slot ([`SharedMesh`]'s `owner`,
+//!   computed before the pass), so that asking costs one byte.
+
+use std::ops::Range;
+use std::sync::atomic::{AtomicU32, AtomicU8, Ordering::Relaxed};
+
+use super::{prefetch_row, Mesh, TetId, GHOST, NONE};
+use crate::engine::cavity::Mark;
+use crate::geometry::predicates::Point;
+
+/// Read access to tetrahedra (vertices and packed neighbour references).
+pub(crate) trait TetRead {
+    /// Whether [`TetRead::may_enter_tet`] can say no (a thread of a parallel pass).
+    const RESTRICTED: bool = false;
+    /// The vertices of slot `t`.
+    fn tv(&self, t: TetId) -> [u32; 4];
+    /// The neighbour references of slot `t`.
+    fn tn(&self, t: TetId) -> [u32; 4];
+    /// Hint the processor to fetch slot `t` (both rows).
+    fn prefetch(&self, t: TetId);
+    /// Whether a walk may pass through tetrahedron `t` (every one may, except,
+    /// in a region, those another thread is changing).
+    #[inline(always)]
+    fn may_enter_tet(&self, _t: TetId) -> bool {
+        true
+    }
+    /// Whether this thread may change tetrahedron `t`.
+    #[inline(always)]
+    fn owns_tet(&self, _t: TetId) -> bool {
+        true
+    }
+}
+
+/// Read and write access for digging and filling a cavity: marks, rows, slots.
+pub(crate) trait Store: TetRead {
+    /// The cavity mark of slot `t`.
+    fn mark(&self, t: TetId) -> Mark;
+    /// Set the cavity mark of slot `t` (a slot this thread owns).
+    fn set_mark(&mut self, t: TetId, m: Mark);
+    /// Clear the mark of a tetrahedron outside a cavity (mine, marked, or
+    /// frozen, never marked).
+    fn clear_outside_mark(&mut self, t: TetId);
+    fn set_tv(&mut self, t: TetId, v: [u32; 4]);
+    fn set_tn(&mut self, t: TetId, n: [u32; 4]);
+    fn set_tn_at(&mut self, t: TetId, f: usize, r: u32);
+    /// A slot for a new tetrahedron `v` (neighbours unset).
+    fn alloc(&mut self, v: [u32; 4]) -> TetId;
+    /// Free slot `t`.
+    fn release(&mut self, t: TetId);
+    /// Whether `k` more slots than are freed can be allocated now.
+    fn has_room(&self, k: usize) -> bool;
+}
+
+/// One thread's read-only view of arrays (a finished mesh, or the engine's
+/// between insertions).
+#[derive(Clone, Copy)]
+pub(crate) struct Slices<'a> {
+    pub tv: &'a [[u32; 4]],
+    pub tn: &'a [[u32; 4]],
+}
+
+impl TetRead for Slices<'_> {
+    #[inline(always)]
+    fn tv(&self, t: TetId) -> [u32; 4] {
+        self.tv[t as usize]
+    }
+    #[inline(always)]
+    fn tn(&self, t: TetId) -> [u32; 4] {
+        self.tn[t as usize]
+    }
+    #[inline(always)]
+    fn prefetch(&self, t: TetId) {
+        prefetch_row(self.tv, t);
+        prefetch_row(self.tn, t);
+    }
+}
+
+/// One thread's access to the whole mesh and its marks (the points are split
+/// off, read-only, by [`SeqStore::split`]).
+pub(crate) struct SeqStore<'a> {
+    tv: &'a mut Vec<[u32; 4]>,
+    tn: &'a mut Vec<[u32; 4]>,
+    free: &'a mut Vec<TetId>,
+    live: &'a mut usize,
+    pub marks: &'a mut [Mark],
+}
+
+impl<'a> SeqStore<'a> {
+    /// The store of `mesh` and `marks` (as long as the mesh's slots), and the
+    /// mesh's points.
+    #[inline(always)]
+    pub fn split(mesh: &'a mut Mesh, marks: &'a mut [Mark]) -> (SeqStore<'a>, &'a [Point]) {
+        debug_assert!(marks.len() >= mesh.tv.len());
+        let Mesh {
+            points,
+            tv,
+            tn,
+            free,
+            live,
+        } = mesh;
+        (
+            SeqStore {
+                tv,
+                tn,
+                free,
+                live,
+                marks,
+            },
+            points,
+        )
+    }
+}
+
+impl TetRead for SeqStore<'_> {
+    #[inline(always)]
+    fn tv(&self, t: TetId) -> [u32; 4] {
+        self.tv[t as usize]
+    }
+    #[inline(always)]
+    fn tn(&self, t: TetId) -> [u32; 4] {
+        self.tn[t as usize]
+    }
+    #[inline(always)]
+    fn prefetch(&self, t: TetId) {
+        prefetch_row(self.tv, t);
+        prefetch_row(self.tn, t);
+    }
+}
+
+impl Store for SeqStore<'_> {
+    #[inline(always)]
+    fn mark(&self, t: TetId) -> Mark {
+        self.marks[t as usize]
+    }
+    #[inline(always)]
+    fn set_mark(&mut self, t: TetId, m: Mark) {
+        self.marks[t as usize] = m;
+    }
+    #[inline(always)]
+    fn clear_outside_mark(&mut self, t: TetId) {
+        self.marks[t as usize] = Mark::Untested;
+    }
+    #[inline(always)]
+    fn set_tv(&mut self, t: TetId, v: [u32; 4]) {
+        self.tv[t as usize] = v;
+    }
+    #[inline(always)]
+    fn set_tn(&mut self, t: TetId, n: [u32; 4]) {
+        self.tn[t as usize] = n;
+    }
+    #[inline(always)]
+    fn set_tn_at(&mut self, t: TetId, f: usize, r: u32) {
+        self.tn[t as usize][f] = r;
+    }
+    #[inline(always)]
+    fn alloc(&mut self, v: [u32; 4]) -> TetId {
+        super::add_tet(self.tv, self.tn, self.free, self.live, v)
+    }
+    #[inline(always)]
+    fn release(&mut self, t: TetId) {
+        super::remove_tet(self.tv, self.free, self.live, t)
+    }
+    #[inline(always)]
+    fn has_room(&self, _: usize) -> bool {
+        true
+    }
+}
+
+/// Owner of a tetrahedron slot during a parallel pass (`SharedMesh`'s `owner`):
+/// a region (0..[`DEAD`]), or frozen, or none (a dead slot).
+pub(crate) const FROZEN: u8 = u8::MAX;
+/// See [`FROZEN`].
+pub(crate) const DEAD: u8 = u8::MAX - 1;
+
+/// The mesh arrays as atomic cells, shared by the threads of one parallel pass
+/// (the arrays are not resized during it), with each slot's owner and cavity
+/// mark.
+#[derive(Clone, Copy)]
+pub(crate) struct SharedMesh<'a> {
+    tv: &'a [[AtomicU32; 4]],
+    tn: &'a [[AtomicU32; 4]],
+    /// The region owning each slot's tetrahedron (all its real vertices are in
+    /// it), or [`FROZEN`]; set before the pass and, for the slots a region
+    /// fills, by that region. A slot keeps its owner through the pass.
+    owner: &'a [AtomicU8],
+    /// Cavity marks, written only by the owner of the slot.
+    marks: &'a [AtomicU8],
+}
+
+impl<'a> SharedMesh<'a> {
+    /// View `mesh`'s arrays, `owner` and `marks` (as long as the arrays) as
+    /// atomics for as long as the borrow lasts; and the points, read-only.
+    pub fn split(mesh: &'a mut Mesh, owner: &'a mut [u8], marks: &'a mut [Mark]) -> (SharedMesh<'a>, &'a [Point]) {
+        let Mesh { points, tv, tn, .. } = mesh;
+        assert!(owner.len() >= tv.len() && marks.len() >= tv.len());
+        // SAFETY: `AtomicU32` has the size and alignment of `u32` and `AtomicU8`
+        // those of `u8` (`Mark` is `repr(u8)`, and only `Mark`s are written
+        // back); the exclusive borrows make the atomics the only access while
+        // the view lives.
+        unsafe {
+            let tv = std::slice::from_raw_parts(tv.as_mut_ptr() as *const [AtomicU32; 4], tv.len());
+            let tn = std::slice::from_raw_parts(tn.as_mut_ptr() as *const [AtomicU32; 4], tn.len());
+            let owner = std::slice::from_raw_parts(owner.as_mut_ptr() as *const AtomicU8, owner.len());
+            let marks = std::slice::from_raw_parts(marks.as_mut_ptr() as *const AtomicU8, marks.len());
+            (SharedMesh { tv, tn, owner, marks }, points)
+        }
+    }
+}
+
+#[inline(always)]
+fn load4(row: &[AtomicU32; 4]) -> [u32; 4] {
+    [
+        row[0].load(Relaxed),
+        row[1].load(Relaxed),
+        row[2].load(Relaxed),
+        row[3].load(Relaxed),
+    ]
+}
+
+#[inline(always)]
+fn store4(row: &[AtomicU32; 4], v: [u32; 4]) {
+    for k in 0..4 {
+        row[k].store(v[k], Relaxed);
+    }
+}
+
+/// The owner of the tetrahedron with vertices `v` when vertex `w` is in region
+/// `region_of[w]` (the ghost is in every region): the one region holding all
+/// its real vertices, or [`FROZEN`]; [`DEAD`] for a dead slot.
+#[inline(always)]
+pub(crate) fn owner_of(v: [u32; 4], region_of: &[u8]) -> u8 {
+    if v[0] == NONE {
+        return DEAD;
+    }
+    let mut owner = None;
+    for w in v {
+        if w == GHOST {
+            continue;
+        }
+        let r = region_of[w as usize];
+        match owner {
+            None => owner = Some(r),
+            Some(o) if o != r => return FROZEN,
+            _ => {}
+        }
+    }
+    owner.unwrap_or(FROZEN)
+}
+
+/// One region's thread in a parallel pass: the shared arrays, its region, and
+/// the slots it may fill (its free list, then a fresh range reserved for it
+/// before the pass).
+pub(crate) struct RegionStore<'a> {
+    pub shared: SharedMesh<'a>,
+    pub region: u8,
+    pub free: Vec<TetId>,
+    pub fresh: Range<u32>,
+    /// Live tetrahedra added minus removed.
+    pub live: i64,
+}
+
+impl TetRead for RegionStore<'_> {
+    const RESTRICTED: bool = true;
+    #[inline(always)]
+    fn tv(&self, t: TetId) -> [u32; 4] {
+        load4(&self.shared.tv[t as usize])
+    }
+    #[inline(always)]
+    fn tn(&self, t: TetId) -> [u32; 4] {
+        load4(&self.shared.tn[t as usize])
+    }
+    #[inline(always)]
+    fn prefetch(&self, t: TetId) {
+        #[cfg(target_arch = "x86_64")]
+        if let (Some(a), Some(b)) = (self.shared.tv.get(t as usize), self.shared.tn.get(t as usize)) {
+            // SAFETY: prefetching is a hint; the pointers are to elements of the arrays.
+            unsafe {
+                use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+                _mm_prefetch(a.as_ptr() as *const i8, _MM_HINT_T0);
+                _mm_prefetch(b.as_ptr() as *const i8, _MM_HINT_T0);
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = t;
+    }
+    /// Mine or frozen: not being changed by another thread.
+    #[inline(always)]
+    fn may_enter_tet(&self, t: TetId) -> bool {
+        let o = self.shared.owner[t as usize].load(Relaxed);
+        o == self.region || o == FROZEN
+    }
+    #[inline(always)]
+    fn owns_tet(&self, t: TetId) -> bool {
+        self.shared.owner[t as usize].load(Relaxed) == self.region
+    }
+}
+
+impl Store for RegionStore<'_> {
+    #[inline(always)]
+    fn mark(&self, t: TetId) -> Mark {
+        // Only marks this thread wrote are ever not Untested where it reads.
+        match self.shared.marks[t as usize].load(Relaxed) {
+            0 => Mark::Untested,
+            1 => Mark::InCavity,
+            2 => Mark::Outside,
+            _ => Mark::Pending,
+        }
+    }
+    #[inline(always)]
+    fn set_mark(&mut self, t: TetId, m: Mark) {
+        debug_assert!(self.owns_tet(t));
+        self.shared.marks[t as usize].store(m as u8, Relaxed);
+    }
+    #[inline(always)]
+    fn clear_outside_mark(&mut self, t: TetId) {
+        // Frozen tetrahedra are never marked: leave their byte alone.
+        if self.owns_tet(t) {
+            self.shared.marks[t as usize].store(Mark::Untested as u8, Relaxed);
+        }
+    }
+    #[inline(always)]
+    fn set_tv(&mut self, t: TetId, v: [u32; 4]) {
+        store4(&self.shared.tv[t as usize], v);
+    }
+    #[inline(always)]
+    fn set_tn(&mut self, t: TetId, n: [u32; 4]) {
+        store4(&self.shared.tn[t as usize], n);
+    }
+    #[inline(always)]
+    fn set_tn_at(&mut self, t: TetId, f: usize, r: u32) {
+        self.shared.tn[t as usize][f].store(r, Relaxed);
+    }
+    #[inline(always)]
+    fn alloc(&mut self, v: [u32; 4]) -> TetId {
+        let t = match self.free.pop() {
+            Some(t) => t,
+            None => {
+                let t = self.fresh.start;
+                assert!(t < self.fresh.end, "region out of slots (has_room was not asked)");
+                self.fresh.start += 1;
+                t
+            }
+        };
+        self.live += 1;
+        self.shared.owner[t as usize].store(self.region, Relaxed);
+        self.set_tv(t, v);
+        self.set_tn(t, [NONE; 4]);
+        t
+    }
+    #[inline(always)]
+    fn release(&mut self, t: TetId) {
+        self.set_tv(t, [NONE; 4]);
+        self.free.push(t);
+        self.live -= 1;
+    }
+    #[inline(always)]
+    fn has_room(&self, k: usize) -> bool {
+        self.free.len() + self.fresh.len() >= k
+    }
+}
