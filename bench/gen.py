@@ -14,6 +14,7 @@ Families:
             integers), M = 3²·5·7·11·13, 3·5·7·11·13·17 or 3²·5·7·11·13·17 (the first with enough points), a seeded
             random subset
   offset    uniform in the cube + 1e6 in each coordinate
+  gaussian  one standard normal distribution in 3-D
   p12       Joe's P12: k = n//2 points (cos(i a), sin(i a), 0), a = 2 pi / k, i = 1..k,
             and m = n - k points (0, 0, (i-1)/(m-1)), i = 1..m; n(n-2)/4 tetrahedra
 """
@@ -24,7 +25,7 @@ import sys
 
 import numpy as np
 
-FAMILIES = ["uniform", "clusters", "grid", "sphere", "offset", "p12", "cosphere"]
+FAMILIES = ["uniform", "clusters", "grid", "sphere", "offset", "p12", "cosphere", "gaussian"]
 
 
 # Odd M with many representations as a sum of four squares (8·σ(M) of them), and
@@ -60,6 +61,8 @@ def make(family, n, seed=12345):
         return rng.random((n, 3))
     if family == "offset":
         return rng.random((n, 3)) + 1e6
+    if family == "gaussian":
+        return rng.standard_normal((n, 3))
     if family == "clusters":
         c = 100
         centres = rng.random((c, 3))

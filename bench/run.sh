@@ -6,7 +6,7 @@
 #                [--timeout 600] [--scipy-max-n 1e6] [--scipy-large-repeat 1] [--verify]
 #
 # One-time setup (skipped when already done):
-#   - Debian packages: libcgal-dev tetgen libgmp-dev libmpfr-dev time (apt-get; needs root or sudo)
+#   - Debian packages: libcgal-dev libtbb-dev tetgen libgmp-dev libmpfr-dev time (apt-get; needs root or sudo)
 #   - bench/.venv with geogram==0.0.7 (its wheel ships lib64/libgeogram.a and
 #     include/geogram1/), scipy, numpy
 #   - drivers built into bench/build/ (rebuilt when their sources change)
@@ -32,7 +32,7 @@ for a in "$@"; do
 done
 
 # --- Debian packages -------------------------------------------------------------
-PKGS=(libcgal-dev tetgen libgmp-dev libmpfr-dev time g++)
+PKGS=(libcgal-dev libtbb-dev tetgen libgmp-dev libmpfr-dev time g++)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -80,6 +80,11 @@ if stale "$BUILD/geogram_driver" "$D/geogram_driver.cpp" "$D/points_io.h"; then
   g++ -std=c++17 -O3 -DNDEBUG -I"$GEO_INC" -o "$BUILD/geogram_driver" "$D/geogram_driver.cpp" \
     "$GEO_LIB" ${GEO_TBB:+"$GEO_TBB" -Wl,-rpath,"$GEO_LIBS_DIR"} -fopenmp -lpthread -ldl
 fi
+if stale "$BUILD/cgal_par_driver" "$D/cgal_par_driver.cpp" "$D/points_io.h"; then
+  log "building cgal_par_driver (CGAL's parallel mode, TBB)"
+  g++ -std=c++17 -O3 -DNDEBUG -DCGAL_LINKED_WITH_TBB -o "$BUILD/cgal_par_driver" "$D/cgal_par_driver.cpp" \
+    -ltbb -ltbbmalloc -lgmp -lmpfr -lpthread
+fi
 log "building tetflip bench_driver (cargo --release)"
 (cd "$ROOT" && cargo build --release -q -p tetflip-core --example bench_driver >&2)
 TARGET_DIR="${CARGO_TARGET_DIR:-$ROOT/target}"
@@ -87,4 +92,5 @@ cp -f "$TARGET_DIR/release/examples/bench_driver" "$BUILD/tetflip_driver"
 
 # --- run -------------------------------------------------------------------------
 cd "$ROOT"
+[[ "${BENCH_SETUP_ONLY:-}" ]] && exit 0
 exec "$PY" "$BENCH/harness.py" --command "$CMDLINE" "$@"

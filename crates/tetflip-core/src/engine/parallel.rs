@@ -71,8 +71,9 @@ impl Default for Plan {
 /// Vertices per task where per-vertex work is shared out.
 const CHUNK: usize = 1 << 16;
 
-/// Slots a region may fill per point it holds (about 6.5 tetrahedra per point
-/// are made on uniform input; a region that runs out defers the rest).
+/// Slots a region may fill per point it holds, at most (about 6.7 tetrahedra
+/// per point are made on uniform input; a region that runs out defers the
+/// rest).
 const SLOTS_PER_POINT: usize = 7;
 const SLOTS_EXTRA: usize = 256;
 
@@ -191,7 +192,15 @@ impl Delaunay {
                 unguarded,
                 pool,
             ) {
-                Some(deferred) => pending = deferred,
+                Some(deferred) => {
+                    // Most points deferred (cavities spanning regions, as on
+                    // co-spherical sets): more passes would waste their walks.
+                    let stuck = deferred.len() * 2 > pending.len();
+                    pending = deferred;
+                    if stuck {
+                        break;
+                    }
+                }
                 None => return false,
             }
         }
@@ -238,8 +247,12 @@ impl Delaunay {
         }
         // Slots: from the free list, then fresh ones, reserved per region.
         let mut slots = Vec::with_capacity(regions);
+        // Slots per point: the mesh's own ratio so far (about 6.7 on uniform
+        // input, 2 on co-spherical), with a margin.
+        let ratio = self.mesh.num_tets() as f64 / self.counters.inserted.max(1) as f64;
+        let per_point = (ratio * 1.1 + 0.5).clamp(2.0, SLOTS_PER_POINT as f64);
         for j in 0..regions {
-            let need = (at[j + 1] - at[j]) * SLOTS_PER_POINT + SLOTS_EXTRA;
+            let need = ((at[j + 1] - at[j]) as f64 * per_point) as usize + SLOTS_EXTRA;
             let free = self.mesh.take_free(need);
             let fresh = self.mesh.grow_dead(need - free.len());
             slots.push((free, fresh));
@@ -367,7 +380,7 @@ impl Delaunay {
             if k % 4096 == 0 && self.cancelled() {
                 return false;
             }
-            if hint != NONE && self.mesh.is_alive(hint) {
+            if hint != NONE && self.mesh.is_alive(hint) && !self.mesh.is_ghost(hint) {
                 self.last = hint;
             }
             if unguarded {

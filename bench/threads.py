@@ -1,0 +1,99 @@
+"""Thread benchmark: tetflip with 1 and N threads beside Geogram's and CGAL's
+parallel modes, on the same inputs, in a rotating order; medians. Started by
+bench/threads.sh (which builds the drivers first); run that, not this.
+
+Each tool times its own construction (no file I/O) and prints {"seconds": ..,
+"tets": ..}; peak RSS comes from /usr/bin/time -v. The table is printed as
+Markdown and every run is logged to bench/results/threads-*.jsonl.
+"""
+import argparse
+import datetime
+import json
+import os
+import statistics
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import gen  # noqa: E402
+
+BUILD = os.path.join(HERE, "build")
+DATA = os.path.join(HERE, "data")
+RESULTS = os.path.join(HERE, "results")
+
+
+def command(tool, threads, path):
+    if tool == "tetflip":
+        return [os.path.join(BUILD, "tetflip_driver"), path, "--threads", str(threads)]
+    if tool == "geogram":
+        return [os.path.join(BUILD, "geogram_driver"), path, str(threads)]
+    if tool == "cgal":
+        if threads == 1:
+            return [os.path.join(BUILD, "cgal_driver"), path]
+        return [os.path.join(BUILD, "cgal_par_driver"), path, str(threads)]
+    raise ValueError(tool)
+
+
+def run(cmd, timeout):
+    p = subprocess.run(["/usr/bin/time", "-v"] + cmd, capture_output=True, text=True, timeout=timeout)
+    if p.returncode != 0:
+        raise RuntimeError(f"{cmd}: exit {p.returncode}: {p.stderr[-400:]}")
+    out = json.loads(p.stdout.strip().splitlines()[-1])
+    for line in p.stderr.splitlines():
+        if "Maximum resident set size" in line:
+            out["mb"] = int(line.split()[-1]) * 1024 / 1e6
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--families", default="uniform,gaussian")
+    ap.add_argument("--n", type=float, default=1e6)
+    ap.add_argument("--threads", default="1,2", help="comma-separated thread counts")
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--tools", default="tetflip,geogram,cgal")
+    ap.add_argument("--timeout", type=float, default=600)
+    a = ap.parse_args()
+    n = int(a.n)
+    counts = [int(t) for t in a.threads.split(",")]
+    tools = a.tools.split(",")
+    os.makedirs(RESULTS, exist_ok=True)
+    stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+    log = open(os.path.join(RESULTS, f"threads-{stamp}.jsonl"), "w")
+    configs = [(t, k) for t in tools for k in counts]
+    rows = []
+    for fam in a.families.split(","):
+        path = gen.ensure(fam, n, DATA) if hasattr(gen, "ensure") else None
+        if path is None:
+            path = os.path.join(DATA, f"{fam}-{n}.bin")
+            if not os.path.exists(path):
+                os.makedirs(DATA, exist_ok=True)
+                subprocess.run([sys.executable, os.path.join(HERE, "gen.py"), fam, str(n), "--dir", DATA], check=True)
+        runs = {c: [] for c in configs}
+        for rep in range(a.repeat):
+            k = rep % len(configs)
+            for c in configs[k:] + configs[:k]:
+                r = run(command(c[0], c[1], path), a.timeout)
+                r.update(family=fam, n=n, tool=c[0], threads=c[1], rep=rep)
+                log.write(json.dumps(r) + "\n")
+                log.flush()
+                runs[c].append(r)
+                print(f"{fam} {c[0]} t={c[1]}: {r['seconds']:.3f} s", file=sys.stderr)
+        rows.append((fam, runs))
+    # The table: one row per family and tool, one column per thread count.
+    head = "| family | tool | " + " | ".join(f"{k} thr s" for k in counts) + " | " + \
+        " | ".join(f"{k} thr MB" for k in counts) + f" | speed-up {counts[-1]} vs {counts[0]} |"
+    print(head)
+    print("|---|---|" + "---:|" * (2 * len(counts) + 1))
+    for fam, runs in rows:
+        for t in tools:
+            med = [statistics.median(r["seconds"] for r in runs[(t, k)]) for k in counts]
+            mb = [statistics.median(r.get("mb", 0) for r in runs[(t, k)]) for k in counts]
+            print(f"| {fam} | {t} | " + " | ".join(f"{m:.3f}" for m in med) + " | " +
+                  " | ".join(f"{m:.0f}" for m in mb) + f" | {med[0] / med[-1]:.2f} |")
+    print(f"\n{a.repeat} runs each, medians; {n} points; raw runs in bench/results/threads-{stamp}.jsonl")
+
+
+if __name__ == "__main__":
+    main()
