@@ -183,3 +183,23 @@ def test_ties_and_seed_reach_the_engine():
     inc = tetflip.Delaunay(pts[:40], incremental=True, ties="strict")
     inc.add_points(pts[40:])
     assert tetflip.certify(pts, inc.simplices).delaunay
+
+
+def test_workers_give_the_same_simplices_for_any_count_above_one():
+    # 40**3 grid points: degenerate, and large enough for the parallel passes.
+    g = np.stack(np.meshgrid(*[np.arange(40.0)] * 3, indexing="ij"), -1).reshape(-1, 3)
+    two = tetflip.Delaunay(g, workers=2)
+    three = tetflip.Delaunay(g, workers=3)
+    assert np.array_equal(two.simplices, three.simplices)
+    assert np.array_equal(two.neighbors, three.neighbors)
+    one = tetflip.triangulate(g, workers=1, ties="pull")
+    many = tetflip.triangulate(g, workers=-1, ties="pull")
+    canon = lambda s: np.unique(np.sort(s, axis=1), axis=0)  # noqa: E731
+    assert np.array_equal(canon(one.simplices), canon(many.simplices))
+    assert many.verify().delaunay
+
+
+@pytest.mark.parametrize("workers", [0, -2, 1.5])
+def test_bad_workers_are_refused(workers):
+    with pytest.raises((ValueError, TypeError)):
+        tetflip.Delaunay(np.random.default_rng(1).random((20, 3)), workers=workers)

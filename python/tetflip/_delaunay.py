@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numbers
 import os
 from dataclasses import dataclass, field
 from typing import Any, List, Optional, Tuple, Union
@@ -355,6 +356,8 @@ class Delaunay:
             self._ties = ties
         if seed is not None:
             self._seed = int(seed)
+        if isinstance(workers, bool) or not isinstance(workers, numbers.Integral):
+            raise TypeError(f"workers must be an integer, got {workers!r}")
         workers = int(workers)
         if workers != -1 and workers < 1:
             raise ValueError(f"workers must be -1 (all cores) or at least 1, got {workers}")

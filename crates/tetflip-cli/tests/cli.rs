@@ -712,3 +712,39 @@ fn output_files_are_deterministic() {
         }
     }
 }
+
+/// `--threads`: every count of 2 or more writes the same files, byte for byte
+/// (a 40³ grid: degenerate, large enough for the parallel passes), and each
+/// output is certified; one thread runs the sequential engine.
+#[test]
+fn any_thread_count_of_two_or_more_writes_the_same_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = String::new();
+    for i in 0..40 {
+        for j in 0..40 {
+            for k in 0..40 {
+                text += &format!("{i} {j} {k}\n");
+            }
+        }
+    }
+    let input = write(dir.path(), "grid.txt", &text);
+    let mut outputs = Vec::new();
+    for threads in ["1", "2", "3"] {
+        let out = dir.path().join(format!("t{threads}/grid.ele"));
+        let o = run(&[&"triangulate", &input, &"-o", &out, &"--neigh", &"--threads", &threads]);
+        assert_eq!(code(&o), 0, "{}", stderr(&o));
+        let v = run(&[&"verify", &input, &out]);
+        assert_eq!(code(&v), 0, "--threads {threads}: {}", stdout(&v));
+        outputs.push([out.clone(), out.with_extension("neigh")].map(|p| fs::read(p).unwrap()));
+    }
+    assert_eq!(outputs[1], outputs[2], "2 and 3 threads wrote different files");
+    let bad = run(&[
+        &"triangulate",
+        &input,
+        &"-o",
+        &dir.path().join("x.ele"),
+        &"--threads",
+        &"many",
+    ]);
+    assert_eq!(code(&bad), 2);
+}

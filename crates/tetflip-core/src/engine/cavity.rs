@@ -3,12 +3,12 @@
 //! tetrahedron the walk found, and the faces that bound it.
 
 use crate::geometry::predicates::{insphere_filtered, insphere_side4_with, orient3d_filtered, Point, Sign};
-use crate::mesh::store::{Store, TetRead};
+use crate::mesh::store::{Marks, TetRead};
 use crate::mesh::{ghost_slot, TetId, FACE_VERTS};
 
 /// The state of a tetrahedron slot during one insertion. Every slot is
 /// [`Mark::Untested`] between insertions. (The marks live with the mesh's
-/// arrays, in the engine, and are reached through the [`Store`].)
+/// arrays, in the engine, and are reached through the [`Marks`] access.)
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[repr(u8)]
 pub(crate) enum Mark {
@@ -27,11 +27,9 @@ impl Mark {
     /// The mark a conflict test's outcome gives, without a branch.
     #[inline(always)]
     fn tested(inside: bool) -> Mark {
-        if inside {
-            Mark::InCavity
-        } else {
-            Mark::Outside
-        }
+        // A table, not an `if`: the compiler may turn an `if` into a branch,
+        // and the outcome is unpredictable.
+        [Mark::Outside, Mark::InCavity][inside as usize]
     }
 }
 
@@ -145,7 +143,7 @@ impl Cavity {
     /// branches. A neighbour the store does not own is tested at once, and
     /// never marked; if it is in conflict the dig ends.
     #[inline(always)]
-    pub fn dig<const G: bool, S: Store>(
+    pub fn dig<const G: bool, S: Marks>(
         &mut self,
         s: &mut S,
         pts: &[Point],
@@ -259,7 +257,7 @@ impl Cavity {
     /// Reset the marks of the cells (those outside the boundary are reset by
     /// the filler as it re-links them, or by [`Cavity::clear_all_marks`]).
     #[inline(always)]
-    pub fn clear_marks<S: Store>(&self, s: &mut S) {
+    pub fn clear_marks<S: Marks>(&self, s: &mut S) {
         for &c in &self.cells {
             s.set_mark(c, Mark::Untested);
         }
@@ -268,7 +266,7 @@ impl Cavity {
     /// Reset every mark a successful [`Cavity::dig`] left, without filling (a
     /// cavity given up).
     #[inline]
-    pub fn clear_all_marks<S: Store>(&self, s: &mut S) {
+    pub fn clear_all_marks<S: Marks>(&self, s: &mut S) {
         self.clear_marks(s);
         for &(_, r) in &self.boundary {
             s.clear_outside_mark(r >> 2);
@@ -328,7 +326,7 @@ fn test_pending<const G: bool, S: TetRead>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::store::SeqStore;
+    use crate::mesh::store::SeqView;
     use crate::mesh::GHOST;
 
     /// Two tetrahedra sharing a face, closed by ghosts: the cavity of a point
@@ -343,7 +341,7 @@ mod tests {
         let mut marks = Vec::new();
         reserve_marks(&mut marks, m.capacity());
         let start = m.tet_ids().find(|&t| m.tet(t) == [0, 1, 2, 3]).unwrap();
-        let (mut s, pts) = SeqStore::split(&mut m, &mut marks);
+        let (mut s, pts) = SeqView::split(&m, &mut marks);
         let mut c = Cavity::default();
         // Inside the circumsphere of 0123 only (it is inside that tetrahedron).
         assert!(c.dig::<true, _>(&mut s, &pts, start, &pts[5], 5, false));

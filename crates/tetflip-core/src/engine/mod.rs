@@ -48,7 +48,7 @@ use std::sync::Arc;
 
 use crate::geometry::predicates::{unguarded_filters_exact, Point};
 use crate::geometry::scale::ExactScale;
-use crate::mesh::store::SeqStore;
+use crate::mesh::store::{SeqStore, SeqView};
 use crate::mesh::walk::{walk, WalkEnd};
 use crate::mesh::{ghost_slot, Mesh, TetId, GHOST, NONE};
 use crate::util::rng::Rng;
@@ -164,6 +164,8 @@ impl Delaunay {
             keys,
             rounds,
         } = prepare(options.seed)?;
+        // One thread inserts in BRIO order without the keys: free them first.
+        let keys = if options.thread_count() > 1 { keys } else { Vec::new() };
         let n = ranked.len();
         let mut d = Delaunay {
             mesh: Mesh::new(ranked),
@@ -284,11 +286,12 @@ impl Delaunay {
         self.counters.inserted += 1;
         self.counters.outside += ghost_slot(v).is_some() as u64;
         reserve_marks(&mut self.marks, self.mesh.capacity());
-        let (mut s, pts) = SeqStore::split(&mut self.mesh, &mut self.marks);
-        debug_assert!(cavity::conflict(&s, pts, t, &p, i, self.pull));
-        let dug = self.cavity.dig::<G, _>(&mut s, pts, t, &p, i, self.pull);
+        let (mut view, pts) = SeqView::split(&self.mesh, &mut self.marks);
+        debug_assert!(cavity::conflict(&view, pts, t, &p, i, self.pull));
+        let dug = self.cavity.dig::<G, _>(&mut view, pts, t, &p, i, self.pull);
         debug_assert!(dug, "one thread owns every tetrahedron");
         self.counters.cavity_tets += self.cavity.cells.len() as u64;
+        let (mut s, _) = SeqStore::split(&mut self.mesh, &mut self.marks);
         self.last = fill::fill(&mut s, &mut self.cavity, &mut self.edges, i);
         #[cfg(debug_assertions)]
         self.check_after_insertion(i);

@@ -311,7 +311,9 @@ pub(crate) fn orient3d_negative4_with<const G: bool>(f: &[[&Point; 3]; 4], d: &P
     let mut det = [0.0; 4];
     let mut eps = [0.0; 4];
     for k in 0..4 {
-        (det[k], eps[k]) = orient3d_det_eps::<G>([0, 1, 2].map(|v| [r[v][0][k], r[v][1][k], r[v][2][k]]));
+        // Written out: an array `map` is left out of line in large callers.
+        let row = |v: usize| [r[v][0][k], r[v][1][k], r[v][2][k]];
+        (det[k], eps[k]) = orient3d_det_eps::<G>([row(0), row(1), row(2)]);
     }
     let mut out = [false; 4];
     for k in 0..4 {
@@ -416,8 +418,9 @@ pub(crate) fn insphere_side4_with<const G: bool>(t: &[[&Point; 4]; 4], e: &Point
     let mut det = [0.0; 4];
     let mut eps = [0.0; 4];
     for k in 0..4 {
-        (det[k], eps[k]) =
-            insphere_det_eps::<G>([0, 1, 2, 3].map(|v| [r[v][0][k], r[v][1][k], r[v][2][k], r[v][3][k]]));
+        // Written out: an array `map` is left out of line in large callers.
+        let row = |v: usize| [r[v][0][k], r[v][1][k], r[v][2][k], r[v][3][k]];
+        (det[k], eps[k]) = insphere_det_eps::<G>([row(0), row(1), row(2), row(3)]);
     }
     let mut side = [Sign::Zero; 4];
     for k in 0..lanes {

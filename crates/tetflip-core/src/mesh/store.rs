@@ -49,8 +49,8 @@ pub(crate) trait TetRead {
     }
 }
 
-/// Read and write access for digging and filling a cavity: marks, rows, slots.
-pub(crate) trait Store: TetRead {
+/// Access for digging a cavity: reads and cavity marks.
+pub(crate) trait Marks: TetRead {
     /// The cavity mark of slot `t`.
     fn mark(&self, t: TetId) -> Mark;
     /// Set the cavity mark of slot `t` (a slot this thread owns).
@@ -58,6 +58,10 @@ pub(crate) trait Store: TetRead {
     /// Clear the mark of a tetrahedron outside a cavity (mine, marked, or
     /// frozen, never marked).
     fn clear_outside_mark(&mut self, t: TetId);
+}
+
+/// Access for filling a cavity: marks, rows, slots.
+pub(crate) trait Store: Marks {
     fn set_tv(&mut self, t: TetId, v: [u32; 4]);
     fn set_tn(&mut self, t: TetId, n: [u32; 4]);
     fn set_tn_at(&mut self, t: TetId, f: usize, r: u32);
@@ -90,6 +94,62 @@ impl TetRead for Slices<'_> {
     fn prefetch(&self, t: TetId) {
         prefetch_row(self.tv, t);
         prefetch_row(self.tn, t);
+    }
+}
+
+/// One thread's view for digging: the mesh's arrays as slices (their bounds
+/// held in registers, which a `Vec` that may grow does not allow) and its marks.
+pub(crate) struct SeqView<'a> {
+    tv: &'a [[u32; 4]],
+    tn: &'a [[u32; 4]],
+    pub marks: &'a mut [Mark],
+}
+
+impl<'a> SeqView<'a> {
+    /// The view of `mesh` and `marks` (as long as the mesh's slots), and the
+    /// mesh's points.
+    #[inline(always)]
+    pub fn split(mesh: &'a Mesh, marks: &'a mut [Mark]) -> (SeqView<'a>, &'a [Point]) {
+        debug_assert!(marks.len() >= mesh.tv.len());
+        (
+            SeqView {
+                tv: &mesh.tv,
+                tn: &mesh.tn,
+                marks,
+            },
+            &mesh.points,
+        )
+    }
+}
+
+impl TetRead for SeqView<'_> {
+    #[inline(always)]
+    fn tv(&self, t: TetId) -> [u32; 4] {
+        self.tv[t as usize]
+    }
+    #[inline(always)]
+    fn tn(&self, t: TetId) -> [u32; 4] {
+        self.tn[t as usize]
+    }
+    #[inline(always)]
+    fn prefetch(&self, t: TetId) {
+        prefetch_row(self.tv, t);
+        prefetch_row(self.tn, t);
+    }
+}
+
+impl Marks for SeqView<'_> {
+    #[inline(always)]
+    fn mark(&self, t: TetId) -> Mark {
+        self.marks[t as usize]
+    }
+    #[inline(always)]
+    fn set_mark(&mut self, t: TetId, m: Mark) {
+        self.marks[t as usize] = m;
+    }
+    #[inline(always)]
+    fn clear_outside_mark(&mut self, t: TetId) {
+        self.marks[t as usize] = Mark::Untested;
     }
 }
 
@@ -145,7 +205,7 @@ impl TetRead for SeqStore<'_> {
     }
 }
 
-impl Store for SeqStore<'_> {
+impl Marks for SeqStore<'_> {
     #[inline(always)]
     fn mark(&self, t: TetId) -> Mark {
         self.marks[t as usize]
@@ -158,6 +218,9 @@ impl Store for SeqStore<'_> {
     fn clear_outside_mark(&mut self, t: TetId) {
         self.marks[t as usize] = Mark::Untested;
     }
+}
+
+impl Store for SeqStore<'_> {
     #[inline(always)]
     fn set_tv(&mut self, t: TetId, v: [u32; 4]) {
         self.tv[t as usize] = v;
@@ -313,7 +376,7 @@ impl TetRead for RegionStore<'_> {
     }
 }
 
-impl Store for RegionStore<'_> {
+impl Marks for RegionStore<'_> {
     #[inline(always)]
     fn mark(&self, t: TetId) -> Mark {
         // Only marks this thread wrote are ever not Untested where it reads.
@@ -336,6 +399,9 @@ impl Store for RegionStore<'_> {
             self.shared.marks[t as usize].store(Mark::Untested as u8, Relaxed);
         }
     }
+}
+
+impl Store for RegionStore<'_> {
     #[inline(always)]
     fn set_tv(&mut self, t: TetId, v: [u32; 4]) {
         store4(&self.shared.tv[t as usize], v);
