@@ -251,12 +251,23 @@ impl Delaunay {
         // input, 2 on co-spherical), with a margin.
         let ratio = self.mesh.num_tets() as f64 / self.counters.inserted.max(1) as f64;
         let per_point = (ratio * 1.1 + 0.5).clamp(2.0, SLOTS_PER_POINT as f64);
+        let mut fresh_total = 0;
         for j in 0..regions {
             let need = ((at[j + 1] - at[j]) as f64 * per_point) as usize + SLOTS_EXTRA;
             let free = self.mesh.take_free(need);
-            let fresh = self.mesh.grow_dead(need - free.len());
-            slots.push((free, fresh));
+            let fresh = need - free.len();
+            slots.push((free, fresh_total..fresh_total + fresh));
+            fresh_total += fresh;
         }
+        // All regions' fresh slots at once, written by the threads.
+        let fresh = match pool {
+            Some(pool) => pool.install(|| self.mesh.grow_dead(fresh_total)),
+            None => self.mesh.grow_dead(fresh_total),
+        };
+        let slots: Vec<(Vec<TetId>, Range<u32>)> = slots
+            .into_iter()
+            .map(|(free, r)| (free, fresh.start + r.start as u32..fresh.start + r.end as u32))
+            .collect();
         // Who owns each slot.
         let region_of: &[u8] = region_of;
         owner.resize(self.mesh.capacity(), DEAD);

@@ -242,11 +242,14 @@ impl Mesh {
 
     /// `k` new dead slots at the end of the arrays (for a thread of a parallel
     /// pass to fill).
+    /// The rows are written by the threads of the current rayon pool (the
+    /// first touch of fresh memory is most of the cost).
     pub(crate) fn grow_dead(&mut self, k: usize) -> std::ops::Range<u32> {
+        use rayon::iter::{IntoParallelIterator, ParallelExtend, ParallelIterator};
         let start = self.tv.len();
         assert!(start + k < (1 << 30), "tetflip: more than 2^30 tetrahedra");
-        self.tv.resize(start + k, [NONE; 4]);
-        self.tn.resize(start + k, [NONE; 4]);
+        self.tv.par_extend((0..k).into_par_iter().map(|_| [NONE; 4]));
+        self.tn.par_extend((0..k).into_par_iter().map(|_| [NONE; 4]));
         start as u32..(start + k) as u32
     }
 
