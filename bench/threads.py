@@ -54,6 +54,8 @@ def main():
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--tools", default="tetflip,geogram,cgal")
     ap.add_argument("--timeout", type=float, default=600)
+    ap.add_argument("--plot", help="write the scaling curve (threads against speed-up over "
+                    "each tool's own single thread, and against tetflip's) to this SVG (needs matplotlib)")
     a = ap.parse_args()
     n = int(a.n)
     counts = [int(t) for t in a.threads.split(",")]
@@ -93,6 +95,32 @@ def main():
             print(f"| {fam} | {t} | " + " | ".join(f"{m:.3f}" for m in med) + " | " +
                   " | ".join(f"{m:.0f}" for m in mb) + f" | {med[0] / med[-1]:.2f} |")
     print(f"\n{a.repeat} runs each, medians; {n} points; raw runs in bench/results/threads-{stamp}.jsonl")
+    if a.plot:
+        plot(a.plot, rows, tools, counts, n)
+
+
+def plot(path, rows, tools, counts, n):
+    """Speed-up over tetflip's single thread (so that the tools compare), per family."""
+    import matplotlib
+
+    matplotlib.use("svg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(rows), figsize=(4.2 * len(rows), 3.4), squeeze=False)
+    for ax, (fam, runs) in zip(axes[0], rows):
+        base = statistics.median(r["seconds"] for r in runs[("tetflip", counts[0])])
+        for t in tools:
+            med = [statistics.median(r["seconds"] for r in runs[(t, k)]) for k in counts]
+            ax.plot(counts, [base / m for m in med], marker="o", label=t)
+        ax.plot(counts, [k / counts[0] for k in counts], ls=":", color="grey", label="ideal (tetflip)")
+        ax.set_title(f"{fam}, {n:,} points")
+        ax.set_xlabel("threads")
+        ax.set_ylabel("speed vs tetflip on 1 thread")
+        ax.set_xticks(counts)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path)
 
 
 if __name__ == "__main__":

@@ -45,7 +45,11 @@ fn parse_options(algorithm: &str, criterion: &str, ties: &str, seed: Option<u64>
     let threads = match workers {
         -1 => 0,
         w if w >= 1 => w as usize,
-        w => return Err(PyValueError::new_err(format!("workers must be -1 (all cores) or at least 1, got {w}"))),
+        w => {
+            return Err(PyValueError::new_err(format!(
+                "workers must be -1 (all cores) or at least 1, got {w}"
+            )))
+        }
     };
     Ok(Options {
         algorithm,

@@ -344,13 +344,13 @@ mod tests {
         let (mut s, pts) = SeqView::split(&m, &mut marks);
         let mut c = Cavity::default();
         // Inside the circumsphere of 0123 only (it is inside that tetrahedron).
-        assert!(c.dig::<true, _>(&mut s, &pts, start, &pts[5], 5, false));
+        assert!(c.dig::<true, _>(&mut s, pts, start, &pts[5], 5, false));
         assert_eq!(c.cells, vec![start]);
         assert_eq!(c.boundary.len(), 4);
         c.clear_all_marks(&mut s);
         assert!(marks_clear(s.marks));
         // The centre of the pair: both real tetrahedra, no ghost.
-        assert!(c.dig::<true, _>(&mut s, &pts, start, &pts[6], 6, false));
+        assert!(c.dig::<true, _>(&mut s, pts, start, &pts[6], 6, false));
         assert_eq!(c.cells.len(), 2);
         assert!(c.cells.iter().all(|&t| !s.tv(t).contains(&GHOST)));
         assert_eq!(c.boundary.len(), 6);
