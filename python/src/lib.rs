@@ -273,7 +273,16 @@ fn interruptible<T: Send>(
 /// (`Delaunay(..., incremental=True).add_points`).
 #[pyclass(module = "tetflip._tetflip")]
 struct Incremental {
-    inner: tetflip_core::Delaunay,
+    /// `None` after an interrupted insertion (the engine goes with it).
+    inner: Option<tetflip_core::Delaunay>,
+}
+
+impl Incremental {
+    fn engine(&self) -> PyResult<&tetflip_core::Delaunay> {
+        self.inner.as_ref().ok_or_else(|| {
+            pyo3::exceptions::PyRuntimeError::new_err("the engine was lost with an interrupted insertion")
+        })
+    }
 }
 
 #[pymethods]
@@ -293,21 +302,35 @@ impl Incremental {
         let inner = interruptible(py, |cancel| {
             tetflip_core::Delaunay::new_cancellable(pts, &opts, cancel.clone())
         })?;
-        Ok(Incremental { inner })
+        Ok(Incremental { inner: Some(inner) })
     }
 
     /// Insert more points (they get the next indices). On error nothing changes.
     fn insert(&mut self, py: Python<'_>, points: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
         let pts = points_of(&points)?;
         let pts: &[Point] = &pts;
-        let inner = &mut self.inner;
-        let res = py.detach(|| guarded(|| Ok(inner.insert(pts).map_err(|e| e.to_string()))))?;
-        res.map_err(TriangulationError::new_err)
+        // Bad input changes nothing: checked before the engine is handed over.
+        if let Err(e) = self.engine()?.check_insert(pts) {
+            return Err(TriangulationError::new_err(e.to_string()));
+        }
+        let mut slot = self.inner.take();
+        let d = interruptible(py, |cancel| {
+            let d = slot.take().expect("the engine is there");
+            d.insert_cancellable(pts, cancel.clone())
+        });
+        match d {
+            Ok(d) => {
+                self.inner = Some(d);
+                Ok(())
+            }
+            Err(e) => Err(e),
+        }
     }
 
     /// The current triangulation: (simplices, neighbors, vertex_of, stats).
     fn result<'py>(&self, py: Python<'py>) -> PyResult<TriTuple<'py>> {
-        let tri = py.detach(|| guarded(|| Ok(self.inner.triangulation())))?;
+        let inner = self.engine()?;
+        let tri = py.detach(|| guarded(|| Ok(inner.triangulation())))?;
         tri_to_python(py, tri)
     }
 }
@@ -326,16 +349,10 @@ fn improve<'py>(
     let pts = points_of(&points)?;
     let pts: &[Point] = &pts;
     let tets = tets_of(&simplices, pts.len(), "simplices")?;
-    let res = py.detach(|| {
-        guarded(|| match tetflip_core::improve(pts, &tets, c) {
-            Ok(t) => Ok(Ok(t)),
-            Err(e) => Ok(Err(e.to_string())),
-        })
+    let tri = interruptible(py, |cancel| {
+        tetflip_core::improve_cancellable(pts, &tets, c, cancel.clone())
     })?;
-    match res {
-        Ok(tri) => tri_to_python(py, tri),
-        Err(msg) => Err(TriangulationError::new_err(msg)),
-    }
+    tri_to_python(py, tri)
 }
 
 /// certify(points, simplices) -> dict: the exact certificate of the core.

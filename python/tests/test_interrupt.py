@@ -45,3 +45,23 @@ def test_ctrl_c_interrupts_incremental_construction():
     pts = np.random.default_rng(1).random((1_500_000, 3))
     took = _interrupted(lambda: tetflip.Delaunay(pts, incremental=True))
     assert took < 2.0
+
+
+def test_ctrl_c_interrupts_add_points_and_the_triangulation_stays():
+    rng = np.random.default_rng(2)
+    d = tetflip.Delaunay(rng.random((1000, 3)), incremental=True)
+    before = d.simplices.copy()
+    more = rng.random((1_500_000, 3))
+    took = _interrupted(lambda: d.add_points(more))
+    assert took < 2.0
+    # Unchanged, and the next add_points starts over from all points.
+    assert np.array_equal(d.simplices, before) and d.npoints == 1000
+    d.add_points(rng.random((50, 3)))
+    assert d.npoints == 1050 and d.nsimplex > 0
+
+
+def test_ctrl_c_interrupts_improve():
+    pts = np.random.default_rng(3).random((300_000, 3))
+    t = tetflip.triangulate(pts)
+    took = _interrupted(lambda: t.improve("solid-angle"))
+    assert took < 2.0

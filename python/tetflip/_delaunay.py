@@ -338,6 +338,7 @@ class Delaunay:
     _ties = "auto"
     _seed: Optional[int] = None
     _workers = -1
+    _engine_lost = False
 
     def __init__(
         self,
@@ -695,14 +696,22 @@ class Delaunay:
             raise ValueError(f"points must have shape (n, 3), got {new.shape}")
         allp = np.ascontiguousarray(np.concatenate([self._points, new]))
         if self._inc is not None and not restart:
-            self._inc.insert(np.ascontiguousarray(new))
+            try:
+                self._inc.insert(np.ascontiguousarray(new))
+            except KeyboardInterrupt:
+                # The engine went with the interrupted insertion; the triangulation
+                # here is unchanged, and the next add_points starts over.
+                self._inc = None
+                self._engine_lost = True
+                raise
             s, n, v, st = self._inc.result()
         else:
             s, n, v, st = _tetflip.triangulate(
                 allp, self._algorithm, self._criterion, self._ties, self._seed, self._workers
             )
-            if self._inc is not None:
+            if self._inc is not None or self._engine_lost:
                 self._inc = _tetflip.Incremental(allp, self._ties, self._seed, self._workers)
+                self._engine_lost = False
         self._points = allp
         self._install(s, n, v, st)
 

@@ -309,7 +309,7 @@ fn run(
         Algorithm::FastFlips => engine::flip_insertion::triangulate(points, options.seed, cancel.map(|c| &**c))?,
         a => return paper::trsph::run(points, a, options.criterion, cancel.map(|c| &**c)),
     };
-    finish_fast(points, &mut tri, options, start)?;
+    finish_fast(points, &mut tri, options, start, cancel.cloned())?;
     Ok(tri)
 }
 
@@ -330,11 +330,12 @@ fn finish_fast(
     tri: &mut Triangulation,
     options: &Options,
     start: std::time::Instant,
+    cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 ) -> Result<(), Error> {
     if options.criterion == Criterion::SolidAngle {
         let vertex_of = std::mem::take(&mut tri.vertex_of);
         let dups = tri.stats.n_duplicates;
-        *tri = paper::improve::improve(points, &tri.tets, Criterion::SolidAngle)?;
+        *tri = paper::improve::improve(points, &tri.tets, Criterion::SolidAngle, cancel)?;
         tri.vertex_of = vertex_of;
         tri.stats.n_duplicates = dups;
     }
@@ -349,5 +350,16 @@ fn finish_fast(
 /// the paper's MSA3a. `tets` are indices into `points`, positively oriented; an
 /// invalid mesh is an [`Error`] naming the first tetrahedron or face at fault.
 pub fn improve(points: &[Point], tets: &[[u32; 4]], criterion: Criterion) -> Result<Triangulation, Error> {
-    paper::improve::improve(points, tets, criterion)
+    paper::improve::improve(points, tets, criterion, None)
+}
+
+/// [`improve`], stopped with [`Error::Cancelled`] soon after `cancel` is set by
+/// another thread (it is read every few thousand faces).
+pub fn improve_cancellable(
+    points: &[Point],
+    tets: &[[u32; 4]],
+    criterion: Criterion,
+    cancel: std::sync::Arc<std::sync::atomic::AtomicBool>,
+) -> Result<Triangulation, Error> {
+    paper::improve::improve(points, tets, criterion, Some(cancel))
 }

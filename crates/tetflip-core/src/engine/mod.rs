@@ -347,6 +347,36 @@ impl Delaunay {
     /// co-spherical ties stay pulled while every point lies on one sphere. On an
     /// error nothing changes.
     pub fn insert(&mut self, points: &[Point]) -> Result<(), Error> {
+        let done = self.insert_points(points)?;
+        debug_assert!(done, "no cancel flag: the insertion runs to its end");
+        Ok(())
+    }
+
+    /// What [`Delaunay::insert`] would refuse `points` for, checked without
+    /// changing anything.
+    pub fn check_insert(&self, points: &[Point]) -> Result<(), Error> {
+        input::check(points, self.mesh.points.len())
+    }
+
+    /// [`Delaunay::insert`], stopped with [`Error::Cancelled`] soon after
+    /// `cancel` is set by another thread. The engine is consumed: an insertion
+    /// stopped half-way leaves a triangulation of some of the new points only,
+    /// so it is handed back only when every point is in. (Bad input is refused
+    /// before any change, but the engine is gone with it: ask
+    /// [`Delaunay::check_insert`] first to keep it.)
+    pub fn insert_cancellable(mut self, points: &[Point], cancel: Arc<AtomicBool>) -> Result<Delaunay, Error> {
+        self.cancel = Some(cancel);
+        let done = self.insert_points(points)?;
+        self.cancel = None;
+        if done {
+            Ok(self)
+        } else {
+            Err(Error::Cancelled)
+        }
+    }
+
+    /// The insertion: false if cancelled before the end.
+    fn insert_points(&mut self, points: &[Point]) -> Result<bool, Error> {
         let base = self.mesh.points.len();
         input::check(points, base)?;
         // Old points back to input scale (exact), then old and new to one scale.
@@ -375,9 +405,7 @@ impl Delaunay {
         }
         let rounds: Vec<usize> = brio.rounds.iter().map(|r| base + r).collect();
         let plan = self.plan;
-        let done = self.insert_rounds(&keys, &rounds, [NONE; 4], &plan);
-        debug_assert!(done, "insertions are cancellable only during construction");
-        Ok(())
+        Ok(self.insert_rounds(&keys, &rounds, [NONE; 4], &plan))
     }
 
     /// Number of points (inserted or merged).
@@ -514,6 +542,27 @@ mod tests {
         d.insert(&[[0.5, 0.25, 0.125]]).unwrap();
         assert!(!d.pull, "a point off the sphere ends the pulling");
         d.mesh.is_valid_closed().unwrap();
+    }
+
+    #[test]
+    fn a_cancelled_insertion_is_refused_and_a_finished_one_handed_back() {
+        let pts = problems::uniform(3000, 4);
+        let d = Delaunay::new(&pts[..500], &Options::default()).unwrap();
+        let stop = Arc::new(AtomicBool::new(true));
+        assert_eq!(
+            d.clone().insert_cancellable(&pts[500..], stop).err(),
+            Some(Error::Cancelled)
+        );
+        assert!(d.check_insert(&[[f64::NAN, 0.0, 0.0]]).is_err());
+        let go = Arc::new(AtomicBool::new(false));
+        let d = d.insert_cancellable(&pts[500..], go).unwrap();
+        assert_eq!(d.npoints(), 3000);
+        let t = d.into_triangulation();
+        let c = crate::certify_mesh(&pts, &t.tets, &t.neighbors);
+        assert!(c.valid && c.delaunay);
+        let stop = Arc::new(AtomicBool::new(true));
+        let r = crate::improve_cancellable(&pts, &t.tets, Criterion::SolidAngle, stop);
+        assert_eq!(r.err(), Some(Error::Cancelled));
     }
 
     #[test]

@@ -284,11 +284,25 @@ impl Mesh {
 
     /// Build a mesh (with adjacency) from positively oriented tetrahedra.
     pub fn from_tets(points: Vec<Point>, tets: &[[u32; 4]]) -> Result<Mesh, Error> {
+        Mesh::from_tets_cancellable(points, tets, None)
+    }
+
+    /// [`Mesh::from_tets`], stopped with [`Error::Cancelled`] soon after
+    /// `cancel` is set (read every 65 536 tetrahedra).
+    pub(crate) fn from_tets_cancellable(
+        points: Vec<Point>,
+        tets: &[[u32; 4]],
+        cancel: Option<&std::sync::atomic::AtomicBool>,
+    ) -> Result<Mesh, Error> {
+        let stop = |i: usize| i % 65_536 == 0 && cancel.is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed));
         if tets.len() >= (1 << 30) {
             return Err(Error::TooManyTets);
         }
         let n = points.len() as u32;
         for (i, t) in tets.iter().enumerate() {
+            if stop(i) {
+                return Err(Error::Cancelled);
+            }
             if let Some(&v) = t.iter().find(|&&v| v >= n) {
                 return Err(Error::VertexOutOfRange { tet: i, vertex: v });
             }
@@ -309,6 +323,9 @@ impl Mesh {
         let mut open: FastMap<[u32; 3], u32> = FastMap::default();
         open.reserve(tets.len() * 2);
         for t in 0..tets.len() as u32 {
+            if stop(t as usize) {
+                return Err(Error::Cancelled);
+            }
             for f in 0..4 {
                 let key = face_key(m.face(t, f));
                 match open.remove(&key) {

@@ -1,6 +1,8 @@
 //! Improving a given triangulation by flips (§6, §7): the paper's MSA3a when the
 //! start is Delaunay and the criterion is the max-min solid angle.
 
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
 use std::time::Instant;
 
 use crate::geometry::scale::exact_scaled;
@@ -16,16 +18,25 @@ use crate::{input, Error, Point, Triangulation};
 /// `points`, positively oriented. Under the solid-angle criterion the result
 /// never has a smaller minimum solid angle than the input (each flip raises the
 /// local minimum).
-pub(crate) fn improve(points: &[Point], tets: &[[u32; 4]], criterion: Criterion) -> Result<Triangulation, Error> {
+pub(crate) fn improve(
+    points: &[Point],
+    tets: &[[u32; 4]],
+    criterion: Criterion,
+    cancel: Option<Arc<AtomicBool>>,
+) -> Result<Triangulation, Error> {
     let start = Instant::now();
     let n = points.len();
     input::check(points, 0)?;
     let scaled = exact_scaled(points);
-    let mesh = Mesh::from_tets(scaled, tets)?;
+    let mesh = Mesh::from_tets_cancellable(scaled, tets, cancel.as_deref())?;
     let mut run = Trsph::from_mesh(mesh, criterion);
+    run.cancel = cancel;
     run.push_all_interior_faces(true);
     run.process_stack();
     run.sweep();
+    if run.cancelled {
+        return Err(Error::Cancelled);
+    }
     let mut stats = std::mem::take(&mut run.stats);
     stats.algorithm = match criterion {
         Criterion::Sphere => "improve-sphere",

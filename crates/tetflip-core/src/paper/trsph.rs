@@ -64,6 +64,11 @@ pub struct Trsph {
     pub last_created: TetId,
     /// Buffers of the flip kernel.
     pub flips: FlipScratch,
+    /// Set by another thread to stop [`Trsph::process_stack`] and
+    /// [`Trsph::sweep`] (read every 4096 faces); they then set `cancelled`.
+    pub cancel: Option<std::sync::Arc<AtomicBool>>,
+    /// Whether a run was stopped by `cancel` (the mesh is valid, not optimal).
+    pub cancelled: bool,
 }
 
 impl Trsph {
@@ -124,6 +129,8 @@ impl Trsph {
             births: None,
             last_created: 0,
             flips: FlipScratch::default(),
+            cancel: None,
+            cancelled: false,
         };
         let ids: Vec<TetId> = s.mesh.tet_ids().collect();
         for t in ids {
@@ -229,12 +236,23 @@ impl Trsph {
         added
     }
 
+    /// Whether `cancel` is set (and then `cancelled` too).
+    fn stop_requested(&mut self) -> bool {
+        self.cancelled |= self.cancel.as_ref().is_some_and(|c| c.load(Ordering::Relaxed));
+        self.cancelled
+    }
+
     /// The main "while" loop: pop faces from S until it is empty, transforming the
     /// non-locally-optimal transformable ones. On return the triangulation is
     /// pseudo-locally optimal (Definition 3) with respect to the criterion.
     pub fn process_stack(&mut self) {
         let mut keys = std::mem::take(&mut self.scratch_keys);
+        let mut popped = 0u32;
         while let Some(entry) = self.stack.pop() {
+            popped = popped.wrapping_add(1);
+            if popped % 4096 == 0 && self.stop_requested() {
+                break;
+            }
             // (B) The entry is kept pointing at a tetrahedron carrying the face.
             debug_assert!(self.mesh.is_alive(entry.tet));
             debug_assert_eq!(face_key(self.mesh.face(entry.tet, entry.face as usize)), entry.key);
@@ -345,6 +363,9 @@ impl Trsph {
     /// pushes are counted in `Stats::nsweep`; LOP, LTP and NTF keep counting the tests.
     pub fn sweep(&mut self) {
         loop {
+            if self.stop_requested() {
+                return;
+            }
             let mut pushed = 0;
             let ids: Vec<TetId> = self.mesh.tet_ids().collect();
             for t in ids {
