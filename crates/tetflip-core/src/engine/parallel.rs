@@ -98,8 +98,10 @@ impl Delaunay {
     /// false if cancelled.
     pub(super) fn insert_rounds(&mut self, keys: &[u64], rounds: &[usize], skip: [u32; 4], plan: &Plan) -> bool {
         let threads = self.options.thread_count();
-        if threads == 1 {
-            // The sequential engine: every vertex in BRIO order.
+        // One thread, or every point on one sphere (`Ties::Auto` found it: the
+        // cavities then span regions, and passes would defer most points): the
+        // sequential engine, every vertex in BRIO order.
+        if threads == 1 || self.sphere.is_some() {
             let (a, b) = (rounds[0] as u32, *rounds.last().unwrap() as u32);
             return self.insert_range(a, b, skip);
         }
@@ -571,7 +573,9 @@ mod tests {
             for ties in [Ties::Auto, Ties::Strict, Ties::Pull] {
                 let o = Options::default().ties(ties);
                 let (two, c) = run(&pts, &o.threads(2), small());
-                assert!(c.passes > 0 && c.deferred > 0, "{name}: the passes ran ({c:?})");
+                // All on one sphere under auto: the sequential engine (see insert_rounds).
+                let sequential = name == "cosphere" && ties == Ties::Auto;
+                assert_eq!(c.passes > 0 && c.deferred > 0, !sequential, "{name}: passes ({c:?})");
                 let cert = certify_mesh(&pts, &two.tets, &two.neighbors);
                 assert!(cert.valid && cert.delaunay, "{name} {ties:?}: {:?}", cert.errors);
                 for threads in [3, 4, 8] {
