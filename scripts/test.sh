@@ -36,5 +36,11 @@ else
   echo "test.sh: toolchain $MSRV (MSRV) unavailable, MSRV check skipped" >&2
 fi
 cargo test --workspace --locked
+# A short libFuzzer run of every fuzz target (stable toolchain; libFuzzer needs C++).
+if command -v c++ >/dev/null 2>&1; then
+  FUZZ_SECONDS="${FUZZ_SECONDS:-10}" bash scripts/fuzz-smoke.sh
+else
+  echo "test.sh: no C++ compiler, fuzz smoke run skipped" >&2
+fi
 # The Python package (PyO3 + maturin): builds it in python/.venv, lints it (ruff) and runs pytest.
 bash scripts/test-python.sh

@@ -488,20 +488,22 @@ impl Locator {
         let q = points_of(&xi)?;
         let q: &[Point] = &q;
         let loc = &self.inner;
-        let (s, b) = py.detach(|| {
-            guarded(|| {
-                let mut rng = tetflip_core::Rng::new(0x9E37_79B9_7F4A_7C15);
-                let mut s = Vec::with_capacity(q.len());
-                let mut b = Vec::with_capacity(if want_bary { q.len() * 4 } else { 0 });
-                for x in q {
-                    let t = loc.locate_with(x, tol, bruteforce, &mut rng);
-                    s.push(t.map_or(-1, |t| t as i32));
-                    if want_bary {
-                        b.extend_from_slice(&t.map_or([f64::NAN; 4], |t| loc.barycentric(t, x)));
-                    }
+        // On a worker, so that Ctrl-C stops a long batch (read every 16384 queries).
+        let (s, b) = interruptible(py, |cancel| {
+            let mut rng = tetflip_core::Rng::new(0x9E37_79B9_7F4A_7C15);
+            let mut s = Vec::with_capacity(q.len());
+            let mut b = Vec::with_capacity(if want_bary { q.len() * 4 } else { 0 });
+            for (k, x) in q.iter().enumerate() {
+                if k % 16384 == 0 && cancel.load(Ordering::Relaxed) {
+                    return Err(tetflip_core::Error::Cancelled);
                 }
-                Ok((s, b))
-            })
+                let t = loc.locate_with(x, tol, bruteforce, &mut rng);
+                s.push(t.map_or(-1, |t| t as i32));
+                if want_bary {
+                    b.extend_from_slice(&t.map_or([f64::NAN; 4], |t| loc.barycentric(t, x)));
+                }
+            }
+            Ok((s, b))
         })?;
         let s = Array1::from_vec(s).into_pyarray(py);
         let b = if want_bary {

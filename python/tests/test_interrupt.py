@@ -65,3 +65,13 @@ def test_ctrl_c_interrupts_improve():
     t = tetflip.triangulate(pts)
     took = _interrupted(lambda: t.improve("solid-angle"))
     assert took < 2.0
+
+
+def test_ctrl_c_interrupts_a_long_batch_of_queries():
+    rng = np.random.default_rng(4)
+    d = tetflip.Delaunay(rng.random((2000, 3)))
+    d.find_simplex([0.5, 0.5, 0.5])  # the locator is built
+    queries = rng.random((8_000_000, 3))
+    took = _interrupted(lambda: d.find_simplex(queries), after=0.5)
+    assert took < 2.5
+    assert d.find_simplex([0.5, 0.5, 0.5]) >= 0

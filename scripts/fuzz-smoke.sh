@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# A short libFuzzer run of every fuzz target (fuzz/fuzz_targets), as CI's fuzzing step.
+# Built on the stable toolchain with the coverage instrumentation cargo-fuzz passes
+# (SanitizerCoverage, no sanitizer; debug assertions and overflow checks on), so CI
+# needs neither nightly nor cargo-fuzz. Each target runs FUZZ_SECONDS (default 10) from
+# an empty corpus; a crash fails the script and leaves its input in fuzz/artifacts/.
+# Long runs: `cargo +nightly fuzz run -O TARGET -- -max_total_time=N` (fuzz/Cargo.toml).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+each=${FUZZ_SECONDS:-10}
+export CARGO_TARGET_DIR="$PWD/fuzz/target/smoke"
+export RUSTFLAGS="--cfg fuzzing -Cpasses=sancov-module -Cllvm-args=-sanitizer-coverage-level=4 \
+-Cllvm-args=-sanitizer-coverage-inline-8bit-counters -Cllvm-args=-sanitizer-coverage-pc-table \
+-Cllvm-args=-sanitizer-coverage-trace-compares -Cdebug-assertions -Coverflow-checks"
+# An explicit --target keeps RUSTFLAGS off the build scripts (as cargo-fuzz does).
+host=$(rustc -vV | sed -n 's/^host: //p')
+cargo build --release --locked --quiet --manifest-path fuzz/Cargo.toml --bins --target "$host"
+mkdir -p fuzz/artifacts
+for t in triangulate parse_plain parse_node parse_ele parse_vtu; do
+  corpus=$(mktemp -d)
+  mkdir -p "fuzz/artifacts/$t"
+  out=$("$CARGO_TARGET_DIR/$host/release/$t" -max_total_time="$each" -rss_limit_mb=2048 -print_final_stats=1 \
+        -artifact_prefix="fuzz/artifacts/$t/" "$corpus" 2>&1) || { echo "$out" | tail -40; echo "fuzz-smoke: $t crashed" >&2; exit 1; }
+  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' <<<"$out")
+  echo "fuzz-smoke: $t: $runs executions in ${each}s, no crash"
+  rm -rf "$corpus"
+done
