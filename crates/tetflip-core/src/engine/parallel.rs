@@ -151,41 +151,33 @@ impl Delaunay {
         // A power of two, so that common thread counts share the regions evenly.
         let regions = (m / plan.region_points).clamp(2, plan.max_regions);
         let regions = 1 << regions.ilog2();
-        let mut pass_keys: Vec<u64> = Vec::new();
         for pass in 0..plan.max_passes {
             if pending.len() < plan.tail.max(m / 64) {
                 break;
             }
-            if pass > 0 {
+            // The keys of this pass: the stored BRIO ones, or a shifted curve's,
+            // computed where needed (no second array of keys).
+            let curve = (pass > 0).then(|| {
                 let shift = [3.0, 5.0, 7.0].map(|d: f64| (pass as f64 / d).fract());
-                let pts = &self.mesh.points[..round.end as usize];
-                let key = spatial_sort::shifted_key_fn(pts, shift);
-                pass_keys.resize(pts.len(), 0);
-                let fill = |chunk: &mut [u64], base: usize| {
-                    for (i, k) in chunk.iter_mut().enumerate() {
-                        *k = key(&pts[base + i]);
-                    }
-                };
-                match pool {
-                    Some(pool) => pool.install(|| {
-                        pass_keys
-                            .par_chunks_mut(CHUNK)
-                            .enumerate()
-                            .for_each(|(c, chunk)| fill(chunk, c * CHUNK))
-                    }),
-                    None => fill(&mut pass_keys, 0),
-                }
-                pending.sort_by_key(|&(v, _)| pass_keys[v as usize]);
+                spatial_sort::shifted_key_fn(&self.mesh.points[..round.end as usize], shift)
+            });
+            let key_of = |pts: &[Point], v: u32| match &curve {
+                None => keys[v as usize],
+                Some(key) => key(&pts[v as usize]),
+            };
+            let pts = &self.mesh.points;
+            if pass > 0 {
+                // Stable: points of equal key keep their order.
+                let mut keyed: Vec<(u64, (u32, TetId))> = pending.iter().map(|&e| (key_of(pts, e.0), e)).collect();
+                keyed.sort_by_key(|x| x.0);
+                pending = keyed.into_iter().map(|x| x.1).collect();
             }
-            let keys_now: &[u64] = if pass == 0 { keys } else { &pass_keys };
             let k = pending.len();
-            let mut cuts: Vec<u64> = (1..regions)
-                .map(|j| keys_now[pending[j * k / regions].0 as usize])
-                .collect();
+            let mut cuts: Vec<u64> = (1..regions).map(|j| key_of(pts, pending[j * k / regions].0)).collect();
             cuts.dedup();
             let seed = self.options.seed ^ round_no.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ (pass as u64) << 48;
             match self.pass(
-                keys_now,
+                &key_of,
                 &pending,
                 &mut region_of,
                 &mut owner,
@@ -216,7 +208,7 @@ impl Delaunay {
     #[allow(clippy::too_many_arguments)]
     fn pass(
         &mut self,
-        keys: &[u64],
+        key_of: &(dyn Fn(&[Point], u32) -> u64 + Sync),
         pending: &[(u32, TetId)],
         region_of: &mut [u8],
         owner: &mut Vec<u8>,
@@ -227,15 +219,17 @@ impl Delaunay {
     ) -> Option<Vec<(u32, TetId)>> {
         // Region j's points are pending[at[j]..at[j + 1]].
         let regions = cuts.len() + 1;
+        let pts = &self.mesh.points;
         let mut at = vec![0];
         at.extend(
             cuts.iter()
-                .map(|c| pending.partition_point(|&(v, _)| keys[v as usize] < *c)),
+                .map(|c| pending.partition_point(|&(v, _)| key_of(pts, v) < *c)),
         );
         at.push(pending.len());
         let fill_regions = |chunk: &mut [u8], base: usize| {
             for (i, r) in chunk.iter_mut().enumerate() {
-                *r = cuts.partition_point(|&c| c <= keys[base + i]) as u8;
+                let key = key_of(pts, (base + i) as u32);
+                *r = cuts.partition_point(|&c| c <= key) as u8;
             }
         };
         match pool {
