@@ -232,15 +232,7 @@ impl Delaunay {
                 *r = cuts.partition_point(|&c| c <= key) as u8;
             }
         };
-        match pool {
-            Some(pool) => pool.install(|| {
-                region_of
-                    .par_chunks_mut(CHUNK)
-                    .enumerate()
-                    .for_each(|(c, chunk)| fill_regions(chunk, c * CHUNK))
-            }),
-            None => fill_regions(region_of, 0),
-        }
+        fill_chunks(pool, region_of, fill_regions);
         // Slots: from the free list, then fresh ones, reserved per region.
         let mut slots = Vec::with_capacity(regions);
         // Slots per point: the mesh's own ratio so far (about 6.7 on uniform
@@ -274,15 +266,7 @@ impl Delaunay {
                     *o = owner_of(tv[base + i], region_of);
                 }
             };
-            match pool {
-                Some(pool) => pool.install(|| {
-                    owner
-                        .par_chunks_mut(CHUNK)
-                        .enumerate()
-                        .for_each(|(c, chunk)| fill_owners(chunk, c * CHUNK))
-                }),
-                None => fill_owners(owner, 0),
-            }
+            fill_chunks(pool, owner, fill_owners);
         }
         // Each region's walks start where the first of its points is, or, if
         // that tetrahedron is wholly another region's, where its middle point
@@ -406,6 +390,19 @@ impl Delaunay {
         } else {
             self.any_real_tet()
         }
+    }
+}
+
+/// `fill(chunk, first index)` over `out` in chunks of [`CHUNK`], shared out by
+/// `pool` (or all on this thread).
+fn fill_chunks<T: Send>(pool: Option<&rayon::ThreadPool>, out: &mut [T], fill: impl Fn(&mut [T], usize) + Sync) {
+    match pool {
+        Some(pool) => pool.install(|| {
+            out.par_chunks_mut(CHUNK)
+                .enumerate()
+                .for_each(|(c, chunk)| fill(chunk, c * CHUNK))
+        }),
+        None => fill(out, 0),
     }
 }
 

@@ -73,6 +73,49 @@ pub(crate) trait Store: Marks {
     fn has_room(&self, k: usize) -> bool;
 }
 
+/// One thread's reads (`tv`, `tn` fields, slices or vectors): every
+/// tetrahedron may be entered and changed, so the ownership tests keep their
+/// default `true`.
+macro_rules! one_thread_reads {
+    ($ty:ident) => {
+        impl TetRead for $ty<'_> {
+            #[inline(always)]
+            fn tv(&self, t: TetId) -> [u32; 4] {
+                self.tv[t as usize]
+            }
+            #[inline(always)]
+            fn tn(&self, t: TetId) -> [u32; 4] {
+                self.tn[t as usize]
+            }
+            #[inline(always)]
+            fn prefetch(&self, t: TetId) {
+                prefetch_row(self.tv, t);
+                prefetch_row(self.tn, t);
+            }
+        }
+    };
+}
+
+/// One thread's cavity marks (a `marks` slice, one per slot).
+macro_rules! one_thread_marks {
+    ($ty:ident) => {
+        impl Marks for $ty<'_> {
+            #[inline(always)]
+            fn mark(&self, t: TetId) -> Mark {
+                self.marks[t as usize]
+            }
+            #[inline(always)]
+            fn set_mark(&mut self, t: TetId, m: Mark) {
+                self.marks[t as usize] = m;
+            }
+            #[inline(always)]
+            fn clear_outside_mark(&mut self, t: TetId) {
+                self.marks[t as usize] = Mark::Untested;
+            }
+        }
+    };
+}
+
 /// One thread's read-only view of arrays (a finished mesh, or the engine's
 /// between insertions).
 #[derive(Clone, Copy)]
@@ -81,21 +124,7 @@ pub(crate) struct Slices<'a> {
     pub tn: &'a [[u32; 4]],
 }
 
-impl TetRead for Slices<'_> {
-    #[inline(always)]
-    fn tv(&self, t: TetId) -> [u32; 4] {
-        self.tv[t as usize]
-    }
-    #[inline(always)]
-    fn tn(&self, t: TetId) -> [u32; 4] {
-        self.tn[t as usize]
-    }
-    #[inline(always)]
-    fn prefetch(&self, t: TetId) {
-        prefetch_row(self.tv, t);
-        prefetch_row(self.tn, t);
-    }
-}
+one_thread_reads!(Slices);
 
 /// One thread's view for digging: the mesh's arrays as slices (their bounds
 /// held in registers, which a `Vec` that may grow does not allow) and its marks.
@@ -122,36 +151,9 @@ impl<'a> SeqView<'a> {
     }
 }
 
-impl TetRead for SeqView<'_> {
-    #[inline(always)]
-    fn tv(&self, t: TetId) -> [u32; 4] {
-        self.tv[t as usize]
-    }
-    #[inline(always)]
-    fn tn(&self, t: TetId) -> [u32; 4] {
-        self.tn[t as usize]
-    }
-    #[inline(always)]
-    fn prefetch(&self, t: TetId) {
-        prefetch_row(self.tv, t);
-        prefetch_row(self.tn, t);
-    }
-}
+one_thread_reads!(SeqView);
 
-impl Marks for SeqView<'_> {
-    #[inline(always)]
-    fn mark(&self, t: TetId) -> Mark {
-        self.marks[t as usize]
-    }
-    #[inline(always)]
-    fn set_mark(&mut self, t: TetId, m: Mark) {
-        self.marks[t as usize] = m;
-    }
-    #[inline(always)]
-    fn clear_outside_mark(&mut self, t: TetId) {
-        self.marks[t as usize] = Mark::Untested;
-    }
-}
+one_thread_marks!(SeqView);
 
 /// One thread's access to the whole mesh and its marks (the points are split
 /// off, read-only, by [`SeqStore::split`]).
@@ -189,36 +191,9 @@ impl<'a> SeqStore<'a> {
     }
 }
 
-impl TetRead for SeqStore<'_> {
-    #[inline(always)]
-    fn tv(&self, t: TetId) -> [u32; 4] {
-        self.tv[t as usize]
-    }
-    #[inline(always)]
-    fn tn(&self, t: TetId) -> [u32; 4] {
-        self.tn[t as usize]
-    }
-    #[inline(always)]
-    fn prefetch(&self, t: TetId) {
-        prefetch_row(self.tv, t);
-        prefetch_row(self.tn, t);
-    }
-}
+one_thread_reads!(SeqStore);
 
-impl Marks for SeqStore<'_> {
-    #[inline(always)]
-    fn mark(&self, t: TetId) -> Mark {
-        self.marks[t as usize]
-    }
-    #[inline(always)]
-    fn set_mark(&mut self, t: TetId, m: Mark) {
-        self.marks[t as usize] = m;
-    }
-    #[inline(always)]
-    fn clear_outside_mark(&mut self, t: TetId) {
-        self.marks[t as usize] = Mark::Untested;
-    }
-}
+one_thread_marks!(SeqStore);
 
 impl Store for SeqStore<'_> {
     #[inline(always)]
