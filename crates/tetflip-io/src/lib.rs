@@ -8,6 +8,7 @@
 //! Nothing here panics on user data: every malformed input becomes an
 //! [`Error::Input`] naming the file and, where there is one, the 1-based line.
 
+pub mod field;
 pub mod points;
 pub mod tetgen;
 pub mod vtu;
@@ -16,6 +17,8 @@ use std::fmt;
 use std::fs::{self, File};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+
+pub use field::Field;
 
 /// A point in space; the same type as `tetflip_core::Point`.
 pub type Point = [f64; 3];

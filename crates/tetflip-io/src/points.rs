@@ -8,7 +8,7 @@
 
 use std::path::Path;
 
-use super::{content_lines, parse_coord, parse_index, read_bytes, Error, Numbering, Point};
+use super::{content_lines, parse_coord, parse_index, read_bytes, Error, Field, Numbering, Point};
 
 /// Points read from a file, in file order.
 #[derive(Debug, Clone, PartialEq)]
@@ -17,6 +17,9 @@ pub struct PointSet {
     pub points: Vec<Point>,
     /// First point index used by the file: 0 for plain text, 0 or 1 for `.node`.
     pub index_base: u64,
+    /// Per-point data the file held beside the coordinates (normals, colours, ...),
+    /// one entry per point each.
+    pub fields: Vec<Field>,
 }
 
 /// Read a point file, choosing the format by extension (`.node` → TetGen, anything
@@ -58,7 +61,7 @@ pub fn parse_plain(path: &Path, bytes: &[u8]) -> Result<PointSet, Error> {
             "no points found (the file is empty or only comments)",
         ));
     }
-    Ok(PointSet { points, index_base: 0 })
+    Ok(PointSet { points, index_base: 0, fields: Vec::new() })
 }
 
 /// Parse a TetGen `.node` file.
@@ -150,6 +153,7 @@ pub fn parse_node(path: &Path, bytes: &[u8]) -> Result<PointSet, Error> {
     Ok(PointSet {
         points,
         index_base: numbering.base,
+        fields: Vec::new(),
     })
 }
 
