@@ -16,7 +16,7 @@ use tetflip_core::certificate::{self, Certificate};
 use tetflip_core::{Algorithm, Criterion, Options, Ties, Triangulation};
 
 use tetflip_io as io;
-use tetflip_io::points::{read_points, PointSet};
+use tetflip_io::points::{read_points, read_points_with, Columns, PointFormat, PointSet, ReadOptions};
 use tetflip_io::{tetgen, vtu, Error, MeshFiles};
 
 const AFTER_HELP: &str = "\
@@ -54,11 +54,25 @@ enum Command {
 }
 
 const TRIANGULATE_HELP: &str = "\
-Input formats (by extension):
+Example:
+  tetflip triangulate scan.ply -o scan.vtu --stats
+
+Input formats (by extension, else by content; --input-format overrides; `-` reads
+standard input):
+  .xyz .txt .csv .pts .asc (and any other extension)
+             text: one point per line, numbers separated by whitespace, commas or
+             semicolons; `#` and `//` comments; an optional header line naming the
+             columns. x y z are the columns named so, else the first three
+             (--columns picks others); extra columns (normals, colours, intensity)
+             are carried as point data. A headerless .xyz of 6 columns is
+             `x y z nx ny nz`.
   .node      TetGen node file: header `<#points> 3 <#attributes> <0|1 markers>`, then
              `<index> <x> <y> <z> [attributes] [marker]`, indices from 0 or 1.
-  otherwise  plain text: one point `x y z` per line, separated by whitespace and/or
-             commas; blank lines and `#` comments are ignored.
+  .ply       PLY, ASCII or binary (either byte order): the vertex element.
+  .pcd       PCL point cloud: DATA ascii, binary or binary_compressed.
+  .off .obj  the vertices of an OFF or Wavefront OBJ mesh.
+  .las .laz  LiDAR: coordinates with the header's scale and offset applied.
+  .npy       NumPy array of shape (n, k >= 3).
 
 Output formats (by extension of OUT):
   .node/.ele TetGen: OUT.node (every input point, duplicates included, 0-based, so
@@ -104,10 +118,49 @@ nothing.
 
 Exit codes: 0 success, 2 bad input (including an invalid mesh), 3 I/O error.";
 
+/// The point file a command reads, and how to read it.
+#[derive(Args)]
+struct PointInput {
+    /// Input points: text (`x y z` per line), .node, .ply, .pcd, .off, .obj, .las/.laz
+    /// or .npy (see the formats below); `-` reads standard input.
+    input: PathBuf,
+    /// Read IN as this format instead of by its extension: xyz (text), node, ply,
+    /// pcd, off, obj, las, npy.
+    #[arg(long, value_name = "FORMAT")]
+    input_format: Option<PointFormat>,
+    /// Where x, y and z are: three 1-based column numbers (`4,5,6`) or names
+    /// (`X,Y,Z`) of text columns, PLY vertex properties or PCD fields.
+    #[arg(long, value_name = "X,Y,Z")]
+    columns: Option<Columns>,
+    /// Drop points with a NaN or infinite coordinate (PCL's marker of a missing
+    /// return) instead of refusing the file; the count dropped is reported.
+    #[arg(long)]
+    skip_non_finite: bool,
+}
+
+impl PointInput {
+    /// Read the points, reporting on stderr what the reader left out.
+    fn read(&self) -> Result<PointSet, Error> {
+        let opts = ReadOptions {
+            format: self.input_format,
+            columns: self.columns.clone(),
+            skip_non_finite: self.skip_non_finite,
+        };
+        let set = read_points_with(&self.input, &opts)?;
+        for note in &set.notes {
+            eprintln!(
+                "tetflip: note: {}: {note}",
+                io::points::display_path(&self.input).display()
+            );
+        }
+        Ok(set)
+    }
+}
+
 #[derive(Args)]
 struct TriangulateArgs {
-    /// Input points: plain text `x y z` per line, or TetGen `.node`.
-    input: PathBuf,
+    #[command(flatten)]
+    points: PointInput,
     #[command(flatten)]
     out: MeshOutput,
     /// Construction to run (the paper's ones with --criterion solid-angle: TRMMSA1/2/3).
@@ -201,8 +254,8 @@ impl From<CriterionArg> for Criterion {
 
 #[derive(Args)]
 struct ImproveArgs {
-    /// Input points the mesh is of: plain text or TetGen `.node`.
-    input: PathBuf,
+    #[command(flatten)]
+    points: PointInput,
     /// The mesh to improve: TetGen `.ele` or VTK `.vtu`.
     mesh: PathBuf,
     #[command(flatten)]
@@ -248,8 +301,8 @@ impl MeshOutput {
 
 #[derive(Args)]
 struct VerifyArgs {
-    /// Input points the mesh is of: plain text or TetGen `.node`.
-    input: PathBuf,
+    #[command(flatten)]
+    points: PointInput,
     /// The mesh: TetGen `.ele` or VTK `.vtu`.
     mesh: PathBuf,
     /// Succeed for a valid triangulation even if it is not Delaunay.
@@ -305,7 +358,7 @@ fn main() -> ExitCode {
 
 fn triangulate(args: &TriangulateArgs) -> Result<ExitCode, Failure> {
     let kind = args.out.kind()?;
-    let PointSet { points, .. } = read_points(&args.input)?;
+    let PointSet { points, .. } = args.points.read()?;
     let options = Options {
         algorithm: args.algorithm.into(),
         criterion: args.criterion.into(),
@@ -316,7 +369,7 @@ fn triangulate(args: &TriangulateArgs) -> Result<ExitCode, Failure> {
     let tri = match tetflip_core::triangulate(&points, &options) {
         Ok(t) => t,
         Err(e @ tetflip_core::Error::Unsupported { .. }) => return Err(Error::Input(e.to_string()).into()),
-        Err(e) => return Err(Error::in_file(&args.input, e).into()),
+        Err(e) => return Err(Error::in_file(&io::points::display_path(&args.points.input), e).into()),
     };
     args.out.emit(&kind, &points, &tri)?;
     Ok(ExitCode::SUCCESS)
@@ -324,8 +377,8 @@ fn triangulate(args: &TriangulateArgs) -> Result<ExitCode, Failure> {
 
 fn improve(args: &ImproveArgs) -> Result<ExitCode, Failure> {
     let kind = args.out.kind()?;
-    let input = read_points(&args.input)?;
-    let tets = read_mesh(&args.input, &args.mesh, &input)?;
+    let input = args.points.read()?;
+    let tets = read_mesh(&args.points.input, &args.mesh, &input)?;
     let tri = tetflip_core::improve(&input.points, &tets, args.criterion.into())
         .map_err(|e| Error::in_file(&args.mesh, e))?;
     args.out.emit(&kind, &input.points, &tri)?;
@@ -338,9 +391,9 @@ fn stats_json(tri: &Triangulation) -> json::Object {
 }
 
 fn verify(args: &VerifyArgs) -> Result<ExitCode, Failure> {
-    let input = read_points(&args.input)?;
+    let input = args.points.read()?;
     let points = &input.points;
-    let mut tets = read_mesh(&args.input, &args.mesh, &input)?;
+    let mut tets = read_mesh(&args.points.input, &args.mesh, &input)?;
     let reoriented = if args.reorient {
         match certificate::orient_tets(points, &mut tets) {
             Ok(n) => Some(n),

@@ -384,7 +384,7 @@ fn two_coordinates() {
     bad_input(
         "two.txt",
         "0 0 0\n1 0 0\n0 1 0\n\n# x\n\n1 2\n",
-        "two.txt:7: expected 3 coordinates, found 2",
+        "two.txt:7: expected 3 columns as on line 1, found 2",
     );
 }
 

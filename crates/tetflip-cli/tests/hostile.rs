@@ -122,7 +122,7 @@ fn rows() -> Vec<(&'static str, String, Expect)> {
         (
             "a huge line without newline",
             vec!["1.0"; 3_000_000].join(" "),
-            Expect::Refused(":1: expected 3 coordinates, found 3000000"),
+            Expect::Refused(":1: more than 1024 columns; a point file has one point per line"),
         ),
     ]
 }

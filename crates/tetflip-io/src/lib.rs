@@ -9,8 +9,15 @@
 //! [`Error::Input`] naming the file and, where there is one, the 1-based line.
 
 pub mod field;
+pub mod las;
+pub mod npy;
+pub mod offobj;
+pub mod pcd;
+pub mod ply;
 pub mod points;
+pub mod scalar;
 pub mod tetgen;
+pub mod text;
 pub mod vtu;
 
 use std::fmt;

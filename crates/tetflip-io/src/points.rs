@@ -1,12 +1,32 @@
-//! Point-set readers: plain `x y z` text and TetGen `.node`.
+//! Point-set readers: the format of a point file, the options of reading it, and
+//! the dispatch to one module per format.
 //!
-//! Plain text: one point per line, three coordinates separated by whitespace
-//! and/or commas; blank lines and `#` comments (whole-line or trailing) are
-//! ignored. TetGen `.node`: a header `<#points> [<dim=3> [<#attributes>
+//! | format | module | extensions | what is read |
+//! |---|---|---|---|
+//! | text | [`crate::text`] | `.xyz` `.txt` `.csv` `.pts` `.asc` (and any other) | `x y z` and extra columns |
+//! | TetGen | here ([`parse_node`]) | `.node` | `<index> <x> <y> <z> [attributes] [marker]` |
+//! | PLY | [`crate::ply`] | `.ply` | the `vertex` element, ASCII or binary |
+//! | PCD | [`crate::pcd`] | `.pcd` | PCL point clouds, `ascii`, `binary`, `binary_compressed` |
+//! | OFF | [`crate::offobj`] | `.off` | the vertices |
+//! | OBJ | [`crate::offobj`] | `.obj` | the `v` lines |
+//! | LAS/LAZ | [`crate::las`] | `.las` `.laz` | LiDAR points, scale and offset applied |
+//! | NumPy | [`crate::npy`] | `.npy` | an `(n, k)` array, `k >= 3` |
+//!
+//! The format is the one asked for ([`ReadOptions::format`]), else the extension's,
+//! else the one the first bytes announce (`ply`, `\x93NUMPY`, `LASF`, a PCD header,
+//! `OFF`), else text. The path `-` reads standard input. Data beside the coordinates
+//! (normals, colours, intensities, extra columns) comes back as per-point
+//! [`Field`]s. Every error names the file and the line (text formats) or the byte
+//! offset (binary ones).
+//!
+//! TetGen `.node`: a header `<#points> [<dim=3> [<#attributes>
 //! [<#boundary markers 0|1>]]]`, then `<index> <x> <y> <z> [attributes...]
 //! [marker]` per point, indices consecutive from 0 or 1.
 
-use std::path::Path;
+use std::fmt;
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
 
 use super::{content_lines, parse_coord, parse_index, read_bytes, Error, Field, Numbering, Point};
 
@@ -15,53 +35,418 @@ use super::{content_lines, parse_coord, parse_index, read_bytes, Error, Field, N
 pub struct PointSet {
     /// The coordinates.
     pub points: Vec<Point>,
-    /// First point index used by the file: 0 for plain text, 0 or 1 for `.node`.
+    /// First point index used by the file: 0 except for a 1-based `.node`.
     pub index_base: u64,
     /// Per-point data the file held beside the coordinates (normals, colours, ...),
     /// one entry per point each.
     pub fields: Vec<Field>,
+    /// What the reader chose to leave out, for the user (points skipped on request,
+    /// columns that were not numbers); empty when everything was read.
+    pub notes: Vec<String>,
 }
 
-/// Read a point file, choosing the format by extension (`.node` → TetGen, anything
-/// else → plain text). An empty point set is an error.
+impl PointSet {
+    /// Coordinates only, nothing else read.
+    pub fn from_points(points: Vec<Point>, index_base: u64) -> PointSet {
+        PointSet {
+            points,
+            index_base,
+            fields: Vec::new(),
+            notes: Vec::new(),
+        }
+    }
+}
+
+/// A point-file format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PointFormat {
+    /// `x y z` text with optional extra columns, header line and comments.
+    Text,
+    /// TetGen `.node`.
+    Node,
+    /// Stanford PLY (ASCII, binary little- or big-endian).
+    Ply,
+    /// Point Cloud Library `.pcd` (ascii, binary, binary_compressed).
+    Pcd,
+    /// Object File Format (vertices only).
+    Off,
+    /// Wavefront OBJ (the `v` lines).
+    Obj,
+    /// ASPRS LAS, or LAZ (compressed LAS).
+    Las,
+    /// NumPy `.npy` array.
+    Npy,
+}
+
+impl PointFormat {
+    /// The names `--input-format` accepts, for messages.
+    pub const NAMES: &'static str = "xyz (text), node, ply, pcd, off, obj, las (or laz), npy";
+
+    /// The format of a file extension (lowercase, without the dot), if it names one.
+    pub fn from_extension(ext: &str) -> Option<PointFormat> {
+        Some(match ext {
+            "xyz" | "txt" | "csv" | "pts" | "asc" | "text" => PointFormat::Text,
+            "node" => PointFormat::Node,
+            "ply" => PointFormat::Ply,
+            "pcd" => PointFormat::Pcd,
+            "off" => PointFormat::Off,
+            "obj" => PointFormat::Obj,
+            "las" | "laz" => PointFormat::Las,
+            "npy" => PointFormat::Npy,
+            _ => return None,
+        })
+    }
+
+    /// The format the first bytes of a file announce, if they announce one.
+    pub fn sniff(bytes: &[u8]) -> Option<PointFormat> {
+        let head = &bytes[..bytes.len().min(256)];
+        if head.starts_with(b"\x93NUMPY") {
+            return Some(PointFormat::Npy);
+        }
+        if head.starts_with(b"LASF") {
+            return Some(PointFormat::Las);
+        }
+        if head.starts_with(b"ply\n") || head.starts_with(b"ply\r\n") {
+            return Some(PointFormat::Ply);
+        }
+        let text = String::from_utf8_lossy(head);
+        let first = text
+            .lines()
+            .map(str::trim)
+            .find(|l| !l.is_empty() && !l.starts_with('#'));
+        let first_word = first.and_then(|l| l.split_whitespace().next()).unwrap_or("");
+        if text.trim_start().starts_with("# .PCD") || first_word == "VERSION" || first_word == "FIELDS" {
+            return Some(PointFormat::Pcd);
+        }
+        if first_word.ends_with("OFF") && first_word.len() <= 8 {
+            return Some(PointFormat::Off);
+        }
+        None
+    }
+}
+
+impl FromStr for PointFormat {
+    type Err = String;
+    fn from_str(s: &str) -> Result<PointFormat, String> {
+        let lower = s.trim_start_matches('.').to_ascii_lowercase();
+        PointFormat::from_extension(&lower)
+            .ok_or_else(|| format!("unknown input format \"{s}\"; use one of {}", PointFormat::NAMES))
+    }
+}
+
+impl fmt::Display for PointFormat {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            PointFormat::Text => "xyz",
+            PointFormat::Node => "node",
+            PointFormat::Ply => "ply",
+            PointFormat::Pcd => "pcd",
+            PointFormat::Off => "off",
+            PointFormat::Obj => "obj",
+            PointFormat::Las => "las",
+            PointFormat::Npy => "npy",
+        })
+    }
+}
+
+/// Which columns (text, NumPy) or properties (PLY, PCD) hold x, y and z.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Columns {
+    /// 0-based column positions (`--columns 4,5,6` is 1-based and gives `[3, 4, 5]`).
+    Indices([usize; 3]),
+    /// Column or property names, matched without regard to case.
+    Names([String; 3]),
+}
+
+impl FromStr for Columns {
+    type Err = String;
+    /// Three 1-based column numbers (`4,5,6`) or three names (`X,Y,Z`).
+    fn from_str(s: &str) -> Result<Columns, String> {
+        let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+        let bad = || {
+            format!("--columns takes three 1-based numbers or three names separated by commas (4,5,6 or x,y,z), found \"{s}\"")
+        };
+        if parts.len() != 3 || parts.iter().any(|p| p.is_empty()) {
+            return Err(bad());
+        }
+        if parts.iter().all(|p| p.bytes().all(|b| b.is_ascii_digit())) {
+            let mut idx = [0usize; 3];
+            for (i, p) in idx.iter_mut().zip(&parts) {
+                match p.parse::<usize>() {
+                    Ok(k) if k >= 1 => *i = k - 1,
+                    _ => return Err(format!("--columns numbers start at 1, found \"{p}\"")),
+                }
+            }
+            return Ok(Columns::Indices(idx));
+        }
+        Ok(Columns::Names([
+            parts[0].to_string(),
+            parts[1].to_string(),
+            parts[2].to_string(),
+        ]))
+    }
+}
+
+impl fmt::Display for Columns {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Columns::Indices([a, b, c]) => write!(f, "{},{},{}", a + 1, b + 1, c + 1),
+            Columns::Names([a, b, c]) => write!(f, "{a},{b},{c}"),
+        }
+    }
+}
+
+/// How to read a point file.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct ReadOptions {
+    /// The format; `None`: by extension, else by content, else text.
+    pub format: Option<PointFormat>,
+    /// Where x, y and z are; `None`: columns or properties named x, y, z where the
+    /// file names them, else the first three.
+    pub columns: Option<Columns>,
+    /// Drop points with a NaN or infinite coordinate (PCL marks missing returns with
+    /// NaN) instead of refusing the file. The count dropped goes into
+    /// [`PointSet::notes`].
+    pub skip_non_finite: bool,
+}
+
+/// Read a point file with the default options (format by extension or content).
+/// An empty point set is an error.
 pub fn read_points(path: &Path) -> Result<PointSet, Error> {
-    let bytes = read_bytes(path)?;
-    if super::extension(path) == "node" {
-        parse_node(path, &bytes)
+    read_points_with(path, &ReadOptions::default())
+}
+
+/// The name errors use for `path`: `<stdin>` for `-`.
+pub fn display_path(path: &Path) -> PathBuf {
+    if path == Path::new("-") {
+        PathBuf::from("<stdin>")
     } else {
-        parse_plain(path, &bytes)
+        path.to_path_buf()
     }
 }
 
-/// Parse plain `x y z` text.
+/// Read a point file (`-`: standard input) as `opts` say.
+pub fn read_points_with(path: &Path, opts: &ReadOptions) -> Result<PointSet, Error> {
+    let shown = display_path(path);
+    let bytes = if path == Path::new("-") {
+        let mut b = Vec::new();
+        std::io::stdin()
+            .lock()
+            .read_to_end(&mut b)
+            .map_err(|e| Error::io("cannot read", &shown, &e))?;
+        b
+    } else {
+        read_bytes(path)?
+    };
+    let ext = if path == Path::new("-") {
+        String::new()
+    } else {
+        super::extension(path)
+    };
+    let format = opts
+        .format
+        .or_else(|| PointFormat::from_extension(&ext))
+        .or_else(|| PointFormat::sniff(&bytes))
+        .unwrap_or(PointFormat::Text);
+    parse_points(&shown, &bytes, format, opts, ext == "xyz")
+}
+
+/// Parse the bytes of a point file in `format`. `xyz_normals`: a headerless text
+/// file of six columns holds `x y z nx ny nz` (the `.xyz` convention of CGAL and
+/// MeshLab).
+pub fn parse_points(
+    path: &Path,
+    bytes: &[u8],
+    format: PointFormat,
+    opts: &ReadOptions,
+    xyz_normals: bool,
+) -> Result<PointSet, Error> {
+    let set = match format {
+        PointFormat::Text => super::text::parse_text(path, bytes, opts, xyz_normals)?,
+        PointFormat::Node => {
+            no_columns(path, opts, "TetGen .node")?;
+            parse_node(path, bytes)?
+        }
+        PointFormat::Ply => super::ply::parse_ply(path, bytes, opts)?,
+        PointFormat::Pcd => super::pcd::parse_pcd(path, bytes, opts)?,
+        PointFormat::Off => super::offobj::parse_off(path, bytes, opts)?,
+        PointFormat::Obj => super::offobj::parse_obj(path, bytes, opts)?,
+        PointFormat::Las => super::las::parse_las(path, bytes, opts)?,
+        PointFormat::Npy => super::npy::parse_npy(path, bytes, opts)?,
+    };
+    if set.points.is_empty() {
+        let why = if set.notes.is_empty() {
+            "no points found (the file is empty or only comments)".to_string()
+        } else {
+            format!("no points left ({})", set.notes.join("; "))
+        };
+        return Err(Error::in_file(path, why));
+    }
+    Ok(set)
+}
+
+/// Parse plain `x y z` text (the text reader with default options).
 pub fn parse_plain(path: &Path, bytes: &[u8]) -> Result<PointSet, Error> {
-    let mut points = Vec::new();
-    for item in content_lines(path, bytes) {
-        let (ln, line) = item?;
-        let toks: Vec<&str> = line
-            .split(|c: char| c.is_whitespace() || c == ',')
-            .filter(|t| !t.is_empty())
-            .collect();
-        if toks.len() != 3 {
-            return Err(Error::at(
-                path,
-                ln,
-                format!("expected 3 coordinates, found {}", toks.len()),
-            ));
-        }
-        let mut p = [0.0; 3];
-        for (c, tok) in p.iter_mut().zip(&toks) {
-            *c = parse_coord(path, ln, tok)?;
-        }
-        points.push(p);
-    }
-    if points.is_empty() {
-        return Err(Error::in_file(
+    parse_points(path, bytes, PointFormat::Text, &ReadOptions::default(), false)
+}
+
+/// The error for `--columns` on a format whose coordinates are fixed.
+pub(crate) fn no_columns(path: &Path, opts: &ReadOptions, what: &str) -> Result<(), Error> {
+    match &opts.columns {
+        Some(c) => Err(Error::in_file(
             path,
-            "no points found (the file is empty or only comments)",
-        ));
+            format!("--columns {c} does not apply to {what} files"),
+        )),
+        None => Ok(()),
     }
-    Ok(PointSet { points, index_base: 0, fields: Vec::new() })
+}
+
+/// A content error at byte `offset` of a binary file.
+pub(crate) fn at_byte(path: &Path, offset: usize, msg: impl fmt::Display) -> Error {
+    Error::in_file(path, format!("byte {offset}: {msg}"))
+}
+
+/// The positions of x, y and z among `names` (a header's columns, a PLY element's
+/// properties, a PCD file's fields): the ones `opts` ask for, else those named x,
+/// y, z, else (`first_three`) the first three. `what` names one entry in errors
+/// ("column"), `list` all of them ("columns").
+pub(crate) fn pick_xyz(
+    names: &[String],
+    columns: Option<&Columns>,
+    first_three: bool,
+    what: &str,
+    list: &str,
+) -> Result<[usize; 3], String> {
+    let find = |want: &str| names.iter().position(|n| n.eq_ignore_ascii_case(want));
+    match columns {
+        Some(Columns::Indices(idx)) => {
+            for &i in idx {
+                if i >= names.len() {
+                    return Err(format!(
+                        "--columns asks for {what} {} but there are only {} {list}",
+                        i + 1,
+                        names.len()
+                    ));
+                }
+            }
+            Ok(*idx)
+        }
+        Some(Columns::Names(want)) => {
+            let mut idx = [0; 3];
+            for (i, w) in idx.iter_mut().zip(want) {
+                *i = find(w).ok_or_else(|| format!("no {what} named \"{w}\" (the file has {})", names.join(", ")))?;
+            }
+            Ok(idx)
+        }
+        None => match (find("x"), find("y"), find("z")) {
+            (Some(x), Some(y), Some(z)) => Ok([x, y, z]),
+            _ if first_three && names.len() >= 3 => Ok([0, 1, 2]),
+            _ => Err(format!(
+                "no {list} named x, y and z (the file has {}); use --columns",
+                names.join(", ")
+            )),
+        },
+    }
+}
+
+/// Per-point data from named scalar columns: `nx ny nz` (or `normal_x normal_y
+/// normal_z`) become one 3-component `normals`, `red green blue [alpha]` (or `r g
+/// b [a]`) one `rgb` (`rgba`); every other column a scalar field of its own name.
+pub(crate) fn group_fields(columns: Vec<(String, Vec<f64>)>) -> Vec<Field> {
+    const GROUPS: [(&str, &[&str]); 6] = [
+        ("normals", &["nx", "ny", "nz"]),
+        ("normals", &["normal_x", "normal_y", "normal_z"]),
+        ("rgba", &["red", "green", "blue", "alpha"]),
+        ("rgb", &["red", "green", "blue"]),
+        ("rgba", &["r", "g", "b", "a"]),
+        ("rgb", &["r", "g", "b"]),
+    ];
+    let mut taken = vec![false; columns.len()];
+    let mut out: Vec<(usize, Field)> = Vec::new();
+    for (name, members) in GROUPS {
+        let pos: Vec<Option<usize>> = members
+            .iter()
+            .map(|m| {
+                columns
+                    .iter()
+                    .enumerate()
+                    .position(|(i, (n, _))| !taken[i] && n.eq_ignore_ascii_case(m))
+            })
+            .collect();
+        if pos.iter().all(Option::is_some) && !out.iter().any(|(_, f)| f.name == name) {
+            let pos: Vec<usize> = pos.into_iter().flatten().collect();
+            let n = columns[pos[0]].1.len();
+            let mut values = Vec::with_capacity(n * pos.len());
+            for i in 0..n {
+                values.extend(pos.iter().map(|&p| columns[p].1[i]));
+            }
+            for &p in &pos {
+                taken[p] = true;
+            }
+            out.push((pos[0], Field::new(name, pos.len(), values)));
+        }
+    }
+    for (i, (name, values)) in columns.into_iter().enumerate() {
+        if !taken[i] {
+            out.push((i, Field::new(name, 1, values)));
+        }
+    }
+    out.sort_by_key(|(i, _)| *i);
+    out.into_iter().map(|(_, f)| f).collect()
+}
+
+/// Keeps the points and the per-point values of a reader in step, and drops the
+/// points with a non-finite coordinate when asked to.
+pub(crate) struct Collector {
+    /// The coordinates kept.
+    pub points: Vec<Point>,
+    /// Per kept point, the values of each extra column.
+    pub columns: Vec<Vec<f64>>,
+    skip_non_finite: bool,
+    skipped: u64,
+}
+
+impl Collector {
+    pub fn new(extra: usize, capacity: usize, opts: &ReadOptions) -> Collector {
+        Collector {
+            points: Vec::with_capacity(capacity),
+            columns: (0..extra).map(|_| Vec::with_capacity(capacity)).collect(),
+            skip_non_finite: opts.skip_non_finite,
+            skipped: 0,
+        }
+    }
+
+    /// Add a point and its extra values. A non-finite coordinate is `Err(())` unless
+    /// skipping, when the point is dropped; the caller words the error.
+    pub fn push(&mut self, p: Point, extra: impl IntoIterator<Item = f64>) -> Result<(), ()> {
+        if !p.iter().all(|c| c.is_finite()) {
+            if self.skip_non_finite {
+                self.skipped += 1;
+                return Ok(());
+            }
+            return Err(());
+        }
+        self.points.push(p);
+        for (col, v) in self.columns.iter_mut().zip(extra) {
+            col.push(v);
+        }
+        Ok(())
+    }
+
+    /// The point set, with `names` for the extra columns (grouped by
+    /// [`group_fields`]) and a note of what was skipped.
+    pub fn finish(self, names: Vec<String>, mut notes: Vec<String>) -> PointSet {
+        if self.skipped > 0 {
+            notes.push(format!("skipped {} points with a non-finite coordinate", self.skipped));
+        }
+        let fields = group_fields(names.into_iter().zip(self.columns).collect());
+        PointSet {
+            points: self.points,
+            index_base: 0,
+            fields,
+            notes,
+        }
+    }
 }
 
 /// Parse a TetGen `.node` file.
@@ -150,11 +535,7 @@ pub fn parse_node(path: &Path, bytes: &[u8]) -> Result<PointSet, Error> {
             format!("unexpected line after the {n} points the header announces"),
         ));
     }
-    Ok(PointSet {
-        points,
-        index_base: numbering.base,
-        fields: Vec::new(),
-    })
+    Ok(PointSet::from_points(points, numbering.base))
 }
 
 #[cfg(test)]
@@ -192,7 +573,7 @@ mod tests {
     fn plain_errors_name_file_and_line() {
         assert_eq!(
             plain("1 2 3\n\n# c\n\n\n\n1 2\n").unwrap_err(),
-            "points.txt:7: expected 3 coordinates, found 2"
+            "points.txt:7: expected 3 columns as on line 1, found 2"
         );
         assert_eq!(
             plain("0 0 0\n1 1 1\n1.2.3 0 0\n").unwrap_err(),
@@ -215,8 +596,8 @@ mod tests {
             "points.txt:1: non-finite coordinate \"-Infinity\""
         );
         assert_eq!(
-            plain("1 2 3 4\n").unwrap_err(),
-            "points.txt:1: expected 3 coordinates, found 4"
+            plain("1 2\n1 2 3\n").unwrap_err(),
+            "points.txt:1: expected 3 coordinates, found 2"
         );
         assert_eq!(
             plain("1e999 2 3\n").unwrap_err(),

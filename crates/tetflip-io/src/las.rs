@@ -1,0 +1,210 @@
+//! ASPRS LAS and LAZ (compressed LAS) LiDAR files, read with the `las` crate
+//! (`laz` feature for LAZ).
+//!
+//! A LAS point stores x, y, z as 32-bit integers; the coordinate is `integer ×
+//! scale + offset` with the scale and offset of the header. This reader computes it
+//! with one fused multiply-add, so each coordinate is the `f64` nearest to the
+//! exact value (the `las` crate's own accessor rounds twice). Per-point fields:
+//! `intensity`, `classification`, `rgb` (16-bit) and `gps_time` where the point
+//! format has them.
+
+use std::io::Cursor;
+use std::path::Path;
+
+use super::points::{no_columns, PointSet, ReadOptions};
+use super::{Error, Field, Point};
+
+/// Points decoded per batch (bounds the memory a lying header can claim).
+const BATCH: u64 = 1 << 20;
+
+/// Parse a LAS or LAZ file.
+pub fn parse_las(path: &Path, bytes: &[u8], opts: &ReadOptions) -> Result<PointSet, Error> {
+    no_columns(path, opts, "LAS")?;
+    let bad = |e: las::Error| Error::in_file(path, format!("not a readable LAS/LAZ file: {e}"));
+    // The las crate may panic on input it does not expect; a panic here is a bad file.
+    let guarded = |f: &mut dyn FnMut() -> Result<PointSet, Error>| {
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|_| {
+            Err(Error::in_file(
+                path,
+                "not a readable LAS/LAZ file (the LAS reader failed on it)",
+            ))
+        })
+    };
+    guarded(&mut || {
+        let mut reader = las::Reader::new(Cursor::new(bytes.to_vec())).map_err(bad)?;
+        let header = reader.header().clone();
+        let n = header.number_of_points();
+        let t = *header.transforms();
+        let record = u64::from(header.point_format().len());
+        if !header.point_format().is_compressed && n.saturating_mul(record) > bytes.len() as u64 {
+            return Err(Error::in_file(
+                path,
+                format!(
+                    "truncated: the header announces {n} points of {record} bytes but the file has {} bytes",
+                    bytes.len()
+                ),
+            ));
+        }
+        let cap = n.min(bytes.len() as u64) as usize;
+        let mut points: Vec<Point> = Vec::with_capacity(cap);
+        let mut intensity = Vec::with_capacity(cap);
+        let mut class = Vec::with_capacity(cap);
+        let mut rgb = Vec::new();
+        let mut gps = Vec::new();
+        let mut skipped = 0u64;
+        let mut read = 0u64;
+        while read < n {
+            let pd = reader.read_points(BATCH.min(n - read)).map_err(|e| match e {
+                las::Error::Io(io) if io.kind() == std::io::ErrorKind::UnexpectedEof => Error::in_file(
+                    path,
+                    format!(
+                        "truncated: the header announces {n} points of {record} bytes; the file ends before point {}",
+                        read + BATCH.min(n - read)
+                    ),
+                ),
+                e => bad(e),
+            })?;
+            if pd.is_empty() {
+                break;
+            }
+            read += pd.len() as u64;
+            let xs = pd.x_raw().zip(pd.y_raw()).zip(pd.z_raw());
+            let mut keep = Vec::with_capacity(pd.len());
+            for ((x, y), z) in xs {
+                let p = [
+                    f64::from(x).mul_add(t.x.scale, t.x.offset),
+                    f64::from(y).mul_add(t.y.scale, t.y.offset),
+                    f64::from(z).mul_add(t.z.scale, t.z.offset),
+                ];
+                let ok = p.iter().all(|c| c.is_finite());
+                if !ok && !opts.skip_non_finite {
+                    return Err(Error::in_file(
+                        path,
+                        format!(
+                            "point {}: non-finite coordinate (the header's scale or offset)",
+                            points.len()
+                        ),
+                    ));
+                }
+                skipped += u64::from(!ok);
+                keep.push(ok);
+                if ok {
+                    points.push(p);
+                }
+            }
+            let kept = |v: &bool| *v;
+            intensity.extend(
+                pd.intensity()
+                    .zip(&keep)
+                    .filter(|(_, k)| kept(k))
+                    .map(|(v, _)| f64::from(v)),
+            );
+            class.extend(
+                pd.classification()
+                    .zip(&keep)
+                    .filter(|(_, k)| kept(k))
+                    .map(|(v, _)| f64::from(v)),
+            );
+            if let Some(c) = pd.rgb() {
+                for ((r, g, b), _) in c.zip(&keep).filter(|(_, k)| kept(k)) {
+                    rgb.extend([f64::from(r), f64::from(g), f64::from(b)]);
+                }
+            }
+            if let Some(g) = pd.gps_time() {
+                gps.extend(g.zip(&keep).filter(|(_, k)| kept(k)).map(|(v, _)| v));
+            };
+        }
+        if read < n {
+            return Err(Error::in_file(
+                path,
+                format!("the header announces {n} points but the file holds {read}"),
+            ));
+        }
+        let mut fields = vec![
+            Field::new("intensity", 1, intensity),
+            Field::new("classification", 1, class),
+        ];
+        if !rgb.is_empty() {
+            fields.push(Field::new("rgb", 3, rgb));
+        }
+        if !gps.is_empty() {
+            fields.push(Field::new("gps_time", 1, gps));
+        }
+        let mut notes = Vec::new();
+        if skipped > 0 {
+            notes.push(format!("skipped {skipped} points with a non-finite coordinate"));
+        }
+        Ok(PointSet {
+            points,
+            index_base: 0,
+            fields,
+            notes,
+        })
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A LAS file of `pts` (raw integers) with the given scale and offset.
+    fn las_file(pts: &[(f64, f64, f64)], scale: f64, offset: f64) -> Vec<u8> {
+        let mut b = las::Builder::from((1, 2));
+        b.point_format = las::point::Format::new(2).unwrap();
+        b.transforms = las::Vector {
+            x: las::Transform { scale, offset },
+            y: las::Transform { scale, offset },
+            z: las::Transform { scale, offset },
+        };
+        let header = b.into_header().unwrap();
+        let mut w = las::Writer::new(Cursor::new(Vec::new()), header).unwrap();
+        {
+            for &(x, y, z) in pts {
+                let p = las::Point {
+                    x,
+                    y,
+                    z,
+                    intensity: 7,
+                    color: Some(las::Color {
+                        red: 1,
+                        green: 2,
+                        blue: 65535,
+                    }),
+                    ..Default::default()
+                };
+                w.write_point(p).unwrap();
+            }
+        }
+        w.into_inner().unwrap().into_inner()
+    }
+
+    fn parse(b: &[u8]) -> Result<PointSet, String> {
+        parse_las(Path::new("s.las"), b, &ReadOptions::default()).map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn scale_and_offset_applied_with_one_rounding() {
+        let b = las_file(&[(1000.01, 2000.02, 3.03), (1000.5, 2000.25, -3.0)], 0.01, 1000.0);
+        let s = parse(&b).unwrap();
+        assert_eq!(s.points.len(), 2);
+        // 1000.01 is stored as round((1000.01 - 1000) / 0.01) = 1.
+        assert_eq!(s.points[0][0], 1f64.mul_add(0.01, 1000.0));
+        assert_eq!(s.points[1][2], (-100300f64).mul_add(0.01, 1000.0));
+        let names: Vec<&str> = s.fields.iter().map(|f| f.name.as_str()).collect();
+        assert_eq!(names, ["intensity", "classification", "rgb"]);
+        assert_eq!(s.fields[2].values[..3], [1.0, 2.0, 65535.0]);
+    }
+
+    #[test]
+    fn bad_files() {
+        let mut b = las_file(&[(1.0, 2.0, 3.0)], 0.001, 0.0);
+        let e = parse(&b[..b.len() - 5]).unwrap_err();
+        assert!(e.starts_with("s.las: truncated: the header announces 1 points"), "{e}");
+        b[0] = b'X';
+        let e = parse(&b).unwrap_err();
+        assert!(e.starts_with("s.las: not a readable LAS/LAZ file: "), "{e}");
+        assert!(parse(b"LASF")
+            .unwrap_err()
+            .starts_with("s.las: not a readable LAS/LAZ file"));
+    }
+}
