@@ -3,7 +3,7 @@
 # Built on the stable toolchain with the coverage instrumentation cargo-fuzz passes
 # (SanitizerCoverage, no sanitizer; debug assertions and overflow checks on), so CI
 # needs neither nightly nor cargo-fuzz. Each target runs FUZZ_SECONDS (default 10) from
-# an empty corpus; a crash fails the script and leaves its input in fuzz/artifacts/.
+# fuzz/seeds/TARGET (or an empty corpus); a crash fails the script and leaves its input in fuzz/artifacts/.
 # Long runs: `cargo +nightly fuzz run -O TARGET -- -max_total_time=N` (fuzz/Cargo.toml).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,8 +16,10 @@ export RUSTFLAGS="--cfg fuzzing -Cpasses=sancov-module -Cllvm-args=-sanitizer-co
 host=$(rustc -vV | sed -n 's/^host: //p')
 cargo build --release --locked --quiet --manifest-path fuzz/Cargo.toml --bins --target "$host"
 mkdir -p fuzz/artifacts
-for t in triangulate parse_plain parse_node parse_ele parse_vtu; do
+for t in triangulate parse_plain parse_node parse_ele parse_vtu parse_points; do
   corpus=$(mktemp -d)
+  # Hand-made valid inputs (fuzz/seeds/TARGET), where there are any, start the search.
+  if [ -d "fuzz/seeds/$t" ]; then cp fuzz/seeds/"$t"/* "$corpus"/; fi
   mkdir -p "fuzz/artifacts/$t"
   out=$("$CARGO_TARGET_DIR/$host/release/$t" -max_total_time="$each" -rss_limit_mb=2048 -print_final_stats=1 \
         -artifact_prefix="fuzz/artifacts/$t/" "$corpus" 2>&1) || { echo "$out" | tail -40; echo "fuzz-smoke: $t crashed" >&2; exit 1; }

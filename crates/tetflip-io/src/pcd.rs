@@ -138,9 +138,9 @@ fn header(path: &Path, bytes: &[u8]) -> Result<Header, Error> {
     }
     let counts: Vec<usize> = counts
         .iter()
-        .map(|&c| usize::try_from(c).ok().filter(|&c| c <= 1 << 16))
+        .map(|&c| usize::try_from(c).ok().filter(|&c| (1..=1 << 16).contains(&c)))
         .collect::<Option<_>>()
-        .ok_or_else(|| Error::in_file(path, "a COUNT above 65536"))?;
+        .ok_or_else(|| Error::in_file(path, "a COUNT outside 1 to 65536"))?;
     let points = match (points, width, height) {
         (Some(p), _, _) => p,
         (None, Some(w), h) => w.saturating_mul(h.unwrap_or(1)),
@@ -611,6 +611,11 @@ mod tests {
         assert_eq!(
             parse(b"FIELDS x y z\nSIZE 4 4 2\nTYPE F F F\nWIDTH 1\nDATA ascii\n", &d).unwrap_err(),
             "c.pcd:3: unsupported TYPE F with SIZE 2"
+        );
+        // Found by fuzzing: a field of COUNT 0.
+        assert_eq!(
+            parse(b"FIELDS x y z w\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 0\nWIDTH 1\nDATA ascii\n1 2 3\n", &d).unwrap_err(),
+            "c.pcd: a COUNT outside 1 to 65536"
         );
     }
 }

@@ -1,0 +1,214 @@
+//! The input formats end to end: the real scans of `../shared/realdata/orig`
+//! triangulated from their own formats and certified, malformed files refused
+//! with their messages, standard input, `--input-format`, `--columns`.
+
+use std::fs;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+const BIN: &str = env!("CARGO_BIN_EXE_tetflip");
+
+fn run(args: &[&dyn AsRef<std::ffi::OsStr>]) -> Output {
+    let mut cmd = Command::new(BIN);
+    for a in args {
+        cmd.arg(a);
+    }
+    cmd.output().expect("run tetflip")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// `../shared/realdata/orig` beside the checkout (or `$TETFLIP_REALDATA`), if present.
+fn realdata() -> Option<PathBuf> {
+    if let Some(d) = std::env::var_os("TETFLIP_REALDATA") {
+        return Some(PathBuf::from(d));
+    }
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .ancestors()
+        .map(|a| a.join("shared/realdata"))
+        .find(|d| d.join("SOURCES.md").is_file())
+}
+
+/// The `| `name` | bytes | points | duplicates | ...` rows of SOURCES.md.
+fn sources(dir: &Path) -> Vec<(String, usize, usize)> {
+    let text = fs::read_to_string(dir.join("SOURCES.md")).unwrap();
+    text.lines()
+        .filter_map(|l| {
+            let cells: Vec<&str> = l.split('|').map(str::trim).collect();
+            let name = cells.get(1)?.strip_prefix('`')?.strip_suffix('`')?;
+            let points = cells.get(3)?.parse().ok()?;
+            let dups = cells.get(4)?.parse().ok()?;
+            Some((name.to_string(), points, dups))
+        })
+        .collect()
+}
+
+fn stat(json: &str, key: &str) -> usize {
+    let at = json.find(&format!("\"{key}\": ")).unwrap_or_else(|| panic!("no {key} in {json}"));
+    let rest = &json[at + key.len() + 4..];
+    rest[..rest.find(|c: char| !c.is_ascii_digit()).unwrap()].parse().unwrap()
+}
+
+#[test]
+fn real_scans_from_their_own_formats_are_certified() {
+    let Some(dir) = realdata() else {
+        eprintln!("no ../shared/realdata beside the checkout: real-scan test skipped");
+        return;
+    };
+    let rows = sources(&dir);
+    assert!(rows.len() >= 7, "SOURCES.md lists {} files", rows.len());
+    let tmp = tempfile::tempdir().unwrap();
+    for (name, points, dups) in rows {
+        let input = dir.join("orig").join(&name);
+        let out = tmp.path().join(format!("{name}.vtu"));
+        let o = run(&[&"triangulate", &input, &"-o", &out, &"--stats"]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let json = String::from_utf8_lossy(&o.stdout);
+        assert_eq!(stat(&json, "n_input"), points, "{name}: points read");
+        assert_eq!(stat(&json, "n_duplicates"), dups, "{name}: exact duplicates");
+        let v = run(&[&"verify", &input, &out]);
+        assert!(v.status.success(), "{name}: {}{}", String::from_utf8_lossy(&v.stdout), stderr(&v));
+    }
+}
+
+/// A binary little-endian PLY of `n` vertices announced, `have` written.
+fn ply(n: usize, have: usize) -> Vec<u8> {
+    let mut b = format!(
+        "ply\nformat binary_little_endian 1.0\nelement vertex {n}\nproperty float x\nproperty float y\nproperty float z\nend_header\n"
+    )
+    .into_bytes();
+    for i in 0..have {
+        let p = [(i % 2) as f32, ((i / 2) % 2) as f32, (i / 4) as f32 + 0.25 * (i % 3) as f32];
+        for c in p {
+            b.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    b
+}
+
+fn refused(dir: &Path, name: &str, bytes: &[u8], extra: &[&str], expect: &str) {
+    let input = dir.join(name);
+    fs::write(&input, bytes).unwrap();
+    let out = dir.join(format!("{name}.vtu"));
+    let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> = vec![&"triangulate", &input, &"-o", &out];
+    for e in extra {
+        args.push(e);
+    }
+    let o = run(&args);
+    assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+    let want = format!("tetflip: error: {}{expect}\n", input.display());
+    assert_eq!(stderr(&o), want, "{name}");
+    assert!(!out.exists(), "{name}: output written");
+}
+
+#[test]
+fn malformed_files_are_refused_with_their_messages() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let full = ply(8, 8);
+    refused(
+        d,
+        "truncated.ply",
+        &full[..full.len() - 7],
+        &[],
+        &format!(
+            ": byte {}: truncated: the header announces 8 vertices of 12 bytes (96 bytes) but 89 bytes follow",
+            full.len() - 7
+        ),
+    );
+    refused(d, "count.ply", &ply(9, 8), &[], &format!(": byte {}: truncated: the header announces 9 vertices of 12 bytes (108 bytes) but 96 bytes follow", full.len()));
+    refused(d, "count.off", b"OFF\n5 0 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n", &[], ": the header announces 5 vertices but the file has 4");
+    refused(d, "word.xyz", b"0 0 0\n1 0 0\n0 1 0\n0 0 one\n", &[], ":4: invalid number \"one\"");
+    refused(
+        d,
+        "word.pcd",
+        b"FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 4\nPOINTS 4\nDATA ascii\n0 0 0\n1 0 0\n0 1 0\n0 0 x\n",
+        &[],
+        ":10: invalid number \"x\"",
+    );
+    refused(d, "cols.csv", b"a,b,c\n1,2,3\n", &["--columns", "x,y,z"], ":2: no column named \"x\" (the file has a, b, c)");
+    // A LAS whose header claims a newer major version.
+    let mut las = las_file(&[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
+    las[24] = 9;
+    refused(d, "bad.las", &las, &[], ": not a readable LAS/LAZ file: version 9.2 does not support format point format 0");
+    las[0] = b'X';
+    refused(d, "sig.las", &las, &["--input-format", "las"], ": not a readable LAS/LAZ file: the file signature is not 'LASF': [88, 65, 83, 70]");
+}
+
+fn las_file(pts: &[[f64; 3]]) -> Vec<u8> {
+    let mut b = las::Builder::from((1, 2));
+    b.transforms = las::Vector {
+        x: las::Transform { scale: 0.001, offset: 0.0 },
+        y: las::Transform { scale: 0.001, offset: 0.0 },
+        z: las::Transform { scale: 0.001, offset: 0.0 },
+    };
+    let mut w = las::Writer::new(std::io::Cursor::new(Vec::new()), b.into_header().unwrap()).unwrap();
+    for p in pts {
+        w.write_point(las::Point { x: p[0], y: p[1], z: p[2], ..Default::default() }).unwrap();
+    }
+    w.into_inner().unwrap().into_inner()
+}
+
+#[test]
+fn las_and_stdin_and_input_format() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let pts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.25, 0.25, 0.25]];
+    let input = d.join("s.las");
+    fs::write(&input, las_file(&pts)).unwrap();
+    let out = d.join("s.node");
+    let o = run(&[&"triangulate", &input, &"-o", &out]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(fs::read_to_string(&out).unwrap().contains("\n5 3 0 0\n"));
+    // The same points as a PLY on standard input, named by --input-format.
+    let mut child = Command::new(BIN)
+        .args(["triangulate", "-", "--input-format", "ply", "-o"])
+        .arg(d.join("stdin.node"))
+        .stdin(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(&ply(8, 8)).unwrap();
+    let o = child.wait_with_output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    // Standard input without a format: sniffed from the content.
+    let mut child = Command::new(BIN)
+        .args(["triangulate", "-", "-o"])
+        .arg(d.join("sniffed.node"))
+        .stdin(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(b"0 0 0\n1 0 0\n0 1 0\n0 0 one\n").unwrap();
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(stderr(&o), "tetflip: error: <stdin>:4: invalid number \"one\"\n");
+    let o = run(&[&"triangulate", &input, &"--input-format", &"dwg", &"-o", &out]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("unknown input format \"dwg\""), "{}", stderr(&o));
+}
+
+#[test]
+fn columns_and_skipped_points_are_reported() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let input = d.join("c.csv");
+    fs::write(&input, "id,intensity,X,Y,Z\n1,5,0,0,0\n2,5,1,0,0\n3,5,0,1,0\n4,5,nan,0,1\n5,5,0,0,1\n").unwrap();
+    let out = d.join("c.node");
+    let o = run(&[&"triangulate", &input, &"-o", &out]);
+    assert_eq!(stderr(&o), format!("tetflip: error: {}:5: non-finite coordinate \"nan\"\n", input.display()));
+    let o = run(&[&"triangulate", &input, &"-o", &out, &"--skip-non-finite"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        stderr(&o),
+        format!("tetflip: note: {}: skipped 1 points with a non-finite coordinate\n", input.display())
+    );
+    let node = fs::read_to_string(&out).unwrap();
+    assert!(node.contains("\n4 3 0 0\n"), "{node}");
+    // By number: columns 3,4,5 are X,Y,Z.
+    let o = run(&[&"triangulate", &input, &"-o", &out, &"--skip-non-finite", &"--columns", &"3,4,5"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(fs::read_to_string(&out).unwrap(), node);
+}
