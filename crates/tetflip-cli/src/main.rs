@@ -6,6 +6,8 @@
 //! type, usage error); 3 I/O error.
 
 mod experiment;
+mod gen;
+mod info;
 mod json;
 
 use std::path::{Path, PathBuf};
@@ -48,6 +50,12 @@ enum Command {
     /// Improve an existing mesh by flips until it is locally optimal under a criterion.
     #[command(after_help = IMPROVE_HELP)]
     Improve(ImproveArgs),
+    /// Say what a point or mesh file holds: format, points, duplicates, bounding box, fields.
+    #[command(after_help = info::INFO_HELP)]
+    Info(info::InfoArgs),
+    /// Generate a point set: the paper's problems P1-P12 or a benchmark family.
+    #[command(after_help = gen::GEN_HELP)]
+    Gen(gen::GenArgs),
     /// Reproduce experiments (`experiment paper`: §7 of Joe 1989, Tables 4-16 and Fig. 7).
     #[command(subcommand)]
     Experiment(experiment::ExperimentCommand),
@@ -340,6 +348,8 @@ fn main() -> ExitCode {
         Command::Triangulate(args) => triangulate(&args),
         Command::Verify(args) => verify(&args),
         Command::Improve(args) => improve(&args),
+        Command::Info(args) => info::run(&args),
+        Command::Gen(args) => gen::run(&args),
         Command::Experiment(cmd) => experiment::run(&cmd),
     };
     match result {

@@ -47,9 +47,13 @@ fn sources(dir: &Path) -> Vec<(String, usize, usize)> {
 }
 
 fn stat(json: &str, key: &str) -> usize {
-    let at = json.find(&format!("\"{key}\": ")).unwrap_or_else(|| panic!("no {key} in {json}"));
+    let at = json
+        .find(&format!("\"{key}\": "))
+        .unwrap_or_else(|| panic!("no {key} in {json}"));
     let rest = &json[at + key.len() + 4..];
-    rest[..rest.find(|c: char| !c.is_ascii_digit()).unwrap()].parse().unwrap()
+    rest[..rest.find(|c: char| !c.is_ascii_digit()).unwrap()]
+        .parse()
+        .unwrap()
 }
 
 #[test]
@@ -70,7 +74,12 @@ fn real_scans_from_their_own_formats_are_certified() {
         assert_eq!(stat(&json, "n_input"), points, "{name}: points read");
         assert_eq!(stat(&json, "n_duplicates"), dups, "{name}: exact duplicates");
         let v = run(&[&"verify", &input, &out]);
-        assert!(v.status.success(), "{name}: {}{}", String::from_utf8_lossy(&v.stdout), stderr(&v));
+        assert!(
+            v.status.success(),
+            "{name}: {}{}",
+            String::from_utf8_lossy(&v.stdout),
+            stderr(&v)
+        );
     }
 }
 
@@ -81,7 +90,11 @@ fn ply(n: usize, have: usize) -> Vec<u8> {
     )
     .into_bytes();
     for i in 0..have {
-        let p = [(i % 2) as f32, ((i / 2) % 2) as f32, (i / 4) as f32 + 0.25 * (i % 3) as f32];
+        let p = [
+            (i % 2) as f32,
+            ((i / 2) % 2) as f32,
+            (i / 4) as f32 + 0.25 * (i % 3) as f32,
+        ];
         for c in p {
             b.extend_from_slice(&c.to_le_bytes());
         }
@@ -119,9 +132,30 @@ fn malformed_files_are_refused_with_their_messages() {
             full.len() - 7
         ),
     );
-    refused(d, "count.ply", &ply(9, 8), &[], &format!(": byte {}: truncated: the header announces 9 vertices of 12 bytes (108 bytes) but 96 bytes follow", full.len()));
-    refused(d, "count.off", b"OFF\n5 0 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n", &[], ": the header announces 5 vertices but the file has 4");
-    refused(d, "word.xyz", b"0 0 0\n1 0 0\n0 1 0\n0 0 one\n", &[], ":4: invalid number \"one\"");
+    refused(
+        d,
+        "count.ply",
+        &ply(9, 8),
+        &[],
+        &format!(
+            ": byte {}: truncated: the header announces 9 vertices of 12 bytes (108 bytes) but 96 bytes follow",
+            full.len()
+        ),
+    );
+    refused(
+        d,
+        "count.off",
+        b"OFF\n5 0 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n",
+        &[],
+        ": the header announces 5 vertices but the file has 4",
+    );
+    refused(
+        d,
+        "word.xyz",
+        b"0 0 0\n1 0 0\n0 1 0\n0 0 one\n",
+        &[],
+        ":4: invalid number \"one\"",
+    );
     refused(
         d,
         "word.pcd",
@@ -129,25 +163,58 @@ fn malformed_files_are_refused_with_their_messages() {
         &[],
         ":10: invalid number \"x\"",
     );
-    refused(d, "cols.csv", b"a,b,c\n1,2,3\n", &["--columns", "x,y,z"], ":2: no column named \"x\" (the file has a, b, c)");
+    refused(
+        d,
+        "cols.csv",
+        b"a,b,c\n1,2,3\n",
+        &["--columns", "x,y,z"],
+        ":2: no column named \"x\" (the file has a, b, c)",
+    );
     // A LAS whose header claims a newer major version.
     let mut las = las_file(&[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
     las[24] = 9;
-    refused(d, "bad.las", &las, &[], ": not a readable LAS/LAZ file: version 9.2 does not support format point format 0");
+    refused(
+        d,
+        "bad.las",
+        &las,
+        &[],
+        ": not a readable LAS/LAZ file: version 9.2 does not support format point format 0",
+    );
     las[0] = b'X';
-    refused(d, "sig.las", &las, &["--input-format", "las"], ": not a readable LAS/LAZ file: the file signature is not 'LASF': [88, 65, 83, 70]");
+    refused(
+        d,
+        "sig.las",
+        &las,
+        &["--input-format", "las"],
+        ": not a readable LAS/LAZ file: the file signature is not 'LASF': [88, 65, 83, 70]",
+    );
 }
 
 fn las_file(pts: &[[f64; 3]]) -> Vec<u8> {
     let mut b = las::Builder::from((1, 2));
     b.transforms = las::Vector {
-        x: las::Transform { scale: 0.001, offset: 0.0 },
-        y: las::Transform { scale: 0.001, offset: 0.0 },
-        z: las::Transform { scale: 0.001, offset: 0.0 },
+        x: las::Transform {
+            scale: 0.001,
+            offset: 0.0,
+        },
+        y: las::Transform {
+            scale: 0.001,
+            offset: 0.0,
+        },
+        z: las::Transform {
+            scale: 0.001,
+            offset: 0.0,
+        },
     };
     let mut w = las::Writer::new(std::io::Cursor::new(Vec::new()), b.into_header().unwrap()).unwrap();
     for p in pts {
-        w.write_point(las::Point { x: p[0], y: p[1], z: p[2], ..Default::default() }).unwrap();
+        w.write_point(las::Point {
+            x: p[0],
+            y: p[1],
+            z: p[2],
+            ..Default::default()
+        })
+        .unwrap();
     }
     w.into_inner().unwrap().into_inner()
 }
@@ -156,7 +223,13 @@ fn las_file(pts: &[[f64; 3]]) -> Vec<u8> {
 fn las_and_stdin_and_input_format() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    let pts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.25, 0.25, 0.25]];
+    let pts = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [0.25, 0.25, 0.25],
+    ];
     let input = d.join("s.las");
     fs::write(&input, las_file(&pts)).unwrap();
     let out = d.join("s.node");
@@ -182,7 +255,12 @@ fn las_and_stdin_and_input_format() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    child.stdin.take().unwrap().write_all(b"0 0 0\n1 0 0\n0 1 0\n0 0 one\n").unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(b"0 0 0\n1 0 0\n0 1 0\n0 0 one\n")
+        .unwrap();
     let o = child.wait_with_output().unwrap();
     assert_eq!(stderr(&o), "tetflip: error: <stdin>:4: invalid number \"one\"\n");
     let o = run(&[&"triangulate", &input, &"--input-format", &"dwg", &"-o", &out]);
@@ -195,20 +273,114 @@ fn columns_and_skipped_points_are_reported() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
     let input = d.join("c.csv");
-    fs::write(&input, "id,intensity,X,Y,Z\n1,5,0,0,0\n2,5,1,0,0\n3,5,0,1,0\n4,5,nan,0,1\n5,5,0,0,1\n").unwrap();
+    fs::write(
+        &input,
+        "id,intensity,X,Y,Z\n1,5,0,0,0\n2,5,1,0,0\n3,5,0,1,0\n4,5,nan,0,1\n5,5,0,0,1\n",
+    )
+    .unwrap();
     let out = d.join("c.node");
     let o = run(&[&"triangulate", &input, &"-o", &out]);
-    assert_eq!(stderr(&o), format!("tetflip: error: {}:5: non-finite coordinate \"nan\"\n", input.display()));
+    assert_eq!(
+        stderr(&o),
+        format!("tetflip: error: {}:5: non-finite coordinate \"nan\"\n", input.display())
+    );
     let o = run(&[&"triangulate", &input, &"-o", &out, &"--skip-non-finite"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(
         stderr(&o),
-        format!("tetflip: note: {}: skipped 1 points with a non-finite coordinate\n", input.display())
+        format!(
+            "tetflip: note: {}: skipped 1 points with a non-finite coordinate\n",
+            input.display()
+        )
     );
     let node = fs::read_to_string(&out).unwrap();
     assert!(node.contains("\n4 3 0 0\n"), "{node}");
     // By number: columns 3,4,5 are X,Y,Z.
-    let o = run(&[&"triangulate", &input, &"-o", &out, &"--skip-non-finite", &"--columns", &"3,4,5"]);
+    let o = run(&[
+        &"triangulate",
+        &input,
+        &"-o",
+        &out,
+        &"--skip-non-finite",
+        &"--columns",
+        &"3,4,5",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(fs::read_to_string(&out).unwrap(), node);
+}
+
+#[test]
+fn gen_writes_every_point_format_and_info_reads_it_back() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    for ext in ["xyz", "csv", "node", "ply", "pcd", "npy"] {
+        let out = d.join(format!("g.{ext}"));
+        let o = run(&[&"gen", &"gaussian", &"-n", &"500", &"-o", &out, &"--duplicates", &"0.1"]);
+        assert!(o.status.success(), "{ext}: {}", stderr(&o));
+        let o = run(&[&"info", &out, &"--json"]);
+        assert!(o.status.success(), "{ext}: {}", stderr(&o));
+        let json = String::from_utf8_lossy(&o.stdout);
+        assert_eq!(stat(&json, "points"), 550, "{ext}: {json}");
+        assert_eq!(stat(&json, "duplicates"), 50, "{ext}: {json}");
+    }
+    // Deterministic: the same command writes the same bytes.
+    let again = d.join("again.ply");
+    let o = run(&[
+        &"gen",
+        &"gaussian",
+        &"-n",
+        &"500",
+        &"-o",
+        &again,
+        &"--duplicates",
+        &"0.1",
+    ]);
+    assert!(o.status.success());
+    assert_eq!(fs::read(&again).unwrap(), fs::read(d.join("g.ply")).unwrap());
+    // Every family triangulates and certifies.
+    for fam in [
+        "p1", "p5", "p8", "p11", "p12", "uniform", "clusters", "sphere", "offset", "grid", "cosphere", "layers",
+    ] {
+        let pts = d.join(format!("{fam}.npy"));
+        let mesh = d.join(format!("{fam}.vtu"));
+        assert!(
+            run(&[&"gen", &fam, &"-n", &"300", &"-o", &pts]).status.success(),
+            "{fam}"
+        );
+        let o = run(&[&"triangulate", &pts, &"-o", &mesh]);
+        assert!(o.status.success(), "{fam}: {}", stderr(&o));
+        let v = run(&[&"verify", &pts, &mesh]);
+        assert!(v.status.success(), "{fam}: {}", String::from_utf8_lossy(&v.stdout));
+    }
+    let o = run(&[&"gen", &"uniform", &"-n", &"10", &"-o", &d.join("u.las")]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("unknown point output type \".las\""),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn info_names_fields_and_meshes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let input = d.join("n.xyz");
+    fs::write(
+        &input,
+        "0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n0 0 1 1 0 0\n0 0 0 1 0 0\n",
+    )
+    .unwrap();
+    let o = run(&[&"info", &input]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("points: 5 (1 exact duplicates)\n"), "{text}");
+    assert!(text.contains("fields: normals (3)\n"), "{text}");
+    let mesh = d.join("n.vtu");
+    assert!(run(&[&"triangulate", &input, &"-o", &mesh]).status.success());
+    let o = run(&[&"info", &mesh, &"--json"]);
+    let json = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(stat(&json, "tetrahedra"), 1, "{json}");
+    assert_eq!(stat(&json, "points"), 5, "{json}");
+    assert_eq!(stat(&json, "vertices_used"), 4, "{json}");
 }

@@ -18,7 +18,7 @@ pub struct Field {
 impl Field {
     /// A field of `components` numbers per item; `values.len()` must be a multiple.
     pub fn new(name: impl Into<String>, components: usize, values: Vec<f64>) -> Field {
-        debug_assert!(components > 0 && values.len() % components == 0);
+        debug_assert!(components > 0 && values.len().is_multiple_of(components));
         Field {
             name: name.into(),
             components,

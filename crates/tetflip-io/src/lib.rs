@@ -14,6 +14,7 @@ pub mod npy;
 pub mod offobj;
 pub mod pcd;
 pub mod ply;
+pub mod point_writer;
 pub mod points;
 pub mod scalar;
 pub mod tetgen;

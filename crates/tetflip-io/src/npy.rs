@@ -53,10 +53,12 @@ fn header(path: &Path, bytes: &[u8]) -> Result<Header, Error> {
         .strip_prefix('\'')
         .and_then(|d| d.split('\'').next())
         .ok_or_else(|| at_byte(path, at, "the .npy 'descr' is not a string"))?;
-    let (order, ty) = descr.split_at(descr.len().min(1));
+    let mut chars = descr.chars();
+    let order = chars.next();
+    let ty = chars.as_str();
     let little = match order {
-        "<" | "|" | "=" => true,
-        ">" => false,
+        Some('<' | '|' | '=') => true,
+        Some('>') => false,
         _ => return Err(at_byte(path, at, format!("unsupported .npy dtype '{descr}'"))),
     };
     let scalar = match ty {

@@ -614,7 +614,11 @@ mod tests {
         );
         // Found by fuzzing: a field of COUNT 0.
         assert_eq!(
-            parse(b"FIELDS x y z w\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 0\nWIDTH 1\nDATA ascii\n1 2 3\n", &d).unwrap_err(),
+            parse(
+                b"FIELDS x y z w\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 0\nWIDTH 1\nDATA ascii\n1 2 3\n",
+                &d
+            )
+            .unwrap_err(),
             "c.pcd: a COUNT outside 1 to 65536"
         );
     }

@@ -23,9 +23,12 @@ fn every_seed_reads_as_five_points() {
         let path = entry.unwrap().path();
         let data = std::fs::read(&path).unwrap();
         let format = FORMATS[usize::from(data[0] & 7)];
-        let opts = ReadOptions { format: Some(format), ..Default::default() };
-        let set = parse_points(&path, &data[1..], format, &opts, false)
-            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let opts = ReadOptions {
+            format: Some(format),
+            ..Default::default()
+        };
+        let set =
+            parse_points(&path, &data[1..], format, &opts, false).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         assert_eq!(set.points.len(), 5, "{}", path.display());
         assert_eq!(set.points[4], [0.5, 0.5, 0.5], "{}", path.display());
         for f in &set.fields {

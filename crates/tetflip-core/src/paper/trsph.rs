@@ -250,7 +250,7 @@ impl Trsph {
         let mut popped = 0u32;
         while let Some(entry) = self.stack.pop() {
             popped = popped.wrapping_add(1);
-            if popped % 4096 == 0 && self.stop_requested() {
+            if popped.is_multiple_of(4096) && self.stop_requested() {
                 break;
             }
             // (B) The entry is kept pointing at a tetrahedron carrying the face.
@@ -437,7 +437,7 @@ pub(crate) fn run(
     criterion: Criterion,
     cancel: Option<&AtomicBool>,
 ) -> Result<Triangulation, Error> {
-    let cancelled = |i: u32| i % 256 == 0 && cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+    let cancelled = |i: u32| i.is_multiple_of(256) && cancel.is_some_and(|c| c.load(Ordering::Relaxed));
     let start = Instant::now();
     let ord = order::lexicographic(points)?;
     let n = ord.points.len() as u32;
