@@ -9,6 +9,7 @@ mod experiment;
 mod gen;
 mod info;
 mod json;
+mod render;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -53,6 +54,9 @@ enum Command {
     /// Say what a point or mesh file holds: format, points, duplicates, bounding box, fields.
     #[command(after_help = info::INFO_HELP)]
     Info(info::InfoArgs),
+    /// Draw a mesh (or IN's Delaunay triangulation) as a PNG: a cut-away coloured by quality.
+    #[command(after_help = render::RENDER_HELP)]
+    Render(render::RenderArgs),
     /// Generate a point set: the paper's problems P1-P12 or a benchmark family.
     #[command(after_help = gen::GEN_HELP)]
     Gen(gen::GenArgs),
@@ -128,7 +132,7 @@ Exit codes: 0 success, 2 bad input (including an invalid mesh), 3 I/O error.";
 
 /// The point file a command reads, and how to read it.
 #[derive(Args)]
-struct PointInput {
+pub(crate) struct PointInput {
     /// Input points: text (`x y z` per line), .node, .ply, .pcd, .off, .obj, .las/.laz
     /// or .npy (see the formats below); `-` reads standard input.
     input: PathBuf,
@@ -350,6 +354,7 @@ fn main() -> ExitCode {
         Command::Improve(args) => improve(&args),
         Command::Info(args) => info::run(&args),
         Command::Gen(args) => gen::run(&args),
+        Command::Render(args) => render::run(&args),
         Command::Experiment(cmd) => experiment::run(&cmd),
     };
     match result {
@@ -428,7 +433,7 @@ fn verify(args: &VerifyArgs) -> Result<ExitCode, Failure> {
 }
 
 /// The tetrahedra of `mesh` (TetGen `.ele` or `.vtu`), a mesh of `input` (read from `input_path`).
-fn read_mesh(input_path: &Path, mesh: &Path, input: &PointSet) -> Result<Vec<[u32; 4]>, Error> {
+pub(crate) fn read_mesh(input_path: &Path, mesh: &Path, input: &PointSet) -> Result<Vec<[u32; 4]>, Error> {
     let points = &input.points;
     let tets = match io::extension(mesh).as_str() {
         "ele" => {

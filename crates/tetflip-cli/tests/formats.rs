@@ -384,3 +384,44 @@ fn info_names_fields_and_meshes() {
     assert_eq!(stat(&json, "points"), 5, "{json}");
     assert_eq!(stat(&json, "vertices_used"), 4, "{json}");
 }
+
+#[test]
+fn render_writes_a_png_of_the_requested_size_that_is_not_blank() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let pts = d.join("g.xyz");
+    assert!(run(&[&"gen", &"p5", &"-n", &"400", &"-o", &pts]).status.success());
+    let png = d.join("g.png");
+    let o = run(&[
+        &"render",
+        &pts,
+        &"-o",
+        &png,
+        &"--width",
+        &"300",
+        &"--height",
+        &"200",
+        &"--azimuth",
+        &"-20",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let decoder = png::Decoder::new(std::io::BufReader::new(fs::File::open(&png).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!((info.width, info.height), (300, 200));
+    let px = &buf[..info.buffer_size()];
+    let drawn = px.chunks(3).filter(|p| p != &[255, 255, 255]).count();
+    assert!(drawn > 300 * 200 / 10, "{drawn} pixels drawn");
+    // A mesh given explicitly, and a bad size.
+    let mesh = d.join("g.vtu");
+    assert!(run(&[&"triangulate", &pts, &"-o", &mesh]).status.success());
+    assert!(run(&[&"render", &pts, &mesh, &"-o", &png]).status.success());
+    let o = run(&[&"render", &pts, &"-o", &png, &"--width", &"2"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("--width and --height must be 16 to 16384 pixels"),
+        "{}",
+        stderr(&o)
+    );
+}

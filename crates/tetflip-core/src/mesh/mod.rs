@@ -294,7 +294,8 @@ impl Mesh {
         tets: &[[u32; 4]],
         cancel: Option<&std::sync::atomic::AtomicBool>,
     ) -> Result<Mesh, Error> {
-        let stop = |i: usize| i.is_multiple_of(65_536) && cancel.is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed));
+        let stop =
+            |i: usize| i.is_multiple_of(65_536) && cancel.is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed));
         if tets.len() >= (1 << 30) {
             return Err(Error::TooManyTets);
         }
