@@ -60,6 +60,15 @@ enum Command {
     /// Generate a point set: the paper's problems P1-P12 or a benchmark family.
     #[command(after_help = gen::GEN_HELP)]
     Gen(gen::GenArgs),
+    /// Print a shell completion script (bash, zsh, fish, elvish, powershell) on stdout.
+    #[command(
+        after_help = "Example:\n  tetflip completions bash > ~/.local/share/bash-completion/completions/tetflip"
+    )]
+    Completions {
+        /// The shell.
+        #[arg(value_enum)]
+        shell: clap_complete::Shell,
+    },
     /// Reproduce experiments (`experiment paper`: §7 of Joe 1989, Tables 4-16 and Fig. 7).
     #[command(subcommand)]
     Experiment(experiment::ExperimentCommand),
@@ -103,6 +112,9 @@ names and renamed into place at the end. The directory of OUT is created if need
 Exit codes: 0 success, 2 bad input, 3 I/O error.";
 
 const VERIFY_HELP: &str = "\
+Example:
+  tetflip verify scan.ply scan.vtu --json
+
 MESH is a TetGen .ele file (node indices are read relative to the first index of
 the .node file with the same name if there is one, else of IN if IN is a .node
 file, else 0) or a .vtu file (its connectivity; its points are not read, IN's
@@ -118,6 +130,9 @@ Exit codes: 0 valid and Delaunay (or valid, with --allow-non-delaunay),
 1 verification failed, 2 bad input, 3 I/O error.";
 
 const IMPROVE_HELP: &str = "\
+Example:
+  tetflip improve --criterion solid-angle scan.ply scan.vtu -o better.vtu --stats
+
 MESH is read as by `verify` (TetGen .ele, or .vtu connectivity with IN's points);
 its tetrahedra must be positively oriented and form a valid mesh. All interior
 faces are pushed on the stack and the local transformation procedure is applied
@@ -355,6 +370,11 @@ fn main() -> ExitCode {
         Command::Info(args) => info::run(&args),
         Command::Gen(args) => gen::run(&args),
         Command::Render(args) => render::run(&args),
+        Command::Completions { shell } => {
+            use clap::CommandFactory;
+            clap_complete::generate(shell, &mut Cli::command(), "tetflip", &mut std::io::stdout());
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Experiment(cmd) => experiment::run(&cmd),
     };
     match result {

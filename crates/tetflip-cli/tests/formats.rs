@@ -425,3 +425,30 @@ fn render_writes_a_png_of_the_requested_size_that_is_not_blank() {
         stderr(&o)
     );
 }
+
+#[test]
+fn completions_and_every_command_has_an_example() {
+    for shell in ["bash", "zsh", "fish", "elvish", "powershell"] {
+        let o = run(&[&"completions", &shell]);
+        assert!(o.status.success(), "{shell}");
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert!(text.contains("triangulate") && text.contains("render"), "{shell}");
+    }
+    for cmd in [
+        "triangulate",
+        "verify",
+        "improve",
+        "info",
+        "gen",
+        "render",
+        "completions",
+    ] {
+        let o = run(&[&cmd, &"--help"]);
+        let text = String::from_utf8_lossy(&o.stdout);
+        let example = text.split_once("Example").map(|(_, rest)| rest).unwrap_or("");
+        assert!(
+            example.contains(&format!("\n  tetflip {cmd} ")),
+            "{cmd} --help has no example:\n{text}"
+        );
+    }
+}
