@@ -289,7 +289,7 @@ fn columns_and_skipped_points_are_reported() {
     assert_eq!(
         stderr(&o),
         format!(
-            "tetflip: note: {}: skipped 1 points with a non-finite coordinate\n",
+            "tetflip: note: {}: skipped 1 point with a non-finite coordinate\n",
             input.display()
         )
     );

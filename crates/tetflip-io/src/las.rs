@@ -132,7 +132,7 @@ pub fn parse_las(path: &Path, bytes: &[u8], opts: &ReadOptions) -> Result<PointS
         }
         let mut notes = Vec::new();
         if skipped > 0 {
-            notes.push(format!("skipped {skipped} points with a non-finite coordinate"));
+            notes.push(super::points::skipped_note(skipped));
         }
         Ok(PointSet {
             points,

@@ -401,7 +401,7 @@ pub fn parse_pcd(path: &Path, bytes: &[u8], opts: &ReadOptions) -> Result<PointS
     all.sort_by_key(|(k, _)| *k);
     let mut notes = Vec::new();
     if skipped > 0 {
-        notes.push(format!("skipped {skipped} points with a non-finite coordinate"));
+        notes.push(super::points::skipped_note(skipped));
     }
     Ok(PointSet {
         points: coords,
@@ -576,7 +576,7 @@ mod tests {
         )
         .unwrap();
         assert_eq!(s.points, vec![[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]);
-        assert_eq!(s.notes, ["skipped 1 points with a non-finite coordinate"]);
+        assert_eq!(s.notes, ["skipped 1 point with a non-finite coordinate"]);
     }
 
     #[test]

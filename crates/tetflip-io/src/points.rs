@@ -301,6 +301,12 @@ pub(crate) fn no_columns(path: &Path, opts: &ReadOptions, what: &str) -> Result<
     }
 }
 
+/// The note for `n` points dropped by [`ReadOptions::skip_non_finite`].
+pub(crate) fn skipped_note(n: u64) -> String {
+    let s = if n == 1 { "" } else { "s" };
+    format!("skipped {n} point{s} with a non-finite coordinate")
+}
+
 /// A content error at byte `offset` of a binary file.
 pub(crate) fn at_byte(path: &Path, offset: usize, msg: impl fmt::Display) -> Error {
     Error::in_file(path, format!("byte {offset}: {msg}"))
@@ -437,7 +443,7 @@ impl Collector {
     /// [`group_fields`]) and a note of what was skipped.
     pub fn finish(self, names: Vec<String>, mut notes: Vec<String>) -> PointSet {
         if self.skipped > 0 {
-            notes.push(format!("skipped {} points with a non-finite coordinate", self.skipped));
+            notes.push(skipped_note(self.skipped));
         }
         let fields = group_fields(names.into_iter().zip(self.columns).collect());
         PointSet {

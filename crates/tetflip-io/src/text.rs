@@ -289,7 +289,7 @@ mod tests {
             s.notes,
             [
                 "column 4 (\"column4\") is not all numbers and was left out",
-                "skipped 1 points with a non-finite coordinate"
+                "skipped 1 point with a non-finite coordinate"
             ]
         );
     }
