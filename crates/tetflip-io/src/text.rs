@@ -28,15 +28,68 @@ fn lines<'a>(path: &'a Path, bytes: &'a [u8]) -> impl Iterator<Item = Result<(us
             Ok(s) => s,
             Err(_) => return Some(Err(Error::at(path, i + 1, "invalid UTF-8"))),
         };
-        let cut = [line.find('#'), line.find("//")].into_iter().flatten().min();
-        let line = cut.map_or(line, |k| &line[..k]).trim();
+        let line = &line[..comment_start(line.as_bytes())];
+        let line = line.trim();
         (!line.is_empty()).then_some(Ok((i + 1, line)))
     })
 }
 
+/// Where a `#` or `//` comment starts in `line` (its length if none).
+fn comment_start(line: &[u8]) -> usize {
+    let mut k = 0;
+    while k < line.len() {
+        match line[k] {
+            b'#' => return k,
+            b'/' if line.get(k + 1) == Some(&b'/') => return k,
+            _ => k += 1,
+        }
+    }
+    line.len()
+}
+
+fn is_separator(c: char) -> bool {
+    c.is_whitespace() || c == ',' || c == ';'
+}
+
+/// The fields of `line`, separated by whitespace, commas or semicolons.
 fn tokens(line: &str) -> impl Iterator<Item = &str> {
-    line.split(|c: char| c.is_whitespace() || c == ',' || c == ';')
-        .filter(|t| !t.is_empty())
+    line.split(is_separator).filter(|t| !t.is_empty())
+}
+
+/// [`tokens`] into `out`, byte by byte for an ASCII line (the common case, several
+/// times faster than splitting on `char`s); false when there are more than
+/// [`MAX_COLUMNS`].
+fn split_into<'a>(line: &'a str, out: &mut Vec<&'a str>) -> bool {
+    out.clear();
+    if !line.is_ascii() {
+        for t in tokens(line) {
+            if out.len() == MAX_COLUMNS {
+                return false;
+            }
+            out.push(t);
+        }
+        return true;
+    }
+    let b = line.as_bytes();
+    let sep = |c: u8| c.is_ascii_whitespace() || c == b',' || c == b';' || c == 0x0b;
+    let mut k = 0;
+    while k < b.len() {
+        while k < b.len() && sep(b[k]) {
+            k += 1;
+        }
+        let start = k;
+        while k < b.len() && !sep(b[k]) {
+            k += 1;
+        }
+        if k > start {
+            if out.len() == MAX_COLUMNS {
+                return false;
+            }
+            // ASCII: every byte position is a char boundary.
+            out.push(&line[start..k]);
+        }
+    }
+    true
 }
 
 /// Parse a text point file; `xyz_normals`: a headerless six-column file is `x y z
@@ -60,16 +113,12 @@ pub fn parse_text(path: &Path, bytes: &[u8], opts: &ReadOptions, xyz_normals: bo
     let mut toks: Vec<&str> = Vec::new();
     for item in lines {
         let (ln, line) = item?;
-        toks.clear();
-        for t in tokens(line) {
-            if toks.len() == MAX_COLUMNS {
-                return Err(Error::at(
-                    path,
-                    ln,
-                    format!("more than {MAX_COLUMNS} columns; a point file has one point per line"),
-                ));
-            }
-            toks.push(t);
+        if !split_into(line, &mut toks) {
+            return Err(Error::at(
+                path,
+                ln,
+                format!("more than {MAX_COLUMNS} columns; a point file has one point per line"),
+            ));
         }
         let set = match out.as_mut() {
             Some(set) => {
