@@ -149,8 +149,14 @@ mod tests {
 
     /// A LAS file of `pts` (raw integers) with the given scale and offset.
     fn las_file(pts: &[(f64, f64, f64)], scale: f64, offset: f64) -> Vec<u8> {
+        file(pts, scale, offset, false)
+    }
+
+    /// The same, compressed (LAZ) when `laz`.
+    fn file(pts: &[(f64, f64, f64)], scale: f64, offset: f64, laz: bool) -> Vec<u8> {
         let mut b = las::Builder::from((1, 2));
         b.point_format = las::point::Format::new(2).unwrap();
+        b.point_format.is_compressed = laz;
         b.transforms = las::Vector {
             x: las::Transform { scale, offset },
             y: las::Transform { scale, offset },
@@ -193,6 +199,29 @@ mod tests {
         let names: Vec<&str> = s.fields.iter().map(|f| f.name.as_str()).collect();
         assert_eq!(names, ["intensity", "classification", "rgb"]);
         assert_eq!(s.fields[2].values[..3], [1.0, 2.0, 65535.0]);
+    }
+
+    #[test]
+    fn laz_reads_as_its_las() {
+        let pts: Vec<(f64, f64, f64)> = (0..5000)
+            .map(|i| (i as f64 * 0.01, (i % 7) as f64, -(i as f64) * 0.002))
+            .collect();
+        let las = parse(&file(&pts, 0.001, 0.0, false)).unwrap();
+        let laz_bytes = file(&pts, 0.001, 0.0, true);
+        let laz = parse_las(Path::new("s.laz"), &laz_bytes, &ReadOptions::default()).unwrap();
+        assert_eq!(laz.points, las.points);
+        assert_eq!(laz.fields, las.fields);
+        assert!(
+            laz_bytes.len() < las.points.len() * 26 / 2,
+            "LAZ of {} bytes",
+            laz_bytes.len()
+        );
+        // Truncated compressed data is an error, not a panic.
+        let cut = &laz_bytes[..laz_bytes.len() * 2 / 3];
+        let e = parse_las(Path::new("s.laz"), cut, &ReadOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("s.laz: "), "{e}");
     }
 
     #[test]
