@@ -36,6 +36,7 @@ pub mod geometry;
 mod input;
 mod mesh;
 mod paper;
+pub mod quality;
 pub mod query;
 mod stats;
 mod triangulation;
