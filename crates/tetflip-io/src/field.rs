@@ -19,7 +19,11 @@ impl Field {
     /// A field of `components` numbers per item; `values.len()` must be a multiple.
     pub fn new(name: impl Into<String>, components: usize, values: Vec<f64>) -> Field {
         debug_assert!(components > 0 && values.len() % components == 0);
-        Field { name: name.into(), components, values }
+        Field {
+            name: name.into(),
+            components,
+            values,
+        }
     }
 
     /// How many items (points or cells) the field describes.

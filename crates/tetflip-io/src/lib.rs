@@ -1,16 +1,29 @@
 //! # tetflip-io
 //!
 //! The file formats of tetflip, shared by the `tetflip` binary and the Python
-//! package (the core library does no I/O). Reading and writing files: point sets ([`points`]), TetGen meshes ([`tetgen`]) and
-//! VTK XML unstructured grids ([`vtu`]), plus the error type every reader and writer
-//! returns and the all-or-nothing output writer ([`OutputSet`]).
+//! package (the core library does no I/O). Reading and writing files: point sets
+//! ([`points`]), TetGen meshes ([`tetgen`]), VTK XML unstructured grids ([`vtu`]),
+//! legacy VTK ([`vtk`]), Gmsh MSH 4.1 ([`gmsh`]), Medit ([`medit`]) and numpy
+//! archives ([`npz`]), plus the error type every reader and writer returns, the
+//! all-or-nothing output writer ([`OutputSet`]) and the front door for writing a
+//! mesh in any of them ([`MeshFiles`]).
+//!
+//! Every mesh writer takes a [`MeshData`]: points, positively oriented tetrahedra
+//! (`det[b−a, c−a, d−a] > 0`), and per-point and per-cell [`Field`]s. Each module
+//! documents how its format's vertex order relates to that convention (all of
+//! them agree with it: tetrahedra are written unchanged).
 //!
 //! Nothing here panics on user data: every malformed input becomes an
 //! [`Error::Input`] naming the file and, where there is one, the 1-based line.
 
+mod encode;
 pub mod field;
+pub mod gmsh;
+pub mod medit;
+pub mod npz;
 pub mod points;
 pub mod tetgen;
+pub mod vtk;
 pub mod vtu;
 
 use std::fmt;
@@ -195,7 +208,7 @@ impl OutputSet {
     /// is created if missing.
     pub fn write<F>(&mut self, target: &Path, fill: F) -> Result<(), Error>
     where
-        F: FnOnce(&mut dyn Write) -> std::io::Result<()>,
+        F: FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
     {
         let dir = match target.parent() {
             Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
@@ -211,7 +224,7 @@ impl OutputSet {
         self.files.push((tmp.clone(), target.to_path_buf()));
         #[cfg(unix)]
         self.slots.extend(interrupt::register(&tmp));
-        let mut w = BufWriter::new(file);
+        let mut w = BufWriter::with_capacity(1 << 20, file);
         fill(&mut w)
             .and_then(|()| w.flush())
             .map_err(|e| Error::io("cannot write", target, &e))?;
@@ -342,72 +355,264 @@ fn create_temp(dir: &Path, name: &str) -> Result<(PathBuf, File), Error> {
     Err(Error::io("cannot create a temporary file in", dir, &e))
 }
 
-/// Where and in which format a mesh is written, from the output path's extension:
-/// TetGen (`NAME.node` or `NAME.ele`: the files `NAME.node`, `NAME.ele`, and on
-/// request `NAME.neigh`, `NAME.face`) or VTK (`NAME.vtu`).
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct MeshFiles {
-    kind: MeshKind,
-    neigh: bool,
-    face: bool,
+/// A mesh to write: points, tetrahedra and the fields that go with them.
+#[derive(Clone, Copy, Debug)]
+pub struct MeshData<'a> {
+    /// Every point (vertices of the tetrahedra and any unused ones).
+    pub points: &'a [Point],
+    /// The tetrahedra, indices into `points`, positively oriented
+    /// (`det[b−a, c−a, d−a] > 0`).
+    pub tets: &'a [[u32; 4]],
+    /// Per-point fields, one item per point each.
+    pub point_data: &'a [Field],
+    /// Per-tetrahedron fields, one item per tetrahedron each.
+    pub cell_data: &'a [Field],
 }
 
+impl<'a> MeshData<'a> {
+    /// A mesh without fields.
+    pub fn new(points: &'a [Point], tets: &'a [[u32; 4]]) -> MeshData<'a> {
+        MeshData {
+            points,
+            tets,
+            point_data: &[],
+            cell_data: &[],
+        }
+    }
+
+    /// Check that every field has one item per point (or cell), at least one
+    /// component, and a name that is non-empty and not used twice.
+    pub fn check(&self) -> Result<(), Error> {
+        for (fields, items, what) in [
+            (self.point_data, self.points.len(), "point"),
+            (self.cell_data, self.tets.len(), "cell"),
+        ] {
+            for (k, f) in fields.iter().enumerate() {
+                if f.name.trim().is_empty() {
+                    return Err(Error::Input(format!("{what} field {k} has no name")));
+                }
+                if f.components == 0 || f.values.len() % f.components != 0 || f.len() != items {
+                    return Err(Error::Input(format!(
+                        "{what} field \"{}\" has {} values of {} components, expected {items} {what}s",
+                        f.name,
+                        f.values.len(),
+                        f.components
+                    )));
+                }
+                if fields[..k].iter().any(|g| g.name == f.name) {
+                    return Err(Error::Input(format!("two {what} fields are named \"{}\"", f.name)));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The mesh formats [`MeshFiles`] writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MeshFormat {
+    /// TetGen `NAME.node` + `NAME.ele` (+ `.neigh`, `.face` on request); text only, no fields.
+    TetGen,
+    /// VTK XML UnstructuredGrid `.vtu` ([`vtu`]).
+    Vtu,
+    /// Legacy VTK `.vtk`, version 4.2 ([`vtk`]).
+    Vtk,
+    /// Gmsh `.msh`, version 4.1 ([`gmsh`]).
+    Gmsh,
+    /// Medit `.mesh` ([`medit`]); text only, no fields.
+    Medit,
+    /// numpy `.npz` archive ([`npz`]); binary only.
+    Npz,
+}
+
+impl MeshFormat {
+    /// The format an output path's extension names (`.node`/`.ele`, `.vtu`, `.vtk`,
+    /// `.msh`, `.mesh`, `.npz`, any case).
+    pub fn from_path(path: &Path) -> Option<MeshFormat> {
+        Some(match extension(path).as_str() {
+            "node" | "ele" => MeshFormat::TetGen,
+            "vtu" => MeshFormat::Vtu,
+            "vtk" => MeshFormat::Vtk,
+            "msh" => MeshFormat::Gmsh,
+            "mesh" => MeshFormat::Medit,
+            "npz" => MeshFormat::Npz,
+            _ => return None,
+        })
+    }
+
+    /// The encodings the format can be written in; the first is the default.
+    pub fn encodings(self) -> &'static [Encoding] {
+        use Encoding::*;
+        match self {
+            MeshFormat::TetGen | MeshFormat::Medit => &[Ascii],
+            MeshFormat::Vtu => &[Binary, Zlib, Base64, Ascii],
+            MeshFormat::Vtk | MeshFormat::Gmsh => &[Binary, Ascii],
+            MeshFormat::Npz => &[Binary],
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            MeshFormat::TetGen => "TetGen",
+            MeshFormat::Vtu => ".vtu",
+            MeshFormat::Vtk => ".vtk",
+            MeshFormat::Gmsh => ".msh",
+            MeshFormat::Medit => ".mesh",
+            MeshFormat::Npz => ".npz",
+        }
+    }
+}
+
+/// How a mesh file stores its numbers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Encoding {
+    /// Native binary: `.vtu` appended raw, `.vtk` big-endian binary, `.msh` binary,
+    /// `.npz`. The default where the format has it.
+    Binary,
+    /// `.vtu` only: appended raw binary, zlib-compressed.
+    Zlib,
+    /// `.vtu` only: inline base64 (pure text, valid XML).
+    Base64,
+    /// Text (shortest round-trip decimals).
+    Ascii,
+}
+
+impl Encoding {
+    /// The encoding's name as the CLI spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Encoding::Binary => "binary",
+            Encoding::Zlib => "zlib",
+            Encoding::Base64 => "base64",
+            Encoding::Ascii => "ascii",
+        }
+    }
+}
+
+/// Where, in which format and encoding a mesh is written: TetGen (`NAME.node` or
+/// `NAME.ele`: the files `NAME.node`, `NAME.ele`, and on request `NAME.neigh`,
+/// `NAME.face`), or one file of `.vtu`, `.vtk`, `.msh`, `.mesh` or `.npz`. The
+/// format comes from the output path's extension unless [`MeshFiles::format`]
+/// overrides it; the encoding is the format's default (binary where it has one)
+/// unless [`MeshFiles::encoding`] chooses another.
 #[derive(Clone, Debug, PartialEq, Eq)]
-enum MeshKind {
-    /// TetGen files with this stem path (no extension).
-    TetGen(PathBuf),
-    /// One `.vtu` file.
-    Vtu(PathBuf),
+pub struct MeshFiles {
+    path: PathBuf,
+    format: MeshFormat,
+    encoding: Encoding,
+    neigh: bool,
+    face: bool,
 }
 
 impl MeshFiles {
     /// The files for output path `out`, with the TetGen extras `neigh` (the
     /// neighbour array) and `face` (the hull faces); checked before any work.
     pub fn new(out: &Path, neigh: bool, face: bool) -> Result<MeshFiles, Error> {
-        let kind = match extension(out).as_str() {
-            "node" | "ele" => MeshKind::TetGen(out.with_extension("")),
-            "vtu" => MeshKind::Vtu(out.to_path_buf()),
-            _ => return Err(unknown_type(out, "output", ".node, .ele or .vtu")),
-        };
-        if matches!(kind, MeshKind::Vtu(_)) && (neigh || face) {
+        let format = MeshFormat::from_path(out)
+            .ok_or_else(|| unknown_type(out, "output", ".node, .ele, .vtu, .vtk, .msh, .mesh or .npz"))?;
+        MeshFiles {
+            path: out.to_path_buf(),
+            format,
+            encoding: format.encodings()[0],
+            neigh,
+            face,
+        }
+        .checked()
+    }
+
+    /// Write `format` whatever the extension (its default encoding unless
+    /// [`MeshFiles::encoding`] follows).
+    pub fn format(mut self, format: MeshFormat) -> Result<MeshFiles, Error> {
+        self.format = format;
+        self.encoding = format.encodings()[0];
+        self.checked()
+    }
+
+    /// Write in `encoding`; an error if the format has no such encoding.
+    pub fn encoding(mut self, encoding: Encoding) -> Result<MeshFiles, Error> {
+        self.encoding = encoding;
+        self.checked()
+    }
+
+    /// The format written.
+    pub fn mesh_format(&self) -> MeshFormat {
+        self.format
+    }
+
+    /// The encoding written.
+    pub fn mesh_encoding(&self) -> Encoding {
+        self.encoding
+    }
+
+    fn checked(self) -> Result<MeshFiles, Error> {
+        if self.format != MeshFormat::TetGen && (self.neigh || self.face) {
             return Err(Error::Input(
                 "--neigh and --face need TetGen output (.node or .ele)".into(),
             ));
         }
-        Ok(MeshFiles { kind, neigh, face })
+        if !self.format.encodings().contains(&self.encoding) {
+            let names: Vec<&str> = self.format.encodings().iter().map(|e| e.name()).collect();
+            return Err(Error::Input(format!(
+                "{} output cannot be written as {}; it can be: {}",
+                self.format.name(),
+                self.encoding.name(),
+                names.join(", ")
+            )));
+        }
+        Ok(self)
     }
 
-    /// Write the mesh, all or nothing: `tets` of `points` (positively oriented),
-    /// their `neighbors` (for `.neigh`) and the `hull` faces oriented outwards
-    /// (for `.face`). Returns the paths written.
-    pub fn write(
-        &self,
-        points: &[Point],
-        tets: &[[u32; 4]],
-        neighbors: &[[u32; 4]],
-        hull: &[[u32; 3]],
-    ) -> Result<Vec<PathBuf>, Error> {
+    /// Write the mesh, all or nothing: `mesh` (its tetrahedra positively
+    /// oriented, its fields checked by [`MeshData::check`]), the tetrahedra's
+    /// `neighbors` (for `.neigh`) and the `hull` faces oriented outwards (for
+    /// `.face`). Formats without fields (TetGen, Medit) leave them out. Returns
+    /// the paths written.
+    pub fn write(&self, mesh: &MeshData<'_>, neighbors: &[[u32; 4]], hull: &[[u32; 3]]) -> Result<Vec<PathBuf>, Error> {
+        mesh.check()?;
         let mut out = OutputSet::new();
         let mut paths = Vec::new();
-        let mut file = |out: &mut OutputSet, path: PathBuf, f: &dyn Fn(&mut dyn Write) -> std::io::Result<()>| {
-            let r = out.write(&path, |w| f(w));
-            paths.push(path);
+        let binary = self.encoding != Encoding::Ascii;
+        let path = self.path.clone();
+        let mut one = |out: &mut OutputSet, f: &dyn Fn(&mut BufWriter<File>) -> std::io::Result<()>| {
+            let r = out.write(&path, f);
+            paths.push(path.clone());
             r
         };
-        match &self.kind {
-            MeshKind::TetGen(stem) => {
-                file(&mut out, with_ext(stem, "node"), &|w| tetgen::write_node(w, points))?;
-                file(&mut out, with_ext(stem, "ele"), &|w| tetgen::write_ele(w, tets))?;
+        match self.format {
+            MeshFormat::TetGen => {
+                let stem = self.path.with_extension("");
+                let mut file =
+                    |out: &mut OutputSet, p: PathBuf, f: &dyn Fn(&mut BufWriter<File>) -> std::io::Result<()>| {
+                        let r = out.write(&p, f);
+                        paths.push(p);
+                        r
+                    };
+                file(&mut out, with_ext(&stem, "node"), &|w| {
+                    tetgen::write_node(w, mesh.points)
+                })?;
+                file(&mut out, with_ext(&stem, "ele"), &|w| tetgen::write_ele(w, mesh.tets))?;
                 if self.neigh {
-                    file(&mut out, with_ext(stem, "neigh"), &|w| {
+                    file(&mut out, with_ext(&stem, "neigh"), &|w| {
                         tetgen::write_neigh(w, neighbors)
                     })?;
                 }
                 if self.face {
-                    file(&mut out, with_ext(stem, "face"), &|w| tetgen::write_face(w, hull))?;
+                    file(&mut out, with_ext(&stem, "face"), &|w| tetgen::write_face(w, hull))?;
                 }
             }
-            MeshKind::Vtu(path) => file(&mut out, path.clone(), &|w| vtu::write_vtu(w, points, tets))?,
+            MeshFormat::Vtu => {
+                let enc = match self.encoding {
+                    Encoding::Binary => vtu::VtuEncoding::Raw,
+                    Encoding::Zlib => vtu::VtuEncoding::RawZlib,
+                    Encoding::Base64 => vtu::VtuEncoding::Base64,
+                    Encoding::Ascii => vtu::VtuEncoding::Ascii,
+                };
+                one(&mut out, &|w| vtu::write(w, mesh, enc))?
+            }
+            MeshFormat::Vtk => one(&mut out, &|w| vtk::write(w, mesh, binary))?,
+            MeshFormat::Gmsh => one(&mut out, &|w| gmsh::write(w, mesh, binary))?,
+            MeshFormat::Medit => one(&mut out, &|w| medit::write(w, mesh))?,
+            MeshFormat::Npz => one(&mut out, &|w| npz::write(w, mesh))?,
         }
         out.commit()?;
         Ok(paths)

@@ -61,7 +61,11 @@ pub fn parse_plain(path: &Path, bytes: &[u8]) -> Result<PointSet, Error> {
             "no points found (the file is empty or only comments)",
         ));
     }
-    Ok(PointSet { points, index_base: 0, fields: Vec::new() })
+    Ok(PointSet {
+        points,
+        index_base: 0,
+        fields: Vec::new(),
+    })
 }
 
 /// Parse a TetGen `.node` file.

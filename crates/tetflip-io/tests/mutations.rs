@@ -83,7 +83,7 @@ fn ele_seed() -> Vec<u8> {
     b"2 4 0\n0 0 1 2 3\n1 1 2 3 4\n# end\n".to_vec()
 }
 
-fn vtu_seed() -> Vec<u8> {
+fn vtu_seed(encoding: vtu::VtuEncoding) -> Vec<u8> {
     let pts = [
         [0.0, 0.0, 0.0],
         [1.0, 0.0, 0.0],
@@ -91,9 +91,10 @@ fn vtu_seed() -> Vec<u8> {
         [0.0, 0.0, 1.0],
         [1.0, 1.0, 1.0],
     ];
-    let mut out = Vec::new();
-    vtu::write_vtu(&mut out, &pts, &[[0, 1, 2, 3], [1, 2, 3, 4]]).unwrap();
-    out
+    let mut out = std::io::Cursor::new(Vec::new());
+    let mesh = tetflip_io::MeshData::new(&pts, &[[0, 1, 2, 3], [1, 2, 3, 4]]);
+    vtu::write(&mut out, &mesh, encoding).unwrap();
+    out.into_inner()
 }
 
 const RUNS: usize = 20_000;
@@ -137,13 +138,16 @@ fn ele_parser_never_panics() {
 #[test]
 fn vtu_parser_never_panics() {
     let mut rng = Rng::new(3);
-    let seed = vtu_seed();
-    assert!(vtu::parse_vtu(Path::new("m.vtu"), &seed).is_ok());
-    for _ in 0..RUNS {
-        let data = mutate(&mut rng, &seed);
-        match vtu::parse_vtu(Path::new("m.vtu"), &data) {
-            Ok(m) => assert!(m.tets.iter().flatten().all(|&v| (v as usize) < m.n_points)),
-            Err(e) => assert!(e.to_string().starts_with("m.vtu"), "{e}"),
+    use vtu::VtuEncoding::*;
+    for encoding in [Ascii, Raw, RawZlib, Base64] {
+        let seed = vtu_seed(encoding);
+        assert!(vtu::parse_vtu(Path::new("m.vtu"), &seed).is_ok());
+        for _ in 0..RUNS / 4 {
+            let data = mutate(&mut rng, &seed);
+            match vtu::parse_vtu(Path::new("m.vtu"), &data) {
+                Ok(m) => assert!(m.tets.iter().flatten().all(|&v| (v as usize) < m.n_points)),
+                Err(e) => assert!(e.to_string().starts_with("m.vtu"), "{e}"),
+            }
         }
     }
 }
