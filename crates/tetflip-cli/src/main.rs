@@ -10,6 +10,7 @@ mod json;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::time::Instant;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use tetflip_core::certificate::{self, Certificate};
@@ -17,7 +18,7 @@ use tetflip_core::{Algorithm, Criterion, Options, Ties, Triangulation};
 
 use tetflip_io as io;
 use tetflip_io::points::{read_points, PointSet};
-use tetflip_io::{tetgen, vtu, Error, MeshFiles};
+use tetflip_io::{tetgen, vtu, Encoding, Error, Field, MeshData, MeshFiles, MeshFormat};
 
 const AFTER_HELP: &str = "\
 Exit codes: 0 success, 1 verification failed, 2 bad input (parse error, non-finite
@@ -60,16 +61,31 @@ Input formats (by extension):
   otherwise  plain text: one point `x y z` per line, separated by whitespace and/or
              commas; blank lines and `#` comments are ignored.
 
-Output formats (by extension of OUT):
+Output formats (by extension of OUT; encodings by --encoding, first = default):
   .node/.ele TetGen: OUT.node (every input point, duplicates included, 0-based, so
              node indices are input point indices) and OUT.ele (`<i> <n1> <n2> <n3> <n4>`);
              --neigh adds OUT.neigh (neighbour k opposite node k, -1 on the hull),
              --face adds OUT.face (hull triangles, counter-clockwise seen from outside).
-  .vtu       VTK XML UnstructuredGrid, ASCII, cells of type 10 (VTK_TETRA).
+             ascii only; no fields.
+  .vtu       VTK XML UnstructuredGrid, cells of type 10 (VTK_TETRA).
+             binary (appended raw), zlib (appended raw, zlib-compressed), base64
+             (inline), ascii.
+  .vtk       legacy VTK 4.2 unstructured grid. binary (big-endian), ascii.
+  .msh       Gmsh MSH 4.1, element type 4. binary, ascii.
+  .mesh      Medit (MeshVersionFormatted 2), 1-based. ascii only; no fields.
+  .npz       numpy archive: points (n, 3) float64, tetrahedra (m, 4) int32,
+             point_data/NAME, cell_data/NAME. binary only.
+
+Every point is written (duplicates included), in input order. Formats with
+fields (.vtu, .vtk, .msh, .npz) get cell data volume (signed, > 0),
+min_solid_angle (steradians) and radius_ratio (3 inradius / circumradius, 1 for
+the regular tetrahedron), and the input's per-point fields as point data
+(--no-cell-data leaves the cell data out).
 
 Tetrahedra are positively oriented: det[b-a, c-a, d-a] > 0 for (a, b, c, d),
-which is VTK's convention too. Duplicate points are merged into the first
-occurrence and never appear in a tetrahedron (see --stats).
+which is also the convention of VTK, Gmsh and Medit, so every format gets them
+unchanged. Duplicate points are merged into the first occurrence and never
+appear in a tetrahedron (see --stats).
 
 Nothing is written unless everything succeeds: files are written to temporary
 names and renamed into place at the end. The directory of OUT is created if needed.
@@ -79,8 +95,9 @@ Exit codes: 0 success, 2 bad input, 3 I/O error.";
 const VERIFY_HELP: &str = "\
 MESH is a TetGen .ele file (node indices are read relative to the first index of
 the .node file with the same name if there is one, else of IN if IN is a .node
-file, else 0) or a .vtu file (its connectivity; its points are not read, IN's
-points are used, and their numbers must agree).
+file, else 0) or a .vtu file in any encoding (ascii, inline base64, appended raw
+or base64, zlib-compressed; its connectivity is used with IN's points, and their
+numbers must agree).
 
 The certificate checks exactly that the tetrahedra form a valid triangulation of
 the convex hull of IN (positively oriented, face-to-face, convex boundary, every
@@ -99,8 +116,8 @@ until every transformable face is locally optimal under --criterion. Starting
 from TRSPH1's Delaunay triangulation with the solid-angle criterion this is the
 paper's MSA3a triangulation (§7).
 
-OUT is written as by `triangulate` (.node/.ele or .vtu; --neigh, --face), all or
-nothing.
+OUT is written as by `triangulate` (.node/.ele, .vtu, .vtk, .msh, .mesh, .npz;
+--encoding, --neigh, --face), all or nothing.
 
 Exit codes: 0 success, 2 bad input (including an invalid mesh), 3 I/O error.";
 
@@ -215,9 +232,17 @@ struct ImproveArgs {
 /// Where and how `triangulate` and `improve` write their mesh.
 #[derive(Args)]
 struct MeshOutput {
-    /// Output mesh: `NAME.node` or `NAME.ele` (TetGen files NAME.node + NAME.ele), or `NAME.vtu`.
+    /// Output mesh: `NAME.node` or `NAME.ele` (TetGen files NAME.node + NAME.ele),
+    /// `NAME.vtu`, `NAME.vtk`, `NAME.msh`, `NAME.mesh` or `NAME.npz`.
     #[arg(short, long, value_name = "OUT")]
     output: PathBuf,
+    /// How numbers are stored: binary (the default where the format has it),
+    /// zlib (.vtu only), base64 (.vtu only), ascii.
+    #[arg(long, value_enum)]
+    encoding: Option<EncodingArg>,
+    /// Leave out the cell data (volume, min_solid_angle, radius_ratio).
+    #[arg(long)]
+    no_cell_data: bool,
     /// Print the counters (NTET, NFAC, LOP, LTP, NTF, flips, timings, duplicates) as JSON on stdout.
     #[arg(long)]
     stats: bool,
@@ -229,18 +254,80 @@ struct MeshOutput {
     face: bool,
 }
 
+/// The `--encoding` values; each maps to one [`Encoding`].
+#[derive(Clone, Copy, ValueEnum)]
+enum EncodingArg {
+    /// Native binary (.vtu appended raw, .vtk big-endian, .msh binary, .npz).
+    Binary,
+    /// .vtu appended raw, zlib-compressed.
+    Zlib,
+    /// .vtu inline base64.
+    Base64,
+    /// Text.
+    Ascii,
+}
+
+impl From<EncodingArg> for Encoding {
+    fn from(e: EncodingArg) -> Encoding {
+        match e {
+            EncodingArg::Binary => Encoding::Binary,
+            EncodingArg::Zlib => Encoding::Zlib,
+            EncodingArg::Base64 => Encoding::Base64,
+            EncodingArg::Ascii => Encoding::Ascii,
+        }
+    }
+}
+
 impl MeshOutput {
     /// The output's kind, checked against the extras asked for (before any work).
     fn kind(&self) -> Result<MeshFiles, Error> {
-        MeshFiles::new(&self.output, self.neigh, self.face)
+        let files = MeshFiles::new(&self.output, self.neigh, self.face)?;
+        match self.encoding {
+            Some(e) => files.encoding(e.into()),
+            None => Ok(files),
+        }
     }
 
-    /// Write `tri` (of `points`) as `kind`, all or nothing, then the counters if asked.
-    fn emit(&self, kind: &MeshFiles, points: &[[f64; 3]], tri: &Triangulation) -> Result<(), Error> {
+    /// Write `tri` (of `points`, with per-point `fields`) as `kind`, all or
+    /// nothing, then the counters if asked (with the seconds spent reading the
+    /// input, computing the cell data and writing).
+    fn emit(
+        &self,
+        kind: &MeshFiles,
+        points: &[[f64; 3]],
+        fields: &[Field],
+        tri: &Triangulation,
+        read_seconds: f64,
+    ) -> Result<(), Error> {
         let hull = if self.face { tri.hull_faces() } else { Vec::new() };
-        kind.write(points, &tri.tets, &tri.neighbors, &hull)?;
+        let has_fields = !matches!(kind.mesh_format(), MeshFormat::TetGen | MeshFormat::Medit);
+        let t0 = Instant::now();
+        let cell_data = if has_fields && !self.no_cell_data {
+            let [vol, msa, rho] = tetflip_core::quality::cell_measures(points, &tri.tets, 0);
+            vec![
+                Field::new("volume", 1, vol),
+                Field::new("min_solid_angle", 1, msa),
+                Field::new("radius_ratio", 1, rho),
+            ]
+        } else {
+            Vec::new()
+        };
+        let point_data = if has_fields { fields } else { &[] };
+        let t1 = Instant::now();
+        let mesh = MeshData {
+            points,
+            tets: &tri.tets,
+            point_data,
+            cell_data: &cell_data,
+        };
+        kind.write(&mesh, &tri.neighbors, &hull)?;
+        let t2 = Instant::now();
         if self.stats {
-            println!("{}", stats_json(tri).pretty());
+            let o = stats_json(tri)
+                .num("read_seconds", read_seconds)
+                .num("cell_data_seconds", (t1 - t0).as_secs_f64())
+                .num("write_seconds", (t2 - t1).as_secs_f64());
+            println!("{}", o.pretty());
         }
         Ok(())
     }
@@ -305,7 +392,9 @@ fn main() -> ExitCode {
 
 fn triangulate(args: &TriangulateArgs) -> Result<ExitCode, Failure> {
     let kind = args.out.kind()?;
-    let PointSet { points, .. } = read_points(&args.input)?;
+    let t0 = Instant::now();
+    let PointSet { points, fields, .. } = read_points(&args.input)?;
+    let read_seconds = t0.elapsed().as_secs_f64();
     let options = Options {
         algorithm: args.algorithm.into(),
         criterion: args.criterion.into(),
@@ -318,17 +407,19 @@ fn triangulate(args: &TriangulateArgs) -> Result<ExitCode, Failure> {
         Err(e @ tetflip_core::Error::Unsupported { .. }) => return Err(Error::Input(e.to_string()).into()),
         Err(e) => return Err(Error::in_file(&args.input, e).into()),
     };
-    args.out.emit(&kind, &points, &tri)?;
+    args.out.emit(&kind, &points, &fields, &tri, read_seconds)?;
     Ok(ExitCode::SUCCESS)
 }
 
 fn improve(args: &ImproveArgs) -> Result<ExitCode, Failure> {
     let kind = args.out.kind()?;
+    let t0 = Instant::now();
     let input = read_points(&args.input)?;
     let tets = read_mesh(&args.input, &args.mesh, &input)?;
+    let read_seconds = t0.elapsed().as_secs_f64();
     let tri = tetflip_core::improve(&input.points, &tets, args.criterion.into())
         .map_err(|e| Error::in_file(&args.mesh, e))?;
-    args.out.emit(&kind, &input.points, &tri)?;
+    args.out.emit(&kind, &input.points, &input.fields, &tri, read_seconds)?;
     Ok(ExitCode::SUCCESS)
 }
 

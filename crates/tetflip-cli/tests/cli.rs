@@ -199,10 +199,17 @@ fn cube_to_vtu_and_verify() {
     let out = dir.path().join("a/b/cube.vtu");
     let o = run(&[&"triangulate", &input, &"-o", &out, &"--stats"]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
-    let vtu = fs::read_to_string(&out).unwrap();
+    let vtu = String::from_utf8_lossy(&fs::read(&out).unwrap()).into_owned();
     assert!(vtu.contains("<VTKFile type=\"UnstructuredGrid\""));
     assert!(vtu.contains("NumberOfPoints=\"9\""));
-    assert!(vtu.contains("Name=\"types\" format=\"ascii\">\n          10 10 10"));
+    // Binary (appended raw) by default, with the quality cell data.
+    assert!(vtu.contains("<AppendedData encoding=\"raw\">"), "{vtu}");
+    for name in ["volume", "min_solid_angle", "radius_ratio"] {
+        assert!(
+            vtu.contains(&format!("Name=\"{name}\" NumberOfComponents=\"1\" format=\"appended\"")),
+            "{vtu}"
+        );
+    }
     let s = stdout(&o);
     for key in [
         "\"algorithm\": \"fast\"",
@@ -222,6 +229,9 @@ fn cube_to_vtu_and_verify() {
         "\"tinit\": ",
         "\"tim\": ",
         "\"duplicates\": []",
+        "\"read_seconds\": ",
+        "\"cell_data_seconds\": ",
+        "\"write_seconds\": ",
     ] {
         assert!(s.contains(key), "{key} missing from {s}");
     }
@@ -310,7 +320,7 @@ fn duplicates_are_merged_and_reported() {
     assert!(s.contains("\"n_duplicates\": 3"), "{s}");
     assert!(s.contains("\"duplicates\": [[9, 0], [10, 7], [11, 0]]"), "{s}");
     // All 12 points are written, so tet indices are input indices.
-    assert!(fs::read_to_string(&out).unwrap().contains("NumberOfPoints=\"12\""));
+    assert!(String::from_utf8_lossy(&fs::read(&out).unwrap()).contains("NumberOfPoints=\"12\""));
     let o = run(&[&"verify", &input, &out]);
     assert_eq!(code(&o), 0, "{}{}", stdout(&o), stderr(&o));
 }
@@ -747,4 +757,77 @@ fn any_thread_count_of_two_or_more_writes_the_same_files() {
         &"many",
     ]);
     assert_eq!(code(&bad), 2);
+}
+
+#[test]
+fn every_format_and_encoding() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "cube.xyz", CUBE);
+    let cases: [(&str, &[&str]); 6] = [
+        ("vtu", &["binary", "zlib", "base64", "ascii"]),
+        ("vtk", &["binary", "ascii"]),
+        ("msh", &["binary", "ascii"]),
+        ("mesh", &["ascii"]),
+        ("npz", &["binary"]),
+        ("ele", &["ascii"]),
+    ];
+    for (ext, encodings) in cases {
+        for enc in ["binary", "zlib", "base64", "ascii"] {
+            let out = dir.path().join(format!("{enc}/m.{ext}"));
+            let o = run(&[&"triangulate", &input, &"-o", &out, &"--encoding", &enc]);
+            if encodings.contains(&enc) {
+                assert_eq!(code(&o), 0, "{ext} {enc}: {}", stderr(&o));
+                assert!(out.exists(), "{ext} {enc}");
+                if ext == "vtu" || ext == "ele" {
+                    let v = run(&[&"verify", &input, &out]);
+                    assert_eq!(code(&v), 0, "{ext} {enc}: {}{}", stdout(&v), stderr(&v));
+                }
+            } else {
+                assert_eq!(code(&o), 2, "{ext} {enc}: {}", stderr(&o));
+                assert!(
+                    stderr(&o).contains(&format!("cannot be written as {enc}")),
+                    "{}",
+                    stderr(&o)
+                );
+                assert!(!out.exists());
+            }
+        }
+    }
+    // Default encodings: binary where the format has it.
+    let text = |p: &Path| String::from_utf8_lossy(&fs::read(p).unwrap()).into_owned();
+    let out = dir.path().join("d/m.vtk");
+    assert_eq!(code(&run(&[&"triangulate", &input, &"-o", &out])), 0);
+    assert!(text(&out).contains("\nBINARY\n"));
+    assert!(text(&out).contains("\nFIELD FieldData 3\nvolume 1 "), "{}", text(&out));
+    let out = dir.path().join("d/m.msh");
+    assert_eq!(code(&run(&[&"triangulate", &input, &"-o", &out])), 0);
+    assert!(text(&out).starts_with("$MeshFormat\n4.1 1 8\n"));
+    assert!(text(&out).contains("\"radius_ratio\""));
+    // --no-cell-data; fields never go to TetGen or Medit files.
+    let out = dir.path().join("n/m.msh");
+    assert_eq!(code(&run(&[&"triangulate", &input, &"-o", &out, &"--no-cell-data"])), 0);
+    assert!(!text(&out).contains("$ElementData"));
+    // --neigh / --face stay TetGen-only.
+    let o = run(&[&"triangulate", &input, &"-o", &dir.path().join("x.msh"), &"--neigh"]);
+    assert_eq!(code(&o), 2);
+    assert!(stderr(&o).contains("need TetGen output"), "{}", stderr(&o));
+    let o = run(&[&"triangulate", &input, &"-o", &dir.path().join("x.stl")]);
+    assert_eq!(code(&o), 2);
+    assert!(stderr(&o).contains(".vtu, .vtk, .msh, .mesh or .npz"), "{}", stderr(&o));
+}
+
+#[test]
+fn improve_reads_and_writes_binary_vtu() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "cube.xyz", CUBE);
+    let de = dir.path().join("de.vtu");
+    assert_eq!(
+        code(&run(&[&"triangulate", &input, &"-o", &de, &"--encoding", &"zlib"])),
+        0
+    );
+    let sa = dir.path().join("sa.vtu");
+    let o = run(&[&"improve", &input, &de, &"-o", &sa, &"--encoding", &"base64"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let o = run(&[&"verify", &input, &sa, &"--allow-non-delaunay"]);
+    assert_eq!(code(&o), 0, "{}{}", stdout(&o), stderr(&o));
 }

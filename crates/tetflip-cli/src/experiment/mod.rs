@@ -414,8 +414,8 @@ fn paper(args: &PaperArgs) -> Result<ExitCode, Failure> {
     let fig = report::fig7(&results);
     let svg_path = args.out.with_file_name(report::FIG7_FILE);
     let mut out = OutputSet::new();
-    out.write(&args.out, |w| w.write_all(doc.as_bytes()))?;
-    out.write(&svg_path, |w| w.write_all(fig.as_bytes()))?;
+    out.write(&args.out, |w| std::io::Write::write_all(w, doc.as_bytes()))?;
+    out.write(&svg_path, |w| std::io::Write::write_all(w, fig.as_bytes()))?;
     out.commit()?;
     eprintln!(
         "tetflip: wrote {} and {} ({} paper problems, {} scaling runs, {wall:.1} s)",
