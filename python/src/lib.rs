@@ -535,14 +535,21 @@ fn orientations<'py>(
     Ok(Array1::from_vec(out).into_pyarray(py))
 }
 
-/// write_mesh(path, points, simplices, neighbors, neigh=False, face=False) -> [paths]
+/// write_mesh(path, points, simplices, neighbors, neigh=False, face=False,
+///            encoding=None, point_data=[], cell_data=[], quality=True) -> [paths]
 ///
-/// Write a mesh with the CLI's writers (`tetflip-io`), all or nothing: TetGen
-/// `.node`/`.ele` (plus `.neigh`, `.face` with the hull faces oriented outwards) or
-/// VTK `.vtu`, chosen by the extension. Errors are `ValueError` (bad path or
-/// extension) or `OSError` (the file system refused).
+/// Write a mesh with the CLI's writers (`tetflip-io`), all or nothing, in the
+/// format the extension names: TetGen `.node`/`.ele` (plus `.neigh`, `.face` with
+/// the hull faces oriented outwards), VTK `.vtu` or legacy `.vtk`, Gmsh `.msh`
+/// 4.1, Medit `.mesh`, numpy `.npz`. `encoding` ("binary", "zlib", "base64",
+/// "ascii"; None: the format's default, binary where it has one). `point_data`
+/// and `cell_data` are (name, (count, components) float64 array) pairs;
+/// `quality` adds the cell data volume, min_solid_angle and radius_ratio.
+/// Errors are `ValueError` (bad path, extension, encoding or field) or `OSError`
+/// (the file system refused).
 #[pyfunction]
-#[pyo3(signature = (path, points, simplices, neighbors, neigh=false, face=false))]
+#[pyo3(signature = (path, points, simplices, neighbors, neigh=false, face=false, encoding=None, point_data=Vec::new(), cell_data=Vec::new(), quality=true))]
+#[allow(clippy::too_many_arguments)]
 fn write_mesh(
     py: Python<'_>,
     path: std::path::PathBuf,
@@ -551,19 +558,56 @@ fn write_mesh(
     neighbors: PyReadonlyArray2<'_, i32>,
     neigh: bool,
     face: bool,
+    encoding: Option<String>,
+    point_data: Vec<(String, PyReadonlyArray2<'_, f64>)>,
+    cell_data: Vec<(String, PyReadonlyArray2<'_, f64>)>,
+    quality: bool,
 ) -> PyResult<Vec<String>> {
+    use tetflip_io::{Encoding, Field, MeshData, MeshFormat};
     let pts = points_of(&points)?;
     let pts: &[Point] = &pts;
     let tets = tets_of(&simplices, pts.len(), "simplices")?;
     let nbrs = neighbors_of(&neighbors, tets.len())?;
-    let files = tetflip_io::MeshFiles::new(&path, neigh, face).map_err(io_error)?;
+    let mut files = tetflip_io::MeshFiles::new(&path, neigh, face).map_err(io_error)?;
+    if let Some(e) = encoding {
+        let e = match e.as_str() {
+            "binary" => Encoding::Binary,
+            "zlib" => Encoding::Zlib,
+            "base64" => Encoding::Base64,
+            "ascii" => Encoding::Ascii,
+            _ => {
+                return Err(PyValueError::new_err(format!(
+                    "unknown encoding {e:?}; use \"binary\", \"zlib\", \"base64\" or \"ascii\""
+                )))
+            }
+        };
+        files = files.encoding(e).map_err(io_error)?;
+    }
+    let fields = |data: &[(String, PyReadonlyArray2<'_, f64>)]| -> Vec<Field> {
+        data.iter()
+            .map(|(name, a)| {
+                let comps = a.shape()[1];
+                Field::new(name.clone(), comps.max(1), a.as_array().iter().copied().collect())
+            })
+            .collect()
+    };
+    let point_fields = fields(&point_data);
+    let mut cell_fields = fields(&cell_data);
+    let with_fields = !matches!(files.mesh_format(), MeshFormat::TetGen | MeshFormat::Medit);
     let written = py.detach(|| {
+        if quality && with_fields {
+            let [vol, msa, rho] = tetflip_core::quality::cell_measures(pts, &tets, 0);
+            cell_fields.push(Field::new("volume", 1, vol));
+            cell_fields.push(Field::new("min_solid_angle", 1, msa));
+            cell_fields.push(Field::new("radius_ratio", 1, rho));
+        }
         let hull = if face {
             query::hull_faces(&tets, &nbrs)
         } else {
             Vec::new()
         };
-        files.write(pts, &tets, &nbrs, &hull)
+        let mesh = MeshData { points: pts, tets: &tets, point_data: &point_fields, cell_data: &cell_fields };
+        files.write(&mesh, &nbrs, &hull)
     });
     Ok(written
         .map_err(io_error)?

@@ -86,7 +86,7 @@ def test_certificate_of_bad_mesh():
 
 def test_write_vtu(tmp_path):
     t = tetflip.triangulate(PTS[:50])
-    out = t.write(tmp_path / "m.vtu")
+    out = t.write(tmp_path / "m.vtu", encoding="ascii")
     assert out == [str(tmp_path / "m.vtu")]
     root = ET.parse(out[0]).getroot()
     piece = root.find("UnstructuredGrid/Piece")

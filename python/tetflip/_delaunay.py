@@ -5,7 +5,7 @@ from __future__ import annotations
 import numbers
 import os
 from dataclasses import dataclass, field
-from typing import Any, List, Optional, Tuple, Union
+from typing import Any, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
@@ -840,21 +840,48 @@ class Triangulation(Delaunay):
         out._stats = Stats(**{**st, "n_vertices": self._stats.n_vertices, "n_duplicates": self._stats.n_duplicates})
         return out
 
-    def write(self, path: Union[str, "os.PathLike[str]"], neigh: bool = False, face: bool = False) -> List[str]:
+    def write(
+        self,
+        path: Union[str, "os.PathLike[str]"],
+        neigh: bool = False,
+        face: bool = False,
+        encoding: Optional[str] = None,
+        point_data: Optional[Mapping[str, Any]] = None,
+        cell_data: Optional[Mapping[str, Any]] = None,
+        quality: bool = True,
+    ) -> List[str]:
         """Write the mesh in one of the CLI's formats, chosen by the extension.
+
+        Every point is written (duplicates included), and the tetrahedra are
+        positively oriented, ``det[b-a, c-a, d-a] > 0``: the convention of VTK,
+        Gmsh and Medit, so every format gets them unchanged.
 
         Parameters
         ----------
         path : str or path-like
-            ``NAME.vtu``: VTK XML UnstructuredGrid, ASCII, VTK_TETRA cells (type 10).
+            ``NAME.vtu``: VTK XML UnstructuredGrid, VTK_TETRA cells (type 10).
+            ``NAME.vtk``: legacy VTK 4.2. ``NAME.msh``: Gmsh MSH 4.1.
+            ``NAME.mesh``: Medit (no fields). ``NAME.npz``: numpy archive with
+            ``points``, ``tetrahedra``, ``point_data/NAME``, ``cell_data/NAME``.
             ``NAME.node`` or ``NAME.ele``: TetGen ``NAME.node`` (every input point,
-            0-based) and ``NAME.ele``.
+            0-based) and ``NAME.ele`` (no fields).
         neigh : bool, optional
             Also write ``NAME.neigh`` (TetGen output only): neighbour ``k`` opposite
             node ``k``, -1 on the hull.
         face : bool, optional
             Also write ``NAME.face`` (TetGen output only): hull triangles,
             counter-clockwise seen from outside.
+        encoding : str, optional
+            ``"binary"`` (the default where the format has it: ``.vtu`` appended
+            raw, ``.vtk`` big-endian, ``.msh``, ``.npz``), ``"zlib"`` (``.vtu``
+            appended, compressed), ``"base64"`` (``.vtu`` inline) or ``"ascii"``.
+        point_data, cell_data : mapping of str to array_like, optional
+            Named per-point arrays (shape ``(npoints,)`` or ``(npoints, k)``) and
+            per-tetrahedron arrays (``(nsimplex,)`` or ``(nsimplex, k)``).
+        quality : bool, optional
+            Add the cell data ``volume``, ``min_solid_angle`` (steradians) and
+            ``radius_ratio`` (3 inradius / circumradius; 1 for the regular
+            tetrahedron). Default True.
 
         Returns
         -------
@@ -864,11 +891,21 @@ class Triangulation(Delaunay):
         Raises
         ------
         ValueError
-            Unknown extension, or `neigh`/`face` with ``.vtu``.
+            Unknown extension or encoding, `neigh`/`face` with a non-TetGen
+            format, or a field of the wrong shape.
         """
         from ._io import write_mesh
 
-        return write_mesh(self, path, neigh=neigh, face=face)
+        return write_mesh(
+            self,
+            path,
+            neigh=neigh,
+            face=face,
+            encoding=encoding,
+            point_data=point_data,
+            cell_data=cell_data,
+            quality=quality,
+        )
 
     def to_meshio(self) -> Any:
         """The mesh as a ``meshio.Mesh`` with one ``"tetra"`` cell block.

@@ -51,8 +51,12 @@ def write_mesh(
     neighbors: npt.NDArray[np.int32],
     neigh: bool = False,
     face: bool = False,
+    encoding: Optional[str] = None,
+    point_data: List[Tuple[str, npt.NDArray[np.float64]]] = ...,
+    cell_data: List[Tuple[str, npt.NDArray[np.float64]]] = ...,
+    quality: bool = True,
 ) -> List[str]:
-    """Write a mesh with the CLI's writers (TetGen or VTU by extension); the paths written."""
+    """Write a mesh with the CLI's writers (format by extension); the paths written."""
 
 class Locator:
     """Point location: bucket-grid start, exact visibility walk, brute-force fallback."""

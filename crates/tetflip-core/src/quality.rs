@@ -24,7 +24,6 @@
 //! None of them is NaN for finite input: degenerate tetrahedra get the limits
 //! above.
 
-use crate::geometry::solid_angle::min_solid_angle;
 use crate::geometry::Point;
 
 /// The quality measures of one tetrahedron (see the [module docs](self)).
@@ -70,6 +69,28 @@ pub fn volume(t: [&Point; 4]) -> f64 {
     let [a, b, c, d] = t;
     let (u, v, w) = (sub(b, a), sub(c, a), sub(d, a));
     dot(&u, &cross(&v, &w)) / 6.0
+}
+
+/// The smallest of the four solid angles (steradians), by the formula of
+/// [`crate::geometry::solid_angle`] with one `atan2`: at every vertex
+/// `tan(Ω/2) = |det| / den` with the same numerator `|det[b−a, c−a, d−a]|`, so the
+/// smallest angle is the one of the largest denominator.
+pub fn min_solid_angle(t: [&Point; 4]) -> f64 {
+    let [a, b, c, d] = t;
+    let (ab, ac, ad, bc, bd, cd) = (sub(b, a), sub(c, a), sub(d, a), sub(c, b), sub(d, b), sub(d, c));
+    let num = dot(&ab, &cross(&ac, &ad)).abs();
+    let (lab, lac, lad, lbc, lbd, lcd) = (norm(&ab), norm(&ac), norm(&ad), norm(&bc), norm(&bd), norm(&cd));
+    // den at apex p with edges u, v, w of lengths lu, lv, lw (signs: the vectors
+    // point away from the apex; a pair reversed twice keeps its dot product).
+    let den = |lu: f64, lv: f64, lw: f64, uv: f64, uw: f64, vw: f64| lu * lv * lw + uv * lw + uw * lv + vw * lu;
+    let da = den(lab, lac, lad, dot(&ab, &ac), dot(&ab, &ad), dot(&ac, &ad));
+    // At b: edges a−b = −ab, c−b = bc, d−b = bd.
+    let db = den(lab, lbc, lbd, -dot(&ab, &bc), -dot(&ab, &bd), dot(&bc, &bd));
+    // At c: a−c = −ac, b−c = −bc, d−c = cd.
+    let dc = den(lac, lbc, lcd, dot(&ac, &bc), -dot(&ac, &cd), -dot(&bc, &cd));
+    // At d: a−d = −ad, b−d = −bd, c−d = −cd.
+    let dd = den(lad, lbd, lcd, dot(&ad, &bd), dot(&ad, &cd), dot(&bd, &cd));
+    2.0 * num.atan2(da.max(db).max(dc).max(dd))
 }
 
 /// Total area of the four faces.
@@ -267,6 +288,23 @@ mod tests {
         let sliver = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 1e-6]];
         let m = q(&sliver);
         assert!(m.radius_ratio > 0.0 && m.radius_ratio < 1e-5, "{m:?}");
+    }
+
+    #[test]
+    fn one_atan2_min_solid_angle_agrees() {
+        let mut x = 0.37f64;
+        let mut next = || {
+            x = (x * 9301.0 + 49297.0) % 233280.0;
+            x / 233280.0
+        };
+        for _ in 0..2000 {
+            let t: [Point; 4] = std::array::from_fn(|_| [next(), next(), next()]);
+            let want = crate::geometry::solid_angle::min_solid_angle(t.each_ref());
+            let got = min_solid_angle(t.each_ref());
+            assert!((got - want).abs() <= 1e-12 * (1.0 + want), "{t:?}: {got} vs {want}");
+        }
+        let got = min_solid_angle(REGULAR.each_ref());
+        assert!((got - (23.0f64 / 27.0).acos()).abs() < 1e-14);
     }
 
     #[test]
