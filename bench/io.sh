@@ -9,7 +9,7 @@
 # the cell-data seconds (volume, min_solid_angle, radius_ratio on every core) and
 # the write seconds (all-or-nothing: temporary file, fsync, rename), the file size,
 # and write / construction. With READ=1 it also times reading each file back with
-# numpy (.npz) or meshio (the others) in python/.venv. Each output is removed after
+# numpy (.npz) or meshio (the others) in python/.venv (bench/io_read.py). Each output is removed after
 # its run (10^7 points make 1.4-2.4 GB files).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -34,20 +34,8 @@ for case in vtu:binary vtu:zlib vtk:binary msh:binary npz:binary; do
   size=$(stat -c %s "$out")
   back="-"
   if [ "${READ:-0}" = 1 ]; then
-    back=$("$PY" - "$out" 2>/dev/null <<'EOF'
-import sys, time
-import numpy as np
-t = time.perf_counter()
-p = sys.argv[1]
-if p.endswith(".npz"):
-    with np.load(p) as z:
-        _ = [z[k] for k in z.files]
-else:
-    import meshio
-    meshio.read(p)
-print(f"READ {time.perf_counter() - t:.2f}")
-EOF
-| sed -n "s/^READ //p")
+    back=$(timeout 900 "$PY" bench/io_read.py "$out" 2>/dev/null | sed -n 's/^READ //p' || true)
+    back=${back:-"> 900 or failed"}
   fi
   "$PY" - "$ext" "$enc" "$size" "$back" <<EOF
 import json, sys

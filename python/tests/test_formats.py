@@ -29,7 +29,9 @@ WITH_FIELDS = {"vtu", "vtk", "msh", "npz"}
 QUALITY = ["volume", "min_solid_angle", "radius_ratio"]
 
 # The 12 even permutations of (0, 1, 2, 3): the orderings with the same orientation.
-EVEN = [p for p in itertools.permutations(range(4)) if sum(p[i] > p[j] for i in range(4) for j in range(i + 1, 4)) % 2 == 0]
+EVEN = [
+    p for p in itertools.permutations(range(4)) if sum(p[i] > p[j] for i in range(4) for j in range(i + 1, 4)) % 2 == 0
+]
 
 
 def oriented(tets):
@@ -168,7 +170,7 @@ def test_vtk_reader(tri, reference, tmp_path, ext, encoding):
     np.testing.assert_array_equal(vtk_to_numpy(grid.GetPoints().GetData()), tri.points)
     cells = vtk_to_numpy(grid.GetCells().GetConnectivityArray()).reshape(-1, 4)
     assert oriented(cells) == oriented(tri.simplices)
-    assert set(vtk_to_numpy(grid.GetCellTypesArray())) == {10}
+    assert {grid.GetCellType(i) for i in range(grid.GetNumberOfCells())} == {10}
     for name in QUALITY:
         got = vtk_to_numpy(grid.GetCellData().GetArray(name))
         np.testing.assert_array_equal(got, reference[f"cell_data/{name}"])
