@@ -854,7 +854,7 @@ mod tests {
         let tets: Vec<[u32; 4]> = (0..40).map(|k| [0, 1, 2, 3 + (k % 2)]).collect();
         let vol = Field::new("volume", 1, (0..40).map(|k| f64::from(k) / 3.0).collect());
         for enc in ALL {
-            let b = bytes(&PTS, &tets, &[vol.clone()], enc);
+            let b = bytes(&PTS, &tets, std::slice::from_ref(&vol), enc);
             let m = parse_vtu(Path::new("m.vtu"), &b).unwrap_or_else(|e| panic!("{enc:?}: {e}"));
             assert_eq!(
                 m,
