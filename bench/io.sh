@@ -22,22 +22,22 @@ BIN=target/release/tetflip
 "$PY" bench/gen.py uniform "$N" --dir "$DIR" --node >/dev/null
 NAME=$("$PY" -c "print(f'uniform-{int(float(\"$N\"))}')")
 IN="$DIR/$NAME.node"
-echo "# tetflip I/O benchmark: $(date -u '+%Y-%m-%d %H:%M UTC'), $(nproc) cores, $(git rev-parse --short HEAD)"
+echo "# tetflip I/O benchmark: $(date -u '+%Y-%m-%d %H:%M UTC'), $(nproc) cores, $(git rev-parse --short HEAD), load average $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "# input: $IN ($(du -h "$IN" | cut -f1))"
 printf '| format | encoding | read input s | construction s | cell data s | write s | MB | write/construction | (cell data+write)/construction | read back s |\n'
 printf '|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n'
-for case in vtu:binary vtu:zlib vtk:binary msh:binary npz:binary; do
-  ext=${case%%:*}
-  enc=${case##*:}
+# FORMAT:ENCODING[:nocd] (nocd: --no-cell-data, the mesh alone)
+for case in ${CASES:-vtu:binary vtu:binary:nocd vtu:zlib vtk:binary msh:binary npz:binary}; do
+  IFS=: read -r ext enc nocd <<<"$case"
   out="$DIR/out.$ext"
-  json=$("$BIN" triangulate "$IN" -o "$out" --encoding "$enc" --stats)
+  json=$("$BIN" triangulate "$IN" -o "$out" --encoding "$enc" --stats ${nocd:+--no-cell-data})
   size=$(stat -c %s "$out")
   back="-"
   if [ "${READ:-0}" = 1 ]; then
     back=$(timeout 900 "$PY" bench/io_read.py "$out" 2>/dev/null | sed -n 's/^READ //p' || true)
     back=${back:-"> 900 or failed"}
   fi
-  "$PY" - "$ext" "$enc" "$size" "$back" <<EOF
+  "$PY" - "$ext" "$enc${nocd:+, no cell data}" "$size" "$back" <<EOF
 import json, sys
 s = json.loads('''$json''')
 ext, enc, size, back = sys.argv[1:]
