@@ -340,7 +340,14 @@ pub fn hull_faces(tets: &[[u32; 4]], neighbors: &[[u32; 4]]) -> Vec<[u32; 3]> {
 
 /// The vertex adjacency in CSR form: the vertices joined to vertex `i` by an edge
 /// are `indices[offsets[i]..offsets[i + 1]]`, in increasing order.
+///
+/// Errors: [`Error::TooManyPoints`] for an `n` above [`crate::MAX_POINTS`] (before
+/// anything is allocated), [`Error::VertexOutOfRange`] for a vertex not below `n`,
+/// and [`Error::TooManyTets`] if the adjacency has more than `u32::MAX` entries.
 pub fn vertex_neighbors(n: usize, tets: &[[u32; 4]]) -> Result<(Vec<u32>, Vec<u32>), Error> {
+    if n > crate::MAX_POINTS {
+        return Err(Error::TooManyPoints { count: n });
+    }
     check_tets(tets, n)?;
     let mut count = vec![0usize; n + 1];
     for t in tets {
@@ -377,7 +384,7 @@ pub fn vertex_neighbors(n: usize, tets: &[[u32; 4]]) -> Result<(Vec<u32>, Vec<u3
                 last = w;
             }
         }
-        offsets.push(indices.len() as u32);
+        offsets.push(u32::try_from(indices.len()).map_err(|_| Error::TooManyTets)?);
     }
     Ok((offsets, indices))
 }
@@ -405,7 +412,14 @@ pub struct Locator {
 impl Locator {
     /// A locator over `tets` (indices into `points`) with their `neighbors` (the
     /// tetrahedron across the face opposite each vertex, [`NONE`] on the hull).
+    ///
+    /// Errors on a vertex that is not a point, a non-finite point, neighbours
+    /// that are not mutual, or more than 2³⁰ tetrahedra (the packed neighbour
+    /// references' limit, which also keeps every tetrahedron index a `u32`).
     pub fn new(points: &[Point], tets: &[[u32; 4]], neighbors: &[[u32; 4]]) -> Result<Locator, Error> {
+        if tets.len() >= 1 << 30 {
+            return Err(Error::TooManyTets);
+        }
         check_tets(tets, points.len())?;
         input::check(points, 0)?;
         if neighbors.len() != tets.len() {
@@ -525,9 +539,13 @@ impl Locator {
     }
 
     /// Barycentric coordinates of `q` in tetrahedron `t`; NaN for
-    /// a degenerate tetrahedron.
+    /// a degenerate tetrahedron, and for a `t` that is not one of the tetrahedra.
     pub fn barycentric(&self, t: u32, q: &Point) -> [f64; 4] {
-        let p = self.tets[t as usize].map(|i| &self.points[i as usize]);
+        let Some(v) = self.tets.get(t as usize) else {
+            return [f64::NAN; 4];
+        };
+        // Every vertex index was checked against the points by `Locator::new`.
+        let p = v.map(|i| &self.points[i as usize]);
         match barycentric_transform(p) {
             Some(inv) => barycentric(&inv, p[3], q),
             None => [f64::NAN; 4],

@@ -31,8 +31,15 @@ impl ExactScale {
     /// The factor for finite `points`: the power of two that brings the largest
     /// magnitude into [0.5, 1), or, where that would round a tiny coordinate (its
     /// lowest bit below 2⁻¹⁰⁷⁴), the smallest reduction that rounds none.
+    /// Non-finite coordinates (which every entry point refuses) are left out of
+    /// the choice: the factor is that of the finite ones.
     pub fn of(points: &[Point]) -> ExactScale {
-        let coords = || points.iter().flat_map(|p| p.iter()).filter(|x| **x != 0.0);
+        let coords = || {
+            points
+                .iter()
+                .flat_map(|p| p.iter())
+                .filter(|x| **x != 0.0 && x.is_finite())
+        };
         let max = coords().fold(0.0f64, |m, x| m.max(x.abs()));
         if max == 0.0 {
             return ExactScale { s1: 1.0, s2: 1.0 };
