@@ -280,7 +280,11 @@ fn check_boundary(cert: &mut Certificate, err: &mut Errors, mesh: &Mesh, hull: &
         for (i, j) in [(1, 2), (2, 1)] {
             let (t1, f1) = hull[e[i] as usize];
             let (t2, f2) = hull[e[j] as usize];
-            let far = mesh.face(t2, f2).into_iter().find(|&w| w != x && w != y).unwrap();
+            let far = mesh
+                .face(t2, f2)
+                .into_iter()
+                .find(|&w| w != x && w != y)
+                .expect("a face of a checked mesh has three distinct vertices, two of them this edge's");
             if mesh.side_of_face(t1, f1, &points[far as usize]) == Sign::Negative {
                 err.push(
                     cert,
@@ -371,20 +375,20 @@ fn check_ball(
 fn delaunay_faces(cert: &mut Certificate, mesh: &Mesh, points: &[Point]) {
     for t in mesh.tet_ids() {
         for f in 0..4 {
-            let Some((u, _)) = mesh.nbr(t, f) else {
+            let Some((u, g)) = mesh.nbr(t, f) else {
                 continue;
             };
             if u < t {
                 continue; // each interior face once
             }
             let v = mesh.tet(t);
-            let e = mesh.opposite_vertex(t, f).unwrap();
+            let e = mesh.tet(u)[g];
             let p = |i: u32| &points[i as usize];
             if insphere_oriented(p(v[0]), p(v[1]), p(v[2]), p(v[3]), p(e)) != Sign::Positive {
                 continue;
             }
             cert.non_locally_optimal += 1;
-            let cfg = classify(mesh, t, f).unwrap();
+            let cfg = classify(mesh, t, f).expect("classify answers for every interior face");
             if cfg.shape.transformable() {
                 cert.transformable_non_locally_optimal += 1;
             } else {
@@ -426,11 +430,13 @@ pub fn sa_violations(points: &[Point], tets: &[[u32; 4]]) -> Result<usize, Error
     let mut bad = 0;
     for t in mesh.tet_ids() {
         for f in 0..4 {
-            match mesh.nbr(t, f) {
-                Some((u, _)) if t < u => {}
-                _ => continue,
+            // None: a hull face; each interior face once.
+            let Some(cfg) = classify(&mesh, t, f) else {
+                continue;
+            };
+            if cfg.t2 < t {
+                continue;
             }
-            let cfg = classify(&mesh, t, f).unwrap();
             if cfg.shape.transformable() && !crate::paper::criteria::solid_angle_locally_optimal(&mesh, &cfg) {
                 bad += 1;
             }

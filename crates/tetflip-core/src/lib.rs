@@ -28,6 +28,21 @@
 //! ```
 #![warn(missing_docs)]
 #![deny(rustdoc::broken_intra_doc_links)]
+// The panic audit (docs/panic-audit.md): outside tests no bare `unwrap`, no
+// `panic!`/`unreachable!`/`todo!` without an `allow` that states the invariant,
+// and every public function that can panic says when under `# Panics`. An
+// `expect` names the invariant that keeps it from failing.
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::panic,
+        clippy::unreachable,
+        clippy::todo,
+        clippy::unimplemented,
+        clippy::missing_panics_doc
+    )
+)]
 
 pub mod certificate;
 mod engine;

@@ -88,6 +88,10 @@ pub(crate) fn conflict<S: TetRead>(s: &S, pts: &[Point], t: TetId, p: &Point, pv
 /// and not at all when `p` is on its plane. On co-spherical sets this makes the
 /// result the pulling triangulation from the earliest vertices (about 2n
 /// tetrahedra for n points in convex position), and it is Delaunay either way.
+#[allow(
+    clippy::unreachable,
+    reason = "the order holds p's own term (s = 4), which always decides"
+)]
 #[cold]
 #[inline(never)]
 pub(crate) fn sos_inside(pts: &[Point], v: [u32; 4], p: &Point, pv: u32) -> bool {

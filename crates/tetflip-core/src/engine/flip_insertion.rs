@@ -92,12 +92,19 @@ enum Located {
 
 /// The one walk ([`walk`]) from the last tetrahedron created, then which faces
 /// of the tetrahedron it ends in hold the point.
+#[allow(
+    clippy::unreachable,
+    reason = "the mesh has no ghosts and the walk has no step limit: it ends inside or outside"
+)]
 fn locate(run: &Trsph, v: u32, rng: &mut Rng) -> Located {
     let m = &run.mesh;
     let p = m.points[v as usize];
     let mut t = run.last_created;
     if !m.is_alive(t) {
-        t = m.tet_ids().next().unwrap();
+        t = m
+            .tet_ids()
+            .next()
+            .expect("the mesh holds the first tetrahedron and never fewer");
     }
     let t = match walk::<true>(&m.tv, &m.tn, &m.points, t, &p, rng, u64::MAX).0 {
         WalkEnd::Inside(t) => t,
@@ -116,7 +123,9 @@ fn locate(run: &Trsph, v: u32, rng: &mut Rng) -> Located {
     }
     if nz == 3 {
         // On three face planes: a vertex of t.
-        let f = (0..4).find(|f| !zeros[..3].contains(f)).unwrap();
+        let f = (0..4)
+            .find(|f| !zeros[..3].contains(f))
+            .expect("three zero faces of four leave one");
         return Located::Vertex(m.tet(t)[f]);
     }
     Located::Inside(t, zeros, nz)
@@ -182,7 +191,7 @@ fn edge_ring(m: &Mesh, t: TetId, a: u32, b: u32) -> Vec<TetId> {
                 Some(prev) => *faces
                     .iter()
                     .find(|&&f| m.nbr(cur, f).map(|x| x.0) != Some(prev))
-                    .unwrap(),
+                    .expect("of the two faces of cur through ab, one is not the way back"),
             };
             match m.nbr(cur, f) {
                 None => break,

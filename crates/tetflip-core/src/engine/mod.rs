@@ -299,6 +299,10 @@ impl Delaunay {
 
     /// Phase 1: the walk to the real tetrahedron containing `p`, or a ghost `p`
     /// sees (the mesh is closed, so the walk ends at one of them).
+    #[allow(
+        clippy::unreachable,
+        reason = "the mesh is closed by ghosts, so the walk ends in a tetrahedron or a ghost"
+    )]
     #[inline(always)]
     fn locate<const G: bool>(&mut self, p: &Point) -> TetId {
         let mut t = self.last;
@@ -329,9 +333,11 @@ impl Delaunay {
     fn check_after_insertion(&self, i: u32) {
         // Bounded so that debug runs of large inputs stay usable.
         if self.mesh.num_tets() <= 4096 {
-            if let Err(e) = self.mesh.is_valid_closed() {
-                panic!("engine: the mesh is invalid after inserting vertex {i}: {e}");
-            }
+            let valid = self.mesh.is_valid_closed();
+            debug_assert!(
+                valid.is_ok(),
+                "engine: the mesh is invalid after inserting vertex {i}: {valid:?}"
+            );
             debug_assert!(
                 cavity::marks_clear(&self.marks),
                 "marks left after inserting vertex {i}"
@@ -435,7 +441,8 @@ impl Delaunay {
     /// while the mesh is still whole, so it adds one point array to the peak).
     pub fn into_triangulation_and_points(self) -> (Triangulation, Vec<Point>) {
         let (t, p) = self.finish(true);
-        (t, p.expect("points kept"))
+        // finish(true) always hands the points back.
+        (t, p.unwrap_or_default())
     }
 
     fn finish(self, keep_points: bool) -> (Triangulation, Option<Vec<Point>>) {

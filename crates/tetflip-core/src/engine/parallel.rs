@@ -102,7 +102,10 @@ impl Delaunay {
         // cavities then span regions, and passes would defer most points): the
         // sequential engine, every vertex in BRIO order.
         if threads == 1 || self.sphere.is_some() {
-            let (a, b) = (rounds[0] as u32, *rounds.last().unwrap() as u32);
+            // brio's rounds always hold at least the bound 0 (and n).
+            let first = *rounds.first().expect("rounds are never empty");
+            let last = *rounds.last().expect("rounds are never empty");
+            let (a, b) = (first as u32, last as u32);
             return self.insert_range(a, b, skip);
         }
         // (Were the pool not to start, the regions would run on this thread:
@@ -205,6 +208,10 @@ impl Delaunay {
     /// One pass over `pending` (in key order) in the regions `cuts` (increasing
     /// keys) make: region `j` holds the keys in `[cuts[j - 1], cuts[j])`. Returns
     /// the deferred points in key order, or `None` if cancelled.
+    #[allow(
+        clippy::unreachable,
+        reason = "the mesh is closed by ghosts, so the walk ends in a tetrahedron or a ghost"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn pass(
         &mut self,
@@ -350,9 +357,11 @@ impl Delaunay {
         }
         #[cfg(debug_assertions)]
         if self.mesh.num_tets() <= 1 << 16 {
-            if let Err(e) = self.mesh.is_valid_closed() {
-                panic!("engine: the mesh is invalid after a parallel pass: {e}");
-            }
+            let valid = self.mesh.is_valid_closed();
+            debug_assert!(
+                valid.is_ok(),
+                "engine: the mesh is invalid after a parallel pass: {valid:?}"
+            );
             debug_assert!(
                 super::cavity::marks_clear(&self.marks),
                 "marks left after a parallel pass"
@@ -464,6 +473,10 @@ impl Region<'_> {
     /// thread does. Where another region's tetrahedra or a frozen one would be
     /// changed, give up with nothing changed: `Err` of a tetrahedron near `i`
     /// (the next pass's hint).
+    #[allow(
+        clippy::unreachable,
+        reason = "the mesh is closed by ghosts, so the walk ends in a tetrahedron or a ghost"
+    )]
     #[inline(always)]
     fn insert<const G: bool>(&mut self, pts: &[Point], i: u32, hint: TetId, pull: bool) -> Result<(), TetId> {
         let p = pts[i as usize];

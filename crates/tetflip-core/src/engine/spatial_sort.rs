@@ -209,8 +209,9 @@ pub(crate) fn brio(points: &[Point], seed: u64, key: &(impl Fn(&Point) -> u64 + 
     }
     // Round boundaries: [0, b_k), [b_k, b_{k-1}), ..., [b_1, n) with b_{i+1} = b_i / RATIO.
     let mut bounds = vec![n];
-    while *bounds.last().unwrap() > MIN_ROUND {
-        let b = bounds.last().unwrap() / RATIO;
+    let mut b = n;
+    while b > MIN_ROUND {
+        b /= RATIO;
         bounds.push(b);
     }
     bounds.push(0);

@@ -228,12 +228,17 @@ pub fn segment_crosses_triangle(a: &Point, b: &Point, c: &Point, d: &Point, e: &
     let pos = l.iter().filter(|&&x| x > 0).count();
     let zero = l.iter().filter(|&&x| x == 0).count();
     let neg = 3 - pos - zero;
-    let idx = |v: i32| l.iter().position(|&x| x == v).unwrap() as u8;
+    // The position of the one coordinate of sign `v` (the counts say there is one).
+    let at = |v: i32, make: fn(u8) -> Crossing| {
+        l.iter()
+            .position(|&x| x == v)
+            .map_or(Crossing::Other, |k| make(k as u8))
+    };
     match (pos, zero, neg) {
         (3, 0, 0) => Crossing::Interior,
-        (2, 1, 0) => Crossing::Edge(idx(0)),
-        (1, 2, 0) => Crossing::Vertex(idx(1)),
-        (2, 0, 1) => Crossing::BeyondEdge(idx(-1)),
+        (2, 1, 0) => at(0, Crossing::Edge),
+        (1, 2, 0) => at(1, Crossing::Vertex),
+        (2, 0, 1) => at(-1, Crossing::BeyondEdge),
         _ => Crossing::Other,
     }
 }

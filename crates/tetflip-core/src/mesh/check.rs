@@ -92,7 +92,7 @@ impl Mesh {
                             "ghost {t} meets real tet {u} across a face with the ghost vertex"
                         ));
                     }
-                    let [a, b, c] = FACE_VERTS[ghost.unwrap()].map(|k| v[k]);
+                    let [a, b, c] = FACE_VERTS[ghost.expect("this branch is for a ghost t")].map(|k| v[k]);
                     if orient3d(pt(a), pt(b), pt(c), pt(e)) == Sign::Positive {
                         return Err(format!(
                             "the hull is not convex at the edge shared by ghosts {t} and {u}"

@@ -444,7 +444,11 @@ impl EdgeLinker {
         let v = m.tv[t as usize];
         for g in (0..4).filter(|&g| g != base) {
             let mut e = (0..4).filter(|&k| k != g && k != base).map(|k| v[k]);
-            let (x, y) = (e.next().unwrap(), e.next().unwrap());
+            // Two of the four local vertices are neither g nor base (g != base).
+            let (x, y) = (
+                e.next().expect("two vertices off faces g and base"),
+                e.next().expect("two vertices off faces g and base"),
+            );
             let key = (x.min(y), x.max(y));
             match self.open.remove(&key) {
                 Some(r) => {

@@ -99,15 +99,15 @@ pub fn classify(m: &Mesh, t: TetId, f: usize) -> Option<FaceConfig> {
             let (a, b, c) = rot(k);
             (cfg.a, cfg.b, cfg.c) = (a, b, c);
             // The third tetrahedron abde is the one across face abd of t (opposite c).
-            let fc = m.local_index(t, c).unwrap();
+            let fc = m.local_index(t, c).expect("c is a vertex of face abc of t");
             let third = m.nbr(t, fc).filter(|&(u, h)| m.tet(u)[h] == e).map(|(u, _)| u);
             cfg.shape = Shape::Concave { third };
         }
         Crossing::Edge(k) => {
             let (a, b, c) = rot(k);
             (cfg.a, cfg.b, cfg.c) = (a, b, c);
-            let n3 = m.nbr(t, m.local_index(t, c).unwrap());
-            let n4 = m.nbr(t2, m.local_index(t2, c).unwrap());
+            let n3 = m.nbr(t, m.local_index(t, c).expect("c is a vertex of face abc of t"));
+            let n4 = m.nbr(t2, m.local_index(t2, c).expect("c is a vertex of face abc of t2"));
             cfg.shape = match (n3, n4) {
                 (None, None) => Shape::CoplanarHull,
                 (Some((t3, h3)), Some((t4, h4))) => Shape::CoplanarInterior {

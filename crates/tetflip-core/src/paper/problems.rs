@@ -37,6 +37,12 @@ pub fn p11_dims(n: usize) -> [usize; 3] {
 
 /// Problem `Pk_n` of §7 (`k` in 1..=12). Random problems use `seed` (the
 /// experiments use [`default_seed`]).
+///
+/// # Panics
+///
+/// If `k` is not in 1..=12 (there is no such problem; the CLI and the
+/// experiments only ask for these).
+#[allow(clippy::panic, reason = "documented: the twelve problems are fixed by the paper")]
 pub fn generate(k: u8, n: usize, seed: u64) -> Vec<Point> {
     let mut rng = Rng::new(seed);
     let mut box_ = |ax: f64, ay: f64, az: f64| -> Vec<Point> {

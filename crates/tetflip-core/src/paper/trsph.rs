@@ -73,12 +73,18 @@ pub struct Trsph {
 
 impl Trsph {
     /// Start from the first tetrahedron `points[0..4]` (which must not be flat).
+    #[allow(
+        clippy::unreachable,
+        reason = "order::lexicographic, where every Trsph::new input comes from, puts four independent points first"
+    )]
     pub fn new(points: Vec<Point>, criterion: Criterion) -> Trsph {
         let p = &points;
         let first = match orient3d(&p[0], &p[1], &p[2], &p[3]) {
             Sign::Positive => [0, 1, 2, 3],
             Sign::Negative => [0, 1, 3, 2],
-            Sign::Zero => panic!("Trsph::new: the first four vertices are co-planar"),
+            // order::lexicographic puts four affinely independent points first
+            // (or refuses the input), as every caller's points come from it.
+            Sign::Zero => unreachable!("Trsph::new: the first four vertices are co-planar"),
         };
         let n = points.len();
         let mut s = Trsph::with_first(points, first, criterion);
@@ -374,7 +380,7 @@ impl Trsph {
                         Some((u, _)) if t < u => {}
                         _ => continue,
                     }
-                    let cfg = classify(&self.mesh, t, f).unwrap();
+                    let cfg = classify(&self.mesh, t, f).expect("classify answers for every interior face");
                     if cfg.shape.transformable() && !self.criterion.locally_optimal(&self.mesh, &cfg) {
                         let key = face_key(self.mesh.face(t, f));
                         if self.stack.push(key, t, f) {
@@ -431,6 +437,7 @@ impl Trsph {
 ///
 /// `cancel`, when set by another thread, stops the run with [`Error::Cancelled`]
 /// (read before every 256th insertion).
+#[allow(clippy::unreachable, reason = "crate::run sends only the paper's algorithms here")]
 pub(crate) fn run(
     points: &[Point],
     algorithm: Algorithm,
