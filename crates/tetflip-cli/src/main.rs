@@ -5,6 +5,20 @@
 //! non-finite coordinate, too few / collinear / co-planar points, unknown file
 //! type, usage error); 3 I/O error.
 
+// The panic audit (docs/panic-audit.md): bad input is an exit code and a
+// message, never a panic; outside tests no `unwrap`, `expect` or panicking macro.
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::unreachable,
+        clippy::todo,
+        clippy::unimplemented
+    )
+)]
+
 mod experiment;
 mod json;
 
