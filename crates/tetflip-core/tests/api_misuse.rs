@@ -1,12 +1,16 @@
 //! A library user passing odd arguments to the public API gets an error value (or
-//! a documented answer such as NaN or `None`), never a panic. Each test here
-//! covers one site of the panic audit (docs/panic-audit.md) that a caller could
-//! reach; before the fix each of them panicked.
+//! a documented answer such as NaN or `None`), never a panic. The tests whose
+//! comment names a site cover the reachable panics the audit found
+//! (docs/panic-audit.md): each of them panicked before its fix. The others pin
+//! down entry points the audit classified as safe on the same kinds of input.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use tetflip_core::geometry::predicates::{collinear, insphere, orient3d, segment_crosses_triangle, Crossing, Sign};
+use tetflip_core::geometry::predicates::{
+    collinear, insphere, insphere_side4, orient3d, segment_crosses_triangle, Crossing, Sign,
+};
 use tetflip_core::geometry::scale::{exact_scaled, ExactScale};
+use tetflip_core::geometry::solid_angle::msa;
 use tetflip_core::query::{self, Locator};
 use tetflip_core::{
     certificate, certify, certify_mesh, improve, problems, triangulate, Criterion, Delaunay, Error, Options, Point,
@@ -227,4 +231,35 @@ fn problem_generators_on_edge_sizes() {
     assert!(problems::layers(0, 5, 1).is_empty());
     assert!(problems::with_duplicates(&[], 0.5, 1).is_empty());
     assert_eq!(problems::cospherical_integer(0), vec![[0.0; 3]]);
+}
+
+/// `solid_angle::msa` indexed the points with the caller's vertex indices.
+#[test]
+fn msa_of_a_mesh_naming_missing_vertices_is_nan() {
+    let tri = triangulate(&CUBE, &Options::default()).unwrap();
+    let good = msa(&CUBE, &tri.tets);
+    assert!(good > 0.0 && good.is_finite());
+    for bad in [[0, 1, 2, 5], [u32::MAX, 0, 1, 2]] {
+        let mut tets = tri.tets.clone();
+        tets.push(bad);
+        assert!(no_panic("msa", || msa(&CUBE, &tets)).is_nan(), "{bad:?}");
+    }
+    assert_eq!(msa(&CUBE, &[]), f64::INFINITY);
+}
+
+/// `insphere_side4` evaluated lanes `0..lanes` of an array of four.
+#[test]
+fn insphere_side4_takes_any_lane_count() {
+    let t = [CUBE[0], CUBE[1], CUBE[2], CUBE[3]];
+    let tet = [&t[0], &t[1], &t[2], &t[3]];
+    let inside = [0.1, 0.1, 0.1];
+    let four = insphere_side4(&[tet; 4], &inside, 4);
+    assert_eq!(four, [Sign::Positive; 4]);
+    for lanes in [5, 1000, usize::MAX] {
+        assert_eq!(
+            no_panic("insphere_side4", || insphere_side4(&[tet; 4], &inside, lanes)),
+            four
+        );
+    }
+    assert_eq!(insphere_side4(&[tet; 4], &inside, 0), [Sign::Zero; 4]);
 }

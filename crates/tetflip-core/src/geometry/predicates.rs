@@ -400,7 +400,8 @@ pub fn insphere_inside(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) ->
 /// [`insphere_filtered`] for four tetrahedra against one point, computed lane by
 /// lane in arrays of four (which the compiler turns into vector instructions):
 /// the sign for the tetrahedron `t[k]` (positive: `e` strictly inside). Lanes
-/// `k >= lanes` are not evaluated exactly and read [`Sign::Zero`].
+/// `k >= lanes` are not evaluated exactly and read [`Sign::Zero`] (a `lanes`
+/// above 4 counts as 4).
 #[inline(always)]
 pub fn insphere_side4(t: &[[&Point; 4]; 4], e: &Point, lanes: usize) -> [Sign; 4] {
     insphere_side4_with::<true>(t, e, lanes)
@@ -428,7 +429,7 @@ pub(crate) fn insphere_side4_with<const G: bool>(t: &[[&Point; 4]; 4], e: &Point
         (det[k], eps[k]) = insphere_det_eps::<G>([row(0), row(1), row(2), row(3)]);
     }
     let mut side = [Sign::Zero; 4];
-    for k in 0..lanes {
+    for k in 0..lanes.min(4) {
         side[k] = if trusted(det[k], eps[k]) {
             // Shewchuk's sign convention is the opposite of ours (see
             // insphere_filtered); the sign is picked as data, not by a branch.

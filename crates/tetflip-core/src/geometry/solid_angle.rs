@@ -59,11 +59,17 @@ pub fn min_solid_angle(t: [&Point; 4]) -> f64 {
     solid_angles(t).into_iter().fold(f64::INFINITY, f64::min)
 }
 
-/// MSA: the minimum solid angle over all tetrahedra (indices into `points`).
+/// MSA: the minimum solid angle over all tetrahedra (indices into `points`);
+/// NaN if a tetrahedron names a vertex that is not one of the points.
 pub fn msa(points: &[Point], tets: &[[u32; 4]]) -> f64 {
-    tets.iter()
-        .map(|t| min_solid_angle(t.map(|v| &points[v as usize])))
-        .fold(f64::INFINITY, f64::min)
+    let mut m = f64::INFINITY;
+    for t in tets {
+        let [Some(a), Some(b), Some(c), Some(d)] = t.map(|v| points.get(v as usize)) else {
+            return f64::NAN;
+        };
+        m = m.min(min_solid_angle([a, b, c, d]));
+    }
+    m
 }
 
 /// Dihedral angle at edge `pq` of the tetrahedron `p q r s` (radians).
