@@ -8,7 +8,20 @@
 //! so), releases the GIL for the heavy part and returns new NumPy arrays that own
 //! the Rust buffers (no copy on the way out). Errors are Python exceptions: the
 //! core's input errors are `TriangulationError` (a `ValueError`), anything
-//! unexpected a `RuntimeError`; a Rust panic never crosses into Python.
+//! unexpected a `RuntimeError`; a Rust panic never crosses into Python: every
+//! entry point runs inside [`guarded`] (or [`interruptible`], which catches the
+//! worker's panics), so that a panic is a `RuntimeError`, never pyo3's
+//! `PanicException` (a `BaseException`, which `except Exception` misses).
+
+// The panic audit (docs/panic-audit.md): no `unwrap` or panicking macro outside
+// tests; an `expect` names the invariant that keeps it from failing.
+#![deny(
+    clippy::unwrap_used,
+    clippy::panic,
+    clippy::unreachable,
+    clippy::todo,
+    clippy::unimplemented
+)]
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -160,7 +173,9 @@ fn quads_to_numpy<'py>(py: Python<'py>, v: Vec<[u32; 4]>) -> Bound<'py, PyArray2
         // is below 2^31 except NONE = u32::MAX, which is −1 as i32.
         unsafe { Vec::from_raw_parts(v.as_mut_ptr() as *mut i32, v.len() * 4, v.capacity() * 4) }
     };
-    Array2::from_shape_vec((m, 4), flat).expect("shape").into_pyarray(py)
+    Array2::from_shape_vec((m, 4), flat)
+        .expect("m rows of 4 values: the shape of the buffer")
+        .into_pyarray(py)
 }
 
 /// Set every entry of a core field list on a dict.
@@ -227,11 +242,13 @@ fn triangulate<'py>(
     seed: Option<u64>,
     workers: i64,
 ) -> PyResult<TriTuple<'py>> {
-    let opts = parse_options(algorithm, criterion, ties, seed, workers)?;
-    let pts = points_of(&points)?;
-    let pts: &[Point] = &pts;
-    let tri = interruptible(py, |cancel| tetflip_core::triangulate_cancellable(pts, &opts, cancel))?;
-    tri_to_python(py, tri)
+    guarded(|| {
+        let opts = parse_options(algorithm, criterion, ties, seed, workers)?;
+        let pts = points_of(&points)?;
+        let pts: &[Point] = &pts;
+        let tri = interruptible(py, |cancel| tetflip_core::triangulate_cancellable(pts, &opts, cancel))?;
+        tri_to_python(py, tri)
+    })
 }
 
 /// Run `work` on a worker thread while this one, holding the GIL only between
@@ -296,42 +313,48 @@ impl Incremental {
         seed: Option<u64>,
         workers: i64,
     ) -> PyResult<Self> {
-        let opts = parse_options("fast", "sphere", ties, seed, workers)?;
-        let pts = points_of(&points)?;
-        let pts: &[Point] = &pts;
-        let inner = interruptible(py, |cancel| {
-            tetflip_core::Delaunay::new_cancellable(pts, &opts, cancel.clone())
-        })?;
-        Ok(Incremental { inner: Some(inner) })
+        guarded(|| {
+            let opts = parse_options("fast", "sphere", ties, seed, workers)?;
+            let pts = points_of(&points)?;
+            let pts: &[Point] = &pts;
+            let inner = interruptible(py, |cancel| {
+                tetflip_core::Delaunay::new_cancellable(pts, &opts, cancel.clone())
+            })?;
+            Ok(Incremental { inner: Some(inner) })
+        })
     }
 
     /// Insert more points (they get the next indices). On error nothing changes.
     fn insert(&mut self, py: Python<'_>, points: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
-        let pts = points_of(&points)?;
-        let pts: &[Point] = &pts;
-        // Bad input changes nothing: checked before the engine is handed over.
-        if let Err(e) = self.engine()?.check_insert(pts) {
-            return Err(TriangulationError::new_err(e.to_string()));
-        }
-        let mut slot = self.inner.take();
-        let d = interruptible(py, |cancel| {
-            let d = slot.take().expect("the engine is there");
-            d.insert_cancellable(pts, cancel.clone())
-        });
-        match d {
-            Ok(d) => {
-                self.inner = Some(d);
-                Ok(())
+        guarded(|| {
+            let pts = points_of(&points)?;
+            let pts: &[Point] = &pts;
+            // Bad input changes nothing: checked before the engine is handed over.
+            if let Err(e) = self.engine()?.check_insert(pts) {
+                return Err(TriangulationError::new_err(e.to_string()));
             }
-            Err(e) => Err(e),
-        }
+            let mut slot = self.inner.take();
+            let d = interruptible(py, |cancel| {
+                let d = slot.take().expect("self.engine() above found the engine in the slot");
+                d.insert_cancellable(pts, cancel.clone())
+            });
+            match d {
+                Ok(d) => {
+                    self.inner = Some(d);
+                    Ok(())
+                }
+                Err(e) => Err(e),
+            }
+        })
     }
 
     /// The current triangulation: (simplices, neighbors, vertex_of, stats).
     fn result<'py>(&self, py: Python<'py>) -> PyResult<TriTuple<'py>> {
-        let inner = self.engine()?;
-        let tri = py.detach(|| guarded(|| Ok(inner.triangulation())))?;
-        tri_to_python(py, tri)
+        guarded(|| {
+            let inner = self.engine()?;
+            let tri = py.detach(|| guarded(|| Ok(inner.triangulation())))?;
+            tri_to_python(py, tri)
+        })
     }
 }
 
@@ -345,14 +368,16 @@ fn improve<'py>(
     simplices: PyReadonlyArray2<'py, i32>,
     criterion: &str,
 ) -> PyResult<TriTuple<'py>> {
-    let c = parse_criterion(criterion)?;
-    let pts = points_of(&points)?;
-    let pts: &[Point] = &pts;
-    let tets = tets_of(&simplices, pts.len(), "simplices")?;
-    let tri = interruptible(py, |cancel| {
-        tetflip_core::improve_cancellable(pts, &tets, c, cancel.clone())
-    })?;
-    tri_to_python(py, tri)
+    guarded(|| {
+        let c = parse_criterion(criterion)?;
+        let pts = points_of(&points)?;
+        let pts: &[Point] = &pts;
+        let tets = tets_of(&simplices, pts.len(), "simplices")?;
+        let tri = interruptible(py, |cancel| {
+            tetflip_core::improve_cancellable(pts, &tets, c, cancel.clone())
+        })?;
+        tri_to_python(py, tri)
+    })
 }
 
 /// certify(points, simplices) -> dict: the exact certificate of the core.
@@ -362,20 +387,22 @@ fn certify<'py>(
     points: PyReadonlyArray2<'py, f64>,
     simplices: PyReadonlyArray2<'py, i32>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let pts = points_of(&points)?;
-    let pts: &[Point] = &pts;
-    let tets = tets_of(&simplices, pts.len(), "simplices")?;
-    let cert = py.detach(|| guarded(|| Ok(tetflip_core::certificate::certify(pts, &tets))))?;
-    let d = PyDict::new(py);
-    set_fields(&d, &cert.fields())?;
-    d.set_item("errors", cert.errors.clone())?;
-    let nl: Vec<(u32, u32, u32, u32, u32, bool)> = cert
-        .nlont
-        .iter()
-        .map(|n| (n.a, n.b, n.c, n.d, n.e, n.coplanar))
-        .collect();
-    d.set_item("nlont", nl)?;
-    Ok(d)
+    guarded(|| {
+        let pts = points_of(&points)?;
+        let pts: &[Point] = &pts;
+        let tets = tets_of(&simplices, pts.len(), "simplices")?;
+        let cert = py.detach(|| guarded(|| Ok(tetflip_core::certificate::certify(pts, &tets))))?;
+        let d = PyDict::new(py);
+        set_fields(&d, &cert.fields())?;
+        d.set_item("errors", cert.errors.clone())?;
+        let nl: Vec<(u32, u32, u32, u32, u32, bool)> = cert
+            .nlont
+            .iter()
+            .map(|n| (n.a, n.b, n.c, n.d, n.e, n.coplanar))
+            .collect();
+        d.set_item("nlont", nl)?;
+        Ok(d)
+    })
 }
 
 /// solid_angles(points, simplices) -> (m, 4) float64, the solid angle at each vertex.
@@ -385,17 +412,19 @@ fn solid_angles<'py>(
     points: PyReadonlyArray2<'py, f64>,
     simplices: PyReadonlyArray2<'py, i32>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let pts = points_of(&points)?;
-    let pts: &[Point] = &pts;
-    let tets = tets_of(&simplices, pts.len(), "simplices")?;
-    let out: Vec<f64> = py.detach(|| {
-        tets.iter()
-            .flat_map(|t| tetflip_core::geometry::solid_angle::solid_angles(t.map(|v| &pts[v as usize])))
-            .collect()
-    });
-    Ok(Array2::from_shape_vec((tets.len(), 4), out)
-        .expect("shape")
-        .into_pyarray(py))
+    guarded(|| {
+        let pts = points_of(&points)?;
+        let pts: &[Point] = &pts;
+        let tets = tets_of(&simplices, pts.len(), "simplices")?;
+        let out: Vec<f64> = py.detach(|| {
+            tets.iter()
+                .flat_map(|t| tetflip_core::geometry::solid_angle::solid_angles(t.map(|v| &pts[v as usize])))
+                .collect()
+        });
+        Ok(Array2::from_shape_vec((tets.len(), 4), out)
+            .expect("4 solid angles per tetrahedron: the shape of the buffer")
+            .into_pyarray(py))
+    })
 }
 
 /// transform(points, simplices) -> (m, 4, 3) float64, scipy's `Delaunay.transform`
@@ -407,28 +436,30 @@ fn transform<'py>(
     points: PyReadonlyArray2<'py, f64>,
     simplices: PyReadonlyArray2<'py, i32>,
 ) -> PyResult<Bound<'py, PyArray3<f64>>> {
-    let pts = points_of(&points)?;
-    let pts: &[Point] = &pts;
-    let tets = tets_of(&simplices, pts.len(), "simplices")?;
-    let out: Vec<f64> = py.detach(|| {
-        let mut out = Vec::with_capacity(tets.len() * 12);
-        for t in &tets {
-            let p = t.map(|v| &pts[v as usize]);
-            match query::barycentric_transform(p) {
-                Some(inv) => {
-                    for row in inv {
-                        out.extend_from_slice(&row);
+    guarded(|| {
+        let pts = points_of(&points)?;
+        let pts: &[Point] = &pts;
+        let tets = tets_of(&simplices, pts.len(), "simplices")?;
+        let out: Vec<f64> = py.detach(|| {
+            let mut out = Vec::with_capacity(tets.len() * 12);
+            for t in &tets {
+                let p = t.map(|v| &pts[v as usize]);
+                match query::barycentric_transform(p) {
+                    Some(inv) => {
+                        for row in inv {
+                            out.extend_from_slice(&row);
+                        }
+                        out.extend_from_slice(p[3]);
                     }
-                    out.extend_from_slice(p[3]);
+                    None => out.extend_from_slice(&[f64::NAN; 12]),
                 }
-                None => out.extend_from_slice(&[f64::NAN; 12]),
             }
-        }
-        out
-    });
-    Ok(Array3::from_shape_vec((tets.len(), 4, 3), out)
-        .expect("shape")
-        .into_pyarray(py))
+            out
+        });
+        Ok(Array3::from_shape_vec((tets.len(), 4, 3), out)
+            .expect("12 values per tetrahedron: the shape of the buffer")
+            .into_pyarray(py))
+    })
 }
 
 /// vertex_neighbor_vertices(n, simplices) -> (indptr, indices): the vertices joined
@@ -439,15 +470,23 @@ fn vertex_neighbor_vertices<'py>(
     n: usize,
     simplices: PyReadonlyArray2<'py, i32>,
 ) -> PyResult<Csr<'py>> {
-    let tets = tets_of(&simplices, n, "simplices")?;
-    let (indptr, indices) = py
-        .detach(|| query::vertex_neighbors(n, &tets))
-        .map_err(|e| PyValueError::new_err(e.to_string()))?;
-    let as_i32 = |v: Vec<u32>| -> Vec<i32> { v.into_iter().map(|x| x as i32).collect() };
-    Ok((
-        Array1::from_vec(as_i32(indptr)).into_pyarray(py),
-        Array1::from_vec(as_i32(indices)).into_pyarray(py),
-    ))
+    guarded(|| {
+        let tets = tets_of(&simplices, n, "simplices")?;
+        let (indptr, indices) = py
+            .detach(|| query::vertex_neighbors(n, &tets))
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        // NumPy gets int32: the offsets (the largest is the last) must fit.
+        if indptr.last().is_some_and(|&x| i32::try_from(x).is_err()) {
+            return Err(PyValueError::new_err(
+                "the vertex adjacency has more than 2^31 - 1 entries (int32 indices)",
+            ));
+        }
+        let as_i32 = |v: Vec<u32>| -> Vec<i32> { v.into_iter().map(|x| x as i32).collect() };
+        Ok((
+            Array1::from_vec(as_i32(indptr)).into_pyarray(py),
+            Array1::from_vec(as_i32(indices)).into_pyarray(py),
+        ))
+    })
 }
 
 /// Locator(points, simplices, neighbors): the core's point location
@@ -466,13 +505,15 @@ impl Locator {
         simplices: PyReadonlyArray2<'_, i32>,
         neighbors: PyReadonlyArray2<'_, i32>,
     ) -> PyResult<Locator> {
-        let pts = points_of(&points)?.into_owned();
-        let tets = tets_of(&simplices, pts.len(), "simplices")?;
-        let nbrs = neighbors_of(&neighbors, tets.len())?;
-        let inner = py
-            .detach(|| guarded(|| Ok(query::Locator::new(&pts, &tets, &nbrs))))?
-            .map_err(|e| PyValueError::new_err(e.to_string()))?;
-        Ok(Locator { inner })
+        guarded(|| {
+            let pts = points_of(&points)?.into_owned();
+            let tets = tets_of(&simplices, pts.len(), "simplices")?;
+            let nbrs = neighbors_of(&neighbors, tets.len())?;
+            let inner = py
+                .detach(|| guarded(|| Ok(query::Locator::new(&pts, &tets, &nbrs))))?
+                .map_err(|e| PyValueError::new_err(e.to_string()))?;
+            Ok(Locator { inner })
+        })
     }
 
     /// find(xi, tol, bruteforce, want_bary) -> (simplex (k,), barycentric (k, 4) or None)
@@ -485,33 +526,39 @@ impl Locator {
         bruteforce: bool,
         want_bary: bool,
     ) -> PyResult<Located<'py>> {
-        let q = points_of(&xi)?;
-        let q: &[Point] = &q;
-        let loc = &self.inner;
-        // On a worker, so that Ctrl-C stops a long batch (read every 16384 queries).
-        let (s, b) = interruptible(py, |cancel| {
-            let mut rng = tetflip_core::Rng::new(0x9E37_79B9_7F4A_7C15);
-            let mut s = Vec::with_capacity(q.len());
-            let mut b = Vec::with_capacity(if want_bary { q.len() * 4 } else { 0 });
-            for (k, x) in q.iter().enumerate() {
-                if k % 16384 == 0 && cancel.load(Ordering::Relaxed) {
-                    return Err(tetflip_core::Error::Cancelled);
+        guarded(|| {
+            let q = points_of(&xi)?;
+            let q: &[Point] = &q;
+            let loc = &self.inner;
+            // On a worker, so that Ctrl-C stops a long batch (read every 16384 queries).
+            let (s, b) = interruptible(py, |cancel| {
+                let mut rng = tetflip_core::Rng::new(0x9E37_79B9_7F4A_7C15);
+                let mut s = Vec::with_capacity(q.len());
+                let mut b = Vec::with_capacity(if want_bary { q.len() * 4 } else { 0 });
+                for (k, x) in q.iter().enumerate() {
+                    if k % 16384 == 0 && cancel.load(Ordering::Relaxed) {
+                        return Err(tetflip_core::Error::Cancelled);
+                    }
+                    let t = loc.locate_with(x, tol, bruteforce, &mut rng);
+                    s.push(t.map_or(-1, |t| t as i32));
+                    if want_bary {
+                        b.extend_from_slice(&t.map_or([f64::NAN; 4], |t| loc.barycentric(t, x)));
+                    }
                 }
-                let t = loc.locate_with(x, tol, bruteforce, &mut rng);
-                s.push(t.map_or(-1, |t| t as i32));
-                if want_bary {
-                    b.extend_from_slice(&t.map_or([f64::NAN; 4], |t| loc.barycentric(t, x)));
-                }
-            }
+                Ok((s, b))
+            })?;
+            let s = Array1::from_vec(s).into_pyarray(py);
+            let b = if want_bary {
+                Some(
+                    Array2::from_shape_vec((q.len(), 4), b)
+                        .expect("4 coordinates per query: the shape of the buffer")
+                        .into_pyarray(py),
+                )
+            } else {
+                None
+            };
             Ok((s, b))
-        })?;
-        let s = Array1::from_vec(s).into_pyarray(py);
-        let b = if want_bary {
-            Some(Array2::from_shape_vec((q.len(), 4), b).expect("shape").into_pyarray(py))
-        } else {
-            None
-        };
-        Ok((s, b))
+        })
     }
 }
 
@@ -523,16 +570,18 @@ fn orientations<'py>(
     points: PyReadonlyArray2<'py, f64>,
     simplices: PyReadonlyArray2<'py, i32>,
 ) -> PyResult<Bound<'py, PyArray1<i8>>> {
-    let pts = points_of(&points)?;
-    let pts: &[Point] = &pts;
-    let tets = tets_of(&simplices, pts.len(), "simplices")?;
-    let out: Vec<i8> = py
-        .detach(|| query::orientations(pts, &tets))
-        .map_err(|e| TriangulationError::new_err(e.to_string()))?
-        .into_iter()
-        .map(|s| s.as_i32() as i8)
-        .collect();
-    Ok(Array1::from_vec(out).into_pyarray(py))
+    guarded(|| {
+        let pts = points_of(&points)?;
+        let pts: &[Point] = &pts;
+        let tets = tets_of(&simplices, pts.len(), "simplices")?;
+        let out: Vec<i8> = py
+            .detach(|| query::orientations(pts, &tets))
+            .map_err(|e| TriangulationError::new_err(e.to_string()))?
+            .into_iter()
+            .map(|s| s.as_i32() as i8)
+            .collect();
+        Ok(Array1::from_vec(out).into_pyarray(py))
+    })
 }
 
 /// write_mesh(path, points, simplices, neighbors, neigh=False, face=False) -> [paths]
@@ -552,24 +601,44 @@ fn write_mesh(
     neigh: bool,
     face: bool,
 ) -> PyResult<Vec<String>> {
-    let pts = points_of(&points)?;
-    let pts: &[Point] = &pts;
-    let tets = tets_of(&simplices, pts.len(), "simplices")?;
-    let nbrs = neighbors_of(&neighbors, tets.len())?;
-    let files = tetflip_io::MeshFiles::new(&path, neigh, face).map_err(io_error)?;
-    let written = py.detach(|| {
-        let hull = if face {
-            query::hull_faces(&tets, &nbrs)
+    guarded(|| {
+        let pts = points_of(&points)?;
+        let pts: &[Point] = &pts;
+        let tets = tets_of(&simplices, pts.len(), "simplices")?;
+        let nbrs = neighbors_of(&neighbors, tets.len())?;
+        let files = tetflip_io::MeshFiles::new(&path, neigh, face).map_err(io_error)?;
+        let written = py.detach(|| {
+            let hull = if face {
+                query::hull_faces(&tets, &nbrs)
+            } else {
+                Vec::new()
+            };
+            files.write(pts, &tets, &nbrs, &hull)
+        });
+        Ok(written
+            .map_err(io_error)?
+            .into_iter()
+            .map(|p| p.to_string_lossy().into_owned())
+            .collect())
+    })
+}
+
+/// _raise_panic(on_worker) -> never returns: a panic inside the extension, on
+/// the calling thread or on the worker thread of a long call, so that the tests
+/// can check that it reaches Python as a `RuntimeError` (never an abort, never
+/// pyo3's `PanicException`). A test hook, not part of the package's API.
+#[pyfunction]
+#[allow(clippy::panic, reason = "the test hook of the panic conversion panics on purpose")]
+fn _raise_panic(py: Python<'_>, on_worker: bool) -> PyResult<()> {
+    guarded(|| {
+        if on_worker {
+            interruptible(py, |_| -> Result<(), tetflip_core::Error> {
+                panic!("tetflip test hook: a panic on the worker thread")
+            })
         } else {
-            Vec::new()
-        };
-        files.write(pts, &tets, &nbrs, &hull)
-    });
-    Ok(written
-        .map_err(io_error)?
-        .into_iter()
-        .map(|p| p.to_string_lossy().into_owned())
-        .collect())
+            panic!("tetflip test hook: a panic on the calling thread")
+        }
+    })
 }
 
 fn io_error(e: tetflip_io::Error) -> PyErr {
@@ -592,6 +661,7 @@ fn _tetflip(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(orientations, m)?)?;
     m.add_class::<Locator>()?;
     m.add_function(wrap_pyfunction!(write_mesh, m)?)?;
+    m.add_function(wrap_pyfunction!(_raise_panic, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

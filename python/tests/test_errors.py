@@ -96,3 +96,46 @@ def test_certify_bad_input():
         tetflip.certify(GOOD, np.zeros((3, 3), int))
     with pytest.raises(ValueError):
         tetflip.certify(GOOD, [[0, 1, 2, 99]])
+
+
+# The panic audit (docs/panic-audit.md): a Rust panic inside the extension is a
+# RuntimeError (an Exception), never an abort and never pyo3's PanicException
+# (a BaseException, which `except Exception` would not catch).
+@pytest.mark.parametrize("on_worker", [False, True], ids=["caller", "worker"])
+def test_a_panic_is_a_runtime_error(on_worker):
+    from tetflip import _tetflip
+
+    with pytest.raises(RuntimeError, match="internal error in tetflip: tetflip test hook") as e:
+        _tetflip._raise_panic(on_worker)
+    assert isinstance(e.value, Exception)
+    # The extension still works afterwards.
+    assert tetflip.triangulate(GOOD).nsimplex > 0
+
+
+def test_vertex_adjacency_of_too_many_points_is_a_value_error():
+    # It allocated n + 1 counters for any n: 2**63 was a capacity-overflow
+    # panic (PanicException), a little less an abort on the failed allocation.
+    from tetflip import _tetflip
+
+    s = np.array([[0, 1, 2, 3]], dtype=np.int32)
+    for n in [2**63, 2**40, 2**31]:
+        with pytest.raises(ValueError, match="more than the"):
+            _tetflip.vertex_neighbor_vertices(n, s)
+    ip, ix = _tetflip.vertex_neighbor_vertices(4, s)
+    assert ip.tolist() == [0, 3, 6, 9, 12] and len(ix) == 12
+
+
+def test_locator_and_transform_on_odd_arguments():
+    from tetflip import _tetflip
+
+    t = tetflip.Delaunay(GOOD)
+    s = t.simplices.astype(np.int32)
+    with pytest.raises(ValueError):
+        _tetflip.Locator(GOOD, s, np.zeros((1, 4), np.int32))
+    with pytest.raises(ValueError):
+        _tetflip.Locator(GOOD, s, np.full(s.shape, 10**6, np.int32))
+    for tol in [np.nan, np.inf, -1.0]:
+        t.find_simplex([[np.nan, 0, 0], [np.inf, 1, 1], [0.5, 0.5, 0.5]], tol=tol)
+    bad = np.zeros((1, 4), np.int32)
+    assert np.isnan(_tetflip.transform(GOOD, bad)).all()
+    assert (_tetflip.orientations(GOOD, bad) == 0).all()

@@ -54,6 +54,9 @@ def write_mesh(
 ) -> List[str]:
     """Write a mesh with the CLI's writers (TetGen or VTU by extension); the paths written."""
 
+def _raise_panic(on_worker: bool) -> None:
+    """Test hook: a Rust panic inside the extension, which must arrive as RuntimeError."""
+
 class Locator:
     """Point location: bucket-grid start, exact visibility walk, brute-force fallback."""
 
