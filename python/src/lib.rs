@@ -98,6 +98,19 @@ fn panic_error(e: Box<dyn std::any::Any + Send>) -> PyErr {
     PyRuntimeError::new_err(format!("internal error in tetflip: {msg}"))
 }
 
+/// [`points_of`] for a point set (not queries): more points than a triangulation
+/// can have ([`tetflip_core::MAX_POINTS`]) is a `TriangulationError` before any
+/// copy or work.
+fn point_set_of<'a>(a: &'a PyReadonlyArray2<'_, f64>) -> PyResult<std::borrow::Cow<'a, [Point]>> {
+    let count = a.shape()[0];
+    if count > tetflip_core::MAX_POINTS {
+        return Err(TriangulationError::new_err(
+            tetflip_core::Error::TooManyPoints { count }.to_string(),
+        ));
+    }
+    points_of(a)
+}
+
 /// View an `(n, 3)` float64 array as points: without a copy when it is C-contiguous.
 fn points_of<'a>(a: &'a PyReadonlyArray2<'_, f64>) -> PyResult<std::borrow::Cow<'a, [Point]>> {
     let shape = a.shape();
@@ -244,7 +257,7 @@ fn triangulate<'py>(
 ) -> PyResult<TriTuple<'py>> {
     guarded(|| {
         let opts = parse_options(algorithm, criterion, ties, seed, workers)?;
-        let pts = points_of(&points)?;
+        let pts = point_set_of(&points)?;
         let pts: &[Point] = &pts;
         let tri = interruptible(py, |cancel| tetflip_core::triangulate_cancellable(pts, &opts, cancel))?;
         tri_to_python(py, tri)
@@ -315,7 +328,7 @@ impl Incremental {
     ) -> PyResult<Self> {
         guarded(|| {
             let opts = parse_options("fast", "sphere", ties, seed, workers)?;
-            let pts = points_of(&points)?;
+            let pts = point_set_of(&points)?;
             let pts: &[Point] = &pts;
             let inner = interruptible(py, |cancel| {
                 tetflip_core::Delaunay::new_cancellable(pts, &opts, cancel.clone())
@@ -327,7 +340,7 @@ impl Incremental {
     /// Insert more points (they get the next indices). On error nothing changes.
     fn insert(&mut self, py: Python<'_>, points: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
         guarded(|| {
-            let pts = points_of(&points)?;
+            let pts = point_set_of(&points)?;
             let pts: &[Point] = &pts;
             // Bad input changes nothing: checked before the engine is handed over.
             if let Err(e) = self.engine()?.check_insert(pts) {
@@ -370,7 +383,7 @@ fn improve<'py>(
 ) -> PyResult<TriTuple<'py>> {
     guarded(|| {
         let c = parse_criterion(criterion)?;
-        let pts = points_of(&points)?;
+        let pts = point_set_of(&points)?;
         let pts: &[Point] = &pts;
         let tets = tets_of(&simplices, pts.len(), "simplices")?;
         let tri = interruptible(py, |cancel| {
@@ -388,7 +401,7 @@ fn certify<'py>(
     simplices: PyReadonlyArray2<'py, i32>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guarded(|| {
-        let pts = points_of(&points)?;
+        let pts = point_set_of(&points)?;
         let pts: &[Point] = &pts;
         let tets = tets_of(&simplices, pts.len(), "simplices")?;
         let cert = py.detach(|| guarded(|| Ok(tetflip_core::certificate::certify(pts, &tets))))?;
@@ -413,7 +426,7 @@ fn solid_angles<'py>(
     simplices: PyReadonlyArray2<'py, i32>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     guarded(|| {
-        let pts = points_of(&points)?;
+        let pts = point_set_of(&points)?;
         let pts: &[Point] = &pts;
         let tets = tets_of(&simplices, pts.len(), "simplices")?;
         let out: Vec<f64> = py.detach(|| {
@@ -437,7 +450,7 @@ fn transform<'py>(
     simplices: PyReadonlyArray2<'py, i32>,
 ) -> PyResult<Bound<'py, PyArray3<f64>>> {
     guarded(|| {
-        let pts = points_of(&points)?;
+        let pts = point_set_of(&points)?;
         let pts: &[Point] = &pts;
         let tets = tets_of(&simplices, pts.len(), "simplices")?;
         let out: Vec<f64> = py.detach(|| {
@@ -506,7 +519,7 @@ impl Locator {
         neighbors: PyReadonlyArray2<'_, i32>,
     ) -> PyResult<Locator> {
         guarded(|| {
-            let pts = points_of(&points)?.into_owned();
+            let pts = point_set_of(&points)?.into_owned();
             let tets = tets_of(&simplices, pts.len(), "simplices")?;
             let nbrs = neighbors_of(&neighbors, tets.len())?;
             let inner = py
@@ -571,7 +584,7 @@ fn orientations<'py>(
     simplices: PyReadonlyArray2<'py, i32>,
 ) -> PyResult<Bound<'py, PyArray1<i8>>> {
     guarded(|| {
-        let pts = points_of(&points)?;
+        let pts = point_set_of(&points)?;
         let pts: &[Point] = &pts;
         let tets = tets_of(&simplices, pts.len(), "simplices")?;
         let out: Vec<i8> = py
@@ -602,7 +615,7 @@ fn write_mesh(
     face: bool,
 ) -> PyResult<Vec<String>> {
     guarded(|| {
-        let pts = points_of(&points)?;
+        let pts = point_set_of(&points)?;
         let pts: &[Point] = &pts;
         let tets = tets_of(&simplices, pts.len(), "simplices")?;
         let nbrs = neighbors_of(&neighbors, tets.len())?;
@@ -662,6 +675,7 @@ fn _tetflip(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Locator>()?;
     m.add_function(wrap_pyfunction!(write_mesh, m)?)?;
     m.add_function(wrap_pyfunction!(_raise_panic, m)?)?;
+    m.add("MAX_POINTS", tetflip_core::MAX_POINTS)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

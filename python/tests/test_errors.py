@@ -139,3 +139,26 @@ def test_locator_and_transform_on_odd_arguments():
     bad = np.zeros((1, 4), np.int32)
     assert np.isnan(_tetflip.transform(GOOD, bad)).all()
     assert (_tetflip.orientations(GOOD, bad) == 0).all()
+
+
+def test_more_points_than_a_triangulation_can_have_is_refused_before_any_work():
+    # A zero-stride view: 2**31 rows that take 24 bytes of memory. Any copy of
+    # it (51 GB) or any work on it would be the bug; the count alone decides.
+    from tetflip import _tetflip
+
+    n = _tetflip.MAX_POINTS + 1
+    huge = np.lib.stride_tricks.as_strided(np.zeros(3), shape=(n, 3), strides=(0, 8))
+    match = f"{n} points is more than the {_tetflip.MAX_POINTS} a triangulation can have"
+    for make in (tetflip.Delaunay, tetflip.triangulate):
+        with pytest.raises(tetflip.TriangulationError, match=match):
+            make(huge)
+    # The native layer checks too, before it would copy the non-contiguous rows.
+    s = np.zeros((1, 4), np.int32)
+    for call in (
+        lambda: _tetflip.triangulate(huge, "fast", "sphere"),
+        lambda: _tetflip.Incremental(huge),
+        lambda: _tetflip.certify(huge, s),
+        lambda: _tetflip.improve(huge, s, "sphere"),
+    ):
+        with pytest.raises(tetflip.TriangulationError, match=match):
+            call()

@@ -62,6 +62,11 @@ def _as_points(points: Any, name: str = "points") -> np.ndarray:
         raise ValueError(f"{name} must have shape (n, 3) (tetflip is 3-D only), got {arr.shape}")
     if arr.shape[0] == 0:
         raise ValueError(f"{name} is empty: need at least 4 points")
+    if arr.shape[0] > _tetflip.MAX_POINTS:
+        # Before the copy below: a clear error, not an allocation of n * 24 bytes.
+        raise TriangulationError(
+            f"{arr.shape[0]} points is more than the {_tetflip.MAX_POINTS} a triangulation can have"
+        )
     return np.ascontiguousarray(arr, dtype=np.float64)
 
 

@@ -7,6 +7,9 @@ import numpy.typing as npt
 
 __version__: str
 
+MAX_POINTS: int
+"""The most points a triangulation can have (int32 vertex indices)."""
+
 class TriangulationError(ValueError):
     """The points cannot be triangulated (non-finite, too few distinct, collinear, co-planar, or too many)."""
 

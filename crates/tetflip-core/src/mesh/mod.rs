@@ -298,6 +298,10 @@ impl Mesh {
         if tets.len() >= (1 << 30) {
             return Err(Error::TooManyTets);
         }
+        // Also keeps every vertex index a u32 below the reserved GHOST and NONE.
+        if points.len() > crate::MAX_POINTS {
+            return Err(Error::TooManyPoints { count: points.len() });
+        }
         let n = points.len() as u32;
         for (i, t) in tets.iter().enumerate() {
             if stop(i) {
