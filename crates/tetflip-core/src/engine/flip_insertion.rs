@@ -17,7 +17,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use super::prepare::{independent_four, prepare};
 use crate::geometry::predicates::{orient3d_filtered, Sign};
 use crate::mesh::walk::{walk, WalkEnd};
-use crate::mesh::{Mesh, TetId};
+use crate::mesh::{Mesh, TetId, TET_LIMIT};
 use crate::paper::criteria::Criterion;
 use crate::paper::trsph::Trsph;
 use crate::util::rng::Rng;
@@ -43,6 +43,9 @@ pub(crate) fn triangulate(points: &[Point], seed: u64, cancel: Option<&AtomicBoo
     for v in 0..n as u32 {
         if v % 1024 == 0 && cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
             return Err(Error::Cancelled);
+        }
+        if run.mesh.capacity() >= TET_LIMIT {
+            return Err(Error::TooManyTets);
         }
         if first.contains(&v) {
             continue;

@@ -114,6 +114,8 @@ pub struct Delaunay {
     cancel: Option<Arc<AtomicBool>>,
     /// How rounds are split for the threads.
     plan: Plan,
+    /// Stopped because the mesh reached [`Plan::max_tets`] slots.
+    full: bool,
 }
 
 impl Delaunay {
@@ -183,6 +185,7 @@ impl Delaunay {
             counters: EngineStats::default(),
             cancel,
             plan,
+            full: false,
         };
         // Uniform points give about 6.75 tetrahedra per point; reserve a little more
         // so that the arrays are not reallocated (and copied) near the end.
@@ -197,7 +200,7 @@ impl Delaunay {
             d.sphere = Some(first);
         }
         if !d.insert_rounds(&keys, &rounds, first, &plan) {
-            return Err(Error::Cancelled);
+            return Err(if d.full { Error::TooManyTets } else { Error::Cancelled });
         }
         d.cancel = None;
         Ok(d)
@@ -255,16 +258,25 @@ impl Delaunay {
     }
 
     /// The insertion loop both copies run, the cancel flag read every 4096
-    /// vertices. Returns false if cancelled.
+    /// vertices, the slot count before each. Returns false if cancelled or
+    /// full.
     #[inline(always)]
     fn insert_loop<const G: bool>(&mut self, vs: impl Iterator<Item = u32>) -> bool {
         for (k, v) in vs.enumerate() {
-            if k % 4096 == 0 && self.cancelled() {
+            if k % 4096 == 0 && self.cancelled() || self.is_full() {
                 return false;
             }
             self.insert_vertex::<G>(v);
         }
         true
+    }
+
+    /// Whether the mesh has reached [`Plan::max_tets`] slots (and then sets
+    /// `full`): the construction stops with [`Error::TooManyTets`].
+    #[inline]
+    fn is_full(&mut self) -> bool {
+        self.full |= self.mesh.capacity() >= self.plan.max_tets;
+        self.full
     }
 
     #[inline]
@@ -351,7 +363,9 @@ impl Delaunay {
     /// replaced. Coordinates are rescaled together with the old ones (by a power
     /// of two, which changes no predicate) if they need it. Under [`Ties::Auto`]
     /// co-spherical ties stay pulled while every point lies on one sphere. On an
-    /// error nothing changes.
+    /// error nothing changes, except for [`Error::TooManyTets`] (the mesh would
+    /// pass 2³⁰ − 2²⁰ tetrahedra): the insertion stops between two points, and
+    /// the engine keeps a Delaunay triangulation of the points inserted so far.
     pub fn insert(&mut self, points: &[Point]) -> Result<(), Error> {
         let done = self.insert_points(points)?;
         debug_assert!(done, "no cancel flag: the insertion runs to its end");
@@ -411,7 +425,11 @@ impl Delaunay {
         }
         let rounds: Vec<usize> = brio.rounds.iter().map(|r| base + r).collect();
         let plan = self.plan;
-        Ok(self.insert_rounds(&keys, &rounds, [NONE; 4], &plan))
+        let done = self.insert_rounds(&keys, &rounds, [NONE; 4], &plan);
+        if self.full {
+            return Err(Error::TooManyTets);
+        }
+        Ok(done)
     }
 
     /// Number of points (inserted or merged).

@@ -35,7 +35,7 @@ use super::{spatial_sort, Delaunay, EngineStats};
 use crate::geometry::predicates::{unguarded_filters_exact, Point};
 use crate::mesh::store::{owner_of, RegionStore, SharedMesh, Slices, Store, TetRead, DEAD, FROZEN};
 use crate::mesh::walk::{walk, walk_in, WalkEnd};
-use crate::mesh::{TetId, GHOST, NONE};
+use crate::mesh::{TetId, GHOST, NONE, TET_LIMIT};
 use crate::util::rng::Rng;
 
 /// How rounds are split (functions of the input only, never of the thread
@@ -54,6 +54,9 @@ pub(crate) struct Plan {
     /// The passes stop when fewer points than this (or than 1/64 of the
     /// round) are left; those are inserted on one thread.
     pub tail: usize,
+    /// The construction stops with [`crate::Error::TooManyTets`] before the
+    /// tetrahedron slots would reach this many ([`TET_LIMIT`]; lower in tests).
+    pub max_tets: usize,
 }
 
 impl Default for Plan {
@@ -64,6 +67,7 @@ impl Default for Plan {
             max_regions: 64,
             max_passes: 8,
             tail: 4096,
+            max_tets: TET_LIMIT,
         }
     }
 }
@@ -254,6 +258,12 @@ impl Delaunay {
             slots.push((free, fresh_total..fresh_total + fresh));
             fresh_total += fresh;
         }
+        if self.mesh.capacity() + fresh_total >= self.plan.max_tets {
+            // Too many slots for the mesh: stop here, the mesh as it was.
+            self.mesh.give_back(slots.into_iter().flat_map(|(free, _)| free), 0);
+            self.full = true;
+            return None;
+        }
         // All regions' fresh slots at once, written by the threads.
         let fresh = match pool {
             Some(pool) => pool.install(|| self.mesh.grow_dead(fresh_total)),
@@ -373,11 +383,11 @@ impl Delaunay {
 
     /// The points passes left, on this thread, each walked to from its hint
     /// where that is still alive (they are far apart). Returns false if
-    /// cancelled.
+    /// cancelled or full.
     fn insert_tail(&mut self, pending: &[(u32, TetId)]) -> bool {
         let unguarded = unguarded_filters_exact(&self.mesh.points);
         for (k, &(v, hint)) in pending.iter().enumerate() {
-            if k % 4096 == 0 && self.cancelled() {
+            if k % 4096 == 0 && self.cancelled() || self.is_full() {
                 return false;
             }
             if hint != NONE && self.mesh.is_alive(hint) && !self.mesh.is_ghost(hint) {
@@ -549,6 +559,7 @@ mod tests {
             max_regions: 16,
             max_passes: 8,
             tail: 16,
+            max_tets: TET_LIMIT,
         }
     }
 
@@ -637,5 +648,40 @@ mod tests {
             prepare(&pts, seed)
         });
         assert!(matches!(r, Err(crate::Error::Cancelled)));
+    }
+
+    /// The tetrahedron limit (2³⁰ − 2²⁰ slots; here lowered through the plan) is
+    /// an error value, on one thread and in passes, at construction and on
+    /// insertion: it was an `assert!` in the mesh (a panic after minutes of work
+    /// on some 1.6 × 10⁸ points).
+    #[test]
+    fn the_tetrahedron_limit_is_an_error_not_a_panic() {
+        let pts = problems::uniform(5000, 4);
+        let limited = |max_tets| Plan { max_tets, ..small() };
+        for threads in [1, 2] {
+            let o = Options::default().threads(threads);
+            let r = Delaunay::build(&o, None, limited(20_000), |seed| prepare(&pts, seed));
+            assert_eq!(r.err(), Some(crate::Error::TooManyTets), "{threads} threads");
+            // Enough room: the same plan builds it.
+            let ok = Delaunay::build(&o, None, limited(1 << 20), |seed| prepare(&pts, seed)).unwrap();
+            assert_eq!(ok.npoints(), 5000);
+            // Insertion past the limit: the error, and a Delaunay mesh of what is in.
+            let mut d = Delaunay::build(&o, None, limited(20_000), |seed| prepare(&pts[..1000], seed)).unwrap();
+            assert_eq!(d.insert(&pts[1000..]), Err(crate::Error::TooManyTets));
+            let t = d.triangulation();
+            assert!(t.tets.len() < 20_000);
+            let mut used: Vec<u32> = t.tets.iter().flatten().copied().collect();
+            used.sort_unstable();
+            used.dedup();
+            assert!(used.len() > 1000 && used.len() < 5000, "{}", used.len());
+            let sub: Vec<Point> = used.iter().map(|&v| pts[v as usize]).collect();
+            let renamed: Vec<[u32; 4]> = t
+                .tets
+                .iter()
+                .map(|q| q.map(|v| used.binary_search(&v).unwrap() as u32))
+                .collect();
+            let c = crate::certify(&sub, &renamed);
+            assert!(c.valid && c.delaunay, "{threads} threads: {:?}", c.errors);
+        }
     }
 }

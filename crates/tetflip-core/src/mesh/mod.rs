@@ -45,6 +45,14 @@ pub(crate) fn ghost_slot(v: [u32; 4]) -> Option<usize> {
     }
 }
 
+/// The most tetrahedron slots the constructions fill before they stop with
+/// [`Error::TooManyTets`]: the packed neighbour references address 2³⁰, and the
+/// last 2²⁰ are a margin for the insertion under way when the check (before
+/// each insertion, and before each pass of the parallel engine reserves its
+/// slots) lets it through. An insertion that needs more than the margin still
+/// stops at the mesh's own limit ([`Mesh::add_tet`]), by a panic.
+pub(crate) const TET_LIMIT: usize = (1 << 30) - (1 << 20);
+
 /// Index of a tetrahedron in the mesh arrays.
 pub type TetId = u32;
 

@@ -34,7 +34,7 @@ use std::time::Instant;
 
 use crate::geometry::predicates::{orient3d, Point, Sign};
 use crate::mesh::flips::FlipScratch;
-use crate::mesh::{face_key, Mesh, TetId, NONE};
+use crate::mesh::{face_key, Mesh, TetId, NONE, TET_LIMIT};
 use crate::paper::configuration::{classify, faces_to_recheck, transform, Shape};
 use crate::paper::criteria::Criterion;
 use crate::paper::order;
@@ -457,6 +457,9 @@ pub(crate) fn run(
                 if cancelled(i) {
                     return Err(Error::Cancelled);
                 }
+                if run.mesh.capacity() >= TET_LIMIT {
+                    return Err(Error::TooManyTets);
+                }
                 let a = Instant::now();
                 run.insert_outside(i, true);
                 t += a.elapsed().as_secs_f64();
@@ -469,6 +472,9 @@ pub(crate) fn run(
             for i in 4..n {
                 if cancelled(i) {
                     return Err(Error::Cancelled);
+                }
+                if run.mesh.capacity() >= TET_LIMIT {
+                    return Err(Error::TooManyTets);
                 }
                 run.insert_outside(i, false);
             }
