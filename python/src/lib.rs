@@ -111,6 +111,16 @@ fn point_set_of<'a>(a: &'a PyReadonlyArray2<'_, f64>) -> PyResult<std::borrow::C
     points_of(a)
 }
 
+/// An empty vector with room for `n` values, or a `MemoryError`: an array's
+/// shape need not be backed by memory (a zero-stride view of 2^57 rows takes
+/// 24 bytes), and a failed `Vec::with_capacity` aborts the process.
+fn room_for<T>(n: usize, what: &str) -> PyResult<Vec<T>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(n)
+        .map_err(|_| pyo3::exceptions::PyMemoryError::new_err(format!("cannot allocate {n} {what}")))?;
+    Ok(v)
+}
+
 /// View an `(n, 3)` float64 array as points: without a copy when it is C-contiguous.
 fn points_of<'a>(a: &'a PyReadonlyArray2<'_, f64>) -> PyResult<std::borrow::Cow<'a, [Point]>> {
     let shape = a.shape();
@@ -126,10 +136,9 @@ fn points_of<'a>(a: &'a PyReadonlyArray2<'_, f64>) -> PyResult<std::borrow::Cow<
             Ok(std::borrow::Cow::Borrowed(p))
         }
         Err(_) => {
-            let v = a.as_array();
-            Ok(std::borrow::Cow::Owned(
-                v.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect(),
-            ))
+            let mut p = room_for(shape[0], "points")?;
+            p.extend(a.as_array().rows().into_iter().map(|r| [r[0], r[1], r[2]]));
+            Ok(std::borrow::Cow::Owned(p))
         }
     }
 }
@@ -143,7 +152,7 @@ fn tets_of(a: &PyReadonlyArray2<'_, i32>, n: usize, what: &str) -> PyResult<Vec<
         )));
     }
     let v = a.as_array();
-    let mut out = Vec::with_capacity(shape[0]);
+    let mut out = room_for(shape[0], "tetrahedra")?;
     for (i, r) in v.rows().into_iter().enumerate() {
         let mut t = [0u32; 4];
         for k in 0..4 {
@@ -170,6 +179,7 @@ fn neighbors_of(a: &PyReadonlyArray2<'_, i32>, m: usize) -> PyResult<Vec<[u32; 4
             "neighbors must have shape ({m}, 4), got {shape:?}"
         )));
     }
+    // (m rows of tetrahedra were allocated already: this many more fit too.)
     Ok(a.as_array()
         .rows()
         .into_iter()
@@ -454,6 +464,7 @@ fn transform<'py>(
         let pts: &[Point] = &pts;
         let tets = tets_of(&simplices, pts.len(), "simplices")?;
         let out: Vec<f64> = py.detach(|| {
+            // (tets.len() rows of 16 bytes were allocated: 96 more each is ordinary memory use.)
             let mut out = Vec::with_capacity(tets.len() * 12);
             for t in &tets {
                 let p = t.map(|v| &pts[v as usize]);
@@ -544,10 +555,10 @@ impl Locator {
             let q: &[Point] = &q;
             let loc = &self.inner;
             // On a worker, so that Ctrl-C stops a long batch (read every 16384 queries).
-            let (s, b) = interruptible(py, |cancel| {
+            let mut s: Vec<i32> = room_for(q.len(), "simplex indices")?;
+            let mut b: Vec<f64> = room_for(if want_bary { q.len() * 4 } else { 0 }, "coordinates")?;
+            let (s, b) = interruptible(py, move |cancel| {
                 let mut rng = tetflip_core::Rng::new(0x9E37_79B9_7F4A_7C15);
-                let mut s = Vec::with_capacity(q.len());
-                let mut b = Vec::with_capacity(if want_bary { q.len() * 4 } else { 0 });
                 for (k, x) in q.iter().enumerate() {
                     if k % 16384 == 0 && cancel.load(Ordering::Relaxed) {
                         return Err(tetflip_core::Error::Cancelled);

@@ -162,3 +162,25 @@ def test_more_points_than_a_triangulation_can_have_is_refused_before_any_work():
     ):
         with pytest.raises(tetflip.TriangulationError, match=match):
             call()
+
+
+def test_array_shapes_not_backed_by_memory_are_a_memory_error():
+    # A zero-stride view has any shape for a few bytes. The bindings allocated
+    # its row count with Vec::with_capacity (or collected a copy), and a failed
+    # allocation aborts the process; now it is a MemoryError. (2**58 rows of 16
+    # bytes is more than any address space.)
+    from tetflip import _tetflip
+
+    t = tetflip.Delaunay(GOOD)
+    s = t.simplices.astype(np.int32)
+    rows = np.lib.stride_tricks.as_strided(np.zeros(4, np.int32), shape=(2**58, 4), strides=(0, 4))
+    queries = np.lib.stride_tricks.as_strided(np.zeros(3), shape=(2**57, 3), strides=(0, 8))
+    for call in (
+        lambda: _tetflip.certify(GOOD, rows),
+        lambda: _tetflip.transform(GOOD, rows),
+        lambda: _tetflip.orientations(GOOD, rows),
+        lambda: _tetflip.vertex_neighbor_vertices(len(GOOD), rows),
+        lambda: _tetflip.Locator(GOOD, s, t.neighbors.astype(np.int32)).find(queries, 0.0),
+    ):
+        with pytest.raises(MemoryError, match="cannot allocate"):
+            call()

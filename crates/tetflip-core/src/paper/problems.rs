@@ -1,6 +1,12 @@
 //! The test problems of §7 (P1–P12) and the degenerate families used beyond them.
 //! Every generator is deterministic: the same arguments give the same points on
 //! every machine ([`crate::util::rng::Rng`] is SplitMix64, no platform randomness).
+//!
+//! Sizes are taken as given: a point count whose product overflows `usize`
+//! ([`grid`], [`layers`]), or a radius whose square overflows `i64`
+//! ([`cospherical_integer`], |r| above about 3 · 10⁹), is a panic in builds with overflow
+//! checks and an allocation failure otherwise. No entry point of the CLI or the
+//! Python package passes a size from its input to a generator.
 
 use crate::geometry::predicates::Point;
 use crate::util::rng::Rng;
