@@ -233,6 +233,20 @@ fn problem_generators_on_edge_sizes() {
     assert_eq!(problems::cospherical_integer(0), vec![[0.0; 3]]);
 }
 
+/// `problems::default_seed(k, n)` added `n` to a constant: an `n` near
+/// `usize::MAX` overflowed (a panic with overflow checks).
+#[test]
+fn default_seed_takes_any_size() {
+    assert_eq!(problems::default_seed(1, 100), 1989 * 1_000_003 + 10_007 + 100);
+    for n in [usize::MAX, usize::MAX - 1989 * 1_000_003] {
+        no_panic("default_seed", || problems::default_seed(12, n));
+    }
+    assert_ne!(
+        problems::default_seed(12, usize::MAX),
+        problems::default_seed(11, usize::MAX)
+    );
+}
+
 /// `solid_angle::msa` indexed the points with the caller's vertex indices.
 #[test]
 fn msa_of_a_mesh_naming_missing_vertices_is_nan() {

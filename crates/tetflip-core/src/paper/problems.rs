@@ -5,8 +5,9 @@
 //! Sizes are taken as given: a point count whose product overflows `usize`
 //! ([`grid`], [`layers`]), or a radius whose square overflows `i64`
 //! ([`cospherical_integer`], |r| above about 3 · 10⁹), is a panic in builds with overflow
-//! checks and an allocation failure otherwise. No entry point of the CLI or the
-//! Python package passes a size from its input to a generator.
+//! checks and an allocation failure otherwise; so is a [`with_duplicates`]
+//! fraction that asks for more copies than memory holds. No entry point of the
+//! CLI or the Python package passes a size from its input to a generator.
 
 use crate::geometry::predicates::Point;
 use crate::util::rng::Rng;
@@ -72,8 +73,9 @@ pub fn generate(k: u8, n: usize, seed: u64) -> Vec<Point> {
 }
 
 /// The seed the experiments use for `Pk_n`: problems P1–P4 differ only by it.
+/// (Wrapping: any `n` has a seed, the same as before for every `n` that did.)
 pub fn default_seed(k: u8, n: usize) -> u64 {
-    1989 * 1_000_003 + (k as u64) * 10_007 + n as u64
+    (1989 * 1_000_003 + u64::from(k) * 10_007).wrapping_add(n as u64)
 }
 
 /// P8–P10: about √n parallel planes orthogonal to axis `axis`, at uniform random
