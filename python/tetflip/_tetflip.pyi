@@ -7,6 +7,9 @@ import numpy.typing as npt
 
 __version__: str
 
+MAX_POINTS: int
+"""The most points a triangulation can have (int32 vertex indices)."""
+
 class TriangulationError(ValueError):
     """The points cannot be triangulated (non-finite, too few distinct, collinear, co-planar, or too many)."""
 
@@ -57,6 +60,9 @@ def write_mesh(
     quality: bool = True,
 ) -> List[str]:
     """Write a mesh with the CLI's writers (format by extension); the paths written."""
+
+def _raise_panic(on_worker: bool) -> None:
+    """Test hook: a Rust panic inside the extension, which must arrive as RuntimeError."""
 
 class Locator:
     """Point location: bucket-grid start, exact visibility walk, brute-force fallback."""

@@ -45,6 +45,14 @@ pub(crate) fn ghost_slot(v: [u32; 4]) -> Option<usize> {
     }
 }
 
+/// The most tetrahedron slots the constructions fill before they stop with
+/// [`Error::TooManyTets`]: the packed neighbour references address 2³⁰, and the
+/// last 2²⁰ are a margin for the insertion under way when the check (before
+/// each insertion, and before each pass of the parallel engine reserves its
+/// slots) lets it through. An insertion that needs more than the margin still
+/// stops at the mesh's own limit ([`Mesh::add_tet`]), by a panic.
+pub(crate) const TET_LIMIT: usize = (1 << 30) - (1 << 20);
+
 /// Index of a tetrahedron in the mesh arrays.
 pub type TetId = u32;
 
@@ -299,6 +307,10 @@ impl Mesh {
         if tets.len() >= (1 << 30) {
             return Err(Error::TooManyTets);
         }
+        // Also keeps every vertex index a u32 below the reserved GHOST and NONE.
+        if points.len() > crate::MAX_POINTS {
+            return Err(Error::TooManyPoints { count: points.len() });
+        }
         let n = points.len() as u32;
         for (i, t) in tets.iter().enumerate() {
             if stop(i) {
@@ -445,7 +457,11 @@ impl EdgeLinker {
         let v = m.tv[t as usize];
         for g in (0..4).filter(|&g| g != base) {
             let mut e = (0..4).filter(|&k| k != g && k != base).map(|k| v[k]);
-            let (x, y) = (e.next().unwrap(), e.next().unwrap());
+            // Two of the four local vertices are neither g nor base (g != base).
+            let (x, y) = (
+                e.next().expect("two vertices off faces g and base"),
+                e.next().expect("two vertices off faces g and base"),
+            );
             let key = (x.min(y), x.max(y));
             match self.open.remove(&key) {
                 Some(r) => {

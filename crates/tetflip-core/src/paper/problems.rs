@@ -1,6 +1,13 @@
 //! The test problems of §7 (P1–P12) and the degenerate families used beyond them.
 //! Every generator is deterministic: the same arguments give the same points on
 //! every machine ([`crate::util::rng::Rng`] is SplitMix64, no platform randomness).
+//!
+//! Sizes are taken as given: a point count whose product overflows `usize`
+//! ([`grid`], [`layers`]), or a radius whose square overflows `i64`
+//! ([`cospherical_integer`], |r| above about 3 · 10⁹), is a panic in builds with overflow
+//! checks and an allocation failure otherwise; so is a [`with_duplicates`]
+//! fraction that asks for more copies than memory holds. No entry point of the
+//! CLI or the Python package passes a size from its input to a generator.
 
 use crate::geometry::predicates::Point;
 use crate::util::rng::Rng;
@@ -37,6 +44,12 @@ pub fn p11_dims(n: usize) -> [usize; 3] {
 
 /// Problem `Pk_n` of §7 (`k` in 1..=12). Random problems use `seed` (the
 /// experiments use [`default_seed`]).
+///
+/// # Panics
+///
+/// If `k` is not in 1..=12 (there is no such problem; the CLI and the
+/// experiments only ask for these).
+#[allow(clippy::panic, reason = "documented: the twelve problems are fixed by the paper")]
 pub fn generate(k: u8, n: usize, seed: u64) -> Vec<Point> {
     let mut rng = Rng::new(seed);
     let mut box_ = |ax: f64, ay: f64, az: f64| -> Vec<Point> {
@@ -60,8 +73,9 @@ pub fn generate(k: u8, n: usize, seed: u64) -> Vec<Point> {
 }
 
 /// The seed the experiments use for `Pk_n`: problems P1–P4 differ only by it.
+/// (Wrapping: any `n` has a seed, the same as before for every `n` that did.)
 pub fn default_seed(k: u8, n: usize) -> u64 {
-    1989 * 1_000_003 + (k as u64) * 10_007 + n as u64
+    (1989 * 1_000_003 + u64::from(k) * 10_007).wrapping_add(n as u64)
 }
 
 /// P8–P10: about √n parallel planes orthogonal to axis `axis`, at uniform random
