@@ -35,6 +35,7 @@ pub fn parse_las(path: &Path, bytes: &[u8], opts: &ReadOptions) -> Result<PointS
         let header = reader.header().clone();
         let n = header.number_of_points();
         let t = *header.transforms();
+        super::points::check_count(path, n)?;
         let record = u64::from(header.point_format().len());
         if !header.point_format().is_compressed && n.saturating_mul(record) > bytes.len() as u64 {
             return Err(Error::in_file(

@@ -128,7 +128,6 @@ pub fn parse_coord(path: &Path, line: usize, tok: &str) -> Result<f64, Error> {
     }
 }
 
-/// Parse a non-negative integer token (an index or a count).
 /// The numbering of the rows of a TetGen file (`.node`, `.ele`): the first row's
 /// index (0 or 1) fixes the base, and every row must continue it.
 #[derive(Default)]
@@ -180,6 +179,7 @@ impl Numbering {
     }
 }
 
+/// Parse a non-negative integer token (an index or a count).
 pub fn parse_index(path: &Path, line: usize, tok: &str, what: &str) -> Result<u64, Error> {
     tok.parse::<u64>()
         .map_err(|_| Error::at(path, line, format!("invalid {what} \"{tok}\"")))

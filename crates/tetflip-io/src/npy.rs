@@ -118,6 +118,7 @@ pub fn parse_npy(path: &Path, bytes: &[u8], opts: &ReadOptions) -> Result<PointS
             ));
         }
     };
+    super::points::check_count(path, n)?;
     if let Some(Columns::Names(_)) = opts.columns {
         return Err(Error::in_file(
             path,

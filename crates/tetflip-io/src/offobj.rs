@@ -63,6 +63,7 @@ pub fn parse_off(path: &Path, bytes: &[u8], opts: &ReadOptions) -> Result<PointS
     }
     let (cl, nv) = &counts[0];
     let nv = parse_index(path, *cl, nv, "vertex count")?;
+    super::points::check_count(path, nv)?;
     let extra = if normal { 3 } else { 0 };
     let mut out = Collector::new(extra, nv.min(1 << 20) as usize, opts);
     let mut colours: Vec<f64> = Vec::new();

@@ -160,6 +160,7 @@ fn header(path: &Path, bytes: &[u8]) -> Result<Header, Error> {
 /// Parse a PCD file.
 pub fn parse_pcd(path: &Path, bytes: &[u8], opts: &ReadOptions) -> Result<PointSet, Error> {
     let h = header(path, bytes)?;
+    super::points::check_count(path, h.points)?;
     let xyz =
         pick_xyz(&h.names, opts.columns.as_ref(), false, "field", "fields").map_err(|e| Error::in_file(path, e))?;
     for &k in &xyz {

@@ -152,6 +152,7 @@ pub fn parse_ply(path: &Path, bytes: &[u8], opts: &ReadOptions) -> Result<PointS
         .position(|e| e.name == "vertex")
         .ok_or_else(|| Error::in_file(path, "no \"element vertex\" in the PLY header"))?;
     let vertex = &elements[vi];
+    super::points::check_count(path, vertex.count)?;
     let names: Vec<String> = vertex.props.iter().map(|(n, _)| n.clone()).collect();
     let xyz = pick_xyz(
         &names,
@@ -480,10 +481,10 @@ mod tests {
         nan.extend_from_slice(b"1 nan 3\n");
         assert_eq!(parse(&nan).unwrap_err(), "m.ply:11: vertex 0: non-finite coordinate");
         // A huge announced count with few bytes is refused before any allocation.
-        let huge = header_text("binary_little_endian", 1 << 40, "");
+        let huge = header_text("binary_little_endian", 1 << 30, "");
         assert!(parse(&huge)
             .unwrap_err()
-            .contains("truncated: the header announces 1099511627776 vertices"));
+            .contains("truncated: the header announces 1073741824 vertices"));
     }
 
     #[test]

@@ -301,6 +301,21 @@ pub(crate) fn no_columns(path: &Path, opts: &ReadOptions, what: &str) -> Result<
     }
 }
 
+/// The most points a triangulation can have (`tetflip_core::MAX_POINTS`): a file
+/// that announces more is refused at its header, before any point is read.
+pub const MAX_POINTS: u64 = i32::MAX as u64 - 2;
+
+/// The error for a header announcing `n > MAX_POINTS` points (`Ok` otherwise).
+pub(crate) fn check_count(path: &Path, n: u64) -> Result<(), Error> {
+    if n > MAX_POINTS {
+        return Err(Error::in_file(
+            path,
+            format!("the file announces {n} points, more than the {MAX_POINTS} a triangulation can have"),
+        ));
+    }
+    Ok(())
+}
+
 /// The note for `n` points dropped by [`ReadOptions::skip_non_finite`].
 pub(crate) fn skipped_note(n: u64) -> String {
     let s = if n == 1 { "" } else { "s" };
@@ -499,6 +514,7 @@ pub fn parse_node(path: &Path, bytes: &[u8]) -> Result<PointSet, Error> {
     if n == 0 {
         return Err(Error::at(path, hl, "the header announces 0 points"));
     }
+    check_count(path, n)?;
     let fields = 4u64.saturating_add(nattr).saturating_add(nmark);
     // Do not trust the header for the allocation size.
     let mut points = Vec::with_capacity(n.min(1 << 20) as usize);

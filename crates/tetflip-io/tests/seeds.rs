@@ -38,3 +38,28 @@ fn every_seed_reads_as_five_points() {
     }
     assert!(seen >= 11, "only {seen} seeds in {}", dir.display());
 }
+
+#[test]
+fn more_points_than_a_triangulation_can_have_is_refused_at_the_header() {
+    assert_eq!(tetflip_io::points::MAX_POINTS, tetflip_core::MAX_POINTS as u64);
+    let n = tetflip_io::points::MAX_POINTS + 1;
+    let files: [(&str, String); 4] = [
+        ("a.node", format!("{n} 3 0 0\n0 0 0 0\n")),
+        ("a.ply", format!("ply\nformat binary_little_endian 1.0\nelement vertex {n}\nproperty float x\nproperty float y\nproperty float z\nend_header\n")),
+        ("a.pcd", format!("FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH {n}\nPOINTS {n}\nDATA binary\n")),
+        ("a.off", format!("OFF\n{n} 0 0\n0 0 0\n")),
+    ];
+    for (name, text) in files {
+        let path = Path::new(name);
+        let format = PointFormat::from_extension(&name[2..]).unwrap();
+        let e = parse_points(path, text.as_bytes(), format, &ReadOptions::default(), false).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "{name}: the file announces {n} points, more than the {} a triangulation can have",
+                n - 1
+            ),
+            "{name}"
+        );
+    }
+}

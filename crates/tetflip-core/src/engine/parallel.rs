@@ -117,7 +117,14 @@ impl Delaunay {
         let pool = rounds
             .windows(2)
             .any(|w| w[1] - w[0] >= plan.min_round)
-            .then(|| rayon::ThreadPoolBuilder::new().num_threads(threads).build().ok())
+            // A pass has at most 64 regions: more threads than 256 would only idle
+            // (and any count of 2 or more gives the same output).
+            .then(|| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads.min(256))
+                    .build()
+                    .ok()
+            })
             .flatten();
         for (r, w) in rounds.windows(2).enumerate() {
             let (a, b) = (w[0] as u32, w[1] as u32);
