@@ -250,12 +250,16 @@ fn tri_to_python<'py>(py: Python<'py>, tri: Triangulation) -> PyResult<TriTuple<
     ))
 }
 
-/// triangulate(points, algorithm, criterion, ties="auto", seed=None, workers=-1)
-///     -> (simplices, neighbors, vertex_of, stats)
+/// triangulate(points, algorithm, criterion, ties="auto", seed=None, workers=-1,
+///             progress=None) -> (simplices, neighbors, vertex_of, stats)
 ///
 /// Triangulate an (n, 3) float64 array. The GIL is released meanwhile.
+/// `progress`, if given, is called as `progress(done)` about ten times a second
+/// with the points the fast engine has inserted so far (0 throughout for the
+/// other algorithms); an exception it raises stops the construction.
 #[pyfunction]
-#[pyo3(signature = (points, algorithm, criterion, ties="auto", seed=None, workers=-1))]
+#[pyo3(signature = (points, algorithm, criterion, ties="auto", seed=None, workers=-1, progress=None))]
+#[allow(clippy::too_many_arguments)]
 fn triangulate<'py>(
     py: Python<'py>,
     points: PyReadonlyArray2<'py, f64>,
@@ -264,12 +268,15 @@ fn triangulate<'py>(
     ties: &str,
     seed: Option<u64>,
     workers: i64,
+    progress: Option<Bound<'py, PyAny>>,
 ) -> PyResult<TriTuple<'py>> {
     guarded(|| {
         let opts = parse_options(algorithm, criterion, ties, seed, workers)?;
         let pts = point_set_of(&points)?;
         let pts: &[Point] = &pts;
-        let tri = interruptible(py, |cancel| tetflip_core::triangulate_cancellable(pts, &opts, cancel))?;
+        let tri = interruptible_watched(py, progress.as_ref(), |watch| {
+            tetflip_core::triangulate_watched(pts, &opts, watch)
+        })?;
         tri_to_python(py, tri)
     })
 }
@@ -283,18 +290,48 @@ fn interruptible<T: Send>(
     py: Python<'_>,
     work: impl FnOnce(&Arc<AtomicBool>) -> Result<T, tetflip_core::Error> + Send,
 ) -> PyResult<T> {
+    interruptible_watched(py, None, |watch| match &watch.cancel {
+        Some(cancel) => work(cancel),
+        None => work(&Arc::new(AtomicBool::new(false))),
+    })
+}
+
+/// [`interruptible`] with the core's [`tetflip_core::Watch`]: its progress
+/// counter is handed to `progress(done)` every 100 ms (and once at the end); an
+/// exception from `progress` cancels the work like Ctrl-C.
+fn interruptible_watched<T: Send>(
+    py: Python<'_>,
+    progress: Option<&Bound<'_, PyAny>>,
+    work: impl FnOnce(&tetflip_core::Watch) -> Result<T, tetflip_core::Error> + Send,
+) -> PyResult<T> {
     let cancel = Arc::new(AtomicBool::new(false));
+    let done = Arc::new(std::sync::atomic::AtomicU64::new(0));
+    let watch = tetflip_core::Watch {
+        cancel: Some(cancel.clone()),
+        progress: Some(done.clone()),
+    };
     std::thread::scope(|s| {
-        let worker = s.spawn(|| catch_unwind(AssertUnwindSafe(|| work(&cancel))));
+        let worker = s.spawn(|| catch_unwind(AssertUnwindSafe(|| work(&watch))));
         let mut interrupted = None;
+        let mut naps = 0u32;
         while !worker.is_finished() {
             if interrupted.is_none() {
-                if let Err(e) = py.check_signals() {
+                let mut check = py.check_signals();
+                if let (Some(cb), true, Ok(())) = (progress, naps.is_multiple_of(20), &check) {
+                    check = cb.call1((done.load(Ordering::Relaxed),)).map(|_| ());
+                }
+                if let Err(e) = check {
                     cancel.store(true, Ordering::Relaxed);
                     interrupted = Some(e);
                 }
             }
+            naps = naps.wrapping_add(1);
             py.detach(|| std::thread::sleep(std::time::Duration::from_millis(5)));
+        }
+        if let (Some(cb), None) = (progress, &interrupted) {
+            if let Err(e) = cb.call1((done.load(Ordering::Relaxed),)) {
+                interrupted = Some(e);
+            }
         }
         let result = worker.join().expect("the worker catches its panics");
         if let Some(e) = interrupted {

@@ -9,7 +9,7 @@ from typing import Any, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
-from . import _tetflip
+from . import _progress, _tetflip
 from ._tetflip import TriangulationError
 
 __all__ = [
@@ -233,6 +233,22 @@ def certify(points: Any, simplices: Any) -> Certificate:
     return Certificate(reoriented=int(neg.sum()), **d)
 
 
+def _run(
+    points: np.ndarray,
+    algorithm: str,
+    criterion: str,
+    ties: str,
+    seed: Optional[int],
+    workers: int,
+    progress: _progress.Progress,
+) -> Any:
+    """The native construction, with a progress bar or callback when asked."""
+    update, close = _progress.bar(progress, len(points), "triangulating")
+    out = _tetflip.triangulate(points, algorithm, criterion, ties, seed, workers, update)
+    close()
+    return out
+
+
 class Delaunay:
     """Delaunay tetrahedralization of a 3-D point set: a drop-in for
     :class:`scipy.spatial.Delaunay` in three dimensions.
@@ -262,6 +278,11 @@ class Delaunay:
         count of 2 or more gives the same simplices in the same order; 1 runs
         the sequential engine, whose simplices are the same set wherever the
         Delaunay triangulation is unique (general position, or ``ties="pull"``).
+    progress : bool or callable, optional (keyword only)
+        ``True`` shows a progress bar on stderr while the points are inserted
+        (tqdm's if it is installed, else one in its style); a callable is called as
+        ``progress(done, total)`` about ten times a second instead. Not used by
+        ``incremental=True``'s engine.
 
     Attributes
     ----------
@@ -355,7 +376,9 @@ class Delaunay:
         ties: Optional[str] = None,
         seed: Optional[int] = None,
         workers: int = -1,
+        progress: _progress.Progress = False,
     ) -> None:
+        self._progress = progress
         if ties is not None:
             if ties not in TIES:
                 raise ValueError(f"unknown ties {ties!r}; use one of {TIES}")
@@ -396,8 +419,8 @@ class Delaunay:
             self._inc = _tetflip.Incremental(self._points, self._ties, self._seed, self._workers)
             s, n, v, st = self._inc.result()
         else:
-            s, n, v, st = _tetflip.triangulate(
-                self._points, self._algorithm, self._criterion, self._ties, self._seed, self._workers
+            s, n, v, st = _run(
+                self._points, self._algorithm, self._criterion, self._ties, self._seed, self._workers, self._progress
             )
         self._install(s, n, v, st)
 
@@ -711,8 +734,8 @@ class Delaunay:
                 raise
             s, n, v, st = self._inc.result()
         else:
-            s, n, v, st = _tetflip.triangulate(
-                allp, self._algorithm, self._criterion, self._ties, self._seed, self._workers
+            s, n, v, st = _run(
+                allp, self._algorithm, self._criterion, self._ties, self._seed, self._workers, self._progress
             )
             if self._inc is not None or self._engine_lost:
                 self._inc = _tetflip.Incremental(allp, self._ties, self._seed, self._workers)
@@ -765,6 +788,7 @@ class Triangulation(Delaunay):
         ties: str = "auto",
         seed: Optional[int] = None,
         workers: int = -1,
+        progress: _progress.Progress = False,
     ) -> None:
         if algorithm not in ALGORITHMS:
             raise ValueError(f"unknown algorithm {algorithm!r}; use one of {ALGORITHMS}")
@@ -772,7 +796,7 @@ class Triangulation(Delaunay):
             raise ValueError(f"unknown criterion {criterion!r}; use one of {CRITERIA}")
         self._algorithm = algorithm
         self._criterion = criterion
-        super().__init__(points, ties=ties, seed=seed, workers=workers)
+        super().__init__(points, ties=ties, seed=seed, workers=workers, progress=progress)
 
     @property
     def algorithm(self) -> str:
@@ -949,6 +973,7 @@ def triangulate(
     ties: str = "auto",
     seed: Optional[int] = None,
     workers: int = -1,
+    progress: _progress.Progress = False,
 ) -> Triangulation:
     """Triangulate a 3-D point set with one of the paper's algorithms.
 
@@ -982,6 +1007,11 @@ def triangulate(
         simplex; 1 runs the sequential engine, whose simplices are the same set
         wherever the Delaunay triangulation is unique (general position, or
         ``ties="pull"``).
+    progress : bool or callable, optional
+        ``True`` shows a progress bar on stderr (tqdm's if it is installed, else
+        one in its style) while the fast engine inserts the points; a callable is
+        called as ``progress(done, total)`` about ten times a second instead (an
+        exception it raises stops the construction). Default ``False``.
 
     Returns
     -------
@@ -1005,4 +1035,6 @@ def triangulate(
     >>> t.verify().delaunay
     True
     """
-    return Triangulation(points, algorithm=algorithm, criterion=criterion, ties=ties, seed=seed, workers=workers)
+    return Triangulation(
+        points, algorithm=algorithm, criterion=criterion, ties=ties, seed=seed, workers=workers, progress=progress
+    )

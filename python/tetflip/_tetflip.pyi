@@ -1,6 +1,6 @@
 """Type stubs of the native module ``tetflip._tetflip`` (internal; use the ``tetflip`` package)."""
 
-from typing import Dict, List, Optional, Tuple, Union
+from typing import Any, Callable, Dict, List, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -22,8 +22,11 @@ def triangulate(
     criterion: str,
     ties: str = "auto",
     seed: Optional[int] = None,
+    workers: int = -1,
+    progress: Optional[Callable[[int], Any]] = None,
 ) -> _Tri:
-    """(simplices, neighbors, vertex_of, stats) of an (n, 3) float64 array; GIL released."""
+    """(simplices, neighbors, vertex_of, stats) of an (n, 3) float64 array; GIL released.
+    `progress(done)` is called about ten times a second with the points inserted."""
 
 def improve(points: npt.NDArray[np.float64], simplices: npt.NDArray[np.int32], criterion: str) -> _Tri:
     """Flip positively oriented `simplices` until locally optimal under `criterion`."""

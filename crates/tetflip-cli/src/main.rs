@@ -23,6 +23,8 @@ mod experiment;
 mod gen;
 mod info;
 mod json;
+mod progress;
+mod quality;
 mod render;
 
 use std::path::{Path, PathBuf};
@@ -53,6 +55,13 @@ seen counter-clockwise. This is also VTK's VTK_TETRA convention.";
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// No progress bars and no notes on stderr (errors still).
+    #[arg(short, long, global = true)]
+    quiet: bool,
+    /// A summary line on stderr for each stage (reading, triangulating, writing,
+    /// ...) with its time, also when stderr is not a terminal.
+    #[arg(short, long, global = true, conflicts_with = "quiet")]
+    verbose: bool,
 }
 
 #[derive(Subcommand)]
@@ -69,6 +78,9 @@ enum Command {
     /// Say what a point or mesh file holds: format, points, duplicates, bounding box, fields.
     #[command(after_help = info::INFO_HELP)]
     Info(info::InfoArgs),
+    /// Measure the shape of a mesh's tetrahedra: a table, JSON, histograms as SVG or PNG.
+    #[command(after_help = quality::QUALITY_HELP)]
+    Quality(quality::QualityArgs),
     /// Draw a mesh (or IN's Delaunay triangulation) as a PNG: a cut-away coloured by quality.
     #[command(after_help = render::RENDER_HELP)]
     Render(render::RenderArgs),
@@ -204,12 +216,14 @@ impl PointInput {
             columns: self.columns.clone(),
             skip_non_finite: self.skip_non_finite,
         };
+        let shown = io::points::display_path(&self.input);
+        let stage = progress::get().stage("reading", None);
         let set = read_points_with(&self.input, &opts)?;
-        for note in &set.notes {
-            eprintln!(
-                "tetflip: note: {}: {note}",
-                io::points::display_path(&self.input).display()
-            );
+        stage.finish(&format!("{} points from {}", set.points.len(), shown.display()));
+        if progress::get().notes() {
+            for note in &set.notes {
+                eprintln!("tetflip: note: {}: {note}", shown.display());
+            }
         }
         Ok(set)
     }
@@ -393,6 +407,7 @@ impl MeshOutput {
         tri: &Triangulation,
         read_seconds: f64,
     ) -> Result<(), Error> {
+        let stage = progress::get().stage("writing", None);
         let hull = if self.face { tri.hull_faces() } else { Vec::new() };
         let has_fields = !matches!(kind.mesh_format(), MeshFormat::TetGen | MeshFormat::Medit);
         let t0 = Instant::now();
@@ -414,8 +429,10 @@ impl MeshOutput {
             point_data,
             cell_data: &cell_data,
         };
-        kind.write(&mesh, &tri.neighbors, &hull)?;
+        let written = kind.write(&mesh, &tri.neighbors, &hull)?;
         let t2 = Instant::now();
+        let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+        stage.finish(&format!("{} tetrahedra to {}", tri.tets.len(), names.join(", ")));
         if self.stats {
             let o = stats_json(tri)
                 .num("read_seconds", read_seconds)
@@ -462,6 +479,13 @@ impl From<Error> for Failure {
 fn main() -> ExitCode {
     // clap exits with 2 on usage errors and 0 for --help / --version.
     let cli = Cli::parse();
+    progress::init(if cli.quiet {
+        progress::Verbosity::Quiet
+    } else if cli.verbose {
+        progress::Verbosity::Verbose
+    } else {
+        progress::Verbosity::Normal
+    });
     // Ctrl-C while writing leaves no temporary file behind.
     tetflip_io::remove_temporaries_on_interrupt();
     let result = match cli.command {
@@ -471,6 +495,7 @@ fn main() -> ExitCode {
         Command::Info(args) => info::run(&args),
         Command::Gen(args) => gen::run(&args),
         Command::Render(args) => render::run(&args),
+        Command::Quality(args) => quality::run(&args),
         Command::Completions { shell } => {
             use clap::CommandFactory;
             clap_complete::generate(shell, &mut Cli::command(), "tetflip", &mut std::io::stdout());
@@ -504,7 +529,18 @@ fn triangulate(args: &TriangulateArgs) -> Result<ExitCode, Failure> {
         seed: args.seed.unwrap_or(Options::default().seed),
         threads: args.threads,
     };
-    let tri = match tetflip_core::triangulate(&points, &options) {
+    let counted = (options.algorithm == Algorithm::Fast).then_some(points.len() as u64);
+    let (result, stage) = progress::get().counted("triangulating", counted, |done| {
+        let watch = tetflip_core::Watch {
+            cancel: None,
+            progress: Some(done),
+        };
+        tetflip_core::triangulate_watched(&points, &options, &watch)
+    });
+    if let Ok(t) = &result {
+        stage.finish(&format!("{} tetrahedra", t.tets.len()));
+    }
+    let tri = match result {
         Ok(t) => t,
         Err(e @ tetflip_core::Error::Unsupported { .. }) => return Err(Error::Input(e.to_string()).into()),
         Err(e) => return Err(Error::in_file(&io::points::display_path(&args.points.input), e).into()),
@@ -519,8 +555,10 @@ fn improve(args: &ImproveArgs) -> Result<ExitCode, Failure> {
     let input = args.points.read()?;
     let tets = read_mesh(&args.points.input, &args.mesh, &input)?;
     let read_seconds = t0.elapsed().as_secs_f64();
+    let stage = progress::get().stage("improving", None);
     let tri = tetflip_core::improve(&input.points, &tets, args.criterion.into())
         .map_err(|e| Error::in_file(&args.mesh, e))?;
+    stage.finish(&format!("{} tetrahedra", tri.tets.len()));
     args.out.emit(&kind, &input.points, &input.fields, &tri, read_seconds)?;
     Ok(ExitCode::SUCCESS)
 }
@@ -547,7 +585,9 @@ fn verify(args: &VerifyArgs) -> Result<ExitCode, Failure> {
     } else {
         None
     };
+    let stage = progress::get().stage("certifying", None);
     let cert = certificate::certify(points, &tets);
+    stage.finish(&format!("{} tetrahedra", tets.len()));
     let ok = cert.valid && (cert.delaunay || args.allow_non_delaunay);
     if args.json {
         println!("{}", certificate_json(&cert, reoriented, ok).pretty());

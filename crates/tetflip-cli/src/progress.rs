@@ -31,7 +31,10 @@ pub struct Progress {
 
 impl Progress {
     pub fn new(verbosity: Verbosity) -> Progress {
-        Progress { verbosity, tty: std::io::stderr().is_terminal() }
+        Progress {
+            verbosity,
+            tty: std::io::stderr().is_terminal(),
+        }
     }
 
     /// Whether readers' notes are printed.
@@ -49,12 +52,13 @@ impl Progress {
             let bar = match len {
                 Some(n) => ProgressBar::with_draw_target(Some(n), ProgressDrawTarget::stderr()).with_style(
                     ProgressStyle::with_template(
-                        "{msg:>20} [{elapsed_precise}] {wide_bar} {human_pos}/{human_len} {per_sec} ETA {eta}",
+                        "{msg:>16} [{elapsed_precise}] {wide_bar} {human_pos}/{human_len} {per_sec} ETA {eta}",
                     )
-                    .expect("valid template"),
+                    .unwrap_or_else(|_| ProgressStyle::default_bar()),
                 ),
                 None => ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr()).with_style(
-                    ProgressStyle::with_template("{msg:>20} [{elapsed_precise}] {spinner}").expect("valid template"),
+                    ProgressStyle::with_template("{msg:>16} [{elapsed_precise}] {spinner}")
+                        .unwrap_or_else(|_| ProgressStyle::default_spinner()),
                 ),
             };
             bar.set_message(what.to_string());
@@ -63,13 +67,20 @@ impl Progress {
         } else {
             None
         };
-        Stage { bar, what: what.to_string(), start: Instant::now(), verbose: self.verbosity == Verbosity::Verbose }
+        Stage {
+            bar,
+            what: what.to_string(),
+            start: Instant::now(),
+            verbose: self.verbosity == Verbosity::Verbose,
+        }
     }
 
     /// Run `work` as a stage whose progress `work` counts in the shared counter it is
-    /// given (for the core's insertion loop, which counts points inserted).
-    pub fn counted<T>(&self, what: &str, len: u64, work: impl FnOnce(Arc<AtomicU64>) -> T) -> (T, Stage) {
-        let stage = self.stage(what, Some(len));
+    /// given (for the core's insertion loop, which counts points inserted); `len`
+    /// `None`: a spinner (the counter is not read).
+    pub fn counted<T>(&self, what: &str, len: Option<u64>, work: impl FnOnce(Arc<AtomicU64>) -> T) -> (T, Stage) {
+        let stage = self.stage(what, len);
+        let len = len.unwrap_or(u64::MAX);
         let counter = Arc::new(AtomicU64::new(0));
         let result = std::thread::scope(|s| {
             let done = Arc::new(std::sync::atomic::AtomicBool::new(false));
@@ -86,11 +97,27 @@ impl Progress {
             done.store(true, Ordering::Relaxed);
             r
         });
-        if let Some(bar) = &stage.bar {
-            bar.set_position(len);
+        if let (Some(bar), Some(n)) = (&stage.bar, bar_len(&stage)) {
+            bar.set_position(n);
         }
         (result, stage)
     }
+}
+
+fn bar_len(stage: &Stage) -> Option<u64> {
+    stage.bar.as_ref().and_then(|b| b.length())
+}
+
+static GLOBAL: std::sync::OnceLock<Progress> = std::sync::OnceLock::new();
+
+/// Set the command's display once, from `--quiet` / `--verbose`.
+pub fn init(verbosity: Verbosity) {
+    let _ = GLOBAL.set(Progress::new(verbosity));
+}
+
+/// The command's display ([`init`]; normal if it was not called).
+pub fn get() -> Progress {
+    *GLOBAL.get_or_init(|| Progress::new(Verbosity::Normal))
 }
 
 /// A stage in progress; [`Stage::finish`] replaces its bar by a summary.

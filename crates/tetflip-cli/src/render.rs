@@ -291,6 +291,22 @@ pub struct RenderArgs {
     /// Where the cutting plane crosses x: 0 keeps nothing, 1 everything.
     #[arg(long, default_value_t = 0.5)]
     pub cut: f64,
+    /// The measure the colours show (tetflip_core::quality).
+    #[arg(long, value_enum, default_value_t = Colour::MinSolidAngle)]
+    pub color: Colour,
+}
+
+/// What `render --color` colours the tetrahedra by.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Colour {
+    /// The smallest solid angle at a vertex.
+    MinSolidAngle,
+    /// 3 · inradius / circumradius.
+    RadiusRatio,
+    /// The smallest dihedral angle.
+    MinDihedral,
+    /// The volume.
+    Volume,
 }
 
 pub const RENDER_HELP: &str = "\
@@ -300,11 +316,12 @@ Examples:
 
 The tetrahedra whose centroid lies at or below the plane x = xmin + CUT (xmax - xmin)
 are kept; their exposed faces are drawn, coloured by the tetrahedron's minimum
-solid angle (viridis: dark purple the smallest, yellow the largest of the mesh;
-the bar along the bottom runs from the smallest to the largest), with dark edges.";
+solid angle (or --color radius-ratio, min-dihedral, volume; viridis: dark purple
+the smallest, yellow the largest of the mesh; the bar along the bottom runs from
+the smallest to the largest), with dark edges.";
 
 pub fn run(args: &RenderArgs) -> Result<std::process::ExitCode, crate::Failure> {
-    use tetflip_core::geometry::solid_angle::min_solid_angle;
+    use tetflip_core::quality;
     use tetflip_io::Error;
     if args.width < 16 || args.height < 16 || args.width > 16384 || args.height > 16384 {
         return Err(Error::Input(format!(
@@ -329,12 +346,18 @@ pub fn run(args: &RenderArgs) -> Result<std::process::ExitCode, crate::Failure> 
     let values: Vec<f64> = tets
         .iter()
         .map(|t| {
-            min_solid_angle([
+            let t = [
                 &p[t[0] as usize],
                 &p[t[1] as usize],
                 &p[t[2] as usize],
                 &p[t[3] as usize],
-            ])
+            ];
+            match args.color {
+                Colour::MinSolidAngle => quality::min_solid_angle(t),
+                Colour::RadiusRatio => quality::radius_ratio(t),
+                Colour::MinDihedral => quality::dihedral_angles(t).into_iter().fold(f64::INFINITY, f64::min),
+                Colour::Volume => quality::volume(t),
+            }
         })
         .collect();
     let lo = values

@@ -452,3 +452,139 @@ fn completions_and_every_command_has_an_example() {
         );
     }
 }
+
+/// Run tetflip with stderr on a pseudo-terminal; what the terminal received.
+#[cfg(unix)]
+fn on_a_terminal(args: &[&std::ffi::OsStr]) -> (bool, String) {
+    use std::io::Read as _;
+    use std::os::fd::{FromRawFd, OwnedFd};
+    let (mut master, mut slave) = (0, 0);
+    // SAFETY: openpty writes two new descriptors into the two integers.
+    let rc = unsafe {
+        libc::openpty(
+            &mut master,
+            &mut slave,
+            std::ptr::null_mut(),
+            std::ptr::null(),
+            std::ptr::null(),
+        )
+    };
+    assert_eq!(rc, 0, "openpty failed");
+    // SAFETY: both descriptors are fresh and owned here.
+    let (master, slave) = unsafe { (OwnedFd::from_raw_fd(master), OwnedFd::from_raw_fd(slave)) };
+    let mut child = Command::new(BIN)
+        .args(args)
+        .stderr(Stdio::from(slave))
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut out = Vec::new();
+    let mut m = fs::File::from(master);
+    let mut buf = [0u8; 4096];
+    // The terminal's reads end (EIO) once the child, the last holder of the slave, exits.
+    while let Ok(k) = m.read(&mut buf) {
+        if k == 0 {
+            break;
+        }
+        out.extend_from_slice(&buf[..k]);
+    }
+    let ok = child.wait().unwrap().success();
+    (ok, String::from_utf8_lossy(&out).into_owned())
+}
+
+#[cfg(unix)]
+#[test]
+fn the_progress_bar_shows_on_a_terminal_and_not_on_a_pipe() {
+    let tmp = tempfile::tempdir().unwrap();
+    let pts = tmp.path().join("u.npy");
+    assert!(run(&[&"gen", &"uniform", &"-n", &"300000", &"-o", &pts])
+        .status
+        .success());
+    let out = tmp.path().join("u.vtu");
+    let args = [
+        "triangulate".as_ref(),
+        pts.as_os_str(),
+        "-o".as_ref(),
+        out.as_os_str(),
+        "--threads".as_ref(),
+        "1".as_ref(),
+    ];
+    let (ok, tty) = on_a_terminal(&args);
+    assert!(ok, "{tty}");
+    assert!(tty.contains("triangulating ["), "no bar on the terminal: {tty:?}");
+    assert!(tty.contains("/300,000"), "no count on the terminal: {tty:?}");
+    // The same on a pipe: nothing on stderr.
+    let o = run(&[&"triangulate", &pts, &"-o", &out, &"--threads", &"1"]);
+    assert!(o.status.success());
+    assert_eq!(stderr(&o), "");
+    // --quiet: nothing on the terminal either; --verbose: summaries on the pipe.
+    let mut quiet = vec!["-q".as_ref()];
+    quiet.extend_from_slice(&args);
+    let (ok, tty) = on_a_terminal(&quiet);
+    assert!(ok);
+    assert_eq!(tty, "");
+    let o = run(&[&"--verbose", &"triangulate", &pts, &"-o", &out, &"--threads", &"1"]);
+    let e = stderr(&o);
+    assert!(e.starts_with("tetflip: reading: 300000 points from "), "{e}");
+    assert!(
+        e.contains("\ntetflip: triangulating: ") && e.contains("\ntetflip: writing: "),
+        "{e}"
+    );
+}
+
+#[test]
+fn quality_prints_a_table_json_and_histograms_of_the_requested_size() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let pts = d.join("g.xyz");
+    assert!(run(&[&"gen", &"grid", &"-n", &"125", &"-o", &pts]).status.success());
+    let o = run(&[&"quality", &pts]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.starts_with("tetrahedra: "), "{text}");
+    for row in [
+        "volume",
+        "min dihedral (deg)",
+        "max dihedral (deg)",
+        "min solid angle (sr)",
+        "radius ratio",
+        "aspect ratio",
+    ] {
+        assert!(text.contains(&format!("\n{row} ")), "{row} missing:\n{text}");
+    }
+    let o = run(&[&"quality", &pts, &"--json"]);
+    let json = String::from_utf8_lossy(&o.stdout);
+    let n = stat(&json, "tetrahedra");
+    assert!(n >= 64 * 5, "{json}");
+    // Every tetrahedron of a grid's Delaunay triangulation is in some histogram bin.
+    let counts = json.split("\"histogram_radius_ratio\"").nth(1).unwrap();
+    let counts = &counts[counts.find('[').unwrap() + 1..counts.find(']').unwrap()];
+    let total: usize = counts.split(", ").map(|c| c.parse::<usize>().unwrap()).sum();
+    assert_eq!(total, n);
+    for (ext, magic) in [("png", &b"\x89PNG"[..]), ("svg", &b"<svg"[..])] {
+        let plot = d.join(format!("q.{ext}"));
+        let o = run(&[&"quality", &pts, &"--plot", &plot, &"--size", &"640x400"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let bytes = fs::read(&plot).unwrap();
+        assert!(bytes.starts_with(magic), "{ext}");
+        if ext == "png" {
+            let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+            let mut reader = decoder.read_info().unwrap();
+            let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+            let info = reader.next_frame(&mut buf).unwrap();
+            assert_eq!((info.width, info.height), (640, 400));
+            let drawn = buf[..info.buffer_size()]
+                .chunks(3)
+                .filter(|p| p != &[255, 255, 255])
+                .count();
+            assert!(drawn > 640 * 400 / 50, "{drawn} pixels drawn");
+        } else {
+            let svg = String::from_utf8(bytes).unwrap();
+            assert!(svg.contains("width=\"640\" height=\"400\""));
+            assert!(svg.matches("<rect").count() > 4 * 10, "too few bars");
+        }
+    }
+    let o = run(&[&"quality", &pts, &"--plot", &d.join("q.jpg")]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("unknown plot type \".jpg\""), "{}", stderr(&o));
+}

@@ -58,7 +58,7 @@ mod triangulation;
 mod util;
 
 pub use certificate::{certify, certify_mesh, Certificate};
-pub use engine::{Delaunay, EngineStats};
+pub use engine::{Delaunay, EngineStats, Watch};
 pub use error::Error;
 pub use geometry::{Point, Sign};
 pub use input::MAX_POINTS;
@@ -291,7 +291,7 @@ impl Options {
 /// points, all points collinear or co-planar, coordinates out of the exact range,
 /// or options a construction does not support.
 pub fn triangulate(points: &[Point], options: &Options) -> Result<Triangulation, Error> {
-    run(points, options, None)
+    run(points, options, &Watch::default())
 }
 
 /// [`triangulate`], stopped with [`Error::Cancelled`] soon after `cancel` is set
@@ -310,18 +310,33 @@ pub fn triangulate_cancellable(
     options: &Options,
     cancel: &std::sync::Arc<std::sync::atomic::AtomicBool>,
 ) -> Result<Triangulation, Error> {
-    run(points, options, Some(cancel))
+    run(points, options, &Watch::cancel(cancel.clone()))
 }
 
-fn run(
-    points: &[Point],
-    options: &Options,
-    cancel: Option<&std::sync::Arc<std::sync::atomic::AtomicBool>>,
-) -> Result<Triangulation, Error> {
+/// [`triangulate`] watched by another thread: [`Watch::cancel`] stops it as in
+/// [`triangulate_cancellable`], and the fast engine ([`Algorithm::Fast`]) counts
+/// the points it has inserted in [`Watch::progress`] (every few thousand; the
+/// other algorithms leave it at 0). This is how the command line draws its
+/// progress bar.
+///
+/// ```
+/// use std::sync::{atomic::{AtomicU64, Ordering}, Arc};
+/// use tetflip_core::{problems, triangulate_watched, Options, Watch};
+/// let done = Arc::new(AtomicU64::new(0));
+/// let watch = Watch { cancel: None, progress: Some(done.clone()) };
+/// let t = triangulate_watched(&problems::uniform(20_000, 1), &Options::default(), &watch).unwrap();
+/// assert_eq!(done.load(Ordering::Relaxed), 20_000 - 4);
+/// ```
+pub fn triangulate_watched(points: &[Point], options: &Options, watch: &Watch) -> Result<Triangulation, Error> {
+    run(points, options, watch)
+}
+
+fn run(points: &[Point], options: &Options, watch: &Watch) -> Result<Triangulation, Error> {
     options.check()?;
     let start = std::time::Instant::now();
+    let cancel = watch.cancel.as_ref();
     let mut tri = match options.algorithm {
-        Algorithm::Fast => engine::triangulate(points, &options.criterion(Criterion::Sphere), cancel.cloned())?,
+        Algorithm::Fast => engine::triangulate(points, &options.criterion(Criterion::Sphere), watch.clone())?,
         Algorithm::FastFlips => engine::flip_insertion::triangulate(points, options.seed, cancel.map(|c| &**c))?,
         a => return paper::trsph::run(points, a, options.criterion, cancel.map(|c| &**c)),
     };

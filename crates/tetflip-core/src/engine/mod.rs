@@ -110,8 +110,9 @@ pub struct Delaunay {
     marks: Vec<Mark>,
     edges: EdgeTable,
     counters: EngineStats,
-    /// Set by another thread to stop a construction ([`Delaunay::new_cancellable`]).
-    cancel: Option<Arc<AtomicBool>>,
+    /// Another thread's stop flag and progress counter ([`Delaunay::new_cancellable`],
+    /// [`crate::triangulate_watched`]).
+    watch: Watch,
     /// How rounds are split for the threads.
     plan: Plan,
     /// Stopped because the mesh reached [`Plan::max_tets`] slots.
@@ -123,13 +124,15 @@ impl Delaunay {
     /// must name [`Algorithm::Fast`] and [`Criterion::Sphere`]; its `seed` and
     /// `ties` hold for every later [`Delaunay::insert`] too.
     pub fn new(points: &[Point], options: &Options) -> Result<Delaunay, Error> {
-        Delaunay::build(options, None, Plan::default(), |seed| prepare(points, seed))
+        Delaunay::build(options, Watch::default(), Plan::default(), |seed| prepare(points, seed))
     }
 
     /// [`Delaunay::new`], stopped with [`Error::Cancelled`] soon after `cancel` is
     /// set (it is read every 4096 insertions, so within milliseconds).
     pub fn new_cancellable(points: &[Point], options: &Options, cancel: Arc<AtomicBool>) -> Result<Delaunay, Error> {
-        Delaunay::build(options, Some(cancel), Plan::default(), |seed| prepare(points, seed))
+        Delaunay::build(options, Watch::cancel(cancel), Plan::default(), |seed| {
+            prepare(points, seed)
+        })
     }
 
     /// [`Delaunay::new`] on points handed over: they are copied into insertion
@@ -147,14 +150,16 @@ impl Delaunay {
     /// assert_eq!(tri.tets.len(), 4);
     /// ```
     pub fn from_vec(points: Vec<Point>, options: &Options) -> Result<Delaunay, Error> {
-        Delaunay::build(options, None, Plan::default(), |seed| prepare_owned(points, seed))
+        Delaunay::build(options, Watch::default(), Plan::default(), |seed| {
+            prepare_owned(points, seed)
+        })
     }
 
     /// The one construction: options checked, then the input prepared (by
     /// `prepare`, from the seed), then every vertex inserted.
     fn build(
         options: &Options,
-        cancel: Option<Arc<AtomicBool>>,
+        watch: Watch,
         plan: Plan,
         prepare: impl FnOnce(u64) -> Result<Prepared, Error>,
     ) -> Result<Delaunay, Error> {
@@ -183,7 +188,7 @@ impl Delaunay {
             marks: Vec::new(),
             edges: EdgeTable::default(),
             counters: EngineStats::default(),
-            cancel,
+            watch,
             plan,
             full: false,
         };
@@ -202,7 +207,7 @@ impl Delaunay {
         if !d.insert_rounds(&keys, &rounds, first, &plan) {
             return Err(if d.full { Error::TooManyTets } else { Error::Cancelled });
         }
-        d.cancel = None;
+        d.watch = Watch::default();
         Ok(d)
     }
 
@@ -257,17 +262,20 @@ impl Delaunay {
         self.insert_loop::<G>(vs)
     }
 
-    /// The insertion loop both copies run, the cancel flag read every 4096
-    /// vertices, the slot count before each. Returns false if cancelled or
-    /// full.
+    /// The insertion loop both copies run, the cancel flag read (and the progress
+    /// counted) every 4096 vertices, the slot count before each. Returns false if
+    /// cancelled or full.
     #[inline(always)]
     fn insert_loop<const G: bool>(&mut self, vs: impl Iterator<Item = u32>) -> bool {
-        for (k, v) in vs.enumerate() {
-            if k % 4096 == 0 && self.cancelled() || self.is_full() {
+        let mut k = 0u64;
+        for v in vs {
+            if k.is_multiple_of(4096) && self.watch.checkpoint(k) || self.is_full() {
                 return false;
             }
             self.insert_vertex::<G>(v);
+            k += 1;
         }
+        self.watch.advance(k % 4096);
         true
     }
 
@@ -277,11 +285,6 @@ impl Delaunay {
     fn is_full(&mut self) -> bool {
         self.full |= self.mesh.capacity() >= self.plan.max_tets;
         self.full
-    }
-
-    #[inline]
-    fn cancelled(&self) -> bool {
-        self.cancel.as_ref().is_some_and(|c| c.load(Ordering::Relaxed))
     }
 
     /// Insert vertex `i` (its coordinates are `mesh.points[i]`): walk, dig, fill.
@@ -385,9 +388,9 @@ impl Delaunay {
     /// before any change, but the engine is gone with it: ask
     /// [`Delaunay::check_insert`] first to keep it.)
     pub fn insert_cancellable(mut self, points: &[Point], cancel: Arc<AtomicBool>) -> Result<Delaunay, Error> {
-        self.cancel = Some(cancel);
+        self.watch = Watch::cancel(cancel);
         let done = self.insert_points(points)?;
-        self.cancel = None;
+        self.watch = Watch::default();
         if done {
             Ok(self)
         } else {
@@ -521,13 +524,9 @@ fn check_options(options: &Options) -> Result<(), Error> {
 }
 
 /// Delaunay triangulation of `points` with the fast engine.
-pub(crate) fn triangulate(
-    points: &[Point],
-    options: &Options,
-    cancel: Option<Arc<AtomicBool>>,
-) -> Result<Triangulation, Error> {
+pub(crate) fn triangulate(points: &[Point], options: &Options, watch: Watch) -> Result<Triangulation, Error> {
     let start = std::time::Instant::now();
-    let mut t = Delaunay::build(options, cancel, Plan::default(), |seed| prepare(points, seed))?.into_triangulation();
+    let mut t = Delaunay::build(options, watch, Plan::default(), |seed| prepare(points, seed))?.into_triangulation();
     t.stats.tim = start.elapsed().as_secs_f64();
     Ok(t)
 }
@@ -538,6 +537,53 @@ pub(crate) fn triangulate_vec(points: Vec<Point>, options: &Options) -> Result<T
     let mut t = Delaunay::from_vec(points, options)?.into_triangulation();
     t.stats.tim = start.elapsed().as_secs_f64();
     Ok(t)
+}
+
+/// What another thread may see of a long construction, and stop it by: a flag it
+/// sets to cancel ([`Error::Cancelled`] follows within a few thousand
+/// insertions) and a counter of the points inserted so far, which the engine
+/// adds to every 4096 insertions (for a progress bar). Both are optional.
+#[derive(Clone, Debug, Default)]
+pub struct Watch {
+    /// Set to stop the construction.
+    pub cancel: Option<Arc<AtomicBool>>,
+    /// Points inserted so far (the first four and duplicates included; deferred
+    /// points of a parallel pass count when they are inserted).
+    pub progress: Option<Arc<std::sync::atomic::AtomicU64>>,
+}
+
+impl Watch {
+    /// A watch that can only cancel.
+    pub fn cancel(flag: Arc<AtomicBool>) -> Watch {
+        Watch {
+            cancel: Some(flag),
+            progress: None,
+        }
+    }
+
+    /// Whether the construction is to stop.
+    #[inline]
+    pub(crate) fn stopped(&self) -> bool {
+        self.cancel.as_ref().is_some_and(|c| c.load(Ordering::Relaxed))
+    }
+
+    /// Add `k` insertions to the progress counter.
+    #[inline]
+    pub(crate) fn advance(&self, k: u64) {
+        if let Some(p) = &self.progress {
+            p.fetch_add(k, Ordering::Relaxed);
+        }
+    }
+
+    /// Every 4096 insertions of a loop at its `k`-th: count the 4096 since the last
+    /// checkpoint (none at the first), then whether to stop.
+    #[inline]
+    pub(crate) fn checkpoint(&self, k: u64) -> bool {
+        if k > 0 {
+            self.advance(4096);
+        }
+        self.stopped()
+    }
 }
 
 #[cfg(test)]

@@ -25,13 +25,12 @@
 //! and the sequential tail of each round.
 
 use std::ops::Range;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
 use super::cavity::{reserve_marks, Cavity};
 use super::fill::{self, EdgeTable};
-use super::{spatial_sort, Delaunay, EngineStats};
+use super::{spatial_sort, Delaunay, EngineStats, Watch};
 use crate::geometry::predicates::{unguarded_filters_exact, Point};
 use crate::mesh::store::{owner_of, RegionStore, SharedMesh, Slices, Store, TetRead, DEAD, FROZEN};
 use crate::mesh::walk::{walk, walk_in, WalkEnd};
@@ -318,7 +317,7 @@ impl Delaunay {
         reserve_marks(&mut self.marks, self.mesh.capacity());
         let (shared, pts) = SharedMesh::split(&mut self.mesh, owner, &mut self.marks);
         let pull = self.pull;
-        let cancel = self.cancel.as_deref();
+        let watch = &self.watch;
         let mut work: Vec<Region> = slots
             .into_iter()
             .enumerate()
@@ -341,7 +340,7 @@ impl Delaunay {
                 cancelled: false,
             })
             .collect();
-        let run = |r: &mut Region| r.run(pts, pull, unguarded, cancel);
+        let run = |r: &mut Region| r.run(pts, pull, unguarded, watch);
         match pool {
             Some(pool) => pool.install(|| work.par_iter_mut().for_each(run)),
             None => work.iter_mut().for_each(run),
@@ -394,7 +393,7 @@ impl Delaunay {
     fn insert_tail(&mut self, pending: &[(u32, TetId)]) -> bool {
         let unguarded = unguarded_filters_exact(&self.mesh.points);
         for (k, &(v, hint)) in pending.iter().enumerate() {
-            if k % 4096 == 0 && self.cancelled() || self.is_full() {
+            if k.is_multiple_of(4096) && self.watch.checkpoint(k as u64) || self.is_full() {
                 return false;
             }
             if hint != NONE && self.mesh.is_alive(hint) && !self.mesh.is_ghost(hint) {
@@ -406,6 +405,7 @@ impl Delaunay {
                 self.insert_vertex::<true>(v);
             }
         }
+        self.watch.advance(pending.len() as u64 % 4096);
         true
     }
 
@@ -445,44 +445,52 @@ fn off_ghost<S: TetRead>(s: &S, t: TetId) -> TetId {
 
 impl Region<'_> {
     /// Insert this region's points in order, deferring those it cannot.
-    fn run(&mut self, pts: &[Point], pull: bool, unguarded: bool, cancel: Option<&AtomicBool>) {
+    fn run(&mut self, pts: &[Point], pull: bool, unguarded: bool, watch: &Watch) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor has been checked to support AVX2.
             unsafe {
                 if unguarded {
-                    self.run_avx2::<false>(pts, pull, cancel)
+                    self.run_avx2::<false>(pts, pull, watch)
                 } else {
-                    self.run_avx2::<true>(pts, pull, cancel)
+                    self.run_avx2::<true>(pts, pull, watch)
                 }
             };
             return;
         }
         if unguarded {
-            self.run_loop::<false>(pts, pull, cancel)
+            self.run_loop::<false>(pts, pull, watch)
         } else {
-            self.run_loop::<true>(pts, pull, cancel)
+            self.run_loop::<true>(pts, pull, watch)
         }
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn run_avx2<const G: bool>(&mut self, pts: &[Point], pull: bool, cancel: Option<&AtomicBool>) {
-        self.run_loop::<G>(pts, pull, cancel)
+    fn run_avx2<const G: bool>(&mut self, pts: &[Point], pull: bool, watch: &Watch) {
+        self.run_loop::<G>(pts, pull, watch)
     }
 
     #[inline(always)]
-    fn run_loop<const G: bool>(&mut self, pts: &[Point], pull: bool, cancel: Option<&AtomicBool>) {
+    fn run_loop<const G: bool>(&mut self, pts: &[Point], pull: bool, watch: &Watch) {
+        // Points inserted (not deferred) up to the last count in `watch`.
+        let mut counted = 0;
         for k in 0..self.points.len() {
-            if k % 4096 == 0 && cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
-                self.cancelled = true;
-                return;
+            if k.is_multiple_of(4096) {
+                let inserted = k - self.deferred.len();
+                watch.advance((inserted - counted) as u64);
+                counted = inserted;
+                if watch.stopped() {
+                    self.cancelled = true;
+                    return;
+                }
             }
             let (i, hint) = self.points[k];
             if let Err(near) = self.insert::<G>(pts, i, hint, pull) {
                 self.deferred.push((i, near));
             }
         }
+        watch.advance((self.points.len() - self.deferred.len() - counted) as u64);
     }
 
     /// Insert vertex `i` if this region can: walk (from `hint` if this thread
@@ -571,7 +579,7 @@ mod tests {
     }
 
     fn run(pts: &[Point], o: &Options, plan: Plan) -> (Triangulation, EngineStats) {
-        let d = Delaunay::build(o, None, plan, |seed| prepare(pts, seed)).unwrap();
+        let d = Delaunay::build(o, Watch::default(), plan, |seed| prepare(pts, seed)).unwrap();
         let c = d.counters();
         (d.into_triangulation(), c)
     }
@@ -638,7 +646,7 @@ mod tests {
     fn incremental_insertion_runs_in_passes_too() {
         let pts = problems::uniform(4000, 9);
         let o = Options::default().threads(3);
-        let mut d = Delaunay::build(&o, None, small(), |seed| prepare(&pts[..1000], seed)).unwrap();
+        let mut d = Delaunay::build(&o, Watch::default(), small(), |seed| prepare(&pts[..1000], seed)).unwrap();
         let before = d.counters().passes;
         d.insert(&pts[1000..]).unwrap();
         assert!(d.counters().passes > before);
@@ -650,11 +658,32 @@ mod tests {
     #[test]
     fn a_cancelled_parallel_construction_stops() {
         let pts = problems::uniform(5000, 2);
-        let cancel = std::sync::Arc::new(AtomicBool::new(true));
-        let r = Delaunay::build(&Options::default().threads(2), Some(cancel), small(), |seed| {
+        let cancel = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(true));
+        let r = Delaunay::build(&Options::default().threads(2), Watch::cancel(cancel), small(), |seed| {
             prepare(&pts, seed)
         });
         assert!(matches!(r, Err(crate::Error::Cancelled)));
+    }
+
+    #[test]
+    fn progress_counts_every_point_once_in_passes_and_tails() {
+        for (pts, threads) in [
+            (problems::uniform(20_000, 3), 2),
+            (problems::grid(20, 20, 20), 3),
+            (problems::uniform(9000, 1), 1),
+        ] {
+            let done = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0));
+            let watch = Watch {
+                cancel: None,
+                progress: Some(done.clone()),
+            };
+            let d = Delaunay::build(&Options::default().threads(threads), watch, small(), |seed| {
+                prepare(&pts, seed)
+            })
+            .unwrap();
+            assert_eq!(done.load(std::sync::atomic::Ordering::Relaxed), pts.len() as u64 - 4);
+            assert!(d.into_triangulation().tets.len() > pts.len());
+        }
     }
 
     /// The tetrahedron limit (2³⁰ − 2²⁰ slots; here lowered through the plan) is
@@ -667,13 +696,16 @@ mod tests {
         let limited = |max_tets| Plan { max_tets, ..small() };
         for threads in [1, 2] {
             let o = Options::default().threads(threads);
-            let r = Delaunay::build(&o, None, limited(20_000), |seed| prepare(&pts, seed));
+            let r = Delaunay::build(&o, Watch::default(), limited(20_000), |seed| prepare(&pts, seed));
             assert_eq!(r.err(), Some(crate::Error::TooManyTets), "{threads} threads");
             // Enough room: the same plan builds it.
-            let ok = Delaunay::build(&o, None, limited(1 << 20), |seed| prepare(&pts, seed)).unwrap();
+            let ok = Delaunay::build(&o, Watch::default(), limited(1 << 20), |seed| prepare(&pts, seed)).unwrap();
             assert_eq!(ok.npoints(), 5000);
             // Insertion past the limit: the error, and a Delaunay mesh of what is in.
-            let mut d = Delaunay::build(&o, None, limited(20_000), |seed| prepare(&pts[..1000], seed)).unwrap();
+            let mut d = Delaunay::build(&o, Watch::default(), limited(20_000), |seed| {
+                prepare(&pts[..1000], seed)
+            })
+            .unwrap();
             assert_eq!(d.insert(&pts[1000..]), Err(crate::Error::TooManyTets));
             let t = d.triangulation();
             assert!(t.tets.len() < 20_000);
