@@ -645,6 +645,53 @@ fn orientations<'py>(
     })
 }
 
+/// The per-point data `read_points` returns: (name, (n, components) float64 array).
+type NamedArrays<'py> = Vec<(String, Bound<'py, PyArray2<f64>>)>;
+
+/// read_points(path, format=None, columns=None, skip_non_finite=False)
+///     -> (points, data, notes)
+///
+/// Read a point file with the CLI's readers (text, .node, PLY, PCD, OFF, OBJ,
+/// LAS/LAZ, .npy; by extension or content, or `format`): the (n, 3) float64
+/// points, the per-point data as (name, (n, k) array) pairs, and the notes of what
+/// was left out. `columns` is "4,5,6" (1-based) or "x,y,z". Errors are
+/// `ValueError` (naming the file and line or byte) or `OSError`.
+#[pyfunction]
+#[pyo3(signature = (path, format=None, columns=None, skip_non_finite=false))]
+fn read_points<'py>(
+    py: Python<'py>,
+    path: std::path::PathBuf,
+    format: Option<String>,
+    columns: Option<String>,
+    skip_non_finite: bool,
+) -> PyResult<(Bound<'py, PyArray2<f64>>, NamedArrays<'py>, Vec<String>)> {
+    use tetflip_io::points::{read_points_with, Columns, PointFormat, ReadOptions};
+    guarded(|| {
+        let format = format
+            .map(|f| f.parse::<PointFormat>())
+            .transpose()
+            .map_err(PyValueError::new_err)?;
+        let columns = columns
+            .map(|c| c.parse::<Columns>())
+            .transpose()
+            .map_err(PyValueError::new_err)?;
+        let opts = ReadOptions { format, columns, skip_non_finite };
+        let set = py.detach(|| read_points_with(&path, &opts)).map_err(io_error)?;
+        let n = set.points.len();
+        let flat: Vec<f64> = set.points.iter().flatten().copied().collect();
+        let points = Array2::from_shape_vec((n, 3), flat)
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?
+            .into_pyarray(py);
+        let mut data = Vec::with_capacity(set.fields.len());
+        for f in set.fields {
+            let k = f.components;
+            let a = Array2::from_shape_vec((n, k), f.values).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+            data.push((f.name, a.into_pyarray(py)));
+        }
+        Ok((points, data, set.notes))
+    })
+}
+
 /// write_mesh(path, points, simplices, neighbors, neigh=False, face=False,
 ///            encoding=None, point_data=[], cell_data=[], quality=True) -> [paths]
 ///
@@ -771,6 +818,7 @@ fn _tetflip(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(orientations, m)?)?;
     m.add_class::<Locator>()?;
     m.add_function(wrap_pyfunction!(write_mesh, m)?)?;
+    m.add_function(wrap_pyfunction!(read_points, m)?)?;
     m.add_function(wrap_pyfunction!(_raise_panic, m)?)?;
     m.add("MAX_POINTS", tetflip_core::MAX_POINTS)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

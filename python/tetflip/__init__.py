@@ -20,6 +20,7 @@ from ._delaunay import (
     certify,
     triangulate,
 )
+from ._io import read_points
 from ._tetflip import __version__
 
 __all__ = [
@@ -31,6 +32,7 @@ __all__ = [
     "TriangulationError",
     "triangulate",
     "certify",
+    "read_points",
     "interpolate",
     "__version__",
 ]

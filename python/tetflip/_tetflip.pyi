@@ -89,3 +89,8 @@ class Incremental:
         """Insert more points (the next indices); on error nothing changes."""
     def result(self) -> _Tri:
         """(simplices, neighbors, vertex_of, stats) of the current triangulation."""
+
+def read_points(
+    path: str, format: Optional[str] = None, columns: Optional[str] = None, skip_non_finite: bool = False
+) -> Tuple[npt.NDArray[np.float64], List[Tuple[str, npt.NDArray[np.float64]]], List[str]]:
+    """(points, [(name, (n, k) array)], notes) of a point file read with the CLI's readers."""
