@@ -65,7 +65,8 @@ def test_read_points_formats_and_errors(tmp_path):
         pts, data = tetflip.read_points(p, skip_non_finite=True)
     assert pts.tolist() == [[0, 0, 0], [1, 0, 0], [0, 1, 0]]
     assert data["intensity"].tolist() == [5, 6, 7] and data["id"].tolist() == [1, 2, 3]
-    pts2, _ = tetflip.read_points(p, columns="2,3,4", skip_non_finite=True)
+    with pytest.warns(UserWarning, match="skipped 1 point"):
+        pts2, _ = tetflip.read_points(p, columns="2,3,4", skip_non_finite=True)
     np.testing.assert_array_equal(pts, pts2)
     np.save(tmp_path / "a.npy", np.arange(12.0).reshape(4, 3))
     pts, data = tetflip.read_points(tmp_path / "a.npy")
