@@ -305,6 +305,17 @@ impl Delaunay {
         debug_assert!(cavity::conflict(&view, pts, t, &p, i, self.pull));
         let dug = self.cavity.dig::<G, _>(&mut view, pts, t, &p, i, self.pull);
         debug_assert!(dug, "one thread owns every tetrahedron");
+        // The rare insertion whose cavity needs more new slots than the margin
+        // between `Plan::max_tets` and the mesh's hard 2³⁰ is given up whole:
+        // the construction ends with `Error::TooManyTets`, never the mesh's assert.
+        let grow = self.cavity.boundary.len().saturating_sub(self.cavity.cells.len());
+        if self.mesh.capacity() + grow >= self.plan.hard_limit {
+            let (mut s, _) = SeqStore::split(&mut self.mesh, &mut self.marks);
+            self.cavity.clear_all_marks(&mut s);
+            self.counters.inserted -= 1;
+            self.full = true;
+            return;
+        }
         self.counters.cavity_tets += self.cavity.cells.len() as u64;
         let (mut s, _) = SeqStore::split(&mut self.mesh, &mut self.marks);
         self.last = fill::fill(&mut s, &mut self.cavity, &mut self.edges, i);

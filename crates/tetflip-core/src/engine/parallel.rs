@@ -56,6 +56,10 @@ pub(crate) struct Plan {
     /// The construction stops with [`crate::Error::TooManyTets`] before the
     /// tetrahedron slots would reach this many ([`TET_LIMIT`]; lower in tests).
     pub max_tets: usize,
+    /// The slots the mesh can address (2³⁰): an insertion whose cavity would
+    /// pass it is given up and the construction stops with
+    /// [`crate::Error::TooManyTets`] (lower in tests).
+    pub hard_limit: usize,
 }
 
 impl Default for Plan {
@@ -67,6 +71,7 @@ impl Default for Plan {
             max_passes: 8,
             tail: 4096,
             max_tets: TET_LIMIT,
+            hard_limit: 1 << 30,
         }
     }
 }
@@ -575,6 +580,7 @@ mod tests {
             max_passes: 8,
             tail: 16,
             max_tets: TET_LIMIT,
+            hard_limit: 1 << 30,
         }
     }
 
@@ -684,6 +690,42 @@ mod tests {
             assert_eq!(done.load(std::sync::atomic::Ordering::Relaxed), pts.len() as u64 - 4);
             assert!(d.into_triangulation().tets.len() > pts.len());
         }
+    }
+
+    /// An insertion whose cavity would pass the mesh's hard limit (lowered here,
+    /// with `max_tets` out of the way) is given up whole: `Error::TooManyTets`, the
+    /// mesh as it was before that point, and no panic.
+    #[test]
+    fn a_cavity_past_the_hard_limit_is_given_up() {
+        let pts = problems::sphere(3000, 5);
+        let plan = Plan {
+            max_tets: usize::MAX,
+            hard_limit: 12_000,
+            ..small()
+        };
+        let r = Delaunay::build(&Options::default().threads(1), Watch::default(), plan, |seed| {
+            prepare(&pts, seed)
+        });
+        assert_eq!(r.err(), Some(crate::Error::TooManyTets));
+        let mut d = Delaunay::build(&Options::default().threads(1), Watch::default(), plan, |seed| {
+            prepare(&pts[..1000], seed)
+        })
+        .unwrap();
+        assert_eq!(d.insert(&pts[1000..]), Err(crate::Error::TooManyTets));
+        let t = d.triangulation();
+        assert!(t.tets.len() < 12_000);
+        let mut used: Vec<u32> = t.tets.iter().flatten().copied().collect();
+        used.sort_unstable();
+        used.dedup();
+        assert!(used.len() >= 1000 && used.len() < 3000, "{}", used.len());
+        let sub: Vec<Point> = used.iter().map(|&v| pts[v as usize]).collect();
+        let renamed: Vec<[u32; 4]> = t
+            .tets
+            .iter()
+            .map(|q| q.map(|v| used.binary_search(&v).unwrap() as u32))
+            .collect();
+        let c = crate::certify(&sub, &renamed);
+        assert!(c.valid && c.delaunay, "{:?}", c.errors);
     }
 
     /// The tetrahedron limit (2³⁰ − 2²⁰ slots; here lowered through the plan) is

@@ -37,6 +37,9 @@ pub(crate) fn improve(
     if run.cancelled {
         return Err(Error::Cancelled);
     }
+    if run.full {
+        return Err(Error::TooManyTets);
+    }
     let mut stats = std::mem::take(&mut run.stats);
     stats.algorithm = match criterion {
         Criterion::Sphere => "improve-sphere",

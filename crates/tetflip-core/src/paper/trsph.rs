@@ -69,6 +69,11 @@ pub struct Trsph {
     pub cancel: Option<std::sync::Arc<AtomicBool>>,
     /// Whether a run was stopped by `cancel` (the mesh is valid, not optimal).
     pub cancelled: bool,
+    /// The slot count at which flips stop ([`TET_LIMIT`]; lowered by tests): a
+    /// flip adds at most one tetrahedron, so the mesh's hard limit is never met.
+    pub limit: usize,
+    /// Whether flips stopped at `limit` (then [`Error::TooManyTets`]).
+    pub full: bool,
 }
 
 impl Trsph {
@@ -137,6 +142,8 @@ impl Trsph {
             flips: FlipScratch::default(),
             cancel: None,
             cancelled: false,
+            limit: TET_LIMIT,
+            full: false,
         };
         let ids: Vec<TetId> = s.mesh.tet_ids().collect();
         for t in ids {
@@ -259,6 +266,10 @@ impl Trsph {
             if popped.is_multiple_of(4096) && self.stop_requested() {
                 break;
             }
+            if self.mesh.capacity() >= self.limit {
+                self.full = true;
+                break;
+            }
             // (B) The entry is kept pointing at a tetrahedron carrying the face.
             debug_assert!(self.mesh.is_alive(entry.tet));
             debug_assert_eq!(face_key(self.mesh.face(entry.tet, entry.face as usize)), entry.key);
@@ -369,7 +380,7 @@ impl Trsph {
     /// pushes are counted in `Stats::nsweep`; LOP, LTP and NTF keep counting the tests.
     pub fn sweep(&mut self) {
         loop {
-            if self.stop_requested() {
+            if self.stop_requested() || self.full {
                 return;
             }
             let mut pushed = 0;
@@ -457,7 +468,7 @@ pub(crate) fn run(
                 if cancelled(i) {
                     return Err(Error::Cancelled);
                 }
-                if run.mesh.capacity() >= TET_LIMIT {
+                if run.mesh.capacity() >= run.limit || run.full {
                     return Err(Error::TooManyTets);
                 }
                 let a = Instant::now();
@@ -473,7 +484,7 @@ pub(crate) fn run(
                 if cancelled(i) {
                     return Err(Error::Cancelled);
                 }
-                if run.mesh.capacity() >= TET_LIMIT {
+                if run.mesh.capacity() >= run.limit {
                     return Err(Error::TooManyTets);
                 }
                 run.insert_outside(i, false);
@@ -485,6 +496,9 @@ pub(crate) fn run(
         Algorithm::Fast | Algorithm::FastFlips => unreachable!("the fast engines are not the paper's"),
     }
     run.sweep();
+    if run.full {
+        return Err(Error::TooManyTets);
+    }
     let mut stats = std::mem::take(&mut run.stats);
     stats.algorithm = algorithm.paper_name(criterion);
     stats.tinit = tinit;
@@ -527,6 +541,26 @@ mod tests {
             assert!(cert.pseudo_locally_optimal, "after vertex {i}");
             assert!(cert.delaunay, "after vertex {i}: {} NLO", cert.non_locally_optimal);
         }
+    }
+
+    /// The flips stop at the slot limit (lowered here; 2³⁰ − 2²⁰ in use) with the
+    /// mesh still valid, and the sweep does not restart them: the callers then
+    /// return `Error::TooManyTets` (the mesh's `assert!` on 2³⁰ is never met).
+    #[test]
+    fn flips_stop_at_the_slot_limit() {
+        let ord = order::lexicographic(&problems::generate(1, 400, 9)).unwrap();
+        let mut run = Trsph::new(ord.points.clone(), Criterion::Sphere);
+        for i in 4..ord.points.len() as u32 {
+            run.insert_outside(i, false);
+        }
+        run.limit = run.mesh.capacity();
+        run.push_all_interior_faces(false);
+        run.process_stack();
+        assert!(run.full, "no flip was needed");
+        assert!(!run.stack.items.is_empty(), "the stack was emptied despite the limit");
+        run.sweep();
+        run.mesh.is_valid().unwrap();
+        assert!(run.mesh.capacity() <= run.limit + 1);
     }
 
     #[test]
