@@ -384,7 +384,10 @@ impl Incremental {
         })
     }
 
-    /// Insert more points (they get the next indices). On error nothing changes.
+    /// Insert more points (they get the next indices). Bad input (non-finite or too
+    /// many points) is refused with nothing changed; an insertion stopped part-way
+    /// (Ctrl-C, or more tetrahedra than a mesh can address) loses the engine, and
+    /// the Python side starts over from all points on the next `add_points`.
     fn insert(&mut self, py: Python<'_>, points: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
         guarded(|| {
             let pts = point_set_of(&points)?;
