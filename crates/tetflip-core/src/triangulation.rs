@@ -43,18 +43,42 @@ impl Triangulation {
     /// against a ghost or nothing becomes [`NONE`]), and the counters NTET, NFAC,
     /// NBFC and the vertex counts (from `vertex_of`) filled in. Compacts the mesh's
     /// arrays in place, so that no second copy of the tetrahedra exists.
-    pub(crate) fn from_mesh(mesh: Mesh, output_of: &[u32], vertex_of: Vec<u32>, mut stats: Stats) -> Triangulation {
+    pub(crate) fn from_mesh(mesh: Mesh, output_of: &[u32], vertex_of: Vec<u32>, stats: Stats) -> Triangulation {
+        Triangulation::from_mesh_on(mesh, output_of, vertex_of, stats, 1)
+    }
+
+    /// [`Triangulation::from_mesh`], renaming the rows on `threads` threads for
+    /// large meshes (the same result): each live row is renamed in its own slot
+    /// in parallel, then the rows are moved down to their ranks on one thread
+    /// (slot `t` goes to `rank(t) <= t`, so that move cannot be shared out).
+    pub(crate) fn from_mesh_on(
+        mesh: Mesh,
+        output_of: &[u32],
+        vertex_of: Vec<u32>,
+        mut stats: Stats,
+        threads: usize,
+    ) -> Triangulation {
+        use rayon::prelude::*;
         let (mut tv, mut tn) = mesh.into_arrays();
         let slots = tv.len();
+        let pool = (threads > 1 && slots >= 1 << 18)
+            .then(|| rayon::ThreadPoolBuilder::new().num_threads(threads.min(256)).build().ok())
+            .flatten();
         // Rank structure: bit t set for every real tetrahedron; its new index is the
         // number of real tetrahedra before it (1 bit + 1/16 word per slot, instead of
         // a full index map).
         let nblocks = slots.div_ceil(64);
         let mut bits = vec![0u64; nblocks];
-        for (t, v) in tv.iter().enumerate() {
-            if v[0] != NONE && ghost_slot(*v).is_none() {
-                bits[t / 64] |= 1 << (t % 64);
+        let fill_bits = |(b, w): (usize, &mut u64)| {
+            for (o, v) in tv[b * 64..(b * 64 + 64).min(slots)].iter().enumerate() {
+                if v[0] != NONE && ghost_slot(*v).is_none() {
+                    *w |= 1 << o;
+                }
             }
+        };
+        match &pool {
+            Some(pool) => pool.install(|| bits.par_iter_mut().enumerate().for_each(fill_bits)),
+            None => bits.iter_mut().enumerate().for_each(fill_bits),
         }
         let mut prefix = vec![0u32; nblocks + 1];
         for b in 0..nblocks {
@@ -69,26 +93,42 @@ impl Triangulation {
                 prefix[b] + (bits[b] & ((1u64 << o) - 1)).count_ones()
             }
         };
-        // Compact in place: slot t moves to rank(t) <= t.
-        let mut nbfc = 0;
-        for t in 0..slots {
-            let k = rank(t);
-            if k == NONE {
-                continue;
-            }
-            let (v, r) = (tv[t], tn[t]);
-            let mut w = [0u32; 4];
-            let mut n = [NONE; 4];
-            for j in 0..4 {
-                w[j] = output_of[v[j] as usize];
-                if r[j] != NONE {
-                    n[j] = rank((r[j] >> 2) as usize);
+        // 1. Rename each live row in its slot (reads only the rank structure):
+        // vertices to input indices, neighbours to ranks; count the hull faces.
+        const CHUNK: usize = 1 << 14;
+        let rename = |(c, (v, r)): (usize, (&mut [[u32; 4]], &mut [[u32; 4]]))| -> usize {
+            let mut hull = 0;
+            for (j, (v, r)) in v.iter_mut().zip(r.iter_mut()).enumerate() {
+                if rank(c * CHUNK + j) == NONE {
+                    continue;
                 }
-                nbfc += (n[j] == NONE) as usize;
+                for k in 0..4 {
+                    v[k] = output_of[v[k] as usize];
+                    r[k] = if r[k] == NONE { NONE } else { rank((r[k] >> 2) as usize) };
+                    hull += (r[k] == NONE) as usize;
+                }
             }
-            tv[k as usize] = w;
-            tn[k as usize] = n;
+            hull
+        };
+        let nbfc = match &pool {
+            Some(pool) => pool.install(|| {
+                tv.par_chunks_mut(CHUNK).zip(tn.par_chunks_mut(CHUNK)).enumerate().map(rename).sum()
+            }),
+            None => tv.chunks_mut(CHUNK).zip(tn.chunks_mut(CHUNK)).enumerate().map(rename).sum(),
+        };
+        // 2. Compact in place: slot t moves to rank(t) <= t.
+        let mut k = 0;
+        for (b, &word) in bits.iter().enumerate() {
+            let mut m = word;
+            while m != 0 {
+                let t = b * 64 + m.trailing_zeros() as usize;
+                tv[k] = tv[t];
+                tn[k] = tn[t];
+                k += 1;
+                m &= m - 1;
+            }
         }
+        debug_assert_eq!(k, w);
         tv.truncate(w);
         tn.truncate(w);
         tv.shrink_to_fit();

@@ -42,7 +42,9 @@ use self::cavity::{reserve_marks, Cavity, Mark};
 use self::fill::EdgeTable;
 use self::parallel::Plan;
 pub(crate) use self::prepare::independent_four;
-use self::prepare::{on_sphere, prepare, prepare_owned, Prepared};
+use self::prepare::{on_sphere, prepare_on, prepare_owned, Prepared};
+#[cfg(test)]
+use self::prepare::prepare;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
@@ -124,14 +126,16 @@ impl Delaunay {
     /// must name [`Algorithm::Fast`] and [`Criterion::Sphere`]; its `seed` and
     /// `ties` hold for every later [`Delaunay::insert`] too.
     pub fn new(points: &[Point], options: &Options) -> Result<Delaunay, Error> {
-        Delaunay::build(options, Watch::default(), Plan::default(), |seed| prepare(points, seed))
+        let threads = options.thread_count();
+        Delaunay::build(options, Watch::default(), Plan::default(), |seed| prepare_on(points, seed, threads))
     }
 
     /// [`Delaunay::new`], stopped with [`Error::Cancelled`] soon after `cancel` is
     /// set (it is read every 4096 insertions, so within milliseconds).
     pub fn new_cancellable(points: &[Point], options: &Options, cancel: Arc<AtomicBool>) -> Result<Delaunay, Error> {
+        let threads = options.thread_count();
         Delaunay::build(options, Watch::cancel(cancel), Plan::default(), |seed| {
-            prepare(points, seed)
+            prepare_on(points, seed, threads)
         })
     }
 
@@ -150,8 +154,9 @@ impl Delaunay {
     /// assert_eq!(tri.tets.len(), 4);
     /// ```
     pub fn from_vec(points: Vec<Point>, options: &Options) -> Result<Delaunay, Error> {
+        let threads = options.thread_count();
         Delaunay::build(options, Watch::default(), Plan::default(), |seed| {
-            prepare_owned(points, seed)
+            prepare_owned(points, seed, threads)
         })
     }
 
@@ -421,7 +426,7 @@ impl Delaunay {
         // One Hilbert key function for old and new points: the regions of the
         // parallel passes hold both.
         let key = spatial_sort::hilbert_key_fn(&all);
-        let brio = spatial_sort::brio(points, self.options.seed, &key);
+        let brio = spatial_sort::brio(points, self.options.seed, &key, None);
         let order = brio.order;
         let mut pts: Vec<Point> = all[..base].iter().map(|p| f.apply(p)).collect();
         pts.extend(order.iter().map(|&k| f.apply(&points[k as usize])));
@@ -486,6 +491,7 @@ impl Delaunay {
             cavity,
             marks,
             edges,
+            options,
             ..
         } = self;
         // The insertion's buffers go first, so that the peak stays that of the mesh.
@@ -520,7 +526,8 @@ impl Delaunay {
             algorithm: "fast",
             ..Default::default()
         };
-        (Triangulation::from_mesh(mesh, &input_of, vertex_of, stats), points)
+        let threads = options.thread_count();
+        (Triangulation::from_mesh_on(mesh, &input_of, vertex_of, stats, threads), points)
     }
 }
 
@@ -537,7 +544,9 @@ fn check_options(options: &Options) -> Result<(), Error> {
 /// Delaunay triangulation of `points` with the fast engine.
 pub(crate) fn triangulate(points: &[Point], options: &Options, watch: Watch) -> Result<Triangulation, Error> {
     let start = std::time::Instant::now();
-    let mut t = Delaunay::build(options, watch, Plan::default(), |seed| prepare(points, seed))?.into_triangulation();
+    let threads = options.thread_count();
+    let mut t =
+        Delaunay::build(options, watch, Plan::default(), |seed| prepare_on(points, seed, threads))?.into_triangulation();
     t.stats.tim = start.elapsed().as_secs_f64();
     Ok(t)
 }

@@ -21,14 +21,31 @@ pub(crate) struct Prepared {
 /// order is computed on the input coordinates: quantizing on the bounding box
 /// does not see a power-of-two scale.
 pub(crate) fn prepare(points: &[Point], seed: u64) -> Result<Prepared, Error> {
+    prepare_on(points, seed, 1)
+}
+
+/// Points from which [`prepare_on`] shares its work out to threads.
+const PARALLEL_PREPARE: usize = 1 << 16;
+
+/// [`prepare`] on `threads` threads for large inputs (the Hilbert keys, the sorts
+/// of large rounds and the gather), with the same result for any thread count.
+pub(crate) fn prepare_on(points: &[Point], seed: u64, threads: usize) -> Result<Prepared, Error> {
+    use rayon::prelude::*;
     input::check(points, 0)?;
     if points.is_empty() {
         return Err(Error::TooFewPoints { distinct: 0 });
     }
     let f = ExactScale::of(points);
-    let brio = spatial_sort::brio(points, seed, &spatial_sort::hilbert_key_fn(points));
+    let pool = (threads > 1 && points.len() >= PARALLEL_PREPARE)
+        .then(|| rayon::ThreadPoolBuilder::new().num_threads(threads.min(256)).build().ok())
+        .flatten();
+    let brio = spatial_sort::brio(points, seed, &spatial_sort::hilbert_key_fn(points), pool.as_ref());
     // Vertex v of the mesh is the v-th point inserted.
-    let ranked: Vec<Point> = brio.order.iter().map(|&i| f.apply(&points[i as usize])).collect();
+    let gather = |&i: &u32| f.apply(&points[i as usize]);
+    let ranked: Vec<Point> = match &pool {
+        Some(pool) => pool.install(|| brio.order.par_iter().map(gather).collect()),
+        None => brio.order.iter().map(gather).collect(),
+    };
     Ok(Prepared {
         ranked,
         input_of: brio.order,
@@ -42,8 +59,8 @@ pub(crate) fn prepare(points: &[Point], seed: u64) -> Result<Prepared, Error> {
 /// the input array freed at once, so the two never outlive this call (the
 /// run's peak is at its end, when the mesh is full). A gather, unlike an
 /// in-place permutation, reads independent addresses the processor overlaps.
-pub(crate) fn prepare_owned(points: Vec<Point>, seed: u64) -> Result<Prepared, Error> {
-    let prep = prepare(&points, seed)?;
+pub(crate) fn prepare_owned(points: Vec<Point>, seed: u64, threads: usize) -> Result<Prepared, Error> {
+    let prep = prepare_on(&points, seed, threads)?;
     drop(points);
     Ok(prep)
 }

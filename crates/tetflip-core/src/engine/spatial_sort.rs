@@ -191,17 +191,30 @@ pub(crate) struct Brio {
 /// round sorted along the Hilbert curve. Returns point indices in insertion order.
 #[cfg(test)]
 pub fn brio_order(points: &[Point], seed: u64) -> Vec<u32> {
-    brio(points, seed, &hilbert_key_fn(points)).order
+    brio(points, seed, &hilbert_key_fn(points), None).order
 }
 
-/// [`brio_order`] with the keys and the rounds, for a given key function.
-pub(crate) fn brio(points: &[Point], seed: u64, key: &(impl Fn(&Point) -> u64 + Sync)) -> Brio {
+/// [`brio_order`] with the keys and the rounds, for a given key function. With a
+/// `pool`, the keys and the sorts of large rounds are computed on its threads:
+/// the same result (the pairs `(key, index)` are distinct, so each round has one
+/// sorted order).
+pub(crate) fn brio(
+    points: &[Point],
+    seed: u64,
+    key: &(impl Fn(&Point) -> u64 + Sync),
+    pool: Option<&rayon::ThreadPool>,
+) -> Brio {
+    use rayon::prelude::*;
     const RATIO: usize = 8;
     const MIN_ROUND: usize = 64;
     let n = points.len();
     // (key, index) pairs, shuffled in place (the same swaps as shuffling the
     // indices alone), then each round sorted by key.
-    let mut keyed: Vec<(u64, u32)> = points.iter().zip(0..n as u32).map(|(p, i)| (key(p), i)).collect();
+    let pair = |(i, p): (usize, &Point)| (key(p), i as u32);
+    let mut keyed: Vec<(u64, u32)> = match pool {
+        Some(pool) => pool.install(|| points.par_iter().enumerate().map(pair).collect()),
+        None => points.iter().enumerate().map(pair).collect(),
+    };
     let mut rng = Rng::new(seed);
     for i in (1..n).rev() {
         let j = rng.below(i as u64 + 1) as usize;
@@ -217,7 +230,11 @@ pub(crate) fn brio(points: &[Point], seed: u64, key: &(impl Fn(&Point) -> u64 + 
     bounds.push(0);
     bounds.reverse();
     for w in bounds.windows(2) {
-        keyed[w[0]..w[1]].sort_unstable();
+        let round = &mut keyed[w[0]..w[1]];
+        match pool {
+            Some(pool) if round.len() >= 1 << 15 => pool.install(|| round.par_sort_unstable()),
+            _ => round.sort_unstable(),
+        }
     }
     bounds.dedup();
     let (keys, order) = keyed.into_iter().unzip();
