@@ -692,16 +692,34 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let p = |name: &str| dir.path().join(name);
         let f = MeshFiles::new(&p("m.VTU"), false, false).unwrap();
-        assert_eq!((f.mesh_format(), f.mesh_encoding()), (MeshFormat::Vtu, Encoding::Binary));
+        assert_eq!(
+            (f.mesh_format(), f.mesh_encoding()),
+            (MeshFormat::Vtu, Encoding::Binary)
+        );
         let f = MeshFiles::new(&p("m.mesh"), false, false).unwrap();
-        assert_eq!((f.mesh_format(), f.mesh_encoding()), (MeshFormat::Medit, Encoding::Ascii));
-        let e = MeshFiles::new(&p("m.npz"), false, false).unwrap().encoding(Encoding::Ascii).unwrap_err();
-        assert_eq!(e, Error::Input(".npz output cannot be written as ascii; it can be: binary".into()));
+        assert_eq!(
+            (f.mesh_format(), f.mesh_encoding()),
+            (MeshFormat::Medit, Encoding::Ascii)
+        );
+        let e = MeshFiles::new(&p("m.npz"), false, false)
+            .unwrap()
+            .encoding(Encoding::Ascii)
+            .unwrap_err();
+        assert_eq!(
+            e,
+            Error::Input(".npz output cannot be written as ascii; it can be: binary".into())
+        );
         let e = MeshFiles::new(&p("m.msh"), true, false).unwrap_err();
         assert!(e.to_string().contains("need TetGen output"), "{e}");
-        assert!(MeshFiles::new(&p("m.obj"), false, false).unwrap_err().to_string().contains("unknown output type"));
+        assert!(MeshFiles::new(&p("m.obj"), false, false)
+            .unwrap_err()
+            .to_string()
+            .contains("unknown output type"));
         // An explicit format: TetGen files named after the stem.
-        let f = MeshFiles::new(&p("m.vtu"), false, false).unwrap().format(MeshFormat::TetGen).unwrap();
+        let f = MeshFiles::new(&p("m.vtu"), false, false)
+            .unwrap()
+            .format(MeshFormat::TetGen)
+            .unwrap();
         let written = f.write(&MeshData::new(&PTS, &TETS), &[], &[]).unwrap();
         assert_eq!(written, vec![p("m.node"), p("m.ele")]);
     }
@@ -712,15 +730,35 @@ mod tests {
         let out = dir.path().join("m.vtk");
         let files = MeshFiles::new(&out, false, false).unwrap();
         let short = [Field::new("rgb", 3, vec![0.0; 12])];
-        let mesh = MeshData { point_data: &short, ..MeshData::new(&PTS, &TETS) };
+        let mesh = MeshData {
+            point_data: &short,
+            ..MeshData::new(&PTS, &TETS)
+        };
         let e = files.write(&mesh, &[], &[]).unwrap_err().to_string();
-        assert_eq!(e, "point field \"rgb\" has 12 values of 3 components, expected 5 points");
+        assert_eq!(
+            e,
+            "point field \"rgb\" has 12 values of 3 components, expected 5 points"
+        );
         let twice = [Field::new("q", 1, vec![1.0, 2.0]), Field::new("q", 1, vec![1.0, 2.0])];
-        let mesh = MeshData { cell_data: &twice, ..MeshData::new(&PTS, &TETS) };
-        assert!(files.write(&mesh, &[], &[]).unwrap_err().to_string().contains("two cell fields"));
+        let mesh = MeshData {
+            cell_data: &twice,
+            ..MeshData::new(&PTS, &TETS)
+        };
+        assert!(files
+            .write(&mesh, &[], &[])
+            .unwrap_err()
+            .to_string()
+            .contains("two cell fields"));
         let unnamed = [Field::new(" ", 1, vec![1.0, 2.0])];
-        let mesh = MeshData { cell_data: &unnamed, ..MeshData::new(&PTS, &TETS) };
-        assert!(files.write(&mesh, &[], &[]).unwrap_err().to_string().contains("has no name"));
+        let mesh = MeshData {
+            cell_data: &unnamed,
+            ..MeshData::new(&PTS, &TETS)
+        };
+        assert!(files
+            .write(&mesh, &[], &[])
+            .unwrap_err()
+            .to_string()
+            .contains("has no name"));
         assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 0);
     }
 
@@ -729,7 +767,12 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let pd = [Field::new("rgb", 3, (0..15).map(f64::from).collect())];
         let cd = [Field::new("volume", 1, vec![1.0 / 6.0, 0.5])];
-        let mesh = MeshData { points: &PTS, tets: &TETS, point_data: &pd, cell_data: &cd };
+        let mesh = MeshData {
+            points: &PTS,
+            tets: &TETS,
+            point_data: &pd,
+            cell_data: &cd,
+        };
         for ext in ["vtu", "vtk", "msh", "mesh", "npz", "ele"] {
             let format = MeshFormat::from_path(Path::new(&format!("x.{ext}"))).unwrap();
             for &enc in format.encodings() {
@@ -739,14 +782,21 @@ mod tests {
                 let bytes = fs::read(&written[0]).unwrap();
                 assert!(!bytes.is_empty(), "{ext} {enc:?}");
                 let has = |s: &str| bytes.windows(s.len()).any(|w| w == s.as_bytes());
-                if matches!(format, MeshFormat::Vtu | MeshFormat::Vtk | MeshFormat::Gmsh | MeshFormat::Npz) {
+                if matches!(
+                    format,
+                    MeshFormat::Vtu | MeshFormat::Vtk | MeshFormat::Gmsh | MeshFormat::Npz
+                ) {
                     assert!(has("rgb") && has("volume"), "{ext} {enc:?}");
                 } else {
                     assert!(!has("rgb") && !has("volume"), "{ext} {enc:?}");
                 }
                 if format == MeshFormat::Vtu {
                     let m = vtu::read_vtu(&out).unwrap();
-                    assert_eq!((m.points.as_slice(), m.tets.as_slice()), (&PTS[..], &TETS[..]), "{enc:?}");
+                    assert_eq!(
+                        (m.points.as_slice(), m.tets.as_slice()),
+                        (&PTS[..], &TETS[..]),
+                        "{enc:?}"
+                    );
                 }
             }
         }
