@@ -606,7 +606,12 @@ fn write_mesh(
         } else {
             Vec::new()
         };
-        let mesh = MeshData { points: pts, tets: &tets, point_data: &point_fields, cell_data: &cell_fields };
+        let mesh = MeshData {
+            points: pts,
+            tets: &tets,
+            point_data: &point_fields,
+            cell_data: &cell_fields,
+        };
         files.write(&mesh, &nbrs, &hull)
     });
     Ok(written
