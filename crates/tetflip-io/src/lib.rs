@@ -355,6 +355,10 @@ fn create_temp(dir: &Path, name: &str) -> Result<(PathBuf, File), Error> {
     Err(Error::io("cannot create a temporary file in", dir, &e))
 }
 
+/// The longest field name written, in bytes (zip entry names, as `.npz` stores
+/// fields, have a 16-bit length).
+pub const MAX_FIELD_NAME: usize = 1024;
+
 /// A mesh to write: points, tetrahedra and the fields that go with them.
 #[derive(Clone, Copy, Debug)]
 pub struct MeshData<'a> {
@@ -381,7 +385,8 @@ impl<'a> MeshData<'a> {
     }
 
     /// Check that every field has one item per point (or cell), at least one
-    /// component, and a name that is non-empty and not used twice.
+    /// component, and a name that is non-empty, at most [`MAX_FIELD_NAME`] bytes
+    /// long and not used twice.
     pub fn check(&self) -> Result<(), Error> {
         for (fields, items, what) in [
             (self.point_data, self.points.len(), "point"),
@@ -390,6 +395,12 @@ impl<'a> MeshData<'a> {
             for (k, f) in fields.iter().enumerate() {
                 if f.name.trim().is_empty() {
                     return Err(Error::Input(format!("{what} field {k} has no name")));
+                }
+                if f.name.len() > MAX_FIELD_NAME {
+                    return Err(Error::Input(format!(
+                        "{what} field {k}'s name is {} bytes long (at most {MAX_FIELD_NAME})",
+                        f.name.len()
+                    )));
                 }
                 if f.components == 0 || f.values.len() % f.components != 0 || f.len() != items {
                     return Err(Error::Input(format!(
@@ -759,6 +770,13 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("has no name"));
+        let long = [Field::new("n".repeat(70_000), 1, vec![1.0, 2.0])];
+        let mesh = MeshData {
+            cell_data: &long,
+            ..MeshData::new(&PTS, &TETS)
+        };
+        let e = files.write(&mesh, &[], &[]).unwrap_err().to_string();
+        assert_eq!(e, "cell field 0's name is 70000 bytes long (at most 1024)");
         assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 0);
     }
 
