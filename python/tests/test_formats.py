@@ -1,6 +1,7 @@
-"""Every mesh writer, read back by an independent reader: meshio (and vtk's own
-readers where the vtk wheel is installed) for .vtu/.vtk/.msh/.mesh/TetGen, numpy for
-.npz. Points must come back bit for bit, cells as the same set of positively
+"""Every mesh writer, read back by an independent reader: meshio for
+.vtu/.vtk/.msh/.mesh/TetGen, numpy for .npz, and, where their wheels are installed
+(TETFLIP_TEST_READERS=1 bash scripts/test-python.sh), VTK's own readers for .vtu/.vtk
+and Gmsh itself for .msh/.mesh. Points must come back bit for bit, cells as the same set of positively
 oriented tetrahedra, and the cell and point data as the same arrays."""
 
 import itertools
@@ -151,7 +152,7 @@ def test_write_errors(tri, tmp_path):
 
 try:
     import vtk
-except ImportError:  # not a CI dependency (see scripts/test-python.sh)
+except ImportError:  # not a CI dependency: TETFLIP_TEST_READERS=1 (scripts/test-python.sh)
     vtk = None
 
 
@@ -174,3 +175,38 @@ def test_vtk_reader(tri, reference, tmp_path, ext, encoding):
     for name in QUALITY:
         got = vtk_to_numpy(grid.GetCellData().GetArray(name))
         np.testing.assert_array_equal(got, reference[f"cell_data/{name}"])
+
+
+try:
+    import gmsh
+except ImportError:  # not a CI dependency: TETFLIP_TEST_READERS=1 (scripts/test-python.sh)
+    gmsh = None
+
+
+@pytest.mark.skipif(gmsh is None, reason="the gmsh wheel is not installed")
+@pytest.mark.parametrize("ext,encoding", [("msh", "binary"), ("msh", "ascii"), ("mesh", None)])
+def test_gmsh_reader(tri, reference, tmp_path, ext, encoding):
+    """Gmsh itself reads .msh and Medit .mesh: the same nodes and tetrahedra, every
+    Jacobian positive (Gmsh's orientation), and the cell data as views (.msh)."""
+    path = tri.write(tmp_path / f"m.{ext}", encoding=encoding)[0]
+    gmsh.initialize()
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.open(path)
+        tags, coords, _ = gmsh.model.mesh.getNodes()
+        # Gmsh keeps every node of a .msh, only the used ones of a .mesh (the
+        # duplicate point is dropped); tags are the 1-based indices written.
+        assert len(tags) == (len(tri.points) if ext == "msh" else len(tri.points) - 1)
+        at = {int(t): i for i, t in enumerate(tags)}
+        types, _, nodes = gmsh.model.mesh.getElements(3)
+        assert list(types) == [4]
+        used = nodes[0].astype(np.int64)
+        xyz = coords.reshape(-1, 3)[[at[int(t)] for t in used]]
+        np.testing.assert_array_equal(xyz, tri.points[used - 1])
+        assert oriented(used.reshape(-1, 4) - 1) == oriented(tri.simplices)
+        _, dets, _ = gmsh.model.mesh.getJacobians(4, [0.25, 0.25, 0.25])
+        assert len(dets) == tri.nsimplex and (np.asarray(dets) > 0).all()
+        views = [gmsh.option.getString(f"View[{gmsh.view.getIndex(v)}].Name") for v in gmsh.view.getTags()]
+        assert views == (QUALITY if ext == "msh" else [])
+    finally:
+        gmsh.finalize()
