@@ -6,6 +6,7 @@ oriented tetrahedra, and the cell and point data as the same arrays."""
 
 import itertools
 import os
+import signal
 
 import meshio
 import numpy as np
@@ -189,7 +190,10 @@ def test_gmsh_reader(tri, reference, tmp_path, ext, encoding):
     """Gmsh itself reads .msh and Medit .mesh: the same nodes and tetrahedra, every
     Jacobian positive (Gmsh's orientation), and the cell data as views (.msh)."""
     path = tri.write(tmp_path / f"m.{ext}", encoding=encoding)[0]
-    gmsh.initialize()
+    # Gmsh installs its own SIGINT handler unless told not to; keep Python's (the
+    # Ctrl-C tests of test_interrupt.py run after this file).
+    handler = signal.getsignal(signal.SIGINT)
+    gmsh.initialize(interruptible=False)
     try:
         gmsh.option.setNumber("General.Terminal", 0)
         gmsh.open(path)
@@ -210,3 +214,4 @@ def test_gmsh_reader(tri, reference, tmp_path, ext, encoding):
         assert views == (QUALITY if ext == "msh" else [])
     finally:
         gmsh.finalize()
+        signal.signal(signal.SIGINT, handler)
