@@ -678,7 +678,11 @@ fn read_points<'py>(
             .map(|c| c.parse::<Columns>())
             .transpose()
             .map_err(PyValueError::new_err)?;
-        let opts = ReadOptions { format, columns, skip_non_finite };
+        let opts = ReadOptions {
+            format,
+            columns,
+            skip_non_finite,
+        };
         let set = py.detach(|| read_points_with(&path, &opts)).map_err(io_error)?;
         let n = set.points.len();
         let flat: Vec<f64> = set.points.iter().flatten().copied().collect();

@@ -205,8 +205,12 @@ fn an_interrupted_run_leaves_no_file() {
             // Finished before the signal: the complete set, nothing else.
             assert_eq!(left.len(), 4, "{left:?}");
             fs::remove_dir_all(&out_dir).unwrap();
-        } else {
-            assert!(left.is_empty(), "after Ctrl-C at {frac} of the run: {left:?}");
+        } else if !left.is_empty() {
+            // The signal came after the last rename (the run was ending): the
+            // complete set, never a part of it or a temporary file.
+            assert_eq!(left.len(), 4, "after Ctrl-C at {frac} of the run: {left:?}");
+            assert!(left.iter().all(|f| !f.to_string_lossy().contains(".tmp")), "{left:?}");
+            fs::remove_dir_all(&out_dir).unwrap();
         }
     }
 }

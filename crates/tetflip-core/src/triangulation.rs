@@ -62,7 +62,12 @@ impl Triangulation {
         let (mut tv, mut tn) = mesh.into_arrays();
         let slots = tv.len();
         let pool = (threads > 1 && slots >= 1 << 18)
-            .then(|| rayon::ThreadPoolBuilder::new().num_threads(threads.min(256)).build().ok())
+            .then(|| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads.min(256))
+                    .build()
+                    .ok()
+            })
             .flatten();
         // Rank structure: bit t set for every real tetrahedron; its new index is the
         // number of real tetrahedra before it (1 bit + 1/16 word per slot, instead of
@@ -96,7 +101,8 @@ impl Triangulation {
         // 1. Rename each live row in its slot (reads only the rank structure):
         // vertices to input indices, neighbours to ranks; count the hull faces.
         const CHUNK: usize = 1 << 14;
-        let rename = |(c, (v, r)): (usize, (&mut [[u32; 4]], &mut [[u32; 4]]))| -> usize {
+        type Rows<'a> = (&'a mut [[u32; 4]], &'a mut [[u32; 4]]);
+        let rename = |(c, (v, r)): (usize, Rows<'_>)| -> usize {
             let mut hull = 0;
             for (j, (v, r)) in v.iter_mut().zip(r.iter_mut()).enumerate() {
                 if rank(c * CHUNK + j) == NONE {
@@ -112,9 +118,18 @@ impl Triangulation {
         };
         let nbfc = match &pool {
             Some(pool) => pool.install(|| {
-                tv.par_chunks_mut(CHUNK).zip(tn.par_chunks_mut(CHUNK)).enumerate().map(rename).sum()
+                tv.par_chunks_mut(CHUNK)
+                    .zip(tn.par_chunks_mut(CHUNK))
+                    .enumerate()
+                    .map(rename)
+                    .sum()
             }),
-            None => tv.chunks_mut(CHUNK).zip(tn.chunks_mut(CHUNK)).enumerate().map(rename).sum(),
+            None => tv
+                .chunks_mut(CHUNK)
+                .zip(tn.chunks_mut(CHUNK))
+                .enumerate()
+                .map(rename)
+                .sum(),
         };
         // 2. Compact in place: slot t moves to rank(t) <= t.
         let mut k = 0;

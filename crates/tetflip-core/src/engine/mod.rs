@@ -43,8 +43,6 @@ use self::fill::EdgeTable;
 use self::parallel::Plan;
 pub(crate) use self::prepare::independent_four;
 use self::prepare::{on_sphere, prepare_on, prepare_owned, Prepared};
-#[cfg(test)]
-use self::prepare::prepare;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
@@ -127,7 +125,9 @@ impl Delaunay {
     /// `ties` hold for every later [`Delaunay::insert`] too.
     pub fn new(points: &[Point], options: &Options) -> Result<Delaunay, Error> {
         let threads = options.thread_count();
-        Delaunay::build(options, Watch::default(), Plan::default(), |seed| prepare_on(points, seed, threads))
+        Delaunay::build(options, Watch::default(), Plan::default(), |seed| {
+            prepare_on(points, seed, threads)
+        })
     }
 
     /// [`Delaunay::new`], stopped with [`Error::Cancelled`] soon after `cancel` is
@@ -527,7 +527,10 @@ impl Delaunay {
             ..Default::default()
         };
         let threads = options.thread_count();
-        (Triangulation::from_mesh_on(mesh, &input_of, vertex_of, stats, threads), points)
+        (
+            Triangulation::from_mesh_on(mesh, &input_of, vertex_of, stats, threads),
+            points,
+        )
     }
 }
 
@@ -545,8 +548,10 @@ fn check_options(options: &Options) -> Result<(), Error> {
 pub(crate) fn triangulate(points: &[Point], options: &Options, watch: Watch) -> Result<Triangulation, Error> {
     let start = std::time::Instant::now();
     let threads = options.thread_count();
-    let mut t =
-        Delaunay::build(options, watch, Plan::default(), |seed| prepare_on(points, seed, threads))?.into_triangulation();
+    let mut t = Delaunay::build(options, watch, Plan::default(), |seed| {
+        prepare_on(points, seed, threads)
+    })?
+    .into_triangulation();
     t.stats.tim = start.elapsed().as_secs_f64();
     Ok(t)
 }
