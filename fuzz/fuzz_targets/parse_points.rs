@@ -19,7 +19,9 @@ const FORMATS: [PointFormat; 8] = [
 ];
 
 fuzz_target!(|data: &[u8]| {
-    let Some((&pick, bytes)) = data.split_first() else { return };
+    let Some((&pick, bytes)) = data.split_first() else {
+        return;
+    };
     let format = FORMATS[usize::from(pick & 7)];
     let opts = ReadOptions {
         format: Some(format),
