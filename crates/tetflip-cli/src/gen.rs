@@ -152,6 +152,14 @@ pub fn points(family: Family, n: usize, seed: Option<u64>) -> Result<Vec<Point>,
 
 pub fn run(args: &GenArgs) -> Result<ExitCode, Failure> {
     point_writer::format_of(&args.output)?;
+    if args.n == 0 || args.n > tetflip_core::MAX_POINTS {
+        return Err(Error::Input(format!(
+            "-n must be 1 to {}, found {}",
+            tetflip_core::MAX_POINTS,
+            args.n
+        ))
+        .into());
+    }
     if !(0.0..=10.0).contains(&args.duplicates) {
         return Err(Error::Input(format!(
             "--duplicates must be between 0 and 10, found {}",

@@ -66,8 +66,22 @@ fn colour(t: f64) -> [f64; 3] {
 }
 
 /// The faces to draw: those of kept tetrahedra not shared with another kept one,
-/// each with its tetrahedron's index.
-fn exposed_faces(tets: &[[u32; 4]], keep: &[bool]) -> Vec<([u32; 3], usize)> {
+/// each with its tetrahedron's index. With the neighbour array (`neighbors[t][k]`
+/// across the face opposite vertex `k`, `NONE` on the hull) this is one pass;
+/// without it, the kept tetrahedra's faces are sorted to find the shared ones.
+fn exposed_faces(tets: &[[u32; 4]], keep: &[bool], neighbors: Option<&[[u32; 4]]>) -> Vec<([u32; 3], usize)> {
+    let face = |tet: &[u32; 4], k: usize| [tet[(k + 1) % 4], tet[(k + 2) % 4], tet[(k + 3) % 4]];
+    if let Some(nb) = neighbors.filter(|nb| nb.len() == tets.len()) {
+        let mut out = Vec::new();
+        for (t, tet) in tets.iter().enumerate().filter(|(t, _)| keep[*t]) {
+            for (k, &u) in nb[t].iter().enumerate() {
+                if u == tetflip_core::NONE || !keep.get(u as usize).copied().unwrap_or(false) {
+                    out.push((face(tet, k), t));
+                }
+            }
+        }
+        return out;
+    }
     let mut faces: Vec<([u32; 3], usize)> = Vec::new();
     for (t, tet) in tets.iter().enumerate().filter(|(t, _)| keep[*t]) {
         for k in 0..4 {
@@ -94,7 +108,14 @@ fn exposed_faces(tets: &[[u32; 4]], keep: &[bool]) -> Vec<([u32; 3], usize)> {
 
 /// Render `tets` of `points` coloured by `values` (one per tetrahedron, mapped
 /// linearly from `range`) as an RGB image, row-major, top row first.
-pub fn render(points: &[Point], tets: &[[u32; 4]], values: &[f64], range: (f64, f64), view: &View) -> Vec<u8> {
+pub fn render(
+    points: &[Point],
+    tets: &[[u32; 4]],
+    neighbors: Option<&[[u32; 4]]>,
+    values: &[f64],
+    range: (f64, f64),
+    view: &View,
+) -> Vec<u8> {
     let (w, h) = (view.width as usize, view.height as usize);
     let mut img = vec![255u8; w * h * 3];
     let mut depth = vec![f64::NEG_INFINITY; w * h];
@@ -155,7 +176,7 @@ pub fn render(points: &[Point], tets: &[[u32; 4]], values: &[f64], range: (f64, 
     };
     let (vmin, vmax) = range;
     let scale = if vmax > vmin { 1.0 / (vmax - vmin) } else { 0.0 };
-    for (f, t) in exposed_faces(tets, &keep) {
+    for (f, t) in exposed_faces(tets, &keep, neighbors) {
         let [a, b, c] = f.map(|v| to_px(&proj[v as usize]));
         // Screen-space normal from the turned coordinates (for shading only).
         let [pa, pb, pc] = f.map(|v| proj[v as usize]);
@@ -244,7 +265,16 @@ mod tests {
             height: 240,
             ..View::default()
         };
-        let img = render(&pts, &tri.tets, &vals, (0.0, tri.tets.len() as f64), &view);
+        let img = render(
+            &pts,
+            &tri.tets,
+            Some(&tri.neighbors),
+            &vals,
+            (0.0, tri.tets.len() as f64),
+            &view,
+        );
+        let again = render(&pts, &tri.tets, None, &vals, (0.0, tri.tets.len() as f64), &view);
+        assert!(img == again, "the neighbour array and the sort draw different faces");
         assert_eq!(img.len(), 320 * 240 * 3);
         let drawn = img.chunks(3).filter(|p| p != &[255, 255, 255]).count();
         assert!(drawn > 320 * 240 / 8, "only {drawn} pixels drawn");
@@ -260,8 +290,19 @@ mod tests {
     #[test]
     fn exposed_faces_of_two_tets_sharing_one() {
         let tets = [[0, 1, 2, 3], [1, 2, 3, 4]];
-        assert_eq!(exposed_faces(&tets, &[true, true]).len(), 6);
-        assert_eq!(exposed_faces(&tets, &[true, false]).len(), 4);
+        assert_eq!(exposed_faces(&tets, &[true, true], None).len(), 6);
+        assert_eq!(exposed_faces(&tets, &[true, false], None).len(), 4);
+        // The same from the neighbour array (tetrahedron 1 across face 0 of 0).
+        let n = tetflip_core::NONE;
+        let nb = [[1, n, n, n], [n, n, n, 0]];
+        let mut a = exposed_faces(&tets, &[true, true], Some(&nb));
+        let mut b = exposed_faces(&tets, &[true, true], None);
+        for (f, _) in a.iter_mut().chain(b.iter_mut()) {
+            f.sort_unstable();
+        }
+        a.sort_unstable();
+        b.sort_unstable();
+        assert_eq!(a, b);
     }
 }
 
@@ -334,12 +375,14 @@ pub fn run(args: &RenderArgs) -> Result<std::process::ExitCode, crate::Failure> 
         return Err(tetflip_io::unknown_type(&args.output, "image", ".png").into());
     }
     let set = args.points.read()?;
-    let tets = match &args.mesh {
-        Some(mesh) => crate::read_mesh(&args.points.input, mesh, &set)?,
+    let (tets, neighbors) = match &args.mesh {
+        Some(mesh) => (crate::read_mesh(&args.points.input, mesh, &set)?, None),
         None => {
+            let stage = crate::progress::get().stage("triangulating", None);
             let tri = tetflip_core::triangulate(&set.points, &tetflip_core::Options::default())
                 .map_err(|e| Error::in_file(&tetflip_io::points::display_path(&args.points.input), e))?;
-            tri.tets
+            stage.finish(&format!("{} tetrahedra", tri.tets.len()));
+            (tri.tets, Some(tri.neighbors))
         }
     };
     let p = &set.points;
@@ -377,7 +420,9 @@ pub fn run(args: &RenderArgs) -> Result<std::process::ExitCode, crate::Failure> 
         elevation: args.elevation,
         cut: args.cut,
     };
-    let img = render(p, &tets, &values, (lo, hi), &view);
+    let stage = crate::progress::get().stage("drawing", None);
+    let img = render(p, &tets, neighbors.as_deref(), &values, (lo, hi), &view);
+    stage.finish(&format!("{} x {} pixels", args.width, args.height));
     let mut out = tetflip_io::OutputSet::new();
     out.write(&args.output, |w| write_png(w, &img, args.width, args.height))?;
     out.commit()?;
