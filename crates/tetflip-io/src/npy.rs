@@ -119,15 +119,15 @@ pub fn parse_npy(path: &Path, bytes: &[u8], opts: &ReadOptions) -> Result<PointS
         }
     };
     super::points::check_count(path, n)?;
-    if let Some(Columns::Names(_)) = opts.columns {
+    if k > crate::text::MAX_COLUMNS as u64 {
         return Err(Error::in_file(
             path,
-            "a .npy array has no column names; give --columns as numbers",
+            format!(
+                "the array has {k} columns; at most {} are read",
+                crate::text::MAX_COLUMNS
+            ),
         ));
     }
-    let names: Vec<String> = (1..=k).map(|c| format!("column{c}")).collect();
-    let xyz =
-        pick_xyz(&names, opts.columns.as_ref(), true, "column", "columns").map_err(|e| Error::in_file(path, e))?;
     let size = h.scalar.size() as u128;
     let need = u128::from(n) * u128::from(k) * size;
     let have = (bytes.len() - h.start) as u128;
@@ -138,6 +138,15 @@ pub fn parse_npy(path: &Path, bytes: &[u8], opts: &ReadOptions) -> Result<PointS
             format!("truncated: the array ({n}, {k}) needs {need} bytes but {have} follow the header"),
         ));
     }
+    if let Some(Columns::Names(_)) = opts.columns {
+        return Err(Error::in_file(
+            path,
+            "a .npy array has no column names; give --columns as numbers",
+        ));
+    }
+    let names: Vec<String> = (1..=k).map(|c| format!("column{c}")).collect();
+    let xyz =
+        pick_xyz(&names, opts.columns.as_ref(), true, "column", "columns").map_err(|e| Error::in_file(path, e))?;
     let (n, k) = (n as usize, k as usize);
     let s = h.scalar.size();
     let at = |i: usize, j: usize| h.start + s * if h.fortran { j * n + i } else { i * k + j };
