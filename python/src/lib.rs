@@ -70,6 +70,7 @@ fn parse_options(algorithm: &str, criterion: &str, ties: &str, seed: Option<u64>
         ties,
         seed: seed.unwrap_or(Options::default().seed),
         threads,
+        arithmetic: Default::default(),
     })
 }
 

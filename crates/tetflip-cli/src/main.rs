@@ -33,7 +33,7 @@ use std::time::Instant;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use tetflip_core::certificate::{self, Certificate};
-use tetflip_core::{Algorithm, Criterion, Options, Ties, Triangulation};
+use tetflip_core::{Algorithm, Arithmetic, Criterion, Options, Ties, Triangulation};
 
 use tetflip_io as io;
 use tetflip_io::points::{read_points, read_points_with, Columns, PointFormat, PointSet, ReadOptions};
@@ -255,6 +255,11 @@ struct TriangulateArgs {
     /// position, or --ties pull).
     #[arg(long, default_value_t = 0)]
     threads: usize,
+    /// The paper's arithmetic, for experiments: an in-sphere determinant within
+    /// EPS of zero (relative to its scale) is a tie, a point on the sphere. NOT
+    /// exact; TRSPH1/2/3 and TRMMSA1/2/3 only (the default is exact predicates).
+    #[arg(long, value_name = "EPS")]
+    tolerance: Option<f64>,
 }
 
 /// The `--ties` values; each maps to one [`Ties`] of the core.
@@ -528,6 +533,7 @@ fn triangulate(args: &TriangulateArgs) -> Result<ExitCode, Failure> {
         ties: args.ties.into(),
         seed: args.seed.unwrap_or(Options::default().seed),
         threads: args.threads,
+        arithmetic: args.tolerance.map_or(Arithmetic::Exact, Arithmetic::Tolerance),
     };
     let counted = (options.algorithm == Algorithm::Fast).then_some(points.len() as u64);
     let (result, stage) = progress::get().counted("triangulating", counted, |done| {

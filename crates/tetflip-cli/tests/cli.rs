@@ -831,3 +831,63 @@ fn improve_reads_and_writes_binary_vtu() {
     let o = run(&[&"verify", &input, &sa, &"--allow-non-delaunay"]);
     assert_eq!(code(&o), 0, "{}{}", stdout(&o), stderr(&o));
 }
+
+/// The LTP of `tetflip triangulate P12.xyz --algorithm trsph1 [--tolerance EPS] --stats`.
+fn p12_ltp(dir: &Path, n: usize, tolerance: Option<&str>) -> u64 {
+    let xyz = dir.join(format!("P12_{n}.xyz"));
+    let o = run(&[&"gen", &"p12", &"-n", &n.to_string(), &"-o", &xyz]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let out = dir.join("p12.ele");
+    let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> = vec![
+        &"triangulate",
+        &xyz,
+        &"-o",
+        &out,
+        &"-q",
+        &"--algorithm",
+        &"trsph1",
+        &"--stats",
+    ];
+    if let Some(t) = &tolerance {
+        args.extend([&"--tolerance" as &dyn AsRef<std::ffi::OsStr>, t]);
+    }
+    let o = run(&args);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let s = stdout(&o);
+    let at = s.find("\"ltp\": ").expect("ltp in --stats") + 7;
+    s[at..]
+        .split(|c: char| !c.is_ascii_digit())
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap()
+}
+
+#[test]
+fn tolerance_reproduces_table_11_and_the_default_stays_exact() {
+    let dir = tempfile::tempdir().unwrap();
+    let paper = [(50, 274), (100, 1199), (150, 2700), (200, 4800), (250, 7624)];
+    let exact = [288, 1230, 2752, 4886, 7744];
+    for (&(n, ltp), &ex) in paper.iter().zip(&exact) {
+        let got = p12_ltp(dir.path(), n, Some("1e-10"));
+        assert!(got.abs_diff(ltp) <= 1, "n = {n}: LTP {got}, the paper {ltp}");
+        assert_eq!(p12_ltp(dir.path(), n, None), ex, "exact default, n = {n}");
+    }
+    // The fast engine refuses a tolerance, and so does a negative one.
+    let xyz = dir.path().join("P12_50.xyz");
+    let out = dir.path().join("f.ele");
+    let o = run(&[&"triangulate", &xyz, &"-o", &out, &"--tolerance", &"1e-10"]);
+    assert_ne!(code(&o), 0);
+    assert!(stderr(&o).contains("paper's algorithms"), "{}", stderr(&o));
+    let o = run(&[
+        &"triangulate",
+        &xyz,
+        &"-o",
+        &out,
+        &"--algorithm",
+        &"trsph1",
+        &"--tolerance=-1",
+    ]);
+    assert_ne!(code(&o), 0);
+    assert!(stderr(&o).contains("not negative"), "{}", stderr(&o));
+}

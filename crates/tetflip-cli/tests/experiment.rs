@@ -76,6 +76,13 @@ fn quick_paper_experiment_is_complete_and_deterministic() {
         "Fitted exponents",
         "**Result: all requirements hold.**",
         "Why our values differ",
+        // Table 11 in the paper's arithmetic: LTP1 per tolerance (n = 100: paper 1,199, exact 1,230).
+        "P12 in the paper's arithmetic",
+        "| 100 | 1,199 | 1,230 |",
+        "differs from the paper's by one flip only: 4801 vs 4800 at n = 200",
+        // The one problem where TRMMSA3 and TRMMSA1 reach different SA-local optima.
+        "**Where MSA3 ≠ MSA1: P8_500.**",
+        "counts 0 and 0 violations",
     ] {
         assert!(doc.contains(s), "{s:?} missing");
     }

@@ -175,6 +175,52 @@ impl Ties {
     }
 }
 
+/// How the paper's algorithms take their in-sphere (and solid-angle) decisions.
+///
+/// [`Arithmetic::Exact`], the default, decides every sign exactly. The paper's
+/// Fortran code computed in double precision with a tolerance, so that a point
+/// within rounding of a circumsphere counted as *on* it. [`Arithmetic::Tolerance`]
+/// imitates that for experiments (`tetflip triangulate --tolerance EPS`): it is
+/// **not exact** and a result is certified only as the exact checker finds it.
+/// The fast engines refuse it ([`Error::Unsupported`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub enum Arithmetic {
+    /// Exact predicates (the default).
+    #[default]
+    Exact,
+    /// A tie when the floating-point in-sphere determinant is within `EPS` of
+    /// zero relative to its scale
+    /// ([`geometry::predicates::insphere_oriented_within`]), or when a flip would
+    /// raise the smallest solid angle by `EPS` steradians or less; a tie is
+    /// locally optimal. Co-planarity (transformability) stays exact. `EPS` must be
+    /// finite and not negative.
+    Tolerance(f64),
+}
+
+impl Arithmetic {
+    /// The tolerance, `None` for exact arithmetic.
+    pub fn tolerance(self) -> Option<f64> {
+        match self {
+            Arithmetic::Exact => None,
+            Arithmetic::Tolerance(eps) => Some(eps),
+        }
+    }
+}
+
+impl PartialEq for Arithmetic {
+    fn eq(&self, other: &Self) -> bool {
+        self.tolerance().map(f64::to_bits) == other.tolerance().map(f64::to_bits)
+    }
+}
+
+impl Eq for Arithmetic {}
+
+impl std::hash::Hash for Arithmetic {
+    fn hash<H: std::hash::Hasher>(&self, h: &mut H) {
+        self.tolerance().map(f64::to_bits).hash(h);
+    }
+}
+
 /// Everything that selects a construction. The output is a function of the
 /// points and these options.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -197,6 +243,9 @@ pub struct Options {
     /// the same output (see [`Options::threads`]); 1 runs the sequential engine.
     /// The other algorithms run on one thread.
     pub threads: usize,
+    /// Exact decisions (the default) or the paper's floating-point ties, for
+    /// the paper's algorithms only (see [`Arithmetic`]).
+    pub arithmetic: Arithmetic,
 }
 
 impl Default for Options {
@@ -207,6 +256,7 @@ impl Default for Options {
             ties: Ties::Auto,
             seed: 0x7e7f_1105,
             threads: 0,
+            arithmetic: Arithmetic::Exact,
         }
     }
 }
@@ -261,6 +311,26 @@ impl Options {
         Options { threads, ..self }
     }
 
+    /// These options with `arithmetic` (see [`Arithmetic`]).
+    ///
+    /// ```
+    /// use tetflip_core::{problems, triangulate, Algorithm, Arithmetic, Options};
+    /// let pts = problems::p12(100);
+    /// let exact = triangulate(&pts, &Options::new(Algorithm::Trsph1)).unwrap();
+    /// let paper = Options::new(Algorithm::Trsph1).arithmetic(Arithmetic::Tolerance(1e-10));
+    /// let tol = triangulate(&pts, &paper).unwrap();
+    /// assert!(tol.stats.ltp < exact.stats.ltp); // fewer flips of near-ties
+    /// assert!(triangulate(&pts, &paper.algorithm(Algorithm::Fast)).is_err());
+    /// ```
+    pub fn arithmetic(self, arithmetic: Arithmetic) -> Options {
+        Options { arithmetic, ..self }
+    }
+
+    /// These options with `algorithm`.
+    pub fn algorithm(self, algorithm: Algorithm) -> Options {
+        Options { algorithm, ..self }
+    }
+
     /// The thread count [`Options::threads`] stands for.
     pub fn thread_count(&self) -> usize {
         match self.threads {
@@ -275,6 +345,18 @@ impl Options {
             return Err(Error::Unsupported {
                 what: "ties strict|pull needs a fast engine (the paper's algorithms keep co-spherical faces)",
             });
+        }
+        if let Arithmetic::Tolerance(eps) = self.arithmetic {
+            if fast {
+                return Err(Error::Unsupported {
+                    what: "a tolerance (the paper's arithmetic) needs one of the paper's algorithms (trsph1, trsph2, trsph3); the fast engines are exact only",
+                });
+            }
+            if !(eps.is_finite() && eps >= 0.0) {
+                return Err(Error::Unsupported {
+                    what: "the tolerance must be finite and not negative",
+                });
+            }
         }
         if self.algorithm == Algorithm::FastFlips && self.ties == Ties::Pull {
             return Err(Error::Unsupported {
@@ -338,7 +420,10 @@ fn run(points: &[Point], options: &Options, watch: &Watch) -> Result<Triangulati
     let mut tri = match options.algorithm {
         Algorithm::Fast => engine::triangulate(points, &options.criterion(Criterion::Sphere), watch.clone())?,
         Algorithm::FastFlips => engine::flip_insertion::triangulate(points, options.seed, cancel.map(|c| &**c))?,
-        a => return paper::trsph::run(points, a, options.criterion, cancel.map(|c| &**c)),
+        a => {
+            let tol = options.arithmetic.tolerance();
+            return paper::trsph::run(points, a, options.criterion, tol, cancel.map(|c| &**c));
+        }
     };
     finish_fast(points, &mut tri, options, start, cancel.cloned())?;
     Ok(tri)

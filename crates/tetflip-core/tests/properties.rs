@@ -82,6 +82,7 @@ fn algorithms() -> impl Strategy<Value = Options> {
                 ties,
                 seed,
                 threads: 0,
+                arithmetic: Default::default(),
             }
         })
 }

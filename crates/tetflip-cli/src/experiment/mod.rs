@@ -22,10 +22,10 @@ use std::time::Instant;
 
 use clap::{Args, Subcommand};
 use tetflip_core::certificate::{certify, sa_violations};
-use tetflip_core::geometry::solid_angle::msa;
+use tetflip_core::geometry::solid_angle::{min_solid_angle, msa};
 use tetflip_core::improve;
 use tetflip_core::problems::{self, default_seed, paper_sizes};
-use tetflip_core::{triangulate, Algorithm, Criterion, Options, Point, Stats, Triangulation};
+use tetflip_core::{triangulate, Algorithm, Arithmetic, Criterion, Options, Point, Stats, Triangulation};
 
 use crate::Failure;
 use tetflip_io::{Error, OutputSet};
@@ -75,6 +75,29 @@ pub struct PaperProblem {
     pub k: u8,
     pub n: usize,
     pub runs: Vec<Rec>,
+    /// Where TRMMSA3 and TRMMSA1 end with different minimum solid angles: the
+    /// smallest tetrahedron of each (TRMMSA1 first).
+    pub msa_diff: Option<[SmallestTet; 2]>,
+}
+
+/// The tetrahedron with the smallest solid angle of a triangulation.
+#[derive(Clone, Debug)]
+pub struct SmallestTet {
+    /// Its minimum solid angle.
+    pub msa: f64,
+    /// Its vertices' coordinates.
+    pub points: [Point; 4],
+}
+
+/// The tetrahedron of `tets` with the smallest solid angle.
+fn smallest_tet(points: &[Point], tets: &[[u32; 4]]) -> Option<SmallestTet> {
+    tets.iter()
+        .map(|t| {
+            let p = t.map(|v| points[v as usize]);
+            (min_solid_angle([&p[0], &p[1], &p[2], &p[3]]), p)
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(msa, points)| SmallestTet { msa, points })
 }
 
 impl PaperProblem {
@@ -99,10 +122,28 @@ pub struct ScaleRec {
     pub rec: Rec,
 }
 
+/// One run of P12 in the paper's arithmetic (a tolerance on the in-sphere test).
+pub struct ArithRec {
+    pub n: usize,
+    pub tol: f64,
+    /// Index into [`ALGS`].
+    pub alg: usize,
+    pub stats: Stats,
+    /// Interior faces not locally optimal in exact arithmetic (the near-ties left).
+    pub nlo: usize,
+}
+
+/// The tolerances of the paper-arithmetic study of Table 11 (TRSPH1).
+pub const TOLERANCES: [f64; 8] = [1e-17, 1e-16, 1e-15, 1e-12, 1e-10, 1e-7, 1e-6, 1e-4];
+/// The tolerance at which all of Tables 10 and 11 are re-run (TRSPH1, 2, 3).
+pub const PAPER_TOLERANCE: f64 = 1e-10;
+
 /// Everything measured.
 pub struct Results {
     pub quick: bool,
     pub problems: Vec<PaperProblem>,
+    /// P12 at the paper's sizes in the paper's arithmetic.
+    pub arith: Vec<ArithRec>,
     pub scaling: Vec<ScaleRec>,
     pub plan: ScalePlan,
     pub failures: Vec<String>,
@@ -192,6 +233,7 @@ fn run_problem(k: u8, n: usize, reps: usize, failures: &mut Vec<String>) -> Pape
     let pts = problems::generate(k, n, default_seed(k, n));
     let mut runs = Vec::with_capacity(7);
     let mut de1 = None;
+    let mut sa_tets: [Vec<[u32; 4]>; 2] = Default::default();
     for (ci, crit) in [Criterion::Sphere, Criterion::SolidAngle].into_iter().enumerate() {
         for (ai, &a) in ALGS.iter().enumerate() {
             let name = RUNS[3 * ci + ai];
@@ -209,6 +251,9 @@ fn run_problem(k: u8, n: usize, reps: usize, failures: &mut Vec<String>) -> Pape
                     );
                     if ci == 0 && ai == 0 {
                         de1 = Some(tri.tets.clone());
+                    }
+                    if ci == 1 && ai != 1 {
+                        sa_tets[ai / 2] = tri.tets.clone();
                     }
                     runs.push(r);
                 }
@@ -229,7 +274,14 @@ fn run_problem(k: u8, n: usize, reps: usize, failures: &mut Vec<String>) -> Pape
             runs.push(failed_rec());
         }
     }
-    let p = PaperProblem { k, n, runs };
+    let msa_diff = if runs[3].msa.is_finite() && runs[5].msa.is_finite() && !report::msa_eq(runs[5].msa, runs[3].msa) {
+        smallest_tet(&pts, &sa_tets[0])
+            .zip(smallest_tet(&pts, &sa_tets[1]))
+            .map(|(a, b)| [a, b])
+    } else {
+        None
+    };
+    let p = PaperProblem { k, n, runs, msa_diff };
     check(&p, failures);
     p
 }
@@ -361,6 +413,42 @@ pub fn scale_reps(quick: bool, n: usize) -> usize {
     }
 }
 
+/// P12 at the paper's sizes with a tolerance on the in-sphere test
+/// ([`Arithmetic::Tolerance`], not exact): TRSPH1 at every tolerance of
+/// [`TOLERANCES`], TRSPH2 and TRSPH3 at [`PAPER_TOLERANCE`]. Each result is
+/// checked valid exactly.
+fn paper_arithmetic(failures: &mut Vec<String>) -> Vec<ArithRec> {
+    let mut v = Vec::new();
+    for n in paper_sizes(12) {
+        let pts = problems::generate(12, n, default_seed(12, n));
+        for &tol in &TOLERANCES {
+            for (alg, &a) in ALGS.iter().enumerate() {
+                if alg > 0 && tol != PAPER_TOLERANCE {
+                    continue;
+                }
+                let o = Options::new(a).arithmetic(Arithmetic::Tolerance(tol));
+                match triangulate(&pts, &o) {
+                    Ok(tri) => {
+                        let c = certify(&pts, &tri.tets);
+                        if !c.valid {
+                            failures.push(format!("{} {} tolerance {tol:e}: not valid", label(12, n), RUNS[alg]));
+                        }
+                        v.push(ArithRec {
+                            n,
+                            tol,
+                            alg,
+                            stats: tri.stats,
+                            nlo: c.non_locally_optimal,
+                        });
+                    }
+                    Err(e) => failures.push(format!("{} {} tolerance {tol:e}: {e}", label(12, n), RUNS[alg])),
+                }
+            }
+        }
+    }
+    v
+}
+
 /// Run every experiment (quick or full).
 pub fn measure(quick: bool, max_n: usize) -> Results {
     let plan = ScalePlan::new(quick, max_n);
@@ -381,9 +469,11 @@ pub fn measure(quick: bool, max_n: usize) -> Results {
         scaling.push(run_scale(k, n, scale_reps(quick, n), &mut failures));
     }
     progress.finish();
+    let arith = paper_arithmetic(&mut failures);
     Results {
         quick,
         problems,
+        arith,
         scaling,
         plan,
         failures,

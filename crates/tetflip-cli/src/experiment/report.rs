@@ -9,7 +9,8 @@ use super::paper_data as paper;
 use super::svg::{self, Marker, Panel, Series};
 use super::tables::{num, pair, Fmt, Table};
 use super::{
-    label, PaperProblem, Results, ScaleRec, FULL_P11, FULL_P12, FULL_RANDOM, QUICK_P11, QUICK_P12, QUICK_RANDOM, RUNS,
+    label, PaperProblem, Results, ScaleRec, FULL_P11, FULL_P12, FULL_RANDOM, PAPER_TOLERANCE, QUICK_P11, QUICK_P12,
+    QUICK_RANDOM, RUNS, TOLERANCES,
 };
 
 /// File name of the figure, written next to the document.
@@ -529,7 +530,7 @@ fn non_delaunay(r: &Results) -> String {
 }
 
 /// `a` and `b` equal up to rounding of the solid-angle computation.
-fn msa_eq(a: f64, b: f64) -> bool {
+pub(super) fn msa_eq(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
 }
 
@@ -606,6 +607,12 @@ fn msa_section(r: &Results) -> String {
             format!("{ov} of {of}"),
         ]);
     }
+    let mut diffs = String::new();
+    for p in &r.problems {
+        if let Some(d) = &p.msa_diff {
+            diffs.push_str(&msa_difference(p, d));
+        }
+    }
     format!(
         "MSA*i* is the minimum solid angle (radians) of TRMMSA*i*'s triangulation, MSADe1 that of TRSPH1's \
          Delaunay triangulation, MSA3a that of the Delaunay triangulation improved by the max-min solid angle \
@@ -613,10 +620,67 @@ fn msa_section(r: &Results) -> String {
          **Table 13**: minimum solid angles for the paper's 30 listed problems (ours / paper).\n\n{}\n\
          **Comparisons of §7** over the random problems P1–P10 (MSA12 = max(MSA1, MSA2)), computed from ours. \
          “=” means equal to a relative 10⁻⁹ (the same minimum tetrahedron); the paper's ≅ reads as ≥ (it writes \
-         MSA3a ≅ MSADe1 “is always satisfied”, and 52 = 60 − 8).\n\n{}\n",
+         MSA3a ≅ MSADe1 “is always satisfied”, and 52 = 60 − 8).\n\n{}\n{diffs}",
         t.render(),
         c.render()
     )
+}
+
+/// The problem where TRMMSA3 and TRMMSA1 end with different minimum solid
+/// angles: both results, their certificates and their smallest tetrahedra.
+fn msa_difference(p: &PaperProblem, d: &[super::SmallestTet; 2]) -> String {
+    let (a, c) = (p.sa(0), p.sa(2));
+    let viol = |x: Option<usize>| x.map_or("—".to_string(), |v| v.to_string());
+    let mut s = format!(
+        "**Where MSA3 ≠ MSA1: {}.** TRMMSA1 ends with MSA1 = {:.4e} ({} tetrahedra, {} flips), TRMMSA3 with \
+         MSA3 = {:.4e} ({} tetrahedra, {} flips). Both are SA-locally optimal: `certificate::sa_violations` \
+         (every transformable interior face tested against Definition 7) counts {} and {} violations. So these \
+         are two different local optima of the max-min solid-angle criterion, which, unlike the sphere \
+         criterion, can stop at different local optima depending on the order of the flips (§6: Lemma 7 \
+         gives termination, not a unique result); the paper's 60 of 60 held on its point sets, and on ours \
+         one problem has two optima.",
+        label(p.k, p.n),
+        a.msa,
+        a.stats.ntet,
+        a.stats.ltp,
+        c.msa,
+        c.stats.ntet,
+        c.stats.ltp,
+        viol(a.sa_viol),
+        viol(c.sa_viol)
+    );
+    if (8..=10).contains(&p.k) {
+        // The planes of P8–P10 are orthogonal to axis k − 8.
+        let ax = (p.k - 8) as usize;
+        let pts = tetflip_core::problems::generate(p.k, p.n, tetflip_core::problems::default_seed(p.k, p.n));
+        let mut lv: Vec<f64> = pts.iter().map(|q| q[ax]).collect();
+        lv.sort_by(f64::total_cmp);
+        lv.dedup();
+        let gap = lv.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+        let planes = |t: &super::SmallestTet| {
+            let mut v: Vec<f64> = t.points.iter().map(|q| q[ax]).collect();
+            v.sort_by(f64::total_cmp);
+            v.dedup();
+            v.iter().map(|x| format!("{x:.6}")).collect::<Vec<_>>().join(", ")
+        };
+        let _ = write!(
+            s,
+            " The problem has {} planes {} = const; the closest two are {:.6} apart. The smallest \
+             tetrahedron of TRMMSA1 (solid angle {:.4e}) has its vertices on the planes {} = {{{}}}, that of \
+             TRMMSA3 ({:.4e}) on {{{}}}: thin tetrahedra spanning two planes, whose smallest angle each \
+             algorithm's flip sequence left at a different local optimum.",
+            lv.len(),
+            ["x", "y", "z"][ax],
+            gap,
+            d[0].msa,
+            ["x", "y", "z"][ax],
+            planes(&d[0]),
+            d[1].msa,
+            planes(&d[1])
+        );
+    }
+    s.push_str("\n\n");
+    s
 }
 
 fn scale_family(k: u8) -> &'static str {
@@ -938,6 +1002,119 @@ fn deterministic_facts(r: &Results) -> String {
     s
 }
 
+/// Table 11 (P12) in the paper's arithmetic: LTP1 per tolerance, and Tables 10
+/// and 11 whole at [`PAPER_TOLERANCE`].
+fn paper_arithmetic(r: &Results) -> String {
+    let mut s = String::from(
+        "The paper's programs computed in double precision, where a point within rounding of a circumsphere \
+         is *on* it; ours decide every sign exactly. `tetflip triangulate --algorithm trsph1 --tolerance EPS` \
+         (`Options::arithmetic(Arithmetic::Tolerance(EPS))`) imitates the paper: an in-sphere determinant \
+         whose floating-point value is within EPS of zero, relative to its scale `L·Mx·My·Mz` (largest lift and \
+         coordinate differences), is a tie, and a tie is locally optimal; every other sign, and every \
+         co-planarity decision (Fig. 6), stays exact, so the flips tile exactly and the mesh stays valid. This \
+         is **not exact** and is for this experiment only; the default is unchanged. LTP1 of P12 (Table 11) \
+         per tolerance:\n\n",
+    );
+    let mut head = vec!["n".to_string(), "paper".to_string(), "exact (default)".to_string()];
+    head.extend(TOLERANCES.iter().map(|t| format!("EPS = {t:e}")));
+    let mut t = Table::new(&head);
+    for row in &paper::TABLE11 {
+        let n = row.n;
+        let exact = problem(r, 12, n).map_or(f64::NAN, |p| p.sph(0).stats.ltp as f64);
+        let mut cells = vec![n.to_string(), num(row.ltp[0], Fmt::Int), num(exact, Fmt::Int)];
+        for &tol in &TOLERANCES {
+            let v = r
+                .arith
+                .iter()
+                .find(|a| a.n == n && a.alg == 0 && a.tol == tol)
+                .map_or(f64::NAN, |a| a.stats.ltp as f64);
+            cells.push(num(v, Fmt::Int));
+        }
+        t.row(cells);
+    }
+    s.push_str(&t.render());
+    let within = |tol: f64| {
+        paper::TABLE11.iter().all(|row| {
+            r.arith
+                .iter()
+                .any(|a| a.n == row.n && a.alg == 0 && a.tol == tol && (a.stats.ltp as f64 - row.ltp[0]).abs() <= 1.0)
+        })
+    };
+    let ok: Vec<String> = TOLERANCES
+        .iter()
+        .filter(|&&t| within(t))
+        .map(|t| format!("{t:e}"))
+        .collect();
+    let off: Vec<String> = paper::TABLE11
+        .iter()
+        .filter_map(|row| {
+            let a = r
+                .arith
+                .iter()
+                .find(|a| a.n == row.n && a.alg == 0 && a.tol == PAPER_TOLERANCE)?;
+            (a.stats.ltp as f64 != row.ltp[0]).then(|| format!("{} vs {} at n = {}", a.stats.ltp, row.ltp[0], row.n))
+        })
+        .collect();
+    let _ = writeln!(
+        s,
+        "\nLTP1 is within 1 of Table 11 at all five sizes for EPS in {{{}}}: the paper's flips are reproduced \
+         by its arithmetic over many decades of tolerance, so the exact counts (+3…+5 %) come from flipping \
+         near-ties that rounding put within ~1e-16 (relative) of co-sphericity. Too small a tolerance \
+         (≤ 1e-16) leaves some rounding-decided ties; too large (1e-4) hides real differences. At EPS = \
+         {PAPER_TOLERANCE:e} LTP1 differs from the paper's {}.\n",
+        ok.join(", "),
+        if off.is_empty() {
+            "nowhere".to_string()
+        } else {
+            format!("by one flip only: {} (no tolerance tried closes it)", off.join(", "))
+        }
+    );
+    let all_delaunay = r.arith.iter().filter(|a| a.tol == PAPER_TOLERANCE).all(|a| a.nlo == 0);
+    let _ = writeln!(
+        s,
+        "Tables 10 and 11 whole at EPS = {PAPER_TOLERANCE:e} (ours / paper); “exact NLO” counts the interior \
+         faces the exact checker finds not locally optimal in the result{}:\n",
+        if all_delaunay {
+            ": none, so these results are exactly Delaunay as well (Theorem 1) and the tolerance only spared the \
+             flips that exact arithmetic spends on near-ties. LOP2 stays 13–16 % below the paper's: that is the \
+             push order of TRSPH2 (issue 14, item 3), not arithmetic"
+        } else {
+            ""
+        }
+    );
+    let mut head = vec!["n".to_string(), "NTET1".to_string()];
+    for i in 1..=3 {
+        for q in ["LOP", "LTP", "NTF"] {
+            head.push(format!("{q}{i}"));
+        }
+    }
+    head.push("exact NLO 1/2/3".to_string());
+    let mut t = Table::new(&head);
+    for (row, c) in paper::TABLE11.iter().zip(&paper::TABLE10) {
+        let n = row.n;
+        let get = |alg: usize| {
+            r.arith
+                .iter()
+                .find(|a| a.n == n && a.alg == alg && a.tol == PAPER_TOLERANCE)
+        };
+        let f = |alg: usize, g: &dyn Fn(&tetflip_core::Stats) -> u64| get(alg).map_or(f64::NAN, |a| g(&a.stats) as f64);
+        let mut cells = vec![n.to_string(), pair(f(0, &|x| x.ntet as u64), c.ntet, Fmt::Int)];
+        for i in 0..3 {
+            cells.push(pair(f(i, &|x| x.lop), row.lop[i], Fmt::Int));
+            cells.push(pair(f(i, &|x| x.ltp), row.ltp[i], Fmt::Int));
+            cells.push(pair(f(i, &|x| x.ntf), row.ntf[i], Fmt::Int));
+        }
+        let nlo: Vec<String> = (0..3)
+            .map(|i| get(i).map_or("—".to_string(), |a| a.nlo.to_string()))
+            .collect();
+        cells.push(nlo.join(" / "));
+        t.row(cells);
+    }
+    s.push_str(&t.render());
+    s.push('\n');
+    s
+}
+
 /// The certification summary.
 fn certification(r: &Results) -> String {
     let runs = r.problems.len() * RUNS.len() + r.scaling.len();
@@ -1040,7 +1217,8 @@ pub fn document(r: &Results, env: &Environment) -> String {
            exactly co-circular: many of the in-sphere tests are decided by the rounding. Our predicates are \
            exact on the floating-point coordinates, whereas the paper's tests were computed in floating point, \
            so near-ties break differently and the flip sequence can differ (hence a different LTP1/LOP1 for P12 \
-           at equal NTET1). Nothing here is tuned to match the paper.\n\
+           at equal NTET1). The section *P12 in the paper's arithmetic* shows it: with a tolerance on the \
+           in-sphere test, Table 11's LTP1 is reproduced. Nothing else here is tuned to match the paper.\n\
          - **Counting conventions.** LOP and NTF depend on the order in which faces are pushed and tested and on \
            details the paper leaves open (which faces of a flip are pushed, in what order); LTP depends less on \
            them. For TRMMSA*i* a face whose five points admit only one triangulation (Fig. 3, Fig. 6(ii), 6(iii)) \
@@ -1068,6 +1246,8 @@ pub fn document(r: &Results, env: &Environment) -> String {
     d.push_str(&counts_tables(r, Cat::P12, 10));
     d.push_str(&tests_table(r, Cat::P12, 11));
     d.push_str(&ratio_tables(r, Cat::P12, 12));
+    d.push_str("## P12 in the paper's arithmetic (Table 11 with a tolerance)\n\n");
+    d.push_str(&paper_arithmetic(r));
     d.push_str("## Problems where TRSPH2 and TRSPH3 do not end Delaunay\n\n");
     d.push_str(&non_delaunay(r));
     d.push_str("## Minimum solid angles (Table 13 and the comparisons of §7)\n\n");

@@ -531,6 +531,11 @@ fn check_options(options: &Options) -> Result<(), Error> {
             what: "incremental insertion (Delaunay) runs the fast engine with the sphere criterion only",
         });
     }
+    if options.arithmetic != crate::Arithmetic::Exact {
+        return Err(Error::Unsupported {
+            what: "a tolerance (the paper's arithmetic) needs one of the paper's algorithms (trsph1, trsph2, trsph3); the fast engines are exact only",
+        });
+    }
     Ok(())
 }
 

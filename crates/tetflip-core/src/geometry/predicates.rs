@@ -167,6 +167,29 @@ pub fn insphere_oriented(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) 
     insphere_filtered(a, b, c, d, e)
 }
 
+/// [`insphere_oriented`] with a tolerance: **not exact**, for the paper's
+/// arithmetic only (`Options::arithmetic`, experiments). The in-sphere determinant
+/// is evaluated in floating point, relative to `e`, and counted as zero (a tie:
+/// `e` on the sphere) when its magnitude is at most `tol · L · Mx · My · Mz`, the
+/// largest lift `|p − e|²` and coordinate differences of the four other points
+/// (the determinant's natural scale, so `tol` does not depend on the units).
+/// Beyond that the exact sign is returned, so a tolerance only ever turns a
+/// decision into a tie and never reverses one.
+pub fn insphere_oriented_within(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point, tol: f64) -> Sign {
+    let r = |p: &Point| {
+        let (x, y, z) = (p[0] - e[0], p[1] - e[1], p[2] - e[2]);
+        [x, y, z, x * x + y * y + z * z]
+    };
+    let r = [r(a), r(b), r(c), r(d)];
+    let (det, _) = insphere_det_eps::<false>(r);
+    let m = |k: usize| mx2(mx2(r[0][k].abs(), r[1][k].abs()), mx2(r[2][k].abs(), r[3][k].abs()));
+    if det.abs() <= tol * m(3) * m(0) * m(1) * m(2) {
+        Sign::Zero
+    } else {
+        insphere_oriented(a, b, c, d, e)
+    }
+}
+
 /// Exact co-planarity of four points.
 #[inline]
 pub fn coplanar(a: &Point, b: &Point, c: &Point, d: &Point) -> bool {

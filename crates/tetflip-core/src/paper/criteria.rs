@@ -7,7 +7,7 @@
 //! Fig. 6 the same exact test is the 2-D in-circle test of edge `ab` in the plane
 //! `abde`, as §5 requires, because that plane cuts the sphere in the circle `abd`.
 
-use crate::geometry::predicates::{insphere_oriented, Sign};
+use crate::geometry::predicates::{insphere_oriented, insphere_oriented_within, Sign};
 use crate::geometry::solid_angle::min_solid_angle;
 use crate::mesh::Mesh;
 use crate::paper::configuration::{alternative, FaceConfig};
@@ -33,6 +33,29 @@ impl Criterion {
         }
     }
 
+    /// [`Criterion::locally_optimal`] in the paper's arithmetic when `tol` is
+    /// given (`Arithmetic::Tolerance`, not exact): for the sphere criterion, an
+    /// in-sphere determinant within the relative tolerance is a tie
+    /// ([`insphere_oriented_within`]), and a tie is locally optimal; for the
+    /// solid-angle criterion the face is locally optimal unless the alternative's
+    /// smallest solid angle exceeds the present one by more than `tol` steradians.
+    /// Transformability (the co-planarity of Fig. 6) stays exact either way: the
+    /// flip kernel builds only tetrahedra that tile the polyhedron exactly.
+    pub fn locally_optimal_within(self, m: &Mesh, cfg: &FaceConfig, tol: Option<f64>) -> bool {
+        match (self, tol) {
+            (_, None) => self.locally_optimal(m, cfg),
+            (Criterion::Sphere, Some(tol)) => {
+                let v = m.tet(cfg.t);
+                let p = |i: u32| &m.points[i as usize];
+                insphere_oriented_within(p(v[0]), p(v[1]), p(v[2]), p(v[3]), p(cfg.e), tol) != Sign::Positive
+            }
+            (Criterion::SolidAngle, Some(tol)) => match solid_angles(m, cfg) {
+                Some((s1, s2)) => s2 <= s1 + tol,
+                None => true,
+            },
+        }
+    }
+
     /// Name used in reports and on the command line.
     pub fn name(self) -> &'static str {
         match self {
@@ -50,7 +73,12 @@ impl Criterion {
 /// points in lexicographic order, so it is a fixed function of the four points and the
 /// flips strictly increase the sorted sequence of Lemma 7, which rules out cycles.
 pub fn solid_angle_locally_optimal(m: &Mesh, cfg: &FaceConfig) -> bool {
-    let Some((new, k)) = alternative(cfg) else { return true };
+    solid_angles(m, cfg).is_none_or(|(s1, s2)| s1 >= s2)
+}
+
+/// `(s(T_1), s(T_2))` of Definition 7 for a transformable face; `None` otherwise.
+fn solid_angles(m: &Mesh, cfg: &FaceConfig) -> Option<(f64, f64)> {
+    let (new, k) = alternative(cfg)?;
     let (old, n) = cfg.old_tets();
     let s1 = old[..n]
         .iter()
@@ -60,7 +88,7 @@ pub fn solid_angle_locally_optimal(m: &Mesh, cfg: &FaceConfig) -> bool {
         .iter()
         .map(|&q| tet_min_solid_angle(m, q))
         .fold(f64::INFINITY, f64::min);
-    s1 >= s2
+    Some((s1, s2))
 }
 
 /// The minimum solid angle of the tetrahedron with vertex set `q`, computed with

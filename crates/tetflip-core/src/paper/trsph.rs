@@ -74,6 +74,9 @@ pub struct Trsph {
     pub limit: usize,
     /// Whether flips stopped at `limit` (then [`Error::TooManyTets`]).
     pub full: bool,
+    /// The paper's arithmetic (`Some(eps)`, not exact; experiments only) or exact
+    /// decisions (`None`, the default): see [`Criterion::locally_optimal_within`].
+    pub tolerance: Option<f64>,
 }
 
 impl Trsph {
@@ -144,6 +147,7 @@ impl Trsph {
             cancelled: false,
             limit: TET_LIMIT,
             full: false,
+            tolerance: None,
         };
         let ids: Vec<TetId> = s.mesh.tet_ids().collect();
         for t in ids {
@@ -282,7 +286,7 @@ impl Trsph {
             let transformable = cfg.shape.transformable();
             match self.criterion {
                 Criterion::Sphere => {
-                    if self.criterion.locally_optimal(&self.mesh, &cfg) {
+                    if self.criterion.locally_optimal_within(&self.mesh, &cfg, self.tolerance) {
                         self.stats.lop += 1;
                         continue;
                     }
@@ -304,7 +308,7 @@ impl Trsph {
                         self.stats.ntf += 1;
                         continue;
                     }
-                    if self.criterion.locally_optimal(&self.mesh, &cfg) {
+                    if self.criterion.locally_optimal_within(&self.mesh, &cfg, self.tolerance) {
                         self.stats.lop += 1;
                         continue;
                     }
@@ -392,7 +396,9 @@ impl Trsph {
                         _ => continue,
                     }
                     let cfg = classify(&self.mesh, t, f).expect("classify answers for every interior face");
-                    if cfg.shape.transformable() && !self.criterion.locally_optimal(&self.mesh, &cfg) {
+                    if cfg.shape.transformable()
+                        && !self.criterion.locally_optimal_within(&self.mesh, &cfg, self.tolerance)
+                    {
                         let key = face_key(self.mesh.face(t, f));
                         if self.stack.push(key, t, f) {
                             pushed += 1;
@@ -446,6 +452,9 @@ impl Trsph {
 ///   its interior faces in the order they were created (2: forward, so the newest
 ///   face is on top; 3: backward, the oldest on top), then empty the stack.
 ///
+/// `tolerance`: the paper's floating-point ties instead of exact decisions
+/// ([`Trsph::tolerance`]).
+///
 /// `cancel`, when set by another thread, stops the run with [`Error::Cancelled`]
 /// (read before every 256th insertion).
 #[allow(clippy::unreachable, reason = "crate::run sends only the paper's algorithms here")]
@@ -453,6 +462,7 @@ pub(crate) fn run(
     points: &[Point],
     algorithm: Algorithm,
     criterion: Criterion,
+    tolerance: Option<f64>,
     cancel: Option<&AtomicBool>,
 ) -> Result<Triangulation, Error> {
     let cancelled = |i: u32| i.is_multiple_of(256) && cancel.is_some_and(|c| c.load(Ordering::Relaxed));
@@ -460,6 +470,7 @@ pub(crate) fn run(
     let ord = order::lexicographic(points)?;
     let n = ord.points.len() as u32;
     let mut run = Trsph::new(ord.points, criterion);
+    run.tolerance = tolerance;
     let tinit;
     match algorithm {
         Algorithm::Trsph1 => {
@@ -515,7 +526,7 @@ pub(crate) fn run(
 /// (Joe proved TRSPH1 always yields one; [`crate::certify`] checks it).
 #[cfg(test)]
 pub(crate) fn trsph1(points: &[Point]) -> Result<Triangulation, Error> {
-    run(points, Algorithm::Trsph1, Criterion::Sphere, None)
+    run(points, Algorithm::Trsph1, Criterion::Sphere, None, None)
 }
 
 #[cfg(test)]
@@ -570,6 +581,40 @@ mod tests {
         run_checked(&problems::grid(4, 4, 5));
         run_checked(&problems::p12(40));
         run_checked(&problems::cospherical_integer(9));
+    }
+
+    /// Table 11 (P12, TRSPH1): the paper's LTP is reproduced (within 1, at
+    /// n = 200) by its arithmetic, a tolerance on the in-sphere test, over eight
+    /// decades of tolerance; exact predicates flip near-ties the paper saw as
+    /// co-spherical. The mesh stays valid (flips are exact) either way.
+    #[test]
+    fn p12_ltp_in_the_papers_arithmetic() {
+        let paper = [274, 1199, 2700, 4800, 7624];
+        let exact = [288, 1230, 2752, 4886, 7744];
+        for (k, n) in [50, 100, 150, 200, 250].into_iter().enumerate() {
+            let pts = problems::p12(n);
+            let t = run(&pts, Algorithm::Trsph1, Criterion::Sphere, None, None).unwrap();
+            assert_eq!(t.stats.ltp, exact[k], "exact, n = {n}");
+            for tol in [1e-15, 1e-10, 1e-7] {
+                let t = run(&pts, Algorithm::Trsph1, Criterion::Sphere, Some(tol), None).unwrap();
+                assert!(
+                    t.stats.ltp.abs_diff(paper[k]) <= 1,
+                    "tol {tol}, n = {n}: {}",
+                    t.stats.ltp
+                );
+                assert!(certify(&pts, &t.tets).valid, "tol {tol}, n = {n}");
+            }
+        }
+        // A tolerance large enough to hide real differences changes the result.
+        let t = run(
+            &problems::p12(150),
+            Algorithm::Trsph1,
+            Criterion::Sphere,
+            Some(1e-4),
+            None,
+        )
+        .unwrap();
+        assert!(t.stats.ltp < 2700 - 1, "{}", t.stats.ltp);
     }
 
     #[test]
