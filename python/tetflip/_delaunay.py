@@ -100,6 +100,8 @@ class Stats:
         Faces re-pushed by the final sweep.
     tinit, tim : float
         Seconds for the initial triangulation (TInit) and the whole construction (TIM).
+    tsweep : float
+        Of TIM, seconds of the final sweep (the paper's algorithms; 0 for the fast engine).
     """
 
     algorithm: str
@@ -119,6 +121,7 @@ class Stats:
     nsweep: int
     tinit: float
     tim: float
+    tsweep: float
 
 
 @dataclass(frozen=True)

@@ -38,8 +38,12 @@ pub struct Stats {
     pub nsweep: u64,
     /// TInit: seconds spent sorting and building the preliminary tetrahedra (step (A)).
     pub tinit: f64,
-    /// TIM: seconds for the whole construction.
+    /// TIM: seconds for the whole construction, the final sweep included.
     pub tim: f64,
+    /// Of TIM: seconds of the final sweep (`trsph::Trsph::sweep`), which the
+    /// paper's algorithms do not have; `tim − tsweep` is the paper's TIM. 0 for
+    /// the fast engines.
+    pub tsweep: f64,
 }
 
 /// A counter's or certificate entry's value, for writers that do not know the
@@ -62,7 +66,7 @@ pub type Field = (&'static str, Value);
 impl Stats {
     /// Every counter under its name, in a fixed order: the one field list that
     /// every writer reads.
-    pub fn fields(&self) -> [Field; 17] {
+    pub fn fields(&self) -> [Field; 18] {
         use Value::{Float, Int, Str};
         [
             ("algorithm", Str(self.algorithm)),
@@ -82,6 +86,7 @@ impl Stats {
             ("nsweep", Int(self.nsweep)),
             ("tinit", Float(self.tinit)),
             ("tim", Float(self.tim)),
+            ("tsweep", Float(self.tsweep)),
         ]
     }
 }

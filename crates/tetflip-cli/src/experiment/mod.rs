@@ -286,9 +286,11 @@ fn run_problem(k: u8, n: usize, reps: usize, failures: &mut Vec<String>) -> Pape
     p
 }
 
-/// Re-run a construction until it has run `reps` times in all, keeping the
-/// smallest TIM (and its TInit) in `stats`: the runs take milliseconds, so a single
-/// one is at the mercy of the scheduler. The counters must repeat exactly.
+/// Re-run a construction until it has run `reps` times in all, and keep in
+/// `stats` the median TIM, TInit and final-sweep time (each its own median): the
+/// runs take milliseconds, so a single one is at the mercy of the scheduler, and
+/// the median, unlike the minimum, is neither the luckiest run nor moved by one
+/// slow outlier. The counters must repeat exactly.
 fn best_time(
     pts: &[Point],
     a: Algorithm,
@@ -298,20 +300,35 @@ fn best_time(
     what: &str,
     failures: &mut Vec<String>,
 ) {
+    let mut times = vec![(stats.tim, stats.tinit, stats.tsweep)];
     for _ in 1..reps {
         let Ok(t) = triangulate(pts, &Options::new(a).criterion(crit)) else {
             return;
         };
         let (mut x, mut y) = (t.stats.clone(), stats.clone());
-        (x.tim, x.tinit, y.tim, y.tinit) = (0.0, 0.0, 0.0, 0.0);
+        (x.tim, x.tinit, x.tsweep, y.tim, y.tinit, y.tsweep) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
         if x != y {
             failures.push(format!("{what}: counters differ between two runs of the same problem"));
             return;
         }
-        if t.stats.tim < stats.tim {
-            stats.tim = t.stats.tim;
-            stats.tinit = t.stats.tinit;
-        }
+        times.push((t.stats.tim, t.stats.tinit, t.stats.tsweep));
+    }
+    stats.tim = median(times.iter().map(|t| t.0).collect());
+    stats.tinit = median(times.iter().map(|t| t.1).collect());
+    stats.tsweep = median(times.iter().map(|t| t.2).collect());
+}
+
+/// The median of `v` (the mean of the middle two for an even count; NaN if empty).
+pub fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
     }
 }
 
@@ -395,7 +412,7 @@ fn run_scale(k: u8, nominal: usize, reps: usize, failures: &mut Vec<String>) -> 
     ScaleRec { k, nominal, n, rec }
 }
 
-/// Timed runs per construction at the paper's sizes (the minimum time is kept).
+/// Timed runs per construction at the paper's sizes (the median time is kept).
 pub fn paper_reps(quick: bool) -> usize {
     if quick {
         1

@@ -163,7 +163,7 @@ fn qty(p: &PaperProblem, q: Qty) -> f64 {
         Qty::Nfac => s.nfac as f64,
         Qty::Nbfc => s.nbfc as f64,
         Qty::Tinit => s.tinit,
-        Qty::Tim(i) => p.sph(i).stats.tim,
+        Qty::Tim(i) => paper_tim(&p.sph(i).stats),
         Qty::Lop => s.lop as f64,
         Qty::Ltp => s.ltp as f64,
         Qty::Ntf => s.ntf as f64,
@@ -258,6 +258,12 @@ fn sa_rows(cat: Cat) -> &'static [paper::SaRow; 5] {
     }
 }
 
+/// Our TIM as the paper measures it: the whole construction less the final
+/// sweep, which the paper's algorithms do not have (reported apart).
+fn paper_tim(s: &tetflip_core::Stats) -> f64 {
+    s.tim - s.tsweep
+}
+
 /// Seconds, as printed for our timings.
 fn secs(v: f64) -> String {
     num(v, Fmt::Sig(3))
@@ -305,7 +311,7 @@ fn counts_tables(r: &Results, cat: Cat, no: u32) -> String {
         ];
         for i in 0..3 {
             cells.push(num(row.tim[i], Fmt::Dec(2)));
-            cells.push(secs(value(r, cat, n, &|p| p.sph(i).stats.tim)));
+            cells.push(secs(value(r, cat, n, &|p| paper_tim(&p.sph(i).stats))));
         }
         t.row(cells);
     }
@@ -437,7 +443,7 @@ fn sa_tables(r: &Results, cat: Cat, no: u32) -> String {
         tt.row(vec![
             n.to_string(),
             num(row.tim, Fmt::Dec(2)),
-            secs(v(&|p| p.sa(0).stats.tim)),
+            secs(v(&|p| paper_tim(&p.sa(0).stats))),
         ]);
     }
     let mut s = format!(
@@ -734,7 +740,7 @@ fn scaling_section(r: &Results) -> String {
         "(LOP+LTP+NTF)/n",
         "certified",
     ]);
-    let mut tt = Table::new(&["problem", "n", "TInit (s)", "TIM (s)", "certify (s)"]);
+    let mut tt = Table::new(&["problem", "n", "TInit (s)", "TIM (s)", "final sweep (s)", "certify (s)"]);
     for x in &r.scaling {
         let st = &x.rec.stats;
         t.row(vec![
@@ -757,7 +763,8 @@ fn scaling_section(r: &Results) -> String {
             format!("P{}", x.k),
             num(x.n as f64, Fmt::Int),
             secs(st.tinit),
-            secs(st.tim),
+            secs(paper_tim(st)),
+            secs(st.tsweep),
             secs(x.rec.cert_s),
         ]);
     }
@@ -806,7 +813,7 @@ fn scaling_section(r: &Results) -> String {
     let q_lop = |x: &ScaleRec| x.rec.stats.lop as f64;
     let q_ltp = |x: &ScaleRec| x.rec.stats.ltp as f64;
     let q_ntf = |x: &ScaleRec| x.rec.stats.ntf as f64;
-    let q_tim = |x: &ScaleRec| x.rec.stats.tim;
+    let q_tim = |x: &ScaleRec| paper_tim(&x.rec.stats);
     let mut e = Table::new(&["problem", "NTET", "LOP", "LTP", "NTF", "paper: size / time exponent"]);
     let mut et = Table::new(&["problem", "TIM (ours)", "paper's time exponent"]);
     let mut add = |name: String, k: u8, f: &FitFn| {
@@ -916,14 +923,14 @@ fn paper_size_exponents(r: &Results) -> String {
         tt.row(vec![
             cat.name().to_string(),
             "TRSPH1".into(),
-            ours(&|p| p.sph(0).stats.tim),
+            ours(&|p| paper_tim(&p.sph(0).stats)),
             pap(c.iter().map(|x| x.tim[0]).collect()),
             paper::TRSPH1_TIME_EXPONENT[idx].1.to_string(),
         ]);
         tt.row(vec![
             cat.name().to_string(),
             "TRMMSA1".into(),
-            ours(&|p| p.sa(0).stats.tim),
+            ours(&|p| paper_tim(&p.sa(0).stats)),
             pap(sa.iter().map(|x| x.tim).collect()),
             paper::TRMMSA1_TIME_EXPONENT[idx].1.to_string(),
         ]);
@@ -1115,6 +1122,265 @@ fn paper_arithmetic(r: &Results) -> String {
     s
 }
 
+/// Table 1 of the paper: eight vertices.
+const TABLE1: [[f64; 3]; 8] = [
+    [0.054, 0.099, 0.993],
+    [0.066, 0.756, 0.910],
+    [0.076, 0.578, 0.408],
+    [0.081, 0.036, 0.954],
+    [0.082, 0.600, 0.726],
+    [0.085, 0.327, 0.731],
+    [0.123, 0.666, 0.842],
+    [0.161, 0.303, 0.975],
+];
+
+/// Table 2, left: the pseudo-locally optimal, non-Delaunay triangulation (1-based).
+const TABLE2_LEFT: [[u32; 4]; 17] = [
+    [1, 2, 3, 5],
+    [1, 2, 4, 6],
+    [1, 2, 4, 7],
+    [1, 2, 5, 6],
+    [1, 2, 7, 8],
+    [1, 3, 4, 6],
+    [1, 3, 5, 6],
+    [1, 4, 7, 8],
+    [2, 3, 5, 7],
+    [2, 4, 5, 6],
+    [2, 4, 5, 7],
+    [3, 4, 6, 8],
+    [3, 5, 6, 7],
+    [3, 6, 7, 8],
+    [4, 5, 6, 8],
+    [4, 5, 7, 8],
+    [5, 6, 7, 8],
+];
+
+/// Table 2, right: the Delaunay triangulation (1-based).
+const TABLE2_RIGHT: [[u32; 4]; 13] = [
+    [1, 2, 3, 5],
+    [1, 2, 5, 6],
+    [1, 2, 6, 8],
+    [1, 3, 4, 6],
+    [1, 3, 5, 6],
+    [1, 4, 6, 8],
+    [2, 3, 5, 7],
+    [2, 5, 6, 8],
+    [2, 5, 7, 8],
+    [3, 4, 6, 8],
+    [3, 5, 6, 7],
+    [3, 6, 7, 8],
+    [5, 6, 7, 8],
+];
+
+/// Table 3: the NLONT configurations `abc|de` of Table 2 (left), 1-based.
+const TABLE3: [[u32; 5]; 6] = [
+    [4, 5, 2, 6, 7],
+    [4, 7, 5, 2, 8],
+    [2, 4, 7, 1, 5],
+    [4, 5, 6, 2, 8],
+    [4, 7, 8, 1, 5],
+    [2, 4, 1, 6, 7],
+];
+
+/// Tables 1–3, the five points of §2 and Conjecture 2 (the note added in proof),
+/// all recomputed here with the exact checker and the library's algorithms.
+fn paper_examples() -> String {
+    use tetflip_core::certificate::{as_sets, certify, orient_tets};
+    use tetflip_core::geometry::solid_angle::msa;
+    use tetflip_core::{triangulate, Algorithm, Criterion, Options};
+    let yes = |b: bool| if b { "yes" } else { "no" };
+    let mut s = String::from(
+        "**Table 1** (the paper's eight vertices) and **Table 2** (two triangulations of them), checked here \
+         with `certificate::certify` (exact):\n\n",
+    );
+    let mut t = Table::new(&["vertex", "x", "y", "z"]);
+    for (i, p) in TABLE1.iter().enumerate() {
+        t.row(vec![
+            (i + 1).to_string(),
+            format!("{:.3}", p[0]),
+            format!("{:.3}", p[1]),
+            format!("{:.3}", p[2]),
+        ]);
+    }
+    s.push_str(&t.render());
+    s.push('\n');
+    let pts: Vec<tetflip_core::Point> = TABLE1.to_vec();
+    let zero = |t: &[[u32; 4]]| {
+        let mut v: Vec<[u32; 4]> = t.iter().map(|q| q.map(|x| x - 1)).collect();
+        let flat = orient_tets(&pts, &mut v).is_err();
+        (v, flat)
+    };
+    let (left, lflat) = zero(&TABLE2_LEFT);
+    let (right, rflat) = zero(&TABLE2_RIGHT);
+    let cl = certify(&pts, &left);
+    let cr = certify(&pts, &right);
+    let run = |a: Algorithm, c: Criterion| triangulate(&pts, &Options::new(a).criterion(c)).ok();
+    let builds = |a: Algorithm| {
+        run(a, Criterion::Sphere).map_or("—".to_string(), |tri| {
+            let sets = as_sets(&tri.tets);
+            if sets == as_sets(&right) {
+                "Table 2 (right)".to_string()
+            } else if sets == as_sets(&left) {
+                "Table 2 (left)".to_string()
+            } else {
+                format!("another ({} tetrahedra)", sets.len())
+            }
+        })
+    };
+    let mut t = Table::new(&[
+        "",
+        "tetrahedra",
+        "valid",
+        "Delaunay",
+        "pseudo-locally optimal",
+        "non-locally-optimal faces",
+    ]);
+    for (name, tets, c, flat) in [
+        ("Table 2, left", &left, &cl, lflat),
+        ("Table 2, right", &right, &cr, rflat),
+    ] {
+        t.row(vec![
+            name.to_string(),
+            tets.len().to_string(),
+            yes(c.valid && !flat).to_string(),
+            yes(c.delaunay).to_string(),
+            yes(c.pseudo_locally_optimal).to_string(),
+            c.non_locally_optimal.to_string(),
+        ]);
+    }
+    s.push_str(&t.render());
+    let found = TABLE3
+        .iter()
+        .filter(|[a, b, c, d, e]| {
+            cl.nlont
+                .iter()
+                .any(|n| n.matches(a - 1, b - 1, c - 1, d - 1, e - 1) && !n.coplanar)
+        })
+        .count();
+    let _ = writeln!(
+        s,
+        "\nThe left one is the paper's counterexample: pseudo-locally optimal (every non-locally optimal face \
+         non-transformable) but not Delaunay. Its non-locally optimal faces are {} NLONT configurations \
+         (Definition 4); **Table 3**'s six (`abc|de`: {}) {}. TRSPH1 on these points builds {}; \
+         TRSPH2 {}; TRSPH3 {}.\n",
+        cl.nlont.len(),
+        TABLE3
+            .iter()
+            .map(|[a, b, c, d, e]| format!("{a}{b}{c}|{d}{e}"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        if found == TABLE3.len() {
+            "exactly these".to_string()
+        } else {
+            format!("{found} of 6 among")
+        },
+        builds(Algorithm::Trsph1),
+        builds(Algorithm::Trsph2),
+        builds(Algorithm::Trsph3),
+    );
+    // §2: the five points showing that Delaunay is not max-min solid angle.
+    let five: Vec<tetflip_core::Point> = vec![
+        [0.0, 0.0, 0.0],
+        [2.0, 0.0, 0.0],
+        [2.0, 2.0, 0.0],
+        [1.5, 0.5, 2.0],
+        [1.5, 0.5, -0.5],
+    ];
+    let mut two = vec![[0, 1, 2, 3], [0, 1, 2, 4]];
+    let _ = orient_tets(&five, &mut two);
+    let mut three = vec![[0, 1, 3, 4], [0, 2, 3, 4], [1, 2, 3, 4]];
+    let _ = orient_tets(&five, &mut three);
+    let (c2, c3) = (certify(&five, &two), certify(&five, &three));
+    let which = |c: Criterion| {
+        triangulate(&five, &Options::new(Algorithm::Trsph1).criterion(c)).map_or("—", |tri| {
+            let sets = as_sets(&tri.tets);
+            if sets == as_sets(&two) {
+                "(i)"
+            } else if sets == as_sets(&three) {
+                "(ii)"
+            } else {
+                "another"
+            }
+        })
+    };
+    let _ = writeln!(
+        s,
+        "**The five points of §2** (a, b, c, d, e = (0,0,0), (2,0,0), (2,2,0), (1.5,0.5,2), (1.5,0.5,−0.5)), \
+         Field's conjecture refuted: Fig. 1(i) abcd, abce has minimum solid angle {:.6} and is Delaunay: {}; \
+         Fig. 1(ii) abde, acde, bcde has {:.6} and is Delaunay: {}. So the Delaunay triangulation is not the \
+         max-min solid-angle one. TRSPH1 builds Fig. 1{}, TRMMSA1 Fig. 1{}.\n",
+        msa(&five, &two),
+        yes(c2.delaunay),
+        msa(&five, &three),
+        yes(c3.delaunay),
+        which(Criterion::Sphere),
+        which(Criterion::SolidAngle),
+    );
+    s.push_str(
+        "**Conjecture 2 and the note added in proof.** §4 conjectures that TRSPH1 constructs a Delaunay \
+         triangulation for every point set; the note added in proof says Joe has proved it (published as \
+         B. Joe, *Construction of three-dimensional Delaunay triangulations using local transformations*, \
+         Comput. Aided Geom. Design 8 (1991) 123–142). For TRSPH1 this means the counterexample above cannot \
+         arise: inserting the sorted points one at a time outside the hull and flipping after each, every \
+         T_i is Delaunay, so pseudo-local optimality (where TRSPH1 stops) implies Delaunay for TRSPH1, though \
+         not for TRSPH2/3 (see the non-Delaunay lists below). Here that theorem is a checked requirement: \
+         every TRSPH1 result of this document is certified Delaunay (see Certification), and the core's \
+         per-insertion test (`invariant_after_every_insertion`) checks every T_i. The core's final sweep \
+         (see Certification for what it re-pushed) is, by the theorem, never needed by TRSPH1.\n\n",
+    );
+    s
+}
+
+/// The final sweep's time, apart from TIM (which the tables give without it).
+fn sweep_times(r: &Results) -> String {
+    let mut t = Table::new(&["problems", "algorithm", "n₁", "n₂", "n₃", "n₄", "n₅", "all sizes"]);
+    let cats = [("P1–P10", Cat::Random), ("P11", Cat::P11), ("P12", Cat::P12)];
+    for (name, cat) in cats {
+        for (alg, run) in [("TRSPH1", 0usize), ("TRSPH2", 1), ("TRSPH3", 2), ("TRMMSA1", 3)] {
+            let ps: Vec<&PaperProblem> = r
+                .problems
+                .iter()
+                .filter(|p| match cat {
+                    Cat::Random => p.k <= 10,
+                    Cat::P11 => p.k == 11,
+                    Cat::P12 => p.k == 12,
+                })
+                .collect();
+            let share = |f: &dyn Fn(&PaperProblem) -> bool| {
+                let (sw, tim) = ps
+                    .iter()
+                    .filter(|p| f(p))
+                    .map(|p| (p.runs[run].stats.tsweep, p.runs[run].stats.tim))
+                    .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
+                if tim > 0.0 {
+                    format!("{:.1} %", 100.0 * sw / tim)
+                } else {
+                    "—".to_string()
+                }
+            };
+            let mut cells = vec![name.to_string(), alg.to_string()];
+            let sizes = paper_sizes(match cat {
+                Cat::Random => 1,
+                Cat::P11 => 11,
+                Cat::P12 => 12,
+            });
+            for n in sizes {
+                cells.push(share(&|p| p.n == n));
+            }
+            cells.push(share(&|_| true));
+            t.row(cells);
+        }
+    }
+    let head = "The core ends every TRSPH*i* / TRMMSA*i* run with a sweep over all interior faces that the \
+                paper's algorithms do not have (it re-pushes a face only if statement (D) missed one; see \
+                Certification for how many it found). It costs a scan of every face, so the TIM columns of \
+                the tables, Fig. 7 and the fits are **TIM less the sweep** (the paper's TIM), and the sweep is \
+                given here, as a share of the whole run (sum of the sweep times over the sum of the run times, \
+                medians of the repeated runs). The sizes n₁…n₅ are the paper's: 100…500 for P1–P11, \
+                50…250 for P12:\n\n";
+    volatile(&format!("{head}{}\n", t.render()))
+}
+
 /// The certification summary.
 fn certification(r: &Results) -> String {
     let runs = r.problems.len() * RUNS.len() + r.scaling.len();
@@ -1193,8 +1459,10 @@ pub fn document(r: &Results, env: &Environment) -> String {
          - Averages “of P1–P10” are over the ten random problems at each n, as in the paper.\n\
          - Timing columns are in separate tables marked “times”: the paper's are CPU seconds on a Sun 3/50 \
            (MC68881, f77 without optimization); ours are seconds of wall time on this machine (see the header), \
-           each the smallest of several runs (5 at the paper's sizes, 3 for the scaling runs up to n = 3000, \
-           1 above and in `--quick`) since single runs of a few milliseconds are at the mercy of the scheduler; \
+           each the median of several runs (5 at the paper's sizes, 3 for the scaling runs up to n = 3000, \
+           1 above and in `--quick`) since single runs of a few milliseconds are at the mercy of the scheduler, \
+           and less the core's final sweep, which the paper does not have (its time is reported apart, under \
+           *The final sweep's time*); \
            so only trends (the ratio tables and the fitted exponents) are comparable. The time ratios of \
            Tables 6, 9 and 12 are computed from our data.\n\
          - Everything outside the timing tables and the header is deterministic: re-running the command \
@@ -1231,6 +1499,8 @@ pub fn document(r: &Results, env: &Environment) -> String {
     );
     d.push_str(&deterministic_facts(r));
     d.push('\n');
+    d.push_str("## The paper's examples (Tables 1–3, §2, Conjecture 2)\n\n");
+    d.push_str(&paper_examples());
     d.push_str("## Certification\n\n");
     d.push_str(&certification(r));
     d.push('\n');
@@ -1256,6 +1526,9 @@ pub fn document(r: &Results, env: &Environment) -> String {
     d.push_str(&sa_tables(r, Cat::Random, 14));
     d.push_str(&sa_tables(r, Cat::P11, 15));
     d.push_str(&sa_tables(r, Cat::P12, 16));
+    d.push_str("## The final sweep's time\n\n");
+    d.push_str(&sweep_times(r));
+    d.push('\n');
     d.push_str("## Empirical exponents at the paper's sizes\n\n");
     d.push_str(&paper_size_exponents(r));
     d.push('\n');
@@ -1274,7 +1547,13 @@ pub fn document(r: &Results, env: &Environment) -> String {
 /// Fig. 7 from our TIM1 values, in milliseconds.
 pub fn fig7(r: &Results) -> String {
     let series = |sa: bool| -> Vec<Series> {
-        let tim = |p: &PaperProblem| 1e3 * if sa { p.sa(0).stats.tim } else { p.sph(0).stats.tim };
+        let tim = |p: &PaperProblem| {
+            1e3 * if sa {
+                paper_tim(&p.sa(0).stats)
+            } else {
+                paper_tim(&p.sph(0).stats)
+            }
+        };
         let pts = |cat: Cat| -> Vec<(f64, f64)> {
             cat.sizes()
                 .iter()

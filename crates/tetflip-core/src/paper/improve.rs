@@ -33,7 +33,9 @@ pub(crate) fn improve(
     run.cancel = cancel;
     run.push_all_interior_faces(true);
     run.process_stack();
+    let sweep = Instant::now();
     run.sweep();
+    let tsweep = sweep.elapsed().as_secs_f64();
     if run.cancelled {
         return Err(Error::Cancelled);
     }
@@ -41,6 +43,7 @@ pub(crate) fn improve(
         return Err(Error::TooManyTets);
     }
     let mut stats = std::mem::take(&mut run.stats);
+    stats.tsweep = tsweep;
     stats.algorithm = match criterion {
         Criterion::Sphere => "improve-sphere",
         Criterion::SolidAngle => "improve-solid-angle",

@@ -506,11 +506,14 @@ pub(crate) fn run(
         }
         Algorithm::Fast | Algorithm::FastFlips => unreachable!("the fast engines are not the paper's"),
     }
+    let sweep = Instant::now();
     run.sweep();
+    let tsweep = sweep.elapsed().as_secs_f64();
     if run.full {
         return Err(Error::TooManyTets);
     }
     let mut stats = std::mem::take(&mut run.stats);
+    stats.tsweep = tsweep;
     stats.algorithm = algorithm.paper_name(criterion);
     stats.tinit = tinit;
     stats.tim = start.elapsed().as_secs_f64();
