@@ -1535,10 +1535,15 @@ pub fn document(r: &Results, env: &Environment) -> String {
     d.push_str("## Fig. 7: n versus TIM1\n\n");
     let _ = writeln!(
         d,
-        "Redrawn from our timings (milliseconds on this machine): left TRSPH1, right TRMMSA1; ○ average of \
-         P1–P10, □ P11, + P12. The paper's values are the TIM1 columns of Tables 4, 7, 10 and 14–16 above.\n\n\
+        "Redrawn from our timings (milliseconds on this machine, TIM less the final sweep, medians): left \
+         TRSPH1, right TRMMSA1; ○ average of P1–P10, □ P11, + P12. Dashed, in lighter colours: the paper's \
+         TIM1 columns of Tables 4, 7, 10 and 14–16, multiplied by one factor per panel (shown in the legend) \
+         that makes its P1–P10 average at n = 500 meet ours, so that the shapes and the relative positions of \
+         the curves can be compared.\n\n\
          ![Fig. 7]({FIG7_FILE})\n"
     );
+    d.push_str(&fig7_text(r));
+    d.push('\n');
     d.push_str("## Scaling beyond the paper\n\n");
     d.push_str(&scaling_section(r));
     d
@@ -1546,57 +1551,137 @@ pub fn document(r: &Results, env: &Environment) -> String {
 
 /// Fig. 7 from our TIM1 values, in milliseconds.
 pub fn fig7(r: &Results) -> String {
-    let series = |sa: bool| -> Vec<Series> {
-        let tim = |p: &PaperProblem| {
-            1e3 * if sa {
-                paper_tim(&p.sa(0).stats)
-            } else {
-                paper_tim(&p.sph(0).stats)
+    let panels: Vec<Panel> = [false, true]
+        .into_iter()
+        .map(|sa| {
+            let f = fig7_scale(r, sa);
+            let mut series = Vec::new();
+            for (cat, marker, color, light) in [
+                (Cat::Random, Marker::Circle, "#1f4e9c", "#7f9fd0"),
+                (Cat::P11, Marker::Square, "#b8400e", "#e0a080"),
+                (Cat::P12, Marker::Plus, "#1b7a2e", "#80c090"),
+            ] {
+                let ours: Vec<(f64, f64)> = cat
+                    .sizes()
+                    .iter()
+                    .map(|&n| (n as f64, 1e3 * value(r, cat, n, &|p| fig7_tim(p, sa))))
+                    .filter(|q| q.1.is_finite())
+                    .collect();
+                let paper: Vec<(f64, f64)> = paper_tim1(cat, sa).into_iter().map(|(n, t)| (n, t * f)).collect();
+                series.push(Series {
+                    label: format!("{} (ours)", cat.name()),
+                    marker,
+                    color,
+                    points: ours,
+                    dashed: false,
+                });
+                if f.is_finite() {
+                    series.push(Series {
+                        label: format!("{} (paper × {f:.3})", cat.name()),
+                        marker,
+                        color: light,
+                        points: paper,
+                        dashed: true,
+                    });
+                }
             }
-        };
-        let pts = |cat: Cat| -> Vec<(f64, f64)> {
-            cat.sizes()
-                .iter()
-                .map(|&n| (n as f64, value(r, cat, n, &tim)))
-                .filter(|q| q.1.is_finite())
-                .collect()
-        };
-        vec![
-            Series {
-                label: "average of P1–P10".into(),
-                marker: Marker::Circle,
-                color: "#1f4e9c",
-                points: pts(Cat::Random),
-            },
-            Series {
-                label: "P11".into(),
-                marker: Marker::Square,
-                color: "#b8400e",
-                points: pts(Cat::P11),
-            },
-            Series {
-                label: "P12".into(),
-                marker: Marker::Plus,
-                color: "#1b7a2e",
-                points: pts(Cat::P12),
-            },
-        ]
-    };
+            Panel {
+                title: if sa { "TRMMSA1" } else { "TRSPH1" }.into(),
+                series,
+            }
+        })
+        .collect();
     svg::figure(
-        &[
-            Panel {
-                title: "TRSPH1".into(),
-                series: series(false),
-            },
-            Panel {
-                title: "TRMMSA1".into(),
-                series: series(true),
-            },
-        ],
+        &panels,
         "n",
         "TIM1 (ms, this machine)",
-        "Fig. 7 of Joe (1989) redrawn: n versus TIM1. ○ average of P1–P10, □ P11, + P12.",
+        "Fig. 7 of Joe (1989) redrawn: n versus TIM1. ○ average of P1–P10, □ P11, + P12; dashed: the paper's \
+         (Sun 3/50 seconds), scaled so its P1–P10 average at n = 500 meets ours.",
     )
+}
+
+/// Our TIM1 (TRSPH1 or TRMMSA1, without the final sweep), in seconds.
+fn fig7_tim(p: &PaperProblem, sa: bool) -> f64 {
+    if sa {
+        paper_tim(&p.sa(0).stats)
+    } else {
+        paper_tim(&p.sph(0).stats)
+    }
+}
+
+/// The paper's TIM1 (seconds) of a category, TRSPH1 or TRMMSA1: `(n, TIM1)`.
+fn paper_tim1(cat: Cat, sa: bool) -> Vec<(f64, f64)> {
+    if sa {
+        sa_rows(cat).iter().map(|x| (x.n as f64, x.tim)).collect()
+    } else {
+        counts_rows(cat).iter().map(|x| (x.n as f64, x.tim[0])).collect()
+    }
+}
+
+/// Milliseconds of ours per second of the paper's: the ratio of the P1–P10
+/// averages of TIM1 at n = 500 (NaN where ours is missing).
+fn fig7_scale(r: &Results, sa: bool) -> f64 {
+    let ours = 1e3 * value(r, Cat::Random, 500, &|p| fig7_tim(p, sa));
+    let paper = paper_tim1(Cat::Random, sa)
+        .into_iter()
+        .find(|q| q.0 == 500.0)
+        .map_or(f64::NAN, |q| q.1);
+    ours / paper
+}
+
+/// The text under Fig. 7: where P11 sits against the random average at n = 500,
+/// in time and in faces tested, ours and the paper's.
+fn fig7_text(r: &Results) -> String {
+    let tests = |p: &PaperProblem, sa: bool| {
+        let s = if sa { &p.sa(0).stats } else { &p.sph(0).stats };
+        (s.lop + s.ltp + s.ntf) as f64
+    };
+    let mut s = String::new();
+    for sa in [false, true] {
+        let name = if sa { "TRMMSA1" } else { "TRSPH1" };
+        let ours_t = value(r, Cat::P11, 500, &|p| fig7_tim(p, sa)) / value(r, Cat::Random, 500, &|p| fig7_tim(p, sa));
+        let pt = |cat: Cat| {
+            paper_tim1(cat, sa)
+                .into_iter()
+                .find(|q| q.0 == 500.0)
+                .map_or(f64::NAN, |q| q.1)
+        };
+        let paper_t = pt(Cat::P11) / pt(Cat::Random);
+        let ours_c = value(r, Cat::P11, 500, &|p| tests(p, sa)) / value(r, Cat::Random, 500, &|p| tests(p, sa));
+        let pc = |cat: Cat| {
+            if sa {
+                sa_rows(cat)
+                    .iter()
+                    .find(|x| x.n == 500)
+                    .map_or(f64::NAN, |x| x.lop + x.ltp + x.ntf)
+            } else {
+                tests_rows(cat)
+                    .iter()
+                    .find(|x| x.n == 500)
+                    .map_or(f64::NAN, |x| x.lop[0] + x.ltp[0] + x.ntf[0])
+            }
+        };
+        let paper_c = pc(Cat::P11) / pc(Cat::Random);
+        let (ours_pt, paper_pt) = (ours_t / ours_c, paper_t / paper_c);
+        let _ = writeln!(
+            s,
+            "- {name} at n = 500: P11's TIM1 is {ours_t:.2}× the P1–P10 average here, {paper_t:.2}× in the paper; \
+             its faces tested (LOP + LTP + NTF) are {ours_c:.2}× the average here, {paper_c:.2}× in the paper; so \
+             one test costs {ours_pt:.2}× as much on P11 as on the random problems here, {paper_pt:.2}× in the \
+             paper. {}",
+            if (ours_pt / paper_pt - 1.0).abs() <= 0.2 {
+                "Within 20 %, P11 sits where the paper puts it, and for the reason the counts give."
+            } else if ours_pt > paper_pt {
+                "A test costs relatively more on P11 here. A likely cause (not separately timed): on the grid \
+                 many orientation and in-sphere determinants are exactly zero, which the floating-point filter \
+                 cannot certify, so they fall through to exact arithmetic, where the paper's floating-point \
+                 tests cost the same on every input."
+            } else {
+                "A test costs relatively less on P11 here than in the paper."
+            }
+        );
+    }
+    volatile(&s)
 }
 
 #[cfg(test)]

@@ -19,6 +19,8 @@ pub struct Series {
     pub color: &'static str,
     /// `(n, value)` pairs.
     pub points: Vec<(f64, f64)>,
+    /// Drawn with a dashed line (the paper's values beside ours).
+    pub dashed: bool,
 }
 
 /// One panel: a title and its series.
@@ -169,9 +171,10 @@ fn panel(out: &mut String, p: &Panel, x0: f64, x_label: &str, y_label: &str) {
                 .collect();
             let _ = writeln!(
                 out,
-                r#"<polyline points="{}" fill="none" stroke="{}" stroke-width="1"/>"#,
+                r#"<polyline points="{}" fill="none" stroke="{}" stroke-width="1"{}/>"#,
                 pts.join(" "),
-                s.color
+                s.color,
+                if s.dashed { r#" stroke-dasharray="5,4""# } else { "" }
             );
         }
         for &(x, y) in &s.points {
@@ -181,6 +184,14 @@ fn panel(out: &mut String, p: &Panel, x0: f64, x_label: &str, y_label: &str) {
     // Legend, top left inside the plot.
     for (i, s) in p.series.iter().enumerate() {
         let y = top + 16.0 + 18.0 * i as f64;
+        let _ = writeln!(
+            out,
+            r#"<path d="M{:.1} {y:.1}H{:.1}" stroke="{}" stroke-width="1"{}/>"#,
+            left + 2.0,
+            left + 24.0,
+            s.color,
+            if s.dashed { r#" stroke-dasharray="5,4""# } else { "" }
+        );
         marker(out, s.marker, left + 14.0, y, s.color);
         let _ = writeln!(
             out,
@@ -239,18 +250,21 @@ mod tests {
                     marker: Marker::Circle,
                     color: "black",
                     points: vec![(100.0, 1.0), (200.0, 2.0)],
+                    dashed: false,
                 },
                 Series {
                     label: "b".into(),
                     marker: Marker::Square,
                     color: "red",
-                    points: vec![(100.0, 0.5)],
+                    points: vec![(100.0, 0.5), (200.0, 0.7)],
+                    dashed: true,
                 },
                 Series {
                     label: "c".into(),
                     marker: Marker::Plus,
                     color: "blue",
                     points: vec![(50.0, 0.2)],
+                    dashed: false,
                 },
             ],
         };
@@ -258,5 +272,6 @@ mod tests {
         assert!(s.starts_with("<svg") && s.trim_end().ends_with("</svg>"));
         assert!(s.contains("<circle") && s.contains("<rect x=") && s.contains("<polyline"));
         assert!(s.contains("T &lt;1&gt;"));
+        assert_eq!(s.matches("stroke-dasharray").count(), 1, "only series b is dashed");
     }
 }
