@@ -58,6 +58,8 @@ fn quick_paper_experiment_is_complete_and_deterministic() {
         let svg = fs::read_to_string(dir.path().join("fig7.svg")).unwrap();
         assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
         assert!(svg.contains("<circle") && svg.contains("TRSPH1") && svg.contains("TRMMSA1"));
+        // Our three curves and the paper's three (dashed) in each panel.
+        assert_eq!(svg.matches("(paper × ").count(), 6, "{svg}");
         docs.push(doc);
     }
     let doc = &docs[0];
@@ -83,6 +85,17 @@ fn quick_paper_experiment_is_complete_and_deterministic() {
         // The one problem where TRMMSA3 and TRMMSA1 reach different SA-local optima.
         "**Where MSA3 ≠ MSA1: P8_500.**",
         "counts 0 and 0 violations",
+        // Tables 1-3 and the five points of section 2, recomputed.
+        "| Table 2, left | 17 | yes | no | yes | 6 |",
+        "| Table 2, right | 13 | yes | yes | yes | 0 |",
+        "are exactly these. TRSPH1 on these points builds Table 2 (right)",
+        "TRSPH1 builds Fig. 1(ii), TRMMSA1 Fig. 1(i).",
+        "Conjecture 2 and the note added in proof",
+        // The final sweep apart, the fits separately, Fig. 7 with the paper's curves.
+        "## The final sweep's time",
+        "## What the time exponents say",
+        "(5 × m × m grids, n = 980 … 2,000)",
+        "Dashed, in lighter colours: the paper's",
     ] {
         assert!(doc.contains(s), "{s:?} missing");
     }

@@ -145,6 +145,9 @@ pub struct Results {
     /// P12 at the paper's sizes in the paper's arithmetic.
     pub arith: Vec<ArithRec>,
     pub scaling: Vec<ScaleRec>,
+    /// P11's own family continued: 5 × m × m grids (the paper's n = 500 is
+    /// 5 × 10 × 10), TRSPH1, where the scaling study's P11 grids are cube-like.
+    pub slab: Vec<ScaleRec>,
     pub plan: ScalePlan,
     pub failures: Vec<String>,
 }
@@ -167,6 +170,8 @@ pub const QUICK_MAX_N: usize = 3000;
 pub const QUICK_RANDOM: [usize; 2] = [1000, 2000];
 pub const QUICK_P11: [usize; 2] = [1000, 2000];
 pub const QUICK_P12: [usize; 2] = [500, 750];
+/// The `m` of the 5 × m × m grids continuing P11's family (full run; quick: the first two).
+pub const SLAB_M: [usize; 3] = [14, 20, 32];
 
 impl ScalePlan {
     fn new(quick: bool, max_n: usize) -> ScalePlan {
@@ -380,6 +385,12 @@ fn check(p: &PaperProblem, failures: &mut Vec<String>) {
 
 fn run_scale(k: u8, nominal: usize, reps: usize, failures: &mut Vec<String>) -> ScaleRec {
     let pts = problems::generate(k, nominal, default_seed(k, nominal));
+    scale_points(k, nominal, &pts, reps, failures)
+}
+
+/// TRSPH1 on `pts` for the scaling study, timed `reps` times and certified.
+fn scale_points(k: u8, nominal: usize, pts: &[Point], reps: usize, failures: &mut Vec<String>) -> ScaleRec {
+    let pts = pts.to_vec();
     let n = pts.len();
     let rec = match triangulate(&pts, &Options::new(Algorithm::Trsph1).criterion(Criterion::Sphere)) {
         Ok(tri) => {
@@ -485,12 +496,21 @@ pub fn measure(quick: bool, max_n: usize) -> Results {
         progress.step(&format!("P{k} n={n} (scaling, TRSPH1)"));
         scaling.push(run_scale(k, n, scale_reps(quick, n), &mut failures));
     }
+    let slab_m: &[usize] = if quick { &SLAB_M[..2] } else { &SLAB_M };
+    let slab = slab_m
+        .iter()
+        .map(|&m| {
+            let pts = problems::grid(5, m, m);
+            scale_points(11, pts.len(), &pts, scale_reps(quick, pts.len()), &mut failures)
+        })
+        .collect();
     progress.finish();
     let arith = paper_arithmetic(&mut failures);
     Results {
         quick,
         problems,
         arith,
+        slab,
         scaling,
         plan,
         failures,

@@ -713,7 +713,9 @@ fn scaling_section(r: &Results) -> String {
          Sizes ({}; largest n {}):\n\n\
          - P1–P10 (random): n = {}.\n\
          - P11 (grid, `p11_dims(n)`, so the actual n is the grid's size): nominal n = {}. Its time grows as \
-           O(n^2) (the paper's finding, confirmed below), so it stops at 2·10^4 in the full run.\n\
+           about O(n^2) at the paper's sizes (see *What the time exponents say* for the fits), so it stops at \
+           2·10^4 in the full run. These grids are cube-like, not the paper's 5 × m × m, which is continued \
+           separately (m = 14, 20, 32).\n\
          - P12 (circle and axis): n = {}. Both its time and its size are O(n^2) (n(n−2)/4 tetrahedra: \
            4·10^6 at n = 4000), so it stops at 4000 in the full run.\n\n\
          The full run's plan is {} for the random problems, {} for P11 and {} for P12; `--max-n` and `--quick` \
@@ -848,6 +850,184 @@ fn scaling_section(r: &Results) -> String {
         et.render()
     )));
     s
+}
+
+/// The time exponent of TRSPH1 (or TRMMSA1) over the paper's five sizes: ours,
+/// and the same fit of the paper's table.
+fn paper_size_time_fit(r: &Results, cat: Cat, sa: bool) -> (Option<f64>, Option<f64>) {
+    let ns = cat.sizes();
+    let ours = exponent(
+        &ns.iter()
+            .map(|&n| (n as f64, value(r, cat, n, &|p| fig7_tim(p, sa))))
+            .collect::<Vec<_>>(),
+    );
+    let paper = exponent(&paper_tim1(cat, sa));
+    (ours, paper)
+}
+
+/// The time exponent of TRSPH1 over the scaling study's sizes (the random
+/// problems: of the P1–P10 average at each nominal n).
+fn beyond_time_fit(xs: &[&ScaleRec]) -> Option<f64> {
+    let mut ns: Vec<usize> = xs.iter().map(|x| x.nominal).collect();
+    ns.sort_unstable();
+    ns.dedup();
+    let pts: Vec<(f64, f64)> = ns
+        .iter()
+        .map(|&n| {
+            let g: Vec<&&ScaleRec> = xs.iter().filter(|x| x.nominal == n).collect();
+            let m = g.len().max(1) as f64;
+            (
+                g.iter().map(|x| x.n as f64).sum::<f64>() / m,
+                g.iter().map(|x| paper_tim(&x.rec.stats)).sum::<f64>() / m,
+            )
+        })
+        .collect();
+    exponent(&pts)
+}
+
+/// What the fitted time exponents say, at the paper's sizes and beyond, set
+/// beside the exponents the paper states (§7) and those its own tables give.
+fn exponent_summary(r: &Results) -> String {
+    let f = |e: Option<f64>| e.map_or("—".to_string(), |e| format!("{e:.2}"));
+    let verdict = |e: Option<f64>, stated: f64| match e {
+        None => "not measured".to_string(),
+        Some(e) if (e - stated).abs() <= 0.1 => format!("≈ {stated:.2}, within 0.1"),
+        Some(e) if e < stated => format!("below {stated:.2} by {:.2}", stated - e),
+        Some(e) => format!("above {stated:.2} by {:.2}", e - stated),
+    };
+    let range = |xs: &[&ScaleRec]| {
+        let lo = xs.iter().map(|x| x.n).min().unwrap_or(0);
+        let hi = xs.iter().map(|x| x.n).max().unwrap_or(0);
+        format!("n = {} … {}", num(lo as f64, Fmt::Int), num(hi as f64, Fmt::Int))
+    };
+    let random: Vec<&ScaleRec> = r.scaling.iter().filter(|x| x.k <= 10).collect();
+    let p11: Vec<&ScaleRec> = r.scaling.iter().filter(|x| x.k == 11).collect();
+    let p12: Vec<&ScaleRec> = r.scaling.iter().filter(|x| x.k == 12).collect();
+    let slab: Vec<&ScaleRec> = r.slab.iter().collect();
+    let mut s = String::from(
+        "Time exponents b (TIM ≈ c·n^b, least squares in log–log; TIM less the final sweep), fitted \
+         separately at the paper's sizes and beyond them, beside the paper's stated exponent and the same fit \
+         of the paper's own table:\n\n",
+    );
+    let mut t = Table::new(&[
+        "problems",
+        "algorithm",
+        "paper states",
+        "paper's table fits",
+        "ours, paper's sizes",
+        "ours, beyond (sizes)",
+    ]);
+    let (o, p) = paper_size_time_fit(r, Cat::Random, false);
+    let br = beyond_time_fit(&random);
+    t.row(vec![
+        "P1–P10".into(),
+        "TRSPH1".into(),
+        "4/3".into(),
+        f(p),
+        f(o),
+        format!("{} ({})", f(br), range(&random)),
+    ]);
+    let (o11, p11f) = paper_size_time_fit(r, Cat::P11, false);
+    let b11 = beyond_time_fit(&p11);
+    let bslab = beyond_time_fit(&slab);
+    t.row(vec![
+        "P11".into(),
+        "TRSPH1".into(),
+        "2".into(),
+        f(p11f),
+        f(o11),
+        format!(
+            "{} (cube-like grids, {}); {} (5 × m × m grids, {})",
+            f(b11),
+            range(&p11),
+            f(bslab),
+            range(&slab)
+        ),
+    ]);
+    let (o12, p12f) = paper_size_time_fit(r, Cat::P12, false);
+    let b12 = beyond_time_fit(&p12);
+    t.row(vec![
+        "P12".into(),
+        "TRSPH1".into(),
+        "2".into(),
+        f(p12f),
+        f(o12),
+        format!("{} ({})", f(b12), range(&p12)),
+    ]);
+    let mut sa_rows_v = Vec::new();
+    for (cat, name, stated) in [
+        (Cat::Random, "P1–P10", "1.1"),
+        (Cat::P11, "P11", "1.5"),
+        (Cat::P12, "P12", "2"),
+    ] {
+        let (o, p) = paper_size_time_fit(r, cat, true);
+        t.row(vec![
+            name.into(),
+            "TRMMSA1".into(),
+            stated.into(),
+            f(p),
+            f(o),
+            "— (not run)".into(),
+        ]);
+        sa_rows_v.push((name, stated, o, p));
+    }
+    s.push_str(&t.render());
+    let _ = writeln!(
+        s,
+        "\nWhat holds:\n\n\
+         - **Random points, TRSPH1.** The paper states O(n^(4/3)); its Table 4 itself fits {}. Ours: {} at its \
+           sizes ({}), {} beyond ({}). The 4/3 is the paper's reading of n ≤ 500; beyond n = 500 the time \
+           here grows {}.\n\
+         - **P11, TRSPH1.** The paper states O(n^2); its Table 7 fits {}, ours {} at its sizes ({}). Beyond \
+           n = 500 `p11_dims` switches from the paper's 5 × m × m family to cube-like grids, whose fit is {} \
+           ({}), so that number is about another family; continuing the paper's own family (5 × m × m) gives \
+           {} ({}): {}.\n\
+         - **P12, TRSPH1.** The paper states O(n^2) (the output itself is Θ(n^2)); its Table 10 fits {}, ours \
+           {} at its sizes, {} beyond ({}).",
+        f(p),
+        f(o),
+        verdict(o, 4.0 / 3.0),
+        f(br),
+        verdict(br, 4.0 / 3.0),
+        match br {
+            Some(b) if b < 4.0 / 3.0 - 0.1 => "more slowly than n^(4/3)",
+            Some(b) if b > 4.0 / 3.0 + 0.1 => "faster than n^(4/3)",
+            Some(_) => "as n^(4/3)",
+            None => "(not measured)",
+        },
+        f(p11f),
+        f(o11),
+        verdict(o11, 2.0),
+        f(b11),
+        verdict(b11, 2.0),
+        f(bslab),
+        verdict(bslab, 2.0),
+        match (b11, bslab) {
+            (Some(a), Some(b)) if a < 1.9 && b < 1.9 => {
+                "beyond the paper's sizes P11's time grows more slowly than n^2 in both families, so the paper's \
+                 O(n^2) describes n ≤ 500, not an asymptote"
+            }
+            (_, Some(b)) if (b - 2.0).abs() <= 0.1 => "the paper's own family keeps about O(n^2) beyond its sizes",
+            _ => "see the numbers",
+        },
+        f(p12f),
+        f(o12),
+        f(b12),
+        verdict(b12, 2.0),
+    );
+    for (name, stated, o, p) in sa_rows_v {
+        let st: f64 = stated.parse().unwrap_or(f64::NAN);
+        let _ = writeln!(
+            s,
+            "- **{name}, TRMMSA1.** The paper states O(n^{stated}); its own table fits {} ({}); ours {} ({}).",
+            f(p),
+            verdict(p, st),
+            f(o),
+            verdict(o, st)
+        );
+    }
+    s.push('\n');
+    volatile(&s)
 }
 
 /// Exponents fitted at the paper's sizes, ours beside a fit of the paper's own table values.
@@ -1261,7 +1441,7 @@ fn paper_examples() -> String {
         s,
         "\nThe left one is the paper's counterexample: pseudo-locally optimal (every non-locally optimal face \
          non-transformable) but not Delaunay. Its non-locally optimal faces are {} NLONT configurations \
-         (Definition 4); **Table 3**'s six (`abc|de`: {}) {}. TRSPH1 on these points builds {}; \
+         (Definition 4); **Table 3**'s six (`abc|de`: {}) are {}. TRSPH1 on these points builds {}; \
          TRSPH2 {}; TRSPH3 {}.\n",
         cl.nlont.len(),
         TABLE3
@@ -1272,7 +1452,7 @@ fn paper_examples() -> String {
         if found == TABLE3.len() {
             "exactly these".to_string()
         } else {
-            format!("{found} of 6 among")
+            format!("{found} of 6 among them")
         },
         builds(Algorithm::Trsph1),
         builds(Algorithm::Trsph2),
@@ -1546,6 +1726,8 @@ pub fn document(r: &Results, env: &Environment) -> String {
     d.push('\n');
     d.push_str("## Scaling beyond the paper\n\n");
     d.push_str(&scaling_section(r));
+    d.push_str("## What the time exponents say\n\n");
+    d.push_str(&exponent_summary(r));
     d
 }
 
