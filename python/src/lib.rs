@@ -71,6 +71,7 @@ fn parse_options(algorithm: &str, criterion: &str, ties: &str, seed: Option<u64>
         seed: seed.unwrap_or(Options::default().seed),
         threads,
         arithmetic: Default::default(),
+        switches: Default::default(),
     })
 }
 

@@ -534,6 +534,7 @@ fn triangulate(args: &TriangulateArgs) -> Result<ExitCode, Failure> {
         seed: args.seed.unwrap_or(Options::default().seed),
         threads: args.threads,
         arithmetic: args.tolerance.map_or(Arithmetic::Exact, Arithmetic::Tolerance),
+        switches: Default::default(),
     };
     let counted = (options.algorithm == Algorithm::Fast).then_some(points.len() as u64);
     let (result, stage) = progress::get().counted("triangulating", counted, |done| {

@@ -96,6 +96,10 @@ fn quick_paper_experiment_is_complete_and_deterministic() {
         "## What the time exponents say",
         "(5 × m × m grids, n = 980 … 2,000)",
         "Dashed, in lighter colours: the paper's",
+        // Table 15 explained by the counting of Fig. 6(iii) faces (and the push order).
+        "| P11 | default | -0.7 … +0.0 % | +17.5 … +38.6 % | -0.8 … +12.1 % | -57.3 … -48.7 % |",
+        "| P11 | Fig. 6(iii) → NTF | -0.7 … +0.0 % | -4.0 … +8.2 % | -0.8 … +12.1 % | -21.3 … +10.1 % |",
+        "| P11 | both | -0.4 … +0.0 % | -8.1 … +4.0 % | -0.5 … +1.9 % | -16.6 … +0.9 % |",
     ] {
         assert!(doc.contains(s), "{s:?} missing");
     }

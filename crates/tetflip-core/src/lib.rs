@@ -221,6 +221,21 @@ impl std::hash::Hash for Arithmetic {
     }
 }
 
+/// Experiment-only switches of the paper's algorithms (TRSPH*i*, TRMMSA*i*), for
+/// testing hypotheses about how the paper's code counted (§7). The default,
+/// all off, is the documented behaviour; the fast engines refuse any switch on.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct PaperSwitches {
+    /// TRMMSA*i*: count a face in the configuration of Fig. 6(iii) (`a, b, d, e`
+    /// co-planar, quadrilateral `adbe` not convex: one triangulation only) as
+    /// non-transformable (NTF) instead of locally optimal (LOP). Both leave it.
+    pub fig6iii_ntf: bool,
+    /// Step (A): push the faces a new vertex sees (and, for TRMMSA, the new side
+    /// faces) in the reverse of the order they are found, so that S pops them in
+    /// the order they were found instead of the reverse.
+    pub reverse_hull_push: bool,
+}
+
 /// Everything that selects a construction. The output is a function of the
 /// points and these options.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -246,6 +261,8 @@ pub struct Options {
     /// Exact decisions (the default) or the paper's floating-point ties, for
     /// the paper's algorithms only (see [`Arithmetic`]).
     pub arithmetic: Arithmetic,
+    /// Experiment-only switches of the paper's algorithms (default: off).
+    pub switches: PaperSwitches,
 }
 
 impl Default for Options {
@@ -257,6 +274,10 @@ impl Default for Options {
             seed: 0x7e7f_1105,
             threads: 0,
             arithmetic: Arithmetic::Exact,
+            switches: PaperSwitches {
+                fig6iii_ntf: false,
+                reverse_hull_push: false,
+            },
         }
     }
 }
@@ -326,6 +347,11 @@ impl Options {
         Options { arithmetic, ..self }
     }
 
+    /// These options with the experiment-only `switches` (see [`PaperSwitches`]).
+    pub fn switches(self, switches: PaperSwitches) -> Options {
+        Options { switches, ..self }
+    }
+
     /// These options with `algorithm`.
     pub fn algorithm(self, algorithm: Algorithm) -> Options {
         Options { algorithm, ..self }
@@ -357,6 +383,11 @@ impl Options {
                     what: "the tolerance must be finite and not negative",
                 });
             }
+        }
+        if fast && self.switches != PaperSwitches::default() {
+            return Err(Error::Unsupported {
+                what: "the paper switches apply to the paper's algorithms (trsph1, trsph2, trsph3) only",
+            });
         }
         if self.algorithm == Algorithm::FastFlips && self.ties == Ties::Pull {
             return Err(Error::Unsupported {
@@ -422,7 +453,8 @@ fn run(points: &[Point], options: &Options, watch: &Watch) -> Result<Triangulati
         Algorithm::FastFlips => engine::flip_insertion::triangulate(points, options.seed, cancel.map(|c| &**c))?,
         a => {
             let tol = options.arithmetic.tolerance();
-            return paper::trsph::run(points, a, options.criterion, tol, cancel.map(|c| &**c));
+            let sw = options.switches;
+            return paper::trsph::run(points, a, options.criterion, tol, sw, cancel.map(|c| &**c));
         }
     };
     finish_fast(points, &mut tri, options, start, cancel.cloned())?;

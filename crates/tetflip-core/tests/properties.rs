@@ -83,6 +83,7 @@ fn algorithms() -> impl Strategy<Value = Options> {
                 seed,
                 threads: 0,
                 arithmetic: Default::default(),
+                switches: Default::default(),
             }
         })
 }

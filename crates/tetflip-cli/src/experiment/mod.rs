@@ -25,7 +25,9 @@ use tetflip_core::certificate::{certify, sa_violations};
 use tetflip_core::geometry::solid_angle::{min_solid_angle, msa};
 use tetflip_core::improve;
 use tetflip_core::problems::{self, default_seed, paper_sizes};
-use tetflip_core::{triangulate, Algorithm, Arithmetic, Criterion, Options, Point, Stats, Triangulation};
+use tetflip_core::{
+    triangulate, Algorithm, Arithmetic, Criterion, Options, PaperSwitches, Point, Stats, Triangulation,
+};
 
 use crate::Failure;
 use tetflip_io::{Error, OutputSet};
@@ -133,6 +135,73 @@ pub struct ArithRec {
     pub nlo: usize,
 }
 
+/// One run with experiment-only switches on (see [`PaperSwitches`]).
+pub struct SwitchRec {
+    pub k: u8,
+    pub n: usize,
+    /// Index into [`RUNS`] (0–2 TRSPH*i*, 3–5 TRMMSA*i*).
+    pub run: usize,
+    pub switches: PaperSwitches,
+    pub stats: Stats,
+}
+
+/// The switch combinations tried beside the default (all off).
+pub const SWITCHES: [PaperSwitches; 3] = [
+    PaperSwitches {
+        fig6iii_ntf: true,
+        reverse_hull_push: false,
+    },
+    PaperSwitches {
+        fig6iii_ntf: false,
+        reverse_hull_push: true,
+    },
+    PaperSwitches {
+        fig6iii_ntf: true,
+        reverse_hull_push: true,
+    },
+];
+
+/// The paper problems with the switches of [`SWITCHES`]: TRMMSA1 on all 60
+/// (Tables 14–16), and TRSPH1–3 with the reversed push order on P11 and P12
+/// (Tables 8 and 11). Each result is checked valid.
+fn switch_runs(failures: &mut Vec<String>) -> Vec<SwitchRec> {
+    let mut v = Vec::new();
+    for k in 1..=12u8 {
+        for n in paper_sizes(k) {
+            let pts = problems::generate(k, n, default_seed(k, n));
+            for sw in SWITCHES {
+                for run in 0..4 {
+                    let (a, c) = if run < 3 {
+                        (ALGS[run], Criterion::Sphere)
+                    } else {
+                        (Algorithm::Trsph1, Criterion::SolidAngle)
+                    };
+                    // The sphere criterion has no Fig. 6(iii) counting switch.
+                    if run < 3 && (k <= 10 || sw.fig6iii_ntf) {
+                        continue;
+                    }
+                    match triangulate(&pts, &Options::new(a).criterion(c).switches(sw)) {
+                        Ok(tri) => {
+                            if !certify(&pts, &tri.tets).valid {
+                                failures.push(format!("{} {} {sw:?}: not valid", label(k, n), RUNS[run]));
+                            }
+                            v.push(SwitchRec {
+                                k,
+                                n,
+                                run,
+                                switches: sw,
+                                stats: tri.stats,
+                            });
+                        }
+                        Err(e) => failures.push(format!("{} {} {sw:?}: {e}", label(k, n), RUNS[run])),
+                    }
+                }
+            }
+        }
+    }
+    v
+}
+
 /// The tolerances of the paper-arithmetic study of Table 11 (TRSPH1).
 pub const TOLERANCES: [f64; 8] = [1e-17, 1e-16, 1e-15, 1e-12, 1e-10, 1e-7, 1e-6, 1e-4];
 /// The tolerance at which all of Tables 10 and 11 are re-run (TRSPH1, 2, 3).
@@ -144,6 +213,8 @@ pub struct Results {
     pub problems: Vec<PaperProblem>,
     /// P12 at the paper's sizes in the paper's arithmetic.
     pub arith: Vec<ArithRec>,
+    /// The paper problems with experiment-only switches.
+    pub switched: Vec<SwitchRec>,
     pub scaling: Vec<ScaleRec>,
     /// P11's own family continued: 5 × m × m grids (the paper's n = 500 is
     /// 5 × 10 × 10), TRSPH1, where the scaling study's P11 grids are cube-like.
@@ -506,10 +577,12 @@ pub fn measure(quick: bool, max_n: usize) -> Results {
         .collect();
     progress.finish();
     let arith = paper_arithmetic(&mut failures);
+    let switched = switch_runs(&mut failures);
     Results {
         quick,
         problems,
         arith,
+        switched,
         slab,
         scaling,
         plan,

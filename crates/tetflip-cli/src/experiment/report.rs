@@ -1511,6 +1511,130 @@ fn paper_examples() -> String {
     s
 }
 
+/// The range over the five sizes of `(ours − paper) / paper`, in percent.
+fn diff_range(pairs: &[(f64, f64)]) -> String {
+    let d: Vec<f64> = pairs
+        .iter()
+        .filter(|(o, p)| o.is_finite() && p.is_finite() && *p != 0.0)
+        .map(|(o, p)| 100.0 * (o - p) / p)
+        .collect();
+    if d.is_empty() {
+        return "—".to_string();
+    }
+    let lo = d.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = d.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if (hi - lo).abs() < 0.05 {
+        format!("{lo:+.1} %")
+    } else {
+        format!("{lo:+.1} … {hi:+.1} %")
+    }
+}
+
+/// A switch combination in words.
+fn switch_name(sw: tetflip_core::PaperSwitches) -> &'static str {
+    match (sw.fig6iii_ntf, sw.reverse_hull_push) {
+        (false, false) => "default",
+        (true, false) => "Fig. 6(iii) → NTF",
+        (false, true) => "reversed step (A) push",
+        (true, true) => "both",
+    }
+}
+
+/// Tables 14–16 (TRMMSA1) and 8, 11 (TRSPH*i*, P11 and P12) under the
+/// experiment-only switches: the counting of Fig. 6(iii) faces and the order of
+/// step (A)'s pushes.
+fn switches_section(r: &Results) -> String {
+    use tetflip_core::PaperSwitches;
+    let all = std::iter::once(PaperSwitches::default()).chain(super::SWITCHES);
+    let mut s = String::from(
+        "Two choices the paper leaves open, made switchable for this experiment \
+         (`tetflip_core::PaperSwitches`; the default is the documented behaviour): **Fig. 6(iii) → NTF** counts a \
+         face whose four points a, b, d, e are co-planar with the quadrilateral adbe not convex (one \
+         triangulation only) as non-transformable, where by default TRMMSA counts it locally optimal; \
+         **reversed step (A) push** pushes the faces a new vertex sees in the reverse of the order they are \
+         found. Each cell is the range over the paper's five sizes of (ours − paper) / paper.\n\n\
+         **TRMMSA1 (Tables 14–16)**:\n\n",
+    );
+    let mut t = Table::new(&["problems", "switches", "NTET1", "LOP1", "LTP1", "NTF1"]);
+    for cat in [Cat::Random, Cat::P11, Cat::P12] {
+        for sw in all.clone() {
+            let get = |n: usize, f: &dyn Fn(&tetflip_core::Stats) -> u64| {
+                value(r, cat, n, &|p| {
+                    if sw == PaperSwitches::default() {
+                        f(&p.sa(0).stats) as f64
+                    } else {
+                        r.switched
+                            .iter()
+                            .find(|x| x.k == p.k && x.n == p.n && x.run == 3 && x.switches == sw)
+                            .map_or(f64::NAN, |x| f(&x.stats) as f64)
+                    }
+                })
+            };
+            let rows = sa_rows(cat);
+            let col = |f: &dyn Fn(&tetflip_core::Stats) -> u64, pv: &dyn Fn(&paper::SaRow) -> f64| {
+                diff_range(&rows.iter().map(|row| (get(row.n, f), pv(row))).collect::<Vec<_>>())
+            };
+            t.row(vec![
+                cat.name().to_string(),
+                switch_name(sw).to_string(),
+                col(&|x| x.ntet as u64, &|row| row.ntet),
+                col(&|x| x.lop, &|row| row.lop),
+                col(&|x| x.ltp, &|row| row.ltp),
+                col(&|x| x.ntf, &|row| row.ntf),
+            ]);
+        }
+    }
+    s.push_str(&t.render());
+    s.push_str("\n**TRSPH*i* on P11 and P12 (Tables 8 and 11)**, default and reversed step (A) push:\n\n");
+    let mut t = Table::new(&["problems", "algorithm", "switches", "LOP", "LTP", "NTF"]);
+    for cat in [Cat::P11, Cat::P12] {
+        for i in 0..3 {
+            for sw in [PaperSwitches::default(), super::SWITCHES[1]] {
+                let get = |n: usize, f: &dyn Fn(&tetflip_core::Stats) -> u64| {
+                    value(r, cat, n, &|p| {
+                        if sw == PaperSwitches::default() {
+                            f(&p.sph(i).stats) as f64
+                        } else {
+                            r.switched
+                                .iter()
+                                .find(|x| x.k == p.k && x.n == p.n && x.run == i && x.switches == sw)
+                                .map_or(f64::NAN, |x| f(&x.stats) as f64)
+                        }
+                    })
+                };
+                let rows = tests_rows(cat);
+                let col = |f: &dyn Fn(&tetflip_core::Stats) -> u64, pv: &dyn Fn(&paper::TestsRow) -> f64| {
+                    diff_range(&rows.iter().map(|row| (get(row.n, f), pv(row))).collect::<Vec<_>>())
+                };
+                t.row(vec![
+                    cat.name().to_string(),
+                    format!("TRSPH{}", i + 1),
+                    switch_name(sw).to_string(),
+                    col(&|x| x.lop, &|row| row.lop[i]),
+                    col(&|x| x.ltp, &|row| row.ltp[i]),
+                    col(&|x| x.ntf, &|row| row.ntf[i]),
+                ]);
+            }
+        }
+    }
+    s.push_str(&t.render());
+    s.push_str(
+        "\nWhat this shows (all counts are deterministic): on **P11, Table 15**, counting the Fig. 6(iii) faces \
+         as non-transformable moves LOP1 from +18…+39 % to within −4…+8 % of the paper and NTF1 from −49…−57 % \
+         to −21…+10 %, and together with the reversed push order LTP1 comes within −0.5…+1.9 % (NTET1 within \
+         0.4 %): the paper's code evidently counted those faces as NTF, and Table 15 is explained by that \
+         counting and the push order, not by a different triangulation. On the random problems (Table 14) \
+         the same counting brings LOP1 from +0.5…+5.2 % to −4.2…−0.2 %; P12 (Table 16) has next to no \
+         Fig. 6(iii) faces and is unchanged. The default stays the paper's own reading (Lemma 1(c), §5: such a \
+         face has one triangulation, so it is locally optimal); the switch changes only which counter a face \
+         goes to. For TRSPH*i*, the reversed push order does not move P11's LOP1 (−10…−12 %) or P12's LOP2 \
+         (−12…−16 %): those are not explained by step (A)'s order, and must come from the order statement \
+         (D) pushes in or from how the paper's TRSPH2 stacks T_I's faces; P11's NTF3 (+9…+29 %) moves to \
+         −13…+18 %, so step (A)'s order accounts for part of it.\n\n",
+    );
+    s
+}
+
 /// The final sweep's time, apart from TIM (which the tables give without it).
 fn sweep_times(r: &Results) -> String {
     let mut t = Table::new(&["problems", "algorithm", "n₁", "n₂", "n₃", "n₄", "n₅", "all sizes"]);
@@ -1706,6 +1830,8 @@ pub fn document(r: &Results, env: &Environment) -> String {
     d.push_str(&sa_tables(r, Cat::Random, 14));
     d.push_str(&sa_tables(r, Cat::P11, 15));
     d.push_str(&sa_tables(r, Cat::P12, 16));
+    d.push_str("## Counting and push order switched (Tables 8, 11, 14–16)\n\n");
+    d.push_str(&switches_section(r));
     d.push_str("## The final sweep's time\n\n");
     d.push_str(&sweep_times(r));
     d.push('\n');

@@ -531,7 +531,7 @@ fn check_options(options: &Options) -> Result<(), Error> {
             what: "incremental insertion (Delaunay) runs the fast engine with the sphere criterion only",
         });
     }
-    if options.arithmetic != crate::Arithmetic::Exact {
+    if options.arithmetic != crate::Arithmetic::Exact || options.switches != crate::PaperSwitches::default() {
         return Err(Error::Unsupported {
             what: "a tolerance (the paper's arithmetic) needs one of the paper's algorithms (trsph1, trsph2, trsph3); the fast engines are exact only",
         });

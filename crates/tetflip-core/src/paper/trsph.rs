@@ -77,6 +77,8 @@ pub struct Trsph {
     /// The paper's arithmetic (`Some(eps)`, not exact; experiments only) or exact
     /// decisions (`None`, the default): see [`Criterion::locally_optimal_within`].
     pub tolerance: Option<f64>,
+    /// Experiment-only counting and order switches ([`crate::PaperSwitches`]).
+    pub switches: crate::PaperSwitches,
 }
 
 impl Trsph {
@@ -148,6 +150,7 @@ impl Trsph {
             limit: TET_LIMIT,
             full: false,
             tolerance: None,
+            switches: crate::PaperSwitches::default(),
         };
         let ids: Vec<TetId> = s.mesh.tet_ids().collect();
         for t in ids {
@@ -215,6 +218,9 @@ impl Trsph {
         }
         self.hull_tets.truncate(w);
         let mut new = std::mem::take(&mut self.scratch_tets);
+        if self.switches.reverse_hull_push {
+            visible.reverse();
+        }
         self.mesh.cone_over_hull(&visible, p, &mut new);
         if let Some(&t) = new.first() {
             self.last_created = t;
@@ -301,7 +307,11 @@ impl Trsph {
                     // faces whose other triangulation exists but whose third tetrahedron
                     // (or 4-4 partner) is missing are non-transformable (Defs. 2, 5).
                     if cfg.shape == Shape::Rigid {
-                        self.stats.lop += 1;
+                        if self.switches.fig6iii_ntf && fig6iii(&self.mesh, &cfg) {
+                            self.stats.ntf += 1;
+                        } else {
+                            self.stats.lop += 1;
+                        }
                         continue;
                     }
                     if !transformable {
@@ -445,6 +455,21 @@ impl Trsph {
     }
 }
 
+/// Whether the rigid face `cfg` is in the configuration of Fig. 6(iii): `d`, `e`
+/// co-planar with one edge of `abc` (exactly one of the three orientations of
+/// the line `de` against the edges is zero) and `de` meeting that edge's line
+/// outside the edge, so that the quadrilateral of the four co-planar points is
+/// not convex. (Two zeros are Fig. 6(ii), none Fig. 3.)
+fn fig6iii(m: &Mesh, cfg: &crate::paper::configuration::FaceConfig) -> bool {
+    let p = |v: u32| &m.points[v as usize];
+    let (a, b, c, d, e) = (p(cfg.a), p(cfg.b), p(cfg.c), p(cfg.d), p(cfg.e));
+    let zeros = [orient3d(e, d, b, c), orient3d(e, d, c, a), orient3d(e, d, a, b)]
+        .iter()
+        .filter(|&&s| s == Sign::Zero)
+        .count();
+    zeros == 1
+}
+
 /// Run TRSPH*i* (sphere criterion) or TRMMSA*i* (solid-angle criterion).
 ///
 /// - *i* = 1: insert each vertex (step (A)) and empty the stack after each.
@@ -463,6 +488,7 @@ pub(crate) fn run(
     algorithm: Algorithm,
     criterion: Criterion,
     tolerance: Option<f64>,
+    switches: crate::PaperSwitches,
     cancel: Option<&AtomicBool>,
 ) -> Result<Triangulation, Error> {
     let cancelled = |i: u32| i.is_multiple_of(256) && cancel.is_some_and(|c| c.load(Ordering::Relaxed));
@@ -471,6 +497,7 @@ pub(crate) fn run(
     let n = ord.points.len() as u32;
     let mut run = Trsph::new(ord.points, criterion);
     run.tolerance = tolerance;
+    run.switches = switches;
     let tinit;
     match algorithm {
         Algorithm::Trsph1 => {
@@ -529,7 +556,14 @@ pub(crate) fn run(
 /// (Joe proved TRSPH1 always yields one; [`crate::certify`] checks it).
 #[cfg(test)]
 pub(crate) fn trsph1(points: &[Point]) -> Result<Triangulation, Error> {
-    run(points, Algorithm::Trsph1, Criterion::Sphere, None, None)
+    run(
+        points,
+        Algorithm::Trsph1,
+        Criterion::Sphere,
+        None,
+        Default::default(),
+        None,
+    )
 }
 
 #[cfg(test)]
@@ -596,10 +630,26 @@ mod tests {
         let exact = [288, 1230, 2752, 4886, 7744];
         for (k, n) in [50, 100, 150, 200, 250].into_iter().enumerate() {
             let pts = problems::p12(n);
-            let t = run(&pts, Algorithm::Trsph1, Criterion::Sphere, None, None).unwrap();
+            let t = run(
+                &pts,
+                Algorithm::Trsph1,
+                Criterion::Sphere,
+                None,
+                Default::default(),
+                None,
+            )
+            .unwrap();
             assert_eq!(t.stats.ltp, exact[k], "exact, n = {n}");
             for tol in [1e-15, 1e-10, 1e-7] {
-                let t = run(&pts, Algorithm::Trsph1, Criterion::Sphere, Some(tol), None).unwrap();
+                let t = run(
+                    &pts,
+                    Algorithm::Trsph1,
+                    Criterion::Sphere,
+                    Some(tol),
+                    Default::default(),
+                    None,
+                )
+                .unwrap();
                 assert!(
                     t.stats.ltp.abs_diff(paper[k]) <= 1,
                     "tol {tol}, n = {n}: {}",
