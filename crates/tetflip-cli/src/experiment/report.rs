@@ -1796,8 +1796,9 @@ pub fn document(r: &Results, env: &Environment) -> String {
            them. For TRMMSA*i* a face whose five points admit only one triangulation (Fig. 3, Fig. 6(ii), 6(iii)) \
            counts as locally optimal, as Lemma 1(c) and §5 say it is; only a face whose other triangulation \
            exists but lacks its third tetrahedron (Definition 2(ii)) or its 4-4 partner (Definition 5(ii)) \
-           counts as non-transformable. With that reading Table 16 (P12) agrees within 1 % in LOP1, LTP1 and \
-           NTF1 and exactly in NTET1 and NFAC1. The core's final sweep (see Certification) would add tests the paper does not make; it found \
+           counts as non-transformable. With that reading Table 16 (P12) agrees within 2 % in LOP1, LTP1 and \
+           NTF1 and exactly in NTET1 and NFAC1; the paper's code evidently counted the Fig. 6(iii) faces as \
+           non-transformable instead, which explains Table 15 (see *Counting and push order switched*). The core's final sweep (see Certification) would add tests the paper does not make; it found \
            nothing to do if its count below is 0.\n\n\
          Checks on the deterministic problems:\n\n",
     );
