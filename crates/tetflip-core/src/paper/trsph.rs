@@ -664,10 +664,35 @@ mod tests {
             Algorithm::Trsph1,
             Criterion::Sphere,
             Some(1e-4),
+            Default::default(),
             None,
         )
         .unwrap();
         assert!(t.stats.ltp < 2700 - 1, "{}", t.stats.ltp);
+    }
+
+    /// Counting Fig. 6(iii) faces as NTF (TRMMSA, P11) moves tests from LOP to NTF
+    /// and changes nothing else: the same flips, the same triangulation.
+    #[test]
+    fn fig6iii_switch_only_recounts() {
+        let pts = problems::generate(11, 300, 0);
+        let sa = |sw| run(&pts, Algorithm::Trsph1, Criterion::SolidAngle, None, sw, None).unwrap();
+        let a = sa(crate::PaperSwitches::default());
+        let b = sa(crate::PaperSwitches {
+            fig6iii_ntf: true,
+            ..Default::default()
+        });
+        assert_eq!(a.tets, b.tets);
+        assert_eq!(a.stats.ltp, b.stats.ltp);
+        assert!(b.stats.ntf > a.stats.ntf, "{:?} {:?}", a.stats, b.stats);
+        assert_eq!(a.stats.lop + a.stats.ntf, b.stats.lop + b.stats.ntf);
+        // The reversed push order is another valid SA-locally optimal run.
+        let c = sa(crate::PaperSwitches {
+            reverse_hull_push: true,
+            ..Default::default()
+        });
+        assert!(certify(&pts, &c.tets).valid);
+        assert_eq!(crate::certificate::sa_violations(&pts, &c.tets), Ok(0));
     }
 
     #[test]
