@@ -272,6 +272,10 @@ mod tests {
         assert!(s.starts_with("<svg") && s.trim_end().ends_with("</svg>"));
         assert!(s.contains("<circle") && s.contains("<rect x=") && s.contains("<polyline"));
         assert!(s.contains("T &lt;1&gt;"));
-        assert_eq!(s.matches("stroke-dasharray").count(), 1, "only series b is dashed");
+        assert_eq!(
+            s.matches("stroke-dasharray").count(),
+            2,
+            "series b only: its line and its legend"
+        );
     }
 }
