@@ -1005,7 +1005,7 @@ fn exponent_summary(r: &Results) -> String {
         match (b11, bslab) {
             (Some(a), Some(b)) if a < 1.9 && b < 1.9 => {
                 "beyond the paper's sizes P11's time grows more slowly than n^2 in both families, so the paper's \
-                 O(n^2) describes n ≤ 500, not an asymptote"
+                 O(n^2) is a reading of n ≤ 500 (where its own table fits the exponent above), not an asymptote"
             }
             (_, Some(b)) if (b - 2.0).abs() <= 0.1 => "the paper's own family keeps about O(n^2) beyond its sizes",
             _ => "see the numbers",
@@ -1851,6 +1851,23 @@ pub fn document(r: &Results, env: &Environment) -> String {
     );
     d.push_str(&fig7_text(r));
     d.push('\n');
+    d.push_str("## Not reproduced, or not explained\n\n");
+    d.push_str(
+        "- **The §4 face hash table and its statistics** (average face records compared per search: ≤ 2.0 for \
+           TRSPH1/TRMMSA1, ≤ 4.7 for TRSPH2, ≤ 6.1 for TRSPH3, up to 8.2 and 19.7 on P12 at n = 250) are not \
+           reproduced: the algorithms here keep faces in the tetrahedron-based mesh every construction shares, \
+           with a hash index only for stack S. The statistic depends on which searches the paper's code makes \
+           (every face a flip deletes or creates, statement (D)'s “not in S” tests, step (A)'s boundary list) \
+           and on the FC array's order (the avail list), so it needs the FC/HT store itself driving the \
+           algorithm, not a count beside ours.\n\
+         - **LTP1 of P12 at n = 200** is 4801 against the paper's 4800 in the paper's arithmetic, at every \
+           tolerance tried (exact: 4886).\n\
+         - **TRSPH1's LOP1 on P11** (−10…−12 %, LTP1 exact) and **TRSPH2's LOP2 on P12** (−12…−16 %) are not \
+           moved by reversing step (A)'s push order (see *Counting and push order switched*). Untested \
+           candidates: the order of the paper's doubly linked list of boundary faces (HEAD, TAIL), which fixes \
+           both the order step (A) finds the visible faces in and, for TRSPH2/3, the FC order of T_I's faces; \
+           and the order in which statement (D) pushes.\n\n",
+    );
     d.push_str("## Scaling beyond the paper\n\n");
     d.push_str(&scaling_section(r));
     d.push_str("## What the time exponents say\n\n");
