@@ -82,6 +82,8 @@ fn algorithms() -> impl Strategy<Value = Options> {
                 ties,
                 seed,
                 threads: 0,
+                arithmetic: Default::default(),
+                switches: Default::default(),
             }
         })
 }

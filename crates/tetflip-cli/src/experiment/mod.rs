@@ -22,10 +22,12 @@ use std::time::Instant;
 
 use clap::{Args, Subcommand};
 use tetflip_core::certificate::{certify, sa_violations};
-use tetflip_core::geometry::solid_angle::msa;
+use tetflip_core::geometry::solid_angle::{min_solid_angle, msa};
 use tetflip_core::improve;
 use tetflip_core::problems::{self, default_seed, paper_sizes};
-use tetflip_core::{triangulate, Algorithm, Criterion, Options, Point, Stats, Triangulation};
+use tetflip_core::{
+    triangulate, Algorithm, Arithmetic, Criterion, Options, PaperSwitches, Point, Stats, Triangulation,
+};
 
 use crate::Failure;
 use tetflip_io::{Error, OutputSet};
@@ -75,6 +77,29 @@ pub struct PaperProblem {
     pub k: u8,
     pub n: usize,
     pub runs: Vec<Rec>,
+    /// Where TRMMSA3 and TRMMSA1 end with different minimum solid angles: the
+    /// smallest tetrahedron of each (TRMMSA1 first).
+    pub msa_diff: Option<[SmallestTet; 2]>,
+}
+
+/// The tetrahedron with the smallest solid angle of a triangulation.
+#[derive(Clone, Debug)]
+pub struct SmallestTet {
+    /// Its minimum solid angle.
+    pub msa: f64,
+    /// Its vertices' coordinates.
+    pub points: [Point; 4],
+}
+
+/// The tetrahedron of `tets` with the smallest solid angle.
+fn smallest_tet(points: &[Point], tets: &[[u32; 4]]) -> Option<SmallestTet> {
+    tets.iter()
+        .map(|t| {
+            let p = t.map(|v| points[v as usize]);
+            (min_solid_angle([&p[0], &p[1], &p[2], &p[3]]), p)
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(msa, points)| SmallestTet { msa, points })
 }
 
 impl PaperProblem {
@@ -99,11 +124,101 @@ pub struct ScaleRec {
     pub rec: Rec,
 }
 
+/// One run of P12 in the paper's arithmetic (a tolerance on the in-sphere test).
+pub struct ArithRec {
+    pub n: usize,
+    pub tol: f64,
+    /// Index into [`ALGS`].
+    pub alg: usize,
+    pub stats: Stats,
+    /// Interior faces not locally optimal in exact arithmetic (the near-ties left).
+    pub nlo: usize,
+}
+
+/// One run with experiment-only switches on (see [`PaperSwitches`]).
+pub struct SwitchRec {
+    pub k: u8,
+    pub n: usize,
+    /// Index into [`RUNS`] (0–2 TRSPH*i*, 3–5 TRMMSA*i*).
+    pub run: usize,
+    pub switches: PaperSwitches,
+    pub stats: Stats,
+}
+
+/// The switch combinations tried beside the default (all off).
+pub const SWITCHES: [PaperSwitches; 3] = [
+    PaperSwitches {
+        fig6iii_ntf: true,
+        reverse_hull_push: false,
+    },
+    PaperSwitches {
+        fig6iii_ntf: false,
+        reverse_hull_push: true,
+    },
+    PaperSwitches {
+        fig6iii_ntf: true,
+        reverse_hull_push: true,
+    },
+];
+
+/// The paper problems with the switches of [`SWITCHES`]: TRMMSA1 on all 60
+/// (Tables 14–16), and TRSPH1–3 with the reversed push order on P11 and P12
+/// (Tables 8 and 11). Each result is checked valid.
+fn switch_runs(failures: &mut Vec<String>) -> Vec<SwitchRec> {
+    let mut v = Vec::new();
+    for k in 1..=12u8 {
+        for n in paper_sizes(k) {
+            let pts = problems::generate(k, n, default_seed(k, n));
+            for sw in SWITCHES {
+                for run in 0..4 {
+                    let (a, c) = if run < 3 {
+                        (ALGS[run], Criterion::Sphere)
+                    } else {
+                        (Algorithm::Trsph1, Criterion::SolidAngle)
+                    };
+                    // The sphere criterion has no Fig. 6(iii) counting switch.
+                    if run < 3 && (k <= 10 || sw.fig6iii_ntf) {
+                        continue;
+                    }
+                    match triangulate(&pts, &Options::new(a).criterion(c).switches(sw)) {
+                        Ok(tri) => {
+                            if !certify(&pts, &tri.tets).valid {
+                                failures.push(format!("{} {} {sw:?}: not valid", label(k, n), RUNS[run]));
+                            }
+                            v.push(SwitchRec {
+                                k,
+                                n,
+                                run,
+                                switches: sw,
+                                stats: tri.stats,
+                            });
+                        }
+                        Err(e) => failures.push(format!("{} {} {sw:?}: {e}", label(k, n), RUNS[run])),
+                    }
+                }
+            }
+        }
+    }
+    v
+}
+
+/// The tolerances of the paper-arithmetic study of Table 11 (TRSPH1).
+pub const TOLERANCES: [f64; 8] = [1e-17, 1e-16, 1e-15, 1e-12, 1e-10, 1e-7, 1e-6, 1e-4];
+/// The tolerance at which all of Tables 10 and 11 are re-run (TRSPH1, 2, 3).
+pub const PAPER_TOLERANCE: f64 = 1e-10;
+
 /// Everything measured.
 pub struct Results {
     pub quick: bool,
     pub problems: Vec<PaperProblem>,
+    /// P12 at the paper's sizes in the paper's arithmetic.
+    pub arith: Vec<ArithRec>,
+    /// The paper problems with experiment-only switches.
+    pub switched: Vec<SwitchRec>,
     pub scaling: Vec<ScaleRec>,
+    /// P11's own family continued: 5 × m × m grids (the paper's n = 500 is
+    /// 5 × 10 × 10), TRSPH1, where the scaling study's P11 grids are cube-like.
+    pub slab: Vec<ScaleRec>,
     pub plan: ScalePlan,
     pub failures: Vec<String>,
 }
@@ -126,6 +241,8 @@ pub const QUICK_MAX_N: usize = 3000;
 pub const QUICK_RANDOM: [usize; 2] = [1000, 2000];
 pub const QUICK_P11: [usize; 2] = [1000, 2000];
 pub const QUICK_P12: [usize; 2] = [500, 750];
+/// The `m` of the 5 × m × m grids continuing P11's family (full run; quick: the first two).
+pub const SLAB_M: [usize; 3] = [14, 20, 32];
 
 impl ScalePlan {
     fn new(quick: bool, max_n: usize) -> ScalePlan {
@@ -192,6 +309,7 @@ fn run_problem(k: u8, n: usize, reps: usize, failures: &mut Vec<String>) -> Pape
     let pts = problems::generate(k, n, default_seed(k, n));
     let mut runs = Vec::with_capacity(7);
     let mut de1 = None;
+    let mut sa_tets: [Vec<[u32; 4]>; 2] = Default::default();
     for (ci, crit) in [Criterion::Sphere, Criterion::SolidAngle].into_iter().enumerate() {
         for (ai, &a) in ALGS.iter().enumerate() {
             let name = RUNS[3 * ci + ai];
@@ -209,6 +327,9 @@ fn run_problem(k: u8, n: usize, reps: usize, failures: &mut Vec<String>) -> Pape
                     );
                     if ci == 0 && ai == 0 {
                         de1 = Some(tri.tets.clone());
+                    }
+                    if ci == 1 && ai != 1 {
+                        sa_tets[ai / 2] = tri.tets.clone();
                     }
                     runs.push(r);
                 }
@@ -229,14 +350,23 @@ fn run_problem(k: u8, n: usize, reps: usize, failures: &mut Vec<String>) -> Pape
             runs.push(failed_rec());
         }
     }
-    let p = PaperProblem { k, n, runs };
+    let msa_diff = if runs[3].msa.is_finite() && runs[5].msa.is_finite() && !report::msa_eq(runs[5].msa, runs[3].msa) {
+        smallest_tet(&pts, &sa_tets[0])
+            .zip(smallest_tet(&pts, &sa_tets[1]))
+            .map(|(a, b)| [a, b])
+    } else {
+        None
+    };
+    let p = PaperProblem { k, n, runs, msa_diff };
     check(&p, failures);
     p
 }
 
-/// Re-run a construction until it has run `reps` times in all, keeping the
-/// smallest TIM (and its TInit) in `stats`: the runs take milliseconds, so a single
-/// one is at the mercy of the scheduler. The counters must repeat exactly.
+/// Re-run a construction until it has run `reps` times in all, and keep in
+/// `stats` the median TIM, TInit and final-sweep time (each its own median): the
+/// runs take milliseconds, so a single one is at the mercy of the scheduler, and
+/// the median, unlike the minimum, is neither the luckiest run nor moved by one
+/// slow outlier. The counters must repeat exactly.
 fn best_time(
     pts: &[Point],
     a: Algorithm,
@@ -246,20 +376,35 @@ fn best_time(
     what: &str,
     failures: &mut Vec<String>,
 ) {
+    let mut times = vec![(stats.tim, stats.tinit, stats.tsweep)];
     for _ in 1..reps {
         let Ok(t) = triangulate(pts, &Options::new(a).criterion(crit)) else {
             return;
         };
         let (mut x, mut y) = (t.stats.clone(), stats.clone());
-        (x.tim, x.tinit, y.tim, y.tinit) = (0.0, 0.0, 0.0, 0.0);
+        (x.tim, x.tinit, x.tsweep, y.tim, y.tinit, y.tsweep) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
         if x != y {
             failures.push(format!("{what}: counters differ between two runs of the same problem"));
             return;
         }
-        if t.stats.tim < stats.tim {
-            stats.tim = t.stats.tim;
-            stats.tinit = t.stats.tinit;
-        }
+        times.push((t.stats.tim, t.stats.tinit, t.stats.tsweep));
+    }
+    stats.tim = median(times.iter().map(|t| t.0).collect());
+    stats.tinit = median(times.iter().map(|t| t.1).collect());
+    stats.tsweep = median(times.iter().map(|t| t.2).collect());
+}
+
+/// The median of `v` (the mean of the middle two for an even count; NaN if empty).
+pub fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
     }
 }
 
@@ -311,6 +456,12 @@ fn check(p: &PaperProblem, failures: &mut Vec<String>) {
 
 fn run_scale(k: u8, nominal: usize, reps: usize, failures: &mut Vec<String>) -> ScaleRec {
     let pts = problems::generate(k, nominal, default_seed(k, nominal));
+    scale_points(k, nominal, &pts, reps, failures)
+}
+
+/// TRSPH1 on `pts` for the scaling study, timed `reps` times and certified.
+fn scale_points(k: u8, nominal: usize, pts: &[Point], reps: usize, failures: &mut Vec<String>) -> ScaleRec {
+    let pts = pts.to_vec();
     let n = pts.len();
     let rec = match triangulate(&pts, &Options::new(Algorithm::Trsph1).criterion(Criterion::Sphere)) {
         Ok(tri) => {
@@ -343,7 +494,7 @@ fn run_scale(k: u8, nominal: usize, reps: usize, failures: &mut Vec<String>) -> 
     ScaleRec { k, nominal, n, rec }
 }
 
-/// Timed runs per construction at the paper's sizes (the minimum time is kept).
+/// Timed runs per construction at the paper's sizes (the median time is kept).
 pub fn paper_reps(quick: bool) -> usize {
     if quick {
         1
@@ -359,6 +510,42 @@ pub fn scale_reps(quick: bool, n: usize) -> usize {
     } else {
         3
     }
+}
+
+/// P12 at the paper's sizes with a tolerance on the in-sphere test
+/// ([`Arithmetic::Tolerance`], not exact): TRSPH1 at every tolerance of
+/// [`TOLERANCES`], TRSPH2 and TRSPH3 at [`PAPER_TOLERANCE`]. Each result is
+/// checked valid exactly.
+fn paper_arithmetic(failures: &mut Vec<String>) -> Vec<ArithRec> {
+    let mut v = Vec::new();
+    for n in paper_sizes(12) {
+        let pts = problems::generate(12, n, default_seed(12, n));
+        for &tol in &TOLERANCES {
+            for (alg, &a) in ALGS.iter().enumerate() {
+                if alg > 0 && tol != PAPER_TOLERANCE {
+                    continue;
+                }
+                let o = Options::new(a).arithmetic(Arithmetic::Tolerance(tol));
+                match triangulate(&pts, &o) {
+                    Ok(tri) => {
+                        let c = certify(&pts, &tri.tets);
+                        if !c.valid {
+                            failures.push(format!("{} {} tolerance {tol:e}: not valid", label(12, n), RUNS[alg]));
+                        }
+                        v.push(ArithRec {
+                            n,
+                            tol,
+                            alg,
+                            stats: tri.stats,
+                            nlo: c.non_locally_optimal,
+                        });
+                    }
+                    Err(e) => failures.push(format!("{} {} tolerance {tol:e}: {e}", label(12, n), RUNS[alg])),
+                }
+            }
+        }
+    }
+    v
 }
 
 /// Run every experiment (quick or full).
@@ -380,10 +567,23 @@ pub fn measure(quick: bool, max_n: usize) -> Results {
         progress.step(&format!("P{k} n={n} (scaling, TRSPH1)"));
         scaling.push(run_scale(k, n, scale_reps(quick, n), &mut failures));
     }
+    let slab_m: &[usize] = if quick { &SLAB_M[..2] } else { &SLAB_M };
+    let slab = slab_m
+        .iter()
+        .map(|&m| {
+            let pts = problems::grid(5, m, m);
+            scale_points(11, pts.len(), &pts, scale_reps(quick, pts.len()), &mut failures)
+        })
+        .collect();
     progress.finish();
+    let arith = paper_arithmetic(&mut failures);
+    let switched = switch_runs(&mut failures);
     Results {
         quick,
         problems,
+        arith,
+        switched,
+        slab,
         scaling,
         plan,
         failures,

@@ -9,7 +9,8 @@ use super::paper_data as paper;
 use super::svg::{self, Marker, Panel, Series};
 use super::tables::{num, pair, Fmt, Table};
 use super::{
-    label, PaperProblem, Results, ScaleRec, FULL_P11, FULL_P12, FULL_RANDOM, QUICK_P11, QUICK_P12, QUICK_RANDOM, RUNS,
+    label, PaperProblem, Results, ScaleRec, FULL_P11, FULL_P12, FULL_RANDOM, PAPER_TOLERANCE, QUICK_P11, QUICK_P12,
+    QUICK_RANDOM, RUNS, TOLERANCES,
 };
 
 /// File name of the figure, written next to the document.
@@ -162,7 +163,7 @@ fn qty(p: &PaperProblem, q: Qty) -> f64 {
         Qty::Nfac => s.nfac as f64,
         Qty::Nbfc => s.nbfc as f64,
         Qty::Tinit => s.tinit,
-        Qty::Tim(i) => p.sph(i).stats.tim,
+        Qty::Tim(i) => paper_tim(&p.sph(i).stats),
         Qty::Lop => s.lop as f64,
         Qty::Ltp => s.ltp as f64,
         Qty::Ntf => s.ntf as f64,
@@ -257,6 +258,12 @@ fn sa_rows(cat: Cat) -> &'static [paper::SaRow; 5] {
     }
 }
 
+/// Our TIM as the paper measures it: the whole construction less the final
+/// sweep, which the paper's algorithms do not have (reported apart).
+fn paper_tim(s: &tetflip_core::Stats) -> f64 {
+    s.tim - s.tsweep
+}
+
 /// Seconds, as printed for our timings.
 fn secs(v: f64) -> String {
     num(v, Fmt::Sig(3))
@@ -304,7 +311,7 @@ fn counts_tables(r: &Results, cat: Cat, no: u32) -> String {
         ];
         for i in 0..3 {
             cells.push(num(row.tim[i], Fmt::Dec(2)));
-            cells.push(secs(value(r, cat, n, &|p| p.sph(i).stats.tim)));
+            cells.push(secs(value(r, cat, n, &|p| paper_tim(&p.sph(i).stats))));
         }
         t.row(cells);
     }
@@ -436,7 +443,7 @@ fn sa_tables(r: &Results, cat: Cat, no: u32) -> String {
         tt.row(vec![
             n.to_string(),
             num(row.tim, Fmt::Dec(2)),
-            secs(v(&|p| p.sa(0).stats.tim)),
+            secs(v(&|p| paper_tim(&p.sa(0).stats))),
         ]);
     }
     let mut s = format!(
@@ -529,7 +536,7 @@ fn non_delaunay(r: &Results) -> String {
 }
 
 /// `a` and `b` equal up to rounding of the solid-angle computation.
-fn msa_eq(a: f64, b: f64) -> bool {
+pub(super) fn msa_eq(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
 }
 
@@ -606,6 +613,12 @@ fn msa_section(r: &Results) -> String {
             format!("{ov} of {of}"),
         ]);
     }
+    let mut diffs = String::new();
+    for p in &r.problems {
+        if let Some(d) = &p.msa_diff {
+            diffs.push_str(&msa_difference(p, d));
+        }
+    }
     format!(
         "MSA*i* is the minimum solid angle (radians) of TRMMSA*i*'s triangulation, MSADe1 that of TRSPH1's \
          Delaunay triangulation, MSA3a that of the Delaunay triangulation improved by the max-min solid angle \
@@ -613,10 +626,67 @@ fn msa_section(r: &Results) -> String {
          **Table 13**: minimum solid angles for the paper's 30 listed problems (ours / paper).\n\n{}\n\
          **Comparisons of §7** over the random problems P1–P10 (MSA12 = max(MSA1, MSA2)), computed from ours. \
          “=” means equal to a relative 10⁻⁹ (the same minimum tetrahedron); the paper's ≅ reads as ≥ (it writes \
-         MSA3a ≅ MSADe1 “is always satisfied”, and 52 = 60 − 8).\n\n{}\n",
+         MSA3a ≅ MSADe1 “is always satisfied”, and 52 = 60 − 8).\n\n{}\n{diffs}",
         t.render(),
         c.render()
     )
+}
+
+/// The problem where TRMMSA3 and TRMMSA1 end with different minimum solid
+/// angles: both results, their certificates and their smallest tetrahedra.
+fn msa_difference(p: &PaperProblem, d: &[super::SmallestTet; 2]) -> String {
+    let (a, c) = (p.sa(0), p.sa(2));
+    let viol = |x: Option<usize>| x.map_or("—".to_string(), |v| v.to_string());
+    let mut s = format!(
+        "**Where MSA3 ≠ MSA1: {}.** TRMMSA1 ends with MSA1 = {:.4e} ({} tetrahedra, {} flips), TRMMSA3 with \
+         MSA3 = {:.4e} ({} tetrahedra, {} flips). Both are SA-locally optimal: `certificate::sa_violations` \
+         (every transformable interior face tested against Definition 7) counts {} and {} violations. So these \
+         are two different local optima of the max-min solid-angle criterion, which, unlike the sphere \
+         criterion, can stop at different local optima depending on the order of the flips (§6: Lemma 7 \
+         gives termination, not a unique result); the paper's 60 of 60 held on its point sets, and on ours \
+         one problem has two optima.",
+        label(p.k, p.n),
+        a.msa,
+        a.stats.ntet,
+        a.stats.ltp,
+        c.msa,
+        c.stats.ntet,
+        c.stats.ltp,
+        viol(a.sa_viol),
+        viol(c.sa_viol)
+    );
+    if (8..=10).contains(&p.k) {
+        // The planes of P8–P10 are orthogonal to axis k − 8.
+        let ax = (p.k - 8) as usize;
+        let pts = tetflip_core::problems::generate(p.k, p.n, tetflip_core::problems::default_seed(p.k, p.n));
+        let mut lv: Vec<f64> = pts.iter().map(|q| q[ax]).collect();
+        lv.sort_by(f64::total_cmp);
+        lv.dedup();
+        let gap = lv.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+        let planes = |t: &super::SmallestTet| {
+            let mut v: Vec<f64> = t.points.iter().map(|q| q[ax]).collect();
+            v.sort_by(f64::total_cmp);
+            v.dedup();
+            v.iter().map(|x| format!("{x:.6}")).collect::<Vec<_>>().join(", ")
+        };
+        let _ = write!(
+            s,
+            " The problem has {} planes {} = const; the closest two are {:.6} apart. The smallest \
+             tetrahedron of TRMMSA1 (solid angle {:.4e}) has its vertices on the planes {} = {{{}}}, that of \
+             TRMMSA3 ({:.4e}) on {{{}}}: thin tetrahedra spanning two planes, whose smallest angle each \
+             algorithm's flip sequence left at a different local optimum.",
+            lv.len(),
+            ["x", "y", "z"][ax],
+            gap,
+            d[0].msa,
+            ["x", "y", "z"][ax],
+            planes(&d[0]),
+            d[1].msa,
+            planes(&d[1])
+        );
+    }
+    s.push_str("\n\n");
+    s
 }
 
 fn scale_family(k: u8) -> &'static str {
@@ -643,7 +713,9 @@ fn scaling_section(r: &Results) -> String {
          Sizes ({}; largest n {}):\n\n\
          - P1–P10 (random): n = {}.\n\
          - P11 (grid, `p11_dims(n)`, so the actual n is the grid's size): nominal n = {}. Its time grows as \
-           O(n^2) (the paper's finding, confirmed below), so it stops at 2·10^4 in the full run.\n\
+           about O(n^2) at the paper's sizes (see *What the time exponents say* for the fits), so it stops at \
+           2·10^4 in the full run. These grids are cube-like, not the paper's 5 × m × m, which is continued \
+           separately (m = 14, 20, 32).\n\
          - P12 (circle and axis): n = {}. Both its time and its size are O(n^2) (n(n−2)/4 tetrahedra: \
            4·10^6 at n = 4000), so it stops at 4000 in the full run.\n\n\
          The full run's plan is {} for the random problems, {} for P11 and {} for P12; `--max-n` and `--quick` \
@@ -670,7 +742,7 @@ fn scaling_section(r: &Results) -> String {
         "(LOP+LTP+NTF)/n",
         "certified",
     ]);
-    let mut tt = Table::new(&["problem", "n", "TInit (s)", "TIM (s)", "certify (s)"]);
+    let mut tt = Table::new(&["problem", "n", "TInit (s)", "TIM (s)", "final sweep (s)", "certify (s)"]);
     for x in &r.scaling {
         let st = &x.rec.stats;
         t.row(vec![
@@ -693,7 +765,8 @@ fn scaling_section(r: &Results) -> String {
             format!("P{}", x.k),
             num(x.n as f64, Fmt::Int),
             secs(st.tinit),
-            secs(st.tim),
+            secs(paper_tim(st)),
+            secs(st.tsweep),
             secs(x.rec.cert_s),
         ]);
     }
@@ -742,7 +815,7 @@ fn scaling_section(r: &Results) -> String {
     let q_lop = |x: &ScaleRec| x.rec.stats.lop as f64;
     let q_ltp = |x: &ScaleRec| x.rec.stats.ltp as f64;
     let q_ntf = |x: &ScaleRec| x.rec.stats.ntf as f64;
-    let q_tim = |x: &ScaleRec| x.rec.stats.tim;
+    let q_tim = |x: &ScaleRec| paper_tim(&x.rec.stats);
     let mut e = Table::new(&["problem", "NTET", "LOP", "LTP", "NTF", "paper: size / time exponent"]);
     let mut et = Table::new(&["problem", "TIM (ours)", "paper's time exponent"]);
     let mut add = |name: String, k: u8, f: &FitFn| {
@@ -777,6 +850,184 @@ fn scaling_section(r: &Results) -> String {
         et.render()
     )));
     s
+}
+
+/// The time exponent of TRSPH1 (or TRMMSA1) over the paper's five sizes: ours,
+/// and the same fit of the paper's table.
+fn paper_size_time_fit(r: &Results, cat: Cat, sa: bool) -> (Option<f64>, Option<f64>) {
+    let ns = cat.sizes();
+    let ours = exponent(
+        &ns.iter()
+            .map(|&n| (n as f64, value(r, cat, n, &|p| fig7_tim(p, sa))))
+            .collect::<Vec<_>>(),
+    );
+    let paper = exponent(&paper_tim1(cat, sa));
+    (ours, paper)
+}
+
+/// The time exponent of TRSPH1 over the scaling study's sizes (the random
+/// problems: of the P1–P10 average at each nominal n).
+fn beyond_time_fit(xs: &[&ScaleRec]) -> Option<f64> {
+    let mut ns: Vec<usize> = xs.iter().map(|x| x.nominal).collect();
+    ns.sort_unstable();
+    ns.dedup();
+    let pts: Vec<(f64, f64)> = ns
+        .iter()
+        .map(|&n| {
+            let g: Vec<&&ScaleRec> = xs.iter().filter(|x| x.nominal == n).collect();
+            let m = g.len().max(1) as f64;
+            (
+                g.iter().map(|x| x.n as f64).sum::<f64>() / m,
+                g.iter().map(|x| paper_tim(&x.rec.stats)).sum::<f64>() / m,
+            )
+        })
+        .collect();
+    exponent(&pts)
+}
+
+/// What the fitted time exponents say, at the paper's sizes and beyond, set
+/// beside the exponents the paper states (§7) and those its own tables give.
+fn exponent_summary(r: &Results) -> String {
+    let f = |e: Option<f64>| e.map_or("—".to_string(), |e| format!("{e:.2}"));
+    let verdict = |e: Option<f64>, stated: f64| match e {
+        None => "not measured".to_string(),
+        Some(e) if (e - stated).abs() <= 0.1 => format!("≈ {stated:.2}, within 0.1"),
+        Some(e) if e < stated => format!("below {stated:.2} by {:.2}", stated - e),
+        Some(e) => format!("above {stated:.2} by {:.2}", e - stated),
+    };
+    let range = |xs: &[&ScaleRec]| {
+        let lo = xs.iter().map(|x| x.n).min().unwrap_or(0);
+        let hi = xs.iter().map(|x| x.n).max().unwrap_or(0);
+        format!("n = {} … {}", num(lo as f64, Fmt::Int), num(hi as f64, Fmt::Int))
+    };
+    let random: Vec<&ScaleRec> = r.scaling.iter().filter(|x| x.k <= 10).collect();
+    let p11: Vec<&ScaleRec> = r.scaling.iter().filter(|x| x.k == 11).collect();
+    let p12: Vec<&ScaleRec> = r.scaling.iter().filter(|x| x.k == 12).collect();
+    let slab: Vec<&ScaleRec> = r.slab.iter().collect();
+    let mut s = String::from(
+        "Time exponents b (TIM ≈ c·n^b, least squares in log–log; TIM less the final sweep), fitted \
+         separately at the paper's sizes and beyond them, beside the paper's stated exponent and the same fit \
+         of the paper's own table:\n\n",
+    );
+    let mut t = Table::new(&[
+        "problems",
+        "algorithm",
+        "paper states",
+        "paper's table fits",
+        "ours, paper's sizes",
+        "ours, beyond (sizes)",
+    ]);
+    let (o, p) = paper_size_time_fit(r, Cat::Random, false);
+    let br = beyond_time_fit(&random);
+    t.row(vec![
+        "P1–P10".into(),
+        "TRSPH1".into(),
+        "4/3".into(),
+        f(p),
+        f(o),
+        format!("{} ({})", f(br), range(&random)),
+    ]);
+    let (o11, p11f) = paper_size_time_fit(r, Cat::P11, false);
+    let b11 = beyond_time_fit(&p11);
+    let bslab = beyond_time_fit(&slab);
+    t.row(vec![
+        "P11".into(),
+        "TRSPH1".into(),
+        "2".into(),
+        f(p11f),
+        f(o11),
+        format!(
+            "{} (cube-like grids, {}); {} (5 × m × m grids, {})",
+            f(b11),
+            range(&p11),
+            f(bslab),
+            range(&slab)
+        ),
+    ]);
+    let (o12, p12f) = paper_size_time_fit(r, Cat::P12, false);
+    let b12 = beyond_time_fit(&p12);
+    t.row(vec![
+        "P12".into(),
+        "TRSPH1".into(),
+        "2".into(),
+        f(p12f),
+        f(o12),
+        format!("{} ({})", f(b12), range(&p12)),
+    ]);
+    let mut sa_rows_v = Vec::new();
+    for (cat, name, stated) in [
+        (Cat::Random, "P1–P10", "1.1"),
+        (Cat::P11, "P11", "1.5"),
+        (Cat::P12, "P12", "2"),
+    ] {
+        let (o, p) = paper_size_time_fit(r, cat, true);
+        t.row(vec![
+            name.into(),
+            "TRMMSA1".into(),
+            stated.into(),
+            f(p),
+            f(o),
+            "— (not run)".into(),
+        ]);
+        sa_rows_v.push((name, stated, o, p));
+    }
+    s.push_str(&t.render());
+    let _ = writeln!(
+        s,
+        "\nWhat holds:\n\n\
+         - **Random points, TRSPH1.** The paper states O(n^(4/3)); its Table 4 itself fits {}. Ours: {} at its \
+           sizes ({}), {} beyond ({}). The 4/3 is the paper's reading of n ≤ 500; beyond n = 500 the time \
+           here grows {}.\n\
+         - **P11, TRSPH1.** The paper states O(n^2); its Table 7 fits {}, ours {} at its sizes ({}). Beyond \
+           n = 500 `p11_dims` switches from the paper's 5 × m × m family to cube-like grids, whose fit is {} \
+           ({}), so that number is about another family; continuing the paper's own family (5 × m × m) gives \
+           {} ({}): {}.\n\
+         - **P12, TRSPH1.** The paper states O(n^2) (the output itself is Θ(n^2)); its Table 10 fits {}, ours \
+           {} at its sizes, {} beyond ({}).",
+        f(p),
+        f(o),
+        verdict(o, 4.0 / 3.0),
+        f(br),
+        verdict(br, 4.0 / 3.0),
+        match br {
+            Some(b) if b < 4.0 / 3.0 - 0.1 => "more slowly than n^(4/3)",
+            Some(b) if b > 4.0 / 3.0 + 0.1 => "faster than n^(4/3)",
+            Some(_) => "as n^(4/3)",
+            None => "(not measured)",
+        },
+        f(p11f),
+        f(o11),
+        verdict(o11, 2.0),
+        f(b11),
+        verdict(b11, 2.0),
+        f(bslab),
+        verdict(bslab, 2.0),
+        match (b11, bslab) {
+            (Some(a), Some(b)) if a < 1.9 && b < 1.9 => {
+                "beyond the paper's sizes P11's time grows more slowly than n^2 in both families, so the paper's \
+                 O(n^2) is a reading of n ≤ 500 (where its own table fits the exponent above), not an asymptote"
+            }
+            (_, Some(b)) if (b - 2.0).abs() <= 0.1 => "the paper's own family keeps about O(n^2) beyond its sizes",
+            _ => "see the numbers",
+        },
+        f(p12f),
+        f(o12),
+        f(b12),
+        verdict(b12, 2.0),
+    );
+    for (name, stated, o, p) in sa_rows_v {
+        let st: f64 = stated.parse().unwrap_or(f64::NAN);
+        let _ = writeln!(
+            s,
+            "- **{name}, TRMMSA1.** The paper states O(n^{stated}); its own table fits {} ({}); ours {} ({}).",
+            f(p),
+            verdict(p, st),
+            f(o),
+            verdict(o, st)
+        );
+    }
+    s.push('\n');
+    volatile(&s)
 }
 
 /// Exponents fitted at the paper's sizes, ours beside a fit of the paper's own table values.
@@ -852,14 +1103,14 @@ fn paper_size_exponents(r: &Results) -> String {
         tt.row(vec![
             cat.name().to_string(),
             "TRSPH1".into(),
-            ours(&|p| p.sph(0).stats.tim),
+            ours(&|p| paper_tim(&p.sph(0).stats)),
             pap(c.iter().map(|x| x.tim[0]).collect()),
             paper::TRSPH1_TIME_EXPONENT[idx].1.to_string(),
         ]);
         tt.row(vec![
             cat.name().to_string(),
             "TRMMSA1".into(),
-            ours(&|p| p.sa(0).stats.tim),
+            ours(&|p| paper_tim(&p.sa(0).stats)),
             pap(sa.iter().map(|x| x.tim).collect()),
             paper::TRMMSA1_TIME_EXPONENT[idx].1.to_string(),
         ]);
@@ -936,6 +1187,502 @@ fn deterministic_facts(r: &Results) -> String {
          paper to all 7 printed digits."
     );
     s
+}
+
+/// Table 11 (P12) in the paper's arithmetic: LTP1 per tolerance, and Tables 10
+/// and 11 whole at [`PAPER_TOLERANCE`].
+fn paper_arithmetic(r: &Results) -> String {
+    let mut s = String::from(
+        "The paper's programs computed in double precision, where a point within rounding of a circumsphere \
+         is *on* it; ours decide every sign exactly. `tetflip triangulate --algorithm trsph1 --tolerance EPS` \
+         (`Options::arithmetic(Arithmetic::Tolerance(EPS))`) imitates the paper: an in-sphere determinant \
+         whose floating-point value is within EPS of zero, relative to its scale `L·Mx·My·Mz` (largest lift and \
+         coordinate differences), is a tie, and a tie is locally optimal; every other sign, and every \
+         co-planarity decision (Fig. 6), stays exact, so the flips tile exactly and the mesh stays valid. This \
+         is **not exact** and is for this experiment only; the default is unchanged. LTP1 of P12 (Table 11) \
+         per tolerance:\n\n",
+    );
+    let mut head = vec!["n".to_string(), "paper".to_string(), "exact (default)".to_string()];
+    head.extend(TOLERANCES.iter().map(|t| format!("EPS = {t:e}")));
+    let mut t = Table::new(&head);
+    for row in &paper::TABLE11 {
+        let n = row.n;
+        let exact = problem(r, 12, n).map_or(f64::NAN, |p| p.sph(0).stats.ltp as f64);
+        let mut cells = vec![n.to_string(), num(row.ltp[0], Fmt::Int), num(exact, Fmt::Int)];
+        for &tol in &TOLERANCES {
+            let v = r
+                .arith
+                .iter()
+                .find(|a| a.n == n && a.alg == 0 && a.tol == tol)
+                .map_or(f64::NAN, |a| a.stats.ltp as f64);
+            cells.push(num(v, Fmt::Int));
+        }
+        t.row(cells);
+    }
+    s.push_str(&t.render());
+    let within = |tol: f64| {
+        paper::TABLE11.iter().all(|row| {
+            r.arith
+                .iter()
+                .any(|a| a.n == row.n && a.alg == 0 && a.tol == tol && (a.stats.ltp as f64 - row.ltp[0]).abs() <= 1.0)
+        })
+    };
+    let ok: Vec<String> = TOLERANCES
+        .iter()
+        .filter(|&&t| within(t))
+        .map(|t| format!("{t:e}"))
+        .collect();
+    let off: Vec<String> = paper::TABLE11
+        .iter()
+        .filter_map(|row| {
+            let a = r
+                .arith
+                .iter()
+                .find(|a| a.n == row.n && a.alg == 0 && a.tol == PAPER_TOLERANCE)?;
+            (a.stats.ltp as f64 != row.ltp[0]).then(|| format!("{} vs {} at n = {}", a.stats.ltp, row.ltp[0], row.n))
+        })
+        .collect();
+    let _ = writeln!(
+        s,
+        "\nLTP1 is within 1 of Table 11 at all five sizes for EPS in {{{}}}: the paper's flips are reproduced \
+         by its arithmetic over many decades of tolerance, so the exact counts (+3…+5 %) come from flipping \
+         near-ties that rounding put within ~1e-16 (relative) of co-sphericity. Too small a tolerance \
+         (≤ 1e-16) leaves some rounding-decided ties; too large (1e-4) hides real differences. At EPS = \
+         {PAPER_TOLERANCE:e} LTP1 differs from the paper's {}.\n",
+        ok.join(", "),
+        if off.is_empty() {
+            "nowhere".to_string()
+        } else {
+            format!("by one flip only: {} (no tolerance tried closes it)", off.join(", "))
+        }
+    );
+    let all_delaunay = r.arith.iter().filter(|a| a.tol == PAPER_TOLERANCE).all(|a| a.nlo == 0);
+    let _ = writeln!(
+        s,
+        "Tables 10 and 11 whole at EPS = {PAPER_TOLERANCE:e} (ours / paper); “exact NLO” counts the interior \
+         faces the exact checker finds not locally optimal in the result{}:\n",
+        if all_delaunay {
+            ": none, so these results are exactly Delaunay as well (Theorem 1) and the tolerance only spared the \
+             flips that exact arithmetic spends on near-ties. LOP2 stays 13–16 % below the paper's: that is the \
+             push order of TRSPH2 (issue 14, item 3), not arithmetic"
+        } else {
+            ""
+        }
+    );
+    let mut head = vec!["n".to_string(), "NTET1".to_string()];
+    for i in 1..=3 {
+        for q in ["LOP", "LTP", "NTF"] {
+            head.push(format!("{q}{i}"));
+        }
+    }
+    head.push("exact NLO 1/2/3".to_string());
+    let mut t = Table::new(&head);
+    for (row, c) in paper::TABLE11.iter().zip(&paper::TABLE10) {
+        let n = row.n;
+        let get = |alg: usize| {
+            r.arith
+                .iter()
+                .find(|a| a.n == n && a.alg == alg && a.tol == PAPER_TOLERANCE)
+        };
+        let f = |alg: usize, g: &dyn Fn(&tetflip_core::Stats) -> u64| get(alg).map_or(f64::NAN, |a| g(&a.stats) as f64);
+        let mut cells = vec![n.to_string(), pair(f(0, &|x| x.ntet as u64), c.ntet, Fmt::Int)];
+        for i in 0..3 {
+            cells.push(pair(f(i, &|x| x.lop), row.lop[i], Fmt::Int));
+            cells.push(pair(f(i, &|x| x.ltp), row.ltp[i], Fmt::Int));
+            cells.push(pair(f(i, &|x| x.ntf), row.ntf[i], Fmt::Int));
+        }
+        let nlo: Vec<String> = (0..3)
+            .map(|i| get(i).map_or("—".to_string(), |a| a.nlo.to_string()))
+            .collect();
+        cells.push(nlo.join(" / "));
+        t.row(cells);
+    }
+    s.push_str(&t.render());
+    s.push('\n');
+    s
+}
+
+/// Table 1 of the paper: eight vertices.
+const TABLE1: [[f64; 3]; 8] = [
+    [0.054, 0.099, 0.993],
+    [0.066, 0.756, 0.910],
+    [0.076, 0.578, 0.408],
+    [0.081, 0.036, 0.954],
+    [0.082, 0.600, 0.726],
+    [0.085, 0.327, 0.731],
+    [0.123, 0.666, 0.842],
+    [0.161, 0.303, 0.975],
+];
+
+/// Table 2, left: the pseudo-locally optimal, non-Delaunay triangulation (1-based).
+const TABLE2_LEFT: [[u32; 4]; 17] = [
+    [1, 2, 3, 5],
+    [1, 2, 4, 6],
+    [1, 2, 4, 7],
+    [1, 2, 5, 6],
+    [1, 2, 7, 8],
+    [1, 3, 4, 6],
+    [1, 3, 5, 6],
+    [1, 4, 7, 8],
+    [2, 3, 5, 7],
+    [2, 4, 5, 6],
+    [2, 4, 5, 7],
+    [3, 4, 6, 8],
+    [3, 5, 6, 7],
+    [3, 6, 7, 8],
+    [4, 5, 6, 8],
+    [4, 5, 7, 8],
+    [5, 6, 7, 8],
+];
+
+/// Table 2, right: the Delaunay triangulation (1-based).
+const TABLE2_RIGHT: [[u32; 4]; 13] = [
+    [1, 2, 3, 5],
+    [1, 2, 5, 6],
+    [1, 2, 6, 8],
+    [1, 3, 4, 6],
+    [1, 3, 5, 6],
+    [1, 4, 6, 8],
+    [2, 3, 5, 7],
+    [2, 5, 6, 8],
+    [2, 5, 7, 8],
+    [3, 4, 6, 8],
+    [3, 5, 6, 7],
+    [3, 6, 7, 8],
+    [5, 6, 7, 8],
+];
+
+/// Table 3: the NLONT configurations `abc|de` of Table 2 (left), 1-based.
+const TABLE3: [[u32; 5]; 6] = [
+    [4, 5, 2, 6, 7],
+    [4, 7, 5, 2, 8],
+    [2, 4, 7, 1, 5],
+    [4, 5, 6, 2, 8],
+    [4, 7, 8, 1, 5],
+    [2, 4, 1, 6, 7],
+];
+
+/// Tables 1–3, the five points of §2 and Conjecture 2 (the note added in proof),
+/// all recomputed here with the exact checker and the library's algorithms.
+fn paper_examples() -> String {
+    use tetflip_core::certificate::{as_sets, certify, orient_tets};
+    use tetflip_core::geometry::solid_angle::msa;
+    use tetflip_core::{triangulate, Algorithm, Criterion, Options};
+    let yes = |b: bool| if b { "yes" } else { "no" };
+    let mut s = String::from(
+        "**Table 1** (the paper's eight vertices) and **Table 2** (two triangulations of them), checked here \
+         with `certificate::certify` (exact):\n\n",
+    );
+    let mut t = Table::new(&["vertex", "x", "y", "z"]);
+    for (i, p) in TABLE1.iter().enumerate() {
+        t.row(vec![
+            (i + 1).to_string(),
+            format!("{:.3}", p[0]),
+            format!("{:.3}", p[1]),
+            format!("{:.3}", p[2]),
+        ]);
+    }
+    s.push_str(&t.render());
+    s.push('\n');
+    let pts: Vec<tetflip_core::Point> = TABLE1.to_vec();
+    let zero = |t: &[[u32; 4]]| {
+        let mut v: Vec<[u32; 4]> = t.iter().map(|q| q.map(|x| x - 1)).collect();
+        let flat = orient_tets(&pts, &mut v).is_err();
+        (v, flat)
+    };
+    let (left, lflat) = zero(&TABLE2_LEFT);
+    let (right, rflat) = zero(&TABLE2_RIGHT);
+    let cl = certify(&pts, &left);
+    let cr = certify(&pts, &right);
+    let run = |a: Algorithm, c: Criterion| triangulate(&pts, &Options::new(a).criterion(c)).ok();
+    let builds = |a: Algorithm| {
+        run(a, Criterion::Sphere).map_or("—".to_string(), |tri| {
+            let sets = as_sets(&tri.tets);
+            if sets == as_sets(&right) {
+                "Table 2 (right)".to_string()
+            } else if sets == as_sets(&left) {
+                "Table 2 (left)".to_string()
+            } else {
+                format!("another ({} tetrahedra)", sets.len())
+            }
+        })
+    };
+    let mut t = Table::new(&[
+        "",
+        "tetrahedra",
+        "valid",
+        "Delaunay",
+        "pseudo-locally optimal",
+        "non-locally-optimal faces",
+    ]);
+    for (name, tets, c, flat) in [
+        ("Table 2, left", &left, &cl, lflat),
+        ("Table 2, right", &right, &cr, rflat),
+    ] {
+        t.row(vec![
+            name.to_string(),
+            tets.len().to_string(),
+            yes(c.valid && !flat).to_string(),
+            yes(c.delaunay).to_string(),
+            yes(c.pseudo_locally_optimal).to_string(),
+            c.non_locally_optimal.to_string(),
+        ]);
+    }
+    s.push_str(&t.render());
+    let found = TABLE3
+        .iter()
+        .filter(|[a, b, c, d, e]| {
+            cl.nlont
+                .iter()
+                .any(|n| n.matches(a - 1, b - 1, c - 1, d - 1, e - 1) && !n.coplanar)
+        })
+        .count();
+    let _ = writeln!(
+        s,
+        "\nThe left one is the paper's counterexample: pseudo-locally optimal (every non-locally optimal face \
+         non-transformable) but not Delaunay. Its non-locally optimal faces are {} NLONT configurations \
+         (Definition 4); **Table 3**'s six (`abc|de`: {}) are {}. TRSPH1 on these points builds {}; \
+         TRSPH2 {}; TRSPH3 {}.\n",
+        cl.nlont.len(),
+        TABLE3
+            .iter()
+            .map(|[a, b, c, d, e]| format!("{a}{b}{c}|{d}{e}"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        if found == TABLE3.len() {
+            "exactly these".to_string()
+        } else {
+            format!("{found} of 6 among them")
+        },
+        builds(Algorithm::Trsph1),
+        builds(Algorithm::Trsph2),
+        builds(Algorithm::Trsph3),
+    );
+    // §2: the five points showing that Delaunay is not max-min solid angle.
+    let five: Vec<tetflip_core::Point> = vec![
+        [0.0, 0.0, 0.0],
+        [2.0, 0.0, 0.0],
+        [2.0, 2.0, 0.0],
+        [1.5, 0.5, 2.0],
+        [1.5, 0.5, -0.5],
+    ];
+    let mut two = vec![[0, 1, 2, 3], [0, 1, 2, 4]];
+    let _ = orient_tets(&five, &mut two);
+    let mut three = vec![[0, 1, 3, 4], [0, 2, 3, 4], [1, 2, 3, 4]];
+    let _ = orient_tets(&five, &mut three);
+    let (c2, c3) = (certify(&five, &two), certify(&five, &three));
+    let which = |c: Criterion| {
+        triangulate(&five, &Options::new(Algorithm::Trsph1).criterion(c)).map_or("—", |tri| {
+            let sets = as_sets(&tri.tets);
+            if sets == as_sets(&two) {
+                "(i)"
+            } else if sets == as_sets(&three) {
+                "(ii)"
+            } else {
+                "another"
+            }
+        })
+    };
+    let _ = writeln!(
+        s,
+        "**The five points of §2** (a, b, c, d, e = (0,0,0), (2,0,0), (2,2,0), (1.5,0.5,2), (1.5,0.5,−0.5)), \
+         Field's conjecture refuted: Fig. 1(i) abcd, abce has minimum solid angle {:.6} and is Delaunay: {}; \
+         Fig. 1(ii) abde, acde, bcde has {:.6} and is Delaunay: {}. So the Delaunay triangulation is not the \
+         max-min solid-angle one. TRSPH1 builds Fig. 1{}, TRMMSA1 Fig. 1{}.\n",
+        msa(&five, &two),
+        yes(c2.delaunay),
+        msa(&five, &three),
+        yes(c3.delaunay),
+        which(Criterion::Sphere),
+        which(Criterion::SolidAngle),
+    );
+    s.push_str(
+        "**Conjecture 2 and the note added in proof.** §4 conjectures that TRSPH1 constructs a Delaunay \
+         triangulation for every point set; the note added in proof says Joe has proved it (published as \
+         B. Joe, *Construction of three-dimensional Delaunay triangulations using local transformations*, \
+         Comput. Aided Geom. Design 8 (1991) 123–142). For TRSPH1 this means the counterexample above cannot \
+         arise: inserting the sorted points one at a time outside the hull and flipping after each, every \
+         T_i is Delaunay, so pseudo-local optimality (where TRSPH1 stops) implies Delaunay for TRSPH1, though \
+         not for TRSPH2/3 (see the non-Delaunay lists below). Here that theorem is a checked requirement: \
+         every TRSPH1 result of this document is certified Delaunay (see Certification), and the core's \
+         per-insertion test (`invariant_after_every_insertion`) checks every T_i. The core's final sweep \
+         (see Certification for what it re-pushed) is, by the theorem, never needed by TRSPH1.\n\n",
+    );
+    s
+}
+
+/// The range over the five sizes of `(ours − paper) / paper`, in percent.
+fn diff_range(pairs: &[(f64, f64)]) -> String {
+    let d: Vec<f64> = pairs
+        .iter()
+        .filter(|(o, p)| o.is_finite() && p.is_finite() && *p != 0.0)
+        .map(|(o, p)| 100.0 * (o - p) / p)
+        .collect();
+    if d.is_empty() {
+        return "—".to_string();
+    }
+    let lo = d.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = d.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if (hi - lo).abs() < 0.05 {
+        format!("{lo:+.1} %")
+    } else {
+        format!("{lo:+.1} … {hi:+.1} %")
+    }
+}
+
+/// A switch combination in words.
+fn switch_name(sw: tetflip_core::PaperSwitches) -> &'static str {
+    match (sw.fig6iii_ntf, sw.reverse_hull_push) {
+        (false, false) => "default",
+        (true, false) => "Fig. 6(iii) → NTF",
+        (false, true) => "reversed step (A) push",
+        (true, true) => "both",
+    }
+}
+
+/// Tables 14–16 (TRMMSA1) and 8, 11 (TRSPH*i*, P11 and P12) under the
+/// experiment-only switches: the counting of Fig. 6(iii) faces and the order of
+/// step (A)'s pushes.
+fn switches_section(r: &Results) -> String {
+    use tetflip_core::PaperSwitches;
+    let all = std::iter::once(PaperSwitches::default()).chain(super::SWITCHES);
+    let mut s = String::from(
+        "Two choices the paper leaves open, made switchable for this experiment \
+         (`tetflip_core::PaperSwitches`; the default is the documented behaviour): **Fig. 6(iii) → NTF** counts a \
+         face whose four points a, b, d, e are co-planar with the quadrilateral adbe not convex (one \
+         triangulation only) as non-transformable, where by default TRMMSA counts it locally optimal; \
+         **reversed step (A) push** pushes the faces a new vertex sees in the reverse of the order they are \
+         found. Each cell is the range over the paper's five sizes of (ours − paper) / paper.\n\n\
+         **TRMMSA1 (Tables 14–16)**:\n\n",
+    );
+    let mut t = Table::new(&["problems", "switches", "NTET1", "LOP1", "LTP1", "NTF1"]);
+    for cat in [Cat::Random, Cat::P11, Cat::P12] {
+        for sw in all.clone() {
+            let get = |n: usize, f: &dyn Fn(&tetflip_core::Stats) -> u64| {
+                value(r, cat, n, &|p| {
+                    if sw == PaperSwitches::default() {
+                        f(&p.sa(0).stats) as f64
+                    } else {
+                        r.switched
+                            .iter()
+                            .find(|x| x.k == p.k && x.n == p.n && x.run == 3 && x.switches == sw)
+                            .map_or(f64::NAN, |x| f(&x.stats) as f64)
+                    }
+                })
+            };
+            let rows = sa_rows(cat);
+            let col = |f: &dyn Fn(&tetflip_core::Stats) -> u64, pv: &dyn Fn(&paper::SaRow) -> f64| {
+                diff_range(&rows.iter().map(|row| (get(row.n, f), pv(row))).collect::<Vec<_>>())
+            };
+            t.row(vec![
+                cat.name().to_string(),
+                switch_name(sw).to_string(),
+                col(&|x| x.ntet as u64, &|row| row.ntet),
+                col(&|x| x.lop, &|row| row.lop),
+                col(&|x| x.ltp, &|row| row.ltp),
+                col(&|x| x.ntf, &|row| row.ntf),
+            ]);
+        }
+    }
+    s.push_str(&t.render());
+    s.push_str("\n**TRSPH*i* on P11 and P12 (Tables 8 and 11)**, default and reversed step (A) push:\n\n");
+    let mut t = Table::new(&["problems", "algorithm", "switches", "LOP", "LTP", "NTF"]);
+    for cat in [Cat::P11, Cat::P12] {
+        for i in 0..3 {
+            for sw in [PaperSwitches::default(), super::SWITCHES[1]] {
+                let get = |n: usize, f: &dyn Fn(&tetflip_core::Stats) -> u64| {
+                    value(r, cat, n, &|p| {
+                        if sw == PaperSwitches::default() {
+                            f(&p.sph(i).stats) as f64
+                        } else {
+                            r.switched
+                                .iter()
+                                .find(|x| x.k == p.k && x.n == p.n && x.run == i && x.switches == sw)
+                                .map_or(f64::NAN, |x| f(&x.stats) as f64)
+                        }
+                    })
+                };
+                let rows = tests_rows(cat);
+                let col = |f: &dyn Fn(&tetflip_core::Stats) -> u64, pv: &dyn Fn(&paper::TestsRow) -> f64| {
+                    diff_range(&rows.iter().map(|row| (get(row.n, f), pv(row))).collect::<Vec<_>>())
+                };
+                t.row(vec![
+                    cat.name().to_string(),
+                    format!("TRSPH{}", i + 1),
+                    switch_name(sw).to_string(),
+                    col(&|x| x.lop, &|row| row.lop[i]),
+                    col(&|x| x.ltp, &|row| row.ltp[i]),
+                    col(&|x| x.ntf, &|row| row.ntf[i]),
+                ]);
+            }
+        }
+    }
+    s.push_str(&t.render());
+    s.push_str(
+        "\nWhat this shows (all counts are deterministic): on **P11, Table 15**, counting the Fig. 6(iii) faces \
+         as non-transformable moves LOP1 from +18…+39 % to within −4…+8 % of the paper and NTF1 from −49…−57 % \
+         to −21…+10 %, and together with the reversed push order LTP1 comes within −0.5…+1.9 % (NTET1 within \
+         0.4 %): the paper's code evidently counted those faces as NTF, and Table 15 is explained by that \
+         counting and the push order, not by a different triangulation. On the random problems (Table 14) \
+         the same counting brings LOP1 from +0.5…+5.2 % to −4.2…−0.2 %; P12 (Table 16) has next to no \
+         Fig. 6(iii) faces and is unchanged. The default stays the paper's own reading (Lemma 1(c), §5: such a \
+         face has one triangulation, so it is locally optimal); the switch changes only which counter a face \
+         goes to. For TRSPH*i*, the reversed push order does not move P11's LOP1 (−10…−12 %) or P12's LOP2 \
+         (−12…−16 %): those are not explained by step (A)'s order, and must come from the order statement \
+         (D) pushes in or from how the paper's TRSPH2 stacks T_I's faces; P11's NTF3 (+9…+29 %) moves to \
+         −13…+18 %, so step (A)'s order accounts for part of it.\n\n",
+    );
+    s
+}
+
+/// The final sweep's time, apart from TIM (which the tables give without it).
+fn sweep_times(r: &Results) -> String {
+    let mut t = Table::new(&["problems", "algorithm", "n₁", "n₂", "n₃", "n₄", "n₅", "all sizes"]);
+    let cats = [("P1–P10", Cat::Random), ("P11", Cat::P11), ("P12", Cat::P12)];
+    for (name, cat) in cats {
+        for (alg, run) in [("TRSPH1", 0usize), ("TRSPH2", 1), ("TRSPH3", 2), ("TRMMSA1", 3)] {
+            let ps: Vec<&PaperProblem> = r
+                .problems
+                .iter()
+                .filter(|p| match cat {
+                    Cat::Random => p.k <= 10,
+                    Cat::P11 => p.k == 11,
+                    Cat::P12 => p.k == 12,
+                })
+                .collect();
+            let share = |f: &dyn Fn(&PaperProblem) -> bool| {
+                let (sw, tim) = ps
+                    .iter()
+                    .filter(|p| f(p))
+                    .map(|p| (p.runs[run].stats.tsweep, p.runs[run].stats.tim))
+                    .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
+                if tim > 0.0 {
+                    format!("{:.1} %", 100.0 * sw / tim)
+                } else {
+                    "—".to_string()
+                }
+            };
+            let mut cells = vec![name.to_string(), alg.to_string()];
+            let sizes = paper_sizes(match cat {
+                Cat::Random => 1,
+                Cat::P11 => 11,
+                Cat::P12 => 12,
+            });
+            for n in sizes {
+                cells.push(share(&|p| p.n == n));
+            }
+            cells.push(share(&|_| true));
+            t.row(cells);
+        }
+    }
+    let head = "The core ends every TRSPH*i* / TRMMSA*i* run with a sweep over all interior faces that the \
+                paper's algorithms do not have (it re-pushes a face only if statement (D) missed one; see \
+                Certification for how many it found). It costs a scan of every face, so the TIM columns of \
+                the tables, Fig. 7 and the fits are **TIM less the sweep** (the paper's TIM), and the sweep is \
+                given here, as a share of the whole run (sum of the sweep times over the sum of the run times, \
+                medians of the repeated runs). The sizes n₁…n₅ are the paper's: 100…500 for P1–P11, \
+                50…250 for P12:\n\n";
+    volatile(&format!("{head}{}\n", t.render()))
 }
 
 /// The certification summary.
@@ -1016,8 +1763,10 @@ pub fn document(r: &Results, env: &Environment) -> String {
          - Averages “of P1–P10” are over the ten random problems at each n, as in the paper.\n\
          - Timing columns are in separate tables marked “times”: the paper's are CPU seconds on a Sun 3/50 \
            (MC68881, f77 without optimization); ours are seconds of wall time on this machine (see the header), \
-           each the smallest of several runs (5 at the paper's sizes, 3 for the scaling runs up to n = 3000, \
-           1 above and in `--quick`) since single runs of a few milliseconds are at the mercy of the scheduler; \
+           each the median of several runs (5 at the paper's sizes, 3 for the scaling runs up to n = 3000, \
+           1 above and in `--quick`) since single runs of a few milliseconds are at the mercy of the scheduler, \
+           and less the core's final sweep, which the paper does not have (its time is reported apart, under \
+           *The final sweep's time*); \
            so only trends (the ratio tables and the fitted exponents) are comparable. The time ratios of \
            Tables 6, 9 and 12 are computed from our data.\n\
          - Everything outside the timing tables and the header is deterministic: re-running the command \
@@ -1040,19 +1789,23 @@ pub fn document(r: &Results, env: &Environment) -> String {
            exactly co-circular: many of the in-sphere tests are decided by the rounding. Our predicates are \
            exact on the floating-point coordinates, whereas the paper's tests were computed in floating point, \
            so near-ties break differently and the flip sequence can differ (hence a different LTP1/LOP1 for P12 \
-           at equal NTET1). Nothing here is tuned to match the paper.\n\
+           at equal NTET1). The section *P12 in the paper's arithmetic* shows it: with a tolerance on the \
+           in-sphere test, Table 11's LTP1 is reproduced. Nothing else here is tuned to match the paper.\n\
          - **Counting conventions.** LOP and NTF depend on the order in which faces are pushed and tested and on \
            details the paper leaves open (which faces of a flip are pushed, in what order); LTP depends less on \
            them. For TRMMSA*i* a face whose five points admit only one triangulation (Fig. 3, Fig. 6(ii), 6(iii)) \
            counts as locally optimal, as Lemma 1(c) and §5 say it is; only a face whose other triangulation \
            exists but lacks its third tetrahedron (Definition 2(ii)) or its 4-4 partner (Definition 5(ii)) \
-           counts as non-transformable. With that reading Table 16 (P12) agrees within 1 % in LOP1, LTP1 and \
-           NTF1 and exactly in NTET1 and NFAC1. The core's final sweep (see Certification) would add tests the paper does not make; it found \
+           counts as non-transformable. With that reading Table 16 (P12) agrees within 2 % in LOP1, LTP1 and \
+           NTF1 and exactly in NTET1 and NFAC1; the paper's code evidently counted the Fig. 6(iii) faces as \
+           non-transformable instead, which explains Table 15 (see *Counting and push order switched*). The core's final sweep (see Certification) would add tests the paper does not make; it found \
            nothing to do if its count below is 0.\n\n\
          Checks on the deterministic problems:\n\n",
     );
     d.push_str(&deterministic_facts(r));
     d.push('\n');
+    d.push_str("## The paper's examples (Tables 1–3, §2, Conjecture 2)\n\n");
+    d.push_str(&paper_examples());
     d.push_str("## Certification\n\n");
     d.push_str(&certification(r));
     d.push('\n');
@@ -1068,6 +1821,8 @@ pub fn document(r: &Results, env: &Environment) -> String {
     d.push_str(&counts_tables(r, Cat::P12, 10));
     d.push_str(&tests_table(r, Cat::P12, 11));
     d.push_str(&ratio_tables(r, Cat::P12, 12));
+    d.push_str("## P12 in the paper's arithmetic (Table 11 with a tolerance)\n\n");
+    d.push_str(&paper_arithmetic(r));
     d.push_str("## Problems where TRSPH2 and TRSPH3 do not end Delaunay\n\n");
     d.push_str(&non_delaunay(r));
     d.push_str("## Minimum solid angles (Table 13 and the comparisons of §7)\n\n");
@@ -1076,68 +1831,183 @@ pub fn document(r: &Results, env: &Environment) -> String {
     d.push_str(&sa_tables(r, Cat::Random, 14));
     d.push_str(&sa_tables(r, Cat::P11, 15));
     d.push_str(&sa_tables(r, Cat::P12, 16));
+    d.push_str("## Counting and push order switched (Tables 8, 11, 14–16)\n\n");
+    d.push_str(&switches_section(r));
+    d.push_str("## The final sweep's time\n\n");
+    d.push_str(&sweep_times(r));
+    d.push('\n');
     d.push_str("## Empirical exponents at the paper's sizes\n\n");
     d.push_str(&paper_size_exponents(r));
     d.push('\n');
     d.push_str("## Fig. 7: n versus TIM1\n\n");
     let _ = writeln!(
         d,
-        "Redrawn from our timings (milliseconds on this machine): left TRSPH1, right TRMMSA1; ○ average of \
-         P1–P10, □ P11, + P12. The paper's values are the TIM1 columns of Tables 4, 7, 10 and 14–16 above.\n\n\
+        "Redrawn from our timings (milliseconds on this machine, TIM less the final sweep, medians): left \
+         TRSPH1, right TRMMSA1; ○ average of P1–P10, □ P11, + P12. Dashed, in lighter colours: the paper's \
+         TIM1 columns of Tables 4, 7, 10 and 14–16, multiplied by one factor per panel (shown in the legend) \
+         that makes its P1–P10 average at n = 500 meet ours, so that the shapes and the relative positions of \
+         the curves can be compared.\n\n\
          ![Fig. 7]({FIG7_FILE})\n"
+    );
+    d.push_str(&fig7_text(r));
+    d.push('\n');
+    d.push_str("## Not reproduced, or not explained\n\n");
+    d.push_str(
+        "- **The §4 face hash table and its statistics** (average face records compared per search: ≤ 2.0 for \
+           TRSPH1/TRMMSA1, ≤ 4.7 for TRSPH2, ≤ 6.1 for TRSPH3, up to 8.2 and 19.7 on P12 at n = 250) are not \
+           reproduced: the algorithms here keep faces in the tetrahedron-based mesh every construction shares, \
+           with a hash index only for stack S. The statistic depends on which searches the paper's code makes \
+           (every face a flip deletes or creates, statement (D)'s “not in S” tests, step (A)'s boundary list) \
+           and on the FC array's order (the avail list), so it needs the FC/HT store itself driving the \
+           algorithm, not a count beside ours.\n\
+         - **LTP1 of P12 at n = 200** is 4801 against the paper's 4800 in the paper's arithmetic, at every \
+           tolerance tried (exact: 4886).\n\
+         - **TRSPH1's LOP1 on P11** (−10…−12 %, LTP1 exact) and **TRSPH2's LOP2 on P12** (−12…−16 %) are not \
+           moved by reversing step (A)'s push order (see *Counting and push order switched*). Untested \
+           candidates: the order of the paper's doubly linked list of boundary faces (HEAD, TAIL), which fixes \
+           both the order step (A) finds the visible faces in and, for TRSPH2/3, the FC order of T_I's faces; \
+           and the order in which statement (D) pushes.\n\n",
     );
     d.push_str("## Scaling beyond the paper\n\n");
     d.push_str(&scaling_section(r));
+    d.push_str("## What the time exponents say\n\n");
+    d.push_str(&exponent_summary(r));
     d
 }
 
 /// Fig. 7 from our TIM1 values, in milliseconds.
 pub fn fig7(r: &Results) -> String {
-    let series = |sa: bool| -> Vec<Series> {
-        let tim = |p: &PaperProblem| 1e3 * if sa { p.sa(0).stats.tim } else { p.sph(0).stats.tim };
-        let pts = |cat: Cat| -> Vec<(f64, f64)> {
-            cat.sizes()
-                .iter()
-                .map(|&n| (n as f64, value(r, cat, n, &tim)))
-                .filter(|q| q.1.is_finite())
-                .collect()
-        };
-        vec![
-            Series {
-                label: "average of P1–P10".into(),
-                marker: Marker::Circle,
-                color: "#1f4e9c",
-                points: pts(Cat::Random),
-            },
-            Series {
-                label: "P11".into(),
-                marker: Marker::Square,
-                color: "#b8400e",
-                points: pts(Cat::P11),
-            },
-            Series {
-                label: "P12".into(),
-                marker: Marker::Plus,
-                color: "#1b7a2e",
-                points: pts(Cat::P12),
-            },
-        ]
-    };
+    let panels: Vec<Panel> = [false, true]
+        .into_iter()
+        .map(|sa| {
+            let f = fig7_scale(r, sa);
+            let mut series = Vec::new();
+            for (cat, marker, color, light) in [
+                (Cat::Random, Marker::Circle, "#1f4e9c", "#7f9fd0"),
+                (Cat::P11, Marker::Square, "#b8400e", "#e0a080"),
+                (Cat::P12, Marker::Plus, "#1b7a2e", "#80c090"),
+            ] {
+                let ours: Vec<(f64, f64)> = cat
+                    .sizes()
+                    .iter()
+                    .map(|&n| (n as f64, 1e3 * value(r, cat, n, &|p| fig7_tim(p, sa))))
+                    .filter(|q| q.1.is_finite())
+                    .collect();
+                let paper: Vec<(f64, f64)> = paper_tim1(cat, sa).into_iter().map(|(n, t)| (n, t * f)).collect();
+                series.push(Series {
+                    label: format!("{} (ours)", cat.name()),
+                    marker,
+                    color,
+                    points: ours,
+                    dashed: false,
+                });
+                if f.is_finite() {
+                    series.push(Series {
+                        label: format!("{} (paper × {f:.3})", cat.name()),
+                        marker,
+                        color: light,
+                        points: paper,
+                        dashed: true,
+                    });
+                }
+            }
+            Panel {
+                title: if sa { "TRMMSA1" } else { "TRSPH1" }.into(),
+                series,
+            }
+        })
+        .collect();
     svg::figure(
-        &[
-            Panel {
-                title: "TRSPH1".into(),
-                series: series(false),
-            },
-            Panel {
-                title: "TRMMSA1".into(),
-                series: series(true),
-            },
-        ],
+        &panels,
         "n",
         "TIM1 (ms, this machine)",
-        "Fig. 7 of Joe (1989) redrawn: n versus TIM1. ○ average of P1–P10, □ P11, + P12.",
+        "Fig. 7 of Joe (1989) redrawn: n versus TIM1. ○ average of P1–P10, □ P11, + P12; dashed: the paper's \
+         (Sun 3/50 seconds), scaled so its P1–P10 average at n = 500 meets ours.",
     )
+}
+
+/// Our TIM1 (TRSPH1 or TRMMSA1, without the final sweep), in seconds.
+fn fig7_tim(p: &PaperProblem, sa: bool) -> f64 {
+    if sa {
+        paper_tim(&p.sa(0).stats)
+    } else {
+        paper_tim(&p.sph(0).stats)
+    }
+}
+
+/// The paper's TIM1 (seconds) of a category, TRSPH1 or TRMMSA1: `(n, TIM1)`.
+fn paper_tim1(cat: Cat, sa: bool) -> Vec<(f64, f64)> {
+    if sa {
+        sa_rows(cat).iter().map(|x| (x.n as f64, x.tim)).collect()
+    } else {
+        counts_rows(cat).iter().map(|x| (x.n as f64, x.tim[0])).collect()
+    }
+}
+
+/// Milliseconds of ours per second of the paper's: the ratio of the P1–P10
+/// averages of TIM1 at n = 500 (NaN where ours is missing).
+fn fig7_scale(r: &Results, sa: bool) -> f64 {
+    let ours = 1e3 * value(r, Cat::Random, 500, &|p| fig7_tim(p, sa));
+    let paper = paper_tim1(Cat::Random, sa)
+        .into_iter()
+        .find(|q| q.0 == 500.0)
+        .map_or(f64::NAN, |q| q.1);
+    ours / paper
+}
+
+/// The text under Fig. 7: where P11 sits against the random average at n = 500,
+/// in time and in faces tested, ours and the paper's.
+fn fig7_text(r: &Results) -> String {
+    let tests = |p: &PaperProblem, sa: bool| {
+        let s = if sa { &p.sa(0).stats } else { &p.sph(0).stats };
+        (s.lop + s.ltp + s.ntf) as f64
+    };
+    let mut s = String::new();
+    for sa in [false, true] {
+        let name = if sa { "TRMMSA1" } else { "TRSPH1" };
+        let ours_t = value(r, Cat::P11, 500, &|p| fig7_tim(p, sa)) / value(r, Cat::Random, 500, &|p| fig7_tim(p, sa));
+        let pt = |cat: Cat| {
+            paper_tim1(cat, sa)
+                .into_iter()
+                .find(|q| q.0 == 500.0)
+                .map_or(f64::NAN, |q| q.1)
+        };
+        let paper_t = pt(Cat::P11) / pt(Cat::Random);
+        let ours_c = value(r, Cat::P11, 500, &|p| tests(p, sa)) / value(r, Cat::Random, 500, &|p| tests(p, sa));
+        let pc = |cat: Cat| {
+            if sa {
+                sa_rows(cat)
+                    .iter()
+                    .find(|x| x.n == 500)
+                    .map_or(f64::NAN, |x| x.lop + x.ltp + x.ntf)
+            } else {
+                tests_rows(cat)
+                    .iter()
+                    .find(|x| x.n == 500)
+                    .map_or(f64::NAN, |x| x.lop[0] + x.ltp[0] + x.ntf[0])
+            }
+        };
+        let paper_c = pc(Cat::P11) / pc(Cat::Random);
+        let (ours_pt, paper_pt) = (ours_t / ours_c, paper_t / paper_c);
+        let _ = writeln!(
+            s,
+            "- {name} at n = 500: P11's TIM1 is {ours_t:.2}× the P1–P10 average here, {paper_t:.2}× in the paper; \
+             its faces tested (LOP + LTP + NTF) are {ours_c:.2}× the average here, {paper_c:.2}× in the paper; so \
+             one test costs {ours_pt:.2}× as much on P11 as on the random problems here, {paper_pt:.2}× in the \
+             paper. {}",
+            if (ours_pt / paper_pt - 1.0).abs() <= 0.2 {
+                "Within 20 %, P11 sits where the paper puts it, and for the reason the counts give."
+            } else if ours_pt > paper_pt {
+                "A test costs relatively more on P11 here. A likely cause (not separately timed): on the grid \
+                 many orientation and in-sphere determinants are exactly zero, which the floating-point filter \
+                 cannot certify, so they fall through to exact arithmetic, where the paper's floating-point \
+                 tests cost the same on every input."
+            } else {
+                "A test costs relatively less on P11 here than in the paper."
+            }
+        );
+    }
+    volatile(&s)
 }
 
 #[cfg(test)]

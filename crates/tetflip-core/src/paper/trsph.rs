@@ -74,6 +74,11 @@ pub struct Trsph {
     pub limit: usize,
     /// Whether flips stopped at `limit` (then [`Error::TooManyTets`]).
     pub full: bool,
+    /// The paper's arithmetic (`Some(eps)`, not exact; experiments only) or exact
+    /// decisions (`None`, the default): see [`Criterion::locally_optimal_within`].
+    pub tolerance: Option<f64>,
+    /// Experiment-only counting and order switches ([`crate::PaperSwitches`]).
+    pub switches: crate::PaperSwitches,
 }
 
 impl Trsph {
@@ -144,6 +149,8 @@ impl Trsph {
             cancelled: false,
             limit: TET_LIMIT,
             full: false,
+            tolerance: None,
+            switches: crate::PaperSwitches::default(),
         };
         let ids: Vec<TetId> = s.mesh.tet_ids().collect();
         for t in ids {
@@ -211,6 +218,9 @@ impl Trsph {
         }
         self.hull_tets.truncate(w);
         let mut new = std::mem::take(&mut self.scratch_tets);
+        if self.switches.reverse_hull_push {
+            visible.reverse();
+        }
         self.mesh.cone_over_hull(&visible, p, &mut new);
         if let Some(&t) = new.first() {
             self.last_created = t;
@@ -282,7 +292,7 @@ impl Trsph {
             let transformable = cfg.shape.transformable();
             match self.criterion {
                 Criterion::Sphere => {
-                    if self.criterion.locally_optimal(&self.mesh, &cfg) {
+                    if self.criterion.locally_optimal_within(&self.mesh, &cfg, self.tolerance) {
                         self.stats.lop += 1;
                         continue;
                     }
@@ -297,14 +307,18 @@ impl Trsph {
                     // faces whose other triangulation exists but whose third tetrahedron
                     // (or 4-4 partner) is missing are non-transformable (Defs. 2, 5).
                     if cfg.shape == Shape::Rigid {
-                        self.stats.lop += 1;
+                        if self.switches.fig6iii_ntf && fig6iii(&self.mesh, &cfg) {
+                            self.stats.ntf += 1;
+                        } else {
+                            self.stats.lop += 1;
+                        }
                         continue;
                     }
                     if !transformable {
                         self.stats.ntf += 1;
                         continue;
                     }
-                    if self.criterion.locally_optimal(&self.mesh, &cfg) {
+                    if self.criterion.locally_optimal_within(&self.mesh, &cfg, self.tolerance) {
                         self.stats.lop += 1;
                         continue;
                     }
@@ -392,7 +406,9 @@ impl Trsph {
                         _ => continue,
                     }
                     let cfg = classify(&self.mesh, t, f).expect("classify answers for every interior face");
-                    if cfg.shape.transformable() && !self.criterion.locally_optimal(&self.mesh, &cfg) {
+                    if cfg.shape.transformable()
+                        && !self.criterion.locally_optimal_within(&self.mesh, &cfg, self.tolerance)
+                    {
                         let key = face_key(self.mesh.face(t, f));
                         if self.stack.push(key, t, f) {
                             pushed += 1;
@@ -439,12 +455,30 @@ impl Trsph {
     }
 }
 
+/// Whether the rigid face `cfg` is in the configuration of Fig. 6(iii): `d`, `e`
+/// co-planar with one edge of `abc` (exactly one of the three orientations of
+/// the line `de` against the edges is zero) and `de` meeting that edge's line
+/// outside the edge, so that the quadrilateral of the four co-planar points is
+/// not convex. (Two zeros are Fig. 6(ii), none Fig. 3.)
+fn fig6iii(m: &Mesh, cfg: &crate::paper::configuration::FaceConfig) -> bool {
+    let p = |v: u32| &m.points[v as usize];
+    let (a, b, c, d, e) = (p(cfg.a), p(cfg.b), p(cfg.c), p(cfg.d), p(cfg.e));
+    let zeros = [orient3d(e, d, b, c), orient3d(e, d, c, a), orient3d(e, d, a, b)]
+        .iter()
+        .filter(|&&s| s == Sign::Zero)
+        .count();
+    zeros == 1
+}
+
 /// Run TRSPH*i* (sphere criterion) or TRMMSA*i* (solid-angle criterion).
 ///
 /// - *i* = 1: insert each vertex (step (A)) and empty the stack after each.
 /// - *i* = 2, 3: build the initial triangulation T_I by step (A) alone, push all
 ///   its interior faces in the order they were created (2: forward, so the newest
 ///   face is on top; 3: backward, the oldest on top), then empty the stack.
+///
+/// `tolerance`: the paper's floating-point ties instead of exact decisions
+/// ([`Trsph::tolerance`]).
 ///
 /// `cancel`, when set by another thread, stops the run with [`Error::Cancelled`]
 /// (read before every 256th insertion).
@@ -453,6 +487,8 @@ pub(crate) fn run(
     points: &[Point],
     algorithm: Algorithm,
     criterion: Criterion,
+    tolerance: Option<f64>,
+    switches: crate::PaperSwitches,
     cancel: Option<&AtomicBool>,
 ) -> Result<Triangulation, Error> {
     let cancelled = |i: u32| i.is_multiple_of(256) && cancel.is_some_and(|c| c.load(Ordering::Relaxed));
@@ -460,6 +496,8 @@ pub(crate) fn run(
     let ord = order::lexicographic(points)?;
     let n = ord.points.len() as u32;
     let mut run = Trsph::new(ord.points, criterion);
+    run.tolerance = tolerance;
+    run.switches = switches;
     let tinit;
     match algorithm {
         Algorithm::Trsph1 => {
@@ -495,11 +533,14 @@ pub(crate) fn run(
         }
         Algorithm::Fast | Algorithm::FastFlips => unreachable!("the fast engines are not the paper's"),
     }
+    let sweep = Instant::now();
     run.sweep();
+    let tsweep = sweep.elapsed().as_secs_f64();
     if run.full {
         return Err(Error::TooManyTets);
     }
     let mut stats = std::mem::take(&mut run.stats);
+    stats.tsweep = tsweep;
     stats.algorithm = algorithm.paper_name(criterion);
     stats.tinit = tinit;
     stats.tim = start.elapsed().as_secs_f64();
@@ -515,7 +556,14 @@ pub(crate) fn run(
 /// (Joe proved TRSPH1 always yields one; [`crate::certify`] checks it).
 #[cfg(test)]
 pub(crate) fn trsph1(points: &[Point]) -> Result<Triangulation, Error> {
-    run(points, Algorithm::Trsph1, Criterion::Sphere, None)
+    run(
+        points,
+        Algorithm::Trsph1,
+        Criterion::Sphere,
+        None,
+        Default::default(),
+        None,
+    )
 }
 
 #[cfg(test)]
@@ -570,6 +618,81 @@ mod tests {
         run_checked(&problems::grid(4, 4, 5));
         run_checked(&problems::p12(40));
         run_checked(&problems::cospherical_integer(9));
+    }
+
+    /// Table 11 (P12, TRSPH1): the paper's LTP is reproduced (within 1, at
+    /// n = 200) by its arithmetic, a tolerance on the in-sphere test, over eight
+    /// decades of tolerance; exact predicates flip near-ties the paper saw as
+    /// co-spherical. The mesh stays valid (flips are exact) either way.
+    #[test]
+    fn p12_ltp_in_the_papers_arithmetic() {
+        let paper = [274, 1199, 2700, 4800, 7624];
+        let exact = [288, 1230, 2752, 4886, 7744];
+        for (k, n) in [50, 100, 150, 200, 250].into_iter().enumerate() {
+            let pts = problems::p12(n);
+            let t = run(
+                &pts,
+                Algorithm::Trsph1,
+                Criterion::Sphere,
+                None,
+                Default::default(),
+                None,
+            )
+            .unwrap();
+            assert_eq!(t.stats.ltp, exact[k], "exact, n = {n}");
+            for tol in [1e-15, 1e-10, 1e-7] {
+                let t = run(
+                    &pts,
+                    Algorithm::Trsph1,
+                    Criterion::Sphere,
+                    Some(tol),
+                    Default::default(),
+                    None,
+                )
+                .unwrap();
+                assert!(
+                    t.stats.ltp.abs_diff(paper[k]) <= 1,
+                    "tol {tol}, n = {n}: {}",
+                    t.stats.ltp
+                );
+                assert!(certify(&pts, &t.tets).valid, "tol {tol}, n = {n}");
+            }
+        }
+        // A tolerance large enough to hide real differences changes the result.
+        let t = run(
+            &problems::p12(150),
+            Algorithm::Trsph1,
+            Criterion::Sphere,
+            Some(1e-4),
+            Default::default(),
+            None,
+        )
+        .unwrap();
+        assert!(t.stats.ltp < 2700 - 1, "{}", t.stats.ltp);
+    }
+
+    /// Counting Fig. 6(iii) faces as NTF (TRMMSA, P11) moves tests from LOP to NTF
+    /// and changes nothing else: the same flips, the same triangulation.
+    #[test]
+    fn fig6iii_switch_only_recounts() {
+        let pts = problems::generate(11, 300, 0);
+        let sa = |sw| run(&pts, Algorithm::Trsph1, Criterion::SolidAngle, None, sw, None).unwrap();
+        let a = sa(crate::PaperSwitches::default());
+        let b = sa(crate::PaperSwitches {
+            fig6iii_ntf: true,
+            ..Default::default()
+        });
+        assert_eq!(a.tets, b.tets);
+        assert_eq!(a.stats.ltp, b.stats.ltp);
+        assert!(b.stats.ntf > a.stats.ntf, "{:?} {:?}", a.stats, b.stats);
+        assert_eq!(a.stats.lop + a.stats.ntf, b.stats.lop + b.stats.ntf);
+        // The reversed push order is another valid SA-locally optimal run.
+        let c = sa(crate::PaperSwitches {
+            reverse_hull_push: true,
+            ..Default::default()
+        });
+        assert!(certify(&pts, &c.tets).valid);
+        assert_eq!(crate::certificate::sa_violations(&pts, &c.tets), Ok(0));
     }
 
     #[test]
