@@ -54,6 +54,7 @@ mod paper;
 pub mod quality;
 pub mod query;
 mod stats;
+pub mod tiles;
 mod triangulation;
 mod util;
 
@@ -149,11 +150,15 @@ pub enum Ties {
     /// A point exactly on a circumsphere is outside it: the cavities are smallest
     /// and insertion fastest (on n co-spherical points, about 4n tetrahedra).
     Strict,
-    /// Symbolic perturbation that lowers earlier vertices' lifts: on co-spherical
-    /// sets the pulling triangulation from the earliest vertices, with the fewest
-    /// tetrahedra (about 2n on n points in convex position), at the price of
-    /// larger cavities on degenerate input (the 100³ grid takes about twice as
-    /// long).
+    /// Symbolic perturbation that lowers the lifts of lexicographically smaller
+    /// points (by x, then y, then z) more: on co-spherical sets the pulling
+    /// triangulation from the smallest points, with the fewest tetrahedra (about
+    /// 2n on n points in convex position), at the price of larger cavities on
+    /// degenerate input (the 100³ grid takes about twice as long). The
+    /// perturbation depends on the coordinates alone, so the triangulation is
+    /// unique: the same set of tetrahedra for any seed, thread count, input
+    /// order, or subset that holds all the points of its circumspheres (what a
+    /// tile of `tetflip.distributed` computes).
     Pull,
 }
 
@@ -314,7 +319,7 @@ impl Options {
     /// seed fix. One thread runs the sequential engine; its tetrahedra are the
     /// same set wherever the Delaunay triangulation is unique: points in general
     /// position, or any points with [`Ties::Pull`] (whose perturbation is keyed
-    /// by the BRIO rank, which no thread count changes).
+    /// by the coordinates alone).
     ///
     /// ```
     /// use tetflip_core::{certificate::as_sets, problems, triangulate, Options, Ties};

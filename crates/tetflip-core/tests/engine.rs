@@ -281,7 +281,7 @@ fn pulled_ties_give_the_small_triangulation_of_cospherical_points() {
         ..Default::default()
     };
     // Exactly co-spherical: every triangulation of the hull is Delaunay; the
-    // perturbation pulls from the earliest vertices, about 2n tetrahedra.
+    // perturbation pulls from the smallest points, about 2n tetrahedra.
     let pts = problems::cospherical_integer(15);
     let n = pts.len();
     let with = |ties| {
@@ -381,5 +381,71 @@ fn any_finite_magnitudes_are_triangulated_and_certified() {
             let c = tetflip_core::certify_mesh(pts, &t.tets, &t.neighbors);
             assert!(c.valid && c.delaunay, "{name} {a:?}: {:?}", c.errors);
         }
+    }
+}
+
+/// The tetrahedra as a sorted list of sorted coordinate quadruples (bit patterns),
+/// so that triangulations of permuted inputs, or with other representatives of
+/// duplicated points, compare equal when they are the same mesh.
+fn by_coordinates(pts: &[Point], tets: &[[u32; 4]]) -> Vec<[[u64; 3]; 4]> {
+    let key = |v: u32| pts[v as usize].map(|x| (x + 0.0).to_bits());
+    let mut out: Vec<[[u64; 3]; 4]> = tets
+        .iter()
+        .map(|t| {
+            let mut q = t.map(key);
+            q.sort_unstable();
+            q
+        })
+        .collect();
+    out.sort_unstable();
+    out
+}
+
+#[test]
+fn pulled_ties_give_one_triangulation_for_any_seed_order_thread_count_or_insertion_path() {
+    // The perturbation is keyed by the coordinates (lexicographic rank), so the
+    // pulled Delaunay triangulation is unique even where many are Delaunay:
+    // grids, co-spherical sets, co-planar layers, duplicates.
+    let mut rng = Rng::new(11);
+    let cases: Vec<(&str, Vec<Point>)> = vec![
+        ("grid 9x8x7", problems::grid(9, 8, 7)),
+        ("co-spherical", problems::cospherical_integer(7)),
+        ("layers", problems::layers(6, 40, 3)),
+        (
+            "grid with duplicates",
+            problems::with_duplicates(&problems::grid(6, 6, 6), 0.2, 5),
+        ),
+        ("P12", problems::p12(250)),
+    ];
+    for (name, pts) in cases {
+        let pull = Options::default().ties(Ties::Pull);
+        let reference = triangulate(&pts, &pull).unwrap();
+        let c = certify(&pts, &reference.tets);
+        assert!(c.valid && c.delaunay, "{name}: {:?}", c.errors);
+        let want = by_coordinates(&pts, &reference.tets);
+        for seed in [1, 2, 99] {
+            for threads in [1, 2] {
+                let t = triangulate(&pts, &pull.seed(seed).threads(threads)).unwrap();
+                assert_eq!(
+                    by_coordinates(&pts, &t.tets),
+                    want,
+                    "{name}: seed {seed}, {threads} threads"
+                );
+            }
+        }
+        // A permutation of the input.
+        let mut perm: Vec<usize> = (0..pts.len()).collect();
+        for i in (1..perm.len()).rev() {
+            perm.swap(i, rng.below(i as u64 + 1) as usize);
+        }
+        let shuffled: Vec<Point> = perm.iter().map(|&i| pts[i]).collect();
+        let t = triangulate(&shuffled, &pull).unwrap();
+        assert_eq!(by_coordinates(&shuffled, &t.tets), want, "{name}: permuted input");
+        // Built in two steps: the incremental path breaks ties the same way.
+        let half = pts.len() / 2;
+        let mut d = Delaunay::new(&shuffled[..half], &pull).unwrap();
+        d.insert(&shuffled[half..]).unwrap();
+        let t = d.into_triangulation();
+        assert_eq!(by_coordinates(&shuffled, &t.tets), want, "{name}: incremental");
     }
 }

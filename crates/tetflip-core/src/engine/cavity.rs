@@ -50,19 +50,18 @@ pub(crate) struct Cavity {
     deferred: Vec<(TetId, u8)>,
 }
 
-/// Whether tetrahedron `t` (real or ghost) conflicts with point `p` (vertex
-/// `pv`): a real one when `p` is inside its circumsphere; a ghost `abc∞` when `p`
-/// is strictly beyond `abc`, or on its plane and inside its circumcircle (then the
+/// Whether tetrahedron `t` (real or ghost) conflicts with point `p`: a real one
+/// when `p` is inside its circumsphere; a ghost `abc∞` when `p` is strictly beyond `abc`, or on its plane and inside its circumcircle (then the
 /// real tetrahedron under `abc` conflicts). "Inside" is strict, or with `pull`
 /// exact ties (co-spherical points) are broken by [`sos_inside`].
 #[inline(always)]
-pub(crate) fn conflict<S: TetRead>(s: &S, pts: &[Point], t: TetId, p: &Point, pv: u32, pull: bool) -> bool {
+pub(crate) fn conflict<S: TetRead>(s: &S, pts: &[Point], t: TetId, p: &Point, pull: bool) -> bool {
     let v = s.tv(t);
     let pt = |x: u32| &pts[x as usize];
     let real = |w: [u32; 4]| match insphere_filtered(pt(w[0]), pt(w[1]), pt(w[2]), pt(w[3]), p) {
         Sign::Positive => true,
         Sign::Negative => false,
-        Sign::Zero => pull && sos_inside(pts, w, p, pv),
+        Sign::Zero => pull && sos_inside(pts, w, p),
     };
     match ghost_slot(v) {
         None => real(v),
@@ -77,38 +76,61 @@ pub(crate) fn conflict<S: TetRead>(s: &S, pts: &[Point], t: TetId, p: &Point, pv
     }
 }
 
-/// The in-sphere test for `p` (vertex `pv`) on the circumsphere of the real,
+/// The in-sphere test for `p` on the circumsphere of the real,
 /// positively oriented tetrahedron `v` exactly: decided by symbolic perturbation
 /// (Edelsbrunner and Mücke's simulation of simplicity). Each vertex's lifted
-/// height |x|² is lowered by ε^(index+1), so earlier vertices weigh more; the
-/// in-sphere determinant is linear in the lifts, and its sign is that of the
-/// first non-vanishing term in index order. Lowering `p` moves it inside;
-/// lowering vertex `v[s]` tilts the sphere about the opposite face, moving `p`
-/// outside when `p` is on `v[s]`'s side of that face and inside when beyond it,
-/// and not at all when `p` is on its plane. On co-spherical sets this makes the
-/// result the pulling triangulation from the earliest vertices (about 2n
-/// tetrahedra for n points in convex position), and it is Delaunay either way.
+/// height |x|² is lowered by ε^(rank+1), where the rank orders the points
+/// lexicographically by their coordinates (x, then y, then z), so that smaller
+/// points weigh more; the in-sphere determinant is linear in the lifts, and its
+/// sign is that of the first non-vanishing term in rank order. Lowering `p`
+/// moves it inside; lowering vertex `v[s]` tilts the sphere about the opposite
+/// face, moving `p` outside when `p` is on `v[s]`'s side of that face and inside
+/// when beyond it, and not at all when `p` is on its plane. On co-spherical sets
+/// this makes the result the pulling triangulation from the smallest points
+/// (about 2n tetrahedra for n points in convex position), and it is Delaunay
+/// either way.
+///
+/// The rank is a function of the coordinates alone (never of the insertion
+/// order, the seed, the thread count or the input's order; the exact power-of-two
+/// scaling keeps it), so the perturbed triangulation, which is unique, is the
+/// same whoever computes it: a thread partition, another permutation of the
+/// input, or a tile of a distributed run that holds only some of the points.
+/// Two vertices never compare equal (duplicates are merged before insertion).
 #[allow(
     clippy::unreachable,
     reason = "the order holds p's own term (s = 4), which always decides"
 )]
 #[cold]
 #[inline(never)]
-pub(crate) fn sos_inside(pts: &[Point], v: [u32; 4], p: &Point, pv: u32) -> bool {
-    let mut order = [(v[0], 0usize), (v[1], 1), (v[2], 2), (v[3], 3), (pv, 4)];
-    order.sort_unstable();
+pub(crate) fn sos_inside(pts: &[Point], v: [u32; 4], p: &Point) -> bool {
+    let at = |x: u32| &pts[x as usize];
+    let mut order = [(at(v[0]), 0usize), (at(v[1]), 1), (at(v[2]), 2), (at(v[3]), 3), (p, 4)];
+    // Insertion sort of five by coordinates (no NaN reaches the engine).
+    for i in 1..order.len() {
+        let mut j = i;
+        while j > 0 && lex_less(order[j].0, order[j - 1].0) {
+            order.swap(j, j - 1);
+            j -= 1;
+        }
+    }
     for (_, s) in order {
         if s == 4 {
             return true;
         }
         let [a, b, c] = FACE_VERTS[s];
-        match orient3d_filtered(&pts[v[a] as usize], &pts[v[b] as usize], &pts[v[c] as usize], p) {
+        match orient3d_filtered(at(v[a]), at(v[b]), at(v[c]), p) {
             Sign::Positive => return false,
             Sign::Negative => return true,
             Sign::Zero => {}
         }
     }
     unreachable!("p is the last vertex of the order")
+}
+
+/// `a` before `b` in the lexicographic order of coordinates (x, then y, then z).
+#[inline]
+fn lex_less(a: &Point, b: &Point) -> bool {
+    (a[0], a[1], a[2]) < (b[0], b[1], b[2])
 }
 
 /// Make `buf` at least `len` long (by doubling), so that the writes up to `len`
@@ -130,7 +152,7 @@ pub(crate) fn reserve_marks(marks: &mut Vec<Mark>, slots: usize) {
 }
 
 impl Cavity {
-    /// Dig the cavity of point `p` (vertex `pv`) from `t`, which conflicts with
+    /// Dig the cavity of point `p` from `t`, which conflicts with
     /// it and which the store owns: [`Cavity::cells`] and [`Cavity::boundary`]
     /// are set, and every cell and every owned tetrahedron outside the boundary
     /// are left marked (see [`Cavity::clear_marks`]). Returns false, with every
@@ -147,15 +169,7 @@ impl Cavity {
     /// branches. A neighbour the store does not own is tested at once, and
     /// never marked; if it is in conflict the dig ends.
     #[inline(always)]
-    pub fn dig<const G: bool, S: Marks>(
-        &mut self,
-        s: &mut S,
-        pts: &[Point],
-        t: TetId,
-        p: &Point,
-        pv: u32,
-        pull: bool,
-    ) -> bool {
+    pub fn dig<const G: bool, S: Marks>(&mut self, s: &mut S, pts: &[Point], t: TetId, p: &Point, pull: bool) -> bool {
         let Cavity {
             cells: cavity,
             boundary,
@@ -191,7 +205,7 @@ impl Cavity {
                                 s.set_mark(u, Mark::Pending);
                                 pend[np] = (u, c, f as u8);
                                 np += 1;
-                            } else if conflict(s, pts, u, p, pv, pull) {
+                            } else if conflict(s, pts, u, p, pull) {
                                 // A cell this thread may not change: give up,
                                 // leaving no mark.
                                 for &x in &cavity[..cl] {
@@ -228,7 +242,7 @@ impl Cavity {
             let k = np.min(4);
             room(cavity, cl + 4);
             room(boundary, bl + 4);
-            let inside = test_pending::<G, S>(s, pts, &pend[..k], p, pv, pull);
+            let inside = test_pending::<G, S>(s, pts, &pend[..k], p, pull);
             for j in 0..k {
                 let (u, c, f) = pend[j];
                 let ins = inside[j];
@@ -293,7 +307,6 @@ fn test_pending<const G: bool, S: TetRead>(
     pts: &[Point],
     pend: &[(u32, u32, u8)],
     p: &Point,
-    pv: u32,
     pull: bool,
 ) -> [bool; 4] {
     let mut lanes = [[p; 4]; 4];
@@ -303,7 +316,7 @@ fn test_pending<const G: bool, S: TetRead>(
     for (j, &(u, _, _)) in pend.iter().enumerate() {
         let v = s.tv(u);
         if ghost_slot(v).is_some() {
-            inside[j] = conflict(s, pts, u, p, pv, pull);
+            inside[j] = conflict(s, pts, u, p, pull);
         } else {
             lanes[nl] = v.map(|x| &pts[x as usize]);
             lane_of[nl] = j;
@@ -318,7 +331,7 @@ fn test_pending<const G: bool, S: TetRead>(
         for l in 0..nl {
             let j = lane_of[l];
             inside[j] = if side[l] == Sign::Zero {
-                pull && sos_inside(pts, s.tv(pend[j].0), p, pv)
+                pull && sos_inside(pts, s.tv(pend[j].0), p)
             } else {
                 side[l] == Sign::Positive
             };
@@ -348,13 +361,13 @@ mod tests {
         let (mut s, pts) = SeqView::split(&m, &mut marks);
         let mut c = Cavity::default();
         // Inside the circumsphere of 0123 only (it is inside that tetrahedron).
-        assert!(c.dig::<true, _>(&mut s, pts, start, &pts[5], 5, false));
+        assert!(c.dig::<true, _>(&mut s, pts, start, &pts[5], false));
         assert_eq!(c.cells, vec![start]);
         assert_eq!(c.boundary.len(), 4);
         c.clear_all_marks(&mut s);
         assert!(marks_clear(s.marks));
         // The centre of the pair: both real tetrahedra, no ghost.
-        assert!(c.dig::<true, _>(&mut s, pts, start, &pts[6], 6, false));
+        assert!(c.dig::<true, _>(&mut s, pts, start, &pts[6], false));
         assert_eq!(c.cells.len(), 2);
         assert!(c.cells.iter().all(|&t| !s.tv(t).contains(&GHOST)));
         assert_eq!(c.boundary.len(), 6);

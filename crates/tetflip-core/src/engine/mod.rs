@@ -307,8 +307,8 @@ impl Delaunay {
         self.counters.outside += ghost_slot(v).is_some() as u64;
         reserve_marks(&mut self.marks, self.mesh.capacity());
         let (mut view, pts) = SeqView::split(&self.mesh, &mut self.marks);
-        debug_assert!(cavity::conflict(&view, pts, t, &p, i, self.pull));
-        let dug = self.cavity.dig::<G, _>(&mut view, pts, t, &p, i, self.pull);
+        debug_assert!(cavity::conflict(&view, pts, t, &p, self.pull));
+        let dug = self.cavity.dig::<G, _>(&mut view, pts, t, &p, self.pull);
         debug_assert!(dug, "one thread owns every tetrahedron");
         // The rare insertion whose cavity needs more new slots than the margin
         // between `Plan::max_tets` and the mesh's hard 2³⁰ is given up whole:

@@ -536,7 +536,7 @@ impl Region<'_> {
             self.merged.push((i, w));
             return Ok(());
         }
-        if !self.cavity.dig::<G, _>(s, pts, t, &p, i, pull) {
+        if !self.cavity.dig::<G, _>(s, pts, t, &p, pull) {
             self.last = t;
             return Err(t);
         }
@@ -628,7 +628,7 @@ mod tests {
     #[test]
     fn one_thread_and_many_agree_where_the_triangulation_is_unique() {
         // Pulled ties make the Delaunay triangulation unique (the perturbation is
-        // keyed by the BRIO rank, which no thread count changes); so does
+        // keyed by the coordinates alone); so does
         // general position.
         for (name, pts) in inputs() {
             for ties in [Ties::Pull, Ties::Strict] {

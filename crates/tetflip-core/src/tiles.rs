@@ -1,0 +1,544 @@
+//! The geometry of a tiled run (what `tetflip.distributed` asks of the core): the
+//! points a tile must fetch from the others before its vertices' stars are those
+//! of the global Delaunay triangulation.
+//!
+//! A tile holds its own points `S_t` (inside its box) and points received from
+//! other tiles `R_t`, and triangulates `S_t ∪ R_t` with [`crate::Ties::Pull`]
+//! (whose perturbation depends on the coordinates alone, so that every tile breaks
+//! ties as the whole run would). The star of a local vertex is the global one once
+//!
+//! * every point of every other tile inside or on the circumsphere of a
+//!   tetrahedron of that star has been received ([`Query::Ball`]), and
+//! * for every hull face of that star, no point of another tile lies strictly
+//!   beyond its plane, or on it inside or on its circumcircle ([`Query::Beyond`]).
+//!
+//! Then every tetrahedron of the star has an empty (perturbed) circumsphere among
+//! all the points, so it is a tetrahedron of the global triangulation, and a star
+//! contained in another one around the same vertex is that star. [`queries`] lists,
+//! for each other tile whose box the circumsphere (or the outer half-space) may
+//! reach, the queries of a tile's boundary; [`answer`] finds, exactly, the points
+//! of a tile that answer them: for a ball, all of its points in the closed ball;
+//! for a hull face, its points on the plane in the closed circumcircle and the one
+//! point beyond that the face's Delaunay neighbour would be among them (gift
+//! wrapping). Exchanging until no tile receives a new point reaches the state
+//! above (the method of Caraffa, Memari, Yirci and Brédif, "Tile & Merge", 2019,
+//! with queries in place of broadcasts).
+//!
+//! Routing is conservative: a circumsphere is bounded in floating point with a
+//! certified error bound (and sent to every tile when the bound fails, for a
+//! nearly flat tetrahedron), so a tile may be asked in vain but never skipped;
+//! the answers are decided by the exact predicates.
+//!
+//! ```
+//! use tetflip_core::tiles::{answer, queries, Aabb, Query};
+//! use tetflip_core::{triangulate, Options, Ties};
+//! // Two tiles split at x = 0.5; tile 0 holds the left corner points.
+//! let left = vec![[0.0, 0.0, 0.0], [0.4, 0.0, 0.0], [0.0, 0.4, 0.0], [0.0, 0.0, 0.4]];
+//! let right = vec![[0.45, 0.05, 0.05], [1.0, 1.0, 1.0]];
+//! let boxes = [Aabb::new([0.0; 3], [0.5, 1.0, 1.0]), Aabb::new([0.5, 0.0, 0.0], [1.0; 3])];
+//! let tri = triangulate(&left, &Options::default().ties(Ties::Pull)).unwrap();
+//! let local = vec![true; 4];
+//! let asks = queries(&left, &tri.tets, &tri.neighbors, &local, &boxes, 0, true).unwrap();
+//! // The tetrahedron's hull faces look beyond; tile 1's nearest point answers.
+//! let got = answer(&right, &asks[1]);
+//! assert!(got.contains(&0));
+//! assert!(asks[0].is_empty()); // nothing is asked of the tile itself
+//! # let _ = Query::Ball([[0.0; 3]; 4]);
+//! ```
+
+use crate::geometry::predicates::{insphere, orient3d, orient3d_filtered, Point, Sign};
+use crate::mesh::{FACE_VERTS, NONE};
+use crate::Error;
+
+/// A closed axis-aligned box: a tile's region.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aabb {
+    /// The smallest corner.
+    pub lo: Point,
+    /// The largest corner.
+    pub hi: Point,
+}
+
+impl Aabb {
+    /// The box `[lo, hi]`.
+    pub fn new(lo: Point, hi: Point) -> Aabb {
+        Aabb { lo, hi }
+    }
+
+    /// Its eight corners.
+    fn corners(&self) -> [Point; 8] {
+        let (l, h) = (self.lo, self.hi);
+        let mut out = [[0.0; 3]; 8];
+        for (k, c) in out.iter_mut().enumerate() {
+            *c = [
+                if k & 1 == 0 { l[0] } else { h[0] },
+                if k & 2 == 0 { l[1] } else { h[1] },
+                if k & 4 == 0 { l[2] } else { h[2] },
+            ];
+        }
+        out
+    }
+
+    /// Whether the ball of `center` and `radius` may meet the box (never false
+    /// when it does; a relative slack of 1e-9 covers the rounding).
+    fn meets_ball(&self, center: &Point, radius: f64) -> bool {
+        // In units of the radius, so that no square underflows or overflows.
+        let mut d2 = 0.0;
+        for ((lo, hi), c) in self.lo.iter().zip(&self.hi).zip(center) {
+            let d = (lo - c).max(c - hi).max(0.0) / radius.max(f64::MIN_POSITIVE);
+            d2 += d * d;
+        }
+        radius.is_infinite() || d2.sqrt() <= 1.0 + 1e-9
+    }
+
+    /// Whether the closed half-space beyond the plane `abc` (the side away from
+    /// `inner`) meets the box: exactly, as a linear function takes its maximum
+    /// over a box at a corner.
+    fn meets_beyond(&self, a: &Point, b: &Point, c: &Point, inner: &Point) -> bool {
+        let inside = orient3d(a, b, c, inner);
+        self.corners().iter().any(|x| orient3d(a, b, c, x) != inside)
+    }
+}
+
+/// What a tile asks of another.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Query {
+    /// The points inside or on the circumsphere of this (non-flat) tetrahedron.
+    Ball([Point; 4]),
+    /// For the hull face `[0] [1] [2]` whose inner side holds `[3]`: the points on
+    /// its plane inside or on its circumcircle, and the point strictly beyond it
+    /// whose sphere through the face holds no other point beyond.
+    Beyond([Point; 4]),
+}
+
+/// The queries that tile `me` sends to each tile (`out[u]`, empty for `u = me`),
+/// from its triangulation (`tets`, `neighbors` as in [`crate::Triangulation`]) of
+/// `points`, of which `local[i]` tells its own: a [`Query::Ball`] for every
+/// tetrahedron with a local vertex whose circumsphere may reach tile `u`'s box,
+/// and, when `hull` is set, a [`Query::Beyond`] for every hull face with a local
+/// vertex whose outer half-space meets it.
+///
+/// Errors: [`Error::VertexOutOfRange`] when a tetrahedron names a point that is
+/// not there, [`Error::Unsupported`] when `local` does not flag every point or
+/// `me` is not a tile.
+pub fn queries(
+    points: &[Point],
+    tets: &[[u32; 4]],
+    neighbors: &[[u32; 4]],
+    local: &[bool],
+    boxes: &[Aabb],
+    me: usize,
+    hull: bool,
+) -> Result<Vec<Vec<Query>>, Error> {
+    if local.len() != points.len() {
+        return Err(Error::Unsupported {
+            what: "tile queries: `local` must flag every point",
+        });
+    }
+    if me >= boxes.len() {
+        return Err(Error::Unsupported {
+            what: "tile queries: the tile is not one of the boxes",
+        });
+    }
+    if let Some((tet, &vertex)) = tets
+        .iter()
+        .enumerate()
+        .find_map(|(t, v)| v.iter().find(|&&x| x as usize >= points.len()).map(|x| (t, x)))
+    {
+        return Err(Error::VertexOutOfRange { tet, vertex });
+    }
+    let mut out = vec![Vec::new(); boxes.len()];
+    let others: Vec<usize> = (0..boxes.len()).filter(|&u| u != me).collect();
+    for (t, v) in tets.iter().enumerate() {
+        if !v.iter().any(|&x| local[x as usize]) {
+            continue;
+        }
+        let p = v.map(|x| points[x as usize]);
+        let ball = circumball_bound(&p[0], &p[1], &p[2], &p[3]);
+        for &u in &others {
+            if ball.is_none_or(|(c, r)| boxes[u].meets_ball(&c, r)) {
+                out[u].push(Query::Ball(p));
+            }
+        }
+        if !hull {
+            continue;
+        }
+        for (k, face) in FACE_VERTS.iter().enumerate() {
+            let nb = neighbors.get(t).map_or(NONE, |n| n[k]);
+            if nb != NONE || !face.iter().any(|&i| local[v[i] as usize]) {
+                continue;
+            }
+            let [a, b, c] = face.map(|i| p[i]);
+            for &u in &others {
+                if boxes[u].meets_beyond(&a, &b, &c, &p[k]) {
+                    out[u].push(Query::Beyond([a, b, c, p[k]]));
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The indices of `points` (a tile's own) that answer any of `queries`, sorted
+/// and without repeats. Exact: a point is in a ball when
+/// [`insphere`] says inside or on.
+pub fn answer(points: &[Point], queries: &[Query]) -> Vec<u32> {
+    if points.is_empty() || queries.is_empty() {
+        return Vec::new();
+    }
+    let tree = KdTree::new(points);
+    let mut hit = vec![false; points.len()];
+    let mut found = Vec::new();
+    for q in queries {
+        match q {
+            Query::Ball([a, b, c, d]) => {
+                let bound = circumball_bound(a, b, c, d);
+                tree.in_ball(
+                    bound,
+                    &mut |i| insphere(a, b, c, d, &points[i]) != Sign::Negative,
+                    &mut found,
+                );
+            }
+            Query::Beyond([a, b, c, q]) => {
+                // Co-planar points in the closed circumcircle: inside or on the
+                // sphere through the face and its inner apex, and on the plane.
+                let bound = circumball_bound(a, b, c, q);
+                tree.in_ball(
+                    bound,
+                    &mut |i| {
+                        let p = &points[i];
+                        orient3d(a, b, c, p) == Sign::Zero && insphere(a, b, c, q, p) != Sign::Negative
+                    },
+                    &mut found,
+                );
+                if let Some(w) = tree.gift_wrap(points, a, b, c, q) {
+                    found.push(w);
+                }
+            }
+        }
+        for &i in &found {
+            hit[i] = true;
+        }
+        found.clear();
+    }
+    (0..points.len() as u32).filter(|&i| hit[i as usize]).collect()
+}
+
+/// A ball that contains the circumsphere of the tetrahedron `abcd`, as (centre,
+/// radius), with the floating-point error of the centre bounded (a forward
+/// error analysis with a generous constant), or `None` when no bound can be
+/// given: the tetrahedron is flat or nearly so, or a difference of coordinates
+/// overflows.
+pub fn circumball_bound(a: &Point, b: &Point, c: &Point, d: &Point) -> Option<(Point, f64)> {
+    let sub = |x: &Point| [x[0] - a[0], x[1] - a[1], x[2] - a[2]];
+    let (mut ba, mut ca, mut da) = (sub(b), sub(c), sub(d));
+    let big = ba.iter().chain(&ca).chain(&da).fold(0.0f64, |m, x| m.max(x.abs()));
+    if !big.is_finite() || big == 0.0 {
+        return None;
+    }
+    // Scale the differences by a power of two (exactly, barring subnormals) so
+    // that the largest is in [1, 2): no product below underflows or overflows.
+    let e = big.log2().floor() as i32;
+    let s = 2f64.powi(-e.clamp(-1000, 1000));
+    if !s.is_finite() || s == 0.0 {
+        return None;
+    }
+    for v in [&mut ba, &mut ca, &mut da] {
+        for x in v.iter_mut() {
+            *x *= s;
+        }
+    }
+    let dot = |x: &Point, y: &Point| x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
+    let cross = |x: &Point, y: &Point| {
+        [
+            x[1] * y[2] - x[2] * y[1],
+            x[2] * y[0] - x[0] * y[2],
+            x[0] * y[1] - x[1] * y[0],
+        ]
+    };
+    let abs = |x: &Point| x.map(f64::abs);
+    let cross_abs = |x: &Point, y: &Point| {
+        let (x, y) = (abs(x), abs(y));
+        [
+            x[1] * y[2] + x[2] * y[1],
+            x[2] * y[0] + x[0] * y[2],
+            x[0] * y[1] + x[1] * y[0],
+        ]
+    };
+    let (lb, lc, ld) = (dot(&ba, &ba), dot(&ca, &ca), dot(&da, &da));
+    let (cd, db, bc) = (cross(&ca, &da), cross(&da, &ba), cross(&ba, &ca));
+    let (cda, dba, bca) = (cross_abs(&ca, &da), cross_abs(&da, &ba), cross_abs(&ba, &ca));
+    let det = dot(&ba, &cd);
+    let det_abs = dot(&abs(&ba), &cda);
+    // Each quantity has at most a dozen roundings on its way (the differences
+    // included): 32 ε of its absolute-value twin bounds the error.
+    let eps = f64::EPSILON;
+    let err_det = 32.0 * eps * det_abs;
+    if det.abs() <= 2.0 * err_det || det.is_nan() {
+        return None;
+    }
+    let dmin = det.abs() - err_det;
+    let mut center = [0.0; 3];
+    let mut err2 = 0.0;
+    let mut off2 = 0.0;
+    for k in 0..3 {
+        let n = lb * cd[k] + lc * db[k] + ld * bc[k];
+        let n_abs = lb * cda[k] + lc * dba[k] + ld * bca[k];
+        let off = n / (2.0 * det);
+        let err = (32.0 * eps * n_abs + n.abs() * err_det / det.abs()) / (2.0 * dmin) + 4.0 * eps * off.abs();
+        // Sums of squares in the scaled space (no underflow), the centre back at
+        // the input's scale with its own rounding (relative to the scaled offset,
+        // and to |a| for the addition).
+        center[k] = a[k] + off / s;
+        let err = err + 2.0 * eps * (center[k].abs() * s + off.abs());
+        err2 += err * err;
+        off2 += off * off;
+    }
+    let radius = (off2.sqrt() + 2.0 * err2.sqrt()) * (1.0 + 1e-12) / s;
+    if !radius.is_finite() || center.iter().any(|x| !x.is_finite()) {
+        return None;
+    }
+    Some((center, radius))
+}
+
+/// A k-d tree over a tile's points (leaves of at most [`LEAF`] points), each node
+/// with the bounding box of its points.
+struct KdTree {
+    /// Point indices, each node's a contiguous range.
+    order: Vec<u32>,
+    nodes: Vec<Node>,
+}
+
+const LEAF: usize = 16;
+
+#[derive(Clone, Copy)]
+struct Node {
+    lo: Point,
+    hi: Point,
+    start: u32,
+    end: u32,
+    /// The children's node indices (`0`: a leaf).
+    kids: [u32; 2],
+}
+
+impl KdTree {
+    fn new(points: &[Point]) -> KdTree {
+        let mut tree = KdTree {
+            order: (0..points.len() as u32).collect(),
+            nodes: Vec::with_capacity(2 * points.len() / LEAF + 1),
+        };
+        tree.build(points, 0, points.len());
+        tree
+    }
+
+    /// Build the node of `order[start..end]`, returning its index.
+    fn build(&mut self, points: &[Point], start: usize, end: usize) -> u32 {
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for &i in &self.order[start..end] {
+            for k in 0..3 {
+                lo[k] = lo[k].min(points[i as usize][k]);
+                hi[k] = hi[k].max(points[i as usize][k]);
+            }
+        }
+        let id = self.nodes.len() as u32;
+        self.nodes.push(Node {
+            lo,
+            hi,
+            start: start as u32,
+            end: end as u32,
+            kids: [0, 0],
+        });
+        if end - start > LEAF {
+            let axis = (0..3).fold(0, |m, k| if hi[k] - lo[k] > hi[m] - lo[m] { k } else { m });
+            let mid = (start + end) / 2;
+            self.order[start..end].select_nth_unstable_by(mid - start, |&x, &y| {
+                points[x as usize][axis].total_cmp(&points[y as usize][axis])
+            });
+            let l = self.build(points, start, mid);
+            let r = self.build(points, mid, end);
+            self.nodes[id as usize].kids = [l, r];
+        }
+        id
+    }
+
+    /// Push to `out` every point for which `keep` holds among those that may lie
+    /// in the ball `bound` (all points when there is no bound).
+    fn in_ball(&self, bound: Option<(Point, f64)>, keep: &mut dyn FnMut(usize) -> bool, out: &mut Vec<usize>) {
+        let mut stack = vec![0u32];
+        while let Some(n) = stack.pop() {
+            let node = self.nodes[n as usize];
+            if let Some((c, r)) = bound {
+                if !Aabb::new(node.lo, node.hi).meets_ball(&c, r) {
+                    continue;
+                }
+            }
+            if node.kids[0] == 0 {
+                for &i in &self.order[node.start as usize..node.end as usize] {
+                    if keep(i as usize) {
+                        out.push(i as usize);
+                    }
+                }
+            } else {
+                stack.extend_from_slice(&node.kids);
+            }
+        }
+    }
+
+    /// Among the points strictly beyond the plane `abc` (away from `inner`), the
+    /// one whose sphere through `a`, `b`, `c` holds no other of them strictly
+    /// inside (the face's Delaunay neighbour among these points), if any.
+    /// Branch and bound: a node is skipped when its box lies on the inner side,
+    /// or outside the ball of the best sphere so far.
+    fn gift_wrap(&self, points: &[Point], a: &Point, b: &Point, c: &Point, inner: &Point) -> Option<usize> {
+        let inside = orient3d(a, b, c, inner);
+        let mut best: Option<usize> = None;
+        let mut ball: Option<(Point, f64)> = None;
+        let mut stack = vec![0u32];
+        while let Some(n) = stack.pop() {
+            let node = self.nodes[n as usize];
+            let bx = Aabb::new(node.lo, node.hi);
+            if !bx.meets_beyond(a, b, c, inner) {
+                continue;
+            }
+            if best.is_some() && ball.is_some_and(|(ctr, r)| !bx.meets_ball(&ctr, r)) {
+                continue;
+            }
+            if node.kids[0] == 0 {
+                for &i in &self.order[node.start as usize..node.end as usize] {
+                    let p = &points[i as usize];
+                    let side = orient3d_filtered(a, b, c, p);
+                    if side == Sign::Zero || side == inside {
+                        continue;
+                    }
+                    let better = match best {
+                        None => true,
+                        Some(w) => insphere(a, b, c, &points[w], p) == Sign::Positive,
+                    };
+                    if better {
+                        best = Some(i as usize);
+                        ball = circumball_bound(a, b, c, p);
+                    }
+                }
+            } else {
+                // The child nearer the face first, so that the bound tightens early.
+                let [l, r] = node.kids;
+                let mid = |m: u32| {
+                    let q = self.nodes[m as usize];
+                    let x = [0, 1, 2].map(|k| 0.5 * (q.lo[k] + q.hi[k]) - (a[k] + b[k] + c[k]) / 3.0);
+                    x[0] * x[0] + x[1] * x[1] + x[2] * x[2]
+                };
+                if mid(l) <= mid(r) {
+                    stack.extend_from_slice(&[r, l]);
+                } else {
+                    stack.extend_from_slice(&[l, r]);
+                }
+            }
+        }
+        best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::util::rng::Rng;
+
+    #[test]
+    fn the_bound_holds_the_circumsphere() {
+        let mut rng = Rng::new(3);
+        let mut bounded = 0;
+        for k in 0..2000 {
+            let scale = [1e-200, 1e-8, 1.0, 1e8, 1e200][k % 5];
+            let off = [0.0, 1.0, 1e6][k % 3] * scale;
+            let p: Vec<Point> = (0..4).map(|_| [0, 1, 2].map(|_| off + scale * rng.uniform())).collect();
+            let Some((c, r)) = circumball_bound(&p[0], &p[1], &p[2], &p[3]) else {
+                continue;
+            };
+            bounded += 1;
+            // Points just outside the bound are outside the sphere (exactly).
+            for _ in 0..8 {
+                let mut dir = [0, 1, 2].map(|_| rng.normal());
+                let n = (dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]).sqrt();
+                dir = dir.map(|x| x / n);
+                let q = [0, 1, 2].map(|i| c[i] + dir[i] * r * (1.0 + 1e-6));
+                assert_ne!(
+                    insphere(&p[0], &p[1], &p[2], &p[3], &q),
+                    Sign::Positive,
+                    "case {k}: a point outside the bound is inside the sphere: {p:?} c {c:?} r {r} q {q:?}"
+                );
+            }
+        }
+        // Random tetrahedra are rarely nearly flat: almost all have a bound.
+        assert!(bounded > 1900, "{bounded} of 2000 bounded");
+    }
+
+    #[test]
+    fn flat_tetrahedra_have_no_bound() {
+        let p = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]];
+        assert!(circumball_bound(&p[0], &p[1], &p[2], &p[3]).is_none());
+    }
+
+    #[test]
+    fn answers_match_a_brute_force_scan() {
+        let mut rng = Rng::new(9);
+        let pts: Vec<Point> = (0..3000)
+            .map(|_| [0, 1, 2].map(|_| (rng.uniform() * 8.0).floor()))
+            .collect();
+        let mut qs = Vec::new();
+        for _ in 0..60 {
+            let t: Vec<Point> = (0..4)
+                .map(|_| [0, 1, 2].map(|_| (rng.uniform() * 8.0).floor()))
+                .collect();
+            if orient3d(&t[0], &t[1], &t[2], &t[3]) != Sign::Zero {
+                qs.push(Query::Ball([t[0], t[1], t[2], t[3]]));
+                qs.push(Query::Beyond([t[0], t[1], t[2], t[3]]));
+            }
+        }
+        for q in &qs {
+            let got = answer(&pts, std::slice::from_ref(q));
+            let want: Vec<u32> = match q {
+                Query::Ball([a, b, c, d]) => (0..pts.len() as u32)
+                    .filter(|&i| insphere(a, b, c, d, &pts[i as usize]) != Sign::Negative)
+                    .collect(),
+                Query::Beyond([a, b, c, q]) => {
+                    let inside = orient3d(a, b, c, q);
+                    let mut w: Vec<u32> = (0..pts.len() as u32)
+                        .filter(|&i| {
+                            let p = &pts[i as usize];
+                            orient3d(a, b, c, p) == Sign::Zero && insphere(a, b, c, q, p) != Sign::Negative
+                        })
+                        .collect();
+                    // The gift-wrapping point: no other beyond point strictly inside.
+                    let beyond: Vec<usize> = (0..pts.len())
+                        .filter(|&i| {
+                            let s = orient3d(a, b, c, &pts[i]);
+                            s != Sign::Zero && s != inside
+                        })
+                        .collect();
+                    let ok: Vec<usize> = beyond
+                        .iter()
+                        .copied()
+                        .filter(|&i| {
+                            beyond
+                                .iter()
+                                .all(|&j| insphere(a, b, c, &pts[i], &pts[j]) != Sign::Positive)
+                        })
+                        .collect();
+                    assert_eq!(beyond.is_empty(), ok.is_empty());
+                    // Ties (co-spherical beyond points) allow any of them.
+                    assert!(
+                        ok.is_empty() || got.iter().any(|&g| ok.contains(&(g as usize))),
+                        "{q:?}"
+                    );
+                    if let Some(&g) = got.iter().find(|&&g| ok.contains(&(g as usize))) {
+                        w.push(g);
+                    }
+                    w.sort_unstable();
+                    w.dedup();
+                    w
+                }
+            };
+            assert_eq!(got, want, "{q:?}");
+        }
+    }
+}
