@@ -145,6 +145,165 @@ fn points_of<'a>(a: &'a PyReadonlyArray2<'_, f64>) -> PyResult<std::borrow::Cow<
     }
 }
 
+/// (target tile, asking tetrahedron, face: 4 its circumsphere, else the hull face
+/// beyond which, the query's four points as 12 floats).
+type TileQueries<'py> = (
+    Bound<'py, PyArray1<i32>>,
+    Bound<'py, PyArray1<i32>>,
+    Bound<'py, PyArray1<u8>>,
+    Bound<'py, PyArray2<f64>>,
+);
+
+/// tile_queries(points, simplices, neighbors, local, boxes, me, full, fresh=None) -> (tile, tet, face, geometry)
+///
+/// The queries tile `me` sends to the other tiles (`tetflip_core::tiles::queries`):
+/// `points` (n, 3) float64, its triangulation `simplices` and `neighbors` (m, 4)
+/// int32, `local` (n,) bool, `boxes` (T, 6) float64 rows `lo, hi`. Returns per
+/// query its target tile, the asking tetrahedron, the face (4: the tetrahedron's
+/// circumsphere; else beyond the hull face opposite that vertex, whose inner apex
+/// is the fourth point) and its points (k, 12).
+/// `full` false: the warm-up round's queries only (`tiles::Scope::WarmUp`);
+/// `fresh` (n,) bool: only tetrahedra with a flagged vertex ask.
+#[pyfunction]
+#[pyo3(signature = (points, simplices, neighbors, local, boxes, me, full, fresh=None))]
+#[allow(clippy::too_many_arguments)]
+fn tile_queries<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    simplices: PyReadonlyArray2<'py, i32>,
+    neighbors: PyReadonlyArray2<'py, i32>,
+    local: numpy::PyReadonlyArray1<'py, bool>,
+    boxes: PyReadonlyArray2<'py, f64>,
+    me: usize,
+    full: bool,
+    fresh: Option<numpy::PyReadonlyArray1<'py, bool>>,
+) -> PyResult<TileQueries<'py>> {
+    guarded(|| {
+        let pts = points_of(&points)?;
+        let pts: &[Point] = &pts;
+        let tets = tets_of(&simplices, pts.len(), "simplices")?;
+        let nbrs = neighbors_of(&neighbors, tets.len())?;
+        let local: Vec<bool> = local.as_array().iter().copied().collect();
+        let fresh: Option<Vec<bool>> = fresh.map(|f| f.as_array().iter().copied().collect());
+        let bshape = boxes.shape();
+        if bshape[1] != 6 {
+            return Err(PyValueError::new_err(format!(
+                "boxes must have shape (T, 6), got {bshape:?}"
+            )));
+        }
+        let boxes: Vec<tetflip_core::tiles::Aabb> = boxes
+            .as_array()
+            .rows()
+            .into_iter()
+            .map(|r| tetflip_core::tiles::Aabb::new([r[0], r[1], r[2]], [r[3], r[4], r[5]]))
+            .collect();
+        let out = py
+            .detach(|| {
+                let scope = if full {
+                    tetflip_core::tiles::Scope::Full
+                } else {
+                    tetflip_core::tiles::Scope::WarmUp
+                };
+                tetflip_core::tiles::queries(pts, &tets, &nbrs, &local, &boxes, me, scope, fresh.as_deref())
+            })
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let k: usize = out.iter().map(Vec::len).sum();
+        let (mut tile, mut tet, mut face) = (Vec::with_capacity(k), Vec::with_capacity(k), Vec::with_capacity(k));
+        let mut geom = Vec::with_capacity(12 * k);
+        for (u, asks) in out.iter().enumerate() {
+            for a in asks {
+                let p = match &a.query {
+                    tetflip_core::tiles::Query::Ball(p) | tetflip_core::tiles::Query::Beyond(p) => p,
+                };
+                tile.push(u as i32);
+                tet.push(a.tet as i32);
+                face.push(a.face);
+                geom.extend(p.iter().flatten());
+            }
+        }
+        let geom = Array2::from_shape_vec((k, 12), geom).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        Ok((
+            Array1::from_vec(tile).into_pyarray(py),
+            Array1::from_vec(tet).into_pyarray(py),
+            Array1::from_vec(face).into_pyarray(py),
+            geom.into_pyarray(py),
+        ))
+    })
+}
+
+/// tile_answer(points, face, geometry) -> indices
+///
+/// The indices (int64, sorted) of a tile's `points` (n, 3) that answer any of the
+/// queries (`face` (k,) uint8 and `geometry` (k, 12) as `tile_queries` gives them),
+/// decided exactly (`tetflip_core::tiles::answer`). The GIL is released.
+#[pyfunction]
+fn tile_answer<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    face: numpy::PyReadonlyArray1<'py, u8>,
+    geometry: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyArray1<i64>>> {
+    guarded(|| {
+        let pts = points_of(&points)?;
+        let pts: &[Point] = &pts;
+        let g = geometry.as_array();
+        let kind = face.as_array();
+        if g.shape()[1] != 12 || g.shape()[0] != kind.len() {
+            return Err(PyValueError::new_err(format!(
+                "geometry must have shape ({}, 12), got {:?}",
+                kind.len(),
+                g.shape()
+            )));
+        }
+        let mut qs = room_for(kind.len(), "queries")?;
+        for (row, &c) in g.rows().into_iter().zip(kind.iter()) {
+            if row.iter().any(|x| !x.is_finite()) {
+                return Err(PyValueError::new_err("a query has a non-finite coordinate"));
+            }
+            let p = [0, 1, 2, 3].map(|j| [row[3 * j], row[3 * j + 1], row[3 * j + 2]]);
+            qs.push(match c {
+                4 => tetflip_core::tiles::Query::Ball(p),
+                0..=3 => tetflip_core::tiles::Query::Beyond(p),
+                _ => return Err(PyValueError::new_err(format!("unknown query face {c}"))),
+            });
+        }
+        let hits = py.detach(|| tetflip_core::tiles::answer(pts, &qs));
+        Ok(Array1::from_vec(hits.into_iter().map(i64::from).collect()).into_pyarray(py))
+    })
+}
+
+/// tile_owned(simplices, gidx, nlocal) -> (k, 4) int64
+///
+/// The tetrahedra a tile owns, as global indices: those of `simplices` (m, 4) int32
+/// (engine vertices, the tile's own points first) whose smallest global index
+/// (`gidx` (n,) int64 per engine vertex) is one of its first `nlocal` vertices.
+#[pyfunction]
+fn tile_owned<'py>(
+    py: Python<'py>,
+    simplices: PyReadonlyArray2<'py, i32>,
+    gidx: numpy::PyReadonlyArray1<'py, i64>,
+    nlocal: usize,
+) -> PyResult<Bound<'py, PyArray2<i64>>> {
+    guarded(|| {
+        let g = gidx.as_array();
+        let tets = tets_of(&simplices, g.len(), "simplices")?;
+        let owned: Vec<i64> = py.detach(|| {
+            let mut out = Vec::new();
+            for t in &tets {
+                let gl = t.map(|v| g[v as usize]);
+                let k = (0..4).fold(0, |m, k| if gl[k] < gl[m] { k } else { m });
+                if (t[k] as usize) < nlocal {
+                    out.extend_from_slice(&gl);
+                }
+            }
+            out
+        });
+        let m = owned.len() / 4;
+        let a = Array2::from_shape_vec((m, 4), owned).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        Ok(a.into_pyarray(py))
+    })
+}
+
 /// Read an `(m, 4)` int32 array of tetrahedra, checking every index.
 fn tets_of(a: &PyReadonlyArray2<'_, i32>, n: usize, what: &str) -> PyResult<Vec<[u32; 4]>> {
     let shape = a.shape();
@@ -828,6 +987,9 @@ fn _tetflip(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Locator>()?;
     m.add_function(wrap_pyfunction!(write_mesh, m)?)?;
     m.add_function(wrap_pyfunction!(read_points, m)?)?;
+    m.add_function(wrap_pyfunction!(tile_queries, m)?)?;
+    m.add_function(wrap_pyfunction!(tile_answer, m)?)?;
+    m.add_function(wrap_pyfunction!(tile_owned, m)?)?;
     m.add_function(wrap_pyfunction!(_raise_panic, m)?)?;
     m.add("MAX_POINTS", tetflip_core::MAX_POINTS)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -30,7 +30,7 @@
 //! the answers are decided by the exact predicates.
 //!
 //! ```
-//! use tetflip_core::tiles::{answer, queries, Aabb, Query};
+//! use tetflip_core::tiles::{answer, queries, Aabb, Query, Scope};
 //! use tetflip_core::{triangulate, Options, Ties};
 //! // Two tiles split at x = 0.5; tile 0 holds the left corner points.
 //! let left = vec![[0.0, 0.0, 0.0], [0.4, 0.0, 0.0], [0.0, 0.4, 0.0], [0.0, 0.0, 0.4]];
@@ -38,9 +38,9 @@
 //! let boxes = [Aabb::new([0.0; 3], [0.5, 1.0, 1.0]), Aabb::new([0.5, 0.0, 0.0], [1.0; 3])];
 //! let tri = triangulate(&left, &Options::default().ties(Ties::Pull)).unwrap();
 //! let local = vec![true; 4];
-//! let asks = queries(&left, &tri.tets, &tri.neighbors, &local, &boxes, 0, true).unwrap();
+//! let asks = queries(&left, &tri.tets, &tri.neighbors, &local, &boxes, 0, Scope::Full, None).unwrap();
 //! // The tetrahedron's hull faces look beyond; tile 1's nearest point answers.
-//! let got = answer(&right, &asks[1]);
+//! let got = answer(&right, &asks[1].iter().map(|a| a.query).collect::<Vec<_>>());
 //! assert!(got.contains(&0));
 //! assert!(asks[0].is_empty()); // nothing is asked of the tile itself
 //! # let _ = Query::Ball([[0.0; 3]; 4]);
@@ -111,16 +111,51 @@ pub enum Query {
     Beyond([Point; 4]),
 }
 
+/// A query as sent: what it asks, and which tetrahedron of the sender's
+/// triangulation asks it (`face` 4 for its circumsphere, else the hull face
+/// opposite that vertex), so that a sender can skip what it asked before.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ask {
+    /// What is asked.
+    pub query: Query,
+    /// The asking tetrahedron (an index into the sender's `tets`).
+    pub tet: u32,
+    /// 4 for a [`Query::Ball`], the face for a [`Query::Beyond`].
+    pub face: u8,
+}
+
+/// Which queries a round sends.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scope {
+    /// A first exchange that costs little and proves nothing: only the
+    /// circumspheres of ordinary size (at most four times the median radius of
+    /// the tile's tetrahedra with a local vertex), no hull faces. A tile alone has
+    /// flat tetrahedra along its boundary whose circumspheres would take in most
+    /// of its neighbours; once the neighbours' nearby points have come, those are
+    /// gone.
+    WarmUp,
+    /// Every query the conditions of the module ask for: a round of these that
+    /// brings no tile a new point ends the exchange.
+    Full,
+}
+
 /// The queries that tile `me` sends to each tile (`out[u]`, empty for `u = me`),
+/// each with the tetrahedron that asks it ([`Ask`]),
 /// from its triangulation (`tets`, `neighbors` as in [`crate::Triangulation`]) of
 /// `points`, of which `local[i]` tells its own: a [`Query::Ball`] for every
 /// tetrahedron with a local vertex whose circumsphere may reach tile `u`'s box,
-/// and, when `hull` is set, a [`Query::Beyond`] for every hull face with a local
-/// vertex whose outer half-space meets it.
+/// and a [`Query::Beyond`] for every hull face with a local vertex whose outer
+/// half-space meets it (with [`Scope::WarmUp`], fewer: see there).
+///
+/// With `fresh`, only the tetrahedra with a flagged vertex ask: after inserting
+/// points into a triangulation whose queries were all asked, the tetrahedra
+/// without a new vertex are old ones (every tetrahedron an insertion makes has
+/// the new point as a vertex), whose answers are in.
 ///
 /// Errors: [`Error::VertexOutOfRange`] when a tetrahedron names a point that is
 /// not there, [`Error::Unsupported`] when `local` does not flag every point or
 /// `me` is not a tile.
+#[allow(clippy::too_many_arguments, reason = "a tile's mesh, its flags, and what to ask")]
 pub fn queries(
     points: &[Point],
     tets: &[[u32; 4]],
@@ -128,11 +163,12 @@ pub fn queries(
     local: &[bool],
     boxes: &[Aabb],
     me: usize,
-    hull: bool,
-) -> Result<Vec<Vec<Query>>, Error> {
-    if local.len() != points.len() {
+    scope: Scope,
+    fresh: Option<&[bool]>,
+) -> Result<Vec<Vec<Ask>>, Error> {
+    if local.len() != points.len() || fresh.is_some_and(|f| f.len() != points.len()) {
         return Err(Error::Unsupported {
-            what: "tile queries: `local` must flag every point",
+            what: "tile queries: `local` and `fresh` must flag every point",
         });
     }
     if me >= boxes.len() {
@@ -149,18 +185,48 @@ pub fn queries(
     }
     let mut out = vec![Vec::new(); boxes.len()];
     let others: Vec<usize> = (0..boxes.len()).filter(|&u| u != me).collect();
+    let mine = |v: &[u32; 4]| v.iter().any(|&x| local[x as usize]);
+    let ball_of = |v: &[u32; 4]| {
+        let p = v.map(|x| points[x as usize]);
+        circumball_bound(&p[0], &p[1], &p[2], &p[3])
+    };
+    let limit = match scope {
+        Scope::Full => f64::INFINITY,
+        Scope::WarmUp => {
+            // The median of a sample (about 2^16 of the tetrahedra).
+            let step = (tets.len() >> 16).max(1);
+            let mut radii: Vec<f64> = tets
+                .iter()
+                .step_by(step)
+                .filter(|v| mine(v))
+                .filter_map(|v| ball_of(v).map(|b| b.1))
+                .collect();
+            if radii.is_empty() {
+                return Ok(out);
+            }
+            let mid = radii.len() / 2;
+            4.0 * *radii.select_nth_unstable_by(mid, f64::total_cmp).1
+        }
+    };
     for (t, v) in tets.iter().enumerate() {
-        if !v.iter().any(|&x| local[x as usize]) {
+        if !mine(v) || fresh.is_some_and(|f| !v.iter().any(|&x| f[x as usize])) {
             continue;
         }
         let p = v.map(|x| points[x as usize]);
-        let ball = circumball_bound(&p[0], &p[1], &p[2], &p[3]);
+        let ball = ball_of(v);
+        if scope == Scope::WarmUp && ball.is_none_or(|(_, r)| r > limit) {
+            continue;
+        }
         for &u in &others {
             if ball.is_none_or(|(c, r)| boxes[u].meets_ball(&c, r)) {
-                out[u].push(Query::Ball(p));
+                out[u].push(Ask {
+                    query: Query::Ball(p),
+                    tet: t as u32,
+                    face: 4,
+                });
             }
         }
-        if !hull {
+        if scope == Scope::WarmUp {
             continue;
         }
         for (k, face) in FACE_VERTS.iter().enumerate() {
@@ -171,7 +237,11 @@ pub fn queries(
             let [a, b, c] = face.map(|i| p[i]);
             for &u in &others {
                 if boxes[u].meets_beyond(&a, &b, &c, &p[k]) {
-                    out[u].push(Query::Beyond([a, b, c, p[k]]));
+                    out[u].push(Ask {
+                        query: Query::Beyond([a, b, c, p[k]]),
+                        tet: t as u32,
+                        face: k as u8,
+                    });
                 }
             }
         }
@@ -187,8 +257,7 @@ pub fn answer(points: &[Point], queries: &[Query]) -> Vec<u32> {
         return Vec::new();
     }
     let tree = KdTree::new(points);
-    let mut hit = vec![false; points.len()];
-    let mut found = Vec::new();
+    let mut hits = tree.hits();
     for q in queries {
         match q {
             Query::Ball([a, b, c, d]) => {
@@ -196,7 +265,7 @@ pub fn answer(points: &[Point], queries: &[Query]) -> Vec<u32> {
                 tree.in_ball(
                     bound,
                     &mut |i| insphere(a, b, c, d, &points[i]) != Sign::Negative,
-                    &mut found,
+                    &mut hits,
                 );
             }
             Query::Beyond([a, b, c, q]) => {
@@ -209,19 +278,15 @@ pub fn answer(points: &[Point], queries: &[Query]) -> Vec<u32> {
                         let p = &points[i];
                         orient3d(a, b, c, p) == Sign::Zero && insphere(a, b, c, q, p) != Sign::Negative
                     },
-                    &mut found,
+                    &mut hits,
                 );
                 if let Some(w) = tree.gift_wrap(points, a, b, c, q) {
-                    found.push(w);
+                    tree.mark(&mut hits, w);
                 }
             }
         }
-        for &i in &found {
-            hit[i] = true;
-        }
-        found.clear();
     }
-    (0..points.len() as u32).filter(|&i| hit[i as usize]).collect()
+    (0..points.len() as u32).filter(|&i| hits.hit[i as usize]).collect()
 }
 
 /// A ball that contains the circumsphere of the tetrahedron `abcd`, as (centre,
@@ -238,8 +303,10 @@ pub fn circumball_bound(a: &Point, b: &Point, c: &Point, d: &Point) -> Option<(P
     }
     // Scale the differences by a power of two (exactly, barring subnormals) so
     // that the largest is in [1, 2): no product below underflows or overflows.
-    let e = big.log2().floor() as i32;
-    let s = 2f64.powi(-e.clamp(-1000, 1000));
+    // 2^-e for big's binary exponent e (read from its bits; a subnormal's is
+    // taken as -1022, which leaves it below 1 but far from any underflow).
+    let e = (((big.to_bits() >> 52) & 0x7ff) as i32 - 1023).max(-1022);
+    let s = f64::from_bits(((1023 - e) as u64) << 52);
     if !s.is_finite() || s == 0.0 {
         return None;
     }
@@ -307,6 +374,17 @@ struct KdTree {
     /// Point indices, each node's a contiguous range.
     order: Vec<u32>,
     nodes: Vec<Node>,
+    /// Each node's parent (the root's is itself).
+    parent: Vec<u32>,
+    /// Each point's leaf.
+    leaf_of: Vec<u32>,
+}
+
+/// The points found so far, and per node how many of its points are not: a
+/// query skips what is found already (a huge sphere costs once, not per query).
+struct Hits {
+    hit: Vec<bool>,
+    alive: Vec<u32>,
 }
 
 const LEAF: usize = 16;
@@ -326,13 +404,38 @@ impl KdTree {
         let mut tree = KdTree {
             order: (0..points.len() as u32).collect(),
             nodes: Vec::with_capacity(2 * points.len() / LEAF + 1),
+            parent: Vec::with_capacity(2 * points.len() / LEAF + 1),
+            leaf_of: vec![0; points.len()],
         };
-        tree.build(points, 0, points.len());
+        tree.build(points, 0, points.len(), 0);
         tree
     }
 
-    /// Build the node of `order[start..end]`, returning its index.
-    fn build(&mut self, points: &[Point], start: usize, end: usize) -> u32 {
+    fn hits(&self) -> Hits {
+        Hits {
+            hit: vec![false; self.order.len()],
+            alive: self.nodes.iter().map(|n| n.end - n.start).collect(),
+        }
+    }
+
+    /// Record point `i` as found.
+    fn mark(&self, hits: &mut Hits, i: usize) {
+        if hits.hit[i] {
+            return;
+        }
+        hits.hit[i] = true;
+        let mut n = self.leaf_of[i] as usize;
+        loop {
+            hits.alive[n] -= 1;
+            if n == 0 {
+                break;
+            }
+            n = self.parent[n] as usize;
+        }
+    }
+
+    /// Build the node of `order[start..end]` (child of `parent`), returning its index.
+    fn build(&mut self, points: &[Point], start: usize, end: usize, parent: u32) -> u32 {
         let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
         for &i in &self.order[start..end] {
             for k in 0..3 {
@@ -348,25 +451,33 @@ impl KdTree {
             end: end as u32,
             kids: [0, 0],
         });
+        self.parent.push(parent);
         if end - start > LEAF {
             let axis = (0..3).fold(0, |m, k| if hi[k] - lo[k] > hi[m] - lo[m] { k } else { m });
             let mid = (start + end) / 2;
             self.order[start..end].select_nth_unstable_by(mid - start, |&x, &y| {
                 points[x as usize][axis].total_cmp(&points[y as usize][axis])
             });
-            let l = self.build(points, start, mid);
-            let r = self.build(points, mid, end);
+            let l = self.build(points, start, mid, id);
+            let r = self.build(points, mid, end, id);
             self.nodes[id as usize].kids = [l, r];
+        } else {
+            for &i in &self.order[start..end] {
+                self.leaf_of[i as usize] = id;
+            }
         }
         id
     }
 
-    /// Push to `out` every point for which `keep` holds among those that may lie
-    /// in the ball `bound` (all points when there is no bound).
-    fn in_ball(&self, bound: Option<(Point, f64)>, keep: &mut dyn FnMut(usize) -> bool, out: &mut Vec<usize>) {
+    /// Mark every point not found yet for which `keep` holds among those that may
+    /// lie in the ball `bound` (all points when there is no bound).
+    fn in_ball(&self, bound: Option<(Point, f64)>, keep: &mut dyn FnMut(usize) -> bool, hits: &mut Hits) {
         let mut stack = vec![0u32];
         while let Some(n) = stack.pop() {
             let node = self.nodes[n as usize];
+            if hits.alive[n as usize] == 0 {
+                continue;
+            }
             if let Some((c, r)) = bound {
                 if !Aabb::new(node.lo, node.hi).meets_ball(&c, r) {
                     continue;
@@ -374,8 +485,8 @@ impl KdTree {
             }
             if node.kids[0] == 0 {
                 for &i in &self.order[node.start as usize..node.end as usize] {
-                    if keep(i as usize) {
-                        out.push(i as usize);
+                    if !hits.hit[i as usize] && keep(i as usize) {
+                        self.mark(hits, i as usize);
                     }
                 }
             } else {
@@ -494,8 +605,10 @@ mod tests {
                 qs.push(Query::Beyond([t[0], t[1], t[2], t[3]]));
             }
         }
+        let mut union = Vec::new();
         for q in &qs {
             let got = answer(&pts, std::slice::from_ref(q));
+            union.extend_from_slice(&got);
             let want: Vec<u32> = match q {
                 Query::Ball([a, b, c, d]) => (0..pts.len() as u32)
                     .filter(|&i| insphere(a, b, c, d, &pts[i as usize]) != Sign::Negative)
@@ -540,5 +653,10 @@ mod tests {
             };
             assert_eq!(got, want, "{q:?}");
         }
+        // All at once (a query skips what earlier ones found): the same points.
+        union.sort_unstable();
+        union.dedup();
+        assert!(!union.is_empty());
+        assert_eq!(answer(&pts, &qs), union);
     }
 }
