@@ -272,7 +272,11 @@ def _round(
 
 
 def _owned(
-    own: Tuple[np.ndarray, np.ndarray, np.ndarray], received: Tuple[np.ndarray, np.ndarray], me: int, threads: int, run: str
+    own: Tuple[np.ndarray, np.ndarray, np.ndarray],
+    received: Tuple[np.ndarray, np.ndarray],
+    me: int,
+    threads: int,
+    run: str,
 ) -> np.ndarray:
     """The tetrahedra the tile owns (global indices): those of its final
     triangulation whose smallest global vertex index is its own."""
@@ -406,10 +410,7 @@ def _sources(client: Any, points: Any) -> Tuple[List[Any], List[int]]:
                 sizes.append(int(pq.ParquetFile(p).metadata.num_rows))
             else:
                 raise ValueError(f"{p}: shards must be .npy or .parquet files")
-        futs = [
-            client.submit(_load_npy if p.endswith(".npy") else _load_parquet, p, pure=False, key=f"tetflip-shard-{i}-{p}")
-            for i, p in enumerate(paths)
-        ]
+        futs = [client.submit(_load_npy if p.endswith(".npy") else _load_parquet, p, pure=False) for p in paths]
         return futs, list(np.cumsum([0] + sizes[:-1]).astype(int))
     try:
         import dask.array as da
@@ -568,7 +569,15 @@ def triangulate(
         phases["exchange"] = time.perf_counter() - t_start - sum(phases.values())
         owned = [
             client.submit(
-                _owned, own[t], received[t], t, threads_per_tile, run, workers=home[t], allow_other_workers=True, pure=False
+                _owned,
+                own[t],
+                received[t],
+                t,
+                threads_per_tile,
+                run,
+                workers=home[t],
+                allow_other_workers=True,
+                pure=False,
             )
             for t in range(ntiles)
         ]
@@ -626,9 +635,10 @@ class DistributedTriangulation:
         import dask.array as da
         from dask import delayed
 
+        dtype = self._dtype()
+        cast = delayed(lambda x: x.astype(dtype, copy=False))
         blocks = [
-            da.from_delayed(delayed(lambda x: x.astype(self._dtype(), copy=False))(p), shape=(m, 4), dtype=self._dtype())
-            for p, m in zip(self._parts, self.stats.tile_tetrahedra)
+            da.from_delayed(cast(p), shape=(m, 4), dtype=dtype) for p, m in zip(self._parts, self.stats.tile_tetrahedra)
         ]
         return da.concatenate(blocks, axis=0) if blocks else da.zeros((0, 4), dtype=self._dtype())
 
