@@ -18,6 +18,7 @@ Families:
   p12       Joe's P12: k = n//2 points (cos(i a), sin(i a), 0), a = 2 pi / k, i = 1..k,
             and m = n - k points (0, 0, (i-1)/(m-1)), i = 1..m; n(n-2)/4 tetrahedra
 """
+
 import argparse
 import math
 import os
@@ -25,7 +26,16 @@ import sys
 
 import numpy as np
 
-FAMILIES = ["uniform", "clusters", "grid", "sphere", "offset", "p12", "cosphere", "gaussian"]
+FAMILIES = [
+    "uniform",
+    "clusters",
+    "grid",
+    "sphere",
+    "offset",
+    "p12",
+    "cosphere",
+    "gaussian",
+]
 
 
 # Odd M with many representations as a sum of four squares (8·σ(M) of them), and
@@ -49,7 +59,16 @@ def cosphere_points(m):
         sq = d * d == d2
         bb, cc, d = bb[sq], cc[sq], d[sq]
         for dd in (d, -d):
-            out.append(np.stack([a * a + bb * bb - cc * cc - dd * dd, 2 * (bb * cc + a * dd), 2 * (bb * dd - a * cc)], axis=1))
+            out.append(
+                np.stack(
+                    [
+                        a * a + bb * bb - cc * cc - dd * dd,
+                        2 * (bb * cc + a * dd),
+                        2 * (bb * dd - a * cc),
+                    ],
+                    axis=1,
+                )
+            )
     pts = np.unique(np.concatenate(out), axis=0)
     assert np.all((pts * pts).sum(axis=1) == m * m), "not co-spherical"
     return pts
@@ -76,7 +95,9 @@ def make(family, n, seed=12345):
         for m in COSPHERE_M:
             pts = cosphere_points(m)
             if len(pts) >= n:
-                return pts[np.sort(rng.choice(len(pts), n, replace=False))].astype(np.float64)
+                return pts[np.sort(rng.choice(len(pts), n, replace=False))].astype(
+                    np.float64
+                )
         raise SystemExit(f"cosphere: at most {len(pts)} points")
     if family == "grid":
         k = int(round(n ** (1.0 / 3.0)))
@@ -131,7 +152,9 @@ def main():
     ap.add_argument("family", choices=FAMILIES)
     ap.add_argument("n", type=float)
     ap.add_argument("--dir", default=os.path.join(os.path.dirname(__file__), "data"))
-    ap.add_argument("--node", action="store_true", help="also write the TetGen .node file")
+    ap.add_argument(
+        "--node", action="store_true", help="also write the TetGen .node file"
+    )
     a = ap.parse_args()
     n = int(a.n)
     os.makedirs(a.dir, exist_ok=True)

@@ -6,6 +6,7 @@ Every tool reads the same binary point file (TetGen its own .node file written f
 the same coordinates) and reports its construction time only, measured by itself;
 peak RSS comes from /usr/bin/time -v around the whole process.
 """
+
 import argparse
 import datetime
 import json
@@ -29,7 +30,13 @@ DATA = os.path.join(HERE, "data")
 RESULTS = os.path.join(HERE, "results")
 
 ALL_PEERS = ["cgal", "geogram", "tetgen", "scipy"]
-LABEL = {"tetflip": "tetflip", "cgal": "CGAL", "geogram": "Geogram", "tetgen": "TetGen", "scipy": "scipy"}
+LABEL = {
+    "tetflip": "tetflip",
+    "cgal": "CGAL",
+    "geogram": "Geogram",
+    "tetgen": "TetGen",
+    "scipy": "scipy",
+}
 P12_SIZES = [1000, 2000]
 BEGIN, END = "<!-- bench:begin -->", "<!-- bench:end -->"
 
@@ -61,7 +68,11 @@ def command_for(tool, base, verify=False):
     if tool == "tetgen":
         return ["tetgen", "-NEF", base + ".node"]
     if tool == "scipy":
-        return [sys.executable, os.path.join(HERE, "drivers", "scipy_driver.py"), base + ".bin"]
+        return [
+            sys.executable,
+            os.path.join(HERE, "drivers", "scipy_driver.py"),
+            base + ".bin",
+        ]
     raise ValueError(tool)
 
 
@@ -83,8 +94,14 @@ def run_one(tool, base, timeout, verify=False):
     global CURRENT
     cmd = ["/usr/bin/time", "-v"] + command_for(tool, base, verify)
     t0 = time.perf_counter()
-    p = CURRENT = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                                   cwd=DATA, start_new_session=True)
+    p = CURRENT = subprocess.Popen(
+        cmd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=DATA,
+        start_new_session=True,
+    )
     try:
         out, err = p.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
@@ -106,7 +123,9 @@ def run_one(tool, base, timeout, verify=False):
             raise ValueError(f"exit status {p.returncode}")
         if tool == "tetgen":
             # TetGen's own report: "Delaunay seconds:  1.23", "Mesh tetrahedra: N".
-            r["seconds"] = float(re.search(r"Delaunay seconds:\s*([0-9.eE+-]+)", out).group(1))
+            r["seconds"] = float(
+                re.search(r"Delaunay seconds:\s*([0-9.eE+-]+)", out).group(1)
+            )
             r["tets"] = int(re.search(r"Mesh tetrahedra:\s*(\d+)", out).group(1))
         else:
             line = [l for l in out.splitlines() if l.startswith("{")][-1]
@@ -116,17 +135,22 @@ def run_one(tool, base, timeout, verify=False):
                 if k in j:
                     r[k] = j[k]
     except Exception as e:  # noqa: BLE001
-        tail = (err.strip().splitlines() or [""])
+        tail = err.strip().splitlines() or [""]
         tail = [l for l in tail if not l.startswith("\t")][-3:]
-        r = {"status": "failed", "wall": wall, "why": f"{e}; {' | '.join(tail)}"[:300],
-             **{k: v for k, v in r.items() if k in ("rss_mb", "cpu_pct")}}
+        r = {
+            "status": "failed",
+            "wall": wall,
+            "why": f"{e}; {' | '.join(tail)}"[:300],
+            **{k: v for k, v in r.items() if k in ("rss_mb", "cpu_pct")},
+        }
     return r
 
 
 def sh(cmd):
     try:
-        return subprocess.run(cmd, shell=True, capture_output=True, text=True, cwd=ROOT,
-                              timeout=30).stdout.strip()
+        return subprocess.run(
+            cmd, shell=True, capture_output=True, text=True, cwd=ROOT, timeout=30
+        ).stdout.strip()
     except Exception:  # noqa: BLE001
         return ""
 
@@ -147,44 +171,91 @@ def versions(peers):
     desc = sh("git describe --always --dirty 2>/dev/null")
     v["tetflip"] = (desc or "(no git)") + "; " + (sh("rustc --version") or "rustc ?")
     if "cgal" in peers:
-        v["CGAL"] = "libcgal-dev " + (sh("dpkg-query -W -f='${Version}' libcgal-dev") or "?") \
-            + "; " + (sh("g++ --version | head -1") or "g++ ?") + " -O3 -DNDEBUG"
+        v["CGAL"] = (
+            "libcgal-dev "
+            + (sh("dpkg-query -W -f='${Version}' libcgal-dev") or "?")
+            + "; "
+            + (sh("g++ --version | head -1") or "g++ ?")
+            + " -O3 -DNDEBUG"
+        )
     if "geogram" in peers:
-        v["Geogram"] = "PyPI geogram " + sh(f"{shlex.quote(sys.executable)} -c "
-                                            "\"import importlib.metadata as m; print(m.version('geogram'))\"") \
+        v["Geogram"] = (
+            "PyPI geogram "
+            + sh(
+                f"{shlex.quote(sys.executable)} -c "
+                "\"import importlib.metadata as m; print(m.version('geogram'))\""
+            )
             + " (static libgeogram.a, Delaunay3d BDEL, multithreading off)"
+        )
     if "tetgen" in peers:
-        v["TetGen"] = "Debian tetgen " + (sh("dpkg-query -W -f='${Version}' tetgen") or "?") \
-            + " (`tetgen -NEF`, its own \"Delaunay seconds\")"
+        v["TetGen"] = (
+            "Debian tetgen "
+            + (sh("dpkg-query -W -f='${Version}' tetgen") or "?")
+            + ' (`tetgen -NEF`, its own "Delaunay seconds")'
+        )
     if "scipy" in peers:
         import numpy
         import scipy
-        v["scipy"] = f"scipy {scipy.__version__} (Qhull), numpy {numpy.__version__}, Python {platform.python_version()}"
+
+        v["scipy"] = (
+            f"scipy {scipy.__version__} (Qhull), numpy {numpy.__version__}, Python {platform.python_version()}"
+        )
     return v
 
 
 def main():
     ap = argparse.ArgumentParser(prog="bench/run.sh")
-    ap.add_argument("--quick", action="store_true",
-                    help="sizes 1e4,1e5; families uniform,sphere,grid; repeat 1")
-    ap.add_argument("--sizes", help="comma-separated, default 1e5,1e6,4e6 (P12 always runs at 1000,2000)")
+    ap.add_argument(
+        "--quick",
+        action="store_true",
+        help="sizes 1e4,1e5; families uniform,sphere,grid; repeat 1",
+    )
+    ap.add_argument(
+        "--sizes",
+        help="comma-separated, default 1e5,1e6,4e6 (P12 always runs at 1000,2000)",
+    )
     ap.add_argument("--families", help="comma-separated from " + ",".join(gen.FAMILIES))
-    ap.add_argument("--repeat", type=int, help="runs per tool and input (median), default 3")
-    ap.add_argument("--peers", default=",".join(ALL_PEERS),
-                    help="comma-separated from " + ",".join(ALL_PEERS) + " (tetflip always runs)")
-    ap.add_argument("--out", default=os.path.join(ROOT, "docs", "benchmarks.md"),
-                    help="Markdown file; the section between <!-- bench:begin --> and "
-                         "<!-- bench:end --> is replaced, other text kept (default docs/benchmarks.md)")
-    ap.add_argument("--timeout", type=float, default=600, help="seconds per run (default 600)")
-    ap.add_argument("--scipy-max-n", type=parse_size, default=10**6,
-                    help="skip scipy above this n (default 1e6)")
-    ap.add_argument("--scipy-sphere-max-n", type=parse_size, default=10**4,
-                    help="skip scipy on the sphere family above this n (default 1e4: Qhull takes "
-                         "minutes on nearly co-spherical input)")
-    ap.add_argument("--scipy-large-repeat", type=int, default=1,
-                    help="scipy runs at n >= 1e6 (default 1)")
-    ap.add_argument("--verify", action="store_true",
-                    help="also certify tetflip's output once per input (untimed extra run)")
+    ap.add_argument(
+        "--repeat", type=int, help="runs per tool and input (median), default 3"
+    )
+    ap.add_argument(
+        "--peers",
+        default=",".join(ALL_PEERS),
+        help="comma-separated from " + ",".join(ALL_PEERS) + " (tetflip always runs)",
+    )
+    ap.add_argument(
+        "--out",
+        default=os.path.join(ROOT, "docs", "benchmarks.md"),
+        help="Markdown file; the section between <!-- bench:begin --> and "
+        "<!-- bench:end --> is replaced, other text kept (default docs/benchmarks.md)",
+    )
+    ap.add_argument(
+        "--timeout", type=float, default=600, help="seconds per run (default 600)"
+    )
+    ap.add_argument(
+        "--scipy-max-n",
+        type=parse_size,
+        default=10**6,
+        help="skip scipy above this n (default 1e6)",
+    )
+    ap.add_argument(
+        "--scipy-sphere-max-n",
+        type=parse_size,
+        default=10**4,
+        help="skip scipy on the sphere family above this n (default 1e4: Qhull takes "
+        "minutes on nearly co-spherical input)",
+    )
+    ap.add_argument(
+        "--scipy-large-repeat",
+        type=int,
+        default=1,
+        help="scipy runs at n >= 1e6 (default 1)",
+    )
+    ap.add_argument(
+        "--verify",
+        action="store_true",
+        help="also certify tetflip's output once per input (untimed extra run)",
+    )
     ap.add_argument("--command", default=None, help=argparse.SUPPRESS)
     a = ap.parse_args()
     for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
@@ -203,14 +274,18 @@ def main():
         if p not in ALL_PEERS:
             sys.exit(f"unknown peer {p!r}; choose from {','.join(ALL_PEERS)}")
     tools = ["tetflip"] + [p for p in ALL_PEERS if p in peers]
-    command = a.command or "bench/run.sh " + " ".join(shlex.quote(x) for x in sys.argv[1:])
+    command = a.command or "bench/run.sh " + " ".join(
+        shlex.quote(x) for x in sys.argv[1:]
+    )
 
     cases = []
     for f in fams:
-        for n in (P12_SIZES if f == "p12" else sizes):
+        for n in P12_SIZES if f == "p12" else sizes:
             if f == "cosphere" and n > gen.COSPHERE_MAX_N:
-                print(f"[skip] cosphere n={n}: the generator has {gen.COSPHERE_MAX_N} points at most",
-                      file=sys.stderr)
+                print(
+                    f"[skip] cosphere n={n}: the generator has {gen.COSPHERE_MAX_N} points at most",
+                    file=sys.stderr,
+                )
                 continue
             cases.append((f, n))
 
@@ -238,7 +313,11 @@ def main():
         skip = {}
         if "scipy" in tools and real_n > a.scipy_max_n:
             skip["scipy"] = f"skipped (n > {sci(a.scipy_max_n)})"
-        elif "scipy" in tools and fam in ("sphere", "cosphere") and real_n > a.scipy_sphere_max_n:
+        elif (
+            "scipy" in tools
+            and fam in ("sphere", "cosphere")
+            and real_n > a.scipy_sphere_max_n
+        ):
             skip["scipy"] = f"skipped ({fam}, n > {sci(a.scipy_sphere_max_n)})"
         for rep in range(repeat):
             k = (rep + ci) % len(tools)
@@ -253,23 +332,46 @@ def main():
                 raw.write(json.dumps(r) + "\n")
                 raw.flush()
                 runs[t].append(r)
-                desc = (f"{r['seconds']:.3f}s tets={r['tets']} rss={r.get('rss_mb', 0):.0f}MB "
-                        f"cpu={r.get('cpu_pct', '?')}%") if r["status"] == "ok" else \
-                    f"{r['status']} {r.get('why', '')}"
-                print(f"  [{fam} n={real_n} rep {rep + 1}] {t:8s} {desc}", file=sys.stderr, flush=True)
+                desc = (
+                    (
+                        f"{r['seconds']:.3f}s tets={r['tets']} rss={r.get('rss_mb', 0):.0f}MB "
+                        f"cpu={r.get('cpu_pct', '?')}%"
+                    )
+                    if r["status"] == "ok"
+                    else f"{r['status']} {r.get('why', '')}"
+                )
+                print(
+                    f"  [{fam} n={real_n} rep {rep + 1}] {t:8s} {desc}",
+                    file=sys.stderr,
+                    flush=True,
+                )
         verified = None
         if a.verify:
             r = run_one("tetflip", base, a.timeout * 4, verify=True)
             r.update(tool="tetflip-verify", family=fam, n=real_n)
             raw.write(json.dumps(r) + "\n")
             verified = r
-            print(f"  [{fam} n={real_n}] verify: {r.get('valid')}/{r.get('delaunay')} {r['status']}",
-                  file=sys.stderr, flush=True)
+            print(
+                f"  [{fam} n={real_n}] verify: {r.get('valid')}/{r.get('delaunay')} {r['status']}",
+                file=sys.stderr,
+                flush=True,
+            )
         rows.append((fam, real_n, runs, skip, verified))
     raw.close()
     total = time.perf_counter() - started
 
-    md = render(rows, tools, repeat, date, command, machine(), versions(peers), total, raw_path, a)
+    md = render(
+        rows,
+        tools,
+        repeat,
+        date,
+        command,
+        machine(),
+        versions(peers),
+        total,
+        raw_path,
+        a,
+    )
     print(md)
     write_out(a.out, md)
     print(f"[bench] wrote {a.out}; raw runs in {raw_path}", file=sys.stderr)
@@ -285,7 +387,9 @@ def summarize(rs):
     return {
         "s": statistics.median(r["seconds"] for r in ok),
         "tets": tets,
-        "rss": statistics.median(r["rss_mb"] for r in ok if "rss_mb" in r) if any("rss_mb" in r for r in ok) else None,
+        "rss": statistics.median(r["rss_mb"] for r in ok if "rss_mb" in r)
+        if any("rss_mb" in r for r in ok)
+        else None,
         "cpu": max((r.get("cpu_pct", 0) for r in ok), default=0),
         "k": len(ok),
         "fails": len(rs) - len(ok),
@@ -309,7 +413,10 @@ def render(rows, tools, repeat, date, command, mach, vers, total, raw_path, a):
     for t in tools:
         head += [f"{LABEL[t]} s", f"{LABEL[t]} tets", f"{LABEL[t]} MB"]
     head += [f"tetflip/{LABEL[p]}" for p in peers]
-    lines = ["| " + " | ".join(head) + " |", "|" + "|".join(["---"] * 2 + ["---:"] * (len(head) - 2)) + "|"]
+    lines = [
+        "| " + " | ".join(head) + " |",
+        "|" + "|".join(["---"] * 2 + ["---:"] * (len(head) - 2)) + "|",
+    ]
     for fam, n, runs, skip, verified in rows:
         cells = [fam, f"{n:,}".replace(",", " ")]
         sums = {t: summarize(runs[t]) for t in tools}
@@ -328,47 +435,68 @@ def render(rows, tools, repeat, date, command, mach, vers, total, raw_path, a):
                 continue
             sec = fmt_s(s["s"])
             if s["k"] < repeat:
-                sec += note(f"{LABEL[t]}: fewer runs than --repeat at this size "
-                            f"(scipy runs {a.scipy_large_repeat}× at n ≥ 10⁶); median of the runs made")
+                sec += note(
+                    f"{LABEL[t]}: fewer runs than --repeat at this size "
+                    f"(scipy runs {a.scipy_large_repeat}× at n ≥ 10⁶); median of the runs made"
+                )
             if s["fails"]:
-                sec += note(f"{LABEL[t]} {fam} n={n}: {s['fails']} of {s['fails'] + s['k']} runs failed or timed out")
+                sec += note(
+                    f"{LABEL[t]} {fam} n={n}: {s['fails']} of {s['fails'] + s['k']} runs failed or timed out"
+                )
             if s["cpu"] > 130:
-                sec += note(f"{LABEL[t]} {fam} n={n}: process used up to {s['cpu']}% CPU (more than one core)")
+                sec += note(
+                    f"{LABEL[t]} {fam} n={n}: process used up to {s['cpu']}% CPU (more than one core)"
+                )
             tets = "/".join(str(x) for x in s["tets"])
             if t == "tetflip" and verified is not None:
                 if verified["status"] == "ok":
-                    tets += " ✓" if verified.get("valid") and verified.get("delaunay") else \
-                        note(f"tetflip {fam} n={n}: certificate valid={verified.get('valid')} "
-                             f"delaunay={verified.get('delaunay')}")
+                    tets += (
+                        " ✓"
+                        if verified.get("valid") and verified.get("delaunay")
+                        else note(
+                            f"tetflip {fam} n={n}: certificate valid={verified.get('valid')} "
+                            f"delaunay={verified.get('delaunay')}"
+                        )
+                    )
                 else:
-                    tets += note(f"tetflip {fam} n={n}: --verify run {verified['status']}")
+                    tets += note(
+                        f"tetflip {fam} n={n}: --verify run {verified['status']}"
+                    )
             all_tets.update(s["tets"])
             rss = f"{s['rss']:.0f}" if s["rss"] is not None else "?"
             cells += [sec, tets, rss]
         if len(all_tets) > 1 and fam in ("uniform", "clusters", "offset", "sphere"):
             # In floating point these inputs are (almost surely) in general position, so
             # the Delaunay triangulation is unique: a differing count is a wrong answer.
-            counts = {t: sums[t]["tets"] for t in tools if sums[t] and "tets" in sums[t]}
+            counts = {
+                t: sums[t]["tets"] for t in tools if sums[t] and "tets" in sums[t]
+            }
             flat = [c for v in counts.values() for c in v]
             major = max(set(flat), key=flat.count)
             odd = [LABEL[t] for t, v in counts.items() if v != [major]]
-            cells[1] += note(f"{fam} n={n}: {', '.join(odd)} reported a tetrahedron count other than "
-                             f"{major} (the other tools' count); the input is in general position in "
-                             f"floating point, so its Delaunay triangulation is unique")
+            cells[1] += note(
+                f"{fam} n={n}: {', '.join(odd)} reported a tetrahedron count other than "
+                f"{major} (the other tools' count); the input is in general position in "
+                f"floating point, so its Delaunay triangulation is unique"
+            )
         if fam == "grid":
             k = round(n ** (1 / 3))
             cap = 6 * (k - 1) ** 3
             for t in tools:
                 if sums[t] and "tets" in sums[t] and max(sums[t]["tets"]) > cap:
-                    cells[1] += note(f"grid n={n}: {LABEL[t]} reported {max(sums[t]['tets'])} tetrahedra, more "
-                                     f"than any Delaunay triangulation of the {k}³ grid has (≤ 6·{k - 1}³ = "
-                                     f"{cap}): not a Delaunay triangulation")
+                    cells[1] += note(
+                        f"grid n={n}: {LABEL[t]} reported {max(sums[t]['tets'])} tetrahedra, more "
+                        f"than any Delaunay triangulation of the {k}³ grid has (≤ 6·{k - 1}³ = "
+                        f"{cap}): not a Delaunay triangulation"
+                    )
         if fam == "p12":
             want = n * (n - 2) // 4
             for t in tools:
                 if sums[t] and "tets" in sums[t] and sums[t]["tets"] != [want]:
-                    cells[1] += note(f"p12 n={n}: {LABEL[t]} reported {'/'.join(map(str, sums[t]['tets']))} "
-                                     f"tetrahedra; P12's Delaunay triangulation has n(n−2)/4 = {want}")
+                    cells[1] += note(
+                        f"p12 n={n}: {LABEL[t]} reported {'/'.join(map(str, sums[t]['tets']))} "
+                        f"tetrahedra; P12's Delaunay triangulation has n(n−2)/4 = {want}"
+                    )
         ft = sums["tetflip"]
         for p in peers:
             ps = sums[p]
@@ -385,27 +513,35 @@ def render(rows, tools, repeat, date, command, mach, vers, total, raw_path, a):
     out.append("- **Versions:**")
     for k, v in vers.items():
         out.append(f"  - {k}: {v}")
-    out.append(f"- Single thread; construction only (each tool's own timer around construction, "
-               f"file I/O excluded; TetGen: its \"Delaunay seconds\"); medians of {repeat} run{'s' if repeat != 1 else ''}, "
-               f"tools alternating in a rotating order. MB: peak RSS of the whole process "
-               f"(`/usr/bin/time -v`, 10⁶ bytes), input reading included. "
-               f"tetflip/peer < 1 means tetflip is faster. Timeout {a.timeout:.0f} s per run.")
-    out.append("- Inputs (`bench/gen.py`, seeded): uniform = unit cube; clusters = 100 Gaussian clusters "
-               "(σ 0.01–0.05); grid = integer k³, k = round(n^⅓), lexicographic order; sphere = normalized "
-               "Gaussians (nearly co-spherical); offset = uniform + 10⁶; p12 = Joe's P12, run only at "
-               "n = 1000 and 2000 since it has n(n−2)/4 tetrahedra. The grid is degenerate (8 co-spherical "
-               "points per cell): any Delaunay triangulation splits each cell into 5 or 6 tetrahedra, so "
-               "counts may differ, but never exceed 6(k−1)³. The sphere's points are nearly but not "
-               "exactly co-spherical in floating point, so its Delaunay triangulation is unique, as are "
-               "those of uniform, clusters and offset: a differing count there is flagged. cosphere = a "
-               "seeded subset of the integer points on one sphere (exactly co-spherical, checked in "
-               "integers when generated): every triangulation of their hull is Delaunay, so the counts "
-               "differ between tools and none is wrong; fewer tetrahedra is better.")
+    out.append(
+        f"- Single thread; construction only (each tool's own timer around construction, "
+        f'file I/O excluded; TetGen: its "Delaunay seconds"); medians of {repeat} run{"s" if repeat != 1 else ""}, '
+        f"tools alternating in a rotating order. MB: peak RSS of the whole process "
+        f"(`/usr/bin/time -v`, 10⁶ bytes), input reading included. "
+        f"tetflip/peer < 1 means tetflip is faster. Timeout {a.timeout:.0f} s per run."
+    )
+    out.append(
+        "- Inputs (`bench/gen.py`, seeded): uniform = unit cube; clusters = 100 Gaussian clusters "
+        "(σ 0.01–0.05); grid = integer k³, k = round(n^⅓), lexicographic order; sphere = normalized "
+        "Gaussians (nearly co-spherical); offset = uniform + 10⁶; p12 = Joe's P12, run only at "
+        "n = 1000 and 2000 since it has n(n−2)/4 tetrahedra. The grid is degenerate (8 co-spherical "
+        "points per cell): any Delaunay triangulation splits each cell into 5 or 6 tetrahedra, so "
+        "counts may differ, but never exceed 6(k−1)³. The sphere's points are nearly but not "
+        "exactly co-spherical in floating point, so its Delaunay triangulation is unique, as are "
+        "those of uniform, clusters and offset: a differing count there is flagged. cosphere = a "
+        "seeded subset of the integer points on one sphere (exactly co-spherical, checked in "
+        "integers when generated): every triangulation of their hull is Delaunay, so the counts "
+        "differ between tools and none is wrong; fewer tetrahedra is better."
+    )
     if "scipy" in tools:
-        out.append(f"- scipy is skipped above n = {sci(a.scipy_max_n)} (on the sphere above "
-                   f"n = {sci(a.scipy_sphere_max_n)}, where Qhull takes minutes) and runs "
-                   f"{a.scipy_large_repeat}× at n ≥ 10⁶.")
-    out.append(f"- Harness wall time: {total / 60:.1f} min; raw runs: `{os.path.relpath(raw_path, ROOT)}`.")
+        out.append(
+            f"- scipy is skipped above n = {sci(a.scipy_max_n)} (on the sphere above "
+            f"n = {sci(a.scipy_sphere_max_n)}, where Qhull takes minutes) and runs "
+            f"{a.scipy_large_repeat}× at n ≥ 10⁶."
+        )
+    out.append(
+        f"- Harness wall time: {total / 60:.1f} min; raw runs: `{os.path.relpath(raw_path, ROOT)}`."
+    )
     out += ["", *lines, ""]
     for i, t in enumerate(notes):
         out.append(f"[^{i + 1}]: {t}")
@@ -425,7 +561,10 @@ def write_out(path, md):
     elif old:
         new = old.rstrip("\n") + "\n\n" + md
     else:
-        new = "# Benchmarks\n\nGenerated by `bench/run.sh`; rerun it to replace the section below.\n\n" + md
+        new = (
+            "# Benchmarks\n\nGenerated by `bench/run.sh`; rerun it to replace the section below.\n\n"
+            + md
+        )
     with open(path, "w") as f:
         f.write(new)
 

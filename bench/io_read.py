@@ -1,4 +1,5 @@
 """Time reading a mesh file back (bench/io.sh): numpy for .npz, meshio otherwise."""
+
 import sys
 import time
 

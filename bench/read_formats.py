@@ -26,14 +26,59 @@ def write_las(path, pts, scale=1e-9):
     n = len(pts)
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     raw = np.round(pts / scale).astype("<i4")
-    head = b"LASF" + struct.pack("<HH16sBB32s32sHHHIIBHI5I", 0, 0, b"\0" * 16, 1, 2,
-                                 b"tetflip bench", b"tetflip bench", 1, 2026, 227, 227,
-                                 0, 0, 20, n, n, 0, 0, 0, 0)
-    head += struct.pack("<12d", scale, scale, scale, 0.0, 0.0, 0.0,
-                        hi[0], lo[0], hi[1], lo[1], hi[2], lo[2])
+    head = b"LASF" + struct.pack(
+        "<HH16sBB32s32sHHHIIBHI5I",
+        0,
+        0,
+        b"\0" * 16,
+        1,
+        2,
+        b"tetflip bench",
+        b"tetflip bench",
+        1,
+        2026,
+        227,
+        227,
+        0,
+        0,
+        20,
+        n,
+        n,
+        0,
+        0,
+        0,
+        0,
+    )
+    head += struct.pack(
+        "<12d",
+        scale,
+        scale,
+        scale,
+        0.0,
+        0.0,
+        0.0,
+        hi[0],
+        lo[0],
+        hi[1],
+        lo[1],
+        hi[2],
+        lo[2],
+    )
     assert len(head) == 227, len(head)
-    rec = np.zeros(n, dtype=[("x", "<i4"), ("y", "<i4"), ("z", "<i4"), ("i", "<u2"),
-                             ("f", "u1"), ("c", "u1"), ("a", "i1"), ("u", "u1"), ("s", "<u2")])
+    rec = np.zeros(
+        n,
+        dtype=[
+            ("x", "<i4"),
+            ("y", "<i4"),
+            ("z", "<i4"),
+            ("i", "<u2"),
+            ("f", "u1"),
+            ("c", "u1"),
+            ("a", "i1"),
+            ("u", "u1"),
+            ("s", "<u2"),
+        ],
+    )
     rec["x"], rec["y"], rec["z"] = raw[:, 0], raw[:, 1], raw[:, 2]
     with open(path, "wb") as f:
         f.write(head)
@@ -68,16 +113,37 @@ def main():
         pts = np.load(files[3])
         write_las(las, pts)
     files.append(las)
-    stats = json.loads(run([a.bin, "triangulate", files[3], "-o", os.path.join(a.dir, "t.node"),
-                            "--stats", "--threads", str(a.threads)]))
+    stats = json.loads(
+        run(
+            [
+                a.bin,
+                "triangulate",
+                files[3],
+                "-o",
+                os.path.join(a.dir, "t.node"),
+                "--stats",
+                "--threads",
+                str(a.threads),
+            ]
+        )
+    )
     build = stats["tinit"] + stats["tim"]
-    print(f"{n} uniform points; construction (tinit + tim, --threads {a.threads}): {build:.2f} s\n")
-    print("| format | file size | read (best of %d) | share of construction |" % a.repeat)
+    print(
+        f"{n} uniform points; construction (tinit + tim, --threads {a.threads}): {build:.2f} s\n"
+    )
+    print(
+        "| format | file size | read (best of %d) | share of construction |" % a.repeat
+    )
     print("|---|---:|---:|---:|")
     for p in files:
-        best = min(json.loads(run([a.bin, "info", p, "--json"]))["read_seconds"] for _ in range(a.repeat))
+        best = min(
+            json.loads(run([a.bin, "info", p, "--json"]))["read_seconds"]
+            for _ in range(a.repeat)
+        )
         size = os.path.getsize(p) / 2**20
-        print(f"| {os.path.splitext(p)[1]} | {size:.0f} MiB | {best:.2f} s | {100 * best / build:.0f}% |")
+        print(
+            f"| {os.path.splitext(p)[1]} | {size:.0f} MiB | {best:.2f} s | {100 * best / build:.0f}% |"
+        )
 
 
 if __name__ == "__main__":

@@ -6,6 +6,7 @@ Each tool times its own construction (no file I/O) and prints {"seconds": ..,
 "tets": ..}; peak RSS comes from /usr/bin/time -v. The table is printed as
 Markdown and every run is logged to bench/results/threads-*.jsonl.
 """
+
 import argparse
 import datetime
 import json
@@ -36,7 +37,9 @@ def command(tool, threads, path):
 
 
 def run(cmd, timeout):
-    p = subprocess.run(["/usr/bin/time", "-v"] + cmd, capture_output=True, text=True, timeout=timeout)
+    p = subprocess.run(
+        ["/usr/bin/time", "-v"] + cmd, capture_output=True, text=True, timeout=timeout
+    )
     if p.returncode != 0:
         raise RuntimeError(f"{cmd}: exit {p.returncode}: {p.stderr[-400:]}")
     out = json.loads(p.stdout.strip().splitlines()[-1])
@@ -54,8 +57,11 @@ def main():
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--tools", default="tetflip,geogram,cgal")
     ap.add_argument("--timeout", type=float, default=600)
-    ap.add_argument("--plot", help="write the scaling curve (threads against speed-up over "
-                    "each tool's own single thread, and against tetflip's) to this SVG (needs matplotlib)")
+    ap.add_argument(
+        "--plot",
+        help="write the scaling curve (threads against speed-up over "
+        "each tool's own single thread, and against tetflip's) to this SVG (needs matplotlib)",
+    )
     a = ap.parse_args()
     n = int(a.n)
     counts = [int(t) for t in a.threads.split(",")]
@@ -71,7 +77,17 @@ def main():
             path = os.path.join(DATA, f"{fam}-{n}.bin")
             if not os.path.exists(path):
                 os.makedirs(DATA, exist_ok=True)
-                subprocess.run([sys.executable, os.path.join(HERE, "gen.py"), fam, str(n), "--dir", DATA], check=True)
+                subprocess.run(
+                    [
+                        sys.executable,
+                        os.path.join(HERE, "gen.py"),
+                        fam,
+                        str(n),
+                        "--dir",
+                        DATA,
+                    ],
+                    check=True,
+                )
         runs = {c: [] for c in configs}
         for rep in range(a.repeat):
             k = rep % len(configs)
@@ -84,17 +100,33 @@ def main():
                 print(f"{fam} {c[0]} t={c[1]}: {r['seconds']:.3f} s", file=sys.stderr)
         rows.append((fam, runs))
     # The table: one row per family and tool, one column per thread count.
-    head = "| family | tool | " + " | ".join(f"{k} thr s" for k in counts) + " | " + \
-        " | ".join(f"{k} thr MB" for k in counts) + f" | speed-up {counts[-1]} vs {counts[0]} |"
+    head = (
+        "| family | tool | "
+        + " | ".join(f"{k} thr s" for k in counts)
+        + " | "
+        + " | ".join(f"{k} thr MB" for k in counts)
+        + f" | speed-up {counts[-1]} vs {counts[0]} |"
+    )
     print(head)
     print("|---|---|" + "---:|" * (2 * len(counts) + 1))
     for fam, runs in rows:
         for t in tools:
-            med = [statistics.median(r["seconds"] for r in runs[(t, k)]) for k in counts]
-            mb = [statistics.median(r.get("mb", 0) for r in runs[(t, k)]) for k in counts]
-            print(f"| {fam} | {t} | " + " | ".join(f"{m:.3f}" for m in med) + " | " +
-                  " | ".join(f"{m:.0f}" for m in mb) + f" | {med[0] / med[-1]:.2f} |")
-    print(f"\n{a.repeat} runs each, medians; {n} points; raw runs in bench/results/threads-{stamp}.jsonl")
+            med = [
+                statistics.median(r["seconds"] for r in runs[(t, k)]) for k in counts
+            ]
+            mb = [
+                statistics.median(r.get("mb", 0) for r in runs[(t, k)]) for k in counts
+            ]
+            print(
+                f"| {fam} | {t} | "
+                + " | ".join(f"{m:.3f}" for m in med)
+                + " | "
+                + " | ".join(f"{m:.0f}" for m in mb)
+                + f" | {med[0] / med[-1]:.2f} |"
+            )
+    print(
+        f"\n{a.repeat} runs each, medians; {n} points; raw runs in bench/results/threads-{stamp}.jsonl"
+    )
     if a.plot:
         plot(a.plot, rows, tools, counts, n)
 
@@ -106,13 +138,23 @@ def plot(path, rows, tools, counts, n):
     matplotlib.use("svg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, len(rows), figsize=(4.2 * len(rows), 3.4), squeeze=False)
+    fig, axes = plt.subplots(
+        1, len(rows), figsize=(4.2 * len(rows), 3.4), squeeze=False
+    )
     for ax, (fam, runs) in zip(axes[0], rows):
         base = statistics.median(r["seconds"] for r in runs[("tetflip", counts[0])])
         for t in tools:
-            med = [statistics.median(r["seconds"] for r in runs[(t, k)]) for k in counts]
+            med = [
+                statistics.median(r["seconds"] for r in runs[(t, k)]) for k in counts
+            ]
             ax.plot(counts, [base / m for m in med], marker="o", label=t)
-        ax.plot(counts, [k / counts[0] for k in counts], ls=":", color="grey", label="ideal (tetflip)")
+        ax.plot(
+            counts,
+            [k / counts[0] for k in counts],
+            ls=":",
+            color="grey",
+            label="ideal (tetflip)",
+        )
         ax.set_title(f"{fam}, {n:,} points")
         ax.set_xlabel("threads")
         ax.set_ylabel("speed vs tetflip on 1 thread")

@@ -1,4 +1,5 @@
 """scipy peer: scipy.spatial.Delaunay (Qhull). Prints {"seconds": constructor only, "tets": simplices}."""
+
 import json
 import sys
 import time
@@ -15,7 +16,10 @@ def main():
     t0 = time.perf_counter()
     tri = Delaunay(pts)
     s = time.perf_counter() - t0
-    print(json.dumps({"seconds": round(s, 6), "tets": int(len(tri.simplices))}), flush=True)
+    print(
+        json.dumps({"seconds": round(s, 6), "tets": int(len(tri.simplices))}),
+        flush=True,
+    )
 
 
 if __name__ == "__main__":

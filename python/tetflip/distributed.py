@@ -189,7 +189,7 @@ def _drop_engines(run: str) -> int:
 
 
 def _triangulation(
-    run: str, me: int, gl: np.ndarray, cl: np.ndarray, gr: np.ndarray, cr: np.ndarray, threads: int
+    run: str, me: int, gl: np.ndarray, cl: np.ndarray, gr: np.ndarray, cr: np.ndarray, threads: int, keep: bool
 ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, Dict[str, Any], Optional[int]]:
     """(simplices, neighbors, global index per engine vertex, the cache entry, and
     how many vertices the engine had before this call, or None when it was built
@@ -209,7 +209,8 @@ def _triangulation(
         _ENGINES.pop(key, None)
         engine = _tetflip.Incremental(np.ascontiguousarray(np.concatenate([cl, cr])), "pull", None, threads)
         ent = {"engine": engine, "nlocal": len(gl), "received": gr, "gidx": np.concatenate([gl, gr]), "asked": False}
-        _ENGINES[key] = ent
+        if keep:
+            _ENGINES[key] = ent
     simplices, neighbors, _vertex_of, _stats = ent["engine"].result()
     return simplices, neighbors, ent["gidx"], ent, before
 
@@ -223,6 +224,7 @@ def _round(
     full: bool,
     threads: int,
     run: str,
+    keep: bool,
 ) -> Tuple[List[Tuple[np.ndarray, np.ndarray]], Dict[str, Any], np.ndarray]:
     """Triangulate a tile's points with those it received; return the queries for
     each tile that it has not asked before, its figures, and every query asked so
@@ -237,7 +239,7 @@ def _round(
     if len(gl) == 0:
         return out, {"seconds": 0.0, "received": len(gr), "rss": _rss()}, asked
     try:
-        simplices, neighbors, gidx, ent, before = _triangulation(run, me, gl, cl, gr, cr, threads)
+        simplices, neighbors, gidx, ent, before = _triangulation(run, me, gl, cl, gr, cr, threads, keep)
     except _tetflip.TriangulationError:
         # Too few, collinear or co-planar so far: ask every tile for everything
         # (only for tiles too small to span space, which the split avoids).
@@ -277,15 +279,18 @@ def _owned(
     me: int,
     threads: int,
     run: str,
+    narrow: bool,
 ) -> np.ndarray:
-    """The tetrahedra the tile owns (global indices): those of its final
-    triangulation whose smallest global vertex index is its own."""
+    """The tetrahedra the tile owns (global indices; int32 when ``narrow``): those
+    of its final triangulation whose smallest global vertex index is its own."""
     gl, cl, _rep = own
     gr, cr = received
     if len(gl) == 0:
         return np.zeros((0, 4), dtype=np.int64)
-    simplices, _neighbors, gidx, _ent, _before = _triangulation(run, me, gl, cl, gr, cr, threads)
-    return _tetflip.tile_owned(simplices, np.ascontiguousarray(gidx, dtype=np.int64), len(gl))
+    simplices, _neighbors, gidx, _ent, _before = _triangulation(run, me, gl, cl, gr, cr, threads, True)
+    _ENGINES.pop((run, me), None)  # its last use
+    owned = _tetflip.tile_owned(simplices, np.ascontiguousarray(gidx, dtype=np.int64), len(gl))
+    return owned.astype(np.int32) if narrow else owned
 
 
 def _engine_points(gidx: np.ndarray, gl: np.ndarray, cl: np.ndarray, gr: np.ndarray, cr: np.ndarray) -> np.ndarray:
@@ -442,6 +447,7 @@ def triangulate(
     tiles: Optional[int] = None,
     threads_per_tile: int = 1,
     max_rounds: int = 32,
+    keep_engines: bool = True,
     on_round: Optional[Callable[[int], None]] = None,
 ) -> "DistributedTriangulation":
     """Triangulate ``points`` on a Dask cluster, exactly.
@@ -465,6 +471,12 @@ def triangulate(
     max_rounds : int
         Give up (``RuntimeError``) if the exchange has not settled after this many
         rounds; it settles in 3 to 5 on the inputs measured.
+    keep_engines : bool
+        Keep each tile's engine in its worker's memory between rounds (default),
+        so that a round inserts only the points that came; False rebuilds each
+        round's triangulation from all the tile's points: slower, but a worker then
+        holds one tile's engine at a time, not all of its tiles' (outside Dask's
+        own memory accounting either way).
     on_round : callable, optional
         Called on the client as ``on_round(r)`` after round ``r`` (0-based), e.g.
         to report progress.
@@ -532,6 +544,7 @@ def triangulate(
                     full,
                     threads_per_tile,
                     run,
+                    keep_engines,
                     workers=home[t],
                     allow_other_workers=True,
                     pure=False,
@@ -575,6 +588,7 @@ def triangulate(
                 t,
                 threads_per_tile,
                 run,
+                npoints < 2**31,
                 workers=home[t],
                 allow_other_workers=True,
                 pure=False,
