@@ -17,6 +17,12 @@ def test_docstring_examples():
 def test_public_names_documented():
     names = [getattr(tetflip, n) for n in tetflip.__all__ if n != "__version__"]
     names += [tetflip.interpolate.LinearNDInterpolator, tetflip.interpolate.griddata]
+    try:
+        import tetflip.distributed as td
+    except ImportError:  # the [distributed] extra is not installed
+        pass
+    else:
+        names += [td.triangulate, td.DistributedTriangulation, td.DistributedStats]
     for obj in names:
         assert inspect.getdoc(obj), obj
         if inspect.isclass(obj):
