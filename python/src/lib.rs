@@ -231,18 +231,21 @@ fn tile_queries<'py>(
     })
 }
 
-/// tile_answer(points, face, geometry) -> indices
+/// tile_answer(points, face, geometry, margin=0.0) -> (indices, nearby)
 ///
 /// The indices (int64, sorted) of a tile's `points` (n, 3) that answer any of the
 /// queries (`face` (k,) uint8 and `geometry` (k, 12) as `tile_queries` gives them),
-/// decided exactly (`tetflip_core::tiles::answer`). The GIL is released.
+/// decided exactly, and those of the other points within `margin` of a
+/// circumsphere (`tetflip_core::tiles::answer_and_nearby`). The GIL is released.
 #[pyfunction]
+#[pyo3(signature = (points, face, geometry, margin=0.0))]
 fn tile_answer<'py>(
     py: Python<'py>,
     points: PyReadonlyArray2<'py, f64>,
     face: numpy::PyReadonlyArray1<'py, u8>,
     geometry: PyReadonlyArray2<'py, f64>,
-) -> PyResult<Bound<'py, PyArray1<i64>>> {
+    margin: f64,
+) -> PyResult<(Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i64>>)> {
     guarded(|| {
         let pts = points_of(&points)?;
         let pts: &[Point] = &pts;
@@ -267,8 +270,11 @@ fn tile_answer<'py>(
                 _ => return Err(PyValueError::new_err(format!("unknown query face {c}"))),
             });
         }
-        let hits = py.detach(|| tetflip_core::tiles::answer(pts, &qs));
-        Ok(Array1::from_vec(hits.into_iter().map(i64::from).collect()).into_pyarray(py))
+        let (hits, near) = py.detach(|| tetflip_core::tiles::answer_and_nearby(pts, &qs, margin));
+        Ok((
+            Array1::from_vec(hits.into_iter().map(i64::from).collect()).into_pyarray(py),
+            Array1::from_vec(near.into_iter().map(i64::from).collect()).into_pyarray(py),
+        ))
     })
 }
 

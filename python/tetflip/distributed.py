@@ -319,32 +319,49 @@ def _rss() -> int:
     return int(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss) * 1024
 
 
-def _answer(own: Tuple[np.ndarray, np.ndarray, np.ndarray], *asked: Tuple[np.ndarray, np.ndarray]) -> List[Any]:
-    """For each asking tile (in order), the points of this tile that answer it
-    (representatives only: a duplicate is never a vertex)."""
+def _answer(
+    own: Tuple[np.ndarray, np.ndarray, np.ndarray], prefetch: float, *asked: Tuple[np.ndarray, np.ndarray]
+) -> List[Any]:
+    """For each asking tile (in order), the points of this tile that answer it and
+    those sent ahead (within ``prefetch`` times this tile's mean point spacing of a
+    circumsphere), as (global indices, coordinates, whether required);
+    representatives only: a duplicate is never a vertex."""
     g, c, rep = own
     g, c = g[rep], np.ascontiguousarray(c[rep])
+    margin = 0.0
+    if prefetch > 0 and len(c) > 1:
+        extent = c.max(axis=0) - c.min(axis=0)
+        flat = extent > 0
+        if flat.any():
+            margin = prefetch * (float(np.prod(extent[flat])) / len(c)) ** (1.0 / int(flat.sum()))
     replies = []
     for face, geom in asked:
         if len(face) == 0 or len(g) == 0:
-            replies.append(_empty())
+            replies.append(_empty() + (np.zeros(0, dtype=bool),))
             continue
         if (face == _ALL).any():
-            replies.append((g, c))
+            replies.append((g, c, np.ones(len(g), dtype=bool)))
             continue
-        hit = _tetflip.tile_answer(c, face, geom)
-        replies.append((g[hit], c[hit]))
+        hit, near = _tetflip.tile_answer(c, face, geom, margin)
+        both = np.concatenate([hit, near])
+        required = np.zeros(len(both), dtype=bool)
+        required[: len(hit)] = True
+        replies.append((g[both], c[both], required))
     return replies
 
 
-def _merge(received: Tuple[np.ndarray, np.ndarray], *replies: Tuple[np.ndarray, np.ndarray]) -> Tuple[Any, int]:
+def _merge(
+    received: Tuple[np.ndarray, np.ndarray], *replies: Tuple[np.ndarray, np.ndarray, np.ndarray]
+) -> Tuple[Any, int]:
     """The received points with the replies added (sorted by global index); and how
-    many are new."""
+    many required ones are new (points sent ahead do not keep the exchange going)."""
     g0, c0 = received
     g = np.concatenate([g0] + [r[0] for r in replies])
     c = np.concatenate([c0] + [r[1] for r in replies])
+    required = np.concatenate([r[0][r[2]] for r in replies]) if replies else np.zeros(0, dtype=np.int64)
+    new_required = int(np.count_nonzero(~np.isin(np.unique(required), g0, assume_unique=True)))
     g, first = np.unique(g, return_index=True)
-    return (g, np.ascontiguousarray(c[first])), int(len(g) - len(g0))
+    return (g, np.ascontiguousarray(c[first])), new_required
 
 
 def _write_parquet(tets: np.ndarray, path: str) -> str:
@@ -448,6 +465,7 @@ def triangulate(
     threads_per_tile: int = 1,
     max_rounds: int = 32,
     keep_engines: bool = True,
+    prefetch: float = 1.0,
     on_round: Optional[Callable[[int], None]] = None,
 ) -> "DistributedTriangulation":
     """Triangulate ``points`` on a Dask cluster, exactly.
@@ -477,6 +495,12 @@ def triangulate(
         round's triangulation from all the tile's points: slower, but a worker then
         holds one tile's engine at a time, not all of its tiles' (outside Dask's
         own memory accounting either way).
+    prefetch : float
+        After the warm-up round, besides the points a query needs, send the asker
+        the points within this many times the answering tile's mean point spacing
+        of the circumsphere: they are likely needed once the answer has changed the
+        asker's triangulation, and sending them ahead saves rounds (0 sends only
+        what is needed; the result is the same either way).
     on_round : callable, optional
         Called on the client as ``on_round(r)`` after round ``r`` (0-based), e.g.
         to report progress.
@@ -556,7 +580,12 @@ def triangulate(
             asked = [client.submit(getitem, a, 2) for a in rounds]
             del rounds
             answers = [
-                client.submit(_answer, own[u], *[client.submit(getitem, asks[t], u) for t in range(ntiles) if t != u])
+                client.submit(
+                    _answer,
+                    own[u],
+                    prefetch if full else 0.0,
+                    *[client.submit(getitem, asks[t], u) for t in range(ntiles) if t != u],
+                )
                 for u in range(ntiles)
             ]
             del asks

@@ -253,8 +253,17 @@ pub fn queries(
 /// and without repeats. Exact: a point is in a ball when
 /// [`insphere`] says inside or on.
 pub fn answer(points: &[Point], queries: &[Query]) -> Vec<u32> {
+    answer_and_nearby(points, queries, 0.0).0
+}
+
+/// [`answer`], and besides, sorted, the other points within distance `margin` of
+/// a [`Query::Ball`]'s (bounded) circumsphere: points the asker is likely to need
+/// once the answer has changed its triangulation, sent ahead to save a round
+/// (a margin of about the points' spacing catches most). Only the first list
+/// decides whether an exchange has settled.
+pub fn answer_and_nearby(points: &[Point], queries: &[Query], margin: f64) -> (Vec<u32>, Vec<u32>) {
     if points.is_empty() || queries.is_empty() {
-        return Vec::new();
+        return (Vec::new(), Vec::new());
     }
     let tree = KdTree::new(points);
     let mut hits = tree.hits();
@@ -264,6 +273,8 @@ pub fn answer(points: &[Point], queries: &[Query]) -> Vec<u32> {
                 let bound = circumball_bound(a, b, c, d);
                 tree.in_ball(
                     bound,
+                    margin,
+                    points,
                     &mut |i| insphere(a, b, c, d, &points[i]) != Sign::Negative,
                     &mut hits,
                 );
@@ -274,6 +285,8 @@ pub fn answer(points: &[Point], queries: &[Query]) -> Vec<u32> {
                 let bound = circumball_bound(a, b, c, q);
                 tree.in_ball(
                     bound,
+                    0.0,
+                    points,
                     &mut |i| {
                         let p = &points[i];
                         orient3d(a, b, c, p) == Sign::Zero && insphere(a, b, c, q, p) != Sign::Negative
@@ -286,7 +299,12 @@ pub fn answer(points: &[Point], queries: &[Query]) -> Vec<u32> {
             }
         }
     }
-    (0..points.len() as u32).filter(|&i| hits.hit[i as usize]).collect()
+    let n = points.len() as u32;
+    let found = (0..n).filter(|&i| hits.hit[i as usize]).collect();
+    let near = (0..n)
+        .filter(|&i| hits.near[i as usize] && !hits.hit[i as usize])
+        .collect();
+    (found, near)
 }
 
 /// A ball that contains the circumsphere of the tetrahedron `abcd`, as (centre,
@@ -385,6 +403,8 @@ struct KdTree {
 struct Hits {
     hit: Vec<bool>,
     alive: Vec<u32>,
+    /// Within a grown ball ([`answer_and_nearby`]).
+    near: Vec<bool>,
 }
 
 const LEAF: usize = 16;
@@ -415,6 +435,7 @@ impl KdTree {
         Hits {
             hit: vec![false; self.order.len()],
             alive: self.nodes.iter().map(|n| n.end - n.start).collect(),
+            near: vec![false; self.order.len()],
         }
     }
 
@@ -470,23 +491,45 @@ impl KdTree {
     }
 
     /// Mark every point not found yet for which `keep` holds among those that may
-    /// lie in the ball `bound` (all points when there is no bound).
-    fn in_ball(&self, bound: Option<(Point, f64)>, keep: &mut dyn FnMut(usize) -> bool, hits: &mut Hits) {
+    /// lie in the ball `bound` (all points when there is no bound); with a
+    /// positive `margin`, flag as near the others within `margin` of the ball.
+    fn in_ball(
+        &self,
+        bound: Option<(Point, f64)>,
+        margin: f64,
+        points: &[Point],
+        keep: &mut dyn FnMut(usize) -> bool,
+        hits: &mut Hits,
+    ) {
+        let grow = margin > 0.0;
+        let reach = bound.map(|(c, r)| (c, r + margin.max(0.0)));
         let mut stack = vec![0u32];
         while let Some(n) = stack.pop() {
             let node = self.nodes[n as usize];
             if hits.alive[n as usize] == 0 {
                 continue;
             }
-            if let Some((c, r)) = bound {
+            if let Some((c, r)) = reach {
                 if !Aabb::new(node.lo, node.hi).meets_ball(&c, r) {
                     continue;
                 }
             }
             if node.kids[0] == 0 {
                 for &i in &self.order[node.start as usize..node.end as usize] {
-                    if !hits.hit[i as usize] && keep(i as usize) {
-                        self.mark(hits, i as usize);
+                    let i = i as usize;
+                    if hits.hit[i] {
+                        continue;
+                    }
+                    if keep(i) {
+                        self.mark(hits, i);
+                    } else if grow {
+                        if let Some((c, r)) = reach {
+                            let p = &points[i];
+                            let d = [0, 1, 2].map(|k| p[k] - c[k]);
+                            if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() <= r {
+                                hits.near[i] = true;
+                            }
+                        }
                     }
                 }
             } else {
@@ -652,6 +695,26 @@ mod tests {
                 }
             };
             assert_eq!(got, want, "{q:?}");
+        }
+        // Nearby points: those within 1.5 of the bounded ball, not found.
+        for q in &qs {
+            if let Query::Ball([a, b, c, d]) = q {
+                let (found, near) = answer_and_nearby(&pts, std::slice::from_ref(q), 1.5);
+                assert_eq!(found, answer(&pts, std::slice::from_ref(q)));
+                let (ctr, r) = circumball_bound(a, b, c, d).unwrap();
+                let dist =
+                    |p: &Point| ((p[0] - ctr[0]).powi(2) + (p[1] - ctr[1]).powi(2) + (p[2] - ctr[2]).powi(2)).sqrt();
+                for (i, p) in pts.iter().enumerate() {
+                    let i = i as u32;
+                    if found.contains(&i) {
+                        assert!(!near.contains(&i));
+                    } else if dist(p) < (r + 1.5) * (1.0 - 1e-9) {
+                        assert!(near.contains(&i), "{q:?}: point {i} is near");
+                    } else if dist(p) > (r + 1.5) * (1.0 + 1e-9) {
+                        assert!(!near.contains(&i), "{q:?}: point {i} is not near");
+                    }
+                }
+            }
         }
         // All at once (a query skips what earlier ones found): the same points.
         union.sort_unstable();
