@@ -145,16 +145,20 @@ fn points_of<'a>(a: &'a PyReadonlyArray2<'_, f64>) -> PyResult<std::borrow::Cow<
     }
 }
 
+/// (the points that answer, those sent ahead).
+type Answer<'py> = (Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i64>>);
+
 /// (target tile, asking tetrahedron, face: 4 its circumsphere, else the hull face
-/// beyond which, the query's four points as 12 floats).
+/// beyond which, the query's four points as 12 floats; the vertices to revisit).
 type TileQueries<'py> = (
     Bound<'py, PyArray1<i32>>,
     Bound<'py, PyArray1<i32>>,
     Bound<'py, PyArray1<u8>>,
     Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray1<i32>>,
 );
 
-/// tile_queries(points, simplices, neighbors, local, boxes, me, full, fresh=None) -> (tile, tet, face, geometry)
+/// tile_queries(points, simplices, neighbors, local, boxes, me, full, fresh=None) -> (tile, tet, face, geometry, revisit)
 ///
 /// The queries tile `me` sends to the other tiles (`tetflip_core::tiles::queries`):
 /// `points` (n, 3) float64, its triangulation `simplices` and `neighbors` (m, 4)
@@ -163,7 +167,8 @@ type TileQueries<'py> = (
 /// circumsphere; else beyond the hull face opposite that vertex, whose inner apex
 /// is the fourth point) and its points (k, 12).
 /// `full` false: the warm-up round's queries only (`tiles::Scope::WarmUp`);
-/// `fresh` (n,) bool: only tetrahedra with a flagged vertex ask.
+/// `fresh` (n,) bool: only tetrahedra with a flagged vertex ask. `revisit`: after
+/// a warm-up, the vertices to flag in the first full round (`tiles::Queries`).
 #[pyfunction]
 #[pyo3(signature = (points, simplices, neighbors, local, boxes, me, full, fresh=None))]
 #[allow(clippy::too_many_arguments)]
@@ -207,6 +212,7 @@ fn tile_queries<'py>(
                 tetflip_core::tiles::queries(pts, &tets, &nbrs, &local, &boxes, me, scope, fresh.as_deref())
             })
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let tetflip_core::tiles::Queries { asks: out, revisit } = out;
         let k: usize = out.iter().map(Vec::len).sum();
         let (mut tile, mut tet, mut face) = (Vec::with_capacity(k), Vec::with_capacity(k), Vec::with_capacity(k));
         let mut geom = Vec::with_capacity(12 * k);
@@ -227,6 +233,7 @@ fn tile_queries<'py>(
             Array1::from_vec(tet).into_pyarray(py),
             Array1::from_vec(face).into_pyarray(py),
             geom.into_pyarray(py),
+            Array1::from_vec(revisit.into_iter().map(|v| v as i32).collect()).into_pyarray(py),
         ))
     })
 }
@@ -245,37 +252,110 @@ fn tile_answer<'py>(
     face: numpy::PyReadonlyArray1<'py, u8>,
     geometry: PyReadonlyArray2<'py, f64>,
     margin: f64,
-) -> PyResult<(Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i64>>)> {
+) -> PyResult<Answer<'py>> {
     guarded(|| {
         let pts = points_of(&points)?;
         let pts: &[Point] = &pts;
-        let g = geometry.as_array();
-        let kind = face.as_array();
-        if g.shape()[1] != 12 || g.shape()[0] != kind.len() {
-            return Err(PyValueError::new_err(format!(
-                "geometry must have shape ({}, 12), got {:?}",
-                kind.len(),
-                g.shape()
-            )));
-        }
-        let mut qs = room_for(kind.len(), "queries")?;
-        for (row, &c) in g.rows().into_iter().zip(kind.iter()) {
-            if row.iter().any(|x| !x.is_finite()) {
-                return Err(PyValueError::new_err("a query has a non-finite coordinate"));
-            }
-            let p = [0, 1, 2, 3].map(|j| [row[3 * j], row[3 * j + 1], row[3 * j + 2]]);
-            qs.push(match c {
-                4 => tetflip_core::tiles::Query::Ball(p),
-                0..=3 => tetflip_core::tiles::Query::Beyond(p),
-                _ => return Err(PyValueError::new_err(format!("unknown query face {c}"))),
-            });
-        }
+        let qs = queries_of(&face, &geometry)?;
         let (hits, near) = py.detach(|| tetflip_core::tiles::answer_and_nearby(pts, &qs, margin));
         Ok((
             Array1::from_vec(hits.into_iter().map(i64::from).collect()).into_pyarray(py),
             Array1::from_vec(near.into_iter().map(i64::from).collect()).into_pyarray(py),
         ))
     })
+}
+
+/// TileIndex(points): a tile's points (n, 3) with their k-d tree, kept between
+/// rounds. `answer(face, geometry, offsets, margin=0.0) -> [(indices, nearby)]` is
+/// `tile_answer` for several askers at once: asker `k`'s queries are rows
+/// `offsets[k]..offsets[k + 1]` (`tetflip_core::tiles::TileIndex::answer_groups`).
+#[pyclass(module = "tetflip._tetflip")]
+struct TileIndex {
+    inner: tetflip_core::tiles::TileIndex,
+}
+
+#[pymethods]
+impl TileIndex {
+    #[new]
+    fn new(py: Python<'_>, points: PyReadonlyArray2<'_, f64>) -> PyResult<Self> {
+        guarded(|| {
+            let pts = points_of(&points)?.into_owned();
+            let inner = py.detach(|| tetflip_core::tiles::TileIndex::new(pts));
+            Ok(TileIndex { inner })
+        })
+    }
+
+    /// How many points it holds.
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+
+    /// The points that answer each asker's queries, and those near them.
+    #[pyo3(signature = (face, geometry, offsets, margin=0.0))]
+    fn answer<'py>(
+        &self,
+        py: Python<'py>,
+        face: numpy::PyReadonlyArray1<'py, u8>,
+        geometry: PyReadonlyArray2<'py, f64>,
+        offsets: numpy::PyReadonlyArray1<'py, i64>,
+        margin: f64,
+    ) -> PyResult<Vec<Answer<'py>>> {
+        guarded(|| {
+            let qs = queries_of(&face, &geometry)?;
+            let off: Vec<i64> = offsets.as_array().iter().copied().collect();
+            if off.first() != Some(&0)
+                || off.last().copied() != Some(qs.len() as i64)
+                || off.windows(2).any(|w| w[0] > w[1])
+            {
+                return Err(PyValueError::new_err(format!(
+                    "offsets must rise from 0 to {} (the query count)",
+                    qs.len()
+                )));
+            }
+            let groups: Vec<&[tetflip_core::tiles::Query]> =
+                off.windows(2).map(|w| &qs[w[0] as usize..w[1] as usize]).collect();
+            let inner = &self.inner;
+            let out = py.detach(|| inner.answer_groups(&groups, margin));
+            Ok(out
+                .into_iter()
+                .map(|(hits, near)| {
+                    (
+                        Array1::from_vec(hits.into_iter().map(i64::from).collect()).into_pyarray(py),
+                        Array1::from_vec(near.into_iter().map(i64::from).collect()).into_pyarray(py),
+                    )
+                })
+                .collect())
+        })
+    }
+}
+
+/// The queries of `face` (k,) uint8 and `geometry` (k, 12) float64 rows.
+fn queries_of(
+    face: &numpy::PyReadonlyArray1<'_, u8>,
+    geometry: &PyReadonlyArray2<'_, f64>,
+) -> PyResult<Vec<tetflip_core::tiles::Query>> {
+    let g = geometry.as_array();
+    let kind = face.as_array();
+    if g.shape()[1] != 12 || g.shape()[0] != kind.len() {
+        return Err(PyValueError::new_err(format!(
+            "geometry must have shape ({}, 12), got {:?}",
+            kind.len(),
+            g.shape()
+        )));
+    }
+    let mut qs = room_for(kind.len(), "queries")?;
+    for (row, &c) in g.rows().into_iter().zip(kind.iter()) {
+        if row.iter().any(|x| !x.is_finite()) {
+            return Err(PyValueError::new_err("a query has a non-finite coordinate"));
+        }
+        let p = [0, 1, 2, 3].map(|j| [row[3 * j], row[3 * j + 1], row[3 * j + 2]]);
+        qs.push(match c {
+            4 => tetflip_core::tiles::Query::Ball(p),
+            0..=3 => tetflip_core::tiles::Query::Beyond(p),
+            _ => return Err(PyValueError::new_err(format!("unknown query face {c}"))),
+        });
+    }
+    Ok(qs)
 }
 
 /// tile_owned(simplices, gidx, nlocal) -> (k, 4) int64
@@ -996,6 +1076,7 @@ fn _tetflip(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(tile_queries, m)?)?;
     m.add_function(wrap_pyfunction!(tile_answer, m)?)?;
     m.add_function(wrap_pyfunction!(tile_owned, m)?)?;
+    m.add_class::<TileIndex>()?;
     m.add_function(wrap_pyfunction!(_raise_panic, m)?)?;
     m.add("MAX_POINTS", tetflip_core::MAX_POINTS)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -173,7 +173,8 @@ def _empty() -> Tuple[np.ndarray, np.ndarray]:
     return np.zeros(0, dtype=np.int64), np.zeros((0, 3))
 
 
-#: Per worker process: each tile's engine between rounds (keyed by run and tile),
+#: Per worker process: each tile's engine between rounds (keyed by run and tile;
+#: its k-d tree for answering under the key (run, -1 - tile)),
 #: so that a round inserts only the points that came since the last one. A miss
 #: (another worker, a restarted one) rebuilds from all the tile's points: the
 #: pulled triangulation is unique, so the result is the same either way.
@@ -208,7 +209,7 @@ def _triangulation(
     else:
         _ENGINES.pop(key, None)
         engine = _tetflip.Incremental(np.ascontiguousarray(np.concatenate([cl, cr])), "pull", None, threads)
-        ent = {"engine": engine, "nlocal": len(gl), "received": gr, "gidx": np.concatenate([gl, gr]), "asked": False}
+        ent = {"engine": engine, "nlocal": len(gl), "received": gr, "gidx": np.concatenate([gl, gr]), "asked": None}
         if keep:
             _ENGINES[key] = ent
     simplices, neighbors, _vertex_of, _stats = ent["engine"].result()
@@ -251,12 +252,14 @@ def _round(
     local[: len(gl)] = True
     coords = _engine_points(gidx, gl, cl, gr, cr)
     fresh = None
-    if full and before is not None and ent["asked"]:
-        # The engine asked every full query last round: only the tetrahedra of
-        # this round's insertions can ask anything new.
+    if full and before is not None and ent["asked"] is not None:
+        # Last round asked every query of its triangulation (a full round), or all
+        # but those of the vertices it left to revisit (the warm-up): only the
+        # tetrahedra of this round's insertions, and those, can ask anything new.
         fresh = np.arange(len(gidx)) >= before
-    tile, tet, face, geom = _tetflip.tile_queries(coords, simplices, neighbors, local, boxes, me, full, fresh)
-    ent["asked"] = full
+        fresh[ent["asked"]] = True
+    tile, tet, face, geom, revisit = _tetflip.tile_queries(coords, simplices, neighbors, local, boxes, me, full, fresh)
+    ent["asked"] = np.zeros(0, dtype=np.int64) if full else revisit
     # Skip what was asked before: the answer would be the same.
     keys = np.empty((len(tile), 6), dtype=np.int64)
     keys[:, 0] = tile
@@ -319,8 +322,22 @@ def _rss() -> int:
     return int(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss) * 1024
 
 
+def _index(run: str, me: int, coords: np.ndarray) -> Any:
+    """The tile's k-d tree (its representatives), kept on the worker for the run."""
+    key = (run, -1 - me)
+    ent = _ENGINES.get(key)
+    if ent is None or len(ent["index"]) != len(coords):
+        ent = {"index": _tetflip.TileIndex(coords)}
+        _ENGINES[key] = ent
+    return ent["index"]
+
+
 def _answer(
-    own: Tuple[np.ndarray, np.ndarray, np.ndarray], prefetch: float, *asked: Tuple[np.ndarray, np.ndarray]
+    own: Tuple[np.ndarray, np.ndarray, np.ndarray],
+    prefetch: float,
+    run: str,
+    me: int,
+    *asked: Tuple[np.ndarray, np.ndarray],
 ) -> List[Any]:
     """For each asking tile (in order), the points of this tile that answer it and
     those sent ahead (within ``prefetch`` times this tile's mean point spacing of a
@@ -334,15 +351,21 @@ def _answer(
         flat = extent > 0
         if flat.any():
             margin = prefetch * (float(np.prod(extent[flat])) / len(c)) ** (1.0 / int(flat.sum()))
+    everything = [len(face) > 0 and bool((face == _ALL).any()) for face, _ in asked]
+    # One k-d tree for all askers; an asker of everything gets every point.
+    sel = [(f, q) if not e else (f[:0], q[:0]) for (f, q), e in zip(asked, everything)]
+    offsets = np.cumsum([0] + [len(f) for f, _ in sel]).astype(np.int64)
+    if len(g) and offsets[-1]:
+        face = np.concatenate([f for f, _ in sel]).astype(np.uint8)
+        geom = np.ascontiguousarray(np.concatenate([q for _, q in sel]).reshape(-1, 12))
+        found = _index(run, me, c).answer(face, geom, offsets, margin)
+    else:
+        found = [(np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64))] * len(asked)
     replies = []
-    for face, geom in asked:
-        if len(face) == 0 or len(g) == 0:
-            replies.append(_empty() + (np.zeros(0, dtype=bool),))
-            continue
-        if (face == _ALL).any():
+    for e, (hit, near) in zip(everything, found):
+        if e:
             replies.append((g, c, np.ones(len(g), dtype=bool)))
             continue
-        hit, near = _tetflip.tile_answer(c, face, geom, margin)
         both = np.concatenate([hit, near])
         required = np.zeros(len(both), dtype=bool)
         required[: len(hit)] = True
@@ -584,7 +607,11 @@ def triangulate(
                     _answer,
                     own[u],
                     prefetch if full else 0.0,
+                    run,
+                    u,
                     *[client.submit(getitem, asks[t], u) for t in range(ntiles) if t != u],
+                    workers=home[u],
+                    allow_other_workers=True,
                 )
                 for u in range(ntiles)
             ]

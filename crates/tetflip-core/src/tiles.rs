@@ -40,9 +40,9 @@
 //! let local = vec![true; 4];
 //! let asks = queries(&left, &tri.tets, &tri.neighbors, &local, &boxes, 0, Scope::Full, None).unwrap();
 //! // The tetrahedron's hull faces look beyond; tile 1's nearest point answers.
-//! let got = answer(&right, &asks[1].iter().map(|a| a.query).collect::<Vec<_>>());
+//! let got = answer(&right, &asks.asks[1].iter().map(|a| a.query).collect::<Vec<_>>());
 //! assert!(got.contains(&0));
-//! assert!(asks[0].is_empty()); // nothing is asked of the tile itself
+//! assert!(asks.asks[0].is_empty()); // nothing is asked of the tile itself
 //! # let _ = Query::Ball([[0.0; 3]; 4]);
 //! ```
 
@@ -124,6 +124,19 @@ pub struct Ask {
     pub face: u8,
 }
 
+/// What [`queries`] gives: per tile the queries for it, and after a warm-up the
+/// vertices of the tetrahedra it left for later.
+#[derive(Clone, Debug, Default)]
+pub struct Queries {
+    /// `asks[u]`: the queries for tile `u`.
+    pub asks: Vec<Vec<Ask>>,
+    /// With [`Scope::WarmUp`], sorted: every vertex of a tetrahedron whose
+    /// circumsphere was left out (too large, or unbounded) or that has a hull face.
+    /// Flagged as `fresh` in the first full round (with the vertices inserted
+    /// since), they make it ask every query the warm-up did not.
+    pub revisit: Vec<u32>,
+}
+
 /// Which queries a round sends.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Scope {
@@ -139,7 +152,7 @@ pub enum Scope {
     Full,
 }
 
-/// The queries that tile `me` sends to each tile (`out[u]`, empty for `u = me`),
+/// The queries that tile `me` sends to each tile (`asks[u]`, empty for `u = me`),
 /// each with the tetrahedron that asks it ([`Ask`]),
 /// from its triangulation (`tets`, `neighbors` as in [`crate::Triangulation`]) of
 /// `points`, of which `local[i]` tells its own: a [`Query::Ball`] for every
@@ -165,7 +178,7 @@ pub fn queries(
     me: usize,
     scope: Scope,
     fresh: Option<&[bool]>,
-) -> Result<Vec<Vec<Ask>>, Error> {
+) -> Result<Queries, Error> {
     if local.len() != points.len() || fresh.is_some_and(|f| f.len() != points.len()) {
         return Err(Error::Unsupported {
             what: "tile queries: `local` and `fresh` must flag every point",
@@ -202,20 +215,30 @@ pub fn queries(
                 .filter_map(|v| ball_of(v).map(|b| b.1))
                 .collect();
             if radii.is_empty() {
-                return Ok(out);
+                return Ok(Queries {
+                    asks: out,
+                    revisit: Vec::new(),
+                });
             }
             let mid = radii.len() / 2;
             4.0 * *radii.select_nth_unstable_by(mid, f64::total_cmp).1
         }
     };
+    let mut revisit = Vec::new();
     for (t, v) in tets.iter().enumerate() {
         if !mine(v) || fresh.is_some_and(|f| !v.iter().any(|&x| f[x as usize])) {
             continue;
         }
         let p = v.map(|x| points[x as usize]);
         let ball = ball_of(v);
-        if scope == Scope::WarmUp && ball.is_none_or(|(_, r)| r > limit) {
-            continue;
+        if scope == Scope::WarmUp {
+            let hull = neighbors.get(t).is_some_and(|n| n.contains(&NONE));
+            if hull || ball.is_none_or(|(_, r)| r > limit) {
+                revisit.extend_from_slice(v);
+            }
+            if ball.is_none_or(|(_, r)| r > limit) {
+                continue;
+            }
         }
         for &u in &others {
             if ball.is_none_or(|(c, r)| boxes[u].meets_ball(&c, r)) {
@@ -246,7 +269,9 @@ pub fn queries(
             }
         }
     }
-    Ok(out)
+    revisit.sort_unstable();
+    revisit.dedup();
+    Ok(Queries { asks: out, revisit })
 }
 
 /// The indices of `points` (a tile's own) that answer any of `queries`, sorted
@@ -257,54 +282,68 @@ pub fn answer(points: &[Point], queries: &[Query]) -> Vec<u32> {
 }
 
 /// [`answer`], and besides, sorted, the other points within distance `margin` of
-/// a [`Query::Ball`]'s (bounded) circumsphere: points the asker is likely to need
-/// once the answer has changed its triangulation, sent ahead to save a round
-/// (a margin of about the points' spacing catches most). Only the first list
-/// decides whether an exchange has settled.
+/// a [`Query::Ball`]'s (bounded) circumsphere of radius at most [`NEAR_RADII`]
+/// margins: points the asker is likely to need once the answer has changed its
+/// triangulation, sent ahead to save a round (a margin of about the points'
+/// spacing catches most; the huge spheres of flat tetrahedra along a hull would
+/// bring whole faces of the tile). Only the first list decides whether an
+/// exchange has settled.
 pub fn answer_and_nearby(points: &[Point], queries: &[Query], margin: f64) -> (Vec<u32>, Vec<u32>) {
     if points.is_empty() || queries.is_empty() {
         return (Vec::new(), Vec::new());
     }
     let tree = KdTree::new(points);
-    let mut hits = tree.hits();
-    for q in queries {
-        match q {
-            Query::Ball([a, b, c, d]) => {
-                let bound = circumball_bound(a, b, c, d);
-                tree.in_ball(
-                    bound,
-                    margin,
-                    points,
-                    &mut |i| insphere(a, b, c, d, &points[i]) != Sign::Negative,
-                    &mut hits,
-                );
-            }
-            Query::Beyond([a, b, c, q]) => {
-                // Co-planar points in the closed circumcircle: inside or on the
-                // sphere through the face and its inner apex, and on the plane.
-                let bound = circumball_bound(a, b, c, q);
-                tree.in_ball(
-                    bound,
-                    0.0,
-                    points,
-                    &mut |i| {
-                        let p = &points[i];
-                        orient3d(a, b, c, p) == Sign::Zero && insphere(a, b, c, q, p) != Sign::Negative
-                    },
-                    &mut hits,
-                );
-                if let Some(w) = tree.gift_wrap(points, a, b, c, q) {
-                    tree.mark(&mut hits, w);
-                }
-            }
-        }
+    tree.answer(points, queries, margin)
+}
+
+/// Nearby points are gathered around circumspheres of radius at most this many
+/// margins ([`answer_and_nearby`]).
+pub const NEAR_RADII: f64 = 8.0;
+
+/// [`answer_and_nearby`] for several askers at once (`groups[k]`: asker `k`'s
+/// queries), the tile's k-d tree built once.
+pub fn answer_groups(points: &[Point], groups: &[&[Query]], margin: f64) -> Vec<(Vec<u32>, Vec<u32>)> {
+    if points.is_empty() || groups.iter().all(|g| g.is_empty()) {
+        return vec![(Vec::new(), Vec::new()); groups.len()];
     }
-    let n = points.len() as u32;
-    let found = (0..n).filter(|&i| hits.hit[i as usize]).collect();
-    let near = (0..n)
-        .filter(|&i| hits.near[i as usize] && !hits.hit[i as usize])
-        .collect();
-    (found, near)
+    let tree = KdTree::new(points);
+    groups.iter().map(|q| tree.answer(points, q, margin)).collect()
+}
+
+/// A tile's points with their k-d tree, kept to answer round after round (its
+/// points never change during a run).
+pub struct TileIndex {
+    points: Vec<Point>,
+    tree: KdTree,
+}
+
+impl TileIndex {
+    /// Index `points`.
+    pub fn new(points: Vec<Point>) -> TileIndex {
+        let tree = KdTree::new(&points);
+        TileIndex { points, tree }
+    }
+
+    /// How many points.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// Whether it holds no point.
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// [`answer_groups`] on these points.
+    pub fn answer_groups(&self, groups: &[&[Query]], margin: f64) -> Vec<(Vec<u32>, Vec<u32>)> {
+        if self.points.is_empty() {
+            return vec![(Vec::new(), Vec::new()); groups.len()];
+        }
+        groups
+            .iter()
+            .map(|q| self.tree.answer(&self.points, q, margin))
+            .collect()
+    }
 }
 
 /// A ball that contains the circumsphere of the tetrahedron `abcd`, as (centre,
@@ -431,6 +470,50 @@ impl KdTree {
         tree
     }
 
+    /// The points that answer `queries` and those near them (see
+    /// [`answer_and_nearby`]).
+    fn answer(&self, points: &[Point], queries: &[Query], margin: f64) -> (Vec<u32>, Vec<u32>) {
+        let mut hits = self.hits();
+        for q in queries {
+            match q {
+                Query::Ball([a, b, c, d]) => {
+                    let bound = circumball_bound(a, b, c, d);
+                    self.in_ball(
+                        bound,
+                        margin,
+                        points,
+                        &mut |i| insphere(a, b, c, d, &points[i]) != Sign::Negative,
+                        &mut hits,
+                    );
+                }
+                Query::Beyond([a, b, c, q]) => {
+                    // Co-planar points in the closed circumcircle: inside or on the
+                    // sphere through the face and its inner apex, and on the plane.
+                    let bound = circumball_bound(a, b, c, q);
+                    self.in_ball(
+                        bound,
+                        0.0,
+                        points,
+                        &mut |i| {
+                            let p = &points[i];
+                            orient3d(a, b, c, p) == Sign::Zero && insphere(a, b, c, q, p) != Sign::Negative
+                        },
+                        &mut hits,
+                    );
+                    if let Some(w) = self.gift_wrap(points, a, b, c, q) {
+                        self.mark(&mut hits, w);
+                    }
+                }
+            }
+        }
+        let n = points.len() as u32;
+        let found = (0..n).filter(|&i| hits.hit[i as usize]).collect();
+        let near = (0..n)
+            .filter(|&i| hits.near[i as usize] && !hits.hit[i as usize])
+            .collect();
+        (found, near)
+    }
+
     fn hits(&self) -> Hits {
         Hits {
             hit: vec![false; self.order.len()],
@@ -501,8 +584,8 @@ impl KdTree {
         keep: &mut dyn FnMut(usize) -> bool,
         hits: &mut Hits,
     ) {
-        let grow = margin > 0.0;
-        let reach = bound.map(|(c, r)| (c, r + margin.max(0.0)));
+        let grow = margin > 0.0 && bound.is_some_and(|(_, r)| r <= NEAR_RADII * margin);
+        let reach = bound.map(|(c, r)| (c, if grow { r + margin } else { r }));
         let mut stack = vec![0u32];
         while let Some(n) = stack.pop() {
             let node = self.nodes[n as usize];
@@ -702,6 +785,10 @@ mod tests {
                 let (found, near) = answer_and_nearby(&pts, std::slice::from_ref(q), 1.5);
                 assert_eq!(found, answer(&pts, std::slice::from_ref(q)));
                 let (ctr, r) = circumball_bound(a, b, c, d).unwrap();
+                if r > NEAR_RADII * 1.5 {
+                    assert!(near.is_empty());
+                    continue;
+                }
                 let dist =
                     |p: &Point| ((p[0] - ctr[0]).powi(2) + (p[1] - ctr[1]).powi(2) + (p[2] - ctr[2]).powi(2)).sqrt();
                 for (i, p) in pts.iter().enumerate() {
@@ -715,6 +802,12 @@ mod tests {
                     }
                 }
             }
+        }
+        // Several askers over one tree: each as if alone.
+        let halves = [&qs[..qs.len() / 2], &qs[qs.len() / 2..]];
+        let both = answer_groups(&pts, &halves, 0.7);
+        for (h, got) in halves.iter().zip(&both) {
+            assert_eq!(got, &answer_and_nearby(&pts, h, 0.7));
         }
         // All at once (a query skips what earlier ones found): the same points.
         union.sort_unstable();
