@@ -94,3 +94,41 @@ def read_points(
     path: str, format: Optional[str] = None, columns: Optional[str] = None, skip_non_finite: bool = False
 ) -> Tuple[npt.NDArray[np.float64], List[Tuple[str, npt.NDArray[np.float64]]], List[str]]:
     """(points, [(name, (n, k) array)], notes) of a point file read with the CLI's readers."""
+
+# A tile of tetflip.distributed (tetflip_core::tiles).
+
+def tile_queries(
+    points: npt.NDArray[np.float64],
+    simplices: npt.NDArray[np.int32],
+    neighbors: npt.NDArray[np.int32],
+    local: npt.NDArray[np.bool_],
+    boxes: npt.NDArray[np.float64],
+    me: int,
+    full: bool,
+    fresh: Optional[npt.NDArray[np.bool_]] = None,
+) -> Tuple[
+    npt.NDArray[np.int32], npt.NDArray[np.int32], npt.NDArray[np.uint8], npt.NDArray[np.float64], npt.NDArray[np.int32]
+]:
+    """(target tile, asking tetrahedron, face (4: circumsphere), points (k, 12), vertices to revisit)."""
+
+def tile_answer(
+    points: npt.NDArray[np.float64], face: npt.NDArray[np.uint8], geometry: npt.NDArray[np.float64], margin: float = 0.0
+) -> Tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    """(indices of the points that answer the queries exactly, indices of those near them)."""
+
+def tile_owned(simplices: npt.NDArray[np.int32], gidx: npt.NDArray[np.int64], nlocal: int) -> npt.NDArray[np.int64]:
+    """The tetrahedra (global indices) whose smallest global vertex is one of the first nlocal."""
+
+class TileIndex:
+    """A tile's points with their k-d tree, kept between rounds."""
+
+    def __init__(self, points: npt.NDArray[np.float64]) -> None: ...
+    def __len__(self) -> int: ...
+    def answer(
+        self,
+        face: npt.NDArray[np.uint8],
+        geometry: npt.NDArray[np.float64],
+        offsets: npt.NDArray[np.int64],
+        margin: float = 0.0,
+    ) -> List[Tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]]:
+        """Per asker (rows offsets[k]..offsets[k+1]): (indices answering, indices near)."""
