@@ -65,6 +65,7 @@ pub use geometry::{Point, Sign};
 pub use input::MAX_POINTS;
 pub use mesh::{FACE_VERTS, NONE};
 pub use paper::criteria::Criterion;
+pub use paper::hash_table::{face_hash_stats, FaceHashStats, FaceHashTable};
 pub use paper::problems;
 pub use stats::{Field, Stats, Value};
 pub use triangulation::Triangulation;

@@ -107,6 +107,10 @@ pub struct Mesh {
     pub(crate) tn: Vec<[u32; 4]>,
     free: Vec<TetId>,
     live: usize,
+    /// When recording: every tetrahedron made (`true`) and unmade (`false`) through
+    /// [`Mesh::add_tet`] / [`Mesh::remove_tet`], in order (what the paper's §4 face
+    /// hash table is replayed from, [`crate::paper::hash_table`]).
+    pub(crate) journal: Option<Vec<(bool, [u32; 4])>>,
 }
 
 impl Mesh {
@@ -232,6 +236,9 @@ impl Mesh {
     /// Store a new tetrahedron (no neighbours yet), reusing a dead slot if any.
     #[inline]
     pub fn add_tet(&mut self, v: [u32; 4]) -> TetId {
+        if let Some(j) = &mut self.journal {
+            j.push((true, v));
+        }
         add_tet(&mut self.tv, &mut self.tn, &mut self.free, &mut self.live, v)
     }
 
@@ -239,6 +246,9 @@ impl Mesh {
     /// stale references until the caller re-links them.
     pub fn remove_tet(&mut self, t: TetId) {
         debug_assert!(self.is_alive(t));
+        if let Some(j) = &mut self.journal {
+            j.push((false, self.tv[t as usize]));
+        }
         remove_tet(&mut self.tv, &mut self.free, &mut self.live, t)
     }
 

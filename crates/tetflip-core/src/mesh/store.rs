@@ -177,6 +177,7 @@ impl<'a> SeqStore<'a> {
             tn,
             free,
             live,
+            journal: _,
         } = mesh;
         (
             SeqStore {

@@ -5,6 +5,7 @@
 
 pub(crate) mod configuration;
 pub(crate) mod criteria;
+pub mod hash_table;
 pub(crate) mod improve;
 pub(crate) mod order;
 pub mod problems;

@@ -83,11 +83,18 @@ pub struct Trsph {
 
 impl Trsph {
     /// Start from the first tetrahedron `points[0..4]` (which must not be flat).
+    #[cfg(test)]
+    pub fn new(points: Vec<Point>, criterion: Criterion) -> Trsph {
+        Trsph::new_with(points, criterion, false)
+    }
+
+    /// [`Trsph::new`], recording the tetrahedra made and unmade from the first on
+    /// when `record` is set ([`Mesh::journal`]).
     #[allow(
         clippy::unreachable,
         reason = "order::lexicographic, where every Trsph::new input comes from, puts four independent points first"
     )]
-    pub fn new(points: Vec<Point>, criterion: Criterion) -> Trsph {
+    pub(crate) fn new_with(points: Vec<Point>, criterion: Criterion, record: bool) -> Trsph {
         let p = &points;
         let first = match orient3d(&p[0], &p[1], &p[2], &p[3]) {
             Sign::Positive => [0, 1, 2, 3],
@@ -97,7 +104,14 @@ impl Trsph {
             Sign::Zero => unreachable!("Trsph::new: the first four vertices are co-planar"),
         };
         let n = points.len();
-        let mut s = Trsph::with_first(points, first, criterion);
+        let mut mesh = Mesh::new(points);
+        if record {
+            mesh.journal = Some(Vec::new());
+        }
+        let mut s = Trsph::from_mesh(mesh, criterion);
+        let t = s.mesh.add_tet(first);
+        s.note_hull_tet(t);
+        s.last_created = t;
         s.mesh.reserve(n * 7);
         s
     }
@@ -482,7 +496,6 @@ fn fig6iii(m: &Mesh, cfg: &crate::paper::configuration::FaceConfig) -> bool {
 ///
 /// `cancel`, when set by another thread, stops the run with [`Error::Cancelled`]
 /// (read before every 256th insertion).
-#[allow(clippy::unreachable, reason = "crate::run sends only the paper's algorithms here")]
 pub(crate) fn run(
     points: &[Point],
     algorithm: Algorithm,
@@ -491,11 +504,34 @@ pub(crate) fn run(
     switches: crate::PaperSwitches,
     cancel: Option<&AtomicBool>,
 ) -> Result<Triangulation, Error> {
+    run_recorded(points, algorithm, criterion, tolerance, switches, cancel, false).map(|r| r.0)
+}
+
+/// [`run`], and with `record` the tetrahedra it made and unmade, in order, over
+/// the sorted vertex numbering (see [`crate::paper::hash_table`]), with the
+/// vertex count.
+#[allow(
+    clippy::type_complexity,
+    reason = "the triangulation, the journal and the vertex count"
+)]
+#[allow(
+    clippy::unreachable,
+    reason = "crate::run and face_hash_stats send only the paper's algorithms here"
+)]
+pub(crate) fn run_recorded(
+    points: &[Point],
+    algorithm: Algorithm,
+    criterion: Criterion,
+    tolerance: Option<f64>,
+    switches: crate::PaperSwitches,
+    cancel: Option<&AtomicBool>,
+    record: bool,
+) -> Result<(Triangulation, Option<Vec<(bool, [u32; 4])>>, usize), Error> {
     let cancelled = |i: u32| i.is_multiple_of(256) && cancel.is_some_and(|c| c.load(Ordering::Relaxed));
     let start = Instant::now();
     let ord = order::lexicographic(points)?;
     let n = ord.points.len() as u32;
-    let mut run = Trsph::new(ord.points, criterion);
+    let mut run = Trsph::new_with(ord.points, criterion, record);
     run.tolerance = tolerance;
     run.switches = switches;
     let tinit;
@@ -544,11 +580,11 @@ pub(crate) fn run(
     stats.algorithm = algorithm.paper_name(criterion);
     stats.tinit = tinit;
     stats.tim = start.elapsed().as_secs_f64();
-    Ok(Triangulation::from_mesh(
-        run.mesh,
-        &ord.input_index,
-        ord.vertex_of,
-        stats,
+    let journal = run.mesh.journal.take();
+    Ok((
+        Triangulation::from_mesh(run.mesh, &ord.input_index, ord.vertex_of, stats),
+        journal,
+        n as usize,
     ))
 }
 

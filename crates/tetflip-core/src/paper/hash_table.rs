@@ -1,0 +1,301 @@
+//! The paper's face store (§4): a hash table `HT` with direct chaining over an
+//! array `FC` of face records, replayed from the tetrahedra a run of TRSPH or
+//! TRMMSA made and unmade, to reproduce the §7 statistics of face records
+//! compared per search beside the mesh-based store the algorithms use.
+//!
+//! A record holds a face's vertex indices `a < b < c` (origin 1, as in the paper),
+//! the fourth vertex `d` of one tetrahedron on it and `e` of the other (0 on the
+//! boundary), and `htlink`, the next record of its chain; new records go to the
+//! front of their chain ("more likely to be referenced again"), and deleted ones
+//! onto an avail list that new records are taken from first. The hashing function
+//! is h(a, b, c) = (a·n² + b·n + c) mod M with M the smallest prime ≥ 1.5 n. The
+//! stack S and the list of boundary faces (the records' `stlink`, `fblink`,
+//! `blink`) are kept by the mesh-based store in this implementation, so the replay
+//! counts searches only: making a tetrahedron searches its four faces (to fill `e`
+//! of an existing record, or to add one), unmaking it searches them too (to clear
+//! `d` or `e`, or to delete the record), which is what a transformation does to
+//! the faces it creates and deletes in the paper's procedure.
+//!
+//! ```
+//! use tetflip_core::{problems, face_hash_stats, Algorithm, Criterion};
+//! let pts = problems::generate(1, 500, problems::default_seed(1, 500));
+//! let s = face_hash_stats(&pts, Algorithm::Trsph1, Criterion::Sphere).unwrap();
+//! assert_eq!(s.table_size, 751); // the smallest prime >= 1.5 n
+//! assert!(s.mean_compared > 0.5 && s.mean_compared < 3.0);
+//! ```
+
+use std::time::Instant;
+
+use crate::{Algorithm, Criterion, Error, Point};
+
+const NIL: u32 = 0;
+
+#[derive(Clone, Copy, Debug, Default)]
+struct FaceRecord {
+    a: u32,
+    b: u32,
+    c: u32,
+    d: u32,
+    e: u32,
+    htlink: u32,
+}
+
+/// The §4 hash table.
+#[derive(Clone, Debug)]
+pub struct FaceHashTable {
+    n: u128,
+    m: u128,
+    ht: Vec<u32>,
+    /// Origin 1: `fc[0]` is unused, so that 0 is the nil pointer.
+    fc: Vec<FaceRecord>,
+    avail: u32,
+    live: usize,
+    peak: usize,
+    searches: u64,
+    compared: u64,
+}
+
+/// What a replay of the face hash table measured.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FaceHashStats {
+    /// M, the table size (the smallest prime ≥ 1.5 n).
+    pub table_size: usize,
+    /// Face searches made.
+    pub searches: u64,
+    /// Face records compared in all.
+    pub compared: u64,
+    /// Records compared per search: the paper's §7 statistic.
+    pub mean_compared: f64,
+    /// Records at the end (the faces of the triangulation).
+    pub faces: usize,
+    /// The most records at once (the size `FC` needs).
+    pub peak_records: usize,
+    /// Seconds the replay took (the hash table's own work).
+    pub seconds: f64,
+}
+
+/// The smallest prime ≥ `x` (at least 2).
+fn prime_at_least(x: usize) -> usize {
+    let is_prime = |p: usize| p >= 2 && (2..).take_while(|d| d * d <= p).all(|d| !p.is_multiple_of(d));
+    (x.max(2)..).find(|&p| is_prime(p)).unwrap_or(2)
+}
+
+impl FaceHashTable {
+    /// An empty table for `n` vertices (M the smallest prime ≥ 1.5 n).
+    pub fn new(n: usize) -> FaceHashTable {
+        let m = prime_at_least(n + n.div_ceil(2));
+        FaceHashTable {
+            n: n as u128,
+            m: m as u128,
+            ht: vec![NIL; m],
+            fc: vec![FaceRecord::default()],
+            avail: NIL,
+            live: 0,
+            peak: 0,
+            searches: 0,
+            compared: 0,
+        }
+    }
+
+    fn h(&self, a: u32, b: u32, c: u32) -> usize {
+        ((a as u128 * self.n * self.n + b as u128 * self.n + c as u128) % self.m) as usize
+    }
+
+    /// The record of face `a < b < c` and its predecessor in the chain (NIL when
+    /// first), counting the records compared.
+    fn search(&mut self, a: u32, b: u32, c: u32) -> (u32, u32) {
+        self.searches += 1;
+        let (mut prev, mut r) = (NIL, self.ht[self.h(a, b, c)]);
+        while r != NIL {
+            self.compared += 1;
+            let f = self.fc[r as usize];
+            if (f.a, f.b, f.c) == (a, b, c) {
+                return (r, prev);
+            }
+            prev = r;
+            r = f.htlink;
+        }
+        (NIL, prev)
+    }
+
+    /// The faces of tetrahedron `v` (0-based vertex ids), each as (a < b < c, apex),
+    /// in the paper's origin-1 indices.
+    fn faces(v: [u32; 4]) -> [([u32; 3], u32); 4] {
+        [0, 1, 2, 3].map(|k| {
+            let mut f = [0u32; 3];
+            let mut j = 0;
+            for (i, &x) in v.iter().enumerate() {
+                if i != k {
+                    f[j] = x + 1;
+                    j += 1;
+                }
+            }
+            f.sort_unstable();
+            (f, v[k] + 1)
+        })
+    }
+
+    /// A tetrahedron is made: each face gets its second tetrahedron, or a record.
+    pub fn add_tet(&mut self, v: [u32; 4]) {
+        for ([a, b, c], apex) in Self::faces(v) {
+            let (r, _) = self.search(a, b, c);
+            if r != NIL {
+                let f = &mut self.fc[r as usize];
+                if f.d == NIL {
+                    f.d = apex;
+                } else {
+                    f.e = apex;
+                }
+                continue;
+            }
+            let rec = FaceRecord {
+                a,
+                b,
+                c,
+                d: apex,
+                e: NIL,
+                htlink: self.ht[self.h(a, b, c)],
+            };
+            let slot = if self.avail != NIL {
+                let s = self.avail;
+                self.avail = self.fc[s as usize].htlink;
+                self.fc[s as usize] = rec;
+                s
+            } else {
+                self.fc.push(rec);
+                (self.fc.len() - 1) as u32
+            };
+            let hv = self.h(a, b, c);
+            self.ht[hv] = slot;
+            self.live += 1;
+            self.peak = self.peak.max(self.live);
+        }
+    }
+
+    /// A tetrahedron is unmade: each face loses it, and a face left with none is
+    /// deleted (its record onto the avail list).
+    pub fn remove_tet(&mut self, v: [u32; 4]) {
+        for ([a, b, c], apex) in Self::faces(v) {
+            let (r, prev) = self.search(a, b, c);
+            if r == NIL {
+                continue; // not recorded (cannot happen in a replay from the start)
+            }
+            let f = &mut self.fc[r as usize];
+            if f.e == apex {
+                f.e = NIL;
+            } else if f.d == apex {
+                f.d = std::mem::replace(&mut f.e, NIL);
+            }
+            if f.d != NIL {
+                continue;
+            }
+            let next = f.htlink;
+            if prev == NIL {
+                let hv = self.h(a, b, c);
+                self.ht[hv] = next;
+            } else {
+                self.fc[prev as usize].htlink = next;
+            }
+            self.fc[r as usize] = FaceRecord {
+                htlink: self.avail,
+                ..FaceRecord::default()
+            };
+            self.avail = r;
+            self.live -= 1;
+        }
+    }
+
+    /// The faces recorded now.
+    pub fn len(&self) -> usize {
+        self.live
+    }
+
+    /// Whether no face is recorded.
+    pub fn is_empty(&self) -> bool {
+        self.live == 0
+    }
+}
+
+/// Run TRSPH*i* / TRMMSA*i* (`algorithm` a paper algorithm, `criterion` sphere or
+/// solid angle) on `points`, replay the tetrahedra it made and unmade into the §4
+/// face hash table, and say what the table did.
+pub fn face_hash_stats(points: &[Point], algorithm: Algorithm, criterion: Criterion) -> Result<FaceHashStats, Error> {
+    if !matches!(algorithm, Algorithm::Trsph1 | Algorithm::Trsph2 | Algorithm::Trsph3) {
+        return Err(Error::Unsupported {
+            what: "the face hash table replays the paper's algorithms (trsph1/2/3)",
+        });
+    }
+    let (_tri, journal, n) = super::trsph::run_recorded(
+        points,
+        algorithm,
+        criterion,
+        None,
+        crate::PaperSwitches::default(),
+        None,
+        true,
+    )?;
+    let journal = journal.unwrap_or_default();
+    let start = Instant::now();
+    let mut table = FaceHashTable::new(n);
+    for &(made, v) in &journal {
+        if made {
+            table.add_tet(v);
+        } else {
+            table.remove_tet(v);
+        }
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    Ok(FaceHashStats {
+        table_size: table.m as usize,
+        searches: table.searches,
+        compared: table.compared,
+        mean_compared: table.compared as f64 / table.searches.max(1) as f64,
+        faces: table.len(),
+        peak_records: table.peak,
+        seconds,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::problems;
+
+    #[test]
+    fn primes() {
+        assert_eq!(prime_at_least(750), 751);
+        assert_eq!(prime_at_least(2), 2);
+        assert_eq!(prime_at_least(12), 13);
+    }
+
+    #[test]
+    fn the_replay_ends_with_the_triangulations_faces() {
+        for k in [1u8, 5, 11, 12] {
+            let n = problems::paper_sizes(k)[0];
+            let pts = problems::generate(k, n, problems::default_seed(k, n));
+            let tri = crate::triangulate(&pts, &crate::Options::default().algorithm(Algorithm::Trsph1)).unwrap();
+            let s = face_hash_stats(&pts, Algorithm::Trsph1, Criterion::Sphere).unwrap();
+            // Faces: 4 per tetrahedron, interior ones counted twice.
+            let faces = (4 * tri.tets.len() + tri.stats.nbfc) / 2;
+            assert_eq!(s.faces, faces, "P{k}");
+            assert!(s.peak_records >= faces && s.searches > 0);
+        }
+    }
+
+    #[test]
+    fn chains_are_consistent_after_deletions() {
+        let mut t = FaceHashTable::new(10);
+        t.add_tet([0, 1, 2, 3]);
+        t.add_tet([1, 2, 3, 4]);
+        assert_eq!(t.len(), 7); // the shared face once
+        t.remove_tet([0, 1, 2, 3]);
+        assert_eq!(t.len(), 4);
+        t.remove_tet([1, 2, 3, 4]);
+        assert!(t.is_empty());
+        // The avail list is used first.
+        let before = t.fc.len();
+        t.add_tet([5, 6, 7, 8]);
+        assert_eq!(t.fc.len(), before);
+        assert_eq!(t.len(), 4);
+    }
+}
