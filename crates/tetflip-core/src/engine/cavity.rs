@@ -96,27 +96,31 @@ pub(crate) fn conflict<S: TetRead>(s: &S, pts: &[Point], t: TetId, p: &Point, pu
 /// same whoever computes it: a thread partition, another permutation of the
 /// input, or a tile of a distributed run that holds only some of the points.
 /// Two vertices never compare equal (duplicates are merged before insertion).
-#[allow(
-    clippy::unreachable,
-    reason = "the order holds p's own term (s = 4), which always decides"
-)]
 #[cold]
 #[inline(never)]
 pub(crate) fn sos_inside(pts: &[Point], v: [u32; 4], p: &Point) -> bool {
     let at = |x: u32| &pts[x as usize];
-    let mut order = [(at(v[0]), 0usize), (at(v[1]), 1), (at(v[2]), 2), (at(v[3]), 3), (p, 4)];
-    // Insertion sort of five by coordinates (no NaN reaches the engine).
-    for i in 1..order.len() {
-        let mut j = i;
-        while j > 0 && lex_less(order[j].0, order[j - 1].0) {
-            order.swap(j, j - 1);
-            j -= 1;
+    let keys = [
+        order_key(at(v[0])),
+        order_key(at(v[1])),
+        order_key(at(v[2])),
+        order_key(at(v[3])),
+        order_key(p),
+    ];
+    // Take the terms in rank order, the smallest left each time (usually one or
+    // two decide, so this does less than a sort of the five).
+    let mut left = [true; 5];
+    loop {
+        let mut s = 4;
+        for j in 0..4 {
+            if left[j] && keys[j] < keys[s] {
+                s = j;
+            }
         }
-    }
-    for (_, s) in order {
         if s == 4 {
             return true;
         }
+        left[s] = false;
         let [a, b, c] = FACE_VERTS[s];
         match orient3d_filtered(at(v[a]), at(v[b]), at(v[c]), p) {
             Sign::Positive => return false,
@@ -124,13 +128,21 @@ pub(crate) fn sos_inside(pts: &[Point], v: [u32; 4], p: &Point) -> bool {
             Sign::Zero => {}
         }
     }
-    unreachable!("p is the last vertex of the order")
 }
 
-/// `a` before `b` in the lexicographic order of coordinates (x, then y, then z).
-#[inline]
-fn lex_less(a: &Point, b: &Point) -> bool {
-    (a[0], a[1], a[2]) < (b[0], b[1], b[2])
+/// A key whose order is the lexicographic order of the coordinates (x, then y,
+/// then z): each double's bits made order-preserving as an unsigned integer
+/// (negative ones flipped whole, the others' sign bit set; −0 counted as +0).
+#[inline(always)]
+fn order_key(q: &Point) -> [u64; 3] {
+    q.map(|x| {
+        let b = (x + 0.0).to_bits();
+        if b >> 63 == 1 {
+            !b
+        } else {
+            b | (1 << 63)
+        }
+    })
 }
 
 /// Make `buf` at least `len` long (by doubling), so that the writes up to `len`
