@@ -16,11 +16,16 @@ fn main() {
         ("TRMMSA2", Algorithm::Trsph2, Criterion::SolidAngle),
         ("TRMMSA3", Algorithm::Trsph3, Criterion::SolidAngle),
     ];
-    println!("| algorithm | P1–P11: largest mean records compared (problem, n) | P12, n = 250 | P12: largest (n) | replay / TIM, all runs |");
-    println!("|---|---:|---:|---:|---:|");
+    println!(
+        "| algorithm | P1–P11: largest mean records compared (problem, n) | P12, n = 250 | P12: largest (n) | \
+         new faces only: P1–P11 / P12, n = 250 | found only: P1–P11 / P12, n = 250 | replay / TIM, all runs |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|---:|");
     for (name, alg, crit) in algs {
         let (mut worst, mut worst_at) = (0.0f64, (0u8, 0usize));
         let (mut p12_250, mut p12_worst, mut p12_at) = (0.0, 0.0f64, 0usize);
+        let (mut worst_new, mut p12_250_new) = (0.0f64, 0.0);
+        let (mut worst_found, mut p12_250_found) = (0.0f64, 0.0);
         let (mut replay, mut tim) = (0.0, 0.0);
         for k in 1..=12u8 {
             for n in problems::paper_sizes(k) {
@@ -33,17 +38,23 @@ fn main() {
                 if k == 12 {
                     if n == 250 {
                         p12_250 = s.mean_compared;
+                        p12_250_new = s.mean_compared_new;
+                        p12_250_found = s.mean_compared_found;
                     }
                     if s.mean_compared > p12_worst {
                         (p12_worst, p12_at) = (s.mean_compared, n);
                     }
-                } else if s.mean_compared > worst {
-                    (worst, worst_at) = (s.mean_compared, (k, n));
+                } else {
+                    worst_new = worst_new.max(s.mean_compared_new);
+                    worst_found = worst_found.max(s.mean_compared_found);
+                    if s.mean_compared > worst {
+                        (worst, worst_at) = (s.mean_compared, (k, n));
+                    }
                 }
             }
         }
         println!(
-            "| {name} | {worst:.2} (P{}, {}) | {p12_250:.2} | {p12_worst:.2} ({p12_at}) | {:.3} s / {:.3} s |",
+            "| {name} | {worst:.2} (P{}, {}) | {p12_250:.2} | {p12_worst:.2} ({p12_at}) | {worst_new:.2} / {p12_250_new:.2} | {worst_found:.2} / {p12_250_found:.2} | {:.3} s / {:.3} s |",
             worst_at.0, worst_at.1, replay, tim
         );
     }

@@ -53,6 +53,12 @@ pub struct FaceHashTable {
     peak: usize,
     searches: u64,
     compared: u64,
+    /// Of these, the searches (and compares) made for faces of new tetrahedra.
+    searches_made: u64,
+    compared_made: u64,
+    /// Of all searches, those that found their face (and their compares).
+    hits: u64,
+    compared_hits: u64,
 }
 
 /// What a replay of the face hash table measured.
@@ -66,6 +72,12 @@ pub struct FaceHashStats {
     pub compared: u64,
     /// Records compared per search: the paper's §7 statistic.
     pub mean_compared: f64,
+    /// Records compared per search for the faces of new tetrahedra only (the
+    /// searches a store must make; an unmade tetrahedron's faces may be reached
+    /// through pointers instead).
+    pub mean_compared_new: f64,
+    /// Records compared per successful search (the face was there).
+    pub mean_compared_found: f64,
     /// Records at the end (the faces of the triangulation).
     pub faces: usize,
     /// The most records at once (the size `FC` needs).
@@ -94,6 +106,10 @@ impl FaceHashTable {
             peak: 0,
             searches: 0,
             compared: 0,
+            searches_made: 0,
+            compared_made: 0,
+            hits: 0,
+            compared_hits: 0,
         }
     }
 
@@ -105,11 +121,14 @@ impl FaceHashTable {
     /// first), counting the records compared.
     fn search(&mut self, a: u32, b: u32, c: u32) -> (u32, u32) {
         self.searches += 1;
+        let start = self.compared;
         let (mut prev, mut r) = (NIL, self.ht[self.h(a, b, c)]);
         while r != NIL {
             self.compared += 1;
             let f = self.fc[r as usize];
             if (f.a, f.b, f.c) == (a, b, c) {
+                self.hits += 1;
+                self.compared_hits += self.compared - start;
                 return (r, prev);
             }
             prev = r;
@@ -138,7 +157,10 @@ impl FaceHashTable {
     /// A tetrahedron is made: each face gets its second tetrahedron, or a record.
     pub fn add_tet(&mut self, v: [u32; 4]) {
         for ([a, b, c], apex) in Self::faces(v) {
+            let before = self.compared;
             let (r, _) = self.search(a, b, c);
+            self.searches_made += 1;
+            self.compared_made += self.compared - before;
             if r != NIL {
                 let f = &mut self.fc[r as usize];
                 if f.d == NIL {
@@ -250,6 +272,8 @@ pub fn face_hash_stats(points: &[Point], algorithm: Algorithm, criterion: Criter
         searches: table.searches,
         compared: table.compared,
         mean_compared: table.compared as f64 / table.searches.max(1) as f64,
+        mean_compared_new: table.compared_made as f64 / table.searches_made.max(1) as f64,
+        mean_compared_found: table.compared_hits as f64 / table.hits.max(1) as f64,
         faces: table.len(),
         peak_records: table.peak,
         seconds,
