@@ -238,37 +238,12 @@ fn tile_queries<'py>(
     })
 }
 
-/// tile_answer(points, face, geometry, margin=0.0) -> (indices, nearby)
-///
-/// The indices (int64, sorted) of a tile's `points` (n, 3) that answer any of the
-/// queries (`face` (k,) uint8 and `geometry` (k, 12) as `tile_queries` gives them),
-/// decided exactly, and those of the other points within `margin` of a
-/// circumsphere (`tetflip_core::tiles::answer_and_nearby`). The GIL is released.
-#[pyfunction]
-#[pyo3(signature = (points, face, geometry, margin=0.0))]
-fn tile_answer<'py>(
-    py: Python<'py>,
-    points: PyReadonlyArray2<'py, f64>,
-    face: numpy::PyReadonlyArray1<'py, u8>,
-    geometry: PyReadonlyArray2<'py, f64>,
-    margin: f64,
-) -> PyResult<Answer<'py>> {
-    guarded(|| {
-        let pts = points_of(&points)?;
-        let pts: &[Point] = &pts;
-        let qs = queries_of(&face, &geometry)?;
-        let (hits, near) = py.detach(|| tetflip_core::tiles::answer_and_nearby(pts, &qs, margin));
-        Ok((
-            Array1::from_vec(hits.into_iter().map(i64::from).collect()).into_pyarray(py),
-            Array1::from_vec(near.into_iter().map(i64::from).collect()).into_pyarray(py),
-        ))
-    })
-}
-
 /// TileIndex(points): a tile's points (n, 3) with their k-d tree, kept between
 /// rounds. `answer(face, geometry, offsets, margin=0.0) -> [(indices, nearby)]` is
-/// `tile_answer` for several askers at once: asker `k`'s queries are rows
-/// `offsets[k]..offsets[k + 1]` (`tetflip_core::tiles::TileIndex::answer_groups`).
+/// the answers for several askers at once: asker `k`'s queries are rows
+/// `offsets[k]..offsets[k + 1]` (`tetflip_core::tiles::TileIndex::answer_groups`):
+/// the indices (int64, sorted) of the points that answer, decided exactly, and of
+/// the others within `margin` of a circumsphere. The GIL is released.
 #[pyclass(module = "tetflip._tetflip")]
 struct TileIndex {
     inner: tetflip_core::tiles::TileIndex,
@@ -1074,7 +1049,6 @@ fn _tetflip(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(write_mesh, m)?)?;
     m.add_function(wrap_pyfunction!(read_points, m)?)?;
     m.add_function(wrap_pyfunction!(tile_queries, m)?)?;
-    m.add_function(wrap_pyfunction!(tile_answer, m)?)?;
     m.add_function(wrap_pyfunction!(tile_owned, m)?)?;
     m.add_class::<TileIndex>()?;
     m.add_function(wrap_pyfunction!(_raise_panic, m)?)?;

@@ -111,11 +111,6 @@ def tile_queries(
 ]:
     """(target tile, asking tetrahedron, face (4: circumsphere), points (k, 12), vertices to revisit)."""
 
-def tile_answer(
-    points: npt.NDArray[np.float64], face: npt.NDArray[np.uint8], geometry: npt.NDArray[np.float64], margin: float = 0.0
-) -> Tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
-    """(indices of the points that answer the queries exactly, indices of those near them)."""
-
 def tile_owned(simplices: npt.NDArray[np.int32], gidx: npt.NDArray[np.int64], nlocal: int) -> npt.NDArray[np.int64]:
     """The tetrahedra (global indices) whose smallest global vertex is one of the first nlocal."""
 

@@ -191,11 +191,12 @@ def _drop_engines(run: str) -> int:
 
 def _triangulation(
     run: str, me: int, gl: np.ndarray, cl: np.ndarray, gr: np.ndarray, cr: np.ndarray, threads: int, keep: bool
-) -> Tuple[np.ndarray, np.ndarray, np.ndarray, Dict[str, Any], Optional[int]]:
-    """(simplices, neighbors, global index per engine vertex, the cache entry, and
-    how many vertices the engine had before this call, or None when it was built
-    anew): the tile's own points and those received, from the cached engine when it
-    holds a subset of them."""
+) -> Tuple[np.ndarray, np.ndarray, Dict[str, Any], Optional[int]]:
+    """(simplices, neighbors, the cache entry, and how many vertices the engine had
+    before this call, or None when it was built anew): the tile's own points and
+    those received, from the cached engine when it holds a subset of them. The entry
+    holds per engine vertex its global index (``gidx``) and coordinates (``coords``),
+    in the engine's order: own points first, then the received ones as inserted."""
     key = (run, me)
     ent = _ENGINES.get(key)
     before: Optional[int] = None
@@ -205,15 +206,18 @@ def _triangulation(
         if new.any():
             ent["engine"].insert(np.ascontiguousarray(cr[new]))
             ent["gidx"] = np.concatenate([ent["gidx"], gr[new]])
+            ent["coords"] = np.concatenate([ent["coords"], cr[new]])
         ent["received"] = gr
     else:
         _ENGINES.pop(key, None)
-        engine = _tetflip.Incremental(np.ascontiguousarray(np.concatenate([cl, cr])), "pull", None, threads)
-        ent = {"engine": engine, "nlocal": len(gl), "received": gr, "gidx": np.concatenate([gl, gr]), "asked": None}
+        coords = np.ascontiguousarray(np.concatenate([cl, cr]))
+        engine = _tetflip.Incremental(coords, "pull", None, threads)
+        gidx = np.concatenate([gl, gr])
+        ent = {"engine": engine, "nlocal": len(gl), "received": gr, "gidx": gidx, "coords": coords, "asked": None}
         if keep:
             _ENGINES[key] = ent
     simplices, neighbors, _vertex_of, _stats = ent["engine"].result()
-    return simplices, neighbors, ent["gidx"], ent, before
+    return simplices, neighbors, ent, before
 
 
 def _round(
@@ -240,7 +244,7 @@ def _round(
     if len(gl) == 0:
         return out, {"seconds": 0.0, "received": len(gr), "rss": _rss()}, asked
     try:
-        simplices, neighbors, gidx, ent, before = _triangulation(run, me, gl, cl, gr, cr, threads, keep)
+        simplices, neighbors, ent, before = _triangulation(run, me, gl, cl, gr, cr, threads, keep)
     except _tetflip.TriangulationError:
         # Too few, collinear or co-planar so far: ask every tile for everything
         # (only for tiles too small to span space, which the split avoids).
@@ -248,9 +252,9 @@ def _round(
         everything = (np.full(1, _ALL, dtype=np.uint8), np.zeros((1, 12)))
         out = [everything if u != me else none for u in range(ntiles)]
         return out, {"seconds": time.perf_counter() - t0, "received": len(gr), "rss": _rss()}, asked
+    gidx, coords = ent["gidx"], ent["coords"]
     local = np.zeros(len(gidx), dtype=bool)
     local[: len(gl)] = True
-    coords = _engine_points(gidx, gl, cl, gr, cr)
     fresh = None
     if full and before is not None and ent["asked"] is not None:
         # Last round asked every query of its triangulation (a full round), or all
@@ -290,18 +294,11 @@ def _owned(
     gr, cr = received
     if len(gl) == 0:
         return np.zeros((0, 4), dtype=np.int64)
-    simplices, _neighbors, gidx, _ent, _before = _triangulation(run, me, gl, cl, gr, cr, threads, True)
+    simplices, _neighbors, ent, _before = _triangulation(run, me, gl, cl, gr, cr, threads, True)
+    gidx = ent["gidx"]
     _ENGINES.pop((run, me), None)  # its last use
     owned = _tetflip.tile_owned(simplices, np.ascontiguousarray(gidx, dtype=np.int64), len(gl))
     return owned.astype(np.int32) if narrow else owned
-
-
-def _engine_points(gidx: np.ndarray, gl: np.ndarray, cl: np.ndarray, gr: np.ndarray, cr: np.ndarray) -> np.ndarray:
-    """The coordinates of the engine's vertices, in its order (own points first,
-    then the received ones in the order they were inserted)."""
-    rest = gidx[len(gl) :]
-    pos = np.searchsorted(gr, rest)
-    return np.ascontiguousarray(np.concatenate([cl, cr[pos]]))
 
 
 def _rows_in(rows: np.ndarray, table: np.ndarray) -> np.ndarray:

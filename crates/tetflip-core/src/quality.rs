@@ -24,6 +24,7 @@
 //! None of them is NaN for finite input: degenerate tetrahedra get the limits
 //! above.
 
+use crate::geometry::vec3::{cross, dot, norm, sub};
 use crate::geometry::Point;
 
 /// The quality measures of one tetrahedron (see the [module docs](self)).
@@ -41,27 +42,6 @@ pub struct Quality {
     pub max_dihedral: f64,
     /// Longest edge over `2√6 · inradius`, in `[1, +∞]`.
     pub aspect_ratio: f64,
-}
-
-#[inline]
-fn sub(a: &Point, b: &Point) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-#[inline]
-fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-#[inline]
-fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-#[inline]
-fn norm(a: &[f64; 3]) -> f64 {
-    dot(a, a).sqrt()
 }
 
 /// Signed volume `det[b − a, c − a, d − a] / 6` (floating point).

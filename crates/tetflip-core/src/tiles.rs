@@ -47,6 +47,7 @@
 //! ```
 
 use crate::geometry::predicates::{insphere, orient3d, orient3d_filtered, Point, Sign};
+use crate::geometry::vec3::{cross, dot, sub};
 use crate::mesh::{FACE_VERTS, NONE};
 use crate::Error;
 
@@ -300,16 +301,6 @@ pub fn answer_and_nearby(points: &[Point], queries: &[Query], margin: f64) -> (V
 /// margins ([`answer_and_nearby`]).
 pub const NEAR_RADII: f64 = 8.0;
 
-/// [`answer_and_nearby`] for several askers at once (`groups[k]`: asker `k`'s
-/// queries), the tile's k-d tree built once.
-pub fn answer_groups(points: &[Point], groups: &[&[Query]], margin: f64) -> Vec<(Vec<u32>, Vec<u32>)> {
-    if points.is_empty() || groups.iter().all(|g| g.is_empty()) {
-        return vec![(Vec::new(), Vec::new()); groups.len()];
-    }
-    let tree = KdTree::new(points);
-    groups.iter().map(|q| tree.answer(points, q, margin)).collect()
-}
-
 /// A tile's points with their k-d tree, kept to answer round after round (its
 /// points never change during a run).
 pub struct TileIndex {
@@ -334,7 +325,8 @@ impl TileIndex {
         self.points.is_empty()
     }
 
-    /// [`answer_groups`] on these points.
+    /// [`answer_and_nearby`] for several askers at once (`groups[k]`: asker
+    /// `k`'s queries), on these points and their tree.
     pub fn answer_groups(&self, groups: &[&[Query]], margin: f64) -> Vec<(Vec<u32>, Vec<u32>)> {
         if self.points.is_empty() {
             return vec![(Vec::new(), Vec::new()); groups.len()];
@@ -352,8 +344,7 @@ impl TileIndex {
 /// given: the tetrahedron is flat or nearly so, or a difference of coordinates
 /// overflows.
 pub fn circumball_bound(a: &Point, b: &Point, c: &Point, d: &Point) -> Option<(Point, f64)> {
-    let sub = |x: &Point| [x[0] - a[0], x[1] - a[1], x[2] - a[2]];
-    let (mut ba, mut ca, mut da) = (sub(b), sub(c), sub(d));
+    let (mut ba, mut ca, mut da) = (sub(b, a), sub(c, a), sub(d, a));
     let big = ba.iter().chain(&ca).chain(&da).fold(0.0f64, |m, x| m.max(x.abs()));
     if !big.is_finite() || big == 0.0 {
         return None;
@@ -372,14 +363,6 @@ pub fn circumball_bound(a: &Point, b: &Point, c: &Point, d: &Point) -> Option<(P
             *x *= s;
         }
     }
-    let dot = |x: &Point, y: &Point| x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
-    let cross = |x: &Point, y: &Point| {
-        [
-            x[1] * y[2] - x[2] * y[1],
-            x[2] * y[0] - x[0] * y[2],
-            x[0] * y[1] - x[1] * y[0],
-        ]
-    };
     let abs = |x: &Point| x.map(f64::abs);
     let cross_abs = |x: &Point, y: &Point| {
         let (x, y) = (abs(x), abs(y));
@@ -805,7 +788,7 @@ mod tests {
         }
         // Several askers over one tree: each as if alone.
         let halves = [&qs[..qs.len() / 2], &qs[qs.len() / 2..]];
-        let both = answer_groups(&pts, &halves, 0.7);
+        let both = TileIndex::new(pts.clone()).answer_groups(&halves, 0.7);
         for (h, got) in halves.iter().zip(&both) {
             assert_eq!(got, &answer_and_nearby(&pts, h, 0.7));
         }

@@ -61,14 +61,7 @@ impl Triangulation {
         use rayon::prelude::*;
         let (mut tv, mut tn) = mesh.into_arrays();
         let slots = tv.len();
-        let pool = (threads > 1 && slots >= 1 << 18)
-            .then(|| {
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads.min(256))
-                    .build()
-                    .ok()
-            })
-            .flatten();
+        let pool = crate::util::thread_pool(threads, slots >= 1 << 18);
         // Rank structure: bit t set for every real tetrahedron; its new index is the
         // number of real tetrahedra before it (1 bit + 1/16 word per slot, instead of
         // a full index map).

@@ -63,6 +63,22 @@ fn extras(fields: &[Field], i: usize) -> impl Iterator<Item = f64> + '_ {
         .flat_map(move |f| f.values[i * f.components..(i + 1) * f.components].iter().copied())
 }
 
+/// Each point's coordinates and field values as little-endian doubles, row after
+/// row, through a 64 KiB buffer (the body of binary PLY, PCD and `.npy`).
+fn write_rows_le(w: &mut dyn Write, points: &[Point], fields: &[Field]) -> io::Result<()> {
+    let mut buf = Vec::with_capacity(1 << 16);
+    for (i, p) in points.iter().enumerate() {
+        for v in p.iter().copied().chain(extras(fields, i)) {
+            buf.extend_from_slice(&v.to_le_bytes());
+        }
+        if buf.len() >= 1 << 16 {
+            w.write_all(&buf)?;
+            buf.clear();
+        }
+    }
+    w.write_all(&buf)
+}
+
 /// Text: a header line `x y z ...` when there are fields, then one point per line.
 pub fn write_text(w: &mut dyn Write, points: &[Point], fields: &[Field], sep: &str) -> io::Result<()> {
     if !fields.is_empty() {
@@ -92,17 +108,7 @@ pub fn write_ply(w: &mut dyn Write, points: &[Point], fields: &[Field]) -> io::R
         writeln!(w, "property double {n}")?;
     }
     writeln!(w, "end_header")?;
-    let mut buf = Vec::with_capacity(1 << 16);
-    for (i, p) in points.iter().enumerate() {
-        for v in p.iter().copied().chain(extras(fields, i)) {
-            buf.extend_from_slice(&v.to_le_bytes());
-        }
-        if buf.len() >= 1 << 16 {
-            w.write_all(&buf)?;
-            buf.clear();
-        }
-    }
-    w.write_all(&buf)
+    write_rows_le(w, points, fields)
 }
 
 /// Binary PCD (version 0.7): `F 8` fields x y z and one per field column.
@@ -129,17 +135,7 @@ pub fn write_pcd(w: &mut dyn Write, points: &[Point], fields: &[Field]) -> io::R
         points.len(),
         points.len()
     )?;
-    let mut buf = Vec::with_capacity(1 << 16);
-    for (i, p) in points.iter().enumerate() {
-        for v in p.iter().copied().chain(extras(fields, i)) {
-            buf.extend_from_slice(&v.to_le_bytes());
-        }
-        if buf.len() >= 1 << 16 {
-            w.write_all(&buf)?;
-            buf.clear();
-        }
-    }
-    w.write_all(&buf)
+    write_rows_le(w, points, fields)
 }
 
 /// NumPy `.npy` (version 1.0): a C-order `<f8` array of shape `(n, 3 + columns)`.
@@ -158,17 +154,7 @@ pub fn write_npy(w: &mut dyn Write, points: &[Point], fields: &[Field]) -> io::R
     w.write_all(b"\x93NUMPY\x01\x00")?;
     w.write_all(&len.to_le_bytes())?;
     w.write_all(dict.as_bytes())?;
-    let mut buf = Vec::with_capacity(1 << 16);
-    for (i, p) in points.iter().enumerate() {
-        for v in p.iter().copied().chain(extras(fields, i)) {
-            buf.extend_from_slice(&v.to_le_bytes());
-        }
-        if buf.len() >= 1 << 16 {
-            w.write_all(&buf)?;
-            buf.clear();
-        }
-    }
-    w.write_all(&buf)
+    write_rows_le(w, points, fields)
 }
 
 #[cfg(test)]

@@ -118,18 +118,7 @@ impl Delaunay {
         }
         // (Were the pool not to start, the regions would run on this thread:
         // the same result.)
-        let pool = rounds
-            .windows(2)
-            .any(|w| w[1] - w[0] >= plan.min_round)
-            // A pass has at most 64 regions: more threads than 256 would only idle
-            // (and any count of 2 or more gives the same output).
-            .then(|| {
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads.min(256))
-                    .build()
-                    .ok()
-            })
-            .flatten();
+        let pool = crate::util::thread_pool(threads, rounds.windows(2).any(|w| w[1] - w[0] >= plan.min_round));
         for (r, w) in rounds.windows(2).enumerate() {
             let (a, b) = (w[0] as u32, w[1] as u32);
             let done = if (b - a) as usize >= plan.min_round {

@@ -36,14 +36,7 @@ pub(crate) fn prepare_on(points: &[Point], seed: u64, threads: usize) -> Result<
         return Err(Error::TooFewPoints { distinct: 0 });
     }
     let f = ExactScale::of(points);
-    let pool = (threads > 1 && points.len() >= PARALLEL_PREPARE)
-        .then(|| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(threads.min(256))
-                .build()
-                .ok()
-        })
-        .flatten();
+    let pool = crate::util::thread_pool(threads, points.len() >= PARALLEL_PREPARE);
     let brio = spatial_sort::brio(points, seed, &spatial_sort::hilbert_key_fn(points), pool.as_ref());
     // Vertex v of the mesh is the v-th point inserted.
     let gather = |&i: &u32| f.apply(&points[i as usize]);

@@ -10,5 +10,6 @@ pub(crate) mod exact_int;
 pub mod predicates;
 pub mod scale;
 pub mod solid_angle;
+pub(crate) mod vec3;
 
 pub use predicates::{Point, Sign};

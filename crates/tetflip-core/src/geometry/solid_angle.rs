@@ -8,27 +8,7 @@
 //! edges through `d`; the tests check the two agree.
 
 use crate::geometry::predicates::Point;
-
-#[inline]
-fn sub(a: &Point, b: &Point) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-#[inline]
-fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-#[inline]
-fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-#[inline]
-fn norm(a: &[f64; 3]) -> f64 {
-    dot(a, a).sqrt()
-}
+use crate::geometry::vec3::{cross, dot, norm, sub};
 
 /// Solid angle (steradians) at `apex` subtended by triangle `a b c`.
 pub fn solid_angle_at(apex: &Point, a: &Point, b: &Point, c: &Point) -> f64 {

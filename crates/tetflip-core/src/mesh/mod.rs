@@ -98,6 +98,9 @@ pub(crate) fn prefetch_row(rows: &[[u32; 4]], t: u32) {
     let _ = (rows, t);
 }
 
+/// Tetrahedra made (`true`) and unmade (`false`), in order ([`Mesh::journal`]).
+pub(crate) type Journal = Vec<(bool, [u32; 4])>;
+
 /// A tetrahedral mesh over a fixed array of points.
 #[derive(Clone, Debug, Default)]
 pub struct Mesh {
@@ -110,7 +113,7 @@ pub struct Mesh {
     /// When recording: every tetrahedron made (`true`) and unmade (`false`) through
     /// [`Mesh::add_tet`] / [`Mesh::remove_tet`], in order (what the paper's §4 face
     /// hash table is replayed from, [`crate::paper::hash_table`]).
-    pub(crate) journal: Option<Vec<(bool, [u32; 4])>>,
+    pub(crate) journal: Option<Journal>,
 }
 
 impl Mesh {

@@ -247,7 +247,7 @@ pub fn face_hash_stats(points: &[Point], algorithm: Algorithm, criterion: Criter
             what: "the face hash table replays the paper's algorithms (trsph1/2/3)",
         });
     }
-    let (_tri, journal, n) = super::trsph::run_recorded(
+    let (tri, journal) = super::trsph::run_recorded(
         points,
         algorithm,
         criterion,
@@ -256,9 +256,8 @@ pub fn face_hash_stats(points: &[Point], algorithm: Algorithm, criterion: Criter
         None,
         true,
     )?;
-    let journal = journal.unwrap_or_default();
     let start = Instant::now();
-    let mut table = FaceHashTable::new(n);
+    let mut table = FaceHashTable::new(tri.stats.n_vertices);
     for &(made, v) in &journal {
         if made {
             table.add_tet(v);

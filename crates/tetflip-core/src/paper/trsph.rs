@@ -507,13 +507,9 @@ pub(crate) fn run(
     run_recorded(points, algorithm, criterion, tolerance, switches, cancel, false).map(|r| r.0)
 }
 
-/// [`run`], and with `record` the tetrahedra it made and unmade, in order, over
-/// the sorted vertex numbering (see [`crate::paper::hash_table`]), with the
-/// vertex count.
-#[allow(
-    clippy::type_complexity,
-    reason = "the triangulation, the journal and the vertex count"
-)]
+/// [`run`], and with `record` the tetrahedra it made (`true`) and unmade, in
+/// order, over the sorted vertex numbering (see [`crate::paper::hash_table`]);
+/// empty without.
 #[allow(
     clippy::unreachable,
     reason = "crate::run and face_hash_stats send only the paper's algorithms here"
@@ -526,7 +522,7 @@ pub(crate) fn run_recorded(
     switches: crate::PaperSwitches,
     cancel: Option<&AtomicBool>,
     record: bool,
-) -> Result<(Triangulation, Option<Vec<(bool, [u32; 4])>>, usize), Error> {
+) -> Result<(Triangulation, crate::mesh::Journal), Error> {
     let cancelled = |i: u32| i.is_multiple_of(256) && cancel.is_some_and(|c| c.load(Ordering::Relaxed));
     let start = Instant::now();
     let ord = order::lexicographic(points)?;
@@ -580,11 +576,10 @@ pub(crate) fn run_recorded(
     stats.algorithm = algorithm.paper_name(criterion);
     stats.tinit = tinit;
     stats.tim = start.elapsed().as_secs_f64();
-    let journal = run.mesh.journal.take();
+    let journal = run.mesh.journal.take().unwrap_or_default();
     Ok((
         Triangulation::from_mesh(run.mesh, &ord.input_index, ord.vertex_of, stats),
         journal,
-        n as usize,
     ))
 }
 

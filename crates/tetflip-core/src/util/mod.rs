@@ -2,3 +2,18 @@
 
 pub(crate) mod hash;
 pub mod rng;
+
+/// A rayon pool of `threads` threads (at most 256: a parallel pass has at most 64
+/// regions, and any count of 2 or more gives the same output), or `None` when
+/// one thread is asked for, the work is too small (`worth` false), or the pool
+/// cannot be built (then the caller runs on this thread).
+pub(crate) fn thread_pool(threads: usize, worth: bool) -> Option<rayon::ThreadPool> {
+    (threads > 1 && worth)
+        .then(|| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads.min(256))
+                .build()
+                .ok()
+        })
+        .flatten()
+}
