@@ -2,7 +2,7 @@
 
 use std::fmt::Write;
 
-use tetflip_core::problems::paper_sizes;
+use tetflip_core::problems::{paper_sizes, TABLE1, TABLE2_LEFT, TABLE2_RIGHT, TABLE3};
 
 use super::fit::exponent;
 use super::paper_data as paper;
@@ -1301,66 +1301,6 @@ fn paper_arithmetic(r: &Results) -> String {
     s.push('\n');
     s
 }
-
-/// Table 1 of the paper: eight vertices.
-const TABLE1: [[f64; 3]; 8] = [
-    [0.054, 0.099, 0.993],
-    [0.066, 0.756, 0.910],
-    [0.076, 0.578, 0.408],
-    [0.081, 0.036, 0.954],
-    [0.082, 0.600, 0.726],
-    [0.085, 0.327, 0.731],
-    [0.123, 0.666, 0.842],
-    [0.161, 0.303, 0.975],
-];
-
-/// Table 2, left: the pseudo-locally optimal, non-Delaunay triangulation (1-based).
-const TABLE2_LEFT: [[u32; 4]; 17] = [
-    [1, 2, 3, 5],
-    [1, 2, 4, 6],
-    [1, 2, 4, 7],
-    [1, 2, 5, 6],
-    [1, 2, 7, 8],
-    [1, 3, 4, 6],
-    [1, 3, 5, 6],
-    [1, 4, 7, 8],
-    [2, 3, 5, 7],
-    [2, 4, 5, 6],
-    [2, 4, 5, 7],
-    [3, 4, 6, 8],
-    [3, 5, 6, 7],
-    [3, 6, 7, 8],
-    [4, 5, 6, 8],
-    [4, 5, 7, 8],
-    [5, 6, 7, 8],
-];
-
-/// Table 2, right: the Delaunay triangulation (1-based).
-const TABLE2_RIGHT: [[u32; 4]; 13] = [
-    [1, 2, 3, 5],
-    [1, 2, 5, 6],
-    [1, 2, 6, 8],
-    [1, 3, 4, 6],
-    [1, 3, 5, 6],
-    [1, 4, 6, 8],
-    [2, 3, 5, 7],
-    [2, 5, 6, 8],
-    [2, 5, 7, 8],
-    [3, 4, 6, 8],
-    [3, 5, 6, 7],
-    [3, 6, 7, 8],
-    [5, 6, 7, 8],
-];
-
-/// Table 3: the NLONT configurations `abc|de` of Table 2 (left), 1-based.
-const TABLE3: [[u32; 5]; 6] = [
-    [4, 5, 2, 6, 7],
-    [4, 7, 5, 2, 8],
-    [2, 4, 7, 1, 5],
-    [4, 5, 6, 2, 8],
-    [4, 7, 8, 1, 5],
-    [2, 4, 1, 6, 7],
-];
 
 /// Tables 1–3, the five points of §2 and Conjecture 2 (the note added in proof),
 /// all recomputed here with the exact checker and the library's algorithms.
