@@ -90,8 +90,8 @@ pub fn parse_off(path: &Path, bytes: &[u8], opts: &ReadOptions) -> Result<PointS
             );
         }
         if colour {
-            let mut c = toks.len() - need - if st { 2 } else { 0 };
-            c = c.min(4);
+            // Geomview's order: x y z [normal] [colour] [s t]; the colour has what is left.
+            let c = toks.len().saturating_sub(need + if st { 2 } else { 0 }).min(4);
             if v == 0 {
                 if c < 3 {
                     return Err(Error::at(path, ln, "a COFF vertex needs 3 or 4 colour numbers"));
@@ -119,10 +119,11 @@ pub fn parse_off(path: &Path, bytes: &[u8], opts: &ReadOptions) -> Result<PointS
         Vec::new()
     };
     let mut set = out.finish(names, Vec::new());
-    if colour && set.notes.is_empty() {
+    // A COFF file without vertices has no colour count, and so no colour field.
+    if colour && nv > 0 && set.notes.is_empty() {
         let name = if colour_comps == 4 { "rgba" } else { "rgb" };
         set.fields.push(super::Field::new(name, colour_comps, colours));
-    } else if colour {
+    } else if colour && nv > 0 {
         set.notes
             .push("the vertex colours were left out (points were skipped)".into());
     }
@@ -216,6 +217,20 @@ mod tests {
             off("OFF\n1 0 0\n1 inf 3\n").unwrap_err(),
             "m.off:3: non-finite coordinate \"inf\""
         );
+    }
+
+    #[test]
+    fn off_colour_edge_cases_found_by_fuzzing() {
+        // An empty COFF file has no colour count (it asserted in Field::new).
+        let s = off("COFF\n0\n").unwrap();
+        assert!(s.points.is_empty() && s.fields.is_empty());
+        // ST with too few numbers for the texture coordinates (it underflowed).
+        assert_eq!(
+            off("STCOFF\n1 0 0\n1 2 3\n").unwrap_err(),
+            "m.off:3: a COFF vertex needs 3 or 4 colour numbers"
+        );
+        let s = off("STCOFF\n1 0 0\n1 2 3 0.5 0.5 0.5 0 1\n").unwrap();
+        assert_eq!(s.fields[0].values, vec![0.5, 0.5, 0.5]);
     }
 
     #[test]
