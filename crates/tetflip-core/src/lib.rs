@@ -55,6 +55,7 @@ pub mod quality;
 pub mod query;
 mod stats;
 pub mod tiles;
+pub mod voronoi;
 mod triangulation;
 mod util;
 

@@ -1,0 +1,271 @@
+//! The Voronoi diagram: exact combinatorics on grids, co-spherical sets and
+//! duplicates; one diagram whatever Delaunay triangulation it is built from;
+//! vertices equidistant from the points of their ridges.
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use tetflip_core::voronoi::{Voronoi, INFINITE};
+use tetflip_core::{triangulate, Algorithm, Options, Point, Rng, Ties};
+
+fn diagram(pts: &[Point], opts: &Options) -> Voronoi {
+    let tri = triangulate(pts, opts).expect("a triangulation");
+    Voronoi::new(pts, &tri)
+}
+
+fn fast() -> Options {
+    Options::new(Algorithm::Fast)
+}
+
+fn grid(n: usize) -> Vec<Point> {
+    let mut pts = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            for k in 0..n {
+                pts.push([i as f64, j as f64, k as f64]);
+            }
+        }
+    }
+    pts
+}
+
+fn dist(a: &Point, b: &Point) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+/// The diagram in a form independent of numbering: each ridge's point pair with
+/// its finite vertices' coordinates (rounded), and every region's.
+type Shape = BTreeMap<[u32; 2], (bool, BTreeSet<[i64; 3]>)>;
+
+fn shape(v: &Voronoi) -> Shape {
+    let key = |x: &Point| x.map(|c| (c * 1e6).round() as i64);
+    let mut out = Shape::new();
+    for (r, &pq) in v.ridge_points.iter().enumerate() {
+        let face = v.ridge(r);
+        let verts = face.iter().filter(|&&x| x != INFINITE).map(|&x| key(&v.vertices[x as usize])).collect();
+        out.insert(pq, (face.contains(&INFINITE), verts));
+    }
+    out
+}
+
+/// Every ridge vertex is equidistant from the ridge's two points, and no closer to any
+/// other point (checked against all points: small inputs only); a bounded ridge's
+/// vertices go round it in order (every fan triangle turns the same way about pq).
+fn check_equidistant(pts: &[Point], v: &Voronoi, scale: f64) {
+    for (r, &[p, q]) in v.ridge_points.iter().enumerate() {
+        let face = v.ridge(r);
+        if !face.contains(&INFINITE) {
+            assert!(face.len() >= 3, "ridge {r} has {} vertices", face.len());
+            let at = |i: usize| v.vertices[face[i % face.len()] as usize];
+            let mut c = [0.0; 3];
+            for i in 0..face.len() {
+                for k in 0..3 {
+                    c[k] += at(i)[k] / face.len() as f64;
+                }
+            }
+            let axis = [0, 1, 2].map(|k| pts[q as usize][k] - pts[p as usize][k]);
+            let turns: Vec<f64> = (0..face.len())
+                .map(|i| {
+                    let u = [0, 1, 2].map(|k| at(i)[k] - c[k]);
+                    let w = [0, 1, 2].map(|k| at(i + 1)[k] - c[k]);
+                    let n = [u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]];
+                    n[0] * axis[0] + n[1] * axis[1] + n[2] * axis[2]
+                })
+                .collect();
+            let tiny = 1e-9 * scale.powi(3);
+            assert!(
+                turns.iter().all(|&t| t > -tiny) || turns.iter().all(|&t| t < tiny),
+                "ridge {r} ({p}, {q}) is not in cyclic order: {turns:?}"
+            );
+            assert!(turns.iter().map(|t| t.abs()).sum::<f64>() > tiny, "ridge {r} has no area");
+        }
+        for &x in v.ridge(r) {
+            if x == INFINITE {
+                continue;
+            }
+            let c = &v.vertices[x as usize];
+            let (dp, dq) = (dist(c, &pts[p as usize]), dist(c, &pts[q as usize]));
+            assert!((dp - dq).abs() <= 1e-9 * scale.max(dp), "ridge {r} ({p}, {q}): {dp} vs {dq}");
+            let nearest = pts.iter().map(|s| dist(c, s)).fold(f64::INFINITY, f64::min);
+            assert!(nearest >= dp - 1e-9 * scale.max(dp), "vertex {x} has a point nearer than its ridge's");
+        }
+    }
+}
+
+#[test]
+fn a_grid_gives_cubes() {
+    let n = 6;
+    let pts = grid(n);
+    for opts in [fast(), fast().ties(Ties::Pull), fast().ties(Ties::Strict).seed(7), Options::new(Algorithm::Trsph1)] {
+        let v = diagram(&pts, &opts);
+        // One vertex per grid cube (its eight corners are co-spherical).
+        assert_eq!(v.vertices.len(), (n - 1).pow(3));
+        // Ridges only between axis neighbours: 3 n² (n − 1) of them.
+        assert_eq!(v.ridge_points.len(), 3 * n * n * (n - 1));
+        for &[p, q] in &v.ridge_points {
+            let d = dist(&pts[p as usize], &pts[q as usize]);
+            assert_eq!(d, 1.0, "ridge between {p} and {q}");
+        }
+        let vol = v.volumes(&pts);
+        for (i, p) in pts.iter().enumerate() {
+            let k = v.point_region[i];
+            let interior = p.iter().all(|&c| c > 0.0 && c < (n - 1) as f64);
+            assert_eq!(v.unbounded(k), !interior, "point {i}");
+            if interior {
+                assert_eq!(v.region(k).len(), 8);
+                assert!((vol[k as usize] - 1.0).abs() < 1e-12, "cell {i}: {}", vol[k as usize]);
+            }
+        }
+        // Interior ridges are unit squares (4 vertices), hull ones unbounded.
+        for r in 0..v.ridge_points.len() {
+            let f = v.ridge(r);
+            if !f.contains(&INFINITE) {
+                assert_eq!(f.len(), 4);
+            }
+        }
+        check_equidistant(&pts, &v, 1.0);
+    }
+}
+
+#[test]
+fn cube_corners_and_centre_give_an_octahedron() {
+    let mut pts: Vec<Point> = (0..8)
+        .map(|i| [if i & 1 == 0 { -1.0 } else { 1.0 }, if i & 2 == 0 { -1.0 } else { 1.0 }, if i & 4 == 0 { -1.0 } else { 1.0 }])
+        .collect();
+    pts.push([0.0, 0.0, 0.0]);
+    let v = diagram(&pts, &fast());
+    // The centre's cell: |x| + |y| + |z| <= 3/2, whose six vertices are the cube's faces.
+    assert_eq!(v.vertices.len(), 6);
+    let k = v.point_region[8];
+    assert_eq!(v.region(k).len(), 6);
+    assert!(!v.unbounded(k));
+    assert!((v.volumes(&pts)[k as usize] - 4.5).abs() < 1e-12);
+    // Eight centre–corner ridges and the twelve cube edges; no face diagonal.
+    assert_eq!(v.ridge_points.len(), 20);
+    for (i, _) in pts.iter().enumerate().take(8) {
+        assert!(v.unbounded(v.point_region[i]));
+    }
+    check_equidistant(&pts, &v, 1.0);
+}
+
+#[test]
+fn co_spherical_integer_points() {
+    // The 30 integer points at distance 3 from the origin, and the origin.
+    let mut pts = Vec::new();
+    for x in -3i32..=3 {
+        for y in -3i32..=3 {
+            for z in -3i32..=3 {
+                if x * x + y * y + z * z == 9 {
+                    pts.push([f64::from(x), f64::from(y), f64::from(z)]);
+                }
+            }
+        }
+    }
+    assert_eq!(pts.len(), 30);
+    pts.push([0.0; 3]);
+    let base = shape(&diagram(&pts, &fast()));
+    for opts in [fast().ties(Ties::Pull), fast().ties(Ties::Strict).seed(3), Options::new(Algorithm::Trsph2)] {
+        assert_eq!(shape(&diagram(&pts, &opts)), base);
+    }
+    let v = diagram(&pts, &fast());
+    let k = v.point_region[30];
+    // The centre's cell has one face per sphere point and one vertex per hull facet.
+    let centre_ridges = v.ridge_points.iter().filter(|pq| pq.contains(&30)).count();
+    assert_eq!(centre_ridges, 30);
+    assert!(!v.unbounded(k));
+    check_equidistant(&pts, &v, 3.0);
+}
+
+#[test]
+fn a_square_diagonal_between_several_spheres_is_no_ridge() {
+    // A square on the unit circle (either diagonal may be a Delaunay edge), one
+    // point above it (whose sphere holds the whole square: one run of 180°) and
+    // three below (three runs). The diagonal's face folds back: it is a segment.
+    let pts: Vec<Point> = vec![
+        [-1.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, -1.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.05, 0.1, 1.3],
+        [0.3, -0.4, -1.0],
+        [-0.4, 0.1, -1.1],
+        [0.2, 0.5, -0.9],
+    ];
+    let mut shapes = Vec::new();
+    for opts in [fast(), fast().ties(Ties::Pull), fast().ties(Ties::Strict).seed(5), Options::new(Algorithm::Trsph1)] {
+        let tri = triangulate(&pts, &opts).expect("a triangulation");
+        let v = Voronoi::new(&pts, &tri);
+        assert!(!v.ridge_points.contains(&[0, 1]) && !v.ridge_points.contains(&[2, 3]));
+        check_equidistant(&pts, &v, 1.0);
+        shapes.push(shape(&v));
+    }
+    assert!(shapes.windows(2).all(|w| w[0] == w[1]));
+}
+
+#[test]
+fn duplicates_share_their_twin_region() {
+    let mut pts = grid(3);
+    pts.push([1.0, 1.0, 1.0]);
+    pts.insert(0, [2.0, 2.0, 2.0]);
+    let v = diagram(&pts, &fast());
+    let last = pts.len() - 1;
+    let twin = pts.iter().position(|p| *p == [1.0, 1.0, 1.0]).expect("the grid has its centre");
+    assert_eq!(v.point_region[last], v.point_region[twin]);
+    assert_eq!(v.region_point.len(), 27);
+    assert_eq!(v.region_point[v.point_region[twin] as usize] as usize, twin);
+    // The grid's own [2, 2, 2] (index 27 after the insertion) repeats point 0.
+    let dup = 1 + pts[1..].iter().position(|p| *p == [2.0, 2.0, 2.0]).expect("the grid's corner");
+    assert_eq!(v.point_region[dup], v.point_region[0]);
+    for &[p, q] in &v.ridge_points {
+        for x in [p as usize, q as usize] {
+            assert!(x != last && x != dup, "a ridge names duplicate {x}");
+        }
+    }
+}
+
+#[test]
+fn the_same_diagram_from_every_triangulation_of_degenerate_input() {
+    let mut rng = Rng::new(5);
+    for case in 0..12 {
+        // Small integer grids with holes, layers and repeated points.
+        let mut pts: Vec<Point> = Vec::new();
+        let side = 3 + case % 3;
+        for _ in 0..40 + 10 * case {
+            let p = [0, 1, 2].map(|_| (rng.below(side as u64) as f64) * if case % 2 == 0 { 1.0 } else { 0.5 });
+            pts.push(p);
+        }
+        let Ok(tri) = triangulate(&pts, &fast()) else {
+            continue;
+        };
+        let base = Voronoi::new(&pts, &tri);
+        let reference = shape(&base);
+        for opts in [fast().ties(Ties::Pull), fast().ties(Ties::Strict).seed(11), Options::new(Algorithm::Trsph1)] {
+            assert_eq!(shape(&diagram(&pts, &opts)), reference, "case {case}");
+        }
+        check_equidistant(&pts, &base, side as f64);
+        // Bounded cells fill the interior: their volumes are positive.
+        let vol = base.volumes(&pts);
+        for (k, &x) in vol.iter().enumerate() {
+            assert!(x > 0.0 || base.unbounded(k as u32), "case {case} region {k}: {x}");
+        }
+    }
+}
+
+#[test]
+fn general_position_keeps_every_delaunay_edge() {
+    let mut rng = Rng::new(9);
+    let pts: Vec<Point> = (0..400).map(|_| [rng.uniform(), rng.uniform(), rng.uniform()]).collect();
+    let tri = triangulate(&pts, &fast()).expect("a triangulation");
+    let v = Voronoi::new(&pts, &tri);
+    assert_eq!(v.vertices.len(), tri.tets.len());
+    let mut edges = BTreeSet::new();
+    for t in &tri.tets {
+        for i in 0..4 {
+            for j in i + 1..4 {
+                edges.insert((t[i].min(t[j]), t[i].max(t[j])));
+            }
+        }
+    }
+    let ridges: BTreeSet<_> = v.ridge_points.iter().map(|&[p, q]| (p, q)).collect();
+    assert_eq!(ridges, edges);
+    check_equidistant(&pts, &v, 1.0);
+}
