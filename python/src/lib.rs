@@ -775,6 +775,69 @@ fn vertex_neighbor_vertices<'py>(
     })
 }
 
+/// voronoi(points, ties, seed, workers) -> dict of arrays: the exact Voronoi
+/// diagram of `tetflip_core::voronoi` (`vertices`, `ridge_points`, `ridge_offsets`,
+/// `ridge_vertices`, `region_offsets`, `region_vertices`, `point_region`,
+/// `region_point`, `ridge_areas`, `volumes` per region), -1 for the vertex at infinity.
+#[pyfunction]
+#[pyo3(signature = (points, ties="auto", seed=None, workers=-1))]
+fn voronoi<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    ties: &str,
+    seed: Option<u64>,
+    workers: i64,
+) -> PyResult<Bound<'py, PyDict>> {
+    guarded(|| {
+        let opts = parse_options("fast", "sphere", ties, seed, workers)?;
+        let pts = point_set_of(&points)?;
+        let pts: &[Point] = &pts;
+        let (vor, areas, volumes) = interruptible(py, |_| {
+            let tri = tetflip_core::triangulate(pts, &opts)?;
+            let vor = tetflip_core::voronoi::Voronoi::new(pts, &tri);
+            drop(tri);
+            let areas = vor.ridge_areas();
+            let volumes = vor.volumes(pts);
+            Ok((vor, areas, volumes))
+        })?;
+        if vor.ridge_vertices.len().max(vor.region_vertices.len()) > i32::MAX as usize
+            || vor.vertices.len() >= i32::MAX as usize
+        {
+            return Err(PyValueError::new_err(
+                "the Voronoi diagram has more than 2^31 - 1 entries (int32 indices)",
+            ));
+        }
+        let ids = |v: Vec<u32>| Array1::from_vec(v.into_iter().map(|x| x as i32).collect::<Vec<i32>>()).into_pyarray(py);
+        let offs = |v: Vec<usize>| Array1::from_vec(v.into_iter().map(|x| x as i64).collect::<Vec<i64>>()).into_pyarray(py);
+        let d = PyDict::new(py);
+        let nv = vor.vertices.len();
+        let flat: Vec<f64> = vor.vertices.iter().flatten().copied().collect();
+        d.set_item(
+            "vertices",
+            Array2::from_shape_vec((nv, 3), flat)
+                .expect("3 coordinates per vertex: the shape of the buffer")
+                .into_pyarray(py),
+        )?;
+        let nr = vor.ridge_points.len();
+        let rp: Vec<i32> = vor.ridge_points.iter().flatten().map(|&x| x as i32).collect();
+        d.set_item(
+            "ridge_points",
+            Array2::from_shape_vec((nr, 2), rp)
+                .expect("2 points per ridge: the shape of the buffer")
+                .into_pyarray(py),
+        )?;
+        d.set_item("ridge_offsets", offs(vor.ridge_offsets))?;
+        d.set_item("ridge_vertices", ids(vor.ridge_vertices))?;
+        d.set_item("region_offsets", offs(vor.region_offsets))?;
+        d.set_item("region_vertices", ids(vor.region_vertices))?;
+        d.set_item("point_region", ids(vor.point_region))?;
+        d.set_item("region_point", ids(vor.region_point))?;
+        d.set_item("ridge_areas", Array1::from_vec(areas).into_pyarray(py))?;
+        d.set_item("volumes", Array1::from_vec(volumes).into_pyarray(py))?;
+        Ok(d)
+    })
+}
+
 /// Locator(points, simplices, neighbors): the core's point location
 /// (`tetflip_core::query::Locator`).
 #[pyclass(module = "tetflip._tetflip", frozen)]
@@ -1048,6 +1111,7 @@ fn _tetflip(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Locator>()?;
     m.add_function(wrap_pyfunction!(write_mesh, m)?)?;
     m.add_function(wrap_pyfunction!(read_points, m)?)?;
+    m.add_function(wrap_pyfunction!(voronoi, m)?)?;
     m.add_function(wrap_pyfunction!(tile_queries, m)?)?;
     m.add_function(wrap_pyfunction!(tile_owned, m)?)?;
     m.add_class::<TileIndex>()?;

@@ -5,11 +5,12 @@ import inspect
 
 import tetflip
 import tetflip._delaunay
+import tetflip._voronoi
 import tetflip.interpolate
 
 
 def test_docstring_examples():
-    for mod in (tetflip._delaunay, tetflip.interpolate):
+    for mod in (tetflip._delaunay, tetflip._voronoi, tetflip.interpolate):
         res = doctest.testmod(mod)
         assert res.failed == 0 and res.attempted > 0
 

@@ -1,7 +1,8 @@
 """tetflip: 3-D Delaunay triangulation by face flips (B. Joe, 1989), with exact predicates.
 
-A drop-in for :class:`scipy.spatial.Delaunay` in three dimensions
-(:class:`Delaunay`), the paper's algorithms with their counters and an exact
+A drop-in for :class:`scipy.spatial.Delaunay` and :class:`scipy.spatial.Voronoi`
+in three dimensions (:class:`Delaunay`, :class:`Voronoi`, with exact
+combinatorics), the paper's algorithms with their counters and an exact
 certificate (:func:`triangulate`, :func:`certify`), and 3-D linear interpolation
 (:mod:`tetflip.interpolate`).
 
@@ -22,9 +23,11 @@ from ._delaunay import (
 )
 from ._io import read_points
 from ._tetflip import __version__
+from ._voronoi import Voronoi
 
 __all__ = [
     "Delaunay",
+    "Voronoi",
     "Triangulation",
     "Stats",
     "Certificate",

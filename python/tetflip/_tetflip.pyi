@@ -95,6 +95,11 @@ def read_points(
 ) -> Tuple[npt.NDArray[np.float64], List[Tuple[str, npt.NDArray[np.float64]]], List[str]]:
     """(points, [(name, (n, k) array)], notes) of a point file read with the CLI's readers."""
 
+def voronoi(
+    points: npt.NDArray[np.float64], ties: str = "auto", seed: Optional[int] = None, workers: int = -1
+) -> Dict[str, npt.NDArray[Any]]:
+    """The exact Voronoi diagram as arrays (tetflip_core::voronoi)."""
+
 # A tile of tetflip.distributed (tetflip_core::tiles).
 
 def tile_queries(

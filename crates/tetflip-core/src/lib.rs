@@ -55,9 +55,9 @@ pub mod quality;
 pub mod query;
 mod stats;
 pub mod tiles;
-pub mod voronoi;
 mod triangulation;
 mod util;
+pub mod voronoi;
 
 pub use certificate::{certify, certify_mesh, Certificate};
 pub use engine::{Delaunay, EngineStats, Watch};

@@ -41,7 +41,11 @@ fn shape(v: &Voronoi) -> Shape {
     let mut out = Shape::new();
     for (r, &pq) in v.ridge_points.iter().enumerate() {
         let face = v.ridge(r);
-        let verts = face.iter().filter(|&&x| x != INFINITE).map(|&x| key(&v.vertices[x as usize])).collect();
+        let verts = face
+            .iter()
+            .filter(|&&x| x != INFINITE)
+            .map(|&x| key(&v.vertices[x as usize]))
+            .collect();
         out.insert(pq, (face.contains(&INFINITE), verts));
     }
     out
@@ -58,8 +62,8 @@ fn check_equidistant(pts: &[Point], v: &Voronoi, scale: f64) {
             let at = |i: usize| v.vertices[face[i % face.len()] as usize];
             let mut c = [0.0; 3];
             for i in 0..face.len() {
-                for k in 0..3 {
-                    c[k] += at(i)[k] / face.len() as f64;
+                for (k, x) in c.iter_mut().enumerate() {
+                    *x += at(i)[k] / face.len() as f64;
                 }
             }
             let axis = [0, 1, 2].map(|k| pts[q as usize][k] - pts[p as usize][k]);
@@ -67,7 +71,11 @@ fn check_equidistant(pts: &[Point], v: &Voronoi, scale: f64) {
                 .map(|i| {
                     let u = [0, 1, 2].map(|k| at(i)[k] - c[k]);
                     let w = [0, 1, 2].map(|k| at(i + 1)[k] - c[k]);
-                    let n = [u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]];
+                    let n = [
+                        u[1] * w[2] - u[2] * w[1],
+                        u[2] * w[0] - u[0] * w[2],
+                        u[0] * w[1] - u[1] * w[0],
+                    ];
                     n[0] * axis[0] + n[1] * axis[1] + n[2] * axis[2]
                 })
                 .collect();
@@ -76,7 +84,10 @@ fn check_equidistant(pts: &[Point], v: &Voronoi, scale: f64) {
                 turns.iter().all(|&t| t > -tiny) || turns.iter().all(|&t| t < tiny),
                 "ridge {r} ({p}, {q}) is not in cyclic order: {turns:?}"
             );
-            assert!(turns.iter().map(|t| t.abs()).sum::<f64>() > tiny, "ridge {r} has no area");
+            assert!(
+                turns.iter().map(|t| t.abs()).sum::<f64>() > tiny,
+                "ridge {r} has no area"
+            );
         }
         for &x in v.ridge(r) {
             if x == INFINITE {
@@ -84,9 +95,15 @@ fn check_equidistant(pts: &[Point], v: &Voronoi, scale: f64) {
             }
             let c = &v.vertices[x as usize];
             let (dp, dq) = (dist(c, &pts[p as usize]), dist(c, &pts[q as usize]));
-            assert!((dp - dq).abs() <= 1e-9 * scale.max(dp), "ridge {r} ({p}, {q}): {dp} vs {dq}");
+            assert!(
+                (dp - dq).abs() <= 1e-9 * scale.max(dp),
+                "ridge {r} ({p}, {q}): {dp} vs {dq}"
+            );
             let nearest = pts.iter().map(|s| dist(c, s)).fold(f64::INFINITY, f64::min);
-            assert!(nearest >= dp - 1e-9 * scale.max(dp), "vertex {x} has a point nearer than its ridge's");
+            assert!(
+                nearest >= dp - 1e-9 * scale.max(dp),
+                "vertex {x} has a point nearer than its ridge's"
+            );
         }
     }
 }
@@ -95,7 +112,12 @@ fn check_equidistant(pts: &[Point], v: &Voronoi, scale: f64) {
 fn a_grid_gives_cubes() {
     let n = 6;
     let pts = grid(n);
-    for opts in [fast(), fast().ties(Ties::Pull), fast().ties(Ties::Strict).seed(7), Options::new(Algorithm::Trsph1)] {
+    for opts in [
+        fast(),
+        fast().ties(Ties::Pull),
+        fast().ties(Ties::Strict).seed(7),
+        Options::new(Algorithm::Trsph1),
+    ] {
         let v = diagram(&pts, &opts);
         // One vertex per grid cube (its eight corners are co-spherical).
         assert_eq!(v.vertices.len(), (n - 1).pow(3));
@@ -129,7 +151,13 @@ fn a_grid_gives_cubes() {
 #[test]
 fn cube_corners_and_centre_give_an_octahedron() {
     let mut pts: Vec<Point> = (0..8)
-        .map(|i| [if i & 1 == 0 { -1.0 } else { 1.0 }, if i & 2 == 0 { -1.0 } else { 1.0 }, if i & 4 == 0 { -1.0 } else { 1.0 }])
+        .map(|i| {
+            [
+                if i & 1 == 0 { -1.0 } else { 1.0 },
+                if i & 2 == 0 { -1.0 } else { 1.0 },
+                if i & 4 == 0 { -1.0 } else { 1.0 },
+            ]
+        })
         .collect();
     pts.push([0.0, 0.0, 0.0]);
     let v = diagram(&pts, &fast());
@@ -163,7 +191,11 @@ fn co_spherical_integer_points() {
     assert_eq!(pts.len(), 30);
     pts.push([0.0; 3]);
     let base = shape(&diagram(&pts, &fast()));
-    for opts in [fast().ties(Ties::Pull), fast().ties(Ties::Strict).seed(3), Options::new(Algorithm::Trsph2)] {
+    for opts in [
+        fast().ties(Ties::Pull),
+        fast().ties(Ties::Strict).seed(3),
+        Options::new(Algorithm::Trsph2),
+    ] {
         assert_eq!(shape(&diagram(&pts, &opts)), base);
     }
     let v = diagram(&pts, &fast());
@@ -191,7 +223,12 @@ fn a_square_diagonal_between_several_spheres_is_no_ridge() {
         [0.2, 0.5, -0.9],
     ];
     let mut shapes = Vec::new();
-    for opts in [fast(), fast().ties(Ties::Pull), fast().ties(Ties::Strict).seed(5), Options::new(Algorithm::Trsph1)] {
+    for opts in [
+        fast(),
+        fast().ties(Ties::Pull),
+        fast().ties(Ties::Strict).seed(5),
+        Options::new(Algorithm::Trsph1),
+    ] {
         let tri = triangulate(&pts, &opts).expect("a triangulation");
         let v = Voronoi::new(&pts, &tri);
         assert!(!v.ridge_points.contains(&[0, 1]) && !v.ridge_points.contains(&[2, 3]));
@@ -208,12 +245,18 @@ fn duplicates_share_their_twin_region() {
     pts.insert(0, [2.0, 2.0, 2.0]);
     let v = diagram(&pts, &fast());
     let last = pts.len() - 1;
-    let twin = pts.iter().position(|p| *p == [1.0, 1.0, 1.0]).expect("the grid has its centre");
+    let twin = pts
+        .iter()
+        .position(|p| *p == [1.0, 1.0, 1.0])
+        .expect("the grid has its centre");
     assert_eq!(v.point_region[last], v.point_region[twin]);
     assert_eq!(v.region_point.len(), 27);
     assert_eq!(v.region_point[v.point_region[twin] as usize] as usize, twin);
     // The grid's own [2, 2, 2] (index 27 after the insertion) repeats point 0.
-    let dup = 1 + pts[1..].iter().position(|p| *p == [2.0, 2.0, 2.0]).expect("the grid's corner");
+    let dup = 1 + pts[1..]
+        .iter()
+        .position(|p| *p == [2.0, 2.0, 2.0])
+        .expect("the grid's corner");
     assert_eq!(v.point_region[dup], v.point_region[0]);
     for &[p, q] in &v.ridge_points {
         for x in [p as usize, q as usize] {
@@ -238,7 +281,11 @@ fn the_same_diagram_from_every_triangulation_of_degenerate_input() {
         };
         let base = Voronoi::new(&pts, &tri);
         let reference = shape(&base);
-        for opts in [fast().ties(Ties::Pull), fast().ties(Ties::Strict).seed(11), Options::new(Algorithm::Trsph1)] {
+        for opts in [
+            fast().ties(Ties::Pull),
+            fast().ties(Ties::Strict).seed(11),
+            Options::new(Algorithm::Trsph1),
+        ] {
             assert_eq!(shape(&diagram(&pts, &opts)), reference, "case {case}");
         }
         check_equidistant(&pts, &base, side as f64);
@@ -253,7 +300,9 @@ fn the_same_diagram_from_every_triangulation_of_degenerate_input() {
 #[test]
 fn general_position_keeps_every_delaunay_edge() {
     let mut rng = Rng::new(9);
-    let pts: Vec<Point> = (0..400).map(|_| [rng.uniform(), rng.uniform(), rng.uniform()]).collect();
+    let pts: Vec<Point> = (0..400)
+        .map(|_| [rng.uniform(), rng.uniform(), rng.uniform()])
+        .collect();
     let tri = triangulate(&pts, &fast()).expect("a triangulation");
     let v = Voronoi::new(&pts, &tri);
     assert_eq!(v.vertices.len(), tri.tets.len());

@@ -87,22 +87,6 @@ pub struct Voronoi {
     pub region_point: Vec<u32>,
 }
 
-/// The local indices of the six edges of a tetrahedron, and of the two other vertices.
-const EDGES: [[usize; 4]; 6] = [[0, 1, 2, 3], [0, 2, 3, 1], [0, 3, 1, 2], [1, 2, 0, 3], [1, 3, 2, 0], [2, 3, 0, 1]];
-
-/// The edge number (into [`EDGES`]) of local vertices `i` and `j`.
-fn edge_index(i: usize, j: usize) -> usize {
-    let (i, j) = if i < j { (i, j) } else { (j, i) };
-    match (i, j) {
-        (0, 1) => 0,
-        (0, 2) => 1,
-        (0, 3) => 2,
-        (1, 2) => 3,
-        (1, 3) => 4,
-        _ => 5,
-    }
-}
-
 /// Union–find with path halving, over tetrahedra.
 fn root(parent: &mut [u32], mut x: u32) -> u32 {
     while parent[x as usize] != x {
@@ -130,14 +114,86 @@ impl Voronoi {
     /// The Voronoi diagram of `points` from their Delaunay triangulation `tri`
     /// (any Delaunay triangulation of them: co-spherical ties give the same diagram).
     pub fn new(points: &[Point], tri: &Triangulation) -> Voronoi {
-        let (vertex_of_tet, vertices) = merged_vertices(points, &tri.tets, &tri.neighbors);
+        let Local {
+            points: local_points,
+            tets,
+            nbrs,
+            input_of,
+            tet_of,
+        } = renumbered(points, &tri.tets, &tri.neighbors);
+        let (vertex_of_tet, vertices, mirror) = merged_vertices(&local_points, &tets, &nbrs);
+        let mesh = Mesh {
+            points: &local_points,
+            tets: &tets,
+            nbrs: &nbrs,
+            mirror: &mirror,
+            vertex_of_tet: &vertex_of_tet,
+        };
+        let (star_offsets, star) = stars(input_of.len(), &tets);
+        // Each vertex a, in chunks in parallel: its region, and the ridges of its
+        // edges ab with b > a (so that every edge is walked once, by one thread).
+        let chunks: Vec<Chunk> = (0..input_of.len() as u32)
+            .collect::<Vec<u32>>()
+            .par_chunks(1 << 12)
+            .map(|vs| {
+                let mut out = Chunk::default();
+                let mut ring = Ring {
+                    tets: Vec::new(),
+                    ends: None,
+                };
+                let mut seen: Vec<u32> = Vec::new();
+                let mut face: Vec<u32> = Vec::new();
+                for &a in vs {
+                    let own = &star[star_offsets[a as usize]..star_offsets[a as usize + 1]];
+                    mesh.region(a, own, &mut out.regions, &mut face);
+                    out.region_ends.push(out.regions.len());
+                    seen.clear();
+                    for &t in own {
+                        let tv = &tets[t as usize];
+                        let ia = local(tv, a);
+                        for ib in 0..4 {
+                            let b = tv[ib];
+                            if ib == ia || b < a || seen.contains(&b) {
+                                continue;
+                            }
+                            seen.push(b);
+                            let [k, l] = OTHER[ia][ib];
+                            mesh.walk_ring(t, k, l, &mut ring);
+                            if mesh.ridge_face(a, b, &ring, &mut face) {
+                                out.ridge_points.push([a, b]);
+                                out.ridges.extend_from_slice(&face);
+                                out.ridge_ends.push(out.ridges.len());
+                            }
+                        }
+                    }
+                }
+                out
+            })
+            .collect();
         let mut vor = Voronoi {
             vertices,
-            vertex_of_tet,
             ..Voronoi::default()
         };
-        vor.ridges(points, tri);
-        vor.regions(tri);
+        vor.ridge_offsets.push(0);
+        vor.region_offsets.push(0);
+        for c in chunks {
+            let (r0, g0) = (vor.ridge_vertices.len(), vor.region_vertices.len());
+            vor.ridge_offsets.extend(c.ridge_ends.iter().map(|&e| r0 + e));
+            vor.ridge_vertices.extend_from_slice(&c.ridges);
+            vor.region_offsets.extend(c.region_ends.iter().map(|&e| g0 + e));
+            vor.region_vertices.extend_from_slice(&c.regions);
+            vor.ridge_points.extend(c.ridge_points.iter().map(|pq| {
+                let (p, q) = (input_of[pq[0] as usize], input_of[pq[1] as usize]);
+                [p.min(q), p.max(q)]
+            }));
+        }
+        let mut local_of = vec![NONE; tri.vertex_of.len()];
+        for (k, &i) in input_of.iter().enumerate() {
+            local_of[i as usize] = k as u32;
+        }
+        vor.point_region = tri.vertex_of.iter().map(|&v| local_of[v as usize]).collect();
+        vor.region_point = input_of;
+        vor.vertex_of_tet = tet_of.iter().map(|&l| vertex_of_tet[l as usize]).collect();
         vor
     }
 
@@ -171,68 +227,118 @@ impl Voronoi {
     /// `Σ area · |p − q| / 6`. `points` are those the diagram was built from.
     pub fn volumes(&self, points: &[Point]) -> Vec<f64> {
         let areas = self.ridge_areas();
+        let at: Vec<&Point> = self.region_point.iter().map(|&i| &points[i as usize]).collect();
         let mut vol = vec![0.0; self.region_point.len()];
         for (r, &[p, q]) in self.ridge_points.iter().enumerate() {
-            let h = norm(&sub(&points[p as usize], &points[q as usize])) / 6.0;
-            vol[self.point_region[p as usize] as usize] += areas[r] * h;
-            vol[self.point_region[q as usize] as usize] += areas[r] * h;
+            let (kp, kq) = (
+                self.point_region[p as usize] as usize,
+                self.point_region[q as usize] as usize,
+            );
+            let h = norm(&sub(at[kp], at[kq]));
+            vol[kp] += areas[r] * h;
+            vol[kq] += areas[r] * h;
         }
         for (k, v) in vol.iter_mut().enumerate() {
-            if self.unbounded(k as u32) {
-                *v = f64::INFINITY;
-            }
+            *v = if self.unbounded(k as u32) {
+                f64::INFINITY
+            } else {
+                *v / 6.0
+            };
         }
         vol
     }
+}
 
-    /// Walk every Delaunay edge once and keep those whose dual face is two-dimensional.
-    fn ridges(&mut self, points: &[Point], tri: &Triangulation) {
-        let (tets, nbrs) = (&tri.tets, &tri.neighbors);
-        // done[t]: bit e set once edge e of tetrahedron t was walked.
-        let mut done = vec![0u8; tets.len()];
-        let mut ring = Ring {
-            tets: Vec::new(),
-            ends: None,
-        };
-        let mut face: Vec<u32> = Vec::new();
-        self.ridge_offsets.push(0);
-        for t in 0..tets.len() {
-            for (e, &[i, j, k, l]) in EDGES.iter().enumerate() {
-                if done[t] & (1 << e) != 0 {
-                    continue;
-                }
-                let tv = tets[t];
-                let (a, b) = (tv[i], tv[j]);
-                walk_ring(tets, nbrs, t as u32, tv[k], tv[l], &mut ring);
-                for &u in &ring.tets {
-                    let uv = &tets[u as usize];
-                    done[u as usize] |= 1 << edge_index(local(uv, a), local(uv, b));
-                }
-                if !self.ridge_face(points, a, b, &ring, &mut face) {
-                    continue;
-                }
-                self.ridge_points.push(if a < b { [a, b] } else { [b, a] });
-                self.ridge_vertices.extend_from_slice(&face);
-                self.ridge_offsets.push(self.ridge_vertices.len());
-            }
+/// What one chunk of vertices produced: their regions and their ridges.
+#[derive(Default)]
+struct Chunk {
+    regions: Vec<u32>,
+    region_ends: Vec<usize>,
+    ridge_points: Vec<[u32; 2]>,
+    ridges: Vec<u32>,
+    ridge_ends: Vec<usize>,
+}
+
+/// `OTHER[i][j]`: the two local vertices other than `i` and `j`.
+const OTHER: [[[usize; 2]; 4]; 4] = [
+    [[0, 0], [2, 3], [1, 3], [1, 2]],
+    [[2, 3], [0, 0], [0, 3], [0, 2]],
+    [[1, 3], [0, 3], [0, 0], [0, 1]],
+    [[1, 2], [0, 2], [0, 1], [0, 0]],
+];
+
+/// The triangulation in local numbers, with what the walks need.
+struct Mesh<'a> {
+    points: &'a [Point],
+    tets: &'a [[u32; 4]],
+    nbrs: &'a [[u32; 4]],
+    /// Bits 2k, 2k + 1 of `mirror[t]`: the face of `nbrs[t][k]` that is face k of t.
+    mirror: &'a [u8],
+    vertex_of_tet: &'a [u32],
+}
+
+impl Mesh<'_> {
+    /// One step around an edge: from tetrahedron `t`, across its face opposite
+    /// local vertex `c`, whose other non-edge vertex is local `d`. The next
+    /// tetrahedron and, in it, the local positions of `d` (the next face to cross
+    /// is opposite it) and of the new vertex. `None` on the hull.
+    #[inline]
+    fn step(&self, t: u32, c: usize, d: usize) -> Option<(u32, usize, usize)> {
+        let u = self.nbrs[t as usize][c];
+        if u == NONE {
+            return None;
         }
+        let back = ((self.mirror[t as usize] >> (2 * c)) & 3) as usize;
+        let dv = self.tets[t as usize][d];
+        Some((u, local(&self.tets[u as usize], dv), back))
+    }
+
+    /// Walk around the edge of `t0` whose other vertices are local `c` and `d`:
+    /// first across the face opposite `c`, then, if the hull stops the walk, the
+    /// other way from `t0`.
+    fn walk_ring(&self, t0: u32, c: usize, d: usize, ring: &mut Ring) {
+        ring.tets.clear();
+        ring.ends = None;
+        ring.tets.push(t0);
+        let (mut t, mut c1, mut d1) = (t0, c, d);
+        while let Some((u, nc, nd)) = self.step(t, c1, d1) {
+            if u == t0 {
+                return; // closed
+            }
+            ring.tets.push(u);
+            (t, c1, d1) = (u, nc, nd);
+        }
+        // Open: the hull face after the last tetrahedron is the one opposite c1,
+        // whose third vertex is d1; walk back from t0.
+        let after = self.tets[t as usize][d1];
+        let forward = ring.tets.len();
+        let (mut t, mut c2, mut d2) = (t0, d, c);
+        while let Some((u, nc, nd)) = self.step(t, c2, d2) {
+            ring.tets.push(u);
+            (t, c2, d2) = (u, nc, nd);
+        }
+        let before = self.tets[t as usize][d2];
+        // [t0, forward..., back...] → [back reversed..., t0, forward...].
+        ring.tets.rotate_left(forward);
+        let back = ring.tets.len() - forward;
+        ring.tets[..back].reverse();
+        ring.ends = Some((before, after));
     }
 
     /// The face of edge `ab` around `ring` into `face` (merged runs collapsed,
     /// [`INFINITE`] last when open); whether it is two-dimensional (module docs).
-    fn ridge_face(&self, points: &[Point], a: u32, b: u32, ring: &Ring, face: &mut Vec<u32>) -> bool {
+    fn ridge_face(&self, a: u32, b: u32, ring: &Ring, face: &mut Vec<u32>) -> bool {
         face.clear();
-        let n = ring.tets.len();
-        let vt = |i: usize| self.vertex_of_tet[ring.tets[i] as usize];
-        for i in 0..n {
-            if face.last() != Some(&vt(i)) {
-                face.push(vt(i));
+        for &t in &ring.tets {
+            let v = self.vertex_of_tet[t as usize];
+            if face.last() != Some(&v) {
+                face.push(v);
             }
         }
         match ring.ends {
             Some((h0, h1)) => {
                 face.push(INFINITE);
-                let p = |v: u32| &points[v as usize];
+                let p = |v: u32| &self.points[v as usize];
                 face.len() > 2 || orient3d(p(a), p(b), p(h0), p(h1)) != Sign::Zero
             }
             None => {
@@ -245,101 +351,146 @@ impl Voronoi {
         }
     }
 
-    /// One region per distinct point: the merged vertices of its tetrahedra, and
-    /// [`INFINITE`] for a hull point.
-    fn regions(&mut self, tri: &Triangulation) {
-        let n = tri.vertex_of.len();
-        let mut point_region = vec![NONE; n];
-        for (i, &v) in tri.vertex_of.iter().enumerate() {
-            if v as usize == i {
-                point_region[i] = self.region_point.len() as u32;
-                self.region_point.push(i as u32);
-            }
+    /// The region of vertex `a` (its tetrahedra `own`) appended to `out`: the
+    /// merged vertices, increasing, and [`INFINITE`] if `a` is on the hull.
+    fn region(&self, a: u32, own: &[u32], out: &mut Vec<u32>, scratch: &mut Vec<u32>) {
+        scratch.clear();
+        let mut hull = false;
+        for &t in own {
+            scratch.push(self.vertex_of_tet[t as usize]);
+            let (tv, nb) = (&self.tets[t as usize], &self.nbrs[t as usize]);
+            hull |= (0..4).any(|k| nb[k] == NONE && tv[k] != a);
         }
-        for i in 0..n {
-            point_region[i] = point_region[tri.vertex_of[i] as usize];
+        scratch.sort_unstable();
+        scratch.dedup();
+        out.extend_from_slice(scratch);
+        if hull {
+            out.push(INFINITE);
         }
-        let nreg = self.region_point.len();
-        let mut on_hull = vec![false; nreg];
-        for (t, nb) in tri.neighbors.iter().enumerate() {
-            for k in 0..4 {
-                if nb[k] == NONE {
-                    for (m, &v) in tri.tets[t].iter().enumerate() {
-                        if m != k {
-                            on_hull[point_region[v as usize] as usize] = true;
-                        }
-                    }
-                }
-            }
+    }
+}
+
+/// The tetrahedra of each vertex (increasing): vertex `v`'s are
+/// `star[offsets[v]..offsets[v + 1]]`.
+fn stars(n: usize, tets: &[[u32; 4]]) -> (Vec<usize>, Vec<u32>) {
+    let mut offsets = vec![0usize; n + 1];
+    for t in tets {
+        for &v in t {
+            offsets[v as usize + 1] += 1;
         }
-        // Counting sort of (region, vertex) pairs, then sort and dedup each region.
-        let mut count = vec![0usize; nreg + 1];
-        for t in &tri.tets {
-            for &v in t {
-                count[point_region[v as usize] as usize + 1] += 1;
-            }
+    }
+    for k in 0..n {
+        offsets[k + 1] += offsets[k];
+    }
+    let mut fill = offsets.clone();
+    let mut star = vec![0u32; offsets[n]];
+    for (t, tv) in tets.iter().enumerate() {
+        for &v in tv {
+            star[fill[v as usize]] = t as u32;
+            fill[v as usize] += 1;
         }
-        for k in 0..nreg {
-            count[k + 1] += count[k];
+    }
+    (offsets, star)
+}
+
+/// The triangulation renumbered for locality: the vertices along a Hilbert
+/// curve, the tetrahedra by their smallest vertex in that order (neighbours
+/// renumbered to match). The input order of the points is often random, and the
+/// engine's slot order of the tetrahedra is that of its free list; every step of
+/// the diagram reads the points and tetrahedra around one place.
+struct Local {
+    points: Vec<Point>,
+    tets: Vec<[u32; 4]>,
+    nbrs: Vec<[u32; 4]>,
+    /// `input_of[k]`: the input index of local vertex `k` (every distinct point is a vertex).
+    input_of: Vec<u32>,
+    /// `tet_of[t]`: the local number of tetrahedron `t` of the triangulation.
+    tet_of: Vec<u32>,
+}
+
+fn renumbered(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]]) -> Local {
+    let mut used = vec![false; points.len()];
+    for t in tets {
+        for &v in t {
+            used[v as usize] = true;
         }
-        let mut fill = count.clone();
-        let mut flat = vec![0u32; count[nreg]];
-        for (t, tv) in tri.tets.iter().enumerate() {
-            for &v in tv {
-                let k = point_region[v as usize] as usize;
-                flat[fill[k]] = self.vertex_of_tet[t];
-                fill[k] += 1;
-            }
-        }
-        let mut offsets = Vec::with_capacity(nreg + 1);
-        let mut out = Vec::with_capacity(flat.len() / 3);
-        offsets.push(0);
-        for k in 0..nreg {
-            let part = &mut flat[count[k]..count[k + 1]];
-            part.sort_unstable();
-            let start = out.len();
-            for &x in part.iter() {
-                if out.len() == start || out.last() != Some(&x) {
-                    out.push(x);
-                }
-            }
-            if on_hull[k] {
-                out.push(INFINITE);
-            }
-            offsets.push(out.len());
-        }
-        self.region_offsets = offsets;
-        self.region_vertices = out;
-        self.point_region = point_region;
+    }
+    let mut input_of: Vec<u32> = (0..points.len() as u32).filter(|&v| used[v as usize]).collect();
+    drop(used);
+    let key = crate::engine::spatial_sort::hilbert_key_fn(points);
+    input_of.par_sort_by_cached_key(|&v| (key(&points[v as usize]), v));
+    let mut local_of = vec![NONE; points.len()];
+    for (k, &v) in input_of.iter().enumerate() {
+        local_of[v as usize] = k as u32;
+    }
+    let renamed: Vec<[u32; 4]> = tets.par_iter().map(|t| t.map(|v| local_of[v as usize])).collect();
+    drop(local_of);
+    // Counting sort of the tetrahedra by their smallest local vertex.
+    let n = input_of.len();
+    let mut start = vec![0u32; n + 1];
+    for t in &renamed {
+        start[t.iter().copied().fold(u32::MAX, u32::min) as usize + 1] += 1;
+    }
+    for k in 0..n {
+        start[k + 1] += start[k];
+    }
+    let mut tet_of = vec![0u32; tets.len()];
+    for (t, tv) in renamed.iter().enumerate() {
+        let m = tv.iter().copied().fold(u32::MAX, u32::min) as usize;
+        tet_of[t] = start[m];
+        start[m] += 1;
+    }
+    drop(start);
+    let mut order = vec![0u32; tets.len()];
+    for (t, &l) in tet_of.iter().enumerate() {
+        order[l as usize] = t as u32;
+    }
+    let local_tets = order.par_iter().map(|&t| renamed[t as usize]).collect();
+    let local_nbrs = order
+        .par_iter()
+        .map(|&t| nbrs[t as usize].map(|u| if u == NONE { NONE } else { tet_of[u as usize] }))
+        .collect();
+    let local_points = input_of.iter().map(|&i| points[i as usize]).collect();
+    Local {
+        points: local_points,
+        tets: local_tets,
+        nbrs: local_nbrs,
+        input_of,
+        tet_of,
     }
 }
 
 /// Merge co-spherical adjacent tetrahedra; number the groups in the order of
 /// their first tetrahedron; one circumcentre each, from the member with the
 /// largest volume relative to its longest edge (the best conditioned).
-fn merged_vertices(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]]) -> (Vec<u32>, Vec<Point>) {
+fn merged_vertices(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]]) -> (Vec<u32>, Vec<Point>, Vec<u8>) {
     let p = |v: u32| &points[v as usize];
-    // Bit k of cospherical[t]: the tetrahedron across face k has its apex on t's sphere.
-    let cospherical: Vec<u8> = tets
+    // Bit k of cospherical[t]: the tetrahedron across face k has its apex on t's
+    // sphere. Bits 2k, 2k + 1 of mirror[t]: where that face is in the neighbour.
+    let (cospherical, mirror): (Vec<u8>, Vec<u8>) = tets
         .par_iter()
         .zip(nbrs.par_iter())
         .enumerate()
         .map(|(t, (tv, nb))| {
-            let mut bits = 0u8;
+            let (mut bits, mut mirror) = (0u8, 0u8);
             for k in 0..4 {
                 let u = nb[k];
-                if u == NONE || (u as usize) < t {
+                if u == NONE {
                     continue;
                 }
-                let uv = &tets[u as usize];
-                let apex = uv[local(&nbrs[u as usize], t as u32)];
+                let back = local(&nbrs[u as usize], t as u32);
+                mirror |= (back as u8) << (2 * k);
+                if (u as usize) < t {
+                    continue;
+                }
+                let apex = tets[u as usize][back];
                 if insphere_oriented(p(tv[0]), p(tv[1]), p(tv[2]), p(tv[3]), p(apex)) == Sign::Zero {
                     bits |= 1 << k;
                 }
             }
-            bits
+            (bits, mirror)
         })
-        .collect();
+        .unzip();
     let mut parent: Vec<u32> = (0..tets.len() as u32).collect();
     let mut merged = false;
     for (t, &bits) in cospherical.iter().enumerate() {
@@ -389,49 +540,7 @@ fn merged_vertices(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]]) -> (V
             circumcenter(v[0], v[1], v[2], v[3])
         })
         .collect();
-    (vertex_of_tet, vertices)
-}
-
-/// Walk around edge `ab` from tetrahedron `t0` (whose other vertices are `c`
-/// and `d`): first across the face `abd` (opposite `c`), then, if the hull stops
-/// the walk, the other way from `t0` across `abc`.
-fn walk_ring(tets: &[[u32; 4]], nbrs: &[[u32; 4]], t0: u32, c: u32, d: u32, ring: &mut Ring) {
-    ring.tets.clear();
-    ring.ends = None;
-    // Invariant: tetrahedron `t` is abcd; the next step crosses abd (opposite c).
-    let step = |t: u32, c: u32, d: u32| -> Option<(u32, u32, u32)> {
-        let tv = &tets[t as usize];
-        let u = nbrs[t as usize][local(tv, c)];
-        if u == NONE {
-            return None;
-        }
-        let uv = &tets[u as usize];
-        let e = uv[local(&nbrs[u as usize], t)];
-        Some((u, d, e))
-    };
-    ring.tets.push(t0);
-    let (mut t, mut c1, mut d1) = (t0, c, d);
-    while let Some((u, nc, nd)) = step(t, c1, d1) {
-        if u == t0 {
-            return; // closed
-        }
-        ring.tets.push(u);
-        (t, c1, d1) = (u, nc, nd);
-    }
-    // Open: the hull face after the last tetrahedron is ab d1; walk back from t0.
-    let after = d1;
-    let forward = ring.tets.len();
-    let (mut t, mut c2, mut d2) = (t0, d, c);
-    while let Some((u, nc, nd)) = step(t, c2, d2) {
-        ring.tets.push(u);
-        (t, c2, d2) = (u, nc, nd);
-    }
-    let before = d2;
-    // [t0, forward..., back...] → [back reversed..., t0, forward...].
-    ring.tets.rotate_left(forward);
-    let back = ring.tets.len() - forward;
-    ring.tets[..back].reverse();
-    ring.ends = Some((before, after));
+    (vertex_of_tet, vertices, mirror)
 }
 
 /// The area of a face from its vertices (infinite when one is [`INFINITE`]).
@@ -448,7 +557,10 @@ fn polygon_area(vertices: &[Point], face: &[u32]) -> f64 {
     }
     let mut s = [0.0; 3];
     for i in 0..face.len() {
-        let (x, y) = (&vertices[face[i] as usize], &vertices[face[(i + 1) % face.len()] as usize]);
+        let (x, y) = (
+            &vertices[face[i] as usize],
+            &vertices[face[(i + 1) % face.len()] as usize],
+        );
         let t = cross(&sub(x, &c), &sub(y, &c));
         for k in 0..3 {
             s[k] += t[k];

@@ -1,0 +1,36 @@
+//! Time the Voronoi diagram of n uniform random points after their triangulation:
+//! `cargo run --release --example voronoi -- [n] [threads]`.
+use std::time::Instant;
+
+use tetflip_core::voronoi::Voronoi;
+use tetflip_core::{triangulate, Algorithm, Options, Point, Rng};
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let n: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
+    let threads: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(1);
+    let mut rng = Rng::new(1);
+    let pts: Vec<Point> = (0..n).map(|_| [rng.uniform(), rng.uniform(), rng.uniform()]).collect();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a thread pool");
+    pool.install(|| {
+        let t0 = Instant::now();
+        let tri = triangulate(&pts, &Options::new(Algorithm::Fast).threads(threads)).expect("a triangulation");
+        let t1 = Instant::now();
+        let vor = Voronoi::new(&pts, &tri);
+        let t2 = Instant::now();
+        let vol = vor.volumes(&pts);
+        let t3 = Instant::now();
+        let bounded: f64 = vol.iter().filter(|v| v.is_finite()).sum();
+        println!(
+            "n {n} threads {threads}: triangulate {:.3} s, voronoi {:.3} s, volumes {:.3} s; {} vertices, {} ridges, bounded volume {bounded:.4}",
+            (t1 - t0).as_secs_f64(),
+            (t2 - t1).as_secs_f64(),
+            (t3 - t2).as_secs_f64(),
+            vor.vertices.len(),
+            vor.ridge_points.len()
+        );
+    });
+}

@@ -1,0 +1,162 @@
+"""tetflip.Voronoi: scipy's attributes, exact combinatorics on degenerate input."""
+
+import numpy as np
+import pytest
+import scipy.spatial as ss
+
+import tetflip
+
+
+def _grid(n):
+    g = np.arange(float(n))
+    return np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+
+
+def _match_vertices(ours, theirs):
+    """Index of scipy's vertex for each of ours (a bijection, within 1e-12 relative)."""
+    d, j = ss.cKDTree(theirs).query(ours)
+    scale = np.maximum(1.0, np.abs(ours).max(axis=1))
+    assert (d <= 1e-12 * scale).all(), d.max()
+    assert len(set(j.tolist())) == len(ours) == len(theirs)
+    return j
+
+
+def _in_wedge_point(pts, vor, r):
+    """A point far out on the one-vertex unbounded ridge r, and whether its two
+    nearest points are the ridge's (tied) with the third clearly farther."""
+    p, q = vor.ridge_points[r]
+    v = vor.vertices[vor.ridge_vertices[r][0]]
+    # The ridge's hull faces' outward normals, projected into the bisector plane,
+    # bound the wedge; their sum points into it.
+    hull = ss.ConvexHull(pts)
+    dirs = []
+    for simplex, eq in zip(hull.simplices, hull.equations):
+        if p in simplex and q in simplex:
+            dirs.append(eq[:3])
+    assert len(dirs) == 2
+    w = dirs[0] + dirs[1]
+    x = v + np.linalg.norm(v - pts[p]) * w / np.linalg.norm(w)
+    d = np.linalg.norm(pts - x, axis=1)
+    order = np.argsort(d)
+    return set(order[:2].tolist()) == {p, q} and abs(d[p] - d[q]) <= 1e-9 * d[p] and d[order[2]] > d[p]
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_scipy_equality_in_general_position(seed):
+    pts = np.random.default_rng(seed).random((500, 3))
+    ours, theirs = tetflip.Voronoi(pts), ss.Voronoi(pts)
+    j = _match_vertices(ours.vertices, theirs.vertices)
+    a = {tuple(x) for x in ours.ridge_points.tolist()}
+    b = {tuple(sorted(x)) for x in theirs.ridge_points.tolist()}
+    # Qhull leaves out the unbounded ridges with one finite vertex (a wedge
+    # between two rays); they are faces, and tetflip lists them. Everything else agrees.
+    assert b <= a
+    extra = [r for r, pq in enumerate(ours.ridge_points.tolist()) if tuple(pq) not in b]
+    for r in extra:
+        assert len(ours.ridge_vertices[r]) == 2 and ours.ridge_vertices[r][-1] == -1
+        assert _in_wedge_point(pts, ours, r)
+    # The same vertices on every common ridge, and in every region.
+    theirs_ridges = {tuple(sorted(pq)): set(rv) for pq, rv in zip(theirs.ridge_points.tolist(), theirs.ridge_vertices)}
+    for pq, rv in zip(ours.ridge_points.tolist(), ours.ridge_vertices):
+        if tuple(pq) in theirs_ridges:
+            mapped = {-1 if x == -1 else int(j[x]) for x in rv}
+            assert mapped == theirs_ridges[tuple(pq)]
+    for i in range(len(pts)):
+        mine = {-1 if x == -1 else int(j[x]) for x in ours.regions[ours.point_region[i]]}
+        assert mine == set(theirs.regions[theirs.point_region[i]])
+
+
+def test_grid_cells_are_unit_cubes():
+    n = 5
+    pts = _grid(n)
+    vor = tetflip.Voronoi(pts)
+    # One vertex per grid cube, at its centre.
+    centres = _grid(n - 1) + 0.5
+    assert len(vor.vertices) == (n - 1) ** 3
+    _match_vertices(vor.vertices, centres)
+    # Ridges only between axis neighbours.
+    d = np.linalg.norm(pts[vor.ridge_points[:, 0]] - pts[vor.ridge_points[:, 1]], axis=1)
+    assert (d == 1.0).all() and len(d) == 3 * n * n * (n - 1)
+    interior = ((pts > 0) & (pts < n - 1)).all(axis=1)
+    assert np.abs(vor.volumes[interior] - 1.0).max() < 1e-12
+    assert np.isinf(vor.volumes[~interior]).all()
+    for i in np.nonzero(interior)[0]:
+        assert len(vor.regions[vor.point_region[i]]) == 8
+    finite = np.isfinite(vor.ridge_areas)
+    assert np.abs(vor.ridge_areas[finite] - 1.0).max() < 1e-12
+
+
+def test_bounded_volumes_equal_convex_hulls():
+    pts = np.random.default_rng(4).random((400, 3))
+    vor = tetflip.Voronoi(pts)
+    bounded = np.isfinite(vor.volumes)
+    assert bounded.sum() > 300
+    for i in np.nonzero(bounded)[0]:
+        hull = ss.ConvexHull(vor.vertices[vor.regions[vor.point_region[i]]])
+        assert abs(hull.volume - vor.volumes[i]) <= 1e-9 * hull.volume
+
+
+def test_csr_lists_and_ridge_dict_agree():
+    pts = np.random.default_rng(5).random((200, 3))
+    vor = tetflip.Voronoi(pts)
+    indptr, idx = vor.ridge_vertices_csr
+    assert [idx[a:b].tolist() for a, b in zip(indptr[:-1], indptr[1:])] == vor.ridge_vertices
+    indptr, idx = vor.regions_csr
+    assert [idx[a:b].tolist() for a, b in zip(indptr[:-1], indptr[1:])] == vor.regions
+    assert len(vor.ridge_dict) == len(vor.ridge_points)
+    assert vor.point_region.shape == (200,) and vor.npoints == 200 and vor.ndim == 3
+    assert (vor.min_bound == pts.min(axis=0)).all() and (vor.max_bound == pts.max(axis=0)).all()
+    assert "200 points" in repr(vor)
+
+
+def test_duplicates_share_the_region_of_their_twin():
+    pts = _grid(3)
+    pts = np.vstack([pts, pts[13], pts[0]])
+    vor = tetflip.Voronoi(pts)
+    assert vor.point_region[27] == vor.point_region[13]
+    assert vor.point_region[28] == vor.point_region[0]
+    assert len(vor.regions) == 27
+    assert not np.isin(vor.ridge_points, [27, 28]).any()
+    assert vor.volumes[27] == vor.volumes[13] and abs(vor.volumes[13] - 1.0) < 1e-12
+
+
+def test_the_same_diagram_for_every_tie_rule():
+    pts = np.random.default_rng(6).integers(0, 4, size=(120, 3)).astype(float)
+
+    def shape(vor):
+        out = {}
+        for pq, rv in zip(vor.ridge_points.tolist(), vor.ridge_vertices):
+            out[tuple(pq)] = frozenset(tuple(np.round(vor.vertices[x], 9)) if x >= 0 else None for x in rv)
+        return out
+
+    base = shape(tetflip.Voronoi(pts))
+    for ties in ["strict", "pull"]:
+        for workers in [1, 2]:
+            assert shape(tetflip.Voronoi(pts, ties=ties, workers=workers)) == base
+
+
+def test_incremental_recomputes():
+    rng = np.random.default_rng(7)
+    a, b = rng.random((100, 3)), rng.random((50, 3))
+    vor = tetflip.Voronoi(a, incremental=True)
+    vor.add_points(b)
+    full = tetflip.Voronoi(np.vstack([a, b]))
+    assert {tuple(x) for x in vor.ridge_points.tolist()} == {tuple(x) for x in full.ridge_points.tolist()}
+    vor.close()
+    with pytest.raises(RuntimeError):
+        vor.add_points(b)
+    with pytest.raises(RuntimeError):
+        tetflip.Voronoi(a).add_points(b)
+
+
+def test_bad_input():
+    with pytest.raises(tetflip.TriangulationError, match="co-planar|coplanar"):
+        tetflip.Voronoi(np.c_[np.random.default_rng(0).random((10, 2)), np.zeros(10)])
+    with pytest.raises(ValueError, match="shape"):
+        tetflip.Voronoi(np.zeros((5, 2)))
+    with pytest.raises(tetflip.TriangulationError, match="finite"):
+        tetflip.Voronoi(np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, np.nan]]))
+    with pytest.raises(NotImplementedError):
+        tetflip.Voronoi(np.eye(3), furthest_site=True)
+    with pytest.raises(ValueError, match="ties"):
+        tetflip.Voronoi(np.eye(3), ties="x")

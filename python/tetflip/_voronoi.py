@@ -1,0 +1,207 @@
+"""tetflip.Voronoi: scipy.spatial.Voronoi for 3-D, with exact combinatorics."""
+
+import numbers
+from typing import Any, Dict, List, Optional, Tuple
+
+import numpy as np
+
+from . import _tetflip
+from ._delaunay import TIES, _as_points, _index_dtype
+
+
+def _lists(offsets: np.ndarray, values: np.ndarray) -> List[List[int]]:
+    """CSR rows as Python lists (scipy's ``ridge_vertices`` and ``regions``)."""
+    flat = values.tolist()
+    bounds = offsets.tolist()
+    return [flat[a:b] for a, b in zip(bounds[:-1], bounds[1:])]
+
+
+class Voronoi:
+    """Voronoi diagram of a 3-D point set: a drop-in for
+    :class:`scipy.spatial.Voronoi` in three dimensions.
+
+    Built from tetflip's exact Delaunay triangulation. Co-spherical Delaunay
+    tetrahedra share one Voronoi vertex (decided by the exact in-sphere test), so a
+    grid gives cubes, not clusters of nearly equal vertices joined by zero-length
+    edges; a ridge is listed only when it is a true two-dimensional face (decided
+    exactly); there is no spurious empty region.
+
+    Parameters
+    ----------
+    points : array_like, shape (npoints, 3)
+        Coordinates of the points.
+    furthest_site : bool, optional
+        Not supported (must be ``False``); accepted for signature compatibility.
+    incremental : bool, optional
+        Allow :meth:`add_points` (which recomputes the diagram of all the points).
+    qhull_options : str, optional
+        Accepted for compatibility with scipy and ignored (there is no qhull).
+    workers : int, optional (keyword only)
+        Threads for the triangulation: -1 (the default) one per core, or a count.
+
+    Attributes
+    ----------
+    points : ndarray of double, shape (npoints, 3)
+        The input points.
+    vertices : ndarray of double, shape (nvertices, 3)
+        The Voronoi vertices (circumcentres of the Delaunay tetrahedra, one per
+        group of co-spherical ones).
+    ridge_points : ndarray of ints, shape (nridges, 2)
+        The two points each Voronoi ridge (face) lies between, ``p < q``.
+    ridge_vertices : list of list of ints
+        The vertices of each ridge in cyclic order round the face; ``-1`` (last)
+        for an unbounded ridge.
+    regions : list of list of ints
+        The vertices of each Voronoi cell (increasing; ``-1`` last when the cell is
+        unbounded, i.e. its point is on the convex hull).
+    point_region : ndarray of ints, shape (npoints,)
+        The region of each input point. A duplicate point shares the region of the
+        point it repeats (scipy gives it ``-1``, which indexes the last region).
+    ridge_dict : dict
+        ``{(p, q): ridge_vertices}`` for every ridge, as in scipy.
+    volumes : ndarray of double, shape (npoints,)
+        The volume of each point's cell (``inf`` when unbounded). Not in scipy.
+    ridge_areas : ndarray of double, shape (nridges,)
+        The area of each ridge (``inf`` when unbounded). Not in scipy.
+    ridge_vertices_csr, regions_csr : tuple of two ndarrays (indptr, indices)
+        ``ridge_vertices`` and ``regions`` as NumPy arrays, without Python lists:
+        ridge ``r``'s vertices are ``indices[indptr[r]:indptr[r + 1]]``.
+    furthest_site : bool
+        Always ``False``.
+    ndim, npoints : int
+        3, and the number of input points.
+    min_bound, max_bound : ndarray of double, shape (3,)
+        Bounding box of the points.
+
+    Raises
+    ------
+    ValueError
+        Wrong shape (not ``(n, 3)``), empty or non-numeric input.
+    TriangulationError
+        (a subclass of ``ValueError``) non-finite coordinates, fewer than 4 distinct
+        points, all points co-planar, or too many points.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tetflip import Voronoi
+    >>> g = np.arange(3.0)
+    >>> pts = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+    >>> vor = Voronoi(pts)
+    >>> len(vor.vertices)  # one per grid cube: 8 co-spherical corners each
+    8
+    >>> centre = vor.regions[vor.point_region[13]]
+    >>> sorted(vor.vertices[centre].tolist())[0]
+    [0.5, 0.5, 0.5]
+    >>> float(vor.volumes[13])
+    1.0
+    """
+
+    furthest_site = False
+    ndim = 3
+
+    def __init__(
+        self,
+        points: Any,
+        furthest_site: bool = False,
+        incremental: bool = False,
+        qhull_options: Optional[str] = None,
+        *,
+        workers: int = -1,
+        ties: str = "auto",
+    ) -> None:
+        if furthest_site:
+            raise NotImplementedError("furthest-site Voronoi diagrams are not supported by tetflip")
+        if ties not in TIES:
+            raise ValueError(f"unknown ties {ties!r}; use one of {TIES}")
+        if isinstance(workers, bool) or not isinstance(workers, numbers.Integral):
+            raise TypeError(f"workers must be an integer, got {workers!r}")
+        if workers != -1 and workers < 1:
+            raise ValueError(f"workers must be -1 (all cores) or at least 1, got {workers}")
+        self._workers = int(workers)
+        self._ties = ties
+        self._incremental = bool(incremental)
+        self._closed = False
+        self._build(_as_points(points))
+
+    def _build(self, pts: np.ndarray) -> None:
+        d: Dict[str, np.ndarray] = _tetflip.voronoi(pts, self._ties, None, self._workers)
+        self._points = pts
+        idx = _index_dtype(max(len(pts), len(d["vertices"])))
+        self.vertices: np.ndarray = d["vertices"]
+        self.ridge_points: np.ndarray = d["ridge_points"].astype(idx, copy=False)
+        self.point_region: np.ndarray = d["point_region"].astype(np.intp)
+        self._ridge_csr = (d["ridge_offsets"], d["ridge_vertices"].astype(idx, copy=False))
+        self._region_csr = (d["region_offsets"], d["region_vertices"].astype(idx, copy=False))
+        self._region_point = d["region_point"]
+        self.ridge_areas: np.ndarray = d["ridge_areas"]
+        self.volumes: np.ndarray = d["volumes"][self.point_region]
+        self._ridge_lists: Optional[List[List[int]]] = None
+        self._region_lists: Optional[List[List[int]]] = None
+
+    @property
+    def points(self) -> np.ndarray:
+        """The input points, shape (npoints, 3)."""
+        return self._points
+
+    @property
+    def npoints(self) -> int:
+        """The number of input points."""
+        return len(self._points)
+
+    @property
+    def min_bound(self) -> np.ndarray:
+        """The smallest coordinates of the points, shape (3,)."""
+        return self._points.min(axis=0)
+
+    @property
+    def max_bound(self) -> np.ndarray:
+        """The largest coordinates of the points, shape (3,)."""
+        return self._points.max(axis=0)
+
+    @property
+    def ridge_vertices_csr(self) -> Tuple[np.ndarray, np.ndarray]:
+        """``(indptr, indices)``: ridge ``r``'s vertices are ``indices[indptr[r]:indptr[r + 1]]``."""
+        return self._ridge_csr
+
+    @property
+    def regions_csr(self) -> Tuple[np.ndarray, np.ndarray]:
+        """``(indptr, indices)``: region ``k``'s vertices are ``indices[indptr[k]:indptr[k + 1]]``."""
+        return self._region_csr
+
+    @property
+    def ridge_vertices(self) -> List[List[int]]:
+        """The vertices of each ridge in cyclic order, ``-1`` last when unbounded (lists, built on first use)."""
+        if self._ridge_lists is None:
+            self._ridge_lists = _lists(*self._ridge_csr)
+        return self._ridge_lists
+
+    @property
+    def regions(self) -> List[List[int]]:
+        """The vertices of each region, ``-1`` last when unbounded (lists, built on first use)."""
+        if self._region_lists is None:
+            self._region_lists = _lists(*self._region_csr)
+        return self._region_lists
+
+    @property
+    def ridge_dict(self) -> Dict[Tuple[int, int], List[int]]:
+        """``{(p, q): ridge_vertices}`` for every ridge."""
+        return {(int(p), int(q)): rv for (p, q), rv in zip(self.ridge_points.tolist(), self.ridge_vertices)}
+
+    def add_points(self, points: Any, restart: bool = False) -> None:
+        """Add points (``incremental=True`` only); the diagram of all the points is
+        recomputed. ``restart`` is accepted for scipy's signature."""
+        if not self._incremental:
+            raise RuntimeError("Voronoi was not created with incremental=True")
+        if self._closed:
+            raise RuntimeError("add_points after close()")
+        new = _as_points(points, "new points")
+        self._build(np.concatenate([self._points, new]))
+
+    def close(self) -> None:
+        """Finish incremental processing (further :meth:`add_points` raise)."""
+        self._closed = True
+
+    def __repr__(self) -> str:
+        counts = f"{self.npoints} points, {len(self.vertices)} vertices, {len(self.ridge_points)} ridges"
+        return f"<tetflip.Voronoi: {counts}>"
