@@ -24,6 +24,15 @@ fn main() {
         let vol = vor.volumes(&pts);
         let t3 = Instant::now();
         let bounded: f64 = vol.iter().filter(|v| v.is_finite()).sum();
+        let t4 = Instant::now();
+        let cells = tetflip_core::voronoi::cells::cells(&pts, &vor, &[0.0; 3], &[1.0; 3]).expect("cells");
+        let t5 = Instant::now();
+        println!(
+            "cells in the unit box {:.3} s ({:.0} cells/s after the diagram); volume {:.15}",
+            (t5 - t4).as_secs_f64(),
+            n as f64 / (t5 - t4).as_secs_f64(),
+            cells.volumes.iter().sum::<f64>()
+        );
         println!(
             "n {n} threads {threads}: triangulate {:.3} s, voronoi {:.3} s, volumes {:.3} s; {} vertices, {} ridges, bounded volume {bounded:.4}",
             (t1 - t0).as_secs_f64(),

@@ -81,6 +81,26 @@ pub enum Error {
         /// What, in words.
         what: &'static str,
     },
+    /// A box for Voronoi cells whose low corner is not below its high one in every
+    /// coordinate, or that is not finite.
+    BadBox {
+        /// The low corner given.
+        lo: [f64; 3],
+        /// The high corner given.
+        hi: [f64; 3],
+    },
+    /// Point `index` is outside the box its Voronoi cell is clipped to.
+    OutsideBox {
+        /// The point's index.
+        index: usize,
+        /// Its coordinates.
+        point: [f64; 3],
+    },
+    /// A consistency check failed: a bug, reported rather than answered wrongly.
+    Internal {
+        /// What failed, in words.
+        what: &'static str,
+    },
 }
 
 impl fmt::Display for Error {
@@ -126,6 +146,17 @@ impl fmt::Display for Error {
             ),
             Error::Cancelled => write!(f, "cancelled"),
             Error::Unsupported { what } => write!(f, "unsupported: {what}"),
+            Error::BadBox { lo, hi } => write!(
+                f,
+                "the box {} {} {} .. {} {} {} is empty or not finite (each low coordinate must be below the high one)",
+                lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]
+            ),
+            Error::OutsideBox { index, point } => write!(
+                f,
+                "point {index} ({} {} {}) is outside the box",
+                point[0], point[1], point[2]
+            ),
+            Error::Internal { what } => write!(f, "internal error (please report it): {what}"),
         }
     }
 }

@@ -2,6 +2,8 @@
 //! duplicates; one diagram whatever Delaunay triangulation it is built from;
 //! vertices equidistant from the points of their ridges.
 
+#![allow(clippy::needless_range_loop)]
+
 use std::collections::{BTreeMap, BTreeSet};
 
 use tetflip_core::voronoi::{Voronoi, INFINITE};
@@ -81,8 +83,8 @@ fn check_equidistant(pts: &[Point], v: &Voronoi, scale: f64) {
                 .collect();
             let tiny = 1e-9 * scale.powi(3);
             assert!(
-                turns.iter().all(|&t| t > -tiny) || turns.iter().all(|&t| t < tiny),
-                "ridge {r} ({p}, {q}) is not in cyclic order: {turns:?}"
+                turns.iter().all(|&t| t > -tiny),
+                "ridge {r} ({p}, {q}) is not counter-clockwise about p → q: {turns:?}"
             );
             assert!(
                 turns.iter().map(|t| t.abs()).sum::<f64>() > tiny,
@@ -317,4 +319,149 @@ fn general_position_keeps_every_delaunay_edge() {
     let ridges: BTreeSet<_> = v.ridge_points.iter().map(|&[p, q]| (p, q)).collect();
     assert_eq!(ridges, edges);
     check_equidistant(&pts, &v, 1.0);
+}
+
+mod cells {
+    use super::*;
+    use tetflip_core::voronoi::cells::{cells, wall_id, Cells};
+    use tetflip_core::Error;
+
+    fn boxed(pts: &[Point], lo: Point, hi: Point) -> Cells {
+        let v = diagram(pts, &fast());
+        cells(pts, &v, &lo, &hi).expect("cells")
+    }
+
+    /// Every face seen from both sides: the same area, neighbours that name each
+    /// other; with `exact_ties` (inputs whose ties are exact in doubles), every face
+    /// has an area. (Points at k/3 are not on a lattice once rounded: their cells
+    /// have slivers, exactly, whose areas are below a double's resolution.)
+    fn check_faces(pts: &[Point], c: &Cells) {
+        check_faces_with(pts, c, true)
+    }
+
+    fn check_faces_with(pts: &[Point], c: &Cells, exact_ties: bool) {
+        let mut seen = BTreeMap::new();
+        for i in 0..pts.len() {
+            for f in c.cell_faces[i]..c.cell_faces[i + 1] {
+                let j = c.face_neighbors[f];
+                assert!(c.face_offsets[f + 1] - c.face_offsets[f] >= 3);
+                if exact_ties && c.face_areas[f] <= 0.0 {
+                    let vs: Vec<Point> = c.face_vertices[c.face_offsets[f]..c.face_offsets[f + 1]]
+                        .iter()
+                        .map(|&v| c.vertices[c.cell_vertices[i] + v as usize])
+                        .collect();
+                    panic!("cell {i} at {:?} face {f} (neighbour {j}) has no area: {vs:?}", pts[i]);
+                }
+                if j >= 0 {
+                    seen.insert((i as i64, j), c.face_areas[f]);
+                }
+            }
+        }
+        for (&(i, j), &a) in &seen {
+            let b = seen
+                .get(&(j, i))
+                .unwrap_or_else(|| panic!("cell {j} does not name {i}"));
+            assert!((a - b).abs() <= 1e-12 * a.max(1.0), "face {i}-{j}: {a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn grid_cells_in_a_box_are_unit_cubes() {
+        let pts = grid(4);
+        let c = boxed(&pts, [-0.5; 3], [3.5; 3]);
+        for i in 0..pts.len() {
+            assert!((c.volumes[i] - 1.0).abs() < 1e-12, "cell {i}: {}", c.volumes[i]);
+            assert_eq!(c.cell_faces[i + 1] - c.cell_faces[i], 6);
+            assert_eq!(c.cell_vertices[i + 1] - c.cell_vertices[i], 8);
+        }
+        // The corner cell of the origin: three walls and three neighbours.
+        let walls: BTreeSet<i64> = (c.cell_faces[0]..c.cell_faces[1])
+            .map(|f| c.face_neighbors[f])
+            .filter(|&j| j < 0)
+            .collect();
+        assert_eq!(
+            walls,
+            [wall_id(0, false), wall_id(1, false), wall_id(2, false)]
+                .into_iter()
+                .collect()
+        );
+        check_faces(&pts, &c);
+    }
+
+    #[test]
+    fn points_on_the_walls() {
+        // The box is the grid's own bounding box: corner cells are 1/8 cubes.
+        let pts = grid(4);
+        let c = boxed(&pts, [0.0; 3], [3.0; 3]);
+        let total: f64 = c.volumes.iter().sum();
+        assert!((total - 27.0).abs() < 1e-12);
+        assert!((c.volumes[0] - 0.125).abs() < 1e-15);
+        check_faces(&pts, &c);
+    }
+
+    #[test]
+    fn random_cells_fill_the_box() {
+        let mut rng = Rng::new(17);
+        for n in [5usize, 60, 700] {
+            let pts: Vec<Point> = (0..n)
+                .map(|_| [rng.uniform(), rng.uniform() * 2.0, rng.uniform() - 1.0])
+                .collect();
+            let c = boxed(&pts, [0.0, 0.0, -1.0], [1.0, 2.0, 0.0]);
+            let total: f64 = c.volumes.iter().sum();
+            assert!((total - 2.0).abs() < 1e-12, "n {n}: {total}");
+            check_faces(&pts, &c);
+            // Every vertex is inside the box and no nearer to another point than to its own.
+            for i in 0..n {
+                for v in &c.vertices[c.cell_vertices[i]..c.cell_vertices[i + 1]] {
+                    let own = dist(v, &pts[i]);
+                    let nearest = pts.iter().map(|s| dist(v, s)).fold(f64::INFINITY, f64::min);
+                    assert!(own <= nearest + 1e-12, "cell {i}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn degenerate_inputs_fill_the_box() {
+        let mut rng = Rng::new(23);
+        for case in 0..20 {
+            // Dyadic steps (exact ties) and thirds (rounded: near-ties).
+            let step = if case % 2 == 0 { 4.0 } else { 3.0 };
+            let mut pts: Vec<Point> = (0..30 + 10 * case)
+                .map(|_| [0, 1, 2].map(|_| rng.below(step as u64 + 1) as f64 / step))
+                .collect();
+            pts.push([0.5, 0.5, 0.5]);
+            let Ok(tri) = triangulate(&pts, &fast()) else { continue };
+            let v = Voronoi::new(&pts, &tri);
+            let c = cells(&pts, &v, &[0.0; 3], &[1.0; 3]).expect("cells");
+            let total: f64 = c.volumes.iter().sum();
+            assert!((total - 1.0).abs() < 1e-12, "case {case}: {total}");
+            // Duplicates have empty cells; their twins the whole one.
+            for (i, &twin) in tri.vertex_of.iter().enumerate() {
+                if twin as usize != i {
+                    assert_eq!(c.volumes[i], 0.0);
+                    assert_eq!(c.cell_faces[i + 1], c.cell_faces[i]);
+                }
+            }
+            check_faces_with(&pts, &c, step == 4.0);
+        }
+    }
+
+    #[test]
+    fn bad_boxes_and_points_outside() {
+        let pts = grid(3);
+        let v = diagram(&pts, &fast());
+        assert!(matches!(
+            cells(&pts, &v, &[0.0; 3], &[2.0, 2.0, 1.5]),
+            Err(Error::OutsideBox { index: 2, .. })
+        ));
+        assert!(matches!(
+            cells(&pts, &v, &[0.0; 3], &[2.0, 0.0, 2.0]),
+            Err(Error::BadBox { .. })
+        ));
+        assert!(matches!(
+            cells(&pts, &v, &[0.0; 3], &[2.0, f64::NAN, 2.0]),
+            Err(Error::BadBox { .. })
+        ));
+    }
 }

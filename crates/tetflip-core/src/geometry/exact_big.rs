@@ -20,13 +20,13 @@ use crate::geometry::predicates::{Point, Sign};
 /// A signed integer of any size: sign and magnitude, little-endian 64-bit limbs,
 /// no leading zero limbs (zero is the empty magnitude, never negative).
 #[derive(Clone, Debug, PartialEq, Eq)]
-struct Big {
+pub(crate) struct Big {
     neg: bool,
     mag: Vec<u64>,
 }
 
 impl Big {
-    fn zero() -> Big {
+    pub(crate) fn zero() -> Big {
         Big {
             neg: false,
             mag: Vec::new(),
@@ -34,7 +34,7 @@ impl Big {
     }
 
     /// `m · 2^shift` (`shift >= 0`).
-    fn from_shifted(m: i64, shift: u32) -> Big {
+    pub(crate) fn from_shifted(m: i64, shift: u32) -> Big {
         if m == 0 {
             return Big::zero();
         }
@@ -58,7 +58,7 @@ impl Big {
         }
     }
 
-    fn sign(&self) -> Sign {
+    pub(crate) fn sign(&self) -> Sign {
         match (self.mag.is_empty(), self.neg) {
             (true, _) => Sign::Zero,
             (false, true) => Sign::Negative,
@@ -108,7 +108,7 @@ impl Big {
         out
     }
 
-    fn add(&self, o: &Big) -> Big {
+    pub(crate) fn add(&self, o: &Big) -> Big {
         let mut r = if self.neg == o.neg {
             Big {
                 neg: self.neg,
@@ -130,18 +130,18 @@ impl Big {
         r
     }
 
-    fn neg(&self) -> Big {
+    pub(crate) fn neg(&self) -> Big {
         let mut r = self.clone();
         r.neg = !r.neg;
         r.trim();
         r
     }
 
-    fn sub(&self, o: &Big) -> Big {
+    pub(crate) fn sub(&self, o: &Big) -> Big {
         self.add(&o.neg())
     }
 
-    fn mul(&self, o: &Big) -> Big {
+    pub(crate) fn mul(&self, o: &Big) -> Big {
         if self.mag.is_empty() || o.mag.is_empty() {
             return Big::zero();
         }
@@ -168,6 +168,17 @@ impl Big {
         r.trim();
         r
     }
+}
+
+/// Doubles as exact integers in their common unit (the smallest power of two
+/// among the non-zero ones): proportional to the values, so that every sign of a
+/// homogeneous polynomial in them is the sign in the doubles.
+pub(crate) fn to_big_values(values: &[f64]) -> Vec<Big> {
+    let dec: Vec<(i64, i32)> = values.iter().map(|&x| decompose(x)).collect();
+    let base = dec.iter().filter(|d| d.0 != 0).map(|d| d.1).min().unwrap_or(0);
+    dec.iter()
+        .map(|&(m, e)| Big::from_shifted(m, (e - base) as u32))
+        .collect()
 }
 
 /// The coordinates of the points as exact integers in their common unit.

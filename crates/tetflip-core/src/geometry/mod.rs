@@ -7,6 +7,7 @@
 
 pub(crate) mod exact_big;
 pub(crate) mod exact_int;
+pub mod planes;
 pub mod predicates;
 pub mod scale;
 pub mod solid_angle;

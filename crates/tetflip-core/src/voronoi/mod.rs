@@ -50,6 +50,8 @@
 // Loops over the four faces index a tetrahedron's vertices and neighbours in step.
 #![allow(clippy::needless_range_loop)]
 
+pub mod cells;
+
 use rayon::prelude::*;
 
 use crate::geometry::predicates::{insphere_oriented, orient3d, Point, Sign};
@@ -71,7 +73,9 @@ pub struct Voronoi {
     /// The two input points each ridge separates (`p < q`, both distinct points).
     pub ridge_points: Vec<[u32; 2]>,
     /// Ridge `r`'s vertices are `ridge_vertices[ridge_offsets[r]..ridge_offsets[r + 1]]`,
-    /// in cyclic order around the face; an unbounded face lists [`INFINITE`] last.
+    /// in cyclic order around the face, counter-clockwise seen from `q` for
+    /// `ridge_points[r] = [p, q]` (about the axis `p → q`); an unbounded face lists
+    /// [`INFINITE`] last (after its finite vertices in that order).
     pub ridge_offsets: Vec<usize>,
     /// See [`Voronoi::ridge_offsets`].
     pub ridge_vertices: Vec<u32>,
@@ -85,6 +89,17 @@ pub struct Voronoi {
     pub point_region: Vec<u32>,
     /// `region_point[k]`: the input point whose cell region `k` is.
     pub region_point: Vec<u32>,
+}
+
+/// Whether a permutation of 0..4 is even.
+fn even(p: [usize; 4]) -> bool {
+    let mut inversions = 0;
+    for i in 0..4 {
+        for j in i + 1..4 {
+            inversions += usize::from(p[i] > p[j]);
+        }
+    }
+    inversions % 2 == 0
 }
 
 /// Union–find with path halving, over tetrahedra.
@@ -160,6 +175,15 @@ impl Voronoi {
                             let [k, l] = OTHER[ia][ib];
                             mesh.walk_ring(t, k, l, &mut ring);
                             if mesh.ridge_face(a, b, &ring, &mut face) {
+                                // The walk turns from vertex k towards l: counter-clockwise
+                                // about a→b iff (ia, ib, k, l) is an even permutation (t is
+                                // positively oriented). Make it counter-clockwise about p→q
+                                // for the ridge's points p < q (input numbers).
+                                let ccw_ab = even([ia, ib, k, l]);
+                                if ccw_ab != (input_of[a as usize] < input_of[b as usize]) {
+                                    let finite = face.len() - usize::from(face.last() == Some(&INFINITE));
+                                    face[..finite].reverse();
+                                }
                                 out.ridge_points.push([a, b]);
                                 out.ridges.extend_from_slice(&face);
                                 out.ridge_ends.push(out.ridges.len());

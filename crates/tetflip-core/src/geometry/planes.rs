@@ -1,0 +1,526 @@
+//! Exact signs for Voronoi cells cut by planes: the walls of a box, and the
+//! bisectors between a cell's point and other points or their periodic images.
+//!
+//! A cell vertex is the intersection of three planes, kept symbolically (the
+//! planes, not rounded coordinates), so that "which side of a fourth plane is it
+//! on" has one exact answer: with each plane written `n · x <= c` (the cell's
+//! side), relative to the cell's point `o`,
+//! * the bisector with the point `s = q + k ∘ L` (`k` in {-1, 0, 1}³, `L` the
+//!   periods): `n = 2 r`, `c = |r|²` with `r = s - o`, computed exactly;
+//! * a wall `x_w <= b` (or `x_w >= b`): `n = ±e_w`, `c = ±(b - o_w)`,
+//!
+//! the vertex `V` of planes `A, B, C` satisfies `det N · V = c_A (n_B × n_C) +
+//! c_B (n_C × n_A) + c_C (n_A × n_B)` (`det N = n_A · (n_B × n_C)`), so the side
+//! of `V` to `D` is the sign of `n_D · (det N · V) − c_D det N` times that of
+//! `det N`. The polynomial is evaluated in interval arithmetic first (rounded
+//! outwards, so the interval holds the exact value); when the interval holds 0
+//! it is evaluated again in big integers (`exact_big`), exactly. Both sides are
+//! multilinear in the four planes, one `c` a term: scaling all the input doubles
+//! by a common power of two (the big-integer unit) keeps the sign.
+
+use super::exact_big::{to_big_values, Big};
+use super::predicates::{Point, Sign};
+
+/// A plane of a cell, relative to the cell's point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Plane {
+    /// The bisector between the cell's point and `q + k ∘ periods` (the cell
+    /// keeps the side of its point).
+    Bisector {
+        /// The other point.
+        q: Point,
+        /// Its periodic image: `k` periods added along each axis.
+        k: [i8; 3],
+    },
+    /// The wall `x[axis] <= b` (`upper`) or `x[axis] >= b`.
+    Wall {
+        /// 0, 1 or 2.
+        axis: u8,
+        /// The wall's coordinate.
+        b: f64,
+        /// Whether the cell keeps `x[axis] <= b`.
+        upper: bool,
+    },
+}
+
+/// The arithmetic both tiers share.
+trait Ring: Clone {
+    fn one() -> Self;
+    fn add(&self, o: &Self) -> Self;
+    fn sub(&self, o: &Self) -> Self;
+    fn mul(&self, o: &Self) -> Self;
+    fn neg(&self) -> Self;
+}
+
+/// A closed interval that holds the exact value (each operation rounds outwards).
+#[derive(Clone, Copy, Debug)]
+struct Iv {
+    lo: f64,
+    hi: f64,
+}
+
+impl Ring for Iv {
+    fn one() -> Iv {
+        Iv::lit(1.0)
+    }
+    #[inline]
+    fn add(&self, o: &Iv) -> Iv {
+        Iv {
+            lo: (self.lo + o.lo).next_down(),
+            hi: (self.hi + o.hi).next_up(),
+        }
+    }
+    #[inline]
+    fn sub(&self, o: &Iv) -> Iv {
+        Iv {
+            lo: (self.lo - o.hi).next_down(),
+            hi: (self.hi - o.lo).next_up(),
+        }
+    }
+    #[inline]
+    fn mul(&self, o: &Iv) -> Iv {
+        let (a, b, c, d) = (self.lo * o.lo, self.lo * o.hi, self.hi * o.lo, self.hi * o.hi);
+        // min/max pass over a NaN: 0 · ∞, where ∞ stands for an overflowed finite
+        // value, is 0 and the other products bound it; ∞ − ∞ still gives NaN
+        // bounds, which decide nothing.
+        Iv {
+            lo: a.min(b).min(c.min(d)).next_down(),
+            hi: a.max(b).max(c.max(d)).next_up(),
+        }
+    }
+    fn neg(&self) -> Iv {
+        Iv {
+            lo: -self.hi,
+            hi: -self.lo,
+        }
+    }
+}
+
+impl Iv {
+    fn lit(x: f64) -> Iv {
+        Iv { lo: x, hi: x }
+    }
+
+    /// The sign, if the interval decides it.
+    fn sign(&self) -> Option<Sign> {
+        if self.lo > 0.0 {
+            Some(Sign::Positive)
+        } else if self.hi < 0.0 {
+            Some(Sign::Negative)
+        } else if self.lo == 0.0 && self.hi == 0.0 {
+            Some(Sign::Zero)
+        } else {
+            None
+        }
+    }
+}
+
+impl Ring for Big {
+    fn one() -> Big {
+        // A wall's normal: 1 in any unit (module docs).
+        Big::from_shifted(1, 0)
+    }
+    fn add(&self, o: &Big) -> Big {
+        Big::add(self, o)
+    }
+    fn sub(&self, o: &Big) -> Big {
+        Big::sub(self, o)
+    }
+    fn mul(&self, o: &Big) -> Big {
+        Big::mul(self, o)
+    }
+    fn neg(&self) -> Big {
+        Big::neg(self)
+    }
+}
+
+/// The doubles a plane's coefficients are made of, in a fixed order: for a
+/// bisector `q` and the three `k · L` (the image's shift, exact), for a wall `b`.
+fn inputs(plane: &Plane, periods: &Point, out: &mut Vec<f64>) {
+    match *plane {
+        Plane::Bisector { q, k } => {
+            out.extend_from_slice(&q);
+            for w in 0..3 {
+                out.push(match k[w] {
+                    0 => 0.0,
+                    1 => periods[w],
+                    -1 => -periods[w],
+                    m => f64::from(m) * periods[w], // exact for the small |m| that occur
+                });
+            }
+        }
+        Plane::Wall { b, .. } => out.push(b),
+    }
+}
+
+/// `(n, c)` of a plane from its inputs (as produced by [`inputs`]) and the origin.
+fn coefficients<R: Ring>(plane: &Plane, vals: &[R], origin: &[R; 3]) -> ([R; 3], R) {
+    match *plane {
+        Plane::Bisector { .. } => {
+            let r: [R; 3] = std::array::from_fn(|w| vals[w].add(&vals[3 + w]).sub(&origin[w]));
+            let c = r[0].mul(&r[0]).add(&r[1].mul(&r[1])).add(&r[2].mul(&r[2]));
+            let n = std::array::from_fn(|w| r[w].add(&r[w]));
+            (n, c)
+        }
+        Plane::Wall { axis, upper, .. } => {
+            let zero = origin[0].sub(&origin[0]);
+            let one = |on: bool| if on { R::one() } else { zero.clone() };
+            let mut n: [R; 3] = std::array::from_fn(|w| one(w == axis as usize));
+            let mut c = vals[0].sub(&origin[axis as usize]);
+            if !upper {
+                n = n.map(|x| x.neg());
+                c = c.neg();
+            }
+            (n, c)
+        }
+    }
+}
+
+fn cross<R: Ring>(a: &[R; 3], b: &[R; 3]) -> [R; 3] {
+    [
+        a[1].mul(&b[2]).sub(&a[2].mul(&b[1])),
+        a[2].mul(&b[0]).sub(&a[0].mul(&b[2])),
+        a[0].mul(&b[1]).sub(&a[1].mul(&b[0])),
+    ]
+}
+
+fn dot<R: Ring>(a: &[R; 3], b: &[R; 3]) -> R {
+    a[0].mul(&b[0]).add(&a[1].mul(&b[1])).add(&a[2].mul(&b[2]))
+}
+
+/// `(det N · V, det N)` for the vertex of planes `abc`, and `(n_D, c_D)`.
+type Eval<R> = ([R; 3], R, [R; 3], R);
+
+fn evaluate<R: Ring>(planes: [&Plane; 4], vals: &[R], origin: &[R; 3], starts: [usize; 4]) -> Eval<R> {
+    let [(na, ca), (nb, cb), (nc, cc), (nd, cd)] =
+        std::array::from_fn(|i| coefficients(planes[i], &vals[starts[i]..], origin));
+    let (bc, ca_, ab) = (cross(&nb, &nc), cross(&nc, &na), cross(&na, &nb));
+    let det = dot(&na, &bc);
+    let v: [R; 3] = std::array::from_fn(|w| ca.mul(&bc[w]).add(&cb.mul(&ca_[w])).add(&cc.mul(&ab[w])));
+    (v, det, nd, cd)
+}
+
+/// The side of the vertex of planes `abc` to plane `d`, for the cell of point
+/// `origin` (`periods` for the bisectors with images): [`Sign::Positive`] strictly
+/// outside `d` (`n · x > c`), [`Sign::Zero`] on it, [`Sign::Negative`] inside.
+/// `None` when `abc` do not meet in one point (`det N = 0`).
+pub fn side(abc: [&Plane; 3], d: &Plane, origin: &Point, periods: &Point) -> Option<Sign> {
+    let planes = [abc[0], abc[1], abc[2], d];
+    let mut raw: Vec<f64> = Vec::with_capacity(32);
+    raw.extend_from_slice(origin);
+    let mut starts = [0usize; 4];
+    for (i, p) in planes.iter().enumerate() {
+        starts[i] = raw.len() - 3;
+        inputs(p, periods, &mut raw);
+    }
+    // Interval tier.
+    let iv: Vec<Iv> = raw.iter().map(|&x| Iv::lit(x)).collect();
+    let o = [iv[0], iv[1], iv[2]];
+    let (v, det, nd, cd) = evaluate(planes, &iv[3..], &o, starts);
+    let num = dot(&nd, &v).sub(&cd.mul(&det));
+    if let (Some(sd), Some(sn)) = (det.sign(), num.sign()) {
+        return match sd {
+            Sign::Zero => None,
+            Sign::Positive => Some(sn),
+            Sign::Negative => Some(sn.flip()),
+        };
+    }
+    side_exact(planes, &raw, starts)
+}
+
+/// The exact tier of [`side`]: the doubles as integers in a common unit (a
+/// wall's normal stays 1, its `c` is one input; see the module docs).
+fn side_exact(planes: [&Plane; 4], raw: &[f64], starts: [usize; 4]) -> Option<Sign> {
+    let big = to_big_values(raw);
+    let o = [big[0].clone(), big[1].clone(), big[2].clone()];
+    let (v, det, nd, cd) = evaluate(planes, &big[3..], &o, starts);
+    let num = dot(&nd, &v).sub(&cd.mul(&det));
+    match det.sign() {
+        Sign::Zero => None,
+        Sign::Positive => Some(num.sign()),
+        Sign::Negative => Some(num.sign().flip()),
+    }
+}
+
+/// A plane's coefficients `(n, c)` in floating point with their absolute
+/// values, computed once per plane (the filter of [`side_with`]).
+#[derive(Clone, Copy, Debug)]
+pub struct PlaneF {
+    n: [f64; 3],
+    c: f64,
+    /// Whether the coefficients are within 6ε relative of the exact ones (a
+    /// bisector with an image, `k != 0`, may cancel more: then no filter).
+    filtered: bool,
+}
+
+/// A vertex as `det N · V` and `det N` in floating point, with the same
+/// expressions on absolute values (the permanents that bound their errors),
+/// computed once per vertex.
+#[derive(Clone, Copy, Debug)]
+pub struct VertexF {
+    w: [f64; 3],
+    det: f64,
+    wp: [f64; 3],
+    detp: f64,
+    filtered: bool,
+}
+
+impl PlaneF {
+    /// The coefficients of `plane` for the cell of `origin`. Each is the exact
+    /// one within 6ε relative: `r = q − o` rounds once, `c = |r|²` adds no
+    /// cancellation, a wall's `b − o` rounds once.
+    pub fn new(plane: &Plane, origin: &Point) -> PlaneF {
+        match *plane {
+            Plane::Bisector { q, k } => {
+                let r = [q[0] - origin[0], q[1] - origin[1], q[2] - origin[2]];
+                PlaneF {
+                    n: r.map(|x| 2.0 * x),
+                    c: r[0] * r[0] + r[1] * r[1] + r[2] * r[2],
+                    filtered: k == [0; 3],
+                }
+            }
+            Plane::Wall { axis, b, upper } => {
+                let s = if upper { 1.0 } else { -1.0 };
+                let mut n = [0.0; 3];
+                n[axis as usize] = s;
+                PlaneF {
+                    n,
+                    c: s * (b - origin[axis as usize]),
+                    filtered: true,
+                }
+            }
+        }
+    }
+}
+
+fn cross_f(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// The permanent of [`cross_f`]: every product counted positively.
+fn cross_p(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] + a[2] * b[1],
+        a[2] * b[0] + a[0] * b[2],
+        a[0] * b[1] + a[1] * b[0],
+    ]
+}
+
+fn dot_f(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+impl VertexF {
+    /// The vertex of three planes.
+    pub fn new(a: &PlaneF, b: &PlaneF, c: &PlaneF) -> VertexF {
+        let (bc, ca, ab) = (cross_f(&b.n, &c.n), cross_f(&c.n, &a.n), cross_f(&a.n, &b.n));
+        let abs = |x: &[f64; 3]| x.map(f64::abs);
+        let (an, bn, cn) = (abs(&a.n), abs(&b.n), abs(&c.n));
+        let (bcp, cap, abp) = (cross_p(&bn, &cn), cross_p(&cn, &an), cross_p(&an, &bn));
+        VertexF {
+            w: std::array::from_fn(|k| a.c * bc[k] + b.c * ca[k] + c.c * ab[k]),
+            det: dot_f(&a.n, &bc),
+            wp: std::array::from_fn(|k| a.c.abs() * bcp[k] + b.c.abs() * cap[k] + c.c.abs() * abp[k]),
+            detp: dot_f(&an, &bcp),
+            filtered: a.filtered && b.filtered && c.filtered,
+        }
+    }
+
+    /// Its coordinates in floating point, relative to the cell's point.
+    pub fn offset(&self) -> Point {
+        self.w.map(|x| x / self.det)
+    }
+}
+
+/// Bounds below which products may underflow, and the filter is not trusted.
+const TINY: f64 = 1e-270;
+
+/// [`side`] with the floating-point values of the vertex and of `d` computed
+/// already: the filter is then one dot product and its permanent. Error bound:
+/// the side's numerator is multilinear of degree 4 in the coefficients (one from
+/// each plane), each within 6ε relative, so perturbing them moves it by at most
+/// 25ε times its permanent; its evaluation (at most nine roundings on a path)
+/// adds 10ε more: 128ε of the permanent is a margin of three. The determinant
+/// (degree 3, five roundings) likewise within 64ε of its permanent. Otherwise, or
+/// where the permanents are too small to rule out underflow or not finite, the
+/// exact tier decides from the planes.
+pub fn side_with(
+    v: &VertexF,
+    abc: [&Plane; 3],
+    d: &Plane,
+    dv: &PlaneF,
+    origin: &Point,
+    periods: &Point,
+) -> Option<Sign> {
+    let num = dot_f(&dv.n, &v.w) - dv.c * v.det;
+    let nump = dot_f(&dv.n.map(f64::abs), &v.wp) + dv.c.abs() * v.detp;
+    let eps = f64::EPSILON;
+    let ok = v.filtered && dv.filtered && nump.is_finite() && nump > TINY && v.detp > TINY;
+    if ok && num.abs() > 128.0 * eps * nump && v.det.abs() > 64.0 * eps * v.detp {
+        let sn = if num > 0.0 { Sign::Positive } else { Sign::Negative };
+        return Some(if v.det > 0.0 { sn } else { sn.flip() });
+    }
+    let planes = [abc[0], abc[1], abc[2], d];
+    let mut raw: Vec<f64> = Vec::with_capacity(32);
+    raw.extend_from_slice(origin);
+    let mut starts = [0usize; 4];
+    for (i, p) in planes.iter().enumerate() {
+        starts[i] = raw.len() - 3;
+        inputs(p, periods, &mut raw);
+    }
+    side_exact(planes, &raw, starts)
+}
+
+/// The vertex of planes `abc` in floating point (relative to nothing: absolute
+/// coordinates), for the measures; non-finite when they do not meet in a point.
+pub fn vertex(abc: [&Plane; 3], origin: &Point, periods: &Point) -> Point {
+    let mut raw: Vec<f64> = Vec::with_capacity(24);
+    raw.extend_from_slice(origin);
+    let mut starts = [0usize; 4];
+    for (i, p) in abc.iter().enumerate() {
+        starts[i] = raw.len() - 3;
+        inputs(p, periods, &mut raw);
+    }
+    let f: Vec<F> = raw.iter().map(|&x| F(x)).collect();
+    let o = [f[0], f[1], f[2]];
+    let planes = [abc[0], abc[1], abc[2], abc[2]];
+    starts[3] = starts[2];
+    let (v, det, _, _) = evaluate(planes, &f[3..], &o, starts);
+    std::array::from_fn(|w| origin[w] + v[w].0 / det.0)
+}
+
+/// Plain doubles, for [`vertex`].
+#[derive(Clone, Copy, Debug)]
+struct F(f64);
+
+impl Ring for F {
+    fn one() -> F {
+        F(1.0)
+    }
+    fn add(&self, o: &F) -> F {
+        F(self.0 + o.0)
+    }
+    fn sub(&self, o: &F) -> F {
+        F(self.0 - o.0)
+    }
+    fn mul(&self, o: &F) -> F {
+        F(self.0 * o.0)
+    }
+    fn neg(&self) -> F {
+        F(-self.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn wall(axis: u8, b: f64, upper: bool) -> Plane {
+        Plane::Wall { axis, b, upper }
+    }
+
+    fn bis(q: Point) -> Plane {
+        Plane::Bisector { q, k: [0; 3] }
+    }
+
+    #[test]
+    fn box_corner_against_walls_and_bisectors() {
+        let o = [0.25, 0.5, 0.5];
+        let per = [0.0; 3];
+        let (x0, y0, z0) = (wall(0, 0.0, false), wall(1, 0.0, false), wall(2, 0.0, false));
+        let corner = [&x0, &y0, &z0];
+        assert_eq!(vertex(corner, &o, &per), [0.0, 0.0, 0.0]);
+        // The corner (0,0,0) is nearer o than (1, 0.5, 0.5): inside that bisector.
+        assert_eq!(side(corner, &bis([1.0, 0.5, 0.5]), &o, &per), Some(Sign::Negative));
+        // ... and equidistant from o and its mirror image in x = 0: on the bisector.
+        assert_eq!(side(corner, &bis([-0.25, 0.5, 0.5]), &o, &per), Some(Sign::Zero));
+        assert_eq!(side(corner, &bis([-0.3, 0.5, 0.5]), &o, &per), Some(Sign::Negative));
+        assert_eq!(side(corner, &bis([-0.2, 0.5, 0.5]), &o, &per), Some(Sign::Positive));
+        assert_eq!(side(corner, &wall(0, 0.0, true), &o, &per), Some(Sign::Zero));
+        assert_eq!(side(corner, &wall(0, -1e-300, true), &o, &per), Some(Sign::Positive));
+        assert_eq!(side([&x0, &x0, &z0], &y0, &o, &per), None);
+    }
+
+    #[test]
+    fn ties_and_near_ties() {
+        // Planes x, y, z <= 1 (bisectors of the origin with 2 e_w) meet at (1, 1, 1),
+        // which is on the bisector with (2, 2, 2) and just inside or outside those
+        // with the last coordinate one ulp away.
+        let (o, per) = ([0.0; 3], [0.0; 3]);
+        let abc = [bis([2.0, 0.0, 0.0]), bis([0.0, 2.0, 0.0]), bis([0.0, 0.0, 2.0])];
+        let abc = [&abc[0], &abc[1], &abc[2]];
+        assert_eq!(vertex(abc, &o, &per), [1.0, 1.0, 1.0]);
+        assert_eq!(side(abc, &bis([2.0, 2.0, 2.0]), &o, &per), Some(Sign::Zero));
+        let up = 2.0f64.next_up();
+        let down = 2.0f64.next_down();
+        assert_eq!(side(abc, &bis([2.0, 2.0, up]), &o, &per), Some(Sign::Negative));
+        assert_eq!(side(abc, &bis([2.0, 2.0, down]), &o, &per), Some(Sign::Positive));
+        // The same far from the origin of the doubles, where 1 + 2^-52 steps are coarse.
+        let o = [1e6, -3e5, 7.0];
+        let shifted = |q: Point| bis([q[0] + o[0], q[1] + o[1], q[2] + o[2]]);
+        let abc = [
+            shifted([2.0, 0.0, 0.0]),
+            shifted([0.0, 2.0, 0.0]),
+            shifted([0.0, 0.0, 2.0]),
+        ];
+        let abc = [&abc[0], &abc[1], &abc[2]];
+        assert_eq!(side(abc, &shifted([2.0, 2.0, 2.0]), &o, &per), Some(Sign::Zero));
+        assert_eq!(
+            side(abc, &shifted([2.0, 2.0, 2.0 + 2.0f64.powi(-30)]), &o, &per),
+            Some(Sign::Negative)
+        );
+    }
+
+    #[test]
+    fn the_interval_tier_agrees_with_the_exact_one() {
+        let mut rng = crate::Rng::new(3);
+        let mut grid =
+            |scale: f64| [0, 1, 2].map(|_| (rng.below(5) as f64 - 2.0) * scale + rng.below(2) as f64 * 1e-17);
+        for case in 0..4000 {
+            let scale = [1.0, 1e-3, 1e5, 0.5][case % 4];
+            let o = grid(scale);
+            let mut planes: Vec<Plane> = (0..4).map(|_| bis(grid(scale))).collect();
+            if case % 3 == 0 {
+                planes[case % 4] = wall((case % 3) as u8, grid(scale)[0], case % 2 == 0);
+            }
+            let abc = [&planes[0], &planes[1], &planes[2]];
+            let mut raw = o.to_vec();
+            let mut starts = [0usize; 4];
+            for (i, p) in planes.iter().enumerate() {
+                starts[i] = raw.len() - 3;
+                inputs(p, &[0.0; 3], &mut raw);
+            }
+            let exact = side_exact([abc[0], abc[1], abc[2], &planes[3]], &raw, starts);
+            assert_eq!(side(abc, &planes[3], &o, &[0.0; 3]), exact, "case {case}");
+        }
+    }
+
+    #[test]
+    fn periodic_images() {
+        // o's own image one period along x bounds its cell at x = o_x + L/2.
+        let o = [0.1, 0.2, 0.3];
+        let per = [1.0, 1.0, 1.0];
+        let img = Plane::Bisector { q: o, k: [1, 0, 0] };
+        let (y0, z0) = (wall(1, 0.0, false), wall(2, 0.0, false));
+        let v = vertex([&img, &y0, &z0], &o, &per);
+        assert!((v[0] - 0.6).abs() < 1e-15 && v[1] == 0.0 && v[2] == 0.0);
+        // Exactly at 0.1 + 1/2, where 0.1 is the double (0.1000000000000000055...):
+        // beyond the double 0.6 (0.5999999999999999777...), before the next one.
+        assert_eq!(
+            side([&img, &y0, &z0], &wall(0, 0.6, true), &o, &per),
+            Some(Sign::Positive)
+        );
+        assert_eq!(
+            side([&img, &y0, &z0], &wall(0, 0.1, true), &o, &per),
+            Some(Sign::Positive)
+        );
+        assert_eq!(
+            side([&img, &y0, &z0], &wall(0, 0.6000000000000001, true), &o, &per),
+            Some(Sign::Negative)
+        );
+    }
+}
