@@ -25,7 +25,7 @@ fn main() {
         let t3 = Instant::now();
         let bounded: f64 = vol.iter().filter(|v| v.is_finite()).sum();
         let t4 = Instant::now();
-        let cells = tetflip_core::voronoi::cells::cells(&pts, &vor, &[0.0; 3], &[1.0; 3]).expect("cells");
+        let cells = tetflip_core::voronoi::cells::cells(&pts, &tri, &vor, &[0.0; 3], &[1.0; 3]).expect("cells");
         let t5 = Instant::now();
         println!(
             "cells in the unit box {:.3} s ({:.0} cells/s after the diagram); volume {:.15}",

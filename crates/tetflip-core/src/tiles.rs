@@ -47,7 +47,7 @@
 //! ```
 
 use crate::geometry::predicates::{insphere, orient3d, orient3d_filtered, Point, Sign};
-use crate::geometry::vec3::{cross, dot, sub};
+use crate::geometry::vec3::circumcenter_bound;
 use crate::mesh::{FACE_VERTS, NONE};
 use crate::Error;
 
@@ -340,69 +340,26 @@ impl TileIndex {
 
 /// A ball that contains the circumsphere of the tetrahedron `abcd`, as (centre,
 /// radius), with the floating-point error of the centre bounded (a forward
-/// error analysis with a generous constant), or `None` when no bound can be
-/// given: the tetrahedron is flat or nearly so, or a difference of coordinates
-/// overflows.
+/// error analysis with a generous constant, [`circumcenter_bound`]), or `None`
+/// when no bound can be given: the tetrahedron is flat or nearly so, or a
+/// difference of coordinates overflows.
 pub fn circumball_bound(a: &Point, b: &Point, c: &Point, d: &Point) -> Option<(Point, f64)> {
-    let (mut ba, mut ca, mut da) = (sub(b, a), sub(c, a), sub(d, a));
-    let big = ba.iter().chain(&ca).chain(&da).fold(0.0f64, |m, x| m.max(x.abs()));
-    if !big.is_finite() || big == 0.0 {
-        return None;
-    }
-    // Scale the differences by a power of two (exactly, barring subnormals) so
-    // that the largest is in [1, 2): no product below underflows or overflows.
-    // 2^-e for big's binary exponent e (read from its bits; a subnormal's is
-    // taken as -1022, which leaves it below 1 but far from any underflow).
-    let e = (((big.to_bits() >> 52) & 0x7ff) as i32 - 1023).max(-1022);
-    let s = f64::from_bits(((1023 - e) as u64) << 52);
-    if !s.is_finite() || s == 0.0 {
-        return None;
-    }
-    for v in [&mut ba, &mut ca, &mut da] {
-        for x in v.iter_mut() {
-            *x *= s;
+    let (center, err) = circumcenter_bound(a, b, c, d)?;
+    let off = [0, 1, 2].map(|k| center[k] - a[k]);
+    // Lengths scaled by their largest component (no underflow at tiny
+    // coordinates, no overflow at huge ones). The distance to a is within |err|
+    // of the true radius; the computed lengths round by a few ulps (covered by
+    // the relative margin).
+    let len = |v: &[f64; 3]| {
+        let m = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        if m == 0.0 {
+            0.0
+        } else {
+            m * v.iter().map(|x| (x / m) * (x / m)).sum::<f64>().sqrt()
         }
-    }
-    let abs = |x: &Point| x.map(f64::abs);
-    let cross_abs = |x: &Point, y: &Point| {
-        let (x, y) = (abs(x), abs(y));
-        [
-            x[1] * y[2] + x[2] * y[1],
-            x[2] * y[0] + x[0] * y[2],
-            x[0] * y[1] + x[1] * y[0],
-        ]
     };
-    let (lb, lc, ld) = (dot(&ba, &ba), dot(&ca, &ca), dot(&da, &da));
-    let (cd, db, bc) = (cross(&ca, &da), cross(&da, &ba), cross(&ba, &ca));
-    let (cda, dba, bca) = (cross_abs(&ca, &da), cross_abs(&da, &ba), cross_abs(&ba, &ca));
-    let det = dot(&ba, &cd);
-    let det_abs = dot(&abs(&ba), &cda);
-    // Each quantity has at most a dozen roundings on its way (the differences
-    // included): 32 ε of its absolute-value twin bounds the error.
-    let eps = f64::EPSILON;
-    let err_det = 32.0 * eps * det_abs;
-    if det.abs() <= 2.0 * err_det || det.is_nan() {
-        return None;
-    }
-    let dmin = det.abs() - err_det;
-    let mut center = [0.0; 3];
-    let mut err2 = 0.0;
-    let mut off2 = 0.0;
-    for k in 0..3 {
-        let n = lb * cd[k] + lc * db[k] + ld * bc[k];
-        let n_abs = lb * cda[k] + lc * dba[k] + ld * bca[k];
-        let off = n / (2.0 * det);
-        let err = (32.0 * eps * n_abs + n.abs() * err_det / det.abs()) / (2.0 * dmin) + 4.0 * eps * off.abs();
-        // Sums of squares in the scaled space (no underflow), the centre back at
-        // the input's scale with its own rounding (relative to the scaled offset,
-        // and to |a| for the addition).
-        center[k] = a[k] + off / s;
-        let err = err + 2.0 * eps * (center[k].abs() * s + off.abs());
-        err2 += err * err;
-        off2 += off * off;
-    }
-    let radius = (off2.sqrt() + 2.0 * err2.sqrt()) * (1.0 + 1e-12) / s;
-    if !radius.is_finite() || center.iter().any(|x| !x.is_finite()) {
+    let radius = (len(&off) + 2.0 * len(&err)) * (1.0 + 1e-12);
+    if !radius.is_finite() {
         return None;
     }
     Some((center, radius))

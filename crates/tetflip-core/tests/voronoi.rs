@@ -327,8 +327,9 @@ mod cells {
     use tetflip_core::Error;
 
     fn boxed(pts: &[Point], lo: Point, hi: Point) -> Cells {
-        let v = diagram(pts, &fast());
-        cells(pts, &v, &lo, &hi).expect("cells")
+        let tri = triangulate(pts, &fast()).expect("a triangulation");
+        let v = Voronoi::new(pts, &tri);
+        cells(pts, &tri, &v, &lo, &hi).expect("cells")
     }
 
     /// Every face seen from both sides: the same area, neighbours that name each
@@ -433,7 +434,7 @@ mod cells {
             pts.push([0.5, 0.5, 0.5]);
             let Ok(tri) = triangulate(&pts, &fast()) else { continue };
             let v = Voronoi::new(&pts, &tri);
-            let c = cells(&pts, &v, &[0.0; 3], &[1.0; 3]).expect("cells");
+            let c = cells(&pts, &tri, &v, &[0.0; 3], &[1.0; 3]).expect("cells");
             let total: f64 = c.volumes.iter().sum();
             assert!((total - 1.0).abs() < 1e-12, "case {case}: {total}");
             // Duplicates have empty cells; their twins the whole one.
@@ -450,18 +451,11 @@ mod cells {
     #[test]
     fn bad_boxes_and_points_outside() {
         let pts = grid(3);
-        let v = diagram(&pts, &fast());
-        assert!(matches!(
-            cells(&pts, &v, &[0.0; 3], &[2.0, 2.0, 1.5]),
-            Err(Error::OutsideBox { index: 2, .. })
-        ));
-        assert!(matches!(
-            cells(&pts, &v, &[0.0; 3], &[2.0, 0.0, 2.0]),
-            Err(Error::BadBox { .. })
-        ));
-        assert!(matches!(
-            cells(&pts, &v, &[0.0; 3], &[2.0, f64::NAN, 2.0]),
-            Err(Error::BadBox { .. })
-        ));
+        let tri = triangulate(&pts, &fast()).expect("a triangulation");
+        let v = Voronoi::new(&pts, &tri);
+        let c = |hi: Point| cells(&pts, &tri, &v, &[0.0; 3], &hi);
+        assert!(matches!(c([2.0, 2.0, 1.5]), Err(Error::OutsideBox { index: 2, .. })));
+        assert!(matches!(c([2.0, 0.0, 2.0]), Err(Error::BadBox { .. })));
+        assert!(matches!(c([2.0, f64::NAN, 2.0]), Err(Error::BadBox { .. })));
     }
 }

@@ -14,6 +14,7 @@ use crate::error::Error;
 use crate::geometry::planes::{side_with, Plane, PlaneF, VertexF};
 use crate::geometry::predicates::{Point, Sign};
 use crate::geometry::vec3::{cross, dot, norm, sub};
+use crate::triangulation::Triangulation;
 use crate::voronoi::Voronoi;
 
 /// The neighbour id of a face on a wall, as voro++ numbers them: −1 and −2 the
@@ -238,6 +239,9 @@ impl Poly {
     }
 }
 
+/// Regions a parallel task takes.
+const CHUNK: usize = 1 << 10;
+
 /// One cell's output, appended to a chunk's arrays.
 #[derive(Default)]
 struct Chunk {
@@ -253,7 +257,7 @@ struct Chunk {
 
 /// The Voronoi cells of `points` in the box `lo..hi`, from their diagram `vor`.
 /// Every point must be inside the closed box ([`Error::OutsideBox`] names the first that is not).
-pub fn cells(points: &[Point], vor: &Voronoi, lo: &Point, hi: &Point) -> Result<Cells, Error> {
+pub fn cells(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Point, hi: &Point) -> Result<Cells, Error> {
     if (0..3).any(|w| lo[w] >= hi[w] || !lo[w].is_finite() || !hi[w].is_finite()) {
         return Err(Error::BadBox { lo: *lo, hi: *hi });
     }
@@ -266,44 +270,58 @@ pub fn cells(points: &[Point], vor: &Voronoi, lo: &Point, hi: &Point) -> Result<
             point: points[i],
         });
     }
-    // Each point's Voronoi neighbours (the other end of its ridges).
-    let n = points.len();
-    let mut start = vec![0usize; n + 1];
-    for &[p, q] in &vor.ridge_points {
-        start[p as usize + 1] += 1;
-        start[q as usize + 1] += 1;
+    let inside = vertices_inside(points, tri, vor, lo, hi);
+    // Work region by region (the diagram's spatial order; input order is often
+    // random): each region's point and ridges.
+    let (n, nreg) = (points.len(), vor.region_point.len());
+    let at: Vec<Point> = vor.region_point.iter().map(|&i| points[i as usize]).collect();
+    let mut start = vec![0usize; nreg + 1];
+    let regions_of = |r: usize| {
+        let [p, q] = vor.ridge_points[r];
+        (
+            vor.point_region[p as usize] as usize,
+            vor.point_region[q as usize] as usize,
+        )
+    };
+    for r in 0..vor.ridge_points.len() {
+        let (kp, kq) = regions_of(r);
+        start[kp + 1] += 1;
+        start[kq + 1] += 1;
     }
-    for i in 0..n {
-        start[i + 1] += start[i];
+    for k in 0..nreg {
+        start[k + 1] += start[k];
     }
     let mut fill = start.clone();
-    let mut nbr = vec![0u32; start[n]];
-    for &[p, q] in &vor.ridge_points {
-        nbr[fill[p as usize]] = q;
-        fill[p as usize] += 1;
-        nbr[fill[q as usize]] = p;
-        fill[q as usize] += 1;
+    let mut own = vec![0u32; start[nreg]];
+    for r in 0..vor.ridge_points.len() {
+        let (kp, kq) = regions_of(r);
+        own[fill[kp]] = r as u32;
+        fill[kp] += 1;
+        own[fill[kq]] = r as u32;
+        fill[kq] += 1;
     }
     drop(fill);
-    let twin = |i: usize| vor.region_point[vor.point_region[i] as usize] as usize;
-    let chunks: Vec<Result<Chunk, Error>> = (0..n)
+    let chunks: Vec<Result<Chunk, Error>> = (0..nreg)
         .collect::<Vec<usize>>()
-        .par_chunks(1 << 10)
-        .map(|ids| {
+        .par_chunks(CHUNK)
+        .map(|ks| {
             let mut out = Chunk::default();
             let mut signs = Vec::new();
             let mut order: Vec<(f64, u32)> = Vec::new();
-            for &i in ids {
-                if twin(i) != i {
-                    out.volumes.push(0.0);
-                    out.faces.push(out.neighbors.len());
-                    out.vertex_ends.push(out.vertices.len());
+            for &k in ks {
+                let i = vor.region_point[k] as usize;
+                let o = &at[k];
+                let ridges = &own[start[k]..start[k + 1]];
+                if !vor.unbounded(k as u32) && vor.region(k as u32).iter().all(|&v| inside[v as usize]) {
+                    // The cell is inside the box: the diagram's own.
+                    emit_interior(&at, vor, k, ridges, &mut out);
                     continue;
                 }
-                let o = &points[i];
                 let mut poly = Poly::cube(lo, hi, o);
                 order.clear();
-                order.extend(nbr[start[i]..start[i + 1]].iter().map(|&q| {
+                order.extend(ridges.iter().map(|&r| {
+                    let [p, q] = vor.ridge_points[r as usize];
+                    let q = if p as usize == i { q } else { p };
                     let d = sub(&points[q as usize], o);
                     (dot(&d, &d), q)
                 }));
@@ -323,29 +341,137 @@ pub fn cells(points: &[Point], vor: &Voronoi, lo: &Point, hi: &Point) -> Result<
             Ok(out)
         })
         .collect();
+    // The cells in input order, each copied once from its region's chunk (a
+    // duplicate's cell is empty).
+    let chunks: Vec<Chunk> = chunks.into_iter().collect::<Result<_, _>>()?;
+    let total = |f: fn(&Chunk) -> usize| chunks.iter().map(f).sum::<usize>();
     let mut cells = Cells {
-        cell_faces: vec![0],
-        face_offsets: vec![0],
-        cell_vertices: vec![0],
-        ..Cells::default()
+        volumes: Vec::with_capacity(n),
+        cell_faces: Vec::with_capacity(n + 1),
+        face_neighbors: Vec::with_capacity(total(|c| c.neighbors.len())),
+        face_areas: Vec::with_capacity(total(|c| c.areas.len())),
+        face_offsets: Vec::with_capacity(total(|c| c.face_ends.len()) + 1),
+        face_vertices: Vec::with_capacity(total(|c| c.face_vertices.len())),
+        cell_vertices: Vec::with_capacity(n + 1),
+        vertices: Vec::with_capacity(total(|c| c.vertices.len())),
     };
-    for c in chunks {
-        let c = c?;
-        let (f0, fv0, v0) = (
-            cells.face_neighbors.len(),
-            cells.face_vertices.len(),
-            cells.vertices.len(),
-        );
-        cells.volumes.extend_from_slice(&c.volumes);
-        cells.cell_faces.extend(c.faces.iter().map(|&e| f0 + e));
-        cells.face_neighbors.extend_from_slice(&c.neighbors);
-        cells.face_areas.extend_from_slice(&c.areas);
-        cells.face_offsets.extend(c.face_ends.iter().map(|&e| fv0 + e));
-        cells.face_vertices.extend_from_slice(&c.face_vertices);
-        cells.cell_vertices.extend(c.vertex_ends.iter().map(|&e| v0 + e));
-        cells.vertices.extend_from_slice(&c.vertices);
+    cells.cell_faces.push(0);
+    cells.face_offsets.push(0);
+    cells.cell_vertices.push(0);
+    for i in 0..n {
+        let k = vor.point_region[i] as usize;
+        if vor.region_point[k] as usize == i {
+            let (c, j) = (&chunks[k / CHUNK], k % CHUNK);
+            let before = |ends: &[usize]| if j == 0 { 0 } else { ends[j - 1] };
+            let (f, g) = (before(&c.faces), c.faces[j]);
+            cells.volumes.push(c.volumes[j]);
+            cells.face_neighbors.extend_from_slice(&c.neighbors[f..g]);
+            cells.face_areas.extend_from_slice(&c.areas[f..g]);
+            // Face ends, like the cells', are cumulative within the chunk.
+            let end = |face: usize| if face == 0 { 0 } else { c.face_ends[face - 1] };
+            let (from, to) = (end(f), end(g));
+            let base = cells.face_vertices.len();
+            cells.face_vertices.extend_from_slice(&c.face_vertices[from..to]);
+            cells
+                .face_offsets
+                .extend(c.face_ends[f..g].iter().map(|&e| base + e - from));
+            cells
+                .vertices
+                .extend_from_slice(&c.vertices[before(&c.vertex_ends)..c.vertex_ends[j]]);
+        } else {
+            cells.volumes.push(0.0);
+        }
+        cells.cell_faces.push(cells.face_neighbors.len());
+        cells.cell_vertices.push(cells.vertices.len());
     }
     Ok(cells)
+}
+
+/// Whether each Voronoi vertex is strictly inside the box, exactly: from its
+/// coordinates and their error bound where they decide, else from the vertex of
+/// a tetrahedron `abcd` of its group as that of the bisectors of `a` with `b`,
+/// `c` and `d`, tested against the six walls.
+fn vertices_inside(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Point, hi: &Point) -> Vec<bool> {
+    let walls: Vec<Plane> = (0..6)
+        .map(|i| Plane::Wall {
+            axis: (i / 2) as u8,
+            b: if i % 2 == 1 { hi[i / 2] } else { lo[i / 2] },
+            upper: i % 2 == 1,
+        })
+        .collect();
+    // `x - b` rounds by ε relative: a margin of 4ε on the bound certifies the side.
+    let margin = 1.0 + 4.0 * f64::EPSILON;
+    let mut inside: Vec<Option<bool>> = vor
+        .vertices
+        .par_iter()
+        .zip(vor.vertex_errors.par_iter())
+        .map(|(c, &e)| {
+            let e = e * margin;
+            let clear_in = (0..3).all(|w| c[w] - lo[w] > e && hi[w] - c[w] > e);
+            let clear_out = (0..3).any(|w| lo[w] - c[w] > e || c[w] - hi[w] > e);
+            match (clear_in, clear_out) {
+                (true, _) => Some(true),
+                (_, true) => Some(false),
+                _ => None,
+            }
+        })
+        .collect();
+    for (t, &v) in vor.vertex_of_tet.iter().enumerate() {
+        if inside[v as usize].is_some() {
+            continue;
+        }
+        let [a, b, c, d] = tri.tets[t].map(|v| &points[v as usize]);
+        let planes = [b, c, d].map(|q| Plane::Bisector { q: *q, k: [0; 3] });
+        let pf = planes.each_ref().map(|p| PlaneF::new(p, a));
+        let vf = VertexF::new(&pf[0], &pf[1], &pf[2]);
+        inside[v as usize] = Some(walls.iter().all(|w| {
+            let wf = PlaneF::new(w, a);
+            side_with(&vf, [&planes[0], &planes[1], &planes[2]], w, &wf, a, &[0.0; 3]) == Some(Sign::Negative)
+        }));
+    }
+    inside.into_iter().map(|x| x == Some(true)).collect()
+}
+
+/// A cell inside the box, from the diagram: its ridges (counter-clockwise about
+/// `p → q`, so outwards for `p` and reversed for `q`), appended to `out`.
+fn emit_interior(sites: &[Point], vor: &Voronoi, k: usize, ridges: &[u32], out: &mut Chunk) {
+    let o = &sites[k];
+    let i = vor.region_point[k] as usize;
+    let region = vor.region(k as u32);
+    let first = out.vertices.len();
+    out.vertices.extend(region.iter().map(|&v| vor.vertices[v as usize]));
+    let mut volume = 0.0;
+    for &r in ridges {
+        let [p, q] = vor.ridge_points[r as usize];
+        let face = vor.ridge(r as usize);
+        let start = out.face_vertices.len();
+        // Region vertices are increasing: a face vertex's index is found by bisection.
+        let local = |v: u32| region.binary_search(&v).unwrap_or(0) as u32;
+        if p as usize == i {
+            out.face_vertices.extend(face.iter().map(|&v| local(v)));
+        } else {
+            out.face_vertices.extend(face.iter().rev().map(|&v| local(v)));
+        }
+        let cyc = &out.face_vertices[start..];
+        let at = |j: usize| &out.vertices[first + cyc[j] as usize];
+        let mut s = [0.0; 3];
+        for j in 1..cyc.len() - 1 {
+            let t = cross(&sub(at(j), at(0)), &sub(at(j + 1), at(0)));
+            for k in 0..3 {
+                s[k] += t[k];
+            }
+        }
+        let area = norm(&s) / 2.0;
+        let other = if p as usize == i { q } else { p };
+        let ko = vor.point_region[other as usize] as usize;
+        volume += area * norm(&sub(&sites[ko], o)) / 2.0;
+        out.neighbors.push(i64::from(other));
+        out.areas.push(area);
+        out.face_ends.push(out.face_vertices.len());
+    }
+    out.volumes.push(volume / 3.0);
+    out.faces.push(out.neighbors.len());
+    out.vertex_ends.push(out.vertices.len());
 }
 
 /// The measures of a finished cell, appended to `out`.

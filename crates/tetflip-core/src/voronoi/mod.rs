@@ -55,7 +55,7 @@ pub mod cells;
 use rayon::prelude::*;
 
 use crate::geometry::predicates::{insphere_oriented, orient3d, Point, Sign};
-use crate::geometry::vec3::{circumcenter, cross, dot, norm, sub};
+use crate::geometry::vec3::{circumcenter, circumcenter_bound, cross, dot, norm, sub};
 use crate::mesh::NONE;
 use crate::triangulation::Triangulation;
 
@@ -68,6 +68,10 @@ pub struct Voronoi {
     /// The Voronoi vertices: one circumcentre per group of co-spherical
     /// adjacent Delaunay tetrahedra.
     pub vertices: Vec<Point>,
+    /// A bound on the floating-point error of each vertex's coordinates (each
+    /// within it of the exact circumcentre; infinite where the tetrahedron is
+    /// too flat for a bound).
+    pub vertex_errors: Vec<f64>,
     /// `vertex_of_tet[t]`: the Voronoi vertex of tetrahedron `t` of the triangulation.
     pub vertex_of_tet: Vec<u32>,
     /// The two input points each ridge separates (`p < q`, both distinct points).
@@ -136,7 +140,7 @@ impl Voronoi {
             input_of,
             tet_of,
         } = renumbered(points, &tri.tets, &tri.neighbors);
-        let (vertex_of_tet, vertices, mirror) = merged_vertices(&local_points, &tets, &nbrs);
+        let (vertex_of_tet, vertices, vertex_errors, mirror) = merged_vertices(&local_points, &tets, &nbrs);
         let mesh = Mesh {
             points: &local_points,
             tets: &tets,
@@ -196,6 +200,7 @@ impl Voronoi {
             .collect();
         let mut vor = Voronoi {
             vertices,
+            vertex_errors,
             ..Voronoi::default()
         };
         vor.ridge_offsets.push(0);
@@ -484,10 +489,14 @@ fn renumbered(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]]) -> Local {
     }
 }
 
+/// The Voronoi vertex of each tetrahedron, the vertices with their error
+/// bounds, and the mirror table of the faces.
+type Merged = (Vec<u32>, Vec<Point>, Vec<f64>, Vec<u8>);
+
 /// Merge co-spherical adjacent tetrahedra; number the groups in the order of
 /// their first tetrahedron; one circumcentre each, from the member with the
 /// largest volume relative to its longest edge (the best conditioned).
-fn merged_vertices(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]]) -> (Vec<u32>, Vec<Point>, Vec<u8>) {
+fn merged_vertices(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]]) -> Merged {
     let p = |v: u32| &points[v as usize];
     // Bit k of cospherical[t]: the tetrahedron across face k has its apex on t's
     // sphere. Bits 2k, 2k + 1 of mirror[t]: where that face is in the neighbour.
@@ -557,14 +566,17 @@ fn merged_vertices(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]]) -> (V
             }
         }
     }
-    let vertices = rep
+    let (vertices, errors) = rep
         .par_iter()
         .map(|&t| {
             let v = tets[t as usize].map(&p);
-            circumcenter(v[0], v[1], v[2], v[3])
+            match circumcenter_bound(v[0], v[1], v[2], v[3]) {
+                Some((c, e)) => (c, e.into_iter().fold(0.0, f64::max)),
+                None => (circumcenter(v[0], v[1], v[2], v[3]), f64::INFINITY),
+            }
         })
-        .collect();
-    (vertex_of_tet, vertices, mirror)
+        .unzip();
+    (vertex_of_tet, vertices, errors, mirror)
 }
 
 /// The area of a face from its vertices (infinite when one is [`INFINITE`]).
