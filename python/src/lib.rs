@@ -838,6 +838,54 @@ fn voronoi<'py>(
     })
 }
 
+/// voronoi_cells(points, lo, hi, workers) -> dict of arrays: the cells of
+/// `tetflip_core::voronoi::cells` in the box `lo..hi` (`volumes`, `cell_faces`,
+/// `face_neighbors`, `face_areas`, `face_offsets`, `face_vertices`,
+/// `cell_vertices`, `vertices`).
+#[pyfunction]
+#[pyo3(signature = (points, lo, hi, workers=-1))]
+fn voronoi_cells<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    lo: [f64; 3],
+    hi: [f64; 3],
+    workers: i64,
+) -> PyResult<Bound<'py, PyDict>> {
+    guarded(|| {
+        let opts = parse_options("fast", "sphere", "auto", None, workers)?;
+        let pts = point_set_of(&points)?;
+        let pts: &[Point] = &pts;
+        let cells = interruptible(py, |_| {
+            // The box is checked first: a point outside it is a clear error before any work.
+            tetflip_core::voronoi::cells::check_box(pts, &lo, &hi)?;
+            let tri = tetflip_core::triangulate(pts, &opts)?;
+            let vor = tetflip_core::voronoi::Voronoi::new(pts, &tri);
+            tetflip_core::voronoi::cells::cells(pts, &tri, &vor, &lo, &hi)
+        })?;
+        let offs = |v: Vec<usize>| Array1::from_vec(v.into_iter().map(|x| x as i64).collect::<Vec<i64>>()).into_pyarray(py);
+        let d = PyDict::new(py);
+        d.set_item("volumes", Array1::from_vec(cells.volumes).into_pyarray(py))?;
+        d.set_item("cell_faces", offs(cells.cell_faces))?;
+        d.set_item("face_neighbors", Array1::from_vec(cells.face_neighbors).into_pyarray(py))?;
+        d.set_item("face_areas", Array1::from_vec(cells.face_areas).into_pyarray(py))?;
+        d.set_item("face_offsets", offs(cells.face_offsets))?;
+        d.set_item(
+            "face_vertices",
+            Array1::from_vec(cells.face_vertices.into_iter().map(|x| x as i32).collect::<Vec<i32>>()).into_pyarray(py),
+        )?;
+        d.set_item("cell_vertices", offs(cells.cell_vertices))?;
+        let nv = cells.vertices.len();
+        let flat: Vec<f64> = cells.vertices.into_iter().flatten().collect();
+        d.set_item(
+            "vertices",
+            Array2::from_shape_vec((nv, 3), flat)
+                .expect("3 coordinates per vertex: the shape of the buffer")
+                .into_pyarray(py),
+        )?;
+        Ok(d)
+    })
+}
+
 /// Locator(points, simplices, neighbors): the core's point location
 /// (`tetflip_core::query::Locator`).
 #[pyclass(module = "tetflip._tetflip", frozen)]
@@ -1112,6 +1160,7 @@ fn _tetflip(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(write_mesh, m)?)?;
     m.add_function(wrap_pyfunction!(read_points, m)?)?;
     m.add_function(wrap_pyfunction!(voronoi, m)?)?;
+    m.add_function(wrap_pyfunction!(voronoi_cells, m)?)?;
     m.add_function(wrap_pyfunction!(tile_queries, m)?)?;
     m.add_function(wrap_pyfunction!(tile_owned, m)?)?;
     m.add_class::<TileIndex>()?;

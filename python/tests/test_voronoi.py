@@ -160,3 +160,84 @@ def test_bad_input():
         tetflip.Voronoi(np.eye(3), furthest_site=True)
     with pytest.raises(ValueError, match="ties"):
         tetflip.Voronoi(np.eye(3), ties="x")
+
+
+# -- cells in a box -------------------------------------------------------------
+
+
+def test_cells_fill_the_box():
+    pts = np.random.default_rng(8).random((100_000, 3)) * [1.0, 2.0, 0.5]
+    cells = tetflip.voronoi_cells(pts, box=([0, 0, 0], [1, 2, 0.5]))
+    assert abs(cells.volumes.sum() - 1.0) < 1e-12
+    assert (cells.volumes > 0).all()
+    assert len(cells) == len(pts) and cells.cell_faces[-1] == len(cells.face_neighbors)
+
+
+def test_cells_equal_voro_plus_plus():
+    pyvoro = pytest.importorskip("pyvoro")
+    pts = np.random.default_rng(9).random((2000, 3))
+    ours = tetflip.voronoi_cells(pts, [0, 0, 0, 1, 1, 1])
+    theirs = pyvoro.compute_voronoi(pts.tolist(), [[0, 1], [0, 1], [0, 1]], 0.1)
+    vol = np.array([c["volume"] for c in theirs])
+    assert np.abs(ours.volumes - vol).max() <= 1e-9 * vol.min()
+    for i, c in enumerate(theirs):
+        # The same neighbours, walls included (voro++'s -1..-6), with the same areas.
+        mine = sorted(zip(ours.neighbors(i).tolist(), ours.areas(i).tolist()))
+        verts = np.array(c["vertices"])
+        areas = []
+        for f in c["faces"]:
+            v = verts[f["vertices"]]
+            areas.append(np.linalg.norm(np.cross(v[1:-1] - v[0], v[2:] - v[0]).sum(axis=0)) / 2)
+        theirs_faces = sorted(zip([f["adjacent_cell"] for f in c["faces"]], areas))
+        assert [n for n, _ in mine] == [n for n, _ in theirs_faces]
+        assert np.allclose([a for _, a in mine], [a for _, a in theirs_faces], rtol=1e-9, atol=1e-14)
+
+
+def test_grid_cells_are_unit_cubes_in_a_box():
+    pts = _grid(5)
+    cells = tetflip.voronoi_cells(pts, [-0.5] * 3 + [4.5] * 3)
+    assert np.abs(cells.volumes - 1.0).max() < 1e-12
+    assert (np.diff(cells.cell_faces) == 6).all() and (np.diff(cells.cell_vertices) == 8).all()
+    # Points on the walls: the box is the grid's own bounds.
+    cells = tetflip.voronoi_cells(pts, [0] * 3 + [4] * 3)
+    assert abs(cells.volumes.sum() - 64.0) < 1e-12 and abs(cells.volumes[0] - 0.125) < 1e-15
+
+
+def test_cell_faces_are_outward_and_shared():
+    pts = np.random.default_rng(10).random((300, 3))
+    cells = tetflip.voronoi_cells(pts, [0, 0, 0, 1, 1, 1])
+    seen = {}
+    for i in range(len(pts)):
+        v = cells.cell_points(i)
+        for face, j, area in zip(cells.faces(i), cells.neighbors(i), cells.areas(i)):
+            f = v[face]
+            normal = np.cross(f[1:-1] - f[0], f[2:] - f[0]).sum(axis=0)
+            assert normal @ (f.mean(axis=0) - pts[i]) > 0
+            assert abs(np.linalg.norm(normal) / 2 - area) <= 1e-12
+            if j >= 0:
+                seen[(i, int(j))] = area
+    for (i, j), a in seen.items():
+        assert abs(seen[(j, i)] - a) <= 1e-12
+
+
+def test_cells_of_duplicates_and_bad_boxes():
+    pts = np.vstack([_grid(3), [[1.0, 1.0, 1.0]]])
+    cells = tetflip.voronoi_cells(pts, [-0.5] * 3 + [2.5] * 3)
+    assert cells.volumes[27] == 0.0 and abs(cells.volumes[13] - 1.0) < 1e-12
+    assert len(cells.neighbors(27)) == 0 and 27 not in cells.face_neighbors
+    with pytest.raises(tetflip.TriangulationError, match=r"point 2 \(0 0 2\) is outside the box"):
+        tetflip.voronoi_cells(pts, [0, 0, 0, 2, 2, 1.5])
+    with pytest.raises(tetflip.TriangulationError, match="box"):
+        tetflip.voronoi_cells(pts, [0, 0, 0, 2, 0, 2])
+    with pytest.raises(ValueError, match="six numbers"):
+        tetflip.voronoi_cells(pts, [0, 0, 2, 2])
+    with pytest.raises(NotImplementedError, match="periodic"):
+        tetflip.voronoi_cells(pts, [0, 0, 0, 2, 2, 2], periodic=True)
+
+
+def test_cells_to_pyvista():
+    pv = pytest.importorskip("pyvista")
+    cells = tetflip.voronoi_cells(_grid(3), [-0.5] * 3 + [2.5] * 3)
+    grid = cells.to_pyvista()
+    assert isinstance(grid, pv.UnstructuredGrid) and grid.n_cells == 27
+    assert abs(grid.compute_cell_sizes()["Volume"].sum() - 27.0) < 1e-9

@@ -23,11 +23,13 @@ from ._delaunay import (
 )
 from ._io import read_points
 from ._tetflip import __version__
-from ._voronoi import Voronoi
+from ._voronoi import Voronoi, VoronoiCells, voronoi_cells
 
 __all__ = [
     "Delaunay",
     "Voronoi",
+    "VoronoiCells",
+    "voronoi_cells",
     "Triangulation",
     "Stats",
     "Certificate",

@@ -100,6 +100,11 @@ def voronoi(
 ) -> Dict[str, npt.NDArray[Any]]:
     """The exact Voronoi diagram as arrays (tetflip_core::voronoi)."""
 
+def voronoi_cells(
+    points: npt.NDArray[np.float64], lo: List[float], hi: List[float], workers: int = -1
+) -> Dict[str, npt.NDArray[Any]]:
+    """The exact Voronoi cells in a box as arrays (tetflip_core::voronoi::cells)."""
+
 # A tile of tetflip.distributed (tetflip_core::tiles).
 
 def tile_queries(

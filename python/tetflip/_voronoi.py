@@ -205,3 +205,167 @@ class Voronoi:
     def __repr__(self) -> str:
         counts = f"{self.npoints} points, {len(self.vertices)} vertices, {len(self.ridge_points)} ridges"
         return f"<tetflip.Voronoi: {counts}>"
+
+
+def _box(box: Any) -> Tuple[List[float], List[float]]:
+    """``(lo, hi)`` from ``(lo, hi)``, a (2, 3) array or six numbers ``x0 y0 z0 x1 y1 z1``."""
+    try:
+        b = np.asarray(box, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"box must be (lo, hi) or six numbers x0 y0 z0 x1 y1 z1: {e}") from None
+    if b.shape not in ((2, 3), (6,)):
+        raise ValueError(f"box must be (lo, hi) or six numbers x0 y0 z0 x1 y1 z1, got shape {b.shape}")
+    b = b.reshape(2, 3)
+    return b[0].tolist(), b[1].tolist()
+
+
+class VoronoiCells:
+    """The Voronoi cells of a point set clipped to a box (:func:`voronoi_cells`),
+    as NumPy arrays in CSR form.
+
+    Attributes
+    ----------
+    points : ndarray of double, shape (npoints, 3)
+        The input points.
+    box : ndarray of double, shape (2, 3)
+        The box's low and high corners.
+    volumes : ndarray of double, shape (npoints,)
+        The volume of each point's cell (0 for a duplicate point; the point it
+        repeats has the cell). They sum to the box's volume.
+    cell_faces : ndarray of int64, shape (npoints + 1,)
+        Cell ``i``'s faces are ``cell_faces[i]:cell_faces[i + 1]``.
+    face_neighbors : ndarray of int64, shape (nfaces,)
+        The point on the other side of each face, or a wall as voro++ numbers
+        them: -1 and -2 the low and high x walls, -3 and -4 for y, -5 and -6 for z.
+    face_areas : ndarray of double, shape (nfaces,)
+        Each face's area.
+    face_offsets : ndarray of int64, shape (nfaces + 1,)
+        Face ``f``'s vertices are ``face_vertices[face_offsets[f]:face_offsets[f + 1]]``,
+        counter-clockwise seen from outside the cell.
+    face_vertices : ndarray of int32
+        Indices into the face's cell's vertices.
+    cell_vertices : ndarray of int64, shape (npoints + 1,)
+        Cell ``i``'s vertices are ``vertices[cell_vertices[i]:cell_vertices[i + 1]]``.
+    vertices : ndarray of double, shape (nvertices, 3)
+        Every cell's vertices (a vertex shared by several cells appears in each).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tetflip import voronoi_cells
+    >>> g = np.arange(3.0)
+    >>> pts = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+    >>> cells = voronoi_cells(pts, box=[-0.5, -0.5, -0.5, 2.5, 2.5, 2.5])
+    >>> float(cells.volumes.sum()), float(cells.volumes[13])
+    (27.0, 1.0)
+    >>> sorted(cells.neighbors(0).tolist())
+    [-5, -3, -1, 1, 3, 9]
+    """
+
+    def __init__(self, points: np.ndarray, box: np.ndarray, arrays: Dict[str, np.ndarray]) -> None:
+        self.points = points
+        self.box = box
+        self.volumes: np.ndarray = arrays["volumes"]
+        self.cell_faces: np.ndarray = arrays["cell_faces"]
+        self.face_neighbors: np.ndarray = arrays["face_neighbors"]
+        self.face_areas: np.ndarray = arrays["face_areas"]
+        self.face_offsets: np.ndarray = arrays["face_offsets"]
+        self.face_vertices: np.ndarray = arrays["face_vertices"]
+        self.cell_vertices: np.ndarray = arrays["cell_vertices"]
+        self.vertices: np.ndarray = arrays["vertices"]
+
+    def __len__(self) -> int:
+        return len(self.volumes)
+
+    def neighbors(self, i: int) -> np.ndarray:
+        """The neighbour (point index, or negative wall id) across each face of cell ``i``."""
+        return self.face_neighbors[self.cell_faces[i] : self.cell_faces[i + 1]]
+
+    def areas(self, i: int) -> np.ndarray:
+        """The area of each face of cell ``i`` (in the order of :meth:`neighbors`)."""
+        return self.face_areas[self.cell_faces[i] : self.cell_faces[i + 1]]
+
+    def cell_points(self, i: int) -> np.ndarray:
+        """The vertices of cell ``i``, shape (k, 3)."""
+        return self.vertices[self.cell_vertices[i] : self.cell_vertices[i + 1]]
+
+    def faces(self, i: int) -> List[np.ndarray]:
+        """The faces of cell ``i``, each an array of indices into :meth:`cell_points`."""
+        f0, f1 = self.cell_faces[i], self.cell_faces[i + 1]
+        off = self.face_offsets
+        return [self.face_vertices[off[f] : off[f + 1]] for f in range(f0, f1)]
+
+    def to_pyvista(self) -> Any:
+        """The cells as a ``pyvista.UnstructuredGrid`` of polyhedra (one per point
+        with a cell), with ``volume`` and ``point_id`` cell data. Needs pyvista."""
+        try:
+            import pyvista as pv
+        except ImportError as e:
+            raise ImportError("to_pyvista needs pyvista: pip install pyvista") from e
+        cells: List[int] = []
+        ids: List[int] = []
+        for i in range(len(self)):
+            f0, f1 = int(self.cell_faces[i]), int(self.cell_faces[i + 1])
+            if f0 == f1:
+                continue
+            base = int(self.cell_vertices[i])
+            stream = [f1 - f0]
+            for f in range(f0, f1):
+                face = self.face_vertices[self.face_offsets[f] : self.face_offsets[f + 1]]
+                stream.append(len(face))
+                stream.extend((face + base).tolist())
+            cells.append(len(stream))
+            cells.extend(stream)
+            ids.append(i)
+        grid = pv.UnstructuredGrid(
+            np.asarray(cells, dtype=np.int64), np.full(len(ids), 42, dtype=np.uint8), self.vertices
+        )
+        grid.cell_data["volume"] = self.volumes[ids]
+        grid.cell_data["point_id"] = np.asarray(ids, dtype=np.int64)
+        return grid
+
+    def __repr__(self) -> str:
+        return f"<tetflip.VoronoiCells: {len(self)} cells, {len(self.face_neighbors)} faces>"
+
+
+def voronoi_cells(points: Any, box: Any, periodic: Any = False, *, workers: int = -1) -> VoronoiCells:
+    """The Voronoi cells of ``points`` clipped to an axis-aligned box, with exact
+    combinatorics: which faces, vertices and neighbours each cell has is decided
+    by exact signs (the cells are cut by their Voronoi neighbours' bisectors and
+    the walls, each vertex kept as the three planes it lies on); volumes, areas
+    and coordinates are floating point.
+
+    Parameters
+    ----------
+    points : array_like, shape (npoints, 3)
+        The points, all inside the closed box.
+    box : array_like
+        ``(lo, hi)``, a (2, 3) array, or six numbers ``x0 y0 z0 x1 y1 z1``.
+    periodic : bool or str, optional
+        Periodic boundaries are not implemented yet (any value but ``False`` raises
+        ``NotImplementedError``).
+    workers : int, optional (keyword only)
+        Threads: -1 (the default) one per core, or a count.
+
+    Returns
+    -------
+    VoronoiCells
+
+    Raises
+    ------
+    TriangulationError
+        Fewer than 4 distinct points, all co-planar, non-finite coordinates, an
+        empty box, or a point outside the box (named by its index).
+    """
+    if periodic:
+        raise NotImplementedError(
+            "periodic Voronoi cells are not implemented yet (tetflip 0.x); use a box (periodic=False)"
+        )
+    if isinstance(workers, bool) or not isinstance(workers, numbers.Integral):
+        raise TypeError(f"workers must be an integer, got {workers!r}")
+    if workers != -1 and workers < 1:
+        raise ValueError(f"workers must be -1 (all cores) or at least 1, got {workers}")
+    pts = _as_points(points)
+    lo, hi = _box(box)
+    arrays = _tetflip.voronoi_cells(pts, lo, hi, int(workers))
+    return VoronoiCells(pts, np.array([lo, hi]), arrays)

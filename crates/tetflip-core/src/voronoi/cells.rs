@@ -255,9 +255,9 @@ struct Chunk {
     vertices: Vec<Point>,
 }
 
-/// The Voronoi cells of `points` in the box `lo..hi`, from their diagram `vor`.
-/// Every point must be inside the closed box ([`Error::OutsideBox`] names the first that is not).
-pub fn cells(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Point, hi: &Point) -> Result<Cells, Error> {
+/// The errors [`cells`] reports before any work: a box that is empty or not
+/// finite ([`Error::BadBox`]), a point outside it ([`Error::OutsideBox`], the first).
+pub fn check_box(points: &[Point], lo: &Point, hi: &Point) -> Result<(), Error> {
     if (0..3).any(|w| lo[w] >= hi[w] || !lo[w].is_finite() || !hi[w].is_finite()) {
         return Err(Error::BadBox { lo: *lo, hi: *hi });
     }
@@ -270,6 +270,13 @@ pub fn cells(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Point, h
             point: points[i],
         });
     }
+    Ok(())
+}
+
+/// The Voronoi cells of `points` in the box `lo..hi`, from their diagram `vor`.
+/// Every point must be inside the closed box ([`Error::OutsideBox`] names the first that is not).
+pub fn cells(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Point, hi: &Point) -> Result<Cells, Error> {
+    check_box(points, lo, hi)?;
     let inside = vertices_inside(points, tri, vor, lo, hi);
     // Work region by region (the diagram's spatial order; input order is often
     // random): each region's point and ridges.
