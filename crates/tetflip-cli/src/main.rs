@@ -26,6 +26,7 @@ mod json;
 mod progress;
 mod quality;
 mod render;
+mod voronoi;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -84,6 +85,9 @@ enum Command {
     /// Draw a mesh (or IN's Delaunay triangulation) as a PNG: a cut-away coloured by quality.
     #[command(after_help = render::RENDER_HELP)]
     Render(render::RenderArgs),
+    /// The Voronoi cells of a point set in a box, exact, as VTK polyhedra (and a CSV of measures).
+    #[command(after_help = voronoi::VORONOI_HELP)]
+    Voronoi(voronoi::VoronoiArgs),
     /// Generate a point set: the paper's problems P1-P12 or a benchmark family.
     #[command(after_help = gen::GEN_HELP)]
     Gen(gen::GenArgs),
@@ -501,6 +505,7 @@ fn main() -> ExitCode {
         Command::Gen(args) => gen::run(&args),
         Command::Render(args) => render::run(&args),
         Command::Quality(args) => quality::run(&args),
+        Command::Voronoi(args) => voronoi::run(&args),
         Command::Completions { shell } => {
             use clap::CommandFactory;
             clap_complete::generate(shell, &mut Cli::command(), "tetflip", &mut std::io::stdout());

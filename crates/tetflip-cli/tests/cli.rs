@@ -891,3 +891,75 @@ fn tolerance_reproduces_table_11_and_the_default_stays_exact() {
     assert_ne!(code(&o), 0);
     assert!(stderr(&o).contains("not negative"), "{}", stderr(&o));
 }
+
+#[test]
+fn voronoi_cells_of_a_grid_in_a_box() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = String::new();
+    for i in 0..3 {
+        for j in 0..3 {
+            for k in 0..3 {
+                text.push_str(&format!("{i} {j} {k}\n"));
+            }
+        }
+    }
+    let input = write(dir.path(), "grid.xyz", &text);
+    let (vtu, csv) = (dir.path().join("cells.vtu"), dir.path().join("cells.csv"));
+    let o = run(&[
+        &"voronoi",
+        &input,
+        &"-o",
+        &vtu,
+        &"--box",
+        &"-0.5",
+        &"-0.5",
+        &"-0.5",
+        &"2.5",
+        &"2.5",
+        &"2.5",
+        &"--measures",
+        &csv,
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let vtu_text = fs::read_to_string(&vtu).unwrap();
+    assert!(vtu_text.contains("NumberOfCells=\"27\"") && vtu_text.contains("Name=\"faceoffsets\""));
+    let rows: Vec<String> = fs::read_to_string(&csv)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(String::from)
+        .collect();
+    assert_eq!(rows.len(), 27);
+    for row in &rows {
+        let cols: Vec<&str> = row.split(',').collect();
+        assert_eq!(cols[4].parse::<f64>().unwrap(), 1.0, "{row}");
+        assert_eq!(cols[5], "6");
+    }
+    // The origin's cell: three walls (-1, -3, -5) and three neighbours.
+    let mut first: Vec<i64> = rows[0]
+        .split(',')
+        .nth(7)
+        .unwrap()
+        .split(' ')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    first.sort();
+    assert_eq!(first, vec![-5, -3, -1, 1, 3, 9]);
+    // A point outside the box, a periodic request, a wrong extension: exit 2, nothing written.
+    let out2 = dir.path().join("other.vtu");
+    let o = run(&[
+        &"voronoi", &input, &"-o", &out2, &"--box", &"0", &"0", &"0", &"2", &"2", &"1",
+    ]);
+    assert_eq!(code(&o), 2);
+    assert!(
+        stderr(&o).contains("point 2 (0 0 2) is outside the box"),
+        "{}",
+        stderr(&o)
+    );
+    let o = run(&[&"voronoi", &input, &"-o", &out2, &"--periodic", &"xyz"]);
+    assert_eq!(code(&o), 2);
+    assert!(stderr(&o).contains("not implemented yet"));
+    let o = run(&[&"voronoi", &input, &"-o", &dir.path().join("cells.msh")]);
+    assert_eq!(code(&o), 2);
+    assert!(!out2.exists());
+}

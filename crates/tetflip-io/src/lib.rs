@@ -28,6 +28,7 @@ pub mod pcd;
 pub mod ply;
 pub mod point_writer;
 pub mod points;
+pub mod polyhedra;
 pub mod scalar;
 pub mod tetgen;
 pub mod text;

@@ -1,0 +1,132 @@
+//! `tetflip voronoi IN -o OUT.vtu --box x0 y0 z0 x1 y1 z1`: the Voronoi cells of a
+//! point set clipped to a box (exact combinatorics, `tetflip_core::voronoi::cells`),
+//! as VTK polyhedra, with a CSV of the per-cell measures.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Args;
+use tetflip_core::voronoi::{cells, Voronoi};
+use tetflip_core::Options;
+use tetflip_io::points::display_path;
+use tetflip_io::polyhedra::{write_measures_csv, write_vtu, Polyhedra};
+use tetflip_io::{extension, Error, OutputSet};
+
+use crate::progress;
+use crate::{Failure, PointInput};
+
+pub const VORONOI_HELP: &str = "\
+Examples:
+  tetflip voronoi grains.xyz -o cells.vtu --box 0 0 0 1 1 1 --measures cells.csv
+  tetflip voronoi scan.ply -o cells.vtu            (the box: the points' bounding box)
+
+Each cell is clipped to the box; every point must be inside it (closed). Which
+faces, vertices and neighbours a cell has is exact (the cells of co-spherical or
+grid points are exact cubes, not clusters of nearly equal vertices); coordinates,
+areas and volumes are floating point.
+
+OUT.vtu holds one VTK_POLYHEDRON (type 42) per distinct point, with cell data
+`point_id` (the input point) and `volume`; a duplicate point has no cell (the point
+it repeats has it). --measures writes a CSV, one row per input point:
+`point,x,y,z,volume,faces,area,neighbors`, the neighbours space-separated, the box's
+walls as voro++ numbers them (-1/-2 the low/high x wall, -3/-4 y, -5/-6 z).
+
+Periodic boxes (--periodic) are not implemented yet.";
+
+#[derive(Args)]
+pub struct VoronoiArgs {
+    #[command(flatten)]
+    points: PointInput,
+    /// Output .vtu file of polyhedral cells.
+    #[arg(short, long, value_name = "OUT.vtu")]
+    output: PathBuf,
+    /// The box: its low corner, then its high one (default: the points' bounding box).
+    #[arg(long = "box", num_args = 6, value_names = ["X0", "Y0", "Z0", "X1", "Y1", "Z1"], allow_negative_numbers = true)]
+    bounds: Option<Vec<f64>>,
+    /// Periodic along these axes (x, y, z, or several: xyz). Not implemented yet.
+    #[arg(long, value_name = "AXES")]
+    periodic: Option<String>,
+    /// Also write the per-cell measures as CSV.
+    #[arg(long, value_name = "OUT.csv")]
+    measures: Option<PathBuf>,
+    /// Threads (default: one per core).
+    #[arg(long, short = 'j', value_name = "N")]
+    threads: Option<usize>,
+}
+
+pub fn run(args: &VoronoiArgs) -> Result<ExitCode, Failure> {
+    if let Some(axes) = &args.periodic {
+        return Err(Error::Input(format!(
+            "--periodic {axes}: periodic Voronoi cells are not implemented yet; use a box (--box)"
+        ))
+        .into());
+    }
+    if extension(&args.output) != "vtu" {
+        return Err(Error::Input(format!(
+            "{}: the cells are written as .vtu (VTK polyhedra)",
+            args.output.display()
+        ))
+        .into());
+    }
+    if let Some(m) = &args.measures {
+        if extension(m) != "csv" {
+            return Err(Error::Input(format!("{}: the measures are written as .csv", m.display())).into());
+        }
+    }
+    let set = args.points.read()?;
+    let pts = &set.points;
+    let shown = display_path(&args.points.input);
+    let (lo, hi) = match &args.bounds {
+        Some(b) => ([b[0], b[1], b[2]], [b[3], b[4], b[5]]),
+        None => {
+            let mut lo = [f64::INFINITY; 3];
+            let mut hi = [f64::NEG_INFINITY; 3];
+            for p in pts {
+                for k in 0..3 {
+                    lo[k] = lo[k].min(p[k]);
+                    hi[k] = hi[k].max(p[k]);
+                }
+            }
+            (lo, hi)
+        }
+    };
+    let input_error = |e: tetflip_core::Error| Failure::from(Error::in_file(&shown, e));
+    cells::check_box(pts, &lo, &hi).map_err(input_error)?;
+    let mut options = Options::default();
+    if let Some(t) = args.threads {
+        options = options.threads(t.max(1));
+    }
+    let stage = progress::get().stage("triangulating", None);
+    let tri = tetflip_core::triangulate(pts, &options).map_err(input_error)?;
+    stage.finish(&format!("{} tetrahedra", tri.tets.len()));
+    let stage = progress::get().stage("voronoi cells", None);
+    let vor = Voronoi::new(pts, &tri);
+    let c = cells::cells(pts, &tri, &vor, &lo, &hi).map_err(input_error)?;
+    drop(vor);
+    drop(tri);
+    let total: f64 = c.volumes.iter().sum();
+    stage.finish(&format!(
+        "{} cells, {} faces, volume {total}",
+        c.volumes.len(),
+        c.face_neighbors.len()
+    ));
+    let stage = progress::get().stage("writing", None);
+    let mut out = OutputSet::new();
+    let poly = Polyhedra {
+        cell_faces: &c.cell_faces,
+        face_offsets: &c.face_offsets,
+        face_vertices: &c.face_vertices,
+        cell_vertices: &c.cell_vertices,
+        vertices: &c.vertices,
+        cell_data: &[("volume", &c.volumes)],
+    };
+    out.write(&args.output, |w| write_vtu(w, &poly))?;
+    if let Some(m) = &args.measures {
+        out.write(m, |w| {
+            write_measures_csv(w, pts, &c.volumes, &c.cell_faces, &c.face_neighbors, &c.face_areas)
+        })?;
+    }
+    out.commit()?;
+    stage.finish(&format!("{}", args.output.display()));
+    Ok(ExitCode::SUCCESS)
+}
