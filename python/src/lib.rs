@@ -793,12 +793,14 @@ fn voronoi<'py>(
         let pts = point_set_of(&points)?;
         let pts: &[Point] = &pts;
         let (vor, areas, volumes) = interruptible(py, |_| {
-            let tri = tetflip_core::triangulate(pts, &opts)?;
-            let vor = tetflip_core::voronoi::Voronoi::new(pts, &tri);
-            drop(tri);
-            let areas = vor.ridge_areas();
-            let volumes = vor.volumes(pts);
-            Ok((vor, areas, volumes))
+            tetflip_core::with_threads(opts.threads, || {
+                let tri = tetflip_core::triangulate(pts, &opts)?;
+                let vor = tetflip_core::voronoi::Voronoi::new(pts, &tri);
+                drop(tri);
+                let areas = vor.ridge_areas();
+                let volumes = vor.volumes(pts);
+                Ok((vor, areas, volumes))
+            })
         })?;
         if vor.ridge_vertices.len().max(vor.region_vertices.len()) > i32::MAX as usize
             || vor.vertices.len() >= i32::MAX as usize
@@ -843,24 +845,30 @@ fn voronoi<'py>(
 /// `face_neighbors`, `face_areas`, `face_offsets`, `face_vertices`,
 /// `cell_vertices`, `vertices`).
 #[pyfunction]
-#[pyo3(signature = (points, lo, hi, workers=-1))]
+#[pyo3(signature = (points, lo, hi, workers=-1, periodic=[false; 3]))]
 fn voronoi_cells<'py>(
     py: Python<'py>,
     points: PyReadonlyArray2<'py, f64>,
     lo: [f64; 3],
     hi: [f64; 3],
     workers: i64,
+    periodic: [bool; 3],
 ) -> PyResult<Bound<'py, PyDict>> {
     guarded(|| {
         let opts = parse_options("fast", "sphere", "auto", None, workers)?;
         let pts = point_set_of(&points)?;
         let pts: &[Point] = &pts;
         let cells = interruptible(py, |_| {
-            // The box is checked first: a point outside it is a clear error before any work.
-            tetflip_core::voronoi::cells::check_box(pts, &lo, &hi)?;
-            let tri = tetflip_core::triangulate(pts, &opts)?;
-            let vor = tetflip_core::voronoi::Voronoi::new(pts, &tri);
-            tetflip_core::voronoi::cells::cells(pts, &tri, &vor, &lo, &hi)
+            tetflip_core::with_threads(opts.threads, || {
+                if periodic.contains(&true) {
+                    return tetflip_core::voronoi::cells::periodic_cells(pts, &lo, &hi, periodic);
+                }
+                // The box is checked first: a point outside it is a clear error before any work.
+                tetflip_core::voronoi::cells::check_box(pts, &lo, &hi)?;
+                let tri = tetflip_core::triangulate(pts, &opts)?;
+                let vor = tetflip_core::voronoi::Voronoi::new(pts, &tri);
+                tetflip_core::voronoi::cells::cells(pts, &tri, &vor, &lo, &hi)
+            })
         })?;
         let offs = |v: Vec<usize>| Array1::from_vec(v.into_iter().map(|x| x as i64).collect::<Vec<i64>>()).into_pyarray(py);
         let d = PyDict::new(py);

@@ -231,8 +231,10 @@ def test_cells_of_duplicates_and_bad_boxes():
         tetflip.voronoi_cells(pts, [0, 0, 0, 2, 0, 2])
     with pytest.raises(ValueError, match="six numbers"):
         tetflip.voronoi_cells(pts, [0, 0, 2, 2])
-    with pytest.raises(NotImplementedError, match="periodic"):
-        tetflip.voronoi_cells(pts, [0, 0, 0, 2, 2, 2], periodic=True)
+    with pytest.raises(ValueError, match="letters"):
+        tetflip.voronoi_cells(pts, [0, 0, 0, 2, 2, 2], periodic="xw")
+    with pytest.raises(tetflip.TriangulationError, match="outside the box"):
+        tetflip.voronoi_cells(pts, [0, 0, 0, 2, 2, 2], periodic=True)  # x = 2 is not in [0, 2)
 
 
 def test_cells_to_pyvista():
@@ -241,3 +243,28 @@ def test_cells_to_pyvista():
     grid = cells.to_pyvista()
     assert isinstance(grid, pv.UnstructuredGrid) and grid.n_cells == 27
     assert abs(grid.compute_cell_sizes()["Volume"].sum() - 27.0) < 1e-9
+
+
+def test_periodic_cells_fill_the_box_and_equal_voro_plus_plus():
+    pts = np.random.default_rng(11).random((100_000, 3)) * [1.0, 2.0, 0.5]
+    cells = tetflip.voronoi_cells(pts, ([0, 0, 0], [1, 2, 0.5]), periodic=True)
+    assert abs(cells.volumes.sum() - 1.0) < 1e-12
+    pyvoro = pytest.importorskip("pyvoro")
+    small = pts[:2000]
+    ours = tetflip.voronoi_cells(small, ([0, 0, 0], [1, 2, 0.5]), periodic="xyz")
+    theirs = pyvoro.compute_voronoi(small.tolist(), [[0, 1], [0, 2], [0, 0.5]], 0.2, periodic=[True] * 3)
+    vol = np.array([c["volume"] for c in theirs])
+    assert np.abs(ours.volumes - vol).max() <= 1e-9 * vol.min()
+    for i, c in enumerate(theirs):
+        assert sorted(ours.neighbors(i).tolist()) == sorted(f["adjacent_cell"] for f in c["faces"])
+
+
+def test_periodic_grid_and_mixed_walls():
+    pts = _grid(4)
+    cells = tetflip.voronoi_cells(pts, [0, 0, 0, 4, 4, 4], periodic=True)
+    assert np.abs(cells.volumes - 1.0).max() < 1e-12 and (np.diff(cells.cell_faces) == 6).all()
+    # Periodic in x and z only; walls at y = -0.5 and 3.5.
+    cells = tetflip.voronoi_cells(pts, [0, -0.5, 0, 4, 3.5, 4], periodic="xz")
+    assert np.abs(cells.volumes - 1.0).max() < 1e-12
+    walls = set(cells.face_neighbors[cells.face_neighbors < 0].tolist())
+    assert walls == {-3, -4}

@@ -101,7 +101,11 @@ def voronoi(
     """The exact Voronoi diagram as arrays (tetflip_core::voronoi)."""
 
 def voronoi_cells(
-    points: npt.NDArray[np.float64], lo: List[float], hi: List[float], workers: int = -1
+    points: npt.NDArray[np.float64],
+    lo: List[float],
+    hi: List[float],
+    workers: int = -1,
+    periodic: List[bool] = ...,
 ) -> Dict[str, npt.NDArray[Any]]:
     """The exact Voronoi cells in a box as arrays (tetflip_core::voronoi::cells)."""
 

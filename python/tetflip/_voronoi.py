@@ -229,6 +229,8 @@ class VoronoiCells:
         The input points.
     box : ndarray of double, shape (2, 3)
         The box's low and high corners.
+    periodic : list of 3 bools
+        The periodic axes.
     volumes : ndarray of double, shape (npoints,)
         The volume of each point's cell (0 for a duplicate point; the point it
         repeats has the cell). They sum to the box's volume.
@@ -262,9 +264,12 @@ class VoronoiCells:
     [-5, -3, -1, 1, 3, 9]
     """
 
-    def __init__(self, points: np.ndarray, box: np.ndarray, arrays: Dict[str, np.ndarray]) -> None:
+    def __init__(
+        self, points: np.ndarray, box: np.ndarray, arrays: Dict[str, np.ndarray], periodic: Optional[List[bool]] = None
+    ) -> None:
         self.points = points
         self.box = box
+        self.periodic = periodic if periodic is not None else [False, False, False]
         self.volumes: np.ndarray = arrays["volumes"]
         self.cell_faces: np.ndarray = arrays["cell_faces"]
         self.face_neighbors: np.ndarray = arrays["face_neighbors"]
@@ -341,9 +346,12 @@ def voronoi_cells(points: Any, box: Any, periodic: Any = False, *, workers: int 
         The points, all inside the closed box.
     box : array_like
         ``(lo, hi)``, a (2, 3) array, or six numbers ``x0 y0 z0 x1 y1 z1``.
-    periodic : bool or str, optional
-        Periodic boundaries are not implemented yet (any value but ``False`` raises
-        ``NotImplementedError``).
+    periodic : bool, str or sequence of 3 bools, optional
+        Periodic along all axes (``True``), those named (``"xyz"``, ``"xz"``...), or
+        those set (``[True, False, True]``). The box is then one period, and along a
+        periodic axis every point must be in ``[lo, hi)``. A face's neighbour may then
+        be an image of a point (or of the cell's own point); ``neighbors`` names the
+        point.
     workers : int, optional (keyword only)
         Threads: -1 (the default) one per core, or a count.
 
@@ -357,15 +365,27 @@ def voronoi_cells(points: Any, box: Any, periodic: Any = False, *, workers: int 
         Fewer than 4 distinct points, all co-planar, non-finite coordinates, an
         empty box, or a point outside the box (named by its index).
     """
-    if periodic:
-        raise NotImplementedError(
-            "periodic Voronoi cells are not implemented yet (tetflip 0.x); use a box (periodic=False)"
-        )
+    axes = _periodic_axes(periodic)
     if isinstance(workers, bool) or not isinstance(workers, numbers.Integral):
         raise TypeError(f"workers must be an integer, got {workers!r}")
     if workers != -1 and workers < 1:
         raise ValueError(f"workers must be -1 (all cores) or at least 1, got {workers}")
     pts = _as_points(points)
     lo, hi = _box(box)
-    arrays = _tetflip.voronoi_cells(pts, lo, hi, int(workers))
-    return VoronoiCells(pts, np.array([lo, hi]), arrays)
+    arrays = _tetflip.voronoi_cells(pts, lo, hi, int(workers), axes)
+    return VoronoiCells(pts, np.array([lo, hi]), arrays, axes)
+
+
+def _periodic_axes(periodic: Any) -> List[bool]:
+    """Three flags from ``periodic`` (bool, axis letters, or three bools)."""
+    if isinstance(periodic, (bool, np.bool_)):
+        return [bool(periodic)] * 3
+    if isinstance(periodic, str):
+        bad = set(periodic.lower()) - set("xyz")
+        if bad or not periodic:
+            raise ValueError(f"periodic={periodic!r}: name axes with the letters x, y and z (as 'xyz' or 'xz')")
+        return [c in periodic.lower() for c in "xyz"]
+    flags = list(periodic)
+    if len(flags) != 3:
+        raise ValueError(f"periodic must be a bool, axis letters or three bools, got {periodic!r}")
+    return [bool(f) for f in flags]

@@ -19,6 +19,7 @@ pub const VORONOI_HELP: &str = "\
 Examples:
   tetflip voronoi grains.xyz -o cells.vtu --box 0 0 0 1 1 1 --measures cells.csv
   tetflip voronoi scan.ply -o cells.vtu            (the box: the points' bounding box)
+  tetflip voronoi atoms.xyz -o cells.vtu --box 0 0 0 10 10 10 --periodic xyz
 
 Each cell is clipped to the box; every point must be inside it (closed). Which
 faces, vertices and neighbours a cell has is exact (the cells of co-spherical or
@@ -31,7 +32,9 @@ it repeats has it). --measures writes a CSV, one row per input point:
 `point,x,y,z,volume,faces,area,neighbors`, the neighbours space-separated, the box's
 walls as voro++ numbers them (-1/-2 the low/high x wall, -3/-4 y, -5/-6 z).
 
-Periodic boxes (--periodic) are not implemented yet.";
+--periodic AXES (x, y, z or several, as xyz) makes the box periodic along those
+axes: it is then one period, and along them a point must be in [low, high). A
+face's neighbour may be an image of a point (the CSV names the point).";
 
 #[derive(Args)]
 pub struct VoronoiArgs {
@@ -43,7 +46,7 @@ pub struct VoronoiArgs {
     /// The box: its low corner, then its high one (default: the points' bounding box).
     #[arg(long = "box", num_args = 6, value_names = ["X0", "Y0", "Z0", "X1", "Y1", "Z1"], allow_negative_numbers = true)]
     bounds: Option<Vec<f64>>,
-    /// Periodic along these axes (x, y, z, or several: xyz). Not implemented yet.
+    /// Periodic along these axes (x, y, z, or several: xyz); needs --box.
     #[arg(long, value_name = "AXES")]
     periodic: Option<String>,
     /// Also write the per-cell measures as CSV.
@@ -55,11 +58,24 @@ pub struct VoronoiArgs {
 }
 
 pub fn run(args: &VoronoiArgs) -> Result<ExitCode, Failure> {
+    let mut periodic = [false; 3];
     if let Some(axes) = &args.periodic {
-        return Err(Error::Input(format!(
-            "--periodic {axes}: periodic Voronoi cells are not implemented yet; use a box (--box)"
-        ))
-        .into());
+        for ch in axes.chars() {
+            match ch {
+                'x' | 'X' => periodic[0] = true,
+                'y' | 'Y' => periodic[1] = true,
+                'z' | 'Z' => periodic[2] = true,
+                _ => {
+                    return Err(Error::Input(format!(
+                        "--periodic {axes}: the axes are letters x, y and z (as in xyz or xz)"
+                    ))
+                    .into())
+                }
+            }
+        }
+        if args.bounds.is_none() {
+            return Err(Error::Input("--periodic needs --box (the period cell)".into()).into());
+        }
     }
     if extension(&args.output) != "vtu" {
         return Err(Error::Input(format!(
@@ -96,14 +112,20 @@ pub fn run(args: &VoronoiArgs) -> Result<ExitCode, Failure> {
     if let Some(t) = args.threads {
         options = options.threads(t.max(1));
     }
-    let stage = progress::get().stage("triangulating", None);
-    let tri = tetflip_core::triangulate(pts, &options).map_err(input_error)?;
-    stage.finish(&format!("{} tetrahedra", tri.tets.len()));
-    let stage = progress::get().stage("voronoi cells", None);
-    let vor = Voronoi::new(pts, &tri);
-    let c = cells::cells(pts, &tri, &vor, &lo, &hi).map_err(input_error)?;
-    drop(vor);
-    drop(tri);
+    let c = tetflip_core::with_threads(options.threads, || {
+        if periodic.contains(&true) {
+            let stage = progress::get().stage("voronoi cells", None);
+            let c = cells::periodic_cells(pts, &lo, &hi, periodic);
+            return c.map(|c| (c, stage));
+        }
+        let stage = progress::get().stage("triangulating", None);
+        let tri = tetflip_core::triangulate(pts, &options)?;
+        stage.finish(&format!("{} tetrahedra", tri.tets.len()));
+        let stage = progress::get().stage("voronoi cells", None);
+        let vor = Voronoi::new(pts, &tri);
+        cells::cells(pts, &tri, &vor, &lo, &hi).map(|c| (c, stage))
+    });
+    let (c, stage) = c.map_err(input_error)?;
     let total: f64 = c.volumes.iter().sum();
     stage.finish(&format!(
         "{} cells, {} faces, volume {total}",

@@ -958,7 +958,45 @@ fn voronoi_cells_of_a_grid_in_a_box() {
     );
     let o = run(&[&"voronoi", &input, &"-o", &out2, &"--periodic", &"xyz"]);
     assert_eq!(code(&o), 2);
-    assert!(stderr(&o).contains("not implemented yet"));
+    assert!(stderr(&o).contains("--periodic needs --box"), "{}", stderr(&o));
+    let o = run(&[
+        &"voronoi",
+        &input,
+        &"-o",
+        &out2,
+        &"--box",
+        &"0",
+        &"0",
+        &"0",
+        &"3",
+        &"3",
+        &"3",
+        &"--periodic",
+        &"xw",
+    ]);
+    assert_eq!(code(&o), 2);
+    // Periodic: the 3 x 3 x 3 grid in a 3-periodic box is 27 unit cubes.
+    let o = run(&[
+        &"voronoi",
+        &input,
+        &"-o",
+        &vtu,
+        &"--box",
+        &"0",
+        &"0",
+        &"0",
+        &"3",
+        &"3",
+        &"3",
+        &"--periodic",
+        &"xyz",
+        &"--measures",
+        &csv,
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    for row in fs::read_to_string(&csv).unwrap().lines().skip(1) {
+        assert_eq!(row.split(',').nth(4).unwrap().parse::<f64>().unwrap(), 1.0, "{row}");
+    }
     let o = run(&[&"voronoi", &input, &"-o", &dir.path().join("cells.msh")]);
     assert_eq!(code(&o), 2);
     assert!(!out2.exists());

@@ -414,6 +414,22 @@ pub fn triangulate(points: &[Point], options: &Options) -> Result<Triangulation,
     run(points, options, &Watch::default())
 }
 
+/// Run `work` on a pool of `threads` threads (0: one per core), so that the
+/// parallel passes inside it (the Voronoi diagram's and cells', which use
+/// rayon's current pool) use that many; directly on this thread for 1, or if
+/// the pool cannot be built.
+pub fn with_threads<T: Send>(threads: usize, work: impl FnOnce() -> T + Send) -> T {
+    let count = Options::default().threads(threads).thread_count();
+    match util::thread_pool(count, true) {
+        Some(pool) => pool.install(work),
+        None if count <= 1 => match rayon::ThreadPoolBuilder::new().num_threads(1).build() {
+            Ok(pool) => pool.install(work),
+            Err(_) => work(),
+        },
+        None => work(),
+    }
+}
+
 /// [`triangulate`], stopped with [`Error::Cancelled`] soon after `cancel` is set
 /// by another thread (it is read every few thousand insertions). This is how the
 /// Python package turns Ctrl-C into `KeyboardInterrupt` during a long call.

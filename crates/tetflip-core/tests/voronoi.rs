@@ -459,3 +459,74 @@ mod cells {
         assert!(matches!(c([2.0, f64::NAN, 2.0]), Err(Error::BadBox { .. })));
     }
 }
+
+mod periodic {
+    use super::*;
+    use tetflip_core::voronoi::cells::{cells, periodic_cells};
+
+    #[test]
+    fn a_periodic_grid_is_unit_cubes() {
+        let n = 4;
+        let pts = grid(n);
+        for per in [[true; 3], [true, false, true]] {
+            let hi = [0, 1, 2].map(|w| if per[w] { n as f64 } else { n as f64 - 0.5 });
+            let lo = [0, 1, 2].map(|w| if per[w] { 0.0 } else { -0.5 });
+            let shifted: Vec<Point> = pts.iter().map(|p| [p[0], p[1], p[2]]).collect();
+            let c = periodic_cells(&shifted, &lo, &hi, per).expect("cells");
+            for i in 0..shifted.len() {
+                assert!((c.volumes[i] - 1.0).abs() < 1e-12, "{per:?} cell {i}: {}", c.volumes[i]);
+                assert_eq!(c.cell_faces[i + 1] - c.cell_faces[i], 6, "{per:?} cell {i}");
+            }
+        }
+    }
+
+    #[test]
+    fn periodic_cells_fill_the_box() {
+        let mut rng = Rng::new(31);
+        for (n, per) in [
+            (1usize, [true; 3]),
+            (7, [true; 3]),
+            (300, [true; 3]),
+            (300, [true, false, false]),
+            (2000, [false, true, true]),
+        ] {
+            let pts: Vec<Point> = (0..n)
+                .map(|_| [rng.uniform() * 2.0, rng.uniform(), rng.uniform() * 0.5])
+                .collect();
+            let c = periodic_cells(&pts, &[0.0; 3], &[2.0, 1.0, 0.5], per).expect("cells");
+            let total: f64 = c.volumes.iter().sum();
+            assert!((total - 1.0).abs() < 1e-12, "n {n} {per:?}: {total}");
+        }
+    }
+
+    #[test]
+    fn without_periodic_axes_it_agrees_with_the_diagram() {
+        let mut rng = Rng::new(37);
+        let mut pts: Vec<Point> = (0..500).map(|_| [0, 1, 2].map(|_| rng.below(6) as f64 / 5.0)).collect();
+        pts.extend((0..500).map(|_| [rng.uniform(), rng.uniform(), rng.uniform()]));
+        let tri = triangulate(&pts, &fast()).expect("a triangulation");
+        let v = Voronoi::new(&pts, &tri);
+        let a = cells(&pts, &tri, &v, &[0.0; 3], &[1.0; 3]).expect("cells");
+        let b = periodic_cells(&pts, &[0.0; 3], &[1.0; 3], [false; 3]).expect("cells");
+        for i in 0..pts.len() {
+            assert!(
+                (a.volumes[i] - b.volumes[i]).abs() <= 1e-12,
+                "cell {i}: {} vs {}",
+                a.volumes[i],
+                b.volumes[i]
+            );
+            let mut na: Vec<i64> = a.face_neighbors[a.cell_faces[i]..a.cell_faces[i + 1]].to_vec();
+            let mut nb: Vec<i64> = b.face_neighbors[b.cell_faces[i]..b.cell_faces[i + 1]].to_vec();
+            na.sort_unstable();
+            nb.sort_unstable();
+            assert_eq!(na, nb, "cell {i}");
+        }
+    }
+
+    #[test]
+    fn points_on_the_upper_periodic_side_are_refused() {
+        let pts = grid(3);
+        assert!(periodic_cells(&pts, &[0.0; 3], &[2.0; 3], [true; 3]).is_err());
+        assert!(periodic_cells(&pts, &[0.0; 3], &[3.0; 3], [true; 3]).is_ok());
+    }
+}

@@ -140,13 +140,9 @@ fn inputs(plane: &Plane, periods: &Point, out: &mut Vec<f64>) {
     match *plane {
         Plane::Bisector { q, k } => {
             out.extend_from_slice(&q);
+            // The periods themselves: `k L` is formed in the ring, exactly.
             for w in 0..3 {
-                out.push(match k[w] {
-                    0 => 0.0,
-                    1 => periods[w],
-                    -1 => -periods[w],
-                    m => f64::from(m) * periods[w], // exact for the small |m| that occur
-                });
+                out.push(if k[w] == 0 { 0.0 } else { periods[w] });
             }
         }
         Plane::Wall { b, .. } => out.push(b),
@@ -156,8 +152,21 @@ fn inputs(plane: &Plane, periods: &Point, out: &mut Vec<f64>) {
 /// `(n, c)` of a plane from its inputs (as produced by [`inputs`]) and the origin.
 fn coefficients<R: Ring>(plane: &Plane, vals: &[R], origin: &[R; 3]) -> ([R; 3], R) {
     match *plane {
-        Plane::Bisector { .. } => {
-            let r: [R; 3] = std::array::from_fn(|w| vals[w].add(&vals[3 + w]).sub(&origin[w]));
+        Plane::Bisector { k, .. } => {
+            // q + k L − o, with k L a sum of |k| copies of L (|k| is small).
+            let shift = |w: usize| {
+                let l = &vals[3 + w];
+                let mut t = origin[w].sub(&origin[w]);
+                for _ in 0..k[w].unsigned_abs() {
+                    t = t.add(l);
+                }
+                if k[w] < 0 {
+                    t.neg()
+                } else {
+                    t
+                }
+            };
+            let r: [R; 3] = std::array::from_fn(|w| vals[w].add(&shift(w)).sub(&origin[w]));
             let c = r[0].mul(&r[0]).add(&r[1].mul(&r[1])).add(&r[2].mul(&r[2]));
             let n = std::array::from_fn(|w| r[w].add(&r[w]));
             (n, c)
@@ -242,51 +251,72 @@ fn side_exact(planes: [&Plane; 4], raw: &[f64], starts: [usize; 4]) -> Option<Si
     }
 }
 
-/// A plane's coefficients `(n, c)` in floating point with their absolute
-/// values, computed once per plane (the filter of [`side_with`]).
+/// A plane's coefficients `(n, c)` in floating point, with bounds on their
+/// absolute errors, computed once per plane (the filter of [`side_with`]).
 #[derive(Clone, Copy, Debug)]
 pub struct PlaneF {
     n: [f64; 3],
     c: f64,
-    /// Whether the coefficients are within 6ε relative of the exact ones (a
-    /// bisector with an image, `k != 0`, may cancel more: then no filter).
-    filtered: bool,
+    /// `|n| + error` and `|c| + error`, componentwise.
+    n_up: [f64; 3],
+    c_up: f64,
 }
 
 /// A vertex as `det N · V` and `det N` in floating point, with the same
-/// expressions on absolute values (the permanents that bound their errors),
-/// computed once per vertex.
+/// expressions on absolute values (their permanents), once on the coefficients'
+/// magnitudes and once on those plus their error bounds, computed once per vertex.
 #[derive(Clone, Copy, Debug)]
 pub struct VertexF {
     w: [f64; 3],
     det: f64,
     wp: [f64; 3],
     detp: f64,
-    filtered: bool,
+    wp_up: [f64; 3],
+    detp_up: f64,
 }
 
 impl PlaneF {
-    /// The coefficients of `plane` for the cell of `origin`. Each is the exact
-    /// one within 6ε relative: `r = q − o` rounds once, `c = |r|²` adds no
-    /// cancellation, a wall's `b − o` rounds once.
-    pub fn new(plane: &Plane, origin: &Point) -> PlaneF {
+    /// The coefficients of `plane` for the cell of `origin`, with error bounds:
+    /// `r = (q + k L) − o` rounds at most twice, each time by ε of the magnitude
+    /// it rounds; `c = |r|²` adds three roundings of a sum of squares; a wall's
+    /// `b − o` rounds once. The bounds are doubled for margin.
+    pub fn new(plane: &Plane, origin: &Point, periods: &Point) -> PlaneF {
+        let eps = f64::EPSILON;
         match *plane {
             Plane::Bisector { q, k } => {
-                let r = [q[0] - origin[0], q[1] - origin[1], q[2] - origin[2]];
+                let mut r = [0.0; 3];
+                let mut e = [0.0; 3];
+                for w in 0..3 {
+                    let shifted = q[w] + f64::from(k[w]) * periods[w];
+                    r[w] = shifted - origin[w];
+                    // No shift for k = 0; else k L, the sum and the difference each round
+                    // by at most ε of their magnitudes.
+                    let first = if k[w] == 0 {
+                        0.0
+                    } else {
+                        q[w].abs() + (f64::from(k[w]) * periods[w]).abs() + shifted.abs()
+                    };
+                    e[w] = 2.0 * eps * (first + r[w].abs());
+                }
+                let c = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+                let c_err: f64 = (0..3).map(|w| 2.0 * r[w].abs() * e[w] + e[w] * e[w]).sum::<f64>() + 4.0 * eps * c;
                 PlaneF {
                     n: r.map(|x| 2.0 * x),
-                    c: r[0] * r[0] + r[1] * r[1] + r[2] * r[2],
-                    filtered: k == [0; 3],
+                    c,
+                    n_up: std::array::from_fn(|w| 2.0 * (r[w].abs() + e[w])),
+                    c_up: c + 2.0 * c_err,
                 }
             }
             Plane::Wall { axis, b, upper } => {
-                let s = if upper { 1.0 } else { -1.0 };
+                let sgn = if upper { 1.0 } else { -1.0 };
                 let mut n = [0.0; 3];
-                n[axis as usize] = s;
+                n[axis as usize] = sgn;
+                let c = sgn * (b - origin[axis as usize]);
                 PlaneF {
                     n,
-                    c: s * (b - origin[axis as usize]),
-                    filtered: true,
+                    c,
+                    n_up: n.map(f64::abs),
+                    c_up: c.abs() * (1.0 + 4.0 * eps),
                 }
             }
         }
@@ -314,19 +344,30 @@ fn dot_f(a: &[f64; 3], b: &[f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
+/// `(Σ c (n × n), n · (n × n))` on magnitudes: the permanents of a vertex.
+fn permanents(a: (&[f64; 3], f64), b: (&[f64; 3], f64), c: (&[f64; 3], f64)) -> ([f64; 3], f64) {
+    let (bcp, cap, abp) = (cross_p(b.0, c.0), cross_p(c.0, a.0), cross_p(a.0, b.0));
+    (
+        std::array::from_fn(|k| a.1 * bcp[k] + b.1 * cap[k] + c.1 * abp[k]),
+        dot_f(a.0, &bcp),
+    )
+}
+
 impl VertexF {
     /// The vertex of three planes.
     pub fn new(a: &PlaneF, b: &PlaneF, c: &PlaneF) -> VertexF {
         let (bc, ca, ab) = (cross_f(&b.n, &c.n), cross_f(&c.n, &a.n), cross_f(&a.n, &b.n));
         let abs = |x: &[f64; 3]| x.map(f64::abs);
         let (an, bn, cn) = (abs(&a.n), abs(&b.n), abs(&c.n));
-        let (bcp, cap, abp) = (cross_p(&bn, &cn), cross_p(&cn, &an), cross_p(&an, &bn));
+        let (wp, detp) = permanents((&an, a.c.abs()), (&bn, b.c.abs()), (&cn, c.c.abs()));
+        let (wp_up, detp_up) = permanents((&a.n_up, a.c_up), (&b.n_up, b.c_up), (&c.n_up, c.c_up));
         VertexF {
             w: std::array::from_fn(|k| a.c * bc[k] + b.c * ca[k] + c.c * ab[k]),
             det: dot_f(&a.n, &bc),
-            wp: std::array::from_fn(|k| a.c.abs() * bcp[k] + b.c.abs() * cap[k] + c.c.abs() * abp[k]),
-            detp: dot_f(&an, &bcp),
-            filtered: a.filtered && b.filtered && c.filtered,
+            wp,
+            detp,
+            wp_up,
+            detp_up,
         }
     }
 
@@ -340,14 +381,15 @@ impl VertexF {
 const TINY: f64 = 1e-270;
 
 /// [`side`] with the floating-point values of the vertex and of `d` computed
-/// already: the filter is then one dot product and its permanent. Error bound:
-/// the side's numerator is multilinear of degree 4 in the coefficients (one from
-/// each plane), each within 6ε relative, so perturbing them moves it by at most
-/// 25ε times its permanent; its evaluation (at most nine roundings on a path)
-/// adds 10ε more: 128ε of the permanent is a margin of three. The determinant
-/// (degree 3, five roundings) likewise within 64ε of its permanent. Otherwise, or
-/// where the permanents are too small to rule out underflow or not finite, the
-/// exact tier decides from the planes.
+/// already: the filter is then one dot product and its permanents. Error bound:
+/// the side's numerator is multilinear in the coefficients (one from each
+/// plane) with coefficients ±1, so moving each coefficient by at most its error
+/// moves it by at most the permanent on the raised magnitudes less the one on
+/// the magnitudes; its evaluation (at most nine roundings on a path) adds 10ε
+/// of the raised permanent, and the permanents' own roundings a few ε: 64ε of the
+/// raised permanent covers them twice over. The determinant likewise. Otherwise,
+/// or where the permanents are too small to rule out underflow or not finite,
+/// the exact tier decides from the planes.
 pub fn side_with(
     v: &VertexF,
     abc: [&Plane; 3],
@@ -358,9 +400,12 @@ pub fn side_with(
 ) -> Option<Sign> {
     let num = dot_f(&dv.n, &v.w) - dv.c * v.det;
     let nump = dot_f(&dv.n.map(f64::abs), &v.wp) + dv.c.abs() * v.detp;
+    let nump_up = dot_f(&dv.n_up, &v.wp_up) + dv.c_up * v.detp_up;
     let eps = f64::EPSILON;
-    let ok = v.filtered && dv.filtered && nump.is_finite() && nump > TINY && v.detp > TINY;
-    if ok && num.abs() > 128.0 * eps * nump && v.det.abs() > 64.0 * eps * v.detp {
+    let num_err = (nump_up - nump) + 64.0 * eps * nump_up;
+    let det_err = (v.detp_up - v.detp) + 64.0 * eps * v.detp_up;
+    let ok = nump_up.is_finite() && nump > TINY && v.detp > TINY;
+    if ok && num.abs() > num_err && v.det.abs() > det_err {
         let sn = if num > 0.0 { Sign::Positive } else { Sign::Negative };
         return Some(if v.det > 0.0 { sn } else { sn.flip() });
     }
@@ -473,6 +518,45 @@ mod tests {
             side(abc, &shifted([2.0, 2.0, 2.0 + 2.0f64.powi(-30)]), &o, &per),
             Some(Sign::Negative)
         );
+    }
+
+    #[test]
+    fn the_float_filter_agrees_with_the_exact_tier_on_images() {
+        let mut rng = crate::Rng::new(5);
+        for case in 0..6000 {
+            let scale = [1.0, 1e-3, 1e5, 0.1][case % 4];
+            let periods = [1.0, 2.0, 0.5].map(|x| x * scale);
+            let at = |rng: &mut crate::Rng| {
+                [0, 1, 2].map(|w| (rng.below(9) as f64 / 8.0 + rng.below(2) as f64 * 1e-17) * periods[w])
+            };
+            let o = at(&mut rng);
+            let mut planes: Vec<Plane> = Vec::new();
+            for i in 0..4 {
+                let q = at(&mut rng);
+                let k = [0, 1, 2].map(|_| rng.below(3) as i8 - 1);
+                planes.push(if (case + i) % 5 == 0 {
+                    wall((i % 3) as u8, q[i % 3], i % 2 == 0)
+                } else {
+                    Plane::Bisector { q, k }
+                });
+            }
+            let abc = [&planes[0], &planes[1], &planes[2]];
+            let pf: Vec<PlaneF> = planes.iter().map(|p| PlaneF::new(p, &o, &periods)).collect();
+            let v = VertexF::new(&pf[0], &pf[1], &pf[2]);
+            let mut raw = o.to_vec();
+            let mut starts = [0usize; 4];
+            for (i, p) in planes.iter().enumerate() {
+                starts[i] = raw.len() - 3;
+                inputs(p, &periods, &mut raw);
+            }
+            let exact = side_exact([abc[0], abc[1], abc[2], &planes[3]], &raw, starts);
+            assert_eq!(
+                side_with(&v, abc, &planes[3], &pf[3], &o, &periods),
+                exact,
+                "case {case}"
+            );
+            assert_eq!(side(abc, &planes[3], &o, &periods), exact, "case {case}");
+        }
     }
 
     #[test]

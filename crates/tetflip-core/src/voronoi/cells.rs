@@ -60,6 +60,8 @@ struct Poly {
     vert_ivs: Vec<VertexF>,
     /// (plane, vertex cycle counter-clockwise from outside).
     faces: Vec<(u16, Vec<u16>)>,
+    /// The periods of the bisectors with images (zero where not periodic).
+    periods: Point,
 }
 
 /// No second plane yet (a new vertex's, until its edge's other face is met).
@@ -68,23 +70,31 @@ const PENDING: u16 = u16::MAX;
 impl Poly {
     /// The box `lo..hi`: corner `i` has bit `w` of `i` set on the high `w` wall.
     fn cube(lo: &Point, hi: &Point, o: &Point) -> Poly {
-        let mut planes = Vec::with_capacity(64);
-        let mut ids = Vec::with_capacity(64);
+        let mut sides = Vec::with_capacity(6);
         for w in 0..3 {
             for upper in [false, true] {
                 let b = if upper { hi[w] } else { lo[w] };
-                planes.push(Plane::Wall {
-                    axis: w as u8,
-                    b,
-                    upper,
-                });
-                ids.push(wall_id(w, upper));
+                sides.push((
+                    Plane::Wall {
+                        axis: w as u8,
+                        b,
+                        upper,
+                    },
+                    wall_id(w, upper),
+                ));
             }
         }
+        Poly::hexahedron(sides, o, [0.0; 3])
+    }
+
+    /// A box bounded by six planes, the low and the high one of each axis in
+    /// turn (walls, or the bisectors with the cell point's own images).
+    fn hexahedron(sides: Vec<(Plane, i64)>, o: &Point, periods: Point) -> Poly {
+        let (planes, ids): (Vec<Plane>, Vec<i64>) = sides.into_iter().unzip();
         let verts: Vec<[u16; 3]> = (0..8u16)
             .map(|i| [i & 1, 2 + ((i >> 1) & 1), 4 + ((i >> 2) & 1)])
             .collect();
-        let plane_ivs: Vec<PlaneF> = planes.iter().map(|p| PlaneF::new(p, o)).collect();
+        let plane_ivs: Vec<PlaneF> = planes.iter().map(|p| PlaneF::new(p, o, &periods)).collect();
         let vert_ivs = verts
             .iter()
             .map(|t| {
@@ -110,7 +120,13 @@ impl Poly {
             verts,
             vert_ivs,
             faces,
+            periods,
         }
+    }
+
+    /// The largest distance from the cell's point to a vertex (floating point).
+    fn radius(&self) -> f64 {
+        self.vert_ivs.iter().map(|v| norm(&v.offset())).fold(0.0, f64::max)
     }
 
     fn side_of(&self, v: u16, d: &Plane, dv: &PlaneF, o: &Point) -> Option<Sign> {
@@ -122,7 +138,7 @@ impl Poly {
             d,
             dv,
             o,
-            &[0.0; 3],
+            &self.periods,
         )
     }
 
@@ -131,7 +147,7 @@ impl Poly {
     /// happens with exact signs and the cell's own point inside).
     fn cut(&mut self, d: Plane, id: i64, o: &Point, signs: &mut Vec<Sign>) -> Result<bool, ()> {
         signs.clear();
-        let dv = PlaneF::new(&d, o);
+        let dv = PlaneF::new(&d, o, &self.periods);
         for v in 0..self.verts.len() as u16 {
             signs.push(self.side_of(v, &d, &dv, o).ok_or(())?);
         }
@@ -348,9 +364,17 @@ pub fn cells(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Point, h
             Ok(out)
         })
         .collect();
-    // The cells in input order, each copied once from its region's chunk (a
-    // duplicate's cell is empty).
     let chunks: Vec<Chunk> = chunks.into_iter().collect::<Result<_, _>>()?;
+    let slot = |i: usize| {
+        let k = vor.point_region[i] as usize;
+        (vor.region_point[k] as usize == i).then_some(k)
+    };
+    Ok(assemble(n, slot, &chunks))
+}
+
+/// The cells in input order, each copied once from its chunk: `slot(i)` is where
+/// point `i`'s cell is among the chunks' (`None`: a duplicate, whose cell is empty).
+fn assemble(n: usize, slot: impl Fn(usize) -> Option<usize>, chunks: &[Chunk]) -> Cells {
     let total = |f: fn(&Chunk) -> usize| chunks.iter().map(f).sum::<usize>();
     let mut cells = Cells {
         volumes: Vec::with_capacity(n),
@@ -366,8 +390,7 @@ pub fn cells(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Point, h
     cells.face_offsets.push(0);
     cells.cell_vertices.push(0);
     for i in 0..n {
-        let k = vor.point_region[i] as usize;
-        if vor.region_point[k] as usize == i {
+        if let Some(k) = slot(i) {
             let (c, j) = (&chunks[k / CHUNK], k % CHUNK);
             let before = |ends: &[usize]| if j == 0 { 0 } else { ends[j - 1] };
             let (f, g) = (before(&c.faces), c.faces[j]);
@@ -391,7 +414,196 @@ pub fn cells(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Point, h
         cells.cell_faces.push(cells.face_neighbors.len());
         cells.cell_vertices.push(cells.vertices.len());
     }
-    Ok(cells)
+    cells
+}
+
+/// The Voronoi cells of `points` in the box `lo..hi`, periodic along the axes
+/// where `periodic` is set (the box is then one period; along those axes a
+/// point must be in `[lo, hi)`), walled along the others.
+///
+/// Each cell starts as the box around its point bounded by the bisectors with
+/// its own images one period away (and the walls), and is cut by the bisectors
+/// with the points and images of a grid around it, ring by ring, nearest first,
+/// until no farther site can reach it (twice the cell's radius, in floating
+/// point with a margin; a site examined needlessly cuts nothing). Every cut is
+/// exact ([`crate::geometry::planes`]); images are never rounded: their
+/// bisectors are computed from `q + k L` in the exact tier.
+///
+/// A face's neighbour is the point across it (possibly an image of it, or of
+/// the cell's own point), or a [`wall_id`] on a walled axis.
+pub fn periodic_cells(points: &[Point], lo: &Point, hi: &Point, periodic: [bool; 3]) -> Result<Cells, Error> {
+    check_box(points, lo, hi)?;
+    if let Some(i) = points.iter().position(|p| (0..3).any(|w| periodic[w] && p[w] >= hi[w])) {
+        return Err(Error::OutsideBox {
+            index: i,
+            point: points[i],
+        });
+    }
+    let n = points.len();
+    let periods: Point = std::array::from_fn(|w| if periodic[w] { hi[w] - lo[w] } else { 0.0 });
+    let size: Point = std::array::from_fn(|w| hi[w] - lo[w]);
+    // Exact duplicates (-0.0 as 0.0): the first keeps the cell.
+    let mut first = std::collections::HashMap::with_capacity(n);
+    let twin: Vec<usize> = points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| *first.entry(p.map(|x| (x + 0.0).to_bits())).or_insert(i))
+        .collect();
+    drop(first);
+    let distinct: Vec<usize> = (0..n).filter(|&i| twin[i] == i).collect();
+    // A grid of about one point a cell.
+    let h = (size[0] * size[1] * size[2] / distinct.len() as f64).cbrt();
+    let dims: [usize; 3] = std::array::from_fn(|w| ((size[w] / h).round() as usize).clamp(1, 1 << 10));
+    let cell_size: Point = std::array::from_fn(|w| size[w] / dims[w] as f64);
+    let cell_of = |p: &Point| -> [usize; 3] {
+        std::array::from_fn(|w| ((((p[w] - lo[w]) / size[w]) * dims[w] as f64) as usize).min(dims[w] - 1))
+    };
+    let index = |c: [usize; 3]| (c[2] * dims[1] + c[1]) * dims[0] + c[0];
+    let ncells = dims[0] * dims[1] * dims[2];
+    let mut start = vec![0usize; ncells + 1];
+    for &i in &distinct {
+        start[index(cell_of(&points[i])) + 1] += 1;
+    }
+    for c in 0..ncells {
+        start[c + 1] += start[c];
+    }
+    let mut fill = start.clone();
+    let mut in_cell = vec![0u32; distinct.len()];
+    for &i in &distinct {
+        let c = index(cell_of(&points[i]));
+        in_cell[fill[c]] = i as u32;
+        fill[c] += 1;
+    }
+    drop(fill);
+    // The cells in grid order (neighbours are near in memory), then in input order.
+    let h_min = (0..3).map(|w| cell_size[w]).fold(f64::INFINITY, f64::min);
+    let chunks: Vec<Result<Chunk, Error>> = in_cell
+        .par_chunks(CHUNK)
+        .map(|ids| {
+            let mut out = Chunk::default();
+            let mut signs = Vec::new();
+            let mut ring: Vec<(f64, u32, [i8; 3])> = Vec::new();
+            for &i in ids {
+                let o = &points[i as usize];
+                let mut sides = Vec::with_capacity(6);
+                for w in 0..3 {
+                    for upper in [false, true] {
+                        sides.push(if periodic[w] {
+                            let mut k = [0i8; 3];
+                            k[w] = if upper { 1 } else { -1 };
+                            (Plane::Bisector { q: *o, k }, i64::from(i))
+                        } else {
+                            let b = if upper { hi[w] } else { lo[w] };
+                            (
+                                Plane::Wall {
+                                    axis: w as u8,
+                                    b,
+                                    upper,
+                                },
+                                wall_id(w, upper),
+                            )
+                        });
+                    }
+                }
+                let mut poly = Poly::hexahedron(sides, o, periods);
+                let home = cell_of(o);
+                let mut r = 0i64;
+                loop {
+                    ring.clear();
+                    let any = ring_sites(home, r, dims, periodic, |c, k| {
+                        for &q in &in_cell[start[index(c)]..start[index(c) + 1]] {
+                            if q == i && k == [0; 3] {
+                                continue;
+                            }
+                            let s: Point =
+                                std::array::from_fn(|w| points[q as usize][w] + f64::from(k[w]) * periods[w]);
+                            let d = sub(&s, o);
+                            ring.push((dot(&d, &d), q, k));
+                        }
+                    })
+                    .map_err(|()| Error::Internal {
+                        what: "a periodic cell reaches more than a hundred periods away",
+                    })?;
+                    ring.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+                    for &(_, q, k) in &ring {
+                        let plane = Plane::Bisector {
+                            q: points[q as usize],
+                            k,
+                        };
+                        poly.cut(plane, i64::from(q), o, &mut signs)
+                            .map_err(|()| Error::Internal {
+                                what: "a Voronoi cell's faces did not close",
+                            })?;
+                    }
+                    // Sites of later rings are at least r cells away.
+                    if !any || r as f64 * h_min > 2.0 * poly.radius() * (1.0 + 1e-9) {
+                        break;
+                    }
+                    r += 1;
+                }
+                emit(&poly, o, &mut out);
+            }
+            Ok(out)
+        })
+        .collect();
+    let chunks: Vec<Chunk> = chunks.into_iter().collect::<Result<_, _>>()?;
+    let mut slot_of = vec![usize::MAX; n];
+    for (k, &i) in in_cell.iter().enumerate() {
+        slot_of[i as usize] = k;
+    }
+    Ok(assemble(
+        n,
+        |i| (slot_of[i] != usize::MAX).then_some(slot_of[i]),
+        &chunks,
+    ))
+}
+
+/// Call `visit(cell, k)` for every grid cell at Chebyshev distance `r` from
+/// `home`, wrapped with `k` periods along the periodic axes (skipped off the grid
+/// along the others); whether any cell exists at that distance. `Err` when a
+/// wrap needs more than a hundred periods.
+fn ring_sites(
+    home: [usize; 3],
+    r: i64,
+    dims: [usize; 3],
+    periodic: [bool; 3],
+    mut visit: impl FnMut([usize; 3], [i8; 3]),
+) -> Result<bool, ()> {
+    let mut any = false;
+    for dz in -r..=r {
+        for dy in -r..=r {
+            for dx in -r..=r {
+                let d = [dx, dy, dz];
+                if d.iter().map(|x| x.abs()).max() != Some(r) {
+                    continue;
+                }
+                let mut c = [0usize; 3];
+                let mut k = [0i8; 3];
+                let mut inside = true;
+                for w in 0..3 {
+                    let a = home[w] as i64 + d[w];
+                    let g = dims[w] as i64;
+                    if periodic[w] {
+                        let m = a.div_euclid(g);
+                        if m.abs() > 100 {
+                            return Err(());
+                        }
+                        k[w] = m as i8;
+                        c[w] = a.rem_euclid(g) as usize;
+                    } else if a < 0 || a >= g {
+                        inside = false;
+                    } else {
+                        c[w] = a as usize;
+                    }
+                }
+                if inside {
+                    any = true;
+                    visit(c, k);
+                }
+            }
+        }
+    }
+    Ok(any)
 }
 
 /// Whether each Voronoi vertex is strictly inside the box, exactly: from its
@@ -429,10 +641,10 @@ fn vertices_inside(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Po
         }
         let [a, b, c, d] = tri.tets[t].map(|v| &points[v as usize]);
         let planes = [b, c, d].map(|q| Plane::Bisector { q: *q, k: [0; 3] });
-        let pf = planes.each_ref().map(|p| PlaneF::new(p, a));
+        let pf = planes.each_ref().map(|p| PlaneF::new(p, a, &[0.0; 3]));
         let vf = VertexF::new(&pf[0], &pf[1], &pf[2]);
         inside[v as usize] = Some(walls.iter().all(|w| {
-            let wf = PlaneF::new(w, a);
+            let wf = PlaneF::new(w, a, &[0.0; 3]);
             side_with(&vf, [&planes[0], &planes[1], &planes[2]], w, &wf, a, &[0.0; 3]) == Some(Sign::Negative)
         }));
     }
@@ -502,7 +714,10 @@ fn emit(poly: &Poly, o: &Point, out: &mut Chunk) {
         let area = norm(&s) / 2.0;
         // The height of the pyramid from the cell's point over the face.
         let h = match p(*plane) {
-            Plane::Bisector { q, .. } => norm(&sub(q, o)) / 2.0,
+            Plane::Bisector { q, k } => {
+                let s = [0, 1, 2].map(|w| q[w] + f64::from(k[w]) * poly.periods[w]);
+                norm(&sub(&s, o)) / 2.0
+            }
             Plane::Wall { axis, b, .. } => (b - o[*axis as usize]).abs(),
         };
         volume += area * h;

@@ -1,0 +1,67 @@
+"""Voronoi benchmark: tetflip.voronoi_cells / tetflip.Voronoi against voro++
+(pyvoro-mmalahe) and scipy.spatial.Voronoi, uniform points in the unit box.
+
+    python bench/voronoi.py [--sizes 100000 1000000] [--peers-max 100000]
+
+Prints a Markdown table (median of --repeat runs; peers run once at sizes up to
+--peers-max, they take minutes beyond). Each row's volumes are checked: the cells
+sum to the box within 1e-12, and tetflip's equal voro++'s within 1e-9 relative.
+"""
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+import tetflip
+
+
+def timed(f, repeat):
+    out, ts = None, []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        out = f()
+        ts.append(time.perf_counter() - t)
+    return out, statistics.median(ts)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--sizes", type=int, nargs="+", default=[100_000, 1_000_000])
+    ap.add_argument("--peers-max", type=int, default=100_000)
+    ap.add_argument("--repeat", type=int, default=3)
+    a = ap.parse_args()
+    print("| n | tool | what | threads | time (s) | cells/s |")
+    print("|---|---|---|---|---|---|")
+    for n in a.sizes:
+        pts = np.random.default_rng(n).random((n, 3))
+        rows = []
+        for workers in (1, 2):
+            cells, t = timed(lambda: tetflip.voronoi_cells(pts, [0, 0, 0, 1, 1, 1], workers=workers), a.repeat)
+            assert abs(cells.volumes.sum() - 1.0) < 1e-12
+            rows.append(("tetflip.voronoi_cells", "cells in the box, volumes", workers, t))
+        for workers in (1, 2):
+            _, t = timed(lambda: tetflip.Voronoi(pts, workers=workers), a.repeat)
+            rows.append(("tetflip.Voronoi", "unbounded diagram (+ volumes)", workers, t))
+        if n <= a.peers_max:
+            try:
+                import pyvoro
+
+                theirs, t = timed(lambda: pyvoro.compute_voronoi(pts.tolist(), [[0, 1], [0, 1], [0, 1]], 0.05), 1)
+                vol = np.array([c["volume"] for c in theirs])
+                assert np.abs(vol - cells.volumes).max() <= 1e-9 * vol.min()
+                rows.append(("voro++ (pyvoro-mmalahe 1.3.4)", "cells in the box, volumes", 1, t))
+            except ImportError:
+                pass
+            import scipy
+            import scipy.spatial
+
+            _, t = timed(lambda: scipy.spatial.Voronoi(pts), 1)
+            rows.append((f"scipy.spatial.Voronoi {scipy.__version__}", "unbounded diagram", 1, t))
+        for tool, what, threads, t in rows:
+            print(f"| {n:.0e} | {tool} | {what} | {threads} | {t:.2f} | {n / t:,.0f} |")
+
+
+if __name__ == "__main__":
+    main()
