@@ -1,5 +1,6 @@
 """Voronoi benchmark: tetflip.voronoi_cells / tetflip.Voronoi against voro++
-(pyvoro-mmalahe) and scipy.spatial.Voronoi, uniform points in the unit box.
+(pyvoro-mmalahe), freud (periodic, float32 inputs) and scipy.spatial.Voronoi,
+uniform points in the unit box, clipped and periodic.
 
     python bench/voronoi.py [--sizes 100000 1000000] [--peers-max 100000]
 
@@ -59,6 +60,34 @@ def main():
 
             _, t = timed(lambda: scipy.spatial.Voronoi(pts), 1)
             rows.append((f"scipy.spatial.Voronoi {scipy.__version__}", "unbounded diagram", 1, t))
+        for workers in (1, 2):
+            cells, t = timed(lambda: tetflip.voronoi_cells(pts, [0, 0, 0, 1, 1, 1], periodic=True, workers=workers), a.repeat)
+            assert abs(cells.volumes.sum() - 1.0) < 1e-12
+            rows.append(("tetflip.voronoi_cells periodic=True", "periodic cells, volumes", workers, t))
+        try:
+            import freud
+
+            box = freud.box.Box.cube(1.0)
+            centred = (pts - 0.5).astype(np.float32)
+            for workers in (1, 2):
+                freud.parallel.set_num_threads(workers)
+                vor = freud.locality.Voronoi()
+                _, t = timed(lambda: vor.compute((box, centred)), a.repeat)
+                assert abs(vor.volumes.sum() - 1.0) < 1e-4
+                rows.append((f"freud {freud.__version__} (float32)", "periodic cells, volumes", workers, t))
+        except ImportError:
+            pass
+        if n <= a.peers_max:
+            try:
+                import pyvoro
+
+                per = [[0, 1], [0, 1], [0, 1]]
+                theirs, t = timed(lambda: pyvoro.compute_voronoi(pts.tolist(), per, 0.05, periodic=[True] * 3), 1)
+                vol = np.array([c["volume"] for c in theirs])
+                assert np.abs(vol - cells.volumes).max() <= 1e-9 * vol.min()
+                rows.append(("voro++ (pyvoro-mmalahe 1.3.4)", "periodic cells, volumes", 1, t))
+            except ImportError:
+                pass
         for tool, what, threads, t in rows:
             print(f"| {n:.0e} | {tool} | {what} | {threads} | {t:.2f} | {n / t:,.0f} |")
 
