@@ -861,7 +861,7 @@ fn voronoi_cells<'py>(
         let cells = interruptible(py, |_| {
             tetflip_core::with_threads(opts.threads, || {
                 if periodic.contains(&true) {
-                    return tetflip_core::voronoi::cells::periodic_cells(pts, &lo, &hi, periodic);
+                    return tetflip_core::voronoi::cells::periodic_cells(pts, &lo, &hi, periodic, opts.threads);
                 }
                 // The box is checked first: a point outside it is a clear error before any work.
                 tetflip_core::voronoi::cells::check_box(pts, &lo, &hi)?;

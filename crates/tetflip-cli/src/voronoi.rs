@@ -115,7 +115,7 @@ pub fn run(args: &VoronoiArgs) -> Result<ExitCode, Failure> {
     let c = tetflip_core::with_threads(options.threads, || {
         if periodic.contains(&true) {
             let stage = progress::get().stage("voronoi cells", None);
-            let c = cells::periodic_cells(pts, &lo, &hi, periodic);
+            let c = cells::periodic_cells(pts, &lo, &hi, periodic, options.threads);
             return c.map(|c| (c, stage));
         }
         let stage = progress::get().stage("triangulating", None);

@@ -472,7 +472,7 @@ mod periodic {
             let hi = [0, 1, 2].map(|w| if per[w] { n as f64 } else { n as f64 - 0.5 });
             let lo = [0, 1, 2].map(|w| if per[w] { 0.0 } else { -0.5 });
             let shifted: Vec<Point> = pts.iter().map(|p| [p[0], p[1], p[2]]).collect();
-            let c = periodic_cells(&shifted, &lo, &hi, per).expect("cells");
+            let c = periodic_cells(&shifted, &lo, &hi, per, 0).expect("cells");
             for i in 0..shifted.len() {
                 assert!((c.volumes[i] - 1.0).abs() < 1e-12, "{per:?} cell {i}: {}", c.volumes[i]);
                 assert_eq!(c.cell_faces[i + 1] - c.cell_faces[i], 6, "{per:?} cell {i}");
@@ -493,7 +493,7 @@ mod periodic {
             let pts: Vec<Point> = (0..n)
                 .map(|_| [rng.uniform() * 2.0, rng.uniform(), rng.uniform() * 0.5])
                 .collect();
-            let c = periodic_cells(&pts, &[0.0; 3], &[2.0, 1.0, 0.5], per).expect("cells");
+            let c = periodic_cells(&pts, &[0.0; 3], &[2.0, 1.0, 0.5], per, 0).expect("cells");
             let total: f64 = c.volumes.iter().sum();
             assert!((total - 1.0).abs() < 1e-12, "n {n} {per:?}: {total}");
         }
@@ -507,7 +507,7 @@ mod periodic {
         let tri = triangulate(&pts, &fast()).expect("a triangulation");
         let v = Voronoi::new(&pts, &tri);
         let a = cells(&pts, &tri, &v, &[0.0; 3], &[1.0; 3]).expect("cells");
-        let b = periodic_cells(&pts, &[0.0; 3], &[1.0; 3], [false; 3]).expect("cells");
+        let b = periodic_cells(&pts, &[0.0; 3], &[1.0; 3], [false; 3], 0).expect("cells");
         for i in 0..pts.len() {
             assert!(
                 (a.volumes[i] - b.volumes[i]).abs() <= 1e-12,
@@ -526,7 +526,7 @@ mod periodic {
     #[test]
     fn points_on_the_upper_periodic_side_are_refused() {
         let pts = grid(3);
-        assert!(periodic_cells(&pts, &[0.0; 3], &[2.0; 3], [true; 3]).is_err());
-        assert!(periodic_cells(&pts, &[0.0; 3], &[3.0; 3], [true; 3]).is_ok());
+        assert!(periodic_cells(&pts, &[0.0; 3], &[2.0; 3], [true; 3], 0).is_err());
+        assert!(periodic_cells(&pts, &[0.0; 3], &[3.0; 3], [true; 3], 0).is_ok());
     }
 }

@@ -375,6 +375,26 @@ impl VertexF {
     pub fn offset(&self) -> Point {
         self.w.map(|x| x / self.det)
     }
+
+    /// An upper bound on its exact distance from the cell's point (from the same
+    /// error bounds as [`side_with`]; infinite when the determinant's sign is not
+    /// certain, or on overflow).
+    pub fn distance_bound(&self) -> f64 {
+        let eps = f64::EPSILON;
+        let det_err = (self.detp_up - self.detp) + 64.0 * eps * self.detp_up;
+        let det_lo = self.det.abs() - det_err;
+        if det_lo.is_nan() || det_lo <= 0.0 {
+            return f64::INFINITY;
+        }
+        let mut sum = 0.0;
+        for k in 0..3 {
+            let w_err = (self.wp_up[k] - self.wp[k]) + 64.0 * eps * self.wp_up[k];
+            let x = (self.w[k].abs() + w_err) / det_lo;
+            sum += x * x;
+        }
+        // sqrt and the divisions round by a few ulps: a relative margin covers them.
+        sum.sqrt() * (1.0 + 16.0 * eps)
+    }
 }
 
 /// Bounds below which products may underflow, and the filter is not trusted.

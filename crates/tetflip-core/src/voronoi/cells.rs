@@ -124,9 +124,9 @@ impl Poly {
         }
     }
 
-    /// The largest distance from the cell's point to a vertex (floating point).
-    fn radius(&self) -> f64 {
-        self.vert_ivs.iter().map(|v| norm(&v.offset())).fold(0.0, f64::max)
+    /// An upper bound on the largest distance from the cell's point to a vertex.
+    fn radius_bound(&self) -> f64 {
+        self.vert_ivs.iter().map(VertexF::distance_bound).fold(0.0, f64::max)
     }
 
     fn side_of(&self, v: u16, d: &Plane, dv: &PlaneF, o: &Point) -> Option<Sign> {
@@ -298,32 +298,7 @@ pub fn cells(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Point, h
     // random): each region's point and ridges.
     let (n, nreg) = (points.len(), vor.region_point.len());
     let at: Vec<Point> = vor.region_point.iter().map(|&i| points[i as usize]).collect();
-    let mut start = vec![0usize; nreg + 1];
-    let regions_of = |r: usize| {
-        let [p, q] = vor.ridge_points[r];
-        (
-            vor.point_region[p as usize] as usize,
-            vor.point_region[q as usize] as usize,
-        )
-    };
-    for r in 0..vor.ridge_points.len() {
-        let (kp, kq) = regions_of(r);
-        start[kp + 1] += 1;
-        start[kq + 1] += 1;
-    }
-    for k in 0..nreg {
-        start[k + 1] += start[k];
-    }
-    let mut fill = start.clone();
-    let mut own = vec![0u32; start[nreg]];
-    for r in 0..vor.ridge_points.len() {
-        let (kp, kq) = regions_of(r);
-        own[fill[kp]] = r as u32;
-        fill[kp] += 1;
-        own[fill[kq]] = r as u32;
-        fill[kq] += 1;
-    }
-    drop(fill);
+    let (start, own) = region_ridges(vor);
     let chunks: Vec<Result<Chunk, Error>> = (0..nreg)
         .collect::<Vec<usize>>()
         .par_chunks(CHUNK)
@@ -424,14 +399,21 @@ fn assemble(n: usize, slot: impl Fn(usize) -> Option<usize>, chunks: &[Chunk]) -
 /// Each cell starts as the box around its point bounded by the bisectors with
 /// its own images one period away (and the walls), and is cut by the bisectors
 /// with the points and images of a grid around it, ring by ring, nearest first,
-/// until no farther site can reach it (twice the cell's radius, in floating
-/// point with a margin; a site examined needlessly cuts nothing). Every cut is
+/// until no farther site can reach it (twice the cell's radius, bounded above
+/// from the vertices' certified error bounds; a site examined needlessly cuts
+/// nothing). Every cut is
 /// exact ([`crate::geometry::planes`]); images are never rounded: their
 /// bisectors are computed from `q + k L` in the exact tier.
 ///
 /// A face's neighbour is the point across it (possibly an image of it, or of
 /// the cell's own point), or a [`wall_id`] on a walled axis.
-pub fn periodic_cells(points: &[Point], lo: &Point, hi: &Point, periodic: [bool; 3]) -> Result<Cells, Error> {
+pub fn periodic_cells(
+    points: &[Point],
+    lo: &Point,
+    hi: &Point,
+    periodic: [bool; 3],
+    threads: usize,
+) -> Result<Cells, Error> {
     check_box(points, lo, hi)?;
     if let Some(i) = points.iter().position(|p| (0..3).any(|w| periodic[w] && p[w] >= hi[w])) {
         return Err(Error::OutsideBox {
@@ -475,87 +457,218 @@ pub fn periodic_cells(points: &[Point], lo: &Point, hi: &Point, periodic: [bool;
         fill[c] += 1;
     }
     drop(fill);
-    // The cells in grid order (neighbours are near in memory), then in input order.
     let h_min = (0..3).map(|w| cell_size[w]).fold(f64::INFINITY, f64::min);
-    let chunks: Vec<Result<Chunk, Error>> = in_cell
+    // A point's bucket is a monotone function of each coordinate, so a bucket r
+    // steps away along an axis is r cells away, less the rounding of the bucket
+    // boundaries (a few ulps of the coordinates).
+    let slack = 16.0 * f64::EPSILON * (0..3).map(|w| lo[w].abs() + hi[w].abs()).fold(0.0, f64::max);
+    let search = Search {
+        points,
+        lo,
+        hi,
+        periodic,
+        periods,
+        dims,
+        start: &start,
+        in_cell: &in_cell,
+        h_min,
+        slack,
+        cell_of: &cell_of,
+        index: &index,
+    };
+    // Most cells are the non-periodic diagram's: where every vertex's empty ball
+    // (through the cell's point) is certified inside the box along the periodic
+    // axes, no image (all outside the box) can cut the cell, and along walled
+    // axes the vertex is inside the walls. The others are searched ring by ring.
+    let diagram = crate::triangulate(points, &crate::Options::default().threads(threads))
+        .ok()
+        .map(|tri| {
+            let vor = Voronoi::new(points, &tri);
+            (tri, vor)
+        });
+    let Some((_tri, vor)) = diagram else {
+        // Too few or all co-planar points for a triangulation: every cell by search.
+        let chunks: Vec<Result<Chunk, Error>> = in_cell
+            .par_chunks(CHUNK)
+            .map(|ids| {
+                let mut out = Chunk::default();
+                for &i in ids {
+                    search.cell(i, &mut out)?;
+                }
+                Ok(out)
+            })
+            .collect();
+        let chunks: Vec<Chunk> = chunks.into_iter().collect::<Result<_, _>>()?;
+        let mut slot_of = vec![usize::MAX; n];
+        for (k, &i) in in_cell.iter().enumerate() {
+            slot_of[i as usize] = k;
+        }
+        return Ok(assemble(
+            n,
+            |i| (slot_of[i] != usize::MAX).then_some(slot_of[i]),
+            &chunks,
+        ));
+    };
+    let nreg = vor.region_point.len();
+    let sites: Vec<Point> = vor.region_point.iter().map(|&i| points[i as usize]).collect();
+    let own = region_ridges(&vor);
+    let margin = 1.0 + 8.0 * f64::EPSILON;
+    let clear = |k: usize| {
+        if vor.unbounded(k as u32) {
+            return false;
+        }
+        let o = &sites[k];
+        vor.region(k as u32).iter().all(|&v| {
+            let (c, e) = (&vor.vertices[v as usize], vor.vertex_errors[v as usize] * margin);
+            // The ball's radius: |c − o| within e of the exact one, rounding aside.
+            let r = norm(&sub(c, o)) * margin + e;
+            (0..3).all(|w| {
+                let reach = if periodic[w] { r + e } else { e };
+                c[w] - lo[w] > reach * margin && hi[w] - c[w] > reach * margin
+            })
+        })
+    };
+    let chunks: Vec<Result<Chunk, Error>> = (0..nreg)
+        .collect::<Vec<usize>>()
         .par_chunks(CHUNK)
-        .map(|ids| {
+        .map(|ks| {
             let mut out = Chunk::default();
-            let mut signs = Vec::new();
-            let mut ring: Vec<(f64, u32, [i8; 3])> = Vec::new();
-            for &i in ids {
-                let o = &points[i as usize];
-                let mut sides = Vec::with_capacity(6);
-                for w in 0..3 {
-                    for upper in [false, true] {
-                        sides.push(if periodic[w] {
-                            let mut k = [0i8; 3];
-                            k[w] = if upper { 1 } else { -1 };
-                            (Plane::Bisector { q: *o, k }, i64::from(i))
-                        } else {
-                            let b = if upper { hi[w] } else { lo[w] };
-                            (
-                                Plane::Wall {
-                                    axis: w as u8,
-                                    b,
-                                    upper,
-                                },
-                                wall_id(w, upper),
-                            )
-                        });
-                    }
+            for &k in ks {
+                if clear(k) {
+                    emit_interior(&sites, &vor, k, &own.1[own.0[k]..own.0[k + 1]], &mut out);
+                } else {
+                    search.cell(vor.region_point[k], &mut out)?;
                 }
-                let mut poly = Poly::hexahedron(sides, o, periods);
-                let home = cell_of(o);
-                let mut r = 0i64;
-                loop {
-                    ring.clear();
-                    let any = ring_sites(home, r, dims, periodic, |c, k| {
-                        for &q in &in_cell[start[index(c)]..start[index(c) + 1]] {
-                            if q == i && k == [0; 3] {
-                                continue;
-                            }
-                            let s: Point =
-                                std::array::from_fn(|w| points[q as usize][w] + f64::from(k[w]) * periods[w]);
-                            let d = sub(&s, o);
-                            ring.push((dot(&d, &d), q, k));
-                        }
-                    })
-                    .map_err(|()| Error::Internal {
-                        what: "a periodic cell reaches more than a hundred periods away",
-                    })?;
-                    ring.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-                    for &(_, q, k) in &ring {
-                        let plane = Plane::Bisector {
-                            q: points[q as usize],
-                            k,
-                        };
-                        poly.cut(plane, i64::from(q), o, &mut signs)
-                            .map_err(|()| Error::Internal {
-                                what: "a Voronoi cell's faces did not close",
-                            })?;
-                    }
-                    // Sites of later rings are at least r cells away.
-                    if !any || r as f64 * h_min > 2.0 * poly.radius() * (1.0 + 1e-9) {
-                        break;
-                    }
-                    r += 1;
-                }
-                emit(&poly, o, &mut out);
             }
             Ok(out)
         })
         .collect();
     let chunks: Vec<Chunk> = chunks.into_iter().collect::<Result<_, _>>()?;
-    let mut slot_of = vec![usize::MAX; n];
-    for (k, &i) in in_cell.iter().enumerate() {
-        slot_of[i as usize] = k;
+    // The triangulation's duplicates are exactly those found above.
+    let slot = |i: usize| {
+        let k = vor.point_region[i] as usize;
+        (vor.region_point[k] as usize == i).then_some(k)
+    };
+    Ok(assemble(n, slot, &chunks))
+}
+
+/// Each region's ridges: region `k`'s are `ridges[start[k]..start[k + 1]]`.
+fn region_ridges(vor: &Voronoi) -> (Vec<usize>, Vec<u32>) {
+    let nreg = vor.region_point.len();
+    let regions_of = |r: usize| {
+        let [p, q] = vor.ridge_points[r];
+        (
+            vor.point_region[p as usize] as usize,
+            vor.point_region[q as usize] as usize,
+        )
+    };
+    let mut start = vec![0usize; nreg + 1];
+    for r in 0..vor.ridge_points.len() {
+        let (kp, kq) = regions_of(r);
+        start[kp + 1] += 1;
+        start[kq + 1] += 1;
     }
-    Ok(assemble(
-        n,
-        |i| (slot_of[i] != usize::MAX).then_some(slot_of[i]),
-        &chunks,
-    ))
+    for k in 0..nreg {
+        start[k + 1] += start[k];
+    }
+    let mut fill = start.clone();
+    let mut own = vec![0u32; start[nreg]];
+    for r in 0..vor.ridge_points.len() {
+        let (kp, kq) = regions_of(r);
+        own[fill[kp]] = r as u32;
+        fill[kp] += 1;
+        own[fill[kq]] = r as u32;
+        fill[kq] += 1;
+    }
+    (start, own)
+}
+
+/// What the ring-by-ring search of a periodic cell reads.
+struct Search<'a, C, I> {
+    points: &'a [Point],
+    lo: &'a Point,
+    hi: &'a Point,
+    periodic: [bool; 3],
+    periods: Point,
+    dims: [usize; 3],
+    start: &'a [usize],
+    in_cell: &'a [u32],
+    h_min: f64,
+    slack: f64,
+    cell_of: &'a C,
+    index: &'a I,
+}
+
+impl<C: Fn(&Point) -> [usize; 3] + Sync, I: Fn([usize; 3]) -> usize + Sync> Search<'_, C, I> {
+    /// Point `i`'s cell: the box of its own images' bisectors (walls on the
+    /// walled axes) cut by the points and images of the grid, ring by ring, until
+    /// no farther site can reach it; appended to `out`.
+    fn cell(&self, i: u32, out: &mut Chunk) -> Result<(), Error> {
+        let (points, periods) = (self.points, self.periods);
+        let o = &points[i as usize];
+        let mut sides = Vec::with_capacity(6);
+        for w in 0..3 {
+            for upper in [false, true] {
+                sides.push(if self.periodic[w] {
+                    let mut k = [0i8; 3];
+                    k[w] = if upper { 1 } else { -1 };
+                    (Plane::Bisector { q: *o, k }, i64::from(i))
+                } else {
+                    let b = if upper { self.hi[w] } else { self.lo[w] };
+                    (
+                        Plane::Wall {
+                            axis: w as u8,
+                            b,
+                            upper,
+                        },
+                        wall_id(w, upper),
+                    )
+                });
+            }
+        }
+        let mut poly = Poly::hexahedron(sides, o, periods);
+        let home = (self.cell_of)(o);
+        let mut signs = Vec::new();
+        let mut ring: Vec<(f64, u32, [i8; 3])> = Vec::new();
+        let mut r = 0i64;
+        loop {
+            ring.clear();
+            let any = ring_sites(home, r, self.dims, self.periodic, |c, k| {
+                let at = (self.index)(c);
+                for &q in &self.in_cell[self.start[at]..self.start[at + 1]] {
+                    if q == i && k == [0; 3] {
+                        continue;
+                    }
+                    let s: Point = std::array::from_fn(|w| points[q as usize][w] + f64::from(k[w]) * periods[w]);
+                    let d = sub(&s, o);
+                    ring.push((dot(&d, &d), q, k));
+                }
+            })
+            .map_err(|()| Error::Internal {
+                what: "a periodic cell reaches more than a hundred periods away",
+            })?;
+            ring.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+            for &(_, q, k) in &ring {
+                let plane = Plane::Bisector {
+                    q: points[q as usize],
+                    k,
+                };
+                poly.cut(plane, i64::from(q), o, &mut signs)
+                    .map_err(|()| Error::Internal {
+                        what: "a Voronoi cell's faces did not close",
+                    })?;
+            }
+            // Sites of later rings are at least r cells away (less the slack;
+            // r h_min rounds by an ulp), and a site cuts the cell only if nearer
+            // than twice its radius.
+            if !any || r as f64 * self.h_min * (1.0 - 4.0 * f64::EPSILON) - self.slack > 2.0 * poly.radius_bound() {
+                break;
+            }
+            r += 1;
+        }
+        emit(&poly, o, out);
+        Ok(())
+    }
 }
 
 /// Call `visit(cell, k)` for every grid cell at Chebyshev distance `r` from
