@@ -809,8 +809,10 @@ fn voronoi<'py>(
                 "the Voronoi diagram has more than 2^31 - 1 entries (int32 indices)",
             ));
         }
-        let ids = |v: Vec<u32>| Array1::from_vec(v.into_iter().map(|x| x as i32).collect::<Vec<i32>>()).into_pyarray(py);
-        let offs = |v: Vec<usize>| Array1::from_vec(v.into_iter().map(|x| x as i64).collect::<Vec<i64>>()).into_pyarray(py);
+        let ids =
+            |v: Vec<u32>| Array1::from_vec(v.into_iter().map(|x| x as i32).collect::<Vec<i32>>()).into_pyarray(py);
+        let offs =
+            |v: Vec<usize>| Array1::from_vec(v.into_iter().map(|x| x as i64).collect::<Vec<i64>>()).into_pyarray(py);
         let d = PyDict::new(py);
         let nv = vor.vertices.len();
         let flat: Vec<f64> = vor.vertices.iter().flatten().copied().collect();
@@ -870,11 +872,15 @@ fn voronoi_cells<'py>(
                 tetflip_core::voronoi::cells::cells(pts, &tri, &vor, &lo, &hi)
             })
         })?;
-        let offs = |v: Vec<usize>| Array1::from_vec(v.into_iter().map(|x| x as i64).collect::<Vec<i64>>()).into_pyarray(py);
+        let offs =
+            |v: Vec<usize>| Array1::from_vec(v.into_iter().map(|x| x as i64).collect::<Vec<i64>>()).into_pyarray(py);
         let d = PyDict::new(py);
         d.set_item("volumes", Array1::from_vec(cells.volumes).into_pyarray(py))?;
         d.set_item("cell_faces", offs(cells.cell_faces))?;
-        d.set_item("face_neighbors", Array1::from_vec(cells.face_neighbors).into_pyarray(py))?;
+        d.set_item(
+            "face_neighbors",
+            Array1::from_vec(cells.face_neighbors).into_pyarray(py),
+        )?;
         d.set_item("face_areas", Array1::from_vec(cells.face_areas).into_pyarray(py))?;
         d.set_item("face_offsets", offs(cells.face_offsets))?;
         d.set_item(
