@@ -209,12 +209,9 @@ fn evaluate<R: Ring>(planes: [&Plane; 4], vals: &[R], origin: &[R; 3], starts: [
     (v, det, nd, cd)
 }
 
-/// The side of the vertex of planes `abc` to plane `d`, for the cell of point
-/// `origin` (`periods` for the bisectors with images): [`Sign::Positive`] strictly
-/// outside `d` (`n · x > c`), [`Sign::Zero`] on it, [`Sign::Negative`] inside.
-/// `None` when `abc` do not meet in one point (`det N = 0`).
-pub fn side(abc: [&Plane; 3], d: &Plane, origin: &Point, periods: &Point) -> Option<Sign> {
-    let planes = [abc[0], abc[1], abc[2], d];
+/// The origin's coordinates, then each plane's [`inputs`], and where each
+/// plane's start (relative to the values after the origin).
+fn raw_inputs(planes: [&Plane; 4], origin: &Point, periods: &Point) -> (Vec<f64>, [usize; 4]) {
     let mut raw: Vec<f64> = Vec::with_capacity(32);
     raw.extend_from_slice(origin);
     let mut starts = [0usize; 4];
@@ -222,6 +219,16 @@ pub fn side(abc: [&Plane; 3], d: &Plane, origin: &Point, periods: &Point) -> Opt
         starts[i] = raw.len() - 3;
         inputs(p, periods, &mut raw);
     }
+    (raw, starts)
+}
+
+/// The side of the vertex of planes `abc` to plane `d`, for the cell of point
+/// `origin` (`periods` for the bisectors with images): [`Sign::Positive`] strictly
+/// outside `d` (`n · x > c`), [`Sign::Zero`] on it, [`Sign::Negative`] inside.
+/// `None` when `abc` do not meet in one point (`det N = 0`).
+pub fn side(abc: [&Plane; 3], d: &Plane, origin: &Point, periods: &Point) -> Option<Sign> {
+    let planes = [abc[0], abc[1], abc[2], d];
+    let (raw, starts) = raw_inputs(planes, origin, periods);
     // Interval tier.
     let iv: Vec<Iv> = raw.iter().map(|&x| Iv::lit(x)).collect();
     let o = [iv[0], iv[1], iv[2]];
@@ -430,13 +437,7 @@ pub fn side_with(
         return Some(if v.det > 0.0 { sn } else { sn.flip() });
     }
     let planes = [abc[0], abc[1], abc[2], d];
-    let mut raw: Vec<f64> = Vec::with_capacity(32);
-    raw.extend_from_slice(origin);
-    let mut starts = [0usize; 4];
-    for (i, p) in planes.iter().enumerate() {
-        starts[i] = raw.len() - 3;
-        inputs(p, periods, &mut raw);
-    }
+    let (raw, starts) = raw_inputs(planes, origin, periods);
     side_exact(planes, &raw, starts)
 }
 
@@ -563,13 +564,9 @@ mod tests {
             let abc = [&planes[0], &planes[1], &planes[2]];
             let pf: Vec<PlaneF> = planes.iter().map(|p| PlaneF::new(p, &o, &periods)).collect();
             let v = VertexF::new(&pf[0], &pf[1], &pf[2]);
-            let mut raw = o.to_vec();
-            let mut starts = [0usize; 4];
-            for (i, p) in planes.iter().enumerate() {
-                starts[i] = raw.len() - 3;
-                inputs(p, &periods, &mut raw);
-            }
-            let exact = side_exact([abc[0], abc[1], abc[2], &planes[3]], &raw, starts);
+            let four = [abc[0], abc[1], abc[2], &planes[3]];
+            let (raw, starts) = raw_inputs(four, &o, &periods);
+            let exact = side_exact(four, &raw, starts);
             assert_eq!(
                 side_with(&v, abc, &planes[3], &pf[3], &o, &periods),
                 exact,
@@ -592,13 +589,9 @@ mod tests {
                 planes[case % 4] = wall((case % 3) as u8, grid(scale)[0], case % 2 == 0);
             }
             let abc = [&planes[0], &planes[1], &planes[2]];
-            let mut raw = o.to_vec();
-            let mut starts = [0usize; 4];
-            for (i, p) in planes.iter().enumerate() {
-                starts[i] = raw.len() - 3;
-                inputs(p, &[0.0; 3], &mut raw);
-            }
-            let exact = side_exact([abc[0], abc[1], abc[2], &planes[3]], &raw, starts);
+            let four = [abc[0], abc[1], abc[2], &planes[3]];
+            let (raw, starts) = raw_inputs(four, &o, &[0.0; 3]);
+            let exact = side_exact(four, &raw, starts);
             assert_eq!(side(abc, &planes[3], &o, &[0.0; 3]), exact, "case {case}");
         }
     }

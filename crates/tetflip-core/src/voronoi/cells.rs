@@ -340,11 +340,7 @@ pub fn cells(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Point, h
         })
         .collect();
     let chunks: Vec<Chunk> = chunks.into_iter().collect::<Result<_, _>>()?;
-    let slot = |i: usize| {
-        let k = vor.point_region[i] as usize;
-        (vor.region_point[k] as usize == i).then_some(k)
-    };
-    Ok(assemble(n, slot, &chunks))
+    Ok(assemble(n, |i| region_slot(vor, i), &chunks))
 }
 
 /// The cells in input order, each copied once from its chunk: `slot(i)` is where
@@ -545,11 +541,13 @@ pub fn periodic_cells(
         .collect();
     let chunks: Vec<Chunk> = chunks.into_iter().collect::<Result<_, _>>()?;
     // The triangulation's duplicates are exactly those found above.
-    let slot = |i: usize| {
-        let k = vor.point_region[i] as usize;
-        (vor.region_point[k] as usize == i).then_some(k)
-    };
-    Ok(assemble(n, slot, &chunks))
+    Ok(assemble(n, |i| region_slot(&vor, i), &chunks))
+}
+
+/// Point `i`'s region, unless it is a duplicate (whose twin has the region's cell).
+fn region_slot(vor: &Voronoi, i: usize) -> Option<usize> {
+    let k = vor.point_region[i] as usize;
+    (vor.region_point[k] as usize == i).then_some(k)
 }
 
 /// Each region's ridges: region `k`'s are `ridges[start[k]..start[k + 1]]`.
