@@ -882,6 +882,14 @@ fn voronoi_cells<'py>(
             Array1::from_vec(cells.face_neighbors).into_pyarray(py),
         )?;
         d.set_item("face_areas", Array1::from_vec(cells.face_areas).into_pyarray(py))?;
+        let nf = cells.face_shifts.len();
+        let shifts: Vec<i8> = cells.face_shifts.into_iter().flatten().collect();
+        d.set_item(
+            "face_shifts",
+            Array2::from_shape_vec((nf, 3), shifts)
+                .expect("3 shifts per face: the shape of the buffer")
+                .into_pyarray(py),
+        )?;
         d.set_item("face_offsets", offs(cells.face_offsets))?;
         d.set_item(
             "face_vertices",

@@ -259,6 +259,20 @@ def test_periodic_cells_fill_the_box_and_equal_voro_plus_plus():
         assert sorted(ours.neighbors(i).tolist()) == sorted(f["adjacent_cell"] for f in c["faces"])
 
 
+def test_periodic_shifts_name_the_image_across_each_face():
+    pts = np.random.default_rng(12).random((500, 3))
+    cells = tetflip.voronoi_cells(pts, [0, 0, 0, 1, 1, 1], periodic=True)
+    # Each face lies on the bisector of the point and the named image of its neighbour.
+    for i in range(len(pts)):
+        v = cells.cell_points(i)
+        for face, j, k in zip(cells.faces(i), cells.neighbors(i), cells.shifts(i)):
+            s = pts[j] + k
+            c = v[face].mean(axis=0)
+            assert abs(np.linalg.norm(c - pts[i]) - np.linalg.norm(c - s)) < 1e-9
+    assert (cells.face_shifts != 0).any()
+    assert not tetflip.voronoi_cells(pts, [0, 0, 0, 1, 1, 1]).face_shifts.any()
+
+
 def test_periodic_grid_and_mixed_walls():
     pts = _grid(4)
     cells = tetflip.voronoi_cells(pts, [0, 0, 0, 4, 4, 4], periodic=True)

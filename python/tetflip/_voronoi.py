@@ -241,6 +241,10 @@ class VoronoiCells:
         them: -1 and -2 the low and high x walls, -3 and -4 for y, -5 and -6 for z.
     face_areas : ndarray of double, shape (nfaces,)
         Each face's area.
+    face_shifts : ndarray of int8, shape (nfaces, 3)
+        Which periodic image of the neighbour is across each face: the periods added
+        along each axis (the neighbour's point plus ``face_shifts * (hi - lo)``; all
+        zero in a box and on walls).
     face_offsets : ndarray of int64, shape (nfaces + 1,)
         Face ``f``'s vertices are ``face_vertices[face_offsets[f]:face_offsets[f + 1]]``,
         counter-clockwise seen from outside the cell.
@@ -274,6 +278,7 @@ class VoronoiCells:
         self.cell_faces: np.ndarray = arrays["cell_faces"]
         self.face_neighbors: np.ndarray = arrays["face_neighbors"]
         self.face_areas: np.ndarray = arrays["face_areas"]
+        self.face_shifts: np.ndarray = arrays["face_shifts"]
         self.face_offsets: np.ndarray = arrays["face_offsets"]
         self.face_vertices: np.ndarray = arrays["face_vertices"]
         self.cell_vertices: np.ndarray = arrays["cell_vertices"]
@@ -285,6 +290,10 @@ class VoronoiCells:
     def neighbors(self, i: int) -> np.ndarray:
         """The neighbour (point index, or negative wall id) across each face of cell ``i``."""
         return self.face_neighbors[self.cell_faces[i] : self.cell_faces[i + 1]]
+
+    def shifts(self, i: int) -> np.ndarray:
+        """The image of the neighbour across each face of cell ``i`` (periods per axis)."""
+        return self.face_shifts[self.cell_faces[i] : self.cell_faces[i + 1]]
 
     def areas(self, i: int) -> np.ndarray:
         """The area of each face of cell ``i`` (in the order of :meth:`neighbors`)."""

@@ -340,7 +340,7 @@ impl TileIndex {
 
 /// A ball that contains the circumsphere of the tetrahedron `abcd`, as (centre,
 /// radius), with the floating-point error of the centre bounded (a forward
-/// error analysis with a generous constant, [`circumcenter_bound`]), or `None`
+/// error analysis with a generous constant, `vec3::circumcenter_bound`), or `None`
 /// when no bound can be given: the tetrahedron is flat or nearly so, or a
 /// difference of coordinates overflows.
 pub fn circumball_bound(a: &Point, b: &Point, c: &Point, d: &Point) -> Option<(Point, f64)> {

@@ -36,6 +36,9 @@ pub struct Cells {
     pub cell_faces: Vec<usize>,
     /// Per face, the point on its other side, or a [`wall_id`].
     pub face_neighbors: Vec<i64>,
+    /// Per face, which image of the neighbour is across it: the periods added
+    /// along each axis (all zero in a box, and for walls).
+    pub face_shifts: Vec<[i8; 3]>,
     /// Per face, its area.
     pub face_areas: Vec<f64>,
     /// Per face, where its vertex indices start (one more entry than faces).
@@ -264,6 +267,7 @@ struct Chunk {
     volumes: Vec<f64>,
     faces: Vec<usize>,
     neighbors: Vec<i64>,
+    shifts: Vec<[i8; 3]>,
     areas: Vec<f64>,
     face_ends: Vec<usize>,
     face_vertices: Vec<u32>,
@@ -351,6 +355,7 @@ fn assemble(n: usize, slot: impl Fn(usize) -> Option<usize>, chunks: &[Chunk]) -
         volumes: Vec::with_capacity(n),
         cell_faces: Vec::with_capacity(n + 1),
         face_neighbors: Vec::with_capacity(total(|c| c.neighbors.len())),
+        face_shifts: Vec::with_capacity(total(|c| c.shifts.len())),
         face_areas: Vec::with_capacity(total(|c| c.areas.len())),
         face_offsets: Vec::with_capacity(total(|c| c.face_ends.len()) + 1),
         face_vertices: Vec::with_capacity(total(|c| c.face_vertices.len())),
@@ -367,6 +372,7 @@ fn assemble(n: usize, slot: impl Fn(usize) -> Option<usize>, chunks: &[Chunk]) -
             let (f, g) = (before(&c.faces), c.faces[j]);
             cells.volumes.push(c.volumes[j]);
             cells.face_neighbors.extend_from_slice(&c.neighbors[f..g]);
+            cells.face_shifts.extend_from_slice(&c.shifts[f..g]);
             cells.face_areas.extend_from_slice(&c.areas[f..g]);
             // Face ends, like the cells', are cumulative within the chunk.
             let end = |face: usize| if face == 0 { 0 } else { c.face_ends[face - 1] };
@@ -796,6 +802,7 @@ fn emit_interior(sites: &[Point], vor: &Voronoi, k: usize, ridges: &[u32], out: 
         let ko = vor.point_region[other as usize] as usize;
         volume += area * norm(&sub(&sites[ko], o)) / 2.0;
         out.neighbors.push(i64::from(other));
+        out.shifts.push([0; 3]);
         out.areas.push(area);
         out.face_ends.push(out.face_vertices.len());
     }
@@ -833,6 +840,10 @@ fn emit(poly: &Poly, o: &Point, out: &mut Chunk) {
         };
         volume += area * h;
         out.neighbors.push(poly.ids[*plane as usize]);
+        out.shifts.push(match p(*plane) {
+            Plane::Bisector { k, .. } => *k,
+            Plane::Wall { .. } => [0; 3],
+        });
         out.areas.push(area);
         out.face_vertices.extend(cyc.iter().map(|&v| u32::from(v)));
         out.face_ends.push(out.face_vertices.len());
