@@ -410,6 +410,20 @@ fn neighbors_of(a: &PyReadonlyArray2<'_, i32>, m: usize) -> PyResult<Vec<[u32; 4
 }
 
 /// `Vec<[u32; 4]>` as an `(m, 4)` int32 array, `NONE` becoming −1 (same bits).
+/// `(n, 3)` float64 from `n` triples, without a copy (the buffer is reinterpreted).
+fn triples_to_numpy<'py>(py: Python<'py>, v: Vec<[f64; 3]>) -> Bound<'py, PyArray2<f64>> {
+    let n = v.len();
+    let flat: Vec<f64> = {
+        let mut v = std::mem::ManuallyDrop::new(v);
+        // SAFETY: [f64; 3] and 3 × f64 have the same size and alignment, and the
+        // length and capacity scale by 3 together.
+        unsafe { Vec::from_raw_parts(v.as_mut_ptr() as *mut f64, v.len() * 3, v.capacity() * 3) }
+    };
+    Array2::from_shape_vec((n, 3), flat)
+        .expect("3 values per row: the shape of the buffer")
+        .into_pyarray(py)
+}
+
 fn quads_to_numpy<'py>(py: Python<'py>, v: Vec<[u32; 4]>) -> Bound<'py, PyArray2<i32>> {
     let m = v.len();
     let flat: Vec<i32> = {
@@ -814,14 +828,7 @@ fn voronoi<'py>(
         let offs =
             |v: Vec<usize>| Array1::from_vec(v.into_iter().map(|x| x as i64).collect::<Vec<i64>>()).into_pyarray(py);
         let d = PyDict::new(py);
-        let nv = vor.vertices.len();
-        let flat: Vec<f64> = vor.vertices.iter().flatten().copied().collect();
-        d.set_item(
-            "vertices",
-            Array2::from_shape_vec((nv, 3), flat)
-                .expect("3 coordinates per vertex: the shape of the buffer")
-                .into_pyarray(py),
-        )?;
+        d.set_item("vertices", triples_to_numpy(py, vor.vertices))?;
         let nr = vor.ridge_points.len();
         let rp: Vec<i32> = vor.ridge_points.iter().flatten().map(|&x| x as i32).collect();
         d.set_item(
@@ -896,14 +903,7 @@ fn voronoi_cells<'py>(
             Array1::from_vec(cells.face_vertices.into_iter().map(|x| x as i32).collect::<Vec<i32>>()).into_pyarray(py),
         )?;
         d.set_item("cell_vertices", offs(cells.cell_vertices))?;
-        let nv = cells.vertices.len();
-        let flat: Vec<f64> = cells.vertices.into_iter().flatten().collect();
-        d.set_item(
-            "vertices",
-            Array2::from_shape_vec((nv, 3), flat)
-                .expect("3 coordinates per vertex: the shape of the buffer")
-                .into_pyarray(py),
-        )?;
+        d.set_item("vertices", triples_to_numpy(py, cells.vertices))?;
         Ok(d)
     })
 }
