@@ -8,6 +8,7 @@ use std::process::ExitCode;
 use clap::Args;
 use tetflip_core::voronoi::{cells, Voronoi};
 use tetflip_core::Options;
+use tetflip_io::npz::{write_arrays, NpzArray};
 use tetflip_io::points::display_path;
 use tetflip_io::polyhedra::{write_measures_csv, write_vtu, Polyhedra};
 use tetflip_io::{extension, Error, OutputSet};
@@ -30,7 +31,10 @@ OUT.vtu holds one VTK_POLYHEDRON (type 42) per distinct point, with cell data
 `point_id` (the input point) and `volume`; a duplicate point has no cell (the point
 it repeats has it). --measures writes a CSV, one row per input point:
 `point,x,y,z,volume,faces,area,neighbors`, the neighbours space-separated, the box's
-walls as voro++ numbers them (-1/-2 the low/high x wall, -3/-4 y, -5/-6 z).
+walls as voro++ numbers them (-1/-2 the low/high x wall, -3/-4 y, -5/-6 z). A .npz
+instead holds every array of Python's VoronoiCells (volumes, cell_faces,
+face_neighbors, face_shifts, face_areas, face_offsets, face_vertices, cell_vertices,
+vertices), for numpy.load.
 
 --periodic AXES (x, y, z or several, as xyz) makes the box periodic along those
 axes: it is then one period, and along them a point must be in [low, high). A
@@ -49,8 +53,8 @@ pub struct VoronoiArgs {
     /// Periodic along these axes (x, y, z, or several: xyz); needs --box.
     #[arg(long, value_name = "AXES")]
     periodic: Option<String>,
-    /// Also write the per-cell measures as CSV.
-    #[arg(long, value_name = "OUT.csv")]
+    /// Also write the per-cell measures: a CSV, or a .npz of every array.
+    #[arg(long, value_name = "OUT.csv|OUT.npz")]
     measures: Option<PathBuf>,
     /// Threads (default: one per core).
     #[arg(long, short = 'j', value_name = "N")]
@@ -85,8 +89,8 @@ pub fn run(args: &VoronoiArgs) -> Result<ExitCode, Failure> {
         .into());
     }
     if let Some(m) = &args.measures {
-        if extension(m) != "csv" {
-            return Err(Error::Input(format!("{}: the measures are written as .csv", m.display())).into());
+        if !matches!(extension(m).as_str(), "csv" | "npz") {
+            return Err(Error::Input(format!("{}: the measures are written as .csv or .npz", m.display())).into());
         }
     }
     let set = args.points.read()?;
@@ -144,9 +148,24 @@ pub fn run(args: &VoronoiArgs) -> Result<ExitCode, Failure> {
     };
     out.write(&args.output, |w| write_vtu(w, &poly))?;
     if let Some(m) = &args.measures {
-        out.write(m, |w| {
-            write_measures_csv(w, pts, &c.volumes, &c.cell_faces, &c.face_neighbors, &c.face_areas)
-        })?;
+        if extension(m) == "npz" {
+            let arrays = [
+                NpzArray::F64("volumes", &c.volumes),
+                NpzArray::Offsets("cell_faces", &c.cell_faces),
+                NpzArray::I64("face_neighbors", &c.face_neighbors),
+                NpzArray::Shifts("face_shifts", &c.face_shifts),
+                NpzArray::F64("face_areas", &c.face_areas),
+                NpzArray::Offsets("face_offsets", &c.face_offsets),
+                NpzArray::Indices("face_vertices", &c.face_vertices),
+                NpzArray::Offsets("cell_vertices", &c.cell_vertices),
+                NpzArray::Points("vertices", &c.vertices),
+            ];
+            out.write(m, |w| write_arrays(w, &arrays))?;
+        } else {
+            out.write(m, |w| {
+                write_measures_csv(w, pts, &c.volumes, &c.cell_faces, &c.face_neighbors, &c.face_areas)
+            })?;
+        }
     }
     out.commit()?;
     stage.finish(&format!("{}", args.output.display()));

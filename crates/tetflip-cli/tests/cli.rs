@@ -975,6 +975,20 @@ fn voronoi_cells_of_a_grid_in_a_box() {
         &"xw",
     ]);
     assert_eq!(code(&o), 2);
+    // The measures as .npz: every array of VoronoiCells.
+    let npz = dir.path().join("cells.npz");
+    let o = run(&[&"voronoi", &input, &"-o", &vtu, &"--measures", &npz]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let bytes = fs::read(&npz).unwrap();
+    for name in [
+        "volumes.npy",
+        "cell_faces.npy",
+        "face_neighbors.npy",
+        "face_shifts.npy",
+        "vertices.npy",
+    ] {
+        assert!(bytes.windows(name.len()).any(|w| w == name.as_bytes()), "{name}");
+    }
     // Periodic: the 3 x 3 x 3 grid in a 3-periodic box is 27 unit cubes.
     let o = run(&[
         &"voronoi",

@@ -36,6 +36,26 @@ enum Data<'a> {
     Points(&'a [[f64; 3]]),
     Tets(&'a [[u32; 4]], bool),
     Reals(&'a [f64]),
+    Ints(&'a [i64]),
+    Sizes(&'a [usize]),
+    Small(&'a [u32]),
+    Shifts(&'a [[i8; 3]]),
+}
+
+/// A named array for [`write_arrays`].
+pub enum NpzArray<'a> {
+    /// `float64`, shape `(n,)`.
+    F64(&'a str, &'a [f64]),
+    /// `float64`, shape `(n, 3)`.
+    Points(&'a str, &'a [[f64; 3]]),
+    /// `int64`, shape `(n,)`.
+    I64(&'a str, &'a [i64]),
+    /// `int64` (offsets), shape `(n,)`.
+    Offsets(&'a str, &'a [usize]),
+    /// `int32` (indices below 2³¹), shape `(n,)`.
+    Indices(&'a str, &'a [u32]),
+    /// `int8`, shape `(n, 3)`.
+    Shifts(&'a str, &'a [[i8; 3]]),
 }
 
 impl Data<'_> {
@@ -44,6 +64,10 @@ impl Data<'_> {
             Data::Points(p) => 24 * p.len(),
             Data::Tets(t, wide) => t.len() * if *wide { 32 } else { 16 },
             Data::Reals(v) => 8 * v.len(),
+            Data::Ints(v) => 8 * v.len(),
+            Data::Sizes(v) => 8 * v.len(),
+            Data::Small(v) => 4 * v.len(),
+            Data::Shifts(v) => 3 * v.len(),
         }) as u64
     }
 
@@ -61,6 +85,10 @@ impl Data<'_> {
                 b.extend_from_slice(&(v as i32).to_le_bytes())
             }),
             Data::Reals(v) => write_items(w, v.iter(), |b, x| b.extend_from_slice(&x.to_le_bytes())),
+            Data::Ints(v) => write_items(w, v.iter(), |b, x| b.extend_from_slice(&x.to_le_bytes())),
+            Data::Sizes(v) => write_items(w, v.iter(), |b, &x| b.extend_from_slice(&(x as i64).to_le_bytes())),
+            Data::Small(v) => write_items(w, v.iter(), |b, &x| b.extend_from_slice(&(x as i32).to_le_bytes())),
+            Data::Shifts(v) => write_items(w, v.iter(), |b, x| b.extend(x.iter().map(|&k| k as u8))),
         }
     }
 }
@@ -137,6 +165,35 @@ pub fn write<W: Write + Seek + ?Sized>(w: &mut W, mesh: &MeshData<'_>) -> io::Re
         }
     }
 
+    write_entries(w, &entries)
+}
+
+/// Write named arrays as a `.npz` archive, as `numpy.savez(path, **arrays)` would.
+pub fn write_arrays<W: Write + Seek + ?Sized>(w: &mut W, arrays: &[NpzArray<'_>]) -> io::Result<()> {
+    let entries: Vec<Entry> = arrays
+        .iter()
+        .map(|a| {
+            let (name, descr, shape, data) = match *a {
+                NpzArray::F64(n, v) => (n, "<f8", vec![v.len()], Data::Reals(v)),
+                NpzArray::Points(n, v) => (n, "<f8", vec![v.len(), 3], Data::Points(v)),
+                NpzArray::I64(n, v) => (n, "<i8", vec![v.len()], Data::Ints(v)),
+                NpzArray::Offsets(n, v) => (n, "<i8", vec![v.len()], Data::Sizes(v)),
+                NpzArray::Indices(n, v) => (n, "<i4", vec![v.len()], Data::Small(v)),
+                NpzArray::Shifts(n, v) => (n, "|i1", vec![v.len(), 3], Data::Shifts(v)),
+            };
+            Entry {
+                name: name.to_string(),
+                descr,
+                shape,
+                data,
+            }
+        })
+        .collect();
+    write_entries(w, &entries)
+}
+
+/// The archive of `entries`, stored.
+fn write_entries<W: Write + Seek + ?Sized>(w: &mut W, entries: &[Entry<'_>]) -> io::Result<()> {
     let start = w.stream_position()?;
     let mut c = Counting {
         inner: &mut *w,
@@ -144,7 +201,7 @@ pub fn write<W: Write + Seek + ?Sized>(w: &mut W, mesh: &MeshData<'_>) -> io::Re
     };
     // (name, crc, size, local header offset) for the central directory.
     let mut central = Vec::new();
-    for e in &entries {
+    for e in entries {
         let header = npy_header(e.descr, &e.shape);
         let size = header.len() as u64 + e.data.nbytes();
         let offset = c.count;
