@@ -46,6 +46,16 @@ def _as_index(a: np.ndarray, count: int) -> np.ndarray:
     return a if a.dtype == dt else a.astype(dt)
 
 
+def _check_workers(workers: Any) -> int:
+    """scipy's ``workers``: -1 (one thread per core) or a count of at least 1."""
+    if isinstance(workers, bool) or not isinstance(workers, numbers.Integral):
+        raise TypeError(f"workers must be an integer, got {workers!r}")
+    workers = int(workers)
+    if workers != -1 and workers < 1:
+        raise ValueError(f"workers must be -1 (all cores) or at least 1, got {workers}")
+    return workers
+
+
 def _as_points(points: Any, name: str = "points") -> np.ndarray:
     """Validate and convert to a C-contiguous (n, 3) float64 array (no copy if it is one)."""
     try:
@@ -388,12 +398,7 @@ class Delaunay:
             self._ties = ties
         if seed is not None:
             self._seed = int(seed)
-        if isinstance(workers, bool) or not isinstance(workers, numbers.Integral):
-            raise TypeError(f"workers must be an integer, got {workers!r}")
-        workers = int(workers)
-        if workers != -1 and workers < 1:
-            raise ValueError(f"workers must be -1 (all cores) or at least 1, got {workers}")
-        self._workers = workers
+        self._workers = _check_workers(workers)
         if furthest_site:
             raise NotImplementedError("furthest-site Delaunay triangulations are not supported by tetflip")
         self._incremental = bool(incremental)

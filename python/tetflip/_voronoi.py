@@ -1,12 +1,11 @@
 """tetflip.Voronoi: scipy.spatial.Voronoi for 3-D, with exact combinatorics."""
 
-import numbers
 from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 
 from . import _tetflip
-from ._delaunay import TIES, _as_points, _index_dtype
+from ._delaunay import TIES, _as_points, _check_workers, _index_dtype
 
 
 def _lists(offsets: np.ndarray, values: np.ndarray) -> List[List[int]]:
@@ -114,11 +113,7 @@ class Voronoi:
             raise NotImplementedError("furthest-site Voronoi diagrams are not supported by tetflip")
         if ties not in TIES:
             raise ValueError(f"unknown ties {ties!r}; use one of {TIES}")
-        if isinstance(workers, bool) or not isinstance(workers, numbers.Integral):
-            raise TypeError(f"workers must be an integer, got {workers!r}")
-        if workers != -1 and workers < 1:
-            raise ValueError(f"workers must be -1 (all cores) or at least 1, got {workers}")
-        self._workers = int(workers)
+        self._workers = _check_workers(workers)
         self._ties = ties
         self._incremental = bool(incremental)
         self._closed = False
@@ -375,10 +370,7 @@ def voronoi_cells(points: Any, box: Any, periodic: Any = False, *, workers: int 
         empty box, or a point outside the box (named by its index).
     """
     axes = _periodic_axes(periodic)
-    if isinstance(workers, bool) or not isinstance(workers, numbers.Integral):
-        raise TypeError(f"workers must be an integer, got {workers!r}")
-    if workers != -1 and workers < 1:
-        raise ValueError(f"workers must be -1 (all cores) or at least 1, got {workers}")
+    workers = _check_workers(workers)
     pts = _as_points(points)
     lo, hi = _box(box)
     arrays = _tetflip.voronoi_cells(pts, lo, hi, int(workers), axes)

@@ -47,14 +47,7 @@ pub fn run(args: &InfoArgs) -> Result<ExitCode, Failure> {
         .or_else(|| PointFormat::from_extension(&ext))
         .map_or_else(|| "detected from the content".to_string(), |f| f.to_string());
     let n = set.points.len();
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in &set.points {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
+    let (lo, hi) = tetflip_core::geometry::bounding_box(&set.points);
     // Exact duplicates: sort the coordinates (with -0.0 as 0.0) and count repeats.
     let mut keys: Vec<[u64; 3]> = set.points.iter().map(|p| p.map(|c| (c + 0.0).to_bits())).collect();
     keys.sort_unstable();

@@ -121,14 +121,7 @@ pub fn render(
     let mut depth = vec![f64::NEG_INFINITY; w * h];
     let bar = (h / 24).max(4);
     let plot_h = h.saturating_sub(bar + 6);
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in points {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
+    let (lo, hi) = tetflip_core::geometry::bounding_box(points);
     if tets.is_empty() || plot_h < 4 || !lo[0].is_finite() {
         return img;
     }

@@ -98,17 +98,7 @@ pub fn run(args: &VoronoiArgs) -> Result<ExitCode, Failure> {
     let shown = display_path(&args.points.input);
     let (lo, hi) = match &args.bounds {
         Some(b) => ([b[0], b[1], b[2]], [b[3], b[4], b[5]]),
-        None => {
-            let mut lo = [f64::INFINITY; 3];
-            let mut hi = [f64::NEG_INFINITY; 3];
-            for p in pts {
-                for k in 0..3 {
-                    lo[k] = lo[k].min(p[k]);
-                    hi[k] = hi[k].max(p[k]);
-                }
-            }
-            (lo, hi)
-        }
+        None => tetflip_core::geometry::bounding_box(pts),
     };
     let input_error = |e: tetflip_core::Error| Failure::from(Error::in_file(&shown, e));
     cells::check_box(pts, &lo, &hi).map_err(input_error)?;

@@ -30,7 +30,7 @@ fn check_delaunay(name: &str, pts: &[Point]) -> (Triangulation, Certificate) {
 
 // ---- Tables 1–3 --------------------------------------------------------------
 
-use tetflip_core::problems::{TABLE1, TABLE2_LEFT, TABLE2_RIGHT};
+use tetflip_core::problems::{TABLE1, TABLE2_LEFT, TABLE2_RIGHT, TABLE3};
 
 /// The paper numbers vertices from 1; index 0 is a placeholder far away that no
 /// tetrahedron uses — so give the certificate only the 8 points, shifted to 0-based.
@@ -48,17 +48,9 @@ fn table2_left_is_pseudo_locally_optimal_not_delaunay_with_table3_nlonts() {
     assert!(cert.pseudo_locally_optimal);
     assert_eq!(cert.transformable_non_locally_optimal, 0);
     // Table 3, in the paper's 1-based labels a b c | d e.
-    let table3 = [
-        [4, 5, 2, 6, 7],
-        [4, 7, 5, 2, 8],
-        [2, 4, 7, 1, 5],
-        [4, 5, 6, 2, 8],
-        [4, 7, 8, 1, 5],
-        [2, 4, 1, 6, 7],
-    ];
     assert_eq!(cert.nlont.len(), 6, "{:?}", cert.nlont);
     assert_eq!(cert.non_locally_optimal, 6);
-    for [a, b, c, d, e] in table3 {
+    for [a, b, c, d, e] in TABLE3 {
         assert!(
             cert.nlont
                 .iter()

@@ -14,3 +14,17 @@ pub mod solid_angle;
 pub(crate) mod vec3;
 
 pub use predicates::{Point, Sign};
+
+/// The smallest axis-aligned box holding `points`, as (low corner, high corner):
+/// infinite (low above high) for no points; a NaN coordinate is passed over.
+pub fn bounding_box(points: &[Point]) -> (Point, Point) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    (lo, hi)
+}

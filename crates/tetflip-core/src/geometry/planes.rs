@@ -12,9 +12,9 @@
 //! the vertex `V` of planes `A, B, C` satisfies `det N · V = c_A (n_B × n_C) +
 //! c_B (n_C × n_A) + c_C (n_A × n_B)` (`det N = n_A · (n_B × n_C)`), so the side
 //! of `V` to `D` is the sign of `n_D · (det N · V) − c_D det N` times that of
-//! `det N`. The polynomial is evaluated in interval arithmetic first (rounded
-//! outwards, so the interval holds the exact value); when the interval holds 0
-//! it is evaluated again in big integers (`exact_big`), exactly. Both sides are
+//! `det N`. The polynomial is evaluated in floating point first, with a bound on
+//! its error from the permanents ([`side_with`]); when the bound does not
+//! decide, it is evaluated again in big integers (`exact_big`), exactly. Both sides are
 //! multilinear in the four planes, one `c` a term: scaling all the input doubles
 //! by a common power of two (the big-integer unit) keeps the sign.
 
@@ -43,97 +43,6 @@ pub enum Plane {
     },
 }
 
-/// The arithmetic both tiers share.
-trait Ring: Clone {
-    fn one() -> Self;
-    fn add(&self, o: &Self) -> Self;
-    fn sub(&self, o: &Self) -> Self;
-    fn mul(&self, o: &Self) -> Self;
-    fn neg(&self) -> Self;
-}
-
-/// A closed interval that holds the exact value (each operation rounds outwards).
-#[derive(Clone, Copy, Debug)]
-struct Iv {
-    lo: f64,
-    hi: f64,
-}
-
-impl Ring for Iv {
-    fn one() -> Iv {
-        Iv::lit(1.0)
-    }
-    #[inline]
-    fn add(&self, o: &Iv) -> Iv {
-        Iv {
-            lo: (self.lo + o.lo).next_down(),
-            hi: (self.hi + o.hi).next_up(),
-        }
-    }
-    #[inline]
-    fn sub(&self, o: &Iv) -> Iv {
-        Iv {
-            lo: (self.lo - o.hi).next_down(),
-            hi: (self.hi - o.lo).next_up(),
-        }
-    }
-    #[inline]
-    fn mul(&self, o: &Iv) -> Iv {
-        let (a, b, c, d) = (self.lo * o.lo, self.lo * o.hi, self.hi * o.lo, self.hi * o.hi);
-        // min/max pass over a NaN: 0 · ∞, where ∞ stands for an overflowed finite
-        // value, is 0 and the other products bound it; ∞ − ∞ still gives NaN
-        // bounds, which decide nothing.
-        Iv {
-            lo: a.min(b).min(c.min(d)).next_down(),
-            hi: a.max(b).max(c.max(d)).next_up(),
-        }
-    }
-    fn neg(&self) -> Iv {
-        Iv {
-            lo: -self.hi,
-            hi: -self.lo,
-        }
-    }
-}
-
-impl Iv {
-    fn lit(x: f64) -> Iv {
-        Iv { lo: x, hi: x }
-    }
-
-    /// The sign, if the interval decides it.
-    fn sign(&self) -> Option<Sign> {
-        if self.lo > 0.0 {
-            Some(Sign::Positive)
-        } else if self.hi < 0.0 {
-            Some(Sign::Negative)
-        } else if self.lo == 0.0 && self.hi == 0.0 {
-            Some(Sign::Zero)
-        } else {
-            None
-        }
-    }
-}
-
-impl Ring for Big {
-    fn one() -> Big {
-        // A wall's normal: 1 in any unit (module docs).
-        Big::from_shifted(1, 0)
-    }
-    fn add(&self, o: &Big) -> Big {
-        Big::add(self, o)
-    }
-    fn sub(&self, o: &Big) -> Big {
-        Big::sub(self, o)
-    }
-    fn mul(&self, o: &Big) -> Big {
-        Big::mul(self, o)
-    }
-    fn neg(&self) -> Big {
-        Big::neg(self)
-    }
-}
-
 /// The doubles a plane's coefficients are made of, in a fixed order: for a
 /// bisector `q` and the three `k · L` (the image's shift, exact), for a wall `b`.
 fn inputs(plane: &Plane, periods: &Point, out: &mut Vec<f64>) {
@@ -150,7 +59,7 @@ fn inputs(plane: &Plane, periods: &Point, out: &mut Vec<f64>) {
 }
 
 /// `(n, c)` of a plane from its inputs (as produced by [`inputs`]) and the origin.
-fn coefficients<R: Ring>(plane: &Plane, vals: &[R], origin: &[R; 3]) -> ([R; 3], R) {
+fn coefficients(plane: &Plane, vals: &[Big], origin: &[Big; 3]) -> ([Big; 3], Big) {
     match *plane {
         Plane::Bisector { k, .. } => {
             // q + k L − o, with k L a sum of |k| copies of L (|k| is small).
@@ -166,15 +75,16 @@ fn coefficients<R: Ring>(plane: &Plane, vals: &[R], origin: &[R; 3]) -> ([R; 3],
                     t
                 }
             };
-            let r: [R; 3] = std::array::from_fn(|w| vals[w].add(&shift(w)).sub(&origin[w]));
+            let r: [Big; 3] = std::array::from_fn(|w| vals[w].add(&shift(w)).sub(&origin[w]));
             let c = r[0].mul(&r[0]).add(&r[1].mul(&r[1])).add(&r[2].mul(&r[2]));
             let n = std::array::from_fn(|w| r[w].add(&r[w]));
             (n, c)
         }
         Plane::Wall { axis, upper, .. } => {
             let zero = origin[0].sub(&origin[0]);
-            let one = |on: bool| if on { R::one() } else { zero.clone() };
-            let mut n: [R; 3] = std::array::from_fn(|w| one(w == axis as usize));
+            // A wall's normal: 1 in any unit (module docs).
+            let one = |on: bool| if on { Big::from_shifted(1, 0) } else { zero.clone() };
+            let mut n: [Big; 3] = std::array::from_fn(|w| one(w == axis as usize));
             let mut c = vals[0].sub(&origin[axis as usize]);
             if !upper {
                 n = n.map(|x| x.neg());
@@ -185,7 +95,7 @@ fn coefficients<R: Ring>(plane: &Plane, vals: &[R], origin: &[R; 3]) -> ([R; 3],
     }
 }
 
-fn cross<R: Ring>(a: &[R; 3], b: &[R; 3]) -> [R; 3] {
+fn cross(a: &[Big; 3], b: &[Big; 3]) -> [Big; 3] {
     [
         a[1].mul(&b[2]).sub(&a[2].mul(&b[1])),
         a[2].mul(&b[0]).sub(&a[0].mul(&b[2])),
@@ -193,19 +103,19 @@ fn cross<R: Ring>(a: &[R; 3], b: &[R; 3]) -> [R; 3] {
     ]
 }
 
-fn dot<R: Ring>(a: &[R; 3], b: &[R; 3]) -> R {
+fn dot(a: &[Big; 3], b: &[Big; 3]) -> Big {
     a[0].mul(&b[0]).add(&a[1].mul(&b[1])).add(&a[2].mul(&b[2]))
 }
 
 /// `(det N · V, det N)` for the vertex of planes `abc`, and `(n_D, c_D)`.
-type Eval<R> = ([R; 3], R, [R; 3], R);
+type Eval = ([Big; 3], Big, [Big; 3], Big);
 
-fn evaluate<R: Ring>(planes: [&Plane; 4], vals: &[R], origin: &[R; 3], starts: [usize; 4]) -> Eval<R> {
+fn evaluate(planes: [&Plane; 4], vals: &[Big], origin: &[Big; 3], starts: [usize; 4]) -> Eval {
     let [(na, ca), (nb, cb), (nc, cc), (nd, cd)] =
         std::array::from_fn(|i| coefficients(planes[i], &vals[starts[i]..], origin));
     let (bc, ca_, ab) = (cross(&nb, &nc), cross(&nc, &na), cross(&na, &nb));
     let det = dot(&na, &bc);
-    let v: [R; 3] = std::array::from_fn(|w| ca.mul(&bc[w]).add(&cb.mul(&ca_[w])).add(&cc.mul(&ab[w])));
+    let v: [Big; 3] = std::array::from_fn(|w| ca.mul(&bc[w]).add(&cb.mul(&ca_[w])).add(&cc.mul(&ab[w])));
     (v, det, nd, cd)
 }
 
@@ -222,29 +132,7 @@ fn raw_inputs(planes: [&Plane; 4], origin: &Point, periods: &Point) -> (Vec<f64>
     (raw, starts)
 }
 
-/// The side of the vertex of planes `abc` to plane `d`, for the cell of point
-/// `origin` (`periods` for the bisectors with images): [`Sign::Positive`] strictly
-/// outside `d` (`n · x > c`), [`Sign::Zero`] on it, [`Sign::Negative`] inside.
-/// `None` when `abc` do not meet in one point (`det N = 0`).
-pub fn side(abc: [&Plane; 3], d: &Plane, origin: &Point, periods: &Point) -> Option<Sign> {
-    let planes = [abc[0], abc[1], abc[2], d];
-    let (raw, starts) = raw_inputs(planes, origin, periods);
-    // Interval tier.
-    let iv: Vec<Iv> = raw.iter().map(|&x| Iv::lit(x)).collect();
-    let o = [iv[0], iv[1], iv[2]];
-    let (v, det, nd, cd) = evaluate(planes, &iv[3..], &o, starts);
-    let num = dot(&nd, &v).sub(&cd.mul(&det));
-    if let (Some(sd), Some(sn)) = (det.sign(), num.sign()) {
-        return match sd {
-            Sign::Zero => None,
-            Sign::Positive => Some(sn),
-            Sign::Negative => Some(sn.flip()),
-        };
-    }
-    side_exact(planes, &raw, starts)
-}
-
-/// The exact tier of [`side`]: the doubles as integers in a common unit (a
+/// The exact tier of [`side_with`]: the doubles as integers in a common unit (a
 /// wall's normal stays 1, its `c` is one input; see the module docs).
 fn side_exact(planes: [&Plane; 4], raw: &[f64], starts: [usize; 4]) -> Option<Sign> {
     let big = to_big_values(raw);
@@ -441,46 +329,6 @@ pub fn side_with(
     side_exact(planes, &raw, starts)
 }
 
-/// The vertex of planes `abc` in floating point (relative to nothing: absolute
-/// coordinates), for the measures; non-finite when they do not meet in a point.
-pub fn vertex(abc: [&Plane; 3], origin: &Point, periods: &Point) -> Point {
-    let mut raw: Vec<f64> = Vec::with_capacity(24);
-    raw.extend_from_slice(origin);
-    let mut starts = [0usize; 4];
-    for (i, p) in abc.iter().enumerate() {
-        starts[i] = raw.len() - 3;
-        inputs(p, periods, &mut raw);
-    }
-    let f: Vec<F> = raw.iter().map(|&x| F(x)).collect();
-    let o = [f[0], f[1], f[2]];
-    let planes = [abc[0], abc[1], abc[2], abc[2]];
-    starts[3] = starts[2];
-    let (v, det, _, _) = evaluate(planes, &f[3..], &o, starts);
-    std::array::from_fn(|w| origin[w] + v[w].0 / det.0)
-}
-
-/// Plain doubles, for [`vertex`].
-#[derive(Clone, Copy, Debug)]
-struct F(f64);
-
-impl Ring for F {
-    fn one() -> F {
-        F(1.0)
-    }
-    fn add(&self, o: &F) -> F {
-        F(self.0 + o.0)
-    }
-    fn sub(&self, o: &F) -> F {
-        F(self.0 - o.0)
-    }
-    fn mul(&self, o: &F) -> F {
-        F(self.0 * o.0)
-    }
-    fn neg(&self) -> F {
-        F(-self.0)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -491,6 +339,20 @@ mod tests {
 
     fn bis(q: Point) -> Plane {
         Plane::Bisector { q, k: [0; 3] }
+    }
+
+    /// The side through the filter and, where it does not decide, the exact tier.
+    fn side(abc: [&Plane; 3], d: &Plane, o: &Point, periods: &Point) -> Option<Sign> {
+        let pf = abc.map(|p| PlaneF::new(p, o, periods));
+        let v = VertexF::new(&pf[0], &pf[1], &pf[2]);
+        side_with(&v, abc, d, &PlaneF::new(d, o, periods), o, periods)
+    }
+
+    /// The vertex of three planes in floating point (absolute coordinates).
+    fn vertex(abc: [&Plane; 3], o: &Point, periods: &Point) -> Point {
+        let pf = abc.map(|p| PlaneF::new(p, o, periods));
+        let off = VertexF::new(&pf[0], &pf[1], &pf[2]).offset();
+        std::array::from_fn(|w| o[w] + off[w])
     }
 
     #[test]
@@ -577,7 +439,7 @@ mod tests {
     }
 
     #[test]
-    fn the_interval_tier_agrees_with_the_exact_one() {
+    fn the_filter_agrees_with_the_exact_tier_without_images() {
         let mut rng = crate::Rng::new(3);
         let mut grid =
             |scale: f64| [0, 1, 2].map(|_| (rng.below(5) as f64 - 2.0) * scale + rng.below(2) as f64 * 1e-17);

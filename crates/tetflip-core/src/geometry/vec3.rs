@@ -31,6 +31,19 @@ pub(crate) fn norm(a: &[f64; 3]) -> f64 {
     dot(a, a).sqrt()
 }
 
+/// The area of a planar polygon, its vertices `at(0), .., at(n - 1)` in order: half
+/// the length of the sum of the fan's cross products from `at(0)`.
+pub(crate) fn polygon_area<'a>(at: impl Fn(usize) -> &'a Point, n: usize) -> f64 {
+    let mut s = [0.0; 3];
+    for i in 1..n.saturating_sub(1) {
+        let t = cross(&sub(at(i), at(0)), &sub(at(i + 1), at(0)));
+        for (x, y) in s.iter_mut().zip(t) {
+            *x += y;
+        }
+    }
+    norm(&s) / 2.0
+}
+
 /// The centre of the sphere through `a`, `b`, `c` and `d` (floating point, from
 /// the differences to `a`; the differences are scaled by a power of two first so
 /// that no product overflows or underflows). Non-finite for a flat tetrahedron.

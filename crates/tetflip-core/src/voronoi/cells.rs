@@ -13,7 +13,7 @@ use rayon::prelude::*;
 use crate::error::Error;
 use crate::geometry::planes::{side_with, Plane, PlaneF, VertexF};
 use crate::geometry::predicates::{Point, Sign};
-use crate::geometry::vec3::{cross, dot, norm, sub};
+use crate::geometry::vec3::{dot, norm, polygon_area, sub};
 use crate::triangulation::Triangulation;
 use crate::voronoi::Voronoi;
 
@@ -789,15 +789,7 @@ fn emit_interior(sites: &[Point], vor: &Voronoi, k: usize, ridges: &[u32], out: 
             out.face_vertices.extend(face.iter().rev().map(|&v| local(v)));
         }
         let cyc = &out.face_vertices[start..];
-        let at = |j: usize| &out.vertices[first + cyc[j] as usize];
-        let mut s = [0.0; 3];
-        for j in 1..cyc.len() - 1 {
-            let t = cross(&sub(at(j), at(0)), &sub(at(j + 1), at(0)));
-            for k in 0..3 {
-                s[k] += t[k];
-            }
-        }
-        let area = norm(&s) / 2.0;
+        let area = polygon_area(|j| &out.vertices[first + cyc[j] as usize], cyc.len());
         let other = if p as usize == i { q } else { p };
         let ko = vor.point_region[other as usize] as usize;
         volume += area * norm(&sub(&sites[ko], o)) / 2.0;
@@ -821,15 +813,7 @@ fn emit(poly: &Poly, o: &Point, out: &mut Chunk) {
     }
     let mut volume = 0.0;
     for (plane, cyc) in &poly.faces {
-        let at = |i: usize| &out.vertices[first + cyc[i % cyc.len()] as usize];
-        let mut s = [0.0; 3];
-        for i in 1..cyc.len() - 1 {
-            let t = cross(&sub(at(i), at(0)), &sub(at(i + 1), at(0)));
-            for k in 0..3 {
-                s[k] += t[k];
-            }
-        }
-        let area = norm(&s) / 2.0;
+        let area = polygon_area(|i| &out.vertices[first + cyc[i] as usize], cyc.len());
         // The height of the pyramid from the cell's point over the face.
         let h = match p(*plane) {
             Plane::Bisector { q, k } => {

@@ -55,7 +55,7 @@ pub mod cells;
 use rayon::prelude::*;
 
 use crate::geometry::predicates::{insphere_oriented, orient3d, Point, Sign};
-use crate::geometry::vec3::{circumcenter, circumcenter_bound, cross, dot, norm, sub};
+use crate::geometry::vec3::{circumcenter, circumcenter_bound, cross, dot, norm, polygon_area, sub};
 use crate::mesh::NONE;
 use crate::triangulation::Triangulation;
 
@@ -139,6 +139,7 @@ impl Voronoi {
             nbrs,
             input_of,
             tet_of,
+            local_of,
         } = renumbered(points, &tri.tets, &tri.neighbors);
         let (vertex_of_tet, vertices, vertex_errors, mirror) = merged_vertices(&local_points, &tets, &nbrs);
         let mesh = Mesh {
@@ -216,10 +217,6 @@ impl Voronoi {
                 [p.min(q), p.max(q)]
             }));
         }
-        let mut local_of = vec![NONE; tri.vertex_of.len()];
-        for (k, &i) in input_of.iter().enumerate() {
-            local_of[i as usize] = k as u32;
-        }
         vor.point_region = tri.vertex_of.iter().map(|&v| local_of[v as usize]).collect();
         vor.region_point = input_of;
         vor.vertex_of_tet = tet_of.iter().map(|&l| vertex_of_tet[l as usize]).collect();
@@ -247,7 +244,7 @@ impl Voronoi {
     pub fn ridge_areas(&self) -> Vec<f64> {
         (0..self.ridge_points.len())
             .into_par_iter()
-            .map(|r| polygon_area(&self.vertices, self.ridge(r)))
+            .map(|r| face_area(&self.vertices, self.ridge(r)))
             .collect()
     }
 
@@ -435,6 +432,8 @@ struct Local {
     input_of: Vec<u32>,
     /// `tet_of[t]`: the local number of tetrahedron `t` of the triangulation.
     tet_of: Vec<u32>,
+    /// `local_of[i]`: the local vertex of input point `i` (`NONE` for a duplicate).
+    local_of: Vec<u32>,
 }
 
 fn renumbered(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]]) -> Local {
@@ -453,7 +452,6 @@ fn renumbered(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]]) -> Local {
         local_of[v as usize] = k as u32;
     }
     let renamed: Vec<[u32; 4]> = tets.par_iter().map(|t| t.map(|v| local_of[v as usize])).collect();
-    drop(local_of);
     // Counting sort of the tetrahedra by their smallest local vertex.
     let n = input_of.len();
     let mut start = vec![0u32; n + 1];
@@ -486,6 +484,7 @@ fn renumbered(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]]) -> Local {
         nbrs: local_nbrs,
         input_of,
         tet_of,
+        local_of,
     }
 }
 
@@ -580,27 +579,9 @@ fn merged_vertices(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]]) -> Me
 }
 
 /// The area of a face from its vertices (infinite when one is [`INFINITE`]).
-fn polygon_area(vertices: &[Point], face: &[u32]) -> f64 {
+fn face_area(vertices: &[Point], face: &[u32]) -> f64 {
     if face.contains(&INFINITE) {
         return f64::INFINITY;
     }
-    let n = face.len() as f64;
-    let mut c = [0.0; 3];
-    for &v in face {
-        for k in 0..3 {
-            c[k] += vertices[v as usize][k] / n;
-        }
-    }
-    let mut s = [0.0; 3];
-    for i in 0..face.len() {
-        let (x, y) = (
-            &vertices[face[i] as usize],
-            &vertices[face[(i + 1) % face.len()] as usize],
-        );
-        let t = cross(&sub(x, &c), &sub(y, &c));
-        for k in 0..3 {
-            s[k] += t[k];
-        }
-    }
-    norm(&s) / 2.0
+    polygon_area(|i| &vertices[face[i] as usize], face.len())
 }
