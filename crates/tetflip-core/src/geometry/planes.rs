@@ -295,8 +295,11 @@ impl VertexF {
 /// Bounds below which products may underflow, and the filter is not trusted.
 const TINY: f64 = 1e-270;
 
-/// [`side`] with the floating-point values of the vertex and of `d` computed
-/// already: the filter is then one dot product and its permanents. Error bound:
+/// The side of the vertex of planes `abc` (its floating-point values `v`) to
+/// plane `d` (its values `dv`), for the cell of `origin` (`periods` for the
+/// bisectors with images): [`Sign::Positive`] strictly outside `d` (`n · x > c`),
+/// [`Sign::Zero`] on it, [`Sign::Negative`] inside; `None` when `abc` do not meet
+/// in one point. The filter is one dot product and its permanents. Error bound:
 /// the side's numerator is multilinear in the coefficients (one from each
 /// plane) with coefficients ±1, so moving each coefficient by at most its error
 /// moves it by at most the permanent on the raised magnitudes less the one on
