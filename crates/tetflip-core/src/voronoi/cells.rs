@@ -4,7 +4,7 @@
 //! Each cell starts as the box and is cut by the bisector with each of its
 //! Voronoi neighbours (the ridges of the exact diagram, nearest first). A cell's
 //! vertices are kept as the three planes they lie on, and which side of a cutting
-//! plane each is on is the exact sign of [`crate::geometry::planes::side`], so the
+//! plane each is on is the exact sign of [`crate::geometry::planes::side_with`], so the
 //! combinatorics (which faces, which vertices, which neighbours) are exact; the
 //! coordinates, areas and volumes are then computed in floating point.
 
