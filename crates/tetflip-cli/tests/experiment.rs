@@ -71,7 +71,7 @@ fn quick_paper_experiment_is_complete_and_deterministic() {
         "Mode: **quick**",
         "Build profile:",
         "Machine:",
-        "| 100 | 288 / 288 |",
+        "| 100 | 288 / 288 (=) |",
         "Problems where TRSPH2 and TRSPH3 do not end Delaunay",
         "**non-Delaunay, of 60**",
         "MSA1 > MSA2",

@@ -241,6 +241,29 @@ pub struct PaperSwitches {
     /// faces) in the reverse of the order they are found, so that S pops them in
     /// the order they were found instead of the reverse.
     pub reverse_hull_push: bool,
+    /// TRSPH*i*: step (A) also pushes the new interior faces `v_a v_b v_i` between
+    /// two new tetrahedra, as TRMMSA does (the paper says TRSPH need not, §4).
+    pub side_faces: bool,
+    /// Statement (D) in the order of the paper's face records: `a < b < c` and
+    /// `d < e` by vertex index before the list `abd, abe, acd, ace, bcd, bce` (and
+    /// §5's lists) is formed, instead of the orientation's labelling.
+    pub record_order: bool,
+    /// Step (A) walks the hull faces in the order of a list of boundary faces, as
+    /// the paper's doubly linked list (HEAD, TAIL) does, instead of the mesh's
+    /// order: new boundary faces appended at the tail or inserted at the head.
+    pub boundary_list: BoundaryList,
+}
+
+/// Where the paper's list of boundary faces puts a new face ([`PaperSwitches`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum BoundaryList {
+    /// No list: the hull faces in the order of the mesh's tetrahedra (default).
+    #[default]
+    Mesh,
+    /// New boundary faces at the tail: step (A) meets the oldest first.
+    Tail,
+    /// New boundary faces at the head: step (A) meets the newest first.
+    Head,
 }
 
 /// Everything that selects a construction. The output is a function of the
@@ -284,6 +307,9 @@ impl Default for Options {
             switches: PaperSwitches {
                 fig6iii_ntf: false,
                 reverse_hull_push: false,
+                side_faces: false,
+                record_order: false,
+                boundary_list: BoundaryList::Mesh,
             },
         }
     }

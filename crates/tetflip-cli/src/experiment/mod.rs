@@ -26,7 +26,7 @@ use tetflip_core::geometry::solid_angle::{min_solid_angle, msa};
 use tetflip_core::improve;
 use tetflip_core::problems::{self, default_seed, paper_sizes};
 use tetflip_core::{
-    triangulate, Algorithm, Arithmetic, Criterion, Options, PaperSwitches, Point, Stats, Triangulation,
+    triangulate, Algorithm, Arithmetic, BoundaryList, Criterion, Options, PaperSwitches, Point, Stats, Triangulation,
 };
 
 use crate::Failure;
@@ -145,41 +145,74 @@ pub struct SwitchRec {
     pub stats: Stats,
 }
 
-/// The switch combinations tried beside the default (all off).
+/// The counting and order switches tried with TRMMSA1 beside the default (all off).
 pub const SWITCHES: [PaperSwitches; 3] = [
     PaperSwitches {
         fig6iii_ntf: true,
-        reverse_hull_push: false,
+        ..NO_SWITCH
     },
     PaperSwitches {
-        fig6iii_ntf: false,
         reverse_hull_push: true,
+        ..NO_SWITCH
     },
     PaperSwitches {
         fig6iii_ntf: true,
         reverse_hull_push: true,
+        ..NO_SWITCH
     },
 ];
 
-/// The paper problems with the switches of [`SWITCHES`]: TRMMSA1 on all 60
-/// (Tables 14–16), and TRSPH1–3 with the reversed push order on P11 and P12
-/// (Tables 8 and 11). Each result is checked valid.
+const NO_SWITCH: PaperSwitches = PaperSwitches {
+    fig6iii_ntf: false,
+    reverse_hull_push: false,
+    side_faces: false,
+    record_order: false,
+    boundary_list: BoundaryList::Mesh,
+};
+
+/// Every combination of the order choices the paper leaves open for TRSPH*i*
+/// (24, the default first): step (A)'s hull order (the mesh's, or a boundary list
+/// with new faces at the tail or the head) and its direction, statement (D)'s
+/// labelling, and whether step (A) pushes the new side faces.
+pub fn order_switches() -> Vec<PaperSwitches> {
+    let mut v = Vec::new();
+    for side_faces in [false, true] {
+        for record_order in [false, true] {
+            for boundary_list in [BoundaryList::Mesh, BoundaryList::Tail, BoundaryList::Head] {
+                for reverse_hull_push in [false, true] {
+                    v.push(PaperSwitches {
+                        reverse_hull_push,
+                        side_faces,
+                        record_order,
+                        boundary_list,
+                        ..NO_SWITCH
+                    });
+                }
+            }
+        }
+    }
+    v
+}
+
+/// The paper problems with the switches: TRMMSA1 with [`SWITCHES`] on all 60
+/// (Tables 14–16), and TRSPH1–3 with every [`order_switches`] combination on P11
+/// and P12 (Tables 8 and 11). Each result is checked valid.
 fn switch_runs(failures: &mut Vec<String>) -> Vec<SwitchRec> {
+    let orders = order_switches();
     let mut v = Vec::new();
     for k in 1..=12u8 {
         for n in paper_sizes(k) {
             let pts = problems::generate(k, n, default_seed(k, n));
-            for sw in SWITCHES {
-                for run in 0..4 {
-                    let (a, c) = if run < 3 {
-                        (ALGS[run], Criterion::Sphere)
-                    } else {
-                        (Algorithm::Trsph1, Criterion::SolidAngle)
-                    };
-                    // The sphere criterion has no Fig. 6(iii) counting switch.
-                    if run < 3 && (k <= 10 || sw.fig6iii_ntf) {
+            for run in 0..4 {
+                let (a, c, sws) = if run < 3 {
+                    if k <= 10 {
                         continue;
                     }
+                    (ALGS[run], Criterion::Sphere, &orders[1..])
+                } else {
+                    (Algorithm::Trsph1, Criterion::SolidAngle, &SWITCHES[..])
+                };
+                for &sw in sws {
                     match triangulate(&pts, &Options::new(a).criterion(c).switches(sw)) {
                         Ok(tri) => {
                             if !certify(&pts, &tri.tets).valid {

@@ -1480,6 +1480,147 @@ fn switch_name(sw: tetflip_core::PaperSwitches) -> &'static str {
     }
 }
 
+/// One TRSPH*i* counter of P11 or P12 at size `n` under switches `sw` (the
+/// default from the main runs, the others from [`Results::switched`]).
+fn trsph_count(
+    r: &Results,
+    k: u8,
+    n: usize,
+    i: usize,
+    sw: tetflip_core::PaperSwitches,
+    f: fn(&tetflip_core::Stats) -> u64,
+) -> f64 {
+    if sw == tetflip_core::PaperSwitches::default() {
+        return problem(r, k, n).map_or(f64::NAN, |p| f(&p.sph(i).stats) as f64);
+    }
+    r.switched
+        .iter()
+        .find(|x| x.k == k && x.n == n && x.run == i && x.switches == sw)
+        .map_or(f64::NAN, |x| f(&x.stats) as f64)
+}
+
+/// A combination of [`super::order_switches`] in words.
+fn order_name(sw: tetflip_core::PaperSwitches) -> String {
+    let mut v = Vec::new();
+    match sw.boundary_list {
+        tetflip_core::BoundaryList::Mesh => {}
+        tetflip_core::BoundaryList::Tail => v.push("list, tail"),
+        tetflip_core::BoundaryList::Head => v.push("list, head"),
+    }
+    if sw.reverse_hull_push {
+        v.push("(A) reversed");
+    }
+    if sw.record_order {
+        v.push("(D) record order");
+    }
+    if sw.side_faces {
+        v.push("side faces");
+    }
+    if v.is_empty() {
+        "default".to_string()
+    } else {
+        v.join(" + ")
+    }
+}
+
+/// Tables 8 and 11 (TRSPH*i*, P11 and P12) under every combination of the order
+/// choices the paper leaves open: where the paper's values fall among them.
+fn trsph_orders(r: &Results) -> String {
+    use tetflip_core::PaperSwitches;
+    let orders = super::order_switches();
+    let one = |f: fn(&mut PaperSwitches)| {
+        let mut sw = PaperSwitches::default();
+        f(&mut sw);
+        sw
+    };
+    let rec = one(|s| s.record_order = true);
+    let side = one(|s| s.side_faces = true);
+    let mut s = String::from(
+        "\n**TRSPH*i* on P11 and P12 (Tables 8 and 11)** under every combination (24) of four order choices \
+         the paper leaves open: the order in which step (A) meets the hull faces (the mesh's, or the paper's \
+         doubly linked list of boundary faces with new faces added at its **tail** or its **head**; for \
+         TRSPH2/3 this also fixes the FC order of T_I's faces), whether step (A)'s pushes are **reversed**, \
+         whether statement (D) labels the flipped faces as the paper's face records do (**record order**: \
+         a < b < c and d < e by index, where the default keeps the orientation's labels), and whether step (A) \
+         also pushes the new faces v_a v_b v_i between two new tetrahedra (**side faces**, as TRMMSA must; §4 \
+         says TRSPH need not). Each cell is the range over the five sizes of (ours − paper) / paper; *all 24* is \
+         the envelope over the combinations, and *inside* counts the sizes at which the paper's value lies \
+         between the lowest and highest of the 24; *closest* is the single combination with the smallest \
+         largest |difference| over the five sizes.\n\n",
+    );
+    let mut t = Table::new(&[
+        "problems",
+        "algorithm",
+        "counter",
+        "default",
+        "record order",
+        "side faces",
+        "all 24",
+        "inside",
+        "closest",
+    ]);
+    type Counter = fn(&tetflip_core::Stats) -> u64;
+    let counters: [(&str, Counter, usize); 3] = [("LOP", |x| x.lop, 0), ("LTP", |x| x.ltp, 1), ("NTF", |x| x.ntf, 2)];
+    for (k, cat) in [(11u8, Cat::P11), (12, Cat::P12)] {
+        let rows = tests_rows(cat);
+        for i in 0..3 {
+            for (name, f, c) in counters {
+                let pv = |row: &paper::TestsRow| match c {
+                    0 => row.lop[i],
+                    1 => row.ltp[i],
+                    _ => row.ntf[i],
+                };
+                if rows.iter().all(|row| pv(row) == 0.0) {
+                    continue; // P12 has no NTF in the paper or here
+                }
+                let col = |sw| {
+                    diff_range(
+                        &rows
+                            .iter()
+                            .map(|row| (trsph_count(r, k, row.n, i, sw, f), pv(row)))
+                            .collect::<Vec<_>>(),
+                    )
+                };
+                let pct = |o: f64, p: f64| 100.0 * (o - p) / p;
+                let (mut lo, mut hi, mut inside) = (f64::INFINITY, f64::NEG_INFINITY, 0);
+                for row in rows {
+                    let vals: Vec<f64> = orders.iter().map(|&sw| trsph_count(r, k, row.n, i, sw, f)).collect();
+                    let mn = vals.iter().copied().fold(f64::INFINITY, f64::min);
+                    let mx = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                    if mn <= pv(row) && pv(row) <= mx {
+                        inside += 1;
+                    }
+                    lo = lo.min(pct(mn, pv(row)));
+                    hi = hi.max(pct(mx, pv(row)));
+                }
+                let worst = |sw: PaperSwitches| {
+                    rows.iter()
+                        .map(|row| pct(trsph_count(r, k, row.n, i, sw, f), pv(row)).abs())
+                        .fold(0.0, f64::max)
+                };
+                let best = orders
+                    .iter()
+                    .copied()
+                    .min_by(|&x, &y| worst(x).total_cmp(&worst(y)))
+                    .unwrap_or_default();
+                t.row(vec![
+                    cat.name().to_string(),
+                    format!("TRSPH{}", i + 1),
+                    name.to_string(),
+                    col(PaperSwitches::default()),
+                    col(rec),
+                    col(side),
+                    format!("{lo:+.1} … {hi:+.1} %"),
+                    format!("{inside} of 5"),
+                    format!("{} (≤ {:.1} %)", order_name(best), worst(best)),
+                ]);
+            }
+        }
+    }
+    s.push_str(&t.render());
+    s
+}
+
 /// Tables 14–16 (TRMMSA1) and 8, 11 (TRSPH*i*, P11 and P12) under the
 /// experiment-only switches: the counting of Fig. 6(iii) faces and the order of
 /// step (A)'s pushes.
@@ -1525,39 +1666,7 @@ fn switches_section(r: &Results) -> String {
         }
     }
     s.push_str(&t.render());
-    s.push_str("\n**TRSPH*i* on P11 and P12 (Tables 8 and 11)**, default and reversed step (A) push:\n\n");
-    let mut t = Table::new(&["problems", "algorithm", "switches", "LOP", "LTP", "NTF"]);
-    for cat in [Cat::P11, Cat::P12] {
-        for i in 0..3 {
-            for sw in [PaperSwitches::default(), super::SWITCHES[1]] {
-                let get = |n: usize, f: &dyn Fn(&tetflip_core::Stats) -> u64| {
-                    value(r, cat, n, &|p| {
-                        if sw == PaperSwitches::default() {
-                            f(&p.sph(i).stats) as f64
-                        } else {
-                            r.switched
-                                .iter()
-                                .find(|x| x.k == p.k && x.n == p.n && x.run == i && x.switches == sw)
-                                .map_or(f64::NAN, |x| f(&x.stats) as f64)
-                        }
-                    })
-                };
-                let rows = tests_rows(cat);
-                let col = |f: &dyn Fn(&tetflip_core::Stats) -> u64, pv: &dyn Fn(&paper::TestsRow) -> f64| {
-                    diff_range(&rows.iter().map(|row| (get(row.n, f), pv(row))).collect::<Vec<_>>())
-                };
-                t.row(vec![
-                    cat.name().to_string(),
-                    format!("TRSPH{}", i + 1),
-                    switch_name(sw).to_string(),
-                    col(&|x| x.lop, &|row| row.lop[i]),
-                    col(&|x| x.ltp, &|row| row.ltp[i]),
-                    col(&|x| x.ntf, &|row| row.ntf[i]),
-                ]);
-            }
-        }
-    }
-    s.push_str(&t.render());
+    s.push_str(&trsph_orders(r));
     s.push_str(
         "\nWhat this shows (all counts are deterministic): on **P11, Table 15**, counting the Fig. 6(iii) faces \
          as non-transformable moves LOP1 from +18…+39 % to within −4…+8 % of the paper and NTF1 from −49…−57 % \
@@ -1567,10 +1676,21 @@ fn switches_section(r: &Results) -> String {
          the same counting brings LOP1 from +0.5…+5.2 % to −4.2…−0.2 %; P12 (Table 16) has next to no \
          Fig. 6(iii) faces and is unchanged. The default stays the paper's own reading (Lemma 1(c), §5: such a \
          face has one triangulation, so it is locally optimal); the switch changes only which counter a face \
-         goes to. For TRSPH*i*, the reversed push order does not move P11's LOP1 (−10…−12 %) or P12's LOP2 \
-         (−12…−16 %): those are not explained by step (A)'s order, and must come from the order statement \
-         (D) pushes in or from how the paper's TRSPH2 stacks T_I's faces; P11's NTF3 (+9…+29 %) moves to \
-         −13…+18 %, so step (A)'s order accounts for part of it.\n\n",
+         goes to. For TRSPH*i* (second table) the order choices move LOP and NTF by up to ±15 % \
+         while TRSPH1's LTP1 on P11 stays Table 8's under all 24 (the same flips, tested in another order): P11's \
+         LOP1 (−10…−12 % by default) comes within 3.0 % under one combination (boundary list with new faces at \
+         the tail, (D) in record order, side faces pushed) and NTF1 (−15…−23 %) within 10.2 % under another, and \
+         the paper's NTF1 lies inside the range the 24 orders span at all five sizes: P11's differences are \
+         push-order effects, not a different triangulation. Pushing the side faces is ruled out for the paper's \
+         TRSPH1 by P12, where it puts LOP1 21–23 % above the paper while the default agrees within 0.2 %; \
+         without it, statement (D) in record order alone brings P11's NTF1 to +2…+17 % and LOP1 to −7 %. Two \
+         cells stay unexplained. **P12's LOP2** (−12…−16 %) moves by less than 0.5 % under every combination and \
+         under the paper's arithmetic (see *P12 in the paper's arithmetic*), while TRSPH3, the same T_I with its \
+         faces stacked the other way, agrees within 1 % and LTP2 agrees: T_I and the flips are the paper's, and \
+         the difference lies in how the paper's TRSPH2 seeded S, which its text does not fix further (two more \
+         seedings tried outside this report, a face's FC place taken from when it became interior or from its \
+         latest appearance, gave 1,442 and 1,413 at n = 50 against the paper's 1,608). **P11's NTF3** \
+         (+9…+29 %) comes within 16 % at best.\n\n",
     );
     s
 }
@@ -1793,20 +1913,21 @@ pub fn document(r: &Results, env: &Environment) -> String {
     d.push('\n');
     d.push_str("## Not reproduced, or not explained\n\n");
     d.push_str(
-        "- **The §4 face hash table and its statistics** (average face records compared per search: ≤ 2.0 for \
-           TRSPH1/TRMMSA1, ≤ 4.7 for TRSPH2, ≤ 6.1 for TRSPH3, up to 8.2 and 19.7 on P12 at n = 250) are not \
-           reproduced: the algorithms here keep faces in the tetrahedron-based mesh every construction shares, \
-           with a hash index only for stack S. The statistic depends on which searches the paper's code makes \
-           (every face a flip deletes or creates, statement (D)'s “not in S” tests, step (A)'s boundary list) \
-           and on the FC array's order (the avail list), so it needs the FC/HT store itself driving the \
-           algorithm, not a count beside ours.\n\
+        "- **The §4 face hash table's statistics on P12.** The table itself is built \
+           (`tetflip_core::paper::hash_table`: HT with direct chaining, FC records, h(a, b, c) = (a n² + b n + c) \
+           mod M with M the smallest prime ≥ 1.5 n, the avail list), replayed with every tetrahedron a run makes \
+           and unmakes; `docs/face-hash-table.md` (from `cargo run --release -p tetflip-core --example \
+           face_hash`) gives its averages: on P1–P11 1.91 / 2.93 / 3.51 for TRSPH1–3 and 1.96 / 3.70 / 4.44 for \
+           TRMMSA1–3, within the paper's ≤ 2.0 / 4.7 / 6.1. On P12 at n = 250 the replay gives 12.1–18.1 where \
+           the paper reports up to 8.2 (TRSPH*i*, TRMMSA1) and 19.7 (TRMMSA2/3); the paper's count depends on \
+           which searches its code made, which the text does not list; that file brackets it by three counts.\n\
          - **LTP1 of P12 at n = 200** is 4801 against the paper's 4800 in the paper's arithmetic, at every \
-           tolerance tried (exact: 4886).\n\
-         - **TRSPH1's LOP1 on P11** (−10…−12 %, LTP1 exact) and **TRSPH2's LOP2 on P12** (−12…−16 %) are not \
-           moved by reversing step (A)'s push order (see *Counting and push order switched*). Untested \
-           candidates: the order of the paper's doubly linked list of boundary faces (HEAD, TAIL), which fixes \
-           both the order step (A) finds the visible faces in and, for TRSPH2/3, the FC order of T_I's faces; \
-           and the order in which statement (D) pushes.\n\n",
+           tolerance tried (exact: 4886): within 1, as at the other four sizes exactly.\n\
+         - **TRSPH2's LOP2 on P12** (−12…−16 %) is moved by none of the 24 order combinations of *Counting and \
+           push order switched* nor by the paper's arithmetic, although TRSPH3 (the same T_I stacked the other \
+           way) agrees within 1 %; **TRSPH3's NTF3 on P11** (+9…+29 %) comes within 16 % at best. Both depend on \
+           the order in which the paper's code seeded S with T_I's faces beyond what its text fixes (the FC \
+           array's order).\n\n",
     );
     d.push_str("## Scaling beyond the paper\n\n");
     d.push_str(&scaling_section(r));

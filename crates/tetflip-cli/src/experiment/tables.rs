@@ -53,9 +53,29 @@ fn sig(v: f64, s: usize) -> String {
     }
 }
 
-/// A cell showing our value beside the paper's: `ours / paper`.
+/// A cell showing our value beside the paper's and the difference:
+/// `ours / paper (±d %)`, `(=)` where they agree to the printed digits.
 pub fn pair(ours: f64, paper: f64, f: Fmt) -> String {
-    format!("{} / {}", num(ours, f), num(paper, f))
+    let (o, p) = (num(ours, f), num(paper, f));
+    format!("{o} / {p} ({})", difference(ours, paper, o == p))
+}
+
+/// (ours − paper) / paper in per cent, or `=` when `same`; the plain difference
+/// where the paper's value is 0.
+fn difference(ours: f64, paper: f64, same: bool) -> String {
+    if same || !ours.is_finite() || !paper.is_finite() {
+        return if same { "=".to_string() } else { "—".to_string() };
+    }
+    if paper == 0.0 {
+        let d = ours - paper;
+        return format!("{}{}", if d > 0.0 { "+" } else { "" }, sig(d, 3));
+    }
+    let d = 100.0 * (ours - paper) / paper;
+    if d.abs() >= 0.05 {
+        format!("{d:+.1} %")
+    } else {
+        format!("{}{} %", if d > 0.0 { "+" } else { "" }, sig(d, 2))
+    }
 }
 
 /// A Markdown table.
@@ -116,7 +136,10 @@ mod tests {
         assert_eq!(num(10.44, Fmt::Sig(3)), "10.4");
         assert_eq!(num(1.234e-7, Fmt::Sig(3)), "1.23e-7");
         assert_eq!(num(f64::NAN, Fmt::Int), "—");
-        assert_eq!(pair(3568.0, 3570.0, Fmt::Int), "3,568 / 3,570");
+        assert_eq!(pair(3568.0, 3570.0, Fmt::Int), "3,568 / 3,570 (-0.1 %)");
+        assert_eq!(pair(288.0, 288.0, Fmt::Int), "288 / 288 (=)");
+        assert_eq!(pair(1613.0, 1834.0, Fmt::Int), "1,613 / 1,834 (-12.1 %)");
+        assert_eq!(pair(3.0, 0.0, Fmt::Int), "3 / 0 (+3.00)");
     }
 
     #[test]

@@ -154,32 +154,46 @@ pub fn transform(m: &mut Mesh, s: &mut FlipScratch, cfg: &FaceConfig) -> Result<
 
 /// The faces, as vertex triples, that statement (D) of TRSPH1 (and §5 for the
 /// co-planar swaps) puts on the stack after `cfg` was transformed, in the paper's order.
-pub fn faces_to_recheck(cfg: &FaceConfig, out: &mut Vec<[u32; 3]>) {
+/// With `record_order` the labels are first put in the order of the paper's
+/// face records (`a < b < c`, `d < e` by index; for §5's lists `a < b`, `d < e`).
+pub fn faces_to_recheck(cfg: &FaceConfig, record_order: bool, out: &mut Vec<[u32; 3]>) {
     out.clear();
     let FaceConfig {
         a, b, c, d, e, shape, ..
     } = *cfg;
-    match shape {
-        Shape::Convex => out.extend([[a, b, d], [a, b, e], [a, c, d], [a, c, e], [b, c, d], [b, c, e]]),
-        Shape::Concave { .. } => {
-            // The paper relabels so that the three tetrahedra are abde, acde, bcde:
-            // its (a, b, c, d, e) are our (c, d, e, a, b).
-            let (a, b, c, d, e) = (c, d, e, a, b);
-            out.extend([[a, b, d], [a, b, e], [a, c, d], [a, c, e], [b, c, d], [b, c, e]]);
+    let two = |x: u32, y: u32| if record_order && y < x { (y, x) } else { (x, y) };
+    let six = |out: &mut Vec<[u32; 3]>, a: u32, b: u32, c: u32, d: u32, e: u32| {
+        let (mut abc, (d, e)) = ([a, b, c], two(d, e));
+        if record_order {
+            abc.sort_unstable();
         }
-        Shape::CoplanarHull => out.extend([[a, c, d], [a, c, e], [b, c, d], [b, c, e]]),
-        Shape::CoplanarInterior { f, .. } => out.extend([
-            [a, d, e],
-            [b, d, e],
-            [a, c, d],
-            [a, c, e],
-            [b, c, d],
-            [b, c, e],
-            [a, d, f],
-            [a, e, f],
-            [b, d, f],
-            [b, e, f],
-        ]),
+        let [a, b, c] = abc;
+        out.extend([[a, b, d], [a, b, e], [a, c, d], [a, c, e], [b, c, d], [b, c, e]]);
+    };
+    match shape {
+        Shape::Convex => six(out, a, b, c, d, e),
+        // The paper relabels so that the three tetrahedra are abde, acde, bcde:
+        // its (a, b, c, d, e) are our (c, d, e, a, b).
+        Shape::Concave { .. } => six(out, c, d, e, a, b),
+        Shape::CoplanarHull => {
+            let ((a, b), (d, e)) = (two(a, b), two(d, e));
+            out.extend([[a, c, d], [a, c, e], [b, c, d], [b, c, e]]);
+        }
+        Shape::CoplanarInterior { f, .. } => {
+            let ((a, b), (d, e)) = (two(a, b), two(d, e));
+            out.extend([
+                [a, d, e],
+                [b, d, e],
+                [a, c, d],
+                [a, c, e],
+                [b, c, d],
+                [b, c, e],
+                [a, d, f],
+                [a, e, f],
+                [b, d, f],
+                [b, e, f],
+            ]);
+        }
         Shape::Rigid => {}
     }
 }

@@ -79,6 +79,10 @@ pub struct Trsph {
     pub tolerance: Option<f64>,
     /// Experiment-only counting and order switches ([`crate::PaperSwitches`]).
     pub switches: crate::PaperSwitches,
+    /// With [`crate::BoundaryList`] `Tail` or `Head`: each hull face's place in
+    /// the paper's list of boundary faces (a sequence number, larger = newer).
+    boundary_seq: FastMap<[u32; 3], u64>,
+    next_seq: u64,
 }
 
 impl Trsph {
@@ -165,6 +169,8 @@ impl Trsph {
             full: false,
             tolerance: None,
             switches: crate::PaperSwitches::default(),
+            boundary_seq: FastMap::default(),
+            next_seq: 0,
         };
         let ids: Vec<TetId> = s.mesh.tet_ids().collect();
         for t in ids {
@@ -231,6 +237,32 @@ impl Trsph {
             }
         }
         self.hull_tets.truncate(w);
+        let list = self.switches.boundary_list;
+        if list != crate::BoundaryList::Mesh {
+            if self.boundary_seq.is_empty() {
+                // The first tetrahedron's faces, in the order of their sorted triples.
+                let mut first: Vec<[u32; 3]> = Vec::new();
+                for &t in &self.hull_tets {
+                    for f in 0..4 {
+                        if self.mesh.nbr_ref(t, f) == NONE {
+                            first.push(face_key(self.mesh.face(t, f)));
+                        }
+                    }
+                }
+                first.sort_unstable();
+                for k in first {
+                    self.note_boundary_face(k);
+                }
+            }
+            let seq = |m: &Mesh, (t, f): (TetId, usize)| self.boundary_seq.get(&face_key(m.face(t, f))).copied();
+            visible.sort_by_key(|&x| seq(&self.mesh, x).unwrap_or(u64::MAX));
+            if list == crate::BoundaryList::Head {
+                visible.reverse();
+            }
+            for &(t, f) in visible.iter() {
+                self.boundary_seq.remove(&face_key(self.mesh.face(t, f)));
+            }
+        }
         let mut new = std::mem::take(&mut self.scratch_tets);
         if self.switches.reverse_hull_push {
             visible.reverse();
@@ -241,9 +273,26 @@ impl Trsph {
         }
         for (k, &nt) in new.iter().enumerate() {
             self.note_hull_tet(nt);
+            if list != crate::BoundaryList::Mesh {
+                // The new boundary faces (a, b, v_i), (a, c, v_i), (b, c, v_i) of
+                // the sorted old face abc: by the opposite vertex, largest first.
+                let mut sides: Vec<(u32, usize)> = (0..3).map(|g| (self.mesh.tv[nt as usize][g], g)).collect();
+                sides.sort_unstable_by(|x, y| y.cmp(x));
+                for (_, g) in sides {
+                    if self.mesh.nbr_ref(nt, g) == NONE {
+                        self.note_boundary_face(face_key(self.mesh.face(nt, g)));
+                    }
+                }
+            }
             if let Some(b) = &mut self.births {
-                // New faces in the order (a, b, v_i), (a, c, v_i), (b, c, v_i).
-                for g in [2, 1, 0] {
+                // New faces in the order (a, b, v_i), (a, c, v_i), (b, c, v_i): of
+                // the mesh's labelling, or with a boundary list of the sorted face.
+                let mut sides = [2, 1, 0];
+                if list != crate::BoundaryList::Mesh {
+                    let tv = self.mesh.tv[nt as usize];
+                    sides.sort_unstable_by(|&x, &y| tv[y].cmp(&tv[x]));
+                }
+                for g in sides {
                     let key = face_key(self.mesh.face(nt, g));
                     let next = b.len() as u32;
                     b.entry(key).or_insert(next);
@@ -255,7 +304,7 @@ impl Trsph {
             // Face 3 of the new tetrahedron is the old hull face, now interior.
             let key = face_key(self.mesh.face(nt, 3));
             self.stack.push(key, nt, 3);
-            if self.criterion == Criterion::SolidAngle {
+            if self.criterion == Criterion::SolidAngle || self.switches.side_faces {
                 // Side faces shared with a tetrahedron added before this one.
                 for g in [2, 1, 0] {
                     if let Some((u, _)) = self.mesh.nbr(nt, g) {
@@ -271,6 +320,15 @@ impl Trsph {
         self.scratch_faces = visible;
         self.scratch_tets = new;
         added
+    }
+
+    /// Give hull face `key` the next place in the list of boundary faces.
+    fn note_boundary_face(&mut self, key: [u32; 3]) {
+        let next = self.next_seq;
+        if let std::collections::hash_map::Entry::Vacant(v) = self.boundary_seq.entry(key) {
+            v.insert(next);
+            self.next_seq += 1;
+        }
     }
 
     /// Whether `cancel` is set (and then `cancelled` too).
@@ -376,10 +434,26 @@ impl Trsph {
             for &t in flipped.tets() {
                 self.note_hull_tet(t);
             }
+            if cfg.shape == Shape::CoplanarHull && self.switches.boundary_list != crate::BoundaryList::Mesh {
+                // A 2-2 swap replaces two boundary faces by two new ones.
+                for key in &keys {
+                    let on_hull = carrier(&self.mesh, key).is_some_and(|(t, f)| self.mesh.nbr_ref(t, f) == NONE);
+                    if !on_hull {
+                        self.boundary_seq.remove(key);
+                    }
+                }
+                for &t in flipped.tets() {
+                    for f in 0..4 {
+                        if self.mesh.nbr_ref(t, f) == NONE {
+                            self.note_boundary_face(face_key(self.mesh.face(t, f)));
+                        }
+                    }
+                }
+            }
             self.last_created = flipped.tets()[0];
             // (D)
             let mut faces = std::mem::take(&mut self.recheck);
-            faces_to_recheck(&cfg, &mut faces);
+            faces_to_recheck(&cfg, self.switches.record_order, &mut faces);
             for fc in &faces {
                 let key = face_key(*fc);
                 if self.stack.contains(&key) {
@@ -724,6 +798,57 @@ mod tests {
         });
         assert!(certify(&pts, &c.tets).valid);
         assert_eq!(crate::certificate::sa_violations(&pts, &c.tets), Ok(0));
+    }
+
+    /// The order switches change the order of the tests, not the result: every
+    /// combination ends valid and Delaunay, TRSPH1 makes Table 8's 474 flips on
+    /// P11_100 under each, and each switch moves the counts (it has teeth).
+    #[test]
+    fn order_switches_only_reorder() {
+        use crate::{BoundaryList, PaperSwitches};
+        let pts = problems::generate(11, 100, 0);
+        let go = |alg, sw| run(&pts, alg, Criterion::Sphere, None, sw, None).unwrap();
+        let base = go(Algorithm::Trsph1, PaperSwitches::default());
+        let mut moved = [false; 4];
+        for side_faces in [false, true] {
+            for record_order in [false, true] {
+                for boundary_list in [BoundaryList::Mesh, BoundaryList::Tail, BoundaryList::Head] {
+                    for reverse_hull_push in [false, true] {
+                        let sw = PaperSwitches {
+                            reverse_hull_push,
+                            side_faces,
+                            record_order,
+                            boundary_list,
+                            ..Default::default()
+                        };
+                        for alg in [Algorithm::Trsph1, Algorithm::Trsph2, Algorithm::Trsph3] {
+                            let t = go(alg, sw);
+                            let c = certify(&pts, &t.tets);
+                            assert!(c.valid && c.delaunay, "{alg:?} {sw:?}");
+                            if alg == Algorithm::Trsph1 {
+                                assert_eq!(t.stats.ltp, 474, "{sw:?}");
+                                let differs = (t.stats.lop, t.stats.ntf) != (base.stats.lop, base.stats.ntf);
+                                let only = |i: usize| {
+                                    [
+                                        reverse_hull_push,
+                                        side_faces,
+                                        record_order,
+                                        boundary_list != BoundaryList::Mesh,
+                                    ]
+                                    .iter()
+                                    .enumerate()
+                                    .all(|(j, &on)| on == (j == i))
+                                };
+                                for (i, m) in moved.iter_mut().enumerate() {
+                                    *m |= only(i) && differs;
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert_eq!(moved, [true; 4]);
     }
 
     #[test]
