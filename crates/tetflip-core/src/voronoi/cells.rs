@@ -300,51 +300,235 @@ pub fn cells(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Point, h
     let inside = vertices_inside(points, tri, vor, lo, hi);
     // Work region by region (the diagram's spatial order; input order is often
     // random): each region's point and ridges.
-    let (n, nreg) = (points.len(), vor.region_point.len());
     let at: Vec<Point> = vor.region_point.iter().map(|&i| points[i as usize]).collect();
-    let (start, own) = region_ridges(vor);
-    let chunks: Vec<Result<Chunk, Error>> = (0..nreg)
-        .collect::<Vec<usize>>()
+    let ridges = region_ridges(vor);
+    // A cell whose vertices are all inside the box is the diagram's own.
+    let own = |k: usize| !vor.unbounded(k as u32) && vor.region(k as u32).iter().all(|&v| inside[v as usize]);
+    let cut = |k: usize, out: &mut Chunk, signs: &mut Vec<Sign>, order: &mut Vec<(f64, u32)>| {
+        let o = &at[k];
+        let mut poly = Poly::cube(lo, hi, o);
+        order.clear();
+        order.extend(ridges.1[ridges.0[k]..ridges.0[k + 1]].iter().map(|&r| {
+            let [kp, kq] = vor.ridge_regions[r as usize];
+            let ko = if kp as usize == k { kq } else { kp };
+            let d = sub(&at[ko as usize], o);
+            (dot(&d, &d), ko)
+        }));
+        order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        for &(_, ko) in order.iter() {
+            let plane = Plane::Bisector {
+                q: at[ko as usize],
+                k: [0; 3],
+            };
+            let q = vor.region_point[ko as usize];
+            poly.cut(plane, i64::from(q), o, signs).map_err(|()| Error::Internal {
+                what: "a Voronoi cell's faces did not close",
+            })?;
+        }
+        emit(&poly, o, out);
+        Ok(())
+    };
+    gather(points.len(), vor, &at, &ridges, &own, &|k, out| {
+        CUT_SCRATCH.with(|s| {
+            let (signs, order) = &mut *s.borrow_mut();
+            cut(k, out, signs, order)
+        })
+    })
+}
+
+thread_local! {
+    /// Per-thread buffers of the box cuts (signs of the vertices, neighbours by distance).
+    static CUT_SCRATCH: std::cell::RefCell<(Vec<Sign>, Vec<(f64, u32)>)> = const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
+}
+
+/// An output array that threads fill in disjoint ranges.
+struct Scatter<'a, T> {
+    ptr: *mut T,
+    len: usize,
+    _borrow: std::marker::PhantomData<&'a mut [T]>,
+}
+
+// SAFETY: a `Scatter` only hands out the ranges its callers promise are
+// disjoint ([`Scatter::range`]); writes through them from several threads are
+// then to different elements, as with `split_at_mut`.
+unsafe impl<T: Send> Sync for Scatter<'_, T> {}
+
+impl<'a, T> Scatter<'a, T> {
+    fn new(v: &'a mut [T]) -> Self {
+        Scatter {
+            ptr: v.as_mut_ptr(),
+            len: v.len(),
+            _borrow: std::marker::PhantomData,
+        }
+    }
+
+    /// Elements `at..at + len`.
+    ///
+    /// # Safety
+    /// No two ranges in use at once may overlap.
+    #[allow(
+        clippy::mut_from_ref,
+        reason = "disjoint ranges of one exclusive borrow, as split_at_mut gives"
+    )]
+    unsafe fn range(&self, at: usize, len: usize) -> &mut [T] {
+        assert!(
+            at <= self.len && len <= self.len - at,
+            "a cell's range is outside its array"
+        );
+        // SAFETY: in bounds (checked); not aliased, by the caller's promise.
+        unsafe { std::slice::from_raw_parts_mut(self.ptr.add(at), len) }
+    }
+}
+
+/// `len` copies of `x`, written in order: the pages are touched front to back
+/// here, not first by the scattered writes of the cells (measured at 10⁶ cells on
+/// this project's machine: 0.6 s to fill and 1.5 s to scatter, against 4.0 s
+/// scattering into untouched zeroed pages).
+fn filled<T: Clone>(len: usize, x: T) -> Vec<T> {
+    let mut v = Vec::with_capacity(len);
+    v.resize(len, x);
+    v
+}
+
+/// The sizes of one cell: faces, face-vertex indices, vertices.
+type Sizes = [usize; 3];
+
+/// The cells in input order, each written once where it belongs: region `k`'s
+/// cell is the diagram's own where `own(k)` (most of them), else `other(k, chunk)`
+/// computes it into a chunk first (cells cut by the walls, or searched). Sizes
+/// first (the diagram's are known without building the cell), then one pass
+/// that writes every cell into its range of the output, in parallel: no cell is
+/// copied twice and no array grows, which matters at 10⁶ cells (the output is
+/// over a gigabyte, and touching fresh pages is much of the cost).
+fn gather(
+    n: usize,
+    vor: &Voronoi,
+    sites: &[Point],
+    ridges: &(Vec<usize>, Vec<u32>),
+    own: &(dyn Fn(usize) -> bool + Sync),
+    other: &(dyn Fn(usize, &mut Chunk) -> Result<(), Error> + Sync),
+) -> Result<Cells, Error> {
+    let nreg = vor.region_point.len();
+    let regions: Vec<usize> = (0..nreg).collect();
+    // Pass 1: each region's sizes, and the cells that are not the diagram's.
+    let firsts: Vec<Result<(Vec<Sizes>, Chunk), Error>> = regions
         .par_chunks(CHUNK)
         .map(|ks| {
+            let mut sizes = Vec::with_capacity(ks.len());
             let mut out = Chunk::default();
-            let mut signs = Vec::new();
-            let mut order: Vec<(f64, u32)> = Vec::new();
             for &k in ks {
-                let i = vor.region_point[k] as usize;
-                let o = &at[k];
-                let ridges = &own[start[k]..start[k + 1]];
-                if !vor.unbounded(k as u32) && vor.region(k as u32).iter().all(|&v| inside[v as usize]) {
-                    // The cell is inside the box: the diagram's own.
-                    emit_interior(&at, vor, k, ridges, &mut out);
-                    continue;
+                if own(k) {
+                    let rs = &ridges.1[ridges.0[k]..ridges.0[k + 1]];
+                    let fv = rs.iter().map(|&r| vor.ridge(r as usize).len()).sum();
+                    sizes.push([rs.len(), fv, vor.region(k as u32).len()]);
+                } else {
+                    let before = [out.neighbors.len(), out.face_vertices.len(), out.vertices.len()];
+                    other(k, &mut out)?;
+                    sizes.push([
+                        out.neighbors.len() - before[0],
+                        out.face_vertices.len() - before[1],
+                        out.vertices.len() - before[2],
+                    ]);
                 }
-                let mut poly = Poly::cube(lo, hi, o);
-                order.clear();
-                order.extend(ridges.iter().map(|&r| {
-                    let [p, q] = vor.ridge_points[r as usize];
-                    let q = if p as usize == i { q } else { p };
-                    let d = sub(&points[q as usize], o);
-                    (dot(&d, &d), q)
-                }));
-                order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-                for &(_, q) in &order {
-                    let plane = Plane::Bisector {
-                        q: points[q as usize],
-                        k: [0; 3],
-                    };
-                    poly.cut(plane, i64::from(q), o, &mut signs)
-                        .map_err(|()| Error::Internal {
-                            what: "a Voronoi cell's faces did not close",
-                        })?;
-                }
-                emit(&poly, o, &mut out);
             }
-            Ok(out)
+            Ok((sizes, out))
         })
         .collect();
-    let chunks: Vec<Chunk> = chunks.into_iter().collect::<Result<_, _>>()?;
-    Ok(assemble(n, |i| region_slot(vor, i), &chunks))
+    let firsts: Vec<(Vec<Sizes>, Chunk)> = firsts.into_iter().collect::<Result<_, _>>()?;
+    // Pass 2: where each cell starts, in input order (a duplicate's is empty).
+    let sizes = |k: usize| firsts[k / CHUNK].0[k % CHUNK];
+    let mut cell_faces = Vec::with_capacity(n + 1);
+    let mut cell_fv = Vec::with_capacity(n + 1);
+    let mut cell_vertices = Vec::with_capacity(n + 1);
+    let mut sum = [0usize; 3];
+    for i in 0..n {
+        cell_faces.push(sum[0]);
+        cell_fv.push(sum[1]);
+        cell_vertices.push(sum[2]);
+        if let Some(k) = region_slot(vor, i) {
+            let s = sizes(k);
+            (0..3).for_each(|j| sum[j] += s[j]);
+        }
+    }
+    cell_faces.push(sum[0]);
+    cell_fv.push(sum[1]);
+    cell_vertices.push(sum[2]);
+    let mut volumes = filled(n, 0.0);
+    let mut face_neighbors = filled(sum[0], 0i64);
+    let mut face_shifts = filled(sum[0], [0i8; 3]);
+    let mut face_areas = filled(sum[0], 0.0);
+    let mut face_offsets = filled(sum[0] + 1, 0usize);
+    let mut face_vertices = filled(sum[1], 0u32);
+    let mut vertices = filled(sum[2], [0.0; 3]);
+    face_offsets[sum[0]] = sum[1];
+    {
+        let (vo, nb, sh, ar) = (
+            Scatter::new(&mut volumes),
+            Scatter::new(&mut face_neighbors),
+            Scatter::new(&mut face_shifts),
+            Scatter::new(&mut face_areas),
+        );
+        let (of, fv, vx) = (
+            Scatter::new(&mut face_offsets[..sum[0]]),
+            Scatter::new(&mut face_vertices),
+            Scatter::new(&mut vertices),
+        );
+        // Pass 3: every cell into its ranges. Cells are distinct regions, and a
+        // region's ranges are its own by the sums of pass 2, so no two overlap.
+        regions
+            .par_chunks(CHUNK)
+            .zip(firsts.par_iter())
+            .for_each(|(ks, (szs, c))| {
+                let (mut face, mut cell) = (0usize, 0usize); // cursors into `c`
+                for (&k, s) in ks.iter().zip(szs) {
+                    let i = vor.region_point[k] as usize;
+                    let (f0, v0, x0) = (cell_faces[i], cell_fv[i], cell_vertices[i]);
+                    // SAFETY: the ranges of cell i, disjoint from every other cell's (pass 2).
+                    let (vol, nbs, shs, ars, ofs, fvs, vxs) = unsafe {
+                        (
+                            vo.range(i, 1),
+                            nb.range(f0, s[0]),
+                            sh.range(f0, s[0]),
+                            ar.range(f0, s[0]),
+                            of.range(f0, s[0]),
+                            fv.range(v0, s[1]),
+                            vx.range(x0, s[2]),
+                        )
+                    };
+                    if own(k) {
+                        let rs = &ridges.1[ridges.0[k]..ridges.0[k + 1]];
+                        vol[0] = write_interior(sites, vor, k, rs, v0, nbs, ars, shs, ofs, fvs, vxs);
+                        continue;
+                    }
+                    // Copy the chunk's cell.
+                    let end = |f: usize| if f == 0 { 0 } else { c.face_ends[f - 1] };
+                    let from = end(face);
+                    vol[0] = c.volumes[cell];
+                    nbs.copy_from_slice(&c.neighbors[face..face + s[0]]);
+                    shs.copy_from_slice(&c.shifts[face..face + s[0]]);
+                    ars.copy_from_slice(&c.areas[face..face + s[0]]);
+                    for (j, o) in ofs.iter_mut().enumerate() {
+                        *o = v0 + end(face + j) - from;
+                    }
+                    fvs.copy_from_slice(&c.face_vertices[from..from + s[1]]);
+                    let x = if cell == 0 { 0 } else { c.vertex_ends[cell - 1] };
+                    vxs.copy_from_slice(&c.vertices[x..x + s[2]]);
+                    face += s[0];
+                    cell += 1;
+                }
+            });
+    }
+    Ok(Cells {
+        volumes,
+        cell_faces,
+        face_neighbors,
+        face_shifts,
+        face_areas,
+        face_offsets,
+        face_vertices,
+        cell_vertices,
+        vertices,
+    })
 }
 
 /// The cells in input order, each copied once from its chunk: `slot(i)` is where
@@ -511,7 +695,6 @@ pub fn periodic_cells(
             &chunks,
         ));
     };
-    let nreg = vor.region_point.len();
     let sites: Vec<Point> = vor.region_point.iter().map(|&i| points[i as usize]).collect();
     let own = region_ridges(&vor);
     let margin = 1.0 + 8.0 * f64::EPSILON;
@@ -530,24 +713,10 @@ pub fn periodic_cells(
             })
         })
     };
-    let chunks: Vec<Result<Chunk, Error>> = (0..nreg)
-        .collect::<Vec<usize>>()
-        .par_chunks(CHUNK)
-        .map(|ks| {
-            let mut out = Chunk::default();
-            for &k in ks {
-                if clear(k) {
-                    emit_interior(&sites, &vor, k, &own.1[own.0[k]..own.0[k + 1]], &mut out);
-                } else {
-                    search.cell(vor.region_point[k], &mut out)?;
-                }
-            }
-            Ok(out)
-        })
-        .collect();
-    let chunks: Vec<Chunk> = chunks.into_iter().collect::<Result<_, _>>()?;
     // The triangulation's duplicates are exactly those found above.
-    Ok(assemble(n, |i| region_slot(&vor, i), &chunks))
+    gather(n, &vor, &sites, &own, &clear, &|k, out| {
+        search.cell(vor.region_point[k], out)
+    })
 }
 
 /// Point `i`'s region, unless it is a duplicate (whose twin has the region's cell).
@@ -559,30 +728,21 @@ fn region_slot(vor: &Voronoi, i: usize) -> Option<usize> {
 /// Each region's ridges: region `k`'s are `ridges[start[k]..start[k + 1]]`.
 fn region_ridges(vor: &Voronoi) -> (Vec<usize>, Vec<u32>) {
     let nreg = vor.region_point.len();
-    let regions_of = |r: usize| {
-        let [p, q] = vor.ridge_points[r];
-        (
-            vor.point_region[p as usize] as usize,
-            vor.point_region[q as usize] as usize,
-        )
-    };
     let mut start = vec![0usize; nreg + 1];
-    for r in 0..vor.ridge_points.len() {
-        let (kp, kq) = regions_of(r);
-        start[kp + 1] += 1;
-        start[kq + 1] += 1;
+    for &[kp, kq] in &vor.ridge_regions {
+        start[kp as usize + 1] += 1;
+        start[kq as usize + 1] += 1;
     }
     for k in 0..nreg {
         start[k + 1] += start[k];
     }
     let mut fill = start.clone();
     let mut own = vec![0u32; start[nreg]];
-    for r in 0..vor.ridge_points.len() {
-        let (kp, kq) = regions_of(r);
-        own[fill[kp]] = r as u32;
-        fill[kp] += 1;
-        own[fill[kq]] = r as u32;
-        fill[kq] += 1;
+    for (r, &[kp, kq]) in vor.ridge_regions.iter().enumerate() {
+        for k in [kp as usize, kq as usize] {
+            own[fill[k]] = r as u32;
+            fill[k] += 1;
+        }
     }
     (start, own)
 }
@@ -768,39 +928,54 @@ fn vertices_inside(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Po
     inside.into_iter().map(|x| x == Some(true)).collect()
 }
 
-/// A cell inside the box, from the diagram: its ridges (counter-clockwise about
-/// `p → q`, so outwards for `p` and reversed for `q`), appended to `out`.
-fn emit_interior(sites: &[Point], vor: &Voronoi, k: usize, ridges: &[u32], out: &mut Chunk) {
+/// A cell from the diagram (inside the box, or clear of every image): its
+/// ridges (counter-clockwise about `p → q`, so outwards for `p` and reversed for
+/// `q`) written into its ranges of the output (`fv_base`: where its face-vertex
+/// indices start in the whole array); its volume.
+#[allow(clippy::too_many_arguments, reason = "the cell's ranges of each output array")]
+fn write_interior(
+    sites: &[Point],
+    vor: &Voronoi,
+    k: usize,
+    ridges: &[u32],
+    fv_base: usize,
+    neighbors: &mut [i64],
+    areas: &mut [f64],
+    shifts: &mut [[i8; 3]],
+    offsets: &mut [usize],
+    face_vertices: &mut [u32],
+    vertices: &mut [Point],
+) -> f64 {
     let o = &sites[k];
-    let i = vor.region_point[k] as usize;
     let region = vor.region(k as u32);
-    let first = out.vertices.len();
-    out.vertices.extend(region.iter().map(|&v| vor.vertices[v as usize]));
-    let mut volume = 0.0;
-    for &r in ridges {
-        let [p, q] = vor.ridge_points[r as usize];
-        let face = vor.ridge(r as usize);
-        let start = out.face_vertices.len();
-        // Region vertices are increasing: a face vertex's index is found by bisection.
-        let local = |v: u32| region.binary_search(&v).unwrap_or(0) as u32;
-        if p as usize == i {
-            out.face_vertices.extend(face.iter().map(|&v| local(v)));
-        } else {
-            out.face_vertices.extend(face.iter().rev().map(|&v| local(v)));
-        }
-        let cyc = &out.face_vertices[start..];
-        let area = polygon_area(|j| &out.vertices[first + cyc[j] as usize], cyc.len());
-        let other = if p as usize == i { q } else { p };
-        let ko = vor.point_region[other as usize] as usize;
-        volume += area * norm(&sub(&sites[ko], o)) / 2.0;
-        out.neighbors.push(i64::from(other));
-        out.shifts.push([0; 3]);
-        out.areas.push(area);
-        out.face_ends.push(out.face_vertices.len());
+    for (x, &v) in vertices.iter_mut().zip(region) {
+        *x = vor.vertices[v as usize];
     }
-    out.volumes.push(volume / 3.0);
-    out.faces.push(out.neighbors.len());
-    out.vertex_ends.push(out.vertices.len());
+    let mut volume = 0.0;
+    let mut at = 0;
+    for (j, &r) in ridges.iter().enumerate() {
+        let [kp, kq] = vor.ridge_regions[r as usize];
+        let face = vor.ridge(r as usize);
+        let cyc = &mut face_vertices[at..at + face.len()];
+        // Region vertices are increasing: a face vertex's index is found by bisection.
+        let local = |v: &u32| region.binary_search(v).unwrap_or(0) as u32;
+        // Counter-clockwise about p → q: outwards from p's cell.
+        let ko = if kp as usize == k {
+            cyc.iter_mut().zip(face).for_each(|(x, v)| *x = local(v));
+            kq as usize
+        } else {
+            cyc.iter_mut().zip(face.iter().rev()).for_each(|(x, v)| *x = local(v));
+            kp as usize
+        };
+        let area = polygon_area(|m| &vertices[cyc[m] as usize], cyc.len());
+        volume += area * norm(&sub(&sites[ko], o)) / 2.0;
+        neighbors[j] = i64::from(vor.region_point[ko]);
+        areas[j] = area;
+        shifts[j] = [0; 3];
+        offsets[j] = fv_base + at;
+        at += face.len();
+    }
+    volume / 3.0
 }
 
 /// The measures of a finished cell, appended to `out`.

@@ -76,6 +76,10 @@ pub struct Voronoi {
     pub vertex_of_tet: Vec<u32>,
     /// The two input points each ridge separates (`p < q`, both distinct points).
     pub ridge_points: Vec<[u32; 2]>,
+    /// The regions of the two points of each ridge, in the order of
+    /// [`Voronoi::ridge_points`] (`point_region` of each, without its lookups in
+    /// input order, which are scattered when the input order is random).
+    pub ridge_regions: Vec<[u32; 2]>,
     /// Ridge `r`'s vertices are `ridge_vertices[ridge_offsets[r]..ridge_offsets[r + 1]]`,
     /// in cyclic order around the face, counter-clockwise seen from `q` for
     /// `ridge_points[r] = [p, q]` (about the axis `p → q`); an unbounded face lists
@@ -212,10 +216,11 @@ impl Voronoi {
             vor.ridge_vertices.extend_from_slice(&c.ridges);
             vor.region_offsets.extend(c.region_ends.iter().map(|&e| g0 + e));
             vor.region_vertices.extend_from_slice(&c.regions);
-            vor.ridge_points.extend(c.ridge_points.iter().map(|pq| {
-                let (p, q) = (input_of[pq[0] as usize], input_of[pq[1] as usize]);
-                [p.min(q), p.max(q)]
-            }));
+            for &[a, b] in &c.ridge_points {
+                let (p, q) = (input_of[a as usize], input_of[b as usize]);
+                vor.ridge_points.push(if p < q { [p, q] } else { [q, p] });
+                vor.ridge_regions.push(if p < q { [a, b] } else { [b, a] });
+            }
         }
         vor.point_region = tri.vertex_of.iter().map(|&v| local_of[v as usize]).collect();
         vor.region_point = input_of;
