@@ -336,9 +336,12 @@ pub fn cells(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Point, h
     })
 }
 
+/// Buffers of the box cuts: the vertices' signs, the neighbours by distance.
+type CutScratch = (Vec<Sign>, Vec<(f64, u32)>);
+
 thread_local! {
-    /// Per-thread buffers of the box cuts (signs of the vertices, neighbours by distance).
-    static CUT_SCRATCH: std::cell::RefCell<(Vec<Sign>, Vec<(f64, u32)>)> = const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
+    /// Per-thread [`CutScratch`].
+    static CUT_SCRATCH: std::cell::RefCell<CutScratch> = const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
 }
 
 /// An output array that threads fill in disjoint ranges.
