@@ -65,6 +65,20 @@ struct Poly {
     faces: Vec<(u16, Vec<u16>)>,
     /// The periods of the bisectors with images (zero where not periodic).
     periods: Point,
+    /// Buffers [`Poly::cut`] recycles (a cell takes a few dozen cuts).
+    spare: Spare,
+}
+
+/// What one cut needs besides the polyhedron, kept from cut to cut.
+#[derive(Default)]
+struct Spare {
+    cycles: Vec<Vec<u16>>,
+    faces: Vec<(u16, Vec<u16>)>,
+    on_edge: Vec<(u16, u16, u16)>,
+    edges: Vec<(u16, u16)>,
+    map: Vec<u16>,
+    verts: Vec<[u16; 3]>,
+    vert_ivs: Vec<VertexF>,
 }
 
 /// No second plane yet (a new vertex's, until its edge's other face is met).
@@ -124,6 +138,7 @@ impl Poly {
             vert_ivs,
             faces,
             periods,
+            spare: Spare::default(),
         }
     }
 
@@ -168,15 +183,19 @@ impl Poly {
         self.plane_ivs.push(dv);
         self.ids.push(id);
         let old = self.verts.len();
+        let sp = &mut self.spare;
         // The new vertex on each crossing edge, found by its endpoints.
-        let mut on_edge: Vec<(u16, u16, u16)> = Vec::new();
-        let mut faces = Vec::with_capacity(self.faces.len() + 1);
-        for (plane, cyc) in std::mem::take(&mut self.faces) {
+        sp.on_edge.clear();
+        let mut faces = std::mem::take(&mut sp.faces);
+        faces.clear();
+        for (plane, cyc) in self.faces.drain(..) {
             if !cyc.iter().any(|&v| signs[v as usize] == Sign::Negative) {
+                sp.cycles.push(cyc);
                 continue; // outside, or touching d along an edge at most
             }
             let n = cyc.len();
-            let mut out = Vec::with_capacity(n + 1);
+            let mut out = sp.cycles.pop().unwrap_or_default();
+            out.clear();
             for i in 0..n {
                 let (u, v) = (cyc[i], cyc[(i + 1) % n]);
                 let (su, sv) = (signs[u as usize], signs[v as usize]);
@@ -185,7 +204,7 @@ impl Poly {
                 }
                 if (su == Sign::Negative && sv == Sign::Positive) || (su == Sign::Positive && sv == Sign::Negative) {
                     let key = (u.min(v), u.max(v));
-                    let w = match on_edge.iter().find(|e| (e.0, e.1) == key) {
+                    let w = match sp.on_edge.iter().find(|e| (e.0, e.1) == key) {
                         Some(e) => {
                             // The edge's second face: the vertex's second plane.
                             self.verts[e.2 as usize][1] = plane;
@@ -194,30 +213,34 @@ impl Poly {
                         None => {
                             let w = self.verts.len() as u16;
                             self.verts.push([plane, PENDING, dp]);
-                            on_edge.push((key.0, key.1, w));
+                            sp.on_edge.push((key.0, key.1, w));
                             w
                         }
                     };
                     out.push(w);
                 }
             }
+            sp.cycles.push(cyc);
             faces.push((plane, out));
         }
         // The new face on d: each face that reaches d gives it one edge, the
         // reverse of its own consecutive pair on d.
         let on_d = |v: u16| (v as usize) >= old || signs[v as usize] == Sign::Zero;
-        let mut edges: Vec<(u16, u16)> = Vec::new();
+        sp.edges.clear();
         for (_, cyc) in &faces {
             let n = cyc.len();
             for i in 0..n {
                 let (x, y) = (cyc[i], cyc[(i + 1) % n]);
                 if on_d(x) && on_d(y) {
-                    edges.push((y, x));
+                    sp.edges.push((y, x));
                 }
             }
         }
+        let edges = &sp.edges;
         let first = edges.first().ok_or(())?.0;
-        let mut cyc = vec![first];
+        let mut cyc = sp.cycles.pop().unwrap_or_default();
+        cyc.clear();
+        cyc.push(first);
         let mut at = first;
         for _ in 0..edges.len() {
             let next = edges.iter().find(|e| e.0 == at).ok_or(())?.1;
@@ -236,24 +259,25 @@ impl Poly {
             self.vert_ivs.push(VertexF::new(pv(t[0]), pv(t[1]), pv(t[2])));
         }
         // Drop the vertices outside d and renumber.
-        let mut map = vec![PENDING; self.verts.len()];
-        let mut verts = Vec::with_capacity(self.verts.len());
-        let mut vert_ivs = Vec::with_capacity(self.verts.len());
+        sp.map.clear();
+        sp.map.resize(self.verts.len(), PENDING);
+        sp.verts.clear();
+        sp.vert_ivs.clear();
         for (v, t) in self.verts.iter().enumerate() {
             if v >= old || signs[v] != Sign::Positive {
-                map[v] = verts.len() as u16;
-                verts.push(*t);
-                vert_ivs.push(self.vert_ivs[v]);
+                sp.map[v] = sp.verts.len() as u16;
+                sp.verts.push(*t);
+                sp.vert_ivs.push(self.vert_ivs[v]);
             }
         }
         for (_, cyc) in &mut faces {
             for v in cyc.iter_mut() {
-                *v = map[*v as usize];
+                *v = sp.map[*v as usize];
             }
         }
-        self.verts = verts;
-        self.vert_ivs = vert_ivs;
-        self.faces = faces;
+        std::mem::swap(&mut self.verts, &mut sp.verts);
+        std::mem::swap(&mut self.vert_ivs, &mut sp.vert_ivs);
+        sp.faces = std::mem::replace(&mut self.faces, faces);
         Ok(true)
     }
 }

@@ -160,7 +160,16 @@ impl Voronoi {
             .collect::<Vec<u32>>()
             .par_chunks(1 << 12)
             .map(|vs| {
-                let mut out = Chunk::default();
+                // About 27 tetrahedra a vertex, 7.75 edges walked, 5.2 vertices a ridge
+                // (uniform points): sized once, not grown.
+                let m = vs.len();
+                let mut out = Chunk {
+                    regions: Vec::with_capacity(m * 30),
+                    region_ends: Vec::with_capacity(m),
+                    ridge_points: Vec::with_capacity(m * 9),
+                    ridges: Vec::with_capacity(m * 45),
+                    ridge_ends: Vec::with_capacity(m * 9),
+                };
                 let mut ring = Ring {
                     tets: Vec::new(),
                     ends: None,
@@ -208,6 +217,14 @@ impl Voronoi {
             vertex_errors,
             ..Voronoi::default()
         };
+        let total = |f: fn(&Chunk) -> usize| chunks.iter().map(f).sum::<usize>();
+        let nridges = total(|c| c.ridge_points.len());
+        vor.ridge_offsets.reserve_exact(nridges + 1);
+        vor.ridge_vertices.reserve_exact(total(|c| c.ridges.len()));
+        vor.ridge_points.reserve_exact(nridges);
+        vor.ridge_regions.reserve_exact(nridges);
+        vor.region_offsets.reserve_exact(input_of.len() + 1);
+        vor.region_vertices.reserve_exact(total(|c| c.regions.len()));
         vor.ridge_offsets.push(0);
         vor.region_offsets.push(0);
         for c in chunks {
