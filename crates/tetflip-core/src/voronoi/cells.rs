@@ -822,6 +822,7 @@ impl<C: Fn(&Point) -> [usize; 3] + Sync, I: Fn([usize; 3]) -> usize + Sync> Sear
         let mut signs = Vec::new();
         let mut ring: Vec<(f64, u32, [i8; 3])> = Vec::new();
         let mut r = 0i64;
+        let o_max = o.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         loop {
             ring.clear();
             let any = ring_sites(home, r, self.dims, self.periodic, |c, k| {
@@ -839,20 +840,34 @@ impl<C: Fn(&Point) -> [usize; 3] + Sync, I: Fn([usize; 3]) -> usize + Sync> Sear
                 what: "a periodic cell reaches more than a hundred periods away",
             })?;
             ring.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-            for &(_, q, k) in &ring {
+            // A site cuts the cell only if nearer than twice its radius (its
+            // bisector is half as far): `reach` bounds that from above.
+            let mut reach = 2.0 * poly.radius_bound();
+            for &(d2, q, k) in &ring {
+                // |s − o| in floating point: s = q + k L rounds by 2ε|s| a
+                // coordinate, the distance by a few ε more. Sorted: the rest are farther.
+                let s_max = (0..3)
+                    .map(|w| points[q as usize][w].abs() + (f64::from(k[w]) * periods[w]).abs())
+                    .fold(0.0, f64::max);
+                if d2.sqrt() * (1.0 - 8.0 * f64::EPSILON) - 8.0 * f64::EPSILON * (s_max + o_max) > reach {
+                    break;
+                }
                 let plane = Plane::Bisector {
                     q: points[q as usize],
                     k,
                 };
-                poly.cut(plane, i64::from(q), o, &mut signs)
+                let cut = poly
+                    .cut(plane, i64::from(q), o, &mut signs)
                     .map_err(|()| Error::Internal {
                         what: "a Voronoi cell's faces did not close",
                     })?;
+                if cut {
+                    reach = 2.0 * poly.radius_bound();
+                }
             }
             // Sites of later rings are at least r cells away (less the slack;
-            // r h_min rounds by an ulp), and a site cuts the cell only if nearer
-            // than twice its radius.
-            if !any || r as f64 * self.h_min * (1.0 - 4.0 * f64::EPSILON) - self.slack > 2.0 * poly.radius_bound() {
+            // r h_min rounds by an ulp).
+            if !any || r as f64 * self.h_min * (1.0 - 4.0 * f64::EPSILON) - self.slack > reach {
                 break;
             }
             r += 1;
