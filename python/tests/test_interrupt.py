@@ -2,6 +2,7 @@
 cancelled), and the package stays usable afterwards."""
 
 import _thread
+import signal
 import threading
 import time
 
@@ -9,6 +10,12 @@ import numpy as np
 import pytest
 
 import tetflip
+
+# A process started as a background job of a non-interactive shell inherits
+# SIGINT ignored, and then Python installs no handler and interrupt_main() does
+# nothing: give these tests the handler an interactive Ctrl-C would meet.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 def _interrupted(call, after=0.3):
