@@ -142,6 +142,76 @@ impl Poly {
         }
     }
 
+    /// The diagram's bounded cell of region `k` (point `o`), as a polyhedron
+    /// whose vertices are triples of its faces' bisectors, when every vertex of
+    /// the cell lies on exactly three faces (no co-spherical merge there); else
+    /// `None`. `ridges` are the region's; faces come out counter-clockwise from
+    /// outside, as [`Poly::cut`] keeps them.
+    fn from_cell(vor: &Voronoi, sites: &[Point], k: usize, ridges: &[u32]) -> Option<Poly> {
+        let o = &sites[k];
+        let region = vor.region(k as u32);
+        if region.len() >= PENDING as usize - 64 || ridges.len() >= PENDING as usize - 8 {
+            return None;
+        }
+        let mut planes = Vec::with_capacity(ridges.len() + 6);
+        let mut ids = Vec::with_capacity(ridges.len() + 6);
+        let mut faces = Vec::with_capacity(ridges.len() + 6);
+        // Each vertex's faces (up to three).
+        let mut on: Vec<[u16; 3]> = vec![[PENDING; 3]; region.len()];
+        let mut count = vec![0u8; region.len()];
+        for (j, &r) in ridges.iter().enumerate() {
+            let [kp, kq] = vor.ridge_regions[r as usize];
+            let face = vor.ridge(r as usize);
+            let local = |v: &u32| region.binary_search(v).ok().map(|x| x as u16);
+            let cyc: Option<Vec<u16>> = if kp as usize == k {
+                face.iter().map(local).collect()
+            } else {
+                face.iter().rev().map(local).collect()
+            };
+            let cyc = cyc?;
+            for &v in &cyc {
+                let c = &mut count[v as usize];
+                if *c >= 3 {
+                    return None;
+                }
+                on[v as usize][*c as usize] = j as u16;
+                *c += 1;
+            }
+            let ko = if kp as usize == k { kq } else { kp } as usize;
+            planes.push(Plane::Bisector {
+                q: sites[ko],
+                k: [0; 3],
+            });
+            ids.push(i64::from(vor.region_point[ko]));
+            faces.push((j as u16, cyc));
+        }
+        if count.iter().any(|&c| c != 3) {
+            return None;
+        }
+        let periods = [0.0; 3];
+        let plane_ivs: Vec<PlaneF> = planes.iter().map(|p| PlaneF::new(p, o, &periods)).collect();
+        let vert_ivs = on
+            .iter()
+            .map(|t| {
+                VertexF::new(
+                    &plane_ivs[t[0] as usize],
+                    &plane_ivs[t[1] as usize],
+                    &plane_ivs[t[2] as usize],
+                )
+            })
+            .collect();
+        Some(Poly {
+            planes,
+            plane_ivs,
+            ids,
+            verts: on,
+            vert_ivs,
+            faces,
+            periods,
+            spare: Spare::default(),
+        })
+    }
+
     /// An upper bound on the largest distance from the cell's point to a vertex.
     fn radius_bound(&self) -> f64 {
         self.vert_ivs.iter().map(VertexF::distance_bound).fold(0.0, f64::max)
@@ -330,9 +400,30 @@ pub fn cells(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Point, h
     let own = |k: usize| !vor.unbounded(k as u32) && vor.region(k as u32).iter().all(|&v| inside[v as usize]);
     let cut = |k: usize, out: &mut Chunk, signs: &mut Vec<Sign>, order: &mut Vec<(f64, u32)>| {
         let o = &at[k];
+        let rs = &ridges.1[ridges.0[k]..ridges.0[k + 1]];
+        if !vor.unbounded(k as u32) {
+            if let Some(mut poly) = Poly::from_cell(vor, &at, k, rs) {
+                // The diagram's cell, cut by the walls it crosses.
+                for w in 0..3 {
+                    for upper in [false, true] {
+                        let wall = Plane::Wall {
+                            axis: w as u8,
+                            b: if upper { hi[w] } else { lo[w] },
+                            upper,
+                        };
+                        poly.cut(wall, wall_id(w, upper), o, signs)
+                            .map_err(|()| Error::Internal {
+                                what: "a Voronoi cell's faces did not close",
+                            })?;
+                    }
+                }
+                emit(&poly, o, out);
+                return Ok(());
+            }
+        }
         let mut poly = Poly::cube(lo, hi, o);
         order.clear();
-        order.extend(ridges.1[ridges.0[k]..ridges.0[k + 1]].iter().map(|&r| {
+        order.extend(rs.iter().map(|&r| {
             let [kp, kq] = vor.ridge_regions[r as usize];
             let ko = if kp as usize == k { kq } else { kp };
             let d = sub(&at[ko as usize], o);
