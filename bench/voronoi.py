@@ -21,6 +21,9 @@ import tetflip
 def timed(f, repeat):
     out, ts = None, []
     for _ in range(repeat):
+        # The last result is dropped first: two 10^6-cell outputs (1.4 GB each)
+        # alive at once make the timing depend on the allocator's state.
+        out = None
         t = time.perf_counter()
         out = f()
         ts.append(time.perf_counter() - t)

@@ -1,12 +1,16 @@
 //! Voronoi cells clipped to an axis-aligned box: per point its vertices, faces
 //! (with the neighbour across each, or the wall), face areas and volume.
 //!
-//! Each cell starts as the box and is cut by the bisector with each of its
-//! Voronoi neighbours (the ridges of the exact diagram, nearest first). A cell's
+//! A cell whose vertices are all certified inside the box is the exact
+//! diagram's own. A cell that crosses a wall is the diagram's cell cut by the
+//! walls it crosses, where each of its vertices lies on exactly three faces; else
+//! (co-spherical vertices, unbounded cells) the box cut by the bisector with each of
+//! its Voronoi neighbours (the ridges of the diagram, nearest first). A cell's
 //! vertices are kept as the three planes they lie on, and which side of a cutting
 //! plane each is on is the exact sign of [`crate::geometry::planes::side_with`], so the
 //! combinatorics (which faces, which vertices, which neighbours) are exact; the
-//! coordinates, areas and volumes are then computed in floating point.
+//! coordinates, areas and volumes are then computed in floating point. Every
+//! cell is written once, straight into its ranges of the output (sizes first).
 
 use rayon::prelude::*;
 
