@@ -305,7 +305,7 @@ impl Cavity {
 }
 
 /// Whether no slot is marked (between insertions).
-#[cfg(debug_assertions)]
+#[cfg(any(debug_assertions, test))]
 pub(crate) fn marks_clear(marks: &[Mark]) -> bool {
     marks.iter().all(|&m| m == Mark::Untested)
 }
