@@ -231,7 +231,7 @@ impl std::hash::Hash for Arithmetic {
 /// Experiment-only switches of the paper's algorithms (TRSPH*i*, TRMMSA*i*), for
 /// testing hypotheses about how the paper's code counted (§7). The default,
 /// all off, is the documented behaviour; the fast engines refuse any switch on.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct PaperSwitches {
     /// TRMMSA*i*: count a face in the configuration of Fig. 6(iii) (`a, b, d, e`
     /// co-planar, quadrilateral `adbe` not convex: one triangulation only) as
@@ -252,6 +252,23 @@ pub struct PaperSwitches {
     /// the paper's doubly linked list (HEAD, TAIL) does, instead of the mesh's
     /// order: new boundary faces appended at the tail or inserted at the head.
     pub boundary_list: BoundaryList,
+}
+
+impl PaperSwitches {
+    /// All off: the documented behaviour (also [`PaperSwitches::default`]).
+    pub const OFF: PaperSwitches = PaperSwitches {
+        fig6iii_ntf: false,
+        reverse_hull_push: false,
+        side_faces: false,
+        record_order: false,
+        boundary_list: BoundaryList::Mesh,
+    };
+}
+
+impl Default for PaperSwitches {
+    fn default() -> Self {
+        PaperSwitches::OFF
+    }
 }
 
 /// Where the paper's list of boundary faces puts a new face ([`PaperSwitches`]).
@@ -304,13 +321,7 @@ impl Default for Options {
             seed: 0x7e7f_1105,
             threads: 0,
             arithmetic: Arithmetic::Exact,
-            switches: PaperSwitches {
-                fig6iii_ntf: false,
-                reverse_hull_push: false,
-                side_faces: false,
-                record_order: false,
-                boundary_list: BoundaryList::Mesh,
-            },
+            switches: PaperSwitches::OFF,
         }
     }
 }

@@ -480,13 +480,7 @@ impl KdTree {
 
     /// Build the node of `order[start..end]` (child of `parent`), returning its index.
     fn build(&mut self, points: &[Point], start: usize, end: usize, parent: u32) -> u32 {
-        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        for &i in &self.order[start..end] {
-            for k in 0..3 {
-                lo[k] = lo[k].min(points[i as usize][k]);
-                hi[k] = hi[k].max(points[i as usize][k]);
-            }
-        }
+        let (lo, hi) = crate::geometry::bounding_box(self.order[start..end].iter().map(|&i| &points[i as usize]));
         let id = self.nodes.len() as u32;
         self.nodes.push(Node {
             lo,

@@ -499,6 +499,28 @@ mod periodic {
         }
     }
 
+    /// Too few or co-planar points for a triangulation: every cell by search,
+    /// duplicates with empty cells.
+    #[test]
+    fn without_a_triangulation_every_cell_is_searched() {
+        let pts: Vec<Point> = vec![
+            [0.1, 0.2, 0.25],
+            [1.3, 0.7, 0.25],
+            [0.9, 0.1, 0.25],
+            [1.3, 0.7, 0.25],
+            [1.7, 0.4, 0.25],
+        ];
+        let c = periodic_cells(&pts, &[0.0; 3], &[2.0, 1.0, 0.5], [true; 3], 0).expect("cells");
+        let total: f64 = c.volumes.iter().sum();
+        assert!((total - 1.0).abs() < 1e-12, "{total}");
+        assert_eq!(c.volumes[3], 0.0, "the duplicate's cell is its twin's");
+        assert!(
+            c.volumes.iter().enumerate().all(|(i, &v)| i == 3 || v > 0.0),
+            "{:?}",
+            c.volumes
+        );
+    }
+
     #[test]
     fn without_periodic_axes_it_agrees_with_the_diagram() {
         let mut rng = Rng::new(37);

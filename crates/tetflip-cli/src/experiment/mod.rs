@@ -149,26 +149,18 @@ pub struct SwitchRec {
 pub const SWITCHES: [PaperSwitches; 3] = [
     PaperSwitches {
         fig6iii_ntf: true,
-        ..NO_SWITCH
+        ..PaperSwitches::OFF
     },
     PaperSwitches {
         reverse_hull_push: true,
-        ..NO_SWITCH
+        ..PaperSwitches::OFF
     },
     PaperSwitches {
         fig6iii_ntf: true,
         reverse_hull_push: true,
-        ..NO_SWITCH
+        ..PaperSwitches::OFF
     },
 ];
-
-const NO_SWITCH: PaperSwitches = PaperSwitches {
-    fig6iii_ntf: false,
-    reverse_hull_push: false,
-    side_faces: false,
-    record_order: false,
-    boundary_list: BoundaryList::Mesh,
-};
 
 /// Every combination of the order choices the paper leaves open for TRSPH*i*
 /// (24, the default first): step (A)'s hull order (the mesh's, or a boundary list
@@ -185,7 +177,7 @@ pub fn order_switches() -> Vec<PaperSwitches> {
                         side_faces,
                         record_order,
                         boundary_list,
-                        ..NO_SWITCH
+                        ..PaperSwitches::OFF
                     });
                 }
             }

@@ -150,14 +150,7 @@ pub(crate) fn hilbert_key_fn(points: &[Point]) -> impl Fn(&Point) -> u64 + Sync 
 /// of the box in [0, 1), wrapping around): another curve through the same
 /// points, with its borders elsewhere (the parallel passes' regions).
 pub(crate) fn shifted_key_fn(points: &[Point], shift: [f64; 3]) -> impl Fn(&Point) -> u64 + Sync {
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in points {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
+    let (lo, hi) = crate::geometry::bounding_box(points);
     // Resolution: a few bits finer than the mean point spacing; more buys nothing.
     let per_axis = (points.len() as f64).cbrt().max(1.0);
     let bits = ((per_axis.log2().ceil() as u32) + 6).clamp(8, BITS);

@@ -17,7 +17,7 @@ pub use predicates::{Point, Sign};
 
 /// The smallest axis-aligned box holding `points`, as (low corner, high corner):
 /// infinite (low above high) for no points; a NaN coordinate is passed over.
-pub fn bounding_box(points: &[Point]) -> (Point, Point) {
+pub fn bounding_box<'a>(points: impl IntoIterator<Item = &'a Point>) -> (Point, Point) {
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
     for p in points {

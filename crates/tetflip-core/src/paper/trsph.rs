@@ -273,25 +273,20 @@ impl Trsph {
         }
         for (k, &nt) in new.iter().enumerate() {
             self.note_hull_tet(nt);
+            // The new side faces (a, b, v_i), (a, c, v_i), (b, c, v_i): in the mesh's
+            // labelling, or, with a boundary list, of the sorted old face abc (by the
+            // opposite vertex, largest first).
+            let mut sides = [2, 1, 0];
             if list != crate::BoundaryList::Mesh {
-                // The new boundary faces (a, b, v_i), (a, c, v_i), (b, c, v_i) of
-                // the sorted old face abc: by the opposite vertex, largest first.
-                let mut sides: Vec<(u32, usize)> = (0..3).map(|g| (self.mesh.tv[nt as usize][g], g)).collect();
-                sides.sort_unstable_by(|x, y| y.cmp(x));
-                for (_, g) in sides {
+                let tv = self.mesh.tv[nt as usize];
+                sides.sort_unstable_by(|&x, &y| tv[y].cmp(&tv[x]));
+                for g in sides {
                     if self.mesh.nbr_ref(nt, g) == NONE {
                         self.note_boundary_face(face_key(self.mesh.face(nt, g)));
                     }
                 }
             }
             if let Some(b) = &mut self.births {
-                // New faces in the order (a, b, v_i), (a, c, v_i), (b, c, v_i): of
-                // the mesh's labelling, or with a boundary list of the sorted face.
-                let mut sides = [2, 1, 0];
-                if list != crate::BoundaryList::Mesh {
-                    let tv = self.mesh.tv[nt as usize];
-                    sides.sort_unstable_by(|&x, &y| tv[y].cmp(&tv[x]));
-                }
                 for g in sides {
                     let key = face_key(self.mesh.face(nt, g));
                     let next = b.len() as u32;

@@ -85,6 +85,11 @@ struct Spare {
     vert_ivs: Vec<VertexF>,
 }
 
+/// The vertex on the planes `t` (indices into `planes`), with its bounds.
+fn vertex_of_planes(planes: &[PlaneF], t: &[u16; 3]) -> VertexF {
+    VertexF::new(&planes[t[0] as usize], &planes[t[1] as usize], &planes[t[2] as usize])
+}
+
 /// No second plane yet (a new vertex's, until its edge's other face is met).
 const PENDING: u16 = u16::MAX;
 
@@ -116,16 +121,7 @@ impl Poly {
             .map(|i| [i & 1, 2 + ((i >> 1) & 1), 4 + ((i >> 2) & 1)])
             .collect();
         let plane_ivs: Vec<PlaneF> = planes.iter().map(|p| PlaneF::new(p, o, &periods)).collect();
-        let vert_ivs = verts
-            .iter()
-            .map(|t| {
-                VertexF::new(
-                    &plane_ivs[t[0] as usize],
-                    &plane_ivs[t[1] as usize],
-                    &plane_ivs[t[2] as usize],
-                )
-            })
-            .collect();
+        let vert_ivs = verts.iter().map(|t| vertex_of_planes(&plane_ivs, t)).collect();
         let faces = vec![
             (0, vec![0, 4, 6, 2]),
             (1, vec![1, 3, 7, 5]),
@@ -164,10 +160,10 @@ impl Poly {
         let mut on: Vec<[u16; 3]> = vec![[PENDING; 3]; region.len()];
         let mut count = vec![0u8; region.len()];
         for (j, &r) in ridges.iter().enumerate() {
-            let [kp, kq] = vor.ridge_regions[r as usize];
+            let (ko, forward) = across(vor, k, r);
             let face = vor.ridge(r as usize);
             let local = |v: &u32| region.binary_search(v).ok().map(|x| x as u16);
-            let cyc: Option<Vec<u16>> = if kp as usize == k {
+            let cyc: Option<Vec<u16>> = if forward {
                 face.iter().map(local).collect()
             } else {
                 face.iter().rev().map(local).collect()
@@ -181,7 +177,6 @@ impl Poly {
                 on[v as usize][*c as usize] = j as u16;
                 *c += 1;
             }
-            let ko = if kp as usize == k { kq } else { kp } as usize;
             planes.push(Plane::Bisector {
                 q: sites[ko],
                 k: [0; 3],
@@ -194,16 +189,7 @@ impl Poly {
         }
         let periods = [0.0; 3];
         let plane_ivs: Vec<PlaneF> = planes.iter().map(|p| PlaneF::new(p, o, &periods)).collect();
-        let vert_ivs = on
-            .iter()
-            .map(|t| {
-                VertexF::new(
-                    &plane_ivs[t[0] as usize],
-                    &plane_ivs[t[1] as usize],
-                    &plane_ivs[t[2] as usize],
-                )
-            })
-            .collect();
+        let vert_ivs = on.iter().map(|t| vertex_of_planes(&plane_ivs, t)).collect();
         Some(Poly {
             planes,
             plane_ivs,
@@ -328,9 +314,8 @@ impl Poly {
             return Err(());
         }
         faces.push((dp, cyc));
-        let pv = |i: u16| &self.plane_ivs[i as usize];
         for t in &self.verts[old..] {
-            self.vert_ivs.push(VertexF::new(pv(t[0]), pv(t[1]), pv(t[2])));
+            self.vert_ivs.push(vertex_of_planes(&self.plane_ivs, t));
         }
         // Drop the vertices outside d and renumber.
         sp.map.clear();
@@ -428,10 +413,9 @@ pub fn cells(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Point, h
         let mut poly = Poly::cube(lo, hi, o);
         order.clear();
         order.extend(rs.iter().map(|&r| {
-            let [kp, kq] = vor.ridge_regions[r as usize];
-            let ko = if kp as usize == k { kq } else { kp };
-            let d = sub(&at[ko as usize], o);
-            (dot(&d, &d), ko)
+            let ko = across(vor, k, r).0;
+            let d = sub(&at[ko], o);
+            (dot(&d, &d), ko as u32)
         }));
         order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
         for &(_, ko) in order.iter() {
@@ -447,7 +431,17 @@ pub fn cells(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Point, h
         emit(&poly, o, out);
         Ok(())
     };
-    gather(points.len(), vor, &at, &ridges, &own, &|k, out| {
+    let slots = Slots {
+        point: &vor.region_point,
+        of: &|i| region_slot(vor, i),
+    };
+    let diagram = Diagram {
+        vor,
+        sites: &at,
+        ridges: &ridges,
+        own: &own,
+    };
+    gather(points.len(), &slots, Some(diagram), &|k, out| {
         CUT_SCRATCH.with(|s| {
             let (signs, order) = &mut *s.borrow_mut();
             cut(k, out, signs, order)
@@ -512,8 +506,33 @@ fn filled<T: Clone>(len: usize, x: T) -> Vec<T> {
     v
 }
 
-/// The sizes of one cell: faces, face-vertex indices, vertices.
-type Sizes = [usize; 3];
+/// The cells [`gather`] writes: `point[k]` is the input point of cell slot `k`
+/// (a region of the diagram, or a distinct point), `of(i)` the slot of input
+/// point `i` (`None` for a duplicate, whose cell is empty).
+struct Slots<'a> {
+    point: &'a [u32],
+    of: &'a (dyn Fn(usize) -> Option<usize> + Sync),
+}
+
+/// Where [`gather`] takes cells from the diagram: region `k`'s where `own(k)`.
+struct Diagram<'a> {
+    vor: &'a Voronoi,
+    /// The regions' points.
+    sites: &'a [Point],
+    /// [`region_ridges`].
+    ridges: &'a (Vec<usize>, Vec<u32>),
+    own: &'a (dyn Fn(usize) -> bool + Sync),
+}
+
+impl Diagram<'_> {
+    fn ridges_of(&self, k: usize) -> &[u32] {
+        &self.ridges.1[self.ridges.0[k]..self.ridges.0[k + 1]]
+    }
+}
+
+/// The sizes of one cell (faces, face-vertex indices, vertices), and whether it
+/// is the diagram's own (else it waits in a chunk).
+type Sizes = ([usize; 3], bool);
 
 /// The cells in input order, each written once where it belongs: region `k`'s
 /// cell is the diagram's own where `own(k)` (most of them), else `other(k, chunk)`
@@ -524,14 +543,12 @@ type Sizes = [usize; 3];
 /// over a gigabyte, and touching fresh pages is much of the cost).
 fn gather(
     n: usize,
-    vor: &Voronoi,
-    sites: &[Point],
-    ridges: &(Vec<usize>, Vec<u32>),
-    own: &(dyn Fn(usize) -> bool + Sync),
+    slots: &Slots,
+    diagram: Option<Diagram>,
     other: &(dyn Fn(usize, &mut Chunk) -> Result<(), Error> + Sync),
 ) -> Result<Cells, Error> {
-    let nreg = vor.region_point.len();
-    let regions: Vec<usize> = (0..nreg).collect();
+    let regions: Vec<usize> = (0..slots.point.len()).collect();
+    let own = |k: usize| diagram.as_ref().filter(|d| (d.own)(k));
     // Pass 1: each region's sizes, and the cells that are not the diagram's.
     let firsts: Vec<Result<(Vec<Sizes>, Chunk), Error>> = regions
         .par_chunks(CHUNK)
@@ -539,18 +556,21 @@ fn gather(
             let mut sizes = Vec::with_capacity(ks.len());
             let mut out = Chunk::default();
             for &k in ks {
-                if own(k) {
-                    let rs = &ridges.1[ridges.0[k]..ridges.0[k + 1]];
-                    let fv = rs.iter().map(|&r| vor.ridge(r as usize).len()).sum();
-                    sizes.push([rs.len(), fv, vor.region(k as u32).len()]);
+                if let Some(d) = own(k) {
+                    let rs = d.ridges_of(k);
+                    let fv = rs.iter().map(|&r| d.vor.ridge(r as usize).len()).sum();
+                    sizes.push(([rs.len(), fv, d.vor.region(k as u32).len()], true));
                 } else {
                     let before = [out.neighbors.len(), out.face_vertices.len(), out.vertices.len()];
                     other(k, &mut out)?;
-                    sizes.push([
-                        out.neighbors.len() - before[0],
-                        out.face_vertices.len() - before[1],
-                        out.vertices.len() - before[2],
-                    ]);
+                    sizes.push((
+                        [
+                            out.neighbors.len() - before[0],
+                            out.face_vertices.len() - before[1],
+                            out.vertices.len() - before[2],
+                        ],
+                        false,
+                    ));
                 }
             }
             Ok((sizes, out))
@@ -558,7 +578,7 @@ fn gather(
         .collect();
     let firsts: Vec<(Vec<Sizes>, Chunk)> = firsts.into_iter().collect::<Result<_, _>>()?;
     // Pass 2: where each cell starts, in input order (a duplicate's is empty).
-    let sizes = |k: usize| firsts[k / CHUNK].0[k % CHUNK];
+    let sizes = |k: usize| firsts[k / CHUNK].0[k % CHUNK].0;
     let mut cell_faces = Vec::with_capacity(n + 1);
     let mut cell_fv = Vec::with_capacity(n + 1);
     let mut cell_vertices = Vec::with_capacity(n + 1);
@@ -567,7 +587,7 @@ fn gather(
         cell_faces.push(sum[0]);
         cell_fv.push(sum[1]);
         cell_vertices.push(sum[2]);
-        if let Some(k) = region_slot(vor, i) {
+        if let Some(k) = (slots.of)(i) {
             let s = sizes(k);
             (0..3).for_each(|j| sum[j] += s[j]);
         }
@@ -602,8 +622,8 @@ fn gather(
             .zip(firsts.par_iter())
             .for_each(|(ks, (szs, c))| {
                 let (mut face, mut cell) = (0usize, 0usize); // cursors into `c`
-                for (&k, s) in ks.iter().zip(szs) {
-                    let i = vor.region_point[k] as usize;
+                for (&k, &(s, own_cell)) in ks.iter().zip(szs) {
+                    let i = slots.point[k] as usize;
                     let (f0, v0, x0) = (cell_faces[i], cell_fv[i], cell_vertices[i]);
                     // SAFETY: the ranges of cell i, disjoint from every other cell's (pass 2).
                     let (vol, nbs, shs, ars, ofs, fvs, vxs) = unsafe {
@@ -617,9 +637,8 @@ fn gather(
                             vx.range(x0, s[2]),
                         )
                     };
-                    if own(k) {
-                        let rs = &ridges.1[ridges.0[k]..ridges.0[k + 1]];
-                        vol[0] = write_interior(sites, vor, k, rs, v0, nbs, ars, shs, ofs, fvs, vxs);
+                    if let (true, Some(d)) = (own_cell, &diagram) {
+                        vol[0] = write_interior(d.sites, d.vor, k, d.ridges_of(k), v0, nbs, ars, shs, ofs, fvs, vxs);
                         continue;
                     }
                     // Copy the chunk's cell.
@@ -651,53 +670,6 @@ fn gather(
         cell_vertices,
         vertices,
     })
-}
-
-/// The cells in input order, each copied once from its chunk: `slot(i)` is where
-/// point `i`'s cell is among the chunks' (`None`: a duplicate, whose cell is empty).
-fn assemble(n: usize, slot: impl Fn(usize) -> Option<usize>, chunks: &[Chunk]) -> Cells {
-    let total = |f: fn(&Chunk) -> usize| chunks.iter().map(f).sum::<usize>();
-    let mut cells = Cells {
-        volumes: Vec::with_capacity(n),
-        cell_faces: Vec::with_capacity(n + 1),
-        face_neighbors: Vec::with_capacity(total(|c| c.neighbors.len())),
-        face_shifts: Vec::with_capacity(total(|c| c.shifts.len())),
-        face_areas: Vec::with_capacity(total(|c| c.areas.len())),
-        face_offsets: Vec::with_capacity(total(|c| c.face_ends.len()) + 1),
-        face_vertices: Vec::with_capacity(total(|c| c.face_vertices.len())),
-        cell_vertices: Vec::with_capacity(n + 1),
-        vertices: Vec::with_capacity(total(|c| c.vertices.len())),
-    };
-    cells.cell_faces.push(0);
-    cells.face_offsets.push(0);
-    cells.cell_vertices.push(0);
-    for i in 0..n {
-        if let Some(k) = slot(i) {
-            let (c, j) = (&chunks[k / CHUNK], k % CHUNK);
-            let before = |ends: &[usize]| if j == 0 { 0 } else { ends[j - 1] };
-            let (f, g) = (before(&c.faces), c.faces[j]);
-            cells.volumes.push(c.volumes[j]);
-            cells.face_neighbors.extend_from_slice(&c.neighbors[f..g]);
-            cells.face_shifts.extend_from_slice(&c.shifts[f..g]);
-            cells.face_areas.extend_from_slice(&c.areas[f..g]);
-            // Face ends, like the cells', are cumulative within the chunk.
-            let end = |face: usize| if face == 0 { 0 } else { c.face_ends[face - 1] };
-            let (from, to) = (end(f), end(g));
-            let base = cells.face_vertices.len();
-            cells.face_vertices.extend_from_slice(&c.face_vertices[from..to]);
-            cells
-                .face_offsets
-                .extend(c.face_ends[f..g].iter().map(|&e| base + e - from));
-            cells
-                .vertices
-                .extend_from_slice(&c.vertices[before(&c.vertex_ends)..c.vertex_ends[j]]);
-        } else {
-            cells.volumes.push(0.0);
-        }
-        cells.cell_faces.push(cells.face_neighbors.len());
-        cells.cell_vertices.push(cells.vertices.len());
-    }
-    cells
 }
 
 /// The Voronoi cells of `points` in the box `lo..hi`, periodic along the axes
@@ -796,26 +768,15 @@ pub fn periodic_cells(
         });
     let Some((_tri, vor)) = diagram else {
         // Too few or all co-planar points for a triangulation: every cell by search.
-        let chunks: Vec<Result<Chunk, Error>> = in_cell
-            .par_chunks(CHUNK)
-            .map(|ids| {
-                let mut out = Chunk::default();
-                for &i in ids {
-                    search.cell(i, &mut out)?;
-                }
-                Ok(out)
-            })
-            .collect();
-        let chunks: Vec<Chunk> = chunks.into_iter().collect::<Result<_, _>>()?;
         let mut slot_of = vec![usize::MAX; n];
         for (k, &i) in in_cell.iter().enumerate() {
             slot_of[i as usize] = k;
         }
-        return Ok(assemble(
-            n,
-            |i| (slot_of[i] != usize::MAX).then_some(slot_of[i]),
-            &chunks,
-        ));
+        let slots = Slots {
+            point: &in_cell,
+            of: &|i| (slot_of[i] != usize::MAX).then_some(slot_of[i]),
+        };
+        return gather(n, &slots, None, &|k, out| search.cell(in_cell[k], out));
     };
     let sites: Vec<Point> = vor.region_point.iter().map(|&i| points[i as usize]).collect();
     let own = region_ridges(&vor);
@@ -836,7 +797,17 @@ pub fn periodic_cells(
         })
     };
     // The triangulation's duplicates are exactly those found above.
-    gather(n, &vor, &sites, &own, &clear, &|k, out| {
+    let slots = Slots {
+        point: &vor.region_point,
+        of: &|i| region_slot(&vor, i),
+    };
+    let diagram = Diagram {
+        vor: &vor,
+        sites: &sites,
+        ridges: &own,
+        own: &clear,
+    };
+    gather(n, &slots, Some(diagram), &|k, out| {
         search.cell(vor.region_point[k], out)
     })
 }
@@ -845,6 +816,18 @@ pub fn periodic_cells(
 fn region_slot(vor: &Voronoi, i: usize) -> Option<usize> {
     let k = vor.point_region[i] as usize;
     (vor.region_point[k] as usize == i).then_some(k)
+}
+
+/// Ridge `r` seen from region `k`: the region across it, and whether its vertex
+/// cycle (counter-clockwise about `p → q`) is counter-clockwise seen from outside
+/// `k`'s cell as it stands (`k` is the `p` side) or reversed.
+fn across(vor: &Voronoi, k: usize, r: u32) -> (usize, bool) {
+    let [kp, kq] = vor.ridge_regions[r as usize];
+    if kp as usize == k {
+        (kq as usize, true)
+    } else {
+        (kp as usize, false)
+    }
 }
 
 /// Each region's ridges: region `k`'s are `ridges[start[k]..start[k + 1]]`.
@@ -1091,19 +1074,16 @@ fn write_interior(
     let mut volume = 0.0;
     let mut at = 0;
     for (j, &r) in ridges.iter().enumerate() {
-        let [kp, kq] = vor.ridge_regions[r as usize];
+        let (ko, forward) = across(vor, k, r);
         let face = vor.ridge(r as usize);
         let cyc = &mut face_vertices[at..at + face.len()];
         // Region vertices are increasing: a face vertex's index is found by bisection.
         let local = |v: &u32| region.binary_search(v).unwrap_or(0) as u32;
-        // Counter-clockwise about p → q: outwards from p's cell.
-        let ko = if kp as usize == k {
+        if forward {
             cyc.iter_mut().zip(face).for_each(|(x, v)| *x = local(v));
-            kq as usize
         } else {
             cyc.iter_mut().zip(face.iter().rev()).for_each(|(x, v)| *x = local(v));
-            kp as usize
-        };
+        }
         let area = polygon_area(|m| &vertices[cyc[m] as usize], cyc.len());
         volume += area * norm(&sub(&sites[ko], o)) / 2.0;
         neighbors[j] = i64::from(vor.region_point[ko]);
