@@ -117,6 +117,10 @@ pub struct Delaunay {
     plan: Plan,
     /// Stopped because the mesh reached [`Plan::max_tets`] slots.
     full: bool,
+    /// The filters' underflow guard can be left out: every coordinate
+    /// qualifies ([`unguarded_filters_exact`], checked once whenever the
+    /// points change, not by every loop that inserts).
+    unguarded: bool,
 }
 
 impl Delaunay {
@@ -175,6 +179,7 @@ impl Delaunay {
             scale,
             keys,
             rounds,
+            unguarded,
         } = prepare(options.seed)?;
         // One thread inserts in BRIO order without the keys: free them first.
         let keys = if options.thread_count() > 1 { keys } else { Vec::new() };
@@ -196,6 +201,7 @@ impl Delaunay {
             watch,
             plan,
             full: false,
+            unguarded,
         };
         // Uniform points give about 6.75 tetrahedra per point; reserve a little more
         // so that the arrays are not reallocated (and copied) near the end.
@@ -242,7 +248,7 @@ impl Delaunay {
     ///
     /// Returns false if cancelled before the end.
     fn insert_seq(&mut self, vs: impl Iterator<Item = u32>) -> bool {
-        let unguarded = unguarded_filters_exact(&self.mesh.points);
+        let unguarded = self.unguarded;
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor has been checked to support AVX2.
@@ -433,6 +439,7 @@ impl Delaunay {
         let mut keys: Vec<u64> = all[..base].iter().map(&key).collect();
         keys.extend_from_slice(&brio.keys);
         drop(all);
+        self.unguarded = unguarded_filters_exact(&pts);
         self.mesh.points = pts;
         self.input_of.extend(order.iter().map(|&k| (base + k as usize) as u32));
         if let Some(first) = self.sphere {

@@ -31,7 +31,7 @@ use rayon::prelude::*;
 use super::cavity::{reserve_marks, Cavity};
 use super::fill::{self, EdgeTable};
 use super::{spatial_sort, Delaunay, EngineStats, Watch};
-use crate::geometry::predicates::{unguarded_filters_exact, Point};
+use crate::geometry::predicates::Point;
 use crate::mesh::store::{owner_of, RegionStore, SharedMesh, Slices, Store, TetRead, DEAD, FROZEN};
 use crate::mesh::walk::{walk, walk_in, WalkEnd};
 use crate::mesh::{TetId, GHOST, NONE, TET_LIMIT};
@@ -148,7 +148,7 @@ impl Delaunay {
         let mut pending: Vec<(u32, TetId)> = round.clone().filter(|v| !skip.contains(v)).map(|v| (v, NONE)).collect();
         let mut region_of = vec![0u8; round.end as usize];
         let mut owner = Vec::new();
-        let unguarded = unguarded_filters_exact(&self.mesh.points);
+        let unguarded = self.unguarded;
         // The round's region count. Pass 0 cuts the BRIO curve; each later pass
         // another Hilbert curve, on the grid shifted by a non-dyadic fraction of
         // the box, so that its borders (mostly planes of the curve's octree)
@@ -385,7 +385,7 @@ impl Delaunay {
     /// where that is still alive (they are far apart). Returns false if
     /// cancelled or full.
     fn insert_tail(&mut self, pending: &[(u32, TetId)]) -> bool {
-        let unguarded = unguarded_filters_exact(&self.mesh.points);
+        let unguarded = self.unguarded;
         for (k, &(v, hint)) in pending.iter().enumerate() {
             if k.is_multiple_of(4096) && self.watch.checkpoint(k as u64) || self.is_full() {
                 return false;

@@ -2,7 +2,7 @@
 //! BRIO/Hilbert order and gathered, and the first tetrahedron found.
 
 use super::spatial_sort;
-use crate::geometry::predicates::{collinear, insphere_filtered, orient3d, Point, Sign};
+use crate::geometry::predicates::{collinear, insphere_filtered, orient3d, unguarded_filters_exact, Point, Sign};
 use crate::geometry::scale::ExactScale;
 use crate::{input, Error};
 
@@ -15,6 +15,9 @@ pub(crate) struct Prepared {
     pub scale: f64,
     pub keys: Vec<u64>,
     pub rounds: Vec<usize>,
+    /// Every coordinate of `ranked` lets the filters go unguarded
+    /// ([`unguarded_filters_exact`]).
+    pub unguarded: bool,
 }
 
 /// Check, scale and order the input (shared by both insertion engines). The
@@ -40,9 +43,19 @@ pub(crate) fn prepare_on(points: &[Point], seed: u64, threads: usize) -> Result<
     let brio = spatial_sort::brio(points, seed, &spatial_sort::hilbert_key_fn(points), pool.as_ref());
     // Vertex v of the mesh is the v-th point inserted.
     let gather = |&i: &u32| f.apply(&points[i as usize]);
-    let ranked: Vec<Point> = match &pool {
-        Some(pool) => pool.install(|| brio.order.par_iter().map(gather).collect()),
-        None => brio.order.iter().map(gather).collect(),
+    let (ranked, unguarded): (Vec<Point>, bool) = match &pool {
+        Some(pool) => pool.install(|| {
+            let ranked: Vec<Point> = brio.order.par_iter().map(gather).collect();
+            let unguarded = ranked
+                .par_chunks(1 << 14)
+                .all(unguarded_filters_exact);
+            (ranked, unguarded)
+        }),
+        None => {
+            let ranked: Vec<Point> = brio.order.iter().map(gather).collect();
+            let unguarded = unguarded_filters_exact(&ranked);
+            (ranked, unguarded)
+        }
     };
     Ok(Prepared {
         ranked,
@@ -50,6 +63,7 @@ pub(crate) fn prepare_on(points: &[Point], seed: u64, threads: usize) -> Result<
         scale: f.factor(),
         keys: brio.keys,
         rounds: brio.rounds,
+        unguarded,
     })
 }
 
