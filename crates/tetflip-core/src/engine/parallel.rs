@@ -32,7 +32,7 @@ use super::cavity::{reserve_marks, Cavity};
 use super::fill::{self, EdgeTable};
 use super::{spatial_sort, Delaunay, EngineStats, Watch};
 use crate::geometry::predicates::Point;
-use crate::mesh::store::{owner_of, RegionStore, SharedMesh, Slices, Store, TetRead, DEAD, FROZEN};
+use crate::mesh::store::{owner_of, RegionStore, SharedMesh, Slices, Store, TetRead, FROZEN, UNKNOWN};
 use crate::mesh::walk::{walk, walk_in, WalkEnd};
 use crate::mesh::{TetId, GHOST, NONE, TET_LIMIT};
 use crate::util::rng::Rng;
@@ -273,18 +273,10 @@ impl Delaunay {
             .into_iter()
             .map(|(free, r)| (free, fresh.start + r.start as u32..fresh.start + r.end as u32))
             .collect();
-        // Who owns each slot.
+        // Who owns each slot: worked out by the threads where they ask.
         let region_of: &[u8] = region_of;
-        owner.resize(self.mesh.capacity(), DEAD);
-        {
-            let tv = &self.mesh.tv;
-            let fill_owners = |chunk: &mut [u8], base: usize| {
-                for (i, o) in chunk.iter_mut().enumerate() {
-                    *o = owner_of(tv[base + i], region_of);
-                }
-            };
-            fill_chunks(pool, owner, fill_owners);
-        }
+        owner.clear();
+        owner.resize(self.mesh.capacity(), UNKNOWN);
         // Each region's walks start where the first of its points is, or, if
         // that tetrahedron is wholly another region's, where its middle point
         // is (walked to on one thread, region after region, before the pass).
@@ -301,7 +293,8 @@ impl Delaunay {
                         WalkEnd::Inside(t) | WalkEnd::Ghost(t) => t,
                         e => unreachable!("a closed Delaunay mesh: {e:?}"),
                     };
-                    if owner[t as usize] == j as u8 || owner[t as usize] == FROZEN {
+                    let o = owner_of(m.tv[t as usize], region_of);
+                    if o == j as u8 || o == FROZEN {
                         break;
                     }
                 }
@@ -309,7 +302,7 @@ impl Delaunay {
             starts.push(t);
         }
         reserve_marks(&mut self.marks, self.mesh.capacity());
-        let (shared, pts) = SharedMesh::split(&mut self.mesh, owner, &mut self.marks);
+        let (shared, pts) = SharedMesh::split(&mut self.mesh, owner, region_of, &mut self.marks);
         let pull = self.pull;
         let watch = &self.watch;
         let mut work: Vec<Region> = slots

@@ -16,8 +16,10 @@
 //!   relaxed atomic load or store (plain moves on x86-64), so the threads never
 //!   race in the language's sense, and every decision a thread takes depends
 //!   only on rows that are stable during the pass: the result does not depend on
-//!   timing. Who owns a tetrahedron is kept per slot ([`SharedMesh`]'s `owner`,
-//!   computed before the pass), so that asking costs one byte.
+//!   timing. Who owns a tetrahedron is worked out from its row the first time a
+//!   thread asks and then kept per slot ([`SharedMesh`]'s `owner`), so that
+//!   asking again costs one byte, and a pass pays only for the tetrahedra its
+//!   threads come near (not a sweep of the whole mesh before it).
 
 use std::ops::Range;
 use std::sync::atomic::{AtomicU32, AtomicU8, Ordering::Relaxed};
@@ -228,6 +230,8 @@ impl Store for SeqStore<'_> {
 pub(crate) const FROZEN: u8 = u8::MAX;
 /// See [`FROZEN`].
 pub(crate) const DEAD: u8 = u8::MAX - 1;
+/// Not asked yet this pass: [`RegionStore`] works the owner out from the row.
+pub(crate) const UNKNOWN: u8 = u8::MAX - 2;
 
 /// The mesh arrays as atomic cells, shared by the threads of one parallel pass
 /// (the arrays are not resized during it), with each slot's owner and cavity
@@ -237,9 +241,12 @@ pub(crate) struct SharedMesh<'a> {
     tv: &'a [[AtomicU32; 4]],
     tn: &'a [[AtomicU32; 4]],
     /// The region owning each slot's tetrahedron (all its real vertices are in
-    /// it), or [`FROZEN`]; set before the pass and, for the slots a region
-    /// fills, by that region. A slot keeps its owner through the pass.
+    /// it), or [`FROZEN`], or [`UNKNOWN`] (not asked yet): set by a region's
+    /// thread when it finds the slot its own or frozen, or fills it. A slot
+    /// keeps its owner through the pass.
     owner: &'a [AtomicU8],
+    /// The region of each vertex (the ghost's is every region).
+    region_of: &'a [u8],
     /// Cavity marks, written only by the owner of the slot.
     marks: &'a [AtomicU8],
 }
@@ -247,7 +254,14 @@ pub(crate) struct SharedMesh<'a> {
 impl<'a> SharedMesh<'a> {
     /// View `mesh`'s arrays, `owner` and `marks` (as long as the arrays) as
     /// atomics for as long as the borrow lasts; and the points, read-only.
-    pub fn split(mesh: &'a mut Mesh, owner: &'a mut [u8], marks: &'a mut [Mark]) -> (SharedMesh<'a>, &'a [Point]) {
+    /// `owner` holds [`UNKNOWN`] where a slot's owner is to be worked out from
+    /// its row and `region_of`.
+    pub fn split(
+        mesh: &'a mut Mesh,
+        owner: &'a mut [u8],
+        region_of: &'a [u8],
+        marks: &'a mut [Mark],
+    ) -> (SharedMesh<'a>, &'a [Point]) {
         let Mesh { points, tv, tn, .. } = mesh;
         assert!(owner.len() >= tv.len() && marks.len() >= tv.len());
         // SAFETY: `AtomicU32` has the size and alignment of `u32` and `AtomicU8`
@@ -259,7 +273,16 @@ impl<'a> SharedMesh<'a> {
             let tn = std::slice::from_raw_parts(tn.as_mut_ptr() as *const [AtomicU32; 4], tn.len());
             let owner = std::slice::from_raw_parts(owner.as_mut_ptr() as *const AtomicU8, owner.len());
             let marks = std::slice::from_raw_parts(marks.as_mut_ptr() as *const AtomicU8, marks.len());
-            (SharedMesh { tv, tn, owner, marks }, points)
+            (
+                SharedMesh {
+                    tv,
+                    tn,
+                    owner,
+                    region_of,
+                    marks,
+                },
+                points,
+            )
         }
     }
 }
@@ -283,10 +306,11 @@ fn store4(row: &[AtomicU32; 4], v: [u32; 4]) {
 
 /// The owner of the tetrahedron with vertices `v` when vertex `w` is in region
 /// `region_of[w]` (the ghost is in every region): the one region holding all
-/// its real vertices, or [`FROZEN`]; [`DEAD`] for a dead slot.
+/// its real vertices, or [`FROZEN`]; [`DEAD`] for a dead slot (or a row read
+/// while its region's thread writes it: any [`NONE`]).
 #[inline(always)]
 pub(crate) fn owner_of(v: [u32; 4], region_of: &[u8]) -> u8 {
-    if v[0] == NONE {
+    if v.contains(&NONE) {
         return DEAD;
     }
     let mut owner = None;
@@ -316,6 +340,34 @@ pub(crate) struct RegionStore<'a> {
     pub live: i64,
 }
 
+impl RegionStore<'_> {
+    /// Who owns slot `t`: kept, or worked out from its row.
+    #[inline(always)]
+    fn owner(&self, t: TetId) -> u8 {
+        match self.shared.owner[t as usize].load(Relaxed) {
+            UNKNOWN => self.owner_from_row(t),
+            o => o,
+        }
+    }
+
+    /// The owner of slot `t` from its row, kept if it is this region or frozen.
+    /// Those rows are stable: a frozen row changes for nobody, and mine only
+    /// for me. Another region's row may be in the middle of a change by its
+    /// thread, so the answer is not kept; but every row that thread writes (or
+    /// half-writes) has all its real vertices in its region or reads as dead,
+    /// so it is never taken for mine or frozen: the answer is the same "not
+    /// mine" at any moment, and what this thread does stays independent of
+    /// timing.
+    #[inline(never)]
+    fn owner_from_row(&self, t: TetId) -> u8 {
+        let o = owner_of(load4(&self.shared.tv[t as usize]), self.shared.region_of);
+        if o == self.region || o == FROZEN {
+            self.shared.owner[t as usize].store(o, Relaxed);
+        }
+        o
+    }
+}
+
 impl TetRead for RegionStore<'_> {
     const RESTRICTED: bool = true;
     #[inline(always)]
@@ -343,12 +395,12 @@ impl TetRead for RegionStore<'_> {
     /// Mine or frozen: not being changed by another thread.
     #[inline(always)]
     fn may_enter_tet(&self, t: TetId) -> bool {
-        let o = self.shared.owner[t as usize].load(Relaxed);
+        let o = self.owner(t);
         o == self.region || o == FROZEN
     }
     #[inline(always)]
     fn owns_tet(&self, t: TetId) -> bool {
-        self.shared.owner[t as usize].load(Relaxed) == self.region
+        self.owner(t) == self.region
     }
 }
 
