@@ -76,9 +76,6 @@ impl Default for Plan {
     }
 }
 
-/// Vertices per task where per-vertex work is shared out.
-const CHUNK: usize = 1 << 16;
-
 /// Slots a region may fill per point it holds, at most (about 6.7 tetrahedra
 /// per point are made on uniform input; a region that runs out defers the
 /// rest).
@@ -237,13 +234,13 @@ impl Delaunay {
                 .map(|c| pending.partition_point(|&(v, _)| key_of(pts, v) < *c)),
         );
         at.push(pending.len());
-        let fill_regions = |chunk: &mut [u8], base: usize| {
-            for (i, r) in chunk.iter_mut().enumerate() {
-                let key = key_of(pts, (base + i) as u32);
-                *r = cuts.partition_point(|&c| c <= key) as u8;
-            }
+        // Each vertex's region, worked out where a thread asks for it (a pass
+        // after the first meets a small part of the mesh).
+        let region_fn = |pts: &[Point], w: u32| {
+            let key = key_of(pts, w);
+            cuts.partition_point(|&c| c <= key) as u8
         };
-        fill_chunks(pool, region_of, fill_regions);
+        region_of.fill(UNKNOWN);
         // Slots: from the free list, then fresh ones, reserved per region.
         let mut slots = Vec::with_capacity(regions);
         // Slots per point: the mesh's own ratio so far (about 6.7 on uniform
@@ -274,7 +271,6 @@ impl Delaunay {
             .map(|(free, r)| (free, fresh.start + r.start as u32..fresh.start + r.end as u32))
             .collect();
         // Who owns each slot: worked out by the threads where they ask.
-        let region_of: &[u8] = region_of;
         owner.clear();
         owner.resize(self.mesh.capacity(), UNKNOWN);
         // Each region's walks start where the first of its points is, or, if
@@ -293,7 +289,7 @@ impl Delaunay {
                         WalkEnd::Inside(t) | WalkEnd::Ghost(t) => t,
                         e => unreachable!("a closed Delaunay mesh: {e:?}"),
                     };
-                    let o = owner_of(m.tv[t as usize], region_of);
+                    let o = owner_of(m.tv[t as usize], |w| region_fn(&m.points, w));
                     if o == j as u8 || o == FROZEN {
                         break;
                     }
@@ -303,6 +299,7 @@ impl Delaunay {
         }
         reserve_marks(&mut self.marks, self.mesh.capacity());
         let (shared, pts) = SharedMesh::split(&mut self.mesh, owner, region_of, &mut self.marks);
+        let region_fn = |w: u32| region_fn(pts, w);
         let pull = self.pull;
         let watch = &self.watch;
         let mut work: Vec<Region> = slots
@@ -312,6 +309,7 @@ impl Delaunay {
                 store: RegionStore {
                     shared,
                     region: j as u8,
+                    region_fn: &region_fn,
                     free,
                     fresh,
                     live: 0,
@@ -403,19 +401,6 @@ impl Delaunay {
         } else {
             self.any_real_tet()
         }
-    }
-}
-
-/// `fill(chunk, first index)` over `out` in chunks of [`CHUNK`], shared out by
-/// `pool` (or all on this thread).
-fn fill_chunks<T: Send>(pool: Option<&rayon::ThreadPool>, out: &mut [T], fill: impl Fn(&mut [T], usize) + Sync) {
-    match pool {
-        Some(pool) => pool.install(|| {
-            out.par_chunks_mut(CHUNK)
-                .enumerate()
-                .for_each(|(c, chunk)| fill(chunk, c * CHUNK))
-        }),
-        None => fill(out, 0),
     }
 }
 

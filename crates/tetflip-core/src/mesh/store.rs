@@ -245,8 +245,9 @@ pub(crate) struct SharedMesh<'a> {
     /// thread when it finds the slot its own or frozen, or fills it. A slot
     /// keeps its owner through the pass.
     owner: &'a [AtomicU8],
-    /// The region of each vertex (the ghost's is every region).
-    region_of: &'a [u8],
+    /// The region of each vertex (the ghost's is every region), or [`UNKNOWN`]
+    /// where nobody has asked yet this pass ([`RegionStore::region_of_vertex`]).
+    region_of: &'a [AtomicU8],
     /// Cavity marks, written only by the owner of the slot.
     marks: &'a [AtomicU8],
 }
@@ -255,11 +256,11 @@ impl<'a> SharedMesh<'a> {
     /// View `mesh`'s arrays, `owner` and `marks` (as long as the arrays) as
     /// atomics for as long as the borrow lasts; and the points, read-only.
     /// `owner` holds [`UNKNOWN`] where a slot's owner is to be worked out from
-    /// its row and `region_of`.
+    /// its row, `region_of` where a vertex's region is.
     pub fn split(
         mesh: &'a mut Mesh,
         owner: &'a mut [u8],
-        region_of: &'a [u8],
+        region_of: &'a mut [u8],
         marks: &'a mut [Mark],
     ) -> (SharedMesh<'a>, &'a [Point]) {
         let Mesh { points, tv, tn, .. } = mesh;
@@ -272,6 +273,7 @@ impl<'a> SharedMesh<'a> {
             let tv = std::slice::from_raw_parts(tv.as_mut_ptr() as *const [AtomicU32; 4], tv.len());
             let tn = std::slice::from_raw_parts(tn.as_mut_ptr() as *const [AtomicU32; 4], tn.len());
             let owner = std::slice::from_raw_parts(owner.as_mut_ptr() as *const AtomicU8, owner.len());
+            let region_of = std::slice::from_raw_parts(region_of.as_mut_ptr() as *const AtomicU8, region_of.len());
             let marks = std::slice::from_raw_parts(marks.as_mut_ptr() as *const AtomicU8, marks.len());
             (
                 SharedMesh {
@@ -305,11 +307,11 @@ fn store4(row: &[AtomicU32; 4], v: [u32; 4]) {
 }
 
 /// The owner of the tetrahedron with vertices `v` when vertex `w` is in region
-/// `region_of[w]` (the ghost is in every region): the one region holding all
+/// `region_of(w)` (the ghost is in every region): the one region holding all
 /// its real vertices, or [`FROZEN`]; [`DEAD`] for a dead slot (or a row read
 /// while its region's thread writes it: any [`NONE`]).
 #[inline(always)]
-pub(crate) fn owner_of(v: [u32; 4], region_of: &[u8]) -> u8 {
+pub(crate) fn owner_of(v: [u32; 4], region_of: impl Fn(u32) -> u8) -> u8 {
     if v.contains(&NONE) {
         return DEAD;
     }
@@ -318,7 +320,7 @@ pub(crate) fn owner_of(v: [u32; 4], region_of: &[u8]) -> u8 {
         if w == GHOST {
             continue;
         }
-        let r = region_of[w as usize];
+        let r = region_of(w);
         match owner {
             None => owner = Some(r),
             Some(o) if o != r => return FROZEN,
@@ -334,6 +336,9 @@ pub(crate) fn owner_of(v: [u32; 4], region_of: &[u8]) -> u8 {
 pub(crate) struct RegionStore<'a> {
     pub shared: SharedMesh<'a>,
     pub region: u8,
+    /// The region of a vertex (a function of the vertex alone; its answers
+    /// are kept in the shared `region_of`).
+    pub region_fn: &'a (dyn Fn(u32) -> u8 + Sync),
     pub free: Vec<TetId>,
     pub fresh: Range<u32>,
     /// Live tetrahedra added minus removed.
@@ -360,11 +365,26 @@ impl RegionStore<'_> {
     /// timing.
     #[inline(never)]
     fn owner_from_row(&self, t: TetId) -> u8 {
-        let o = owner_of(load4(&self.shared.tv[t as usize]), self.shared.region_of);
+        let o = owner_of(load4(&self.shared.tv[t as usize]), |w| self.region_of_vertex(w));
         if o == self.region || o == FROZEN {
             self.shared.owner[t as usize].store(o, Relaxed);
         }
         o
+    }
+
+    /// The region of vertex `w`: kept, or worked out and kept (any thread
+    /// works out the same value).
+    #[inline(always)]
+    fn region_of_vertex(&self, w: u32) -> u8 {
+        let cell = &self.shared.region_of[w as usize];
+        match cell.load(Relaxed) {
+            UNKNOWN => {
+                let r = (self.region_fn)(w);
+                cell.store(r, Relaxed);
+                r
+            }
+            r => r,
+        }
     }
 }
 
