@@ -3,7 +3,7 @@
 
 use super::spatial_sort;
 use crate::geometry::predicates::{collinear, insphere_filtered, orient3d, unguarded_filters_exact, Point, Sign};
-use crate::geometry::scale::ExactScale;
+use crate::geometry::scale::{ExactScale, Magnitudes};
 use crate::{input, Error};
 
 /// Points ready for insertion: checked, scaled into the exact range, in BRIO
@@ -38,8 +38,16 @@ pub(crate) fn prepare_on(points: &[Point], seed: u64, threads: usize) -> Result<
     if points.is_empty() {
         return Err(Error::TooFewPoints { distinct: 0 });
     }
-    let f = ExactScale::of(points);
     let pool = crate::util::thread_pool(threads, points.len() >= PARALLEL_PREPARE);
+    let f = ExactScale::of_magnitudes(match &pool {
+        Some(pool) => pool.install(|| {
+            points
+                .par_chunks(1 << 14)
+                .map(Magnitudes::of)
+                .reduce(|| Magnitudes::NONE, Magnitudes::join)
+        }),
+        None => Magnitudes::of(points),
+    });
     let brio = spatial_sort::brio(points, seed, &spatial_sort::hilbert_key_fn(points), pool.as_ref());
     // Vertex v of the mesh is the v-th point inserted.
     let gather = |&i: &u32| f.apply(&points[i as usize]);

@@ -22,8 +22,10 @@ pub fn bounding_box<'a>(points: impl IntoIterator<Item = &'a Point>) -> (Point, 
     let mut hi = [f64::NEG_INFINITY; 3];
     for p in points {
         for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
+            // Comparisons, not f64::min: they compile to the processor's
+            // min and max (NaN, which no entry point lets in, is passed over).
+            lo[k] = if p[k] < lo[k] { p[k] } else { lo[k] };
+            hi[k] = if p[k] > hi[k] { p[k] } else { hi[k] };
         }
     }
     (lo, hi)
