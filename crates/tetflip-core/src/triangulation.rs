@@ -38,19 +38,22 @@ impl Triangulation {
     }
 
     /// The finisher every algorithm ends with: the live real tetrahedra of `mesh`
-    /// (dead slots and ghosts dropped) in slot order, their vertices renamed by
+    /// (dead slots and ghosts dropped), their vertices renamed by
     /// `output_of` (mesh vertex → input index), neighbours renumbered (a face
     /// against a ghost or nothing becomes [`NONE`]), and the counters NTET, NFAC,
     /// NBFC and the vertex counts (from `vertex_of`) filled in. Compacts the mesh's
-    /// arrays in place, so that no second copy of the tetrahedra exists.
+    /// arrays in place, so that no second copy of the tetrahedra exists: the
+    /// first `w` slots (`w` the number of tetrahedra) keep their rows, and the
+    /// holes among them (dead slots, ghosts) take the live rows beyond, in slot
+    /// order; only those rows move.
     pub(crate) fn from_mesh(mesh: Mesh, output_of: &[u32], vertex_of: Vec<u32>, stats: Stats) -> Triangulation {
         Triangulation::from_mesh_on(mesh, output_of, vertex_of, stats, 1)
     }
 
     /// [`Triangulation::from_mesh`], renaming the rows on `threads` threads for
     /// large meshes (the same result): each live row is renamed in its own slot
-    /// in parallel, then the rows are moved down to their ranks on one thread
-    /// (slot `t` goes to `rank(t) <= t`, so that move cannot be shared out).
+    /// in parallel, then the few rows beyond the first `w` slots are moved into
+    /// the holes.
     pub(crate) fn from_mesh_on(
         mesh: Mesh,
         output_of: &[u32],
@@ -62,8 +65,8 @@ impl Triangulation {
         let (mut tv, mut tn) = mesh.into_arrays();
         let slots = tv.len();
         let pool = crate::util::thread_pool(threads, slots >= 1 << 18);
-        // Rank structure: bit t set for every real tetrahedron; its new index is the
-        // number of real tetrahedra before it (1 bit + 1/16 word per slot, instead of
+        // Rank structure: bit t set for every real tetrahedron, and the number of
+        // real tetrahedra before each word (1 bit + 1/16 word per slot, instead of
         // a full index map).
         let nblocks = slots.div_ceil(64);
         let mut bits = vec![0u64; nblocks];
@@ -83,27 +86,40 @@ impl Triangulation {
             prefix[b + 1] = prefix[b] + bits[b].count_ones();
         }
         let w = prefix[nblocks] as usize;
-        let rank = |u: usize| -> u32 {
+        // The holes among the first w slots, in order; the k-th takes the k-th
+        // live row at or beyond w (there are as many of those as holes).
+        let live = |t: usize| (bits[t / 64] >> (t % 64)) & 1 != 0;
+        let holes: Vec<u32> = set_bits(&bits, 0..w, true).collect();
+        let kept = (w - holes.len()) as u32;
+        let index = |u: usize| -> u32 {
             let (b, o) = (u / 64, u % 64);
             if (bits[b] >> o) & 1 == 0 {
                 NONE
+            } else if u < w {
+                u as u32
             } else {
-                prefix[b] + (bits[b] & ((1u64 << o) - 1)).count_ones()
+                // Its rank among all live rows, less the rows that stay.
+                holes[(prefix[b] + (bits[b] & ((1u64 << o) - 1)).count_ones() - kept) as usize]
             }
         };
         // 1. Rename each live row in its slot (reads only the rank structure):
-        // vertices to input indices, neighbours to ranks; count the hull faces.
+        // vertices to input indices, neighbours to their new indices; count the
+        // hull faces.
         const CHUNK: usize = 1 << 14;
         type Rows<'a> = (&'a mut [[u32; 4]], &'a mut [[u32; 4]]);
         let rename = |(c, (v, r)): (usize, Rows<'_>)| -> usize {
             let mut hull = 0;
             for (j, (v, r)) in v.iter_mut().zip(r.iter_mut()).enumerate() {
-                if rank(c * CHUNK + j) == NONE {
+                if !live(c * CHUNK + j) {
                     continue;
                 }
                 for k in 0..4 {
                     v[k] = output_of[v[k] as usize];
-                    r[k] = if r[k] == NONE { NONE } else { rank((r[k] >> 2) as usize) };
+                    r[k] = if r[k] == NONE {
+                        NONE
+                    } else {
+                        index((r[k] >> 2) as usize)
+                    };
                     hull += (r[k] == NONE) as usize;
                 }
             }
@@ -124,19 +140,12 @@ impl Triangulation {
                 .map(rename)
                 .sum(),
         };
-        // 2. Compact in place: slot t moves to rank(t) <= t.
-        let mut k = 0;
-        for (b, &word) in bits.iter().enumerate() {
-            let mut m = word;
-            while m != 0 {
-                let t = b * 64 + m.trailing_zeros() as usize;
-                tv[k] = tv[t];
-                tn[k] = tn[t];
-                k += 1;
-                m &= m - 1;
-            }
+        // 2. The live rows beyond w into the holes, in order.
+        for (&h, t) in holes.iter().zip(set_bits(&bits, w..slots, false)) {
+            let t = t as usize;
+            tv[h as usize] = tv[t];
+            tn[h as usize] = tn[t];
         }
-        debug_assert_eq!(k, w);
         tv.truncate(w);
         tn.truncate(w);
         tv.shrink_to_fit();
@@ -156,4 +165,24 @@ impl Triangulation {
             stats,
         }
     }
+}
+
+/// The slots in `range` whose bit in `bits` is set (clear, if `clear`), in
+/// order, a word at a time.
+fn set_bits(bits: &[u64], range: std::ops::Range<usize>, clear: bool) -> impl Iterator<Item = u32> + '_ {
+    let (lo, hi) = (range.start, range.end);
+    (lo / 64..hi.div_ceil(64)).flat_map(move |b| {
+        let mut m = if clear { !bits[b] } else { bits[b] };
+        // Only the bits of the range.
+        let first = (b * 64).max(lo) - b * 64;
+        let end = (b * 64 + 64).min(hi) - b * 64;
+        m &= (u64::MAX >> (64 - end)) & (u64::MAX << first);
+        std::iter::from_fn(move || {
+            (m != 0).then(|| {
+                let o = m.trailing_zeros();
+                m &= m - 1;
+                (b * 64) as u32 + o
+            })
+        })
+    })
 }

@@ -54,9 +54,7 @@ pub(crate) fn prepare_on(points: &[Point], seed: u64, threads: usize) -> Result<
     let (ranked, unguarded): (Vec<Point>, bool) = match &pool {
         Some(pool) => pool.install(|| {
             let ranked: Vec<Point> = brio.order.par_iter().map(gather).collect();
-            let unguarded = ranked
-                .par_chunks(1 << 14)
-                .all(unguarded_filters_exact);
+            let unguarded = ranked.par_chunks(1 << 14).all(unguarded_filters_exact);
             (ranked, unguarded)
         }),
         None => {
