@@ -186,3 +186,30 @@ fn set_bits(bits: &[u64], range: std::ops::Range<usize>, clear: bool) -> impl It
         })
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn set_bits_reads_any_range_a_word_at_a_time() {
+        let mut rng = crate::util::rng::Rng::new(3);
+        let bits: Vec<u64> = (0..5).map(|_| rng.next_u64()).collect();
+        let bit = |t: usize| (bits[t / 64] >> (t % 64)) & 1 != 0;
+        for lo in [0, 1, 63, 64, 65, 100, 191, 319, 320] {
+            for hi in [lo, lo + 1, 64, 128, 130, 255, 256, 300, 320] {
+                if hi < lo || hi > 320 {
+                    continue;
+                }
+                for clear in [false, true] {
+                    let want: Vec<u32> = (lo..hi).filter(|&t| bit(t) != clear).map(|t| t as u32).collect();
+                    assert_eq!(
+                        set_bits(&bits, lo..hi, clear).collect::<Vec<_>>(),
+                        want,
+                        "{lo}..{hi} {clear}"
+                    );
+                }
+            }
+        }
+    }
+}
