@@ -1,7 +1,7 @@
 //! The result every algorithm hands out, and the one finisher that turns a mesh
 //! into it.
 
-use crate::mesh::{ghost_slot, Mesh, NONE};
+use crate::mesh::{dead_row, ghost_slot, Mesh, NONE};
 use crate::Stats;
 
 /// A triangulation of a point set, in terms of the caller's point indices.
@@ -72,7 +72,7 @@ impl Triangulation {
         let mut bits = vec![0u64; nblocks];
         let fill_bits = |(b, w): (usize, &mut u64)| {
             for (o, v) in tv[b * 64..(b * 64 + 64).min(slots)].iter().enumerate() {
-                if v[0] != NONE && ghost_slot(*v).is_none() {
+                if !dead_row(*v) && ghost_slot(*v).is_none() {
                     *w |= 1 << o;
                 }
             }

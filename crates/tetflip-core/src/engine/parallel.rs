@@ -34,7 +34,7 @@ use super::{spatial_sort, Delaunay, EngineStats, Watch};
 use crate::geometry::predicates::Point;
 use crate::mesh::store::{owner_of, RegionStore, SharedMesh, Slices, Store, TetRead, FROZEN, UNKNOWN};
 use crate::mesh::walk::{walk, walk_in, WalkEnd};
-use crate::mesh::{TetId, GHOST, NONE, TET_LIMIT};
+use crate::mesh::{dead_row, TetId, GHOST, NONE, TET_LIMIT};
 use crate::util::rng::Rng;
 
 /// How rounds are split (functions of the input only, never of the thread
@@ -270,9 +270,17 @@ impl Delaunay {
             .into_iter()
             .map(|(free, r)| (free, fresh.start + r.start as u32..fresh.start + r.end as u32))
             .collect();
-        // Who owns each slot: worked out by the threads where they ask.
+        // Who owns each slot: worked out by the threads where they ask, except
+        // the slots a region may fill, which are its own from the start (their
+        // rows, dead or never written, are then never read for an owner).
         owner.clear();
         owner.resize(self.mesh.capacity(), UNKNOWN);
+        for (j, (free, fresh)) in slots.iter().enumerate() {
+            for &t in free {
+                owner[t as usize] = j as u8;
+            }
+            owner[fresh.start as usize..fresh.end as usize].fill(j as u8);
+        }
         // Each region's walks start where the first of its points is, or, if
         // that tetrahedron is wholly another region's, where its middle point
         // is (walked to on one thread, region after region, before the pass).
@@ -480,7 +488,7 @@ impl Region<'_> {
         let s = &mut self.store;
         // The hint, if it is alive and not another thread's (whose owner is
         // read first: only then is its row stable).
-        let start = if hint != NONE && s.may_enter_tet(hint) && s.tv(hint)[0] != NONE {
+        let start = if hint != NONE && s.may_enter_tet(hint) && !dead_row(s.tv(hint)) {
             hint
         } else {
             self.last

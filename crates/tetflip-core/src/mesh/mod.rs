@@ -101,19 +101,46 @@ pub(crate) fn prefetch_row(rows: &[[u32; 4]], t: u32) {
 /// Tetrahedra made (`true`) and unmade (`false`), in order ([`Mesh::journal`]).
 pub(crate) type Journal = Vec<(bool, [u32; 4])>;
 
+/// Whether a row of `tv` is a dead slot's: the [`NONE`] row a removed
+/// tetrahedron leaves, or the zero row of a slot never written. A live row
+/// (a tetrahedron or a ghost) has four different entries.
+#[inline(always)]
+pub(crate) fn dead_row(v: [u32; 4]) -> bool {
+    v[0] == v[1]
+}
+
 /// A tetrahedral mesh over a fixed array of points.
-#[derive(Clone, Debug, Default)]
+#[derive(Debug, Default)]
 pub struct Mesh {
     /// Vertex coordinates, indexed by vertex id.
     pub points: Vec<Point>,
+    /// Rows `0..slots` are the mesh's slots; the arrays may be longer, with
+    /// zero rows never written (reserved room the allocator handed out zeroed,
+    /// which costs no memory until a row is written).
     pub(crate) tv: Vec<[u32; 4]>,
     pub(crate) tn: Vec<[u32; 4]>,
+    slots: usize,
     free: Vec<TetId>,
     live: usize,
     /// When recording: every tetrahedron made (`true`) and unmade (`false`) through
     /// [`Mesh::add_tet`] / [`Mesh::remove_tet`], in order (what the paper's §4 face
     /// hash table is replayed from, [`crate::paper::hash_table`]).
     pub(crate) journal: Option<Journal>,
+}
+
+impl Clone for Mesh {
+    /// The slots only, not the reserved room beyond them.
+    fn clone(&self) -> Mesh {
+        Mesh {
+            points: self.points.clone(),
+            tv: self.tv[..self.slots].to_vec(),
+            tn: self.tn[..self.slots].to_vec(),
+            slots: self.slots,
+            free: self.free.clone(),
+            live: self.live,
+            journal: self.journal.clone(),
+        }
+    }
 }
 
 impl Mesh {
@@ -125,10 +152,17 @@ impl Mesh {
         }
     }
 
-    /// Reserve room for about `tets` tetrahedra.
+    /// Reserve room for about `tets` tetrahedra: zeroed rows beyond the slots,
+    /// which the allocator hands out untouched (so that a parallel pass can
+    /// reserve slots ahead without writing them, [`Mesh::grow_dead`]).
     pub fn reserve(&mut self, tets: usize) {
-        self.tv.reserve(tets);
-        self.tn.reserve(tets);
+        if tets > self.tv.len() {
+            for rows in [&mut self.tv, &mut self.tn] {
+                let mut room = vec![[0u32; 4]; tets];
+                room[..self.slots].copy_from_slice(&rows[..self.slots]);
+                *rows = room;
+            }
+        }
     }
 
     /// Number of live tetrahedra.
@@ -140,13 +174,13 @@ impl Mesh {
     /// Size of the tetrahedron arrays (live and dead slots).
     #[inline]
     pub fn capacity(&self) -> usize {
-        self.tv.len()
+        self.slots
     }
 
     /// Whether slot `t` holds a live tetrahedron.
     #[inline]
     pub fn is_alive(&self, t: TetId) -> bool {
-        (t as usize) < self.tv.len() && self.tv[t as usize][0] != NONE
+        (t as usize) < self.slots && !dead_row(self.tv[t as usize])
     }
 
     /// Whether live tetrahedron `t` is a ghost (has the vertex [`GHOST`]).
@@ -202,7 +236,7 @@ impl Mesh {
 
     /// Live tetrahedra ids.
     pub fn tet_ids(&self) -> impl Iterator<Item = TetId> + '_ {
-        (0..self.tv.len() as u32).filter(move |&t| self.is_alive(t))
+        (0..self.slots as u32).filter(move |&t| self.is_alive(t))
     }
 
     /// Live tetrahedra as vertex quadruples (positively oriented).
@@ -231,8 +265,10 @@ impl Mesh {
     }
 
     /// Take the raw arrays (vertices, packed neighbour references) of every slot,
-    /// dead ones included (their first vertex is [`NONE`]).
-    pub fn into_arrays(self) -> (Vec<[u32; 4]>, Vec<[u32; 4]>) {
+    /// dead ones included ([`dead_row`]).
+    pub fn into_arrays(mut self) -> (Vec<[u32; 4]>, Vec<[u32; 4]>) {
+        self.tv.truncate(self.slots);
+        self.tn.truncate(self.slots);
         (self.tv, self.tn)
     }
 
@@ -242,7 +278,14 @@ impl Mesh {
         if let Some(j) = &mut self.journal {
             j.push((true, v));
         }
-        add_tet(&mut self.tv, &mut self.tn, &mut self.free, &mut self.live, v)
+        add_tet(
+            &mut self.tv,
+            &mut self.tn,
+            &mut self.slots,
+            &mut self.free,
+            &mut self.live,
+            v,
+        )
     }
 
     /// Kill tetrahedron `t` and put its slot on the free list. Its neighbours keep
@@ -261,16 +304,18 @@ impl Mesh {
         self.free.split_off(at)
     }
 
-    /// `k` new dead slots at the end of the arrays (for a thread of a parallel
-    /// pass to fill).
-    /// The rows are written by the threads of the current rayon pool (the
-    /// first touch of fresh memory is most of the cost).
+    /// `k` new dead slots at the end (for the threads of a parallel pass to
+    /// fill): reserved room where there is some, whose zero rows are not
+    /// written (nor their memory touched) until a thread fills them; beyond it
+    /// the arrays grow with zero rows.
     pub(crate) fn grow_dead(&mut self, k: usize) -> std::ops::Range<u32> {
-        use rayon::iter::{IntoParallelIterator, ParallelExtend, ParallelIterator};
-        let start = self.tv.len();
+        let start = self.slots;
         assert!(start + k < (1 << 30), "tetflip: more than 2^30 tetrahedra");
-        self.tv.par_extend((0..k).into_par_iter().map(|_| [NONE; 4]));
-        self.tn.par_extend((0..k).into_par_iter().map(|_| [NONE; 4]));
+        if start + k > self.tv.len() {
+            self.tv.resize(start + k, [0; 4]);
+            self.tn.resize(start + k, [0; 4]);
+        }
+        self.slots += k;
         start as u32..(start + k) as u32
     }
 
@@ -429,6 +474,7 @@ impl Mesh {
 fn add_tet(
     tv: &mut Vec<[u32; 4]>,
     tn: &mut Vec<[u32; 4]>,
+    slots: &mut usize,
     free: &mut Vec<TetId>,
     live: &mut usize,
     v: [u32; 4],
@@ -439,10 +485,16 @@ fn add_tet(
         tn[t as usize] = [NONE; 4];
         t
     } else {
-        let t = tv.len() as TetId;
+        let t = *slots as TetId;
         assert!(t < (1 << 30), "tetflip: more than 2^30 tetrahedra");
-        tv.push(v);
-        tn.push([NONE; 4]);
+        if *slots < tv.len() {
+            tv[*slots] = v;
+            tn[*slots] = [NONE; 4];
+        } else {
+            tv.push(v);
+            tn.push([NONE; 4]);
+        }
+        *slots += 1;
         t
     }
 }
@@ -514,6 +566,37 @@ pub(crate) mod tests {
             [0.0, 0.0, 1.0],
             [1.0, 1.0, 1.0],
         ]
+    }
+
+    /// Reserved room is zero rows beyond the slots; slots grown for a pass
+    /// stay zero (dead) until filled; only the slots are counted, cloned and
+    /// handed out.
+    #[test]
+    fn reserved_room_and_grown_slots_are_dead_until_written() {
+        let mut m = Mesh::new(unit());
+        m.reserve(100);
+        assert_eq!(m.capacity(), 0);
+        let a = m.add_tet([0, 1, 2, 3]);
+        let grown = m.grow_dead(5);
+        assert_eq!(grown, 1..6);
+        assert_eq!(m.capacity(), 6);
+        let b = m.add_tet([1, 2, 3, 4]);
+        assert_eq!(b, 6);
+        assert!(m.is_alive(a) && m.is_alive(b) && !(1..6).any(|t| m.is_alive(t)));
+        assert_eq!(m.tet_ids().collect::<Vec<_>>(), vec![a, b]);
+        m.remove_tet(a);
+        assert!(!m.is_alive(a) && dead_row(m.tet(a)));
+        let c = m.clone();
+        assert_eq!((c.capacity(), c.tv.len()), (7, 7));
+        assert_eq!(c.tet_ids().collect::<Vec<_>>(), vec![b]);
+        let (tv, tn) = m.into_arrays();
+        assert_eq!((tv.len(), tn.len()), (7, 7));
+        // Past the reserved room the arrays grow.
+        let mut m = Mesh::new(unit());
+        m.reserve(2);
+        assert_eq!(m.grow_dead(3), 0..3);
+        assert_eq!(m.add_tet([0, 1, 2, 3]), 3);
+        assert_eq!(m.tet_ids().collect::<Vec<_>>(), vec![3]);
     }
 
     #[test]

@@ -141,11 +141,11 @@ impl<'a> SeqView<'a> {
     /// mesh's points.
     #[inline(always)]
     pub fn split(mesh: &'a Mesh, marks: &'a mut [Mark]) -> (SeqView<'a>, &'a [Point]) {
-        debug_assert!(marks.len() >= mesh.tv.len());
+        debug_assert!(marks.len() >= mesh.capacity());
         (
             SeqView {
-                tv: &mesh.tv,
-                tn: &mesh.tn,
+                tv: &mesh.tv[..mesh.capacity()],
+                tn: &mesh.tn[..mesh.capacity()],
                 marks,
             },
             &mesh.points,
@@ -162,6 +162,7 @@ one_thread_marks!(SeqView);
 pub(crate) struct SeqStore<'a> {
     tv: &'a mut Vec<[u32; 4]>,
     tn: &'a mut Vec<[u32; 4]>,
+    slots: &'a mut usize,
     free: &'a mut Vec<TetId>,
     live: &'a mut usize,
     pub marks: &'a mut [Mark],
@@ -172,11 +173,12 @@ impl<'a> SeqStore<'a> {
     /// mesh's points.
     #[inline(always)]
     pub fn split(mesh: &'a mut Mesh, marks: &'a mut [Mark]) -> (SeqStore<'a>, &'a [Point]) {
-        debug_assert!(marks.len() >= mesh.tv.len());
+        debug_assert!(marks.len() >= mesh.capacity());
         let Mesh {
             points,
             tv,
             tn,
+            slots,
             free,
             live,
             journal: _,
@@ -185,6 +187,7 @@ impl<'a> SeqStore<'a> {
             SeqStore {
                 tv,
                 tn,
+                slots,
                 free,
                 live,
                 marks,
@@ -213,7 +216,7 @@ impl Store for SeqStore<'_> {
     }
     #[inline(always)]
     fn alloc(&mut self, v: [u32; 4]) -> TetId {
-        super::add_tet(self.tv, self.tn, self.free, self.live, v)
+        super::add_tet(self.tv, self.tn, self.slots, self.free, self.live, v)
     }
     #[inline(always)]
     fn release(&mut self, t: TetId) {
@@ -263,8 +266,10 @@ impl<'a> SharedMesh<'a> {
         region_of: &'a mut [u8],
         marks: &'a mut [Mark],
     ) -> (SharedMesh<'a>, &'a [Point]) {
+        let slots = mesh.capacity();
         let Mesh { points, tv, tn, .. } = mesh;
-        assert!(owner.len() >= tv.len() && marks.len() >= tv.len());
+        let (tv, tn) = (&mut tv[..slots], &mut tn[..slots]);
+        assert!(owner.len() >= slots && marks.len() >= slots);
         // SAFETY: `AtomicU32` has the size and alignment of `u32` and `AtomicU8`
         // those of `u8` (`Mark` is `repr(u8)`, and only `Mark`s are written
         // back); the exclusive borrows make the atomics the only access while
@@ -309,10 +314,10 @@ fn store4(row: &[AtomicU32; 4], v: [u32; 4]) {
 /// The owner of the tetrahedron with vertices `v` when vertex `w` is in region
 /// `region_of(w)` (the ghost is in every region): the one region holding all
 /// its real vertices, or [`FROZEN`]; [`DEAD`] for a dead slot (or a row read
-/// while its region's thread writes it: any [`NONE`]).
+/// while its region's thread writes it: any [`NONE`]; or a zero row).
 #[inline(always)]
 pub(crate) fn owner_of(v: [u32; 4], region_of: impl Fn(u32) -> u8) -> u8 {
-    if v.contains(&NONE) {
+    if v.contains(&NONE) || super::dead_row(v) {
         return DEAD;
     }
     let mut owner = None;
