@@ -52,11 +52,15 @@ pub(crate) fn prepare_on(points: &[Point], seed: u64, threads: usize) -> Result<
     // Vertex v of the mesh is the v-th point inserted.
     let gather = |&i: &u32| f.apply(&points[i as usize]);
     let (ranked, unguarded): (Vec<Point>, bool) = match &pool {
-        Some(pool) => pool.install(|| {
-            let ranked: Vec<Point> = brio.order.par_iter().map(gather).collect();
-            let unguarded = ranked.par_chunks(1 << 14).all(unguarded_filters_exact);
+        Some(pool) => {
+            // Allocated on this thread (see spatial_sort::brio), filled on the pool.
+            let mut ranked = Vec::with_capacity(brio.order.len());
+            let unguarded = pool.install(|| {
+                ranked.par_extend(brio.order.par_iter().map(gather));
+                ranked.par_chunks(1 << 14).all(unguarded_filters_exact)
+            });
             (ranked, unguarded)
-        }),
+        }
         None => {
             let ranked: Vec<Point> = brio.order.iter().map(gather).collect();
             let unguarded = unguarded_filters_exact(&ranked);

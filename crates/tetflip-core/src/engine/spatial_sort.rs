@@ -205,7 +205,13 @@ pub(crate) fn brio(
     // indices alone), then each round sorted by key.
     let pair = |(i, p): (usize, &Point)| (key(p), i as u32);
     let mut keyed: Vec<(u64, u32)> = match pool {
-        Some(pool) => pool.install(|| points.par_iter().enumerate().map(pair).collect()),
+        Some(pool) => {
+            // Allocated here, filled on the pool: a large buffer a worker thread
+            // allocates lands in its own malloc arena, which keeps it when freed.
+            let mut keyed = Vec::with_capacity(n);
+            pool.install(|| keyed.par_extend(points.par_iter().enumerate().map(pair)));
+            keyed
+        }
         None => points.iter().enumerate().map(pair).collect(),
     };
     let mut rng = Rng::new(seed);
