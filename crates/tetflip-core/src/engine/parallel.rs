@@ -32,7 +32,7 @@ use super::cavity::{reserve_marks, Cavity};
 use super::fill::{self, EdgeTable};
 use super::{spatial_sort, Delaunay, EngineStats, Watch};
 use crate::geometry::predicates::Point;
-use crate::mesh::store::{owner_of, RegionStore, SharedMesh, Slices, Store, TetRead, FROZEN, UNKNOWN};
+use crate::mesh::store::{owner_of, Fresh, RegionStore, SharedMesh, Slices, Store, TetRead, FROZEN, UNKNOWN};
 use crate::mesh::walk::{walk, walk_in, WalkEnd};
 use crate::mesh::{dead_row, TetId, GHOST, NONE, TET_LIMIT};
 use crate::util::rng::Rng;
@@ -247,28 +247,40 @@ impl Delaunay {
         // input, 2 on co-spherical), with a margin.
         let ratio = self.mesh.num_tets() as f64 / self.counters.inserted.max(1) as f64;
         let per_point = (ratio * 1.1 + 0.5).clamp(2.0, SLOTS_PER_POINT as f64);
-        let mut fresh_total = 0;
         for j in 0..regions {
             let need = ((at[j + 1] - at[j]) as f64 * per_point) as usize + SLOTS_EXTRA;
             let free = self.mesh.take_free(need);
             let fresh = need - free.len();
-            slots.push((free, fresh_total..fresh_total + fresh));
-            fresh_total += fresh;
+            slots.push((free, fresh));
         }
+        // The fresh slots in chunks, region after region in turn (see
+        // `Fresh`), sized to the regions' needs.
+        let most = slots.iter().map(|s| s.1).max().unwrap_or(0);
+        let size = (most / 16).next_power_of_two().clamp(64, 4096);
+        let chunks = |fresh: usize| fresh.div_ceil(size);
+        let fresh_total = regions * chunks(most) * size;
         if self.mesh.capacity() + fresh_total >= self.plan.max_tets {
             // Too many slots for the mesh: stop here, the mesh as it was.
             self.mesh.give_back(slots.into_iter().flat_map(|(free, _)| free), 0);
             self.full = true;
             return None;
         }
-        // All regions' fresh slots at once, written by the threads.
-        let fresh = match pool {
-            Some(pool) => pool.install(|| self.mesh.grow_dead(fresh_total)),
-            None => self.mesh.grow_dead(fresh_total),
-        };
-        let slots: Vec<(Vec<TetId>, Range<u32>)> = slots
+        // All regions' fresh slots at once (rows not written until filled).
+        let block = self.mesh.grow_dead(fresh_total);
+        let slots: Vec<(Vec<TetId>, Fresh)> = slots
             .into_iter()
-            .map(|(free, r)| (free, fresh.start + r.start as u32..fresh.start + r.end as u32))
+            .enumerate()
+            .map(|(j, (free, fresh))| {
+                let fresh = Fresh {
+                    next: block.start..block.start,
+                    opened: 0,
+                    chunks: chunks(fresh) as u32,
+                    base: block.start + (j * size) as u32,
+                    stride: (regions * size) as u32,
+                    size: size as u32,
+                };
+                (free, fresh)
+            })
             .collect();
         // Who owns each slot: worked out by the threads where they ask, except
         // the slots a region may fill, which are its own from the start (their
@@ -279,7 +291,10 @@ impl Delaunay {
             for &t in free {
                 owner[t as usize] = j as u8;
             }
-            owner[fresh.start as usize..fresh.end as usize].fill(j as u8);
+            for k in 0..fresh.chunks {
+                let c = fresh.chunk(k);
+                owner[c.start as usize..c.end as usize].fill(j as u8);
+            }
         }
         // Each region's walks start where the first of its points is, or, if
         // that tetrahedron is wholly another region's, where its middle point
@@ -358,9 +373,19 @@ impl Delaunay {
             }
             back.push((r.store.free, r.store.fresh, r.store.live));
         }
+        // The fresh slots past the last one filled go back to the mesh's
+        // room, unwritten; those before it, to its free list.
+        let top = back
+            .iter()
+            .map(|b| b.1.top())
+            .max()
+            .unwrap_or(block.start)
+            .max(block.start);
         for (free, fresh, live) in back {
-            self.mesh.give_back(free.into_iter().chain(fresh), live);
+            self.mesh
+                .give_back(free.into_iter().chain(fresh.rest().filter(|&t| t < top)), live);
         }
+        self.mesh.shrink_slots(top as usize);
         if let Some(t) = last {
             self.last = t;
         }

@@ -319,6 +319,13 @@ impl Mesh {
         start as u32..(start + k) as u32
     }
 
+    /// Take back the slots from `to` on (room never written: after a parallel
+    /// pass, the fresh slots past the last one filled).
+    pub(crate) fn shrink_slots(&mut self, to: usize) {
+        debug_assert!(to <= self.slots && self.tv[to..self.slots].iter().all(|v| *v == [0; 4]));
+        self.slots = to;
+    }
+
     /// Hand back dead slots (after a parallel pass), and count the live
     /// tetrahedra it added (`live`, net).
     pub(crate) fn give_back(&mut self, free: impl IntoIterator<Item = TetId>, live: i64) {

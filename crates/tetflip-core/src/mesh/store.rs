@@ -335,8 +335,69 @@ pub(crate) fn owner_of(v: [u32; 4], region_of: impl Fn(u32) -> u8) -> u8 {
     owner.unwrap_or(FROZEN)
 }
 
+/// The fresh slots a region may fill: its chunks `k = 0 .. chunks` of `size`
+/// slots at `base + k · stride`, opened in order. The regions' chunks
+/// interleave (`stride` is the region count times `size`), so that the slots
+/// they leave unfilled lie mostly at the end of the pass's block, where the
+/// mesh takes them back as room never written ([`crate::mesh::Mesh::shrink_slots`]).
+#[derive(Clone, Debug)]
+pub(crate) struct Fresh {
+    /// The rest of the chunk opened last.
+    pub next: Range<u32>,
+    /// Chunks opened so far.
+    pub opened: u32,
+    pub chunks: u32,
+    pub base: u32,
+    pub stride: u32,
+    pub size: u32,
+}
+
+impl Fresh {
+    /// The `k`-th chunk.
+    pub fn chunk(&self, k: u32) -> Range<u32> {
+        let s = self.base + k * self.stride;
+        s..s + self.size
+    }
+
+    /// Slots left to fill.
+    #[inline(always)]
+    pub fn len(&self) -> usize {
+        self.next.len() + (self.chunks - self.opened) as usize * self.size as usize
+    }
+
+    #[inline(always)]
+    fn take(&mut self) -> Option<TetId> {
+        if self.next.is_empty() {
+            if self.opened == self.chunks {
+                return None;
+            }
+            self.next = self.chunk(self.opened);
+            self.opened += 1;
+        }
+        let t = self.next.start;
+        self.next.start += 1;
+        Some(t)
+    }
+
+    /// One past the last slot filled (`base` if none).
+    pub fn top(&self) -> u32 {
+        if self.opened == 0 {
+            self.base
+        } else {
+            self.next.start
+        }
+    }
+
+    /// The slots not filled.
+    pub fn rest(&self) -> impl Iterator<Item = TetId> + '_ {
+        self.next
+            .clone()
+            .chain((self.opened..self.chunks).flat_map(|k| self.chunk(k)))
+    }
+}
+
 /// One region's thread in a parallel pass: the shared arrays, its region, and
-/// the slots it may fill (its free list, then a fresh range reserved for it
+/// the slots it may fill (its free list, then fresh chunks reserved for it
 /// before the pass).
 pub(crate) struct RegionStore<'a> {
     pub shared: SharedMesh<'a>,
@@ -345,7 +406,7 @@ pub(crate) struct RegionStore<'a> {
     /// are kept in the shared `region_of`).
     pub region_fn: &'a (dyn Fn(u32) -> u8 + Sync),
     pub free: Vec<TetId>,
-    pub fresh: Range<u32>,
+    pub fresh: Fresh,
     /// Live tetrahedra added minus removed.
     pub live: i64,
 }
@@ -471,12 +532,7 @@ impl Store for RegionStore<'_> {
     fn alloc(&mut self, v: [u32; 4]) -> TetId {
         let t = match self.free.pop() {
             Some(t) => t,
-            None => {
-                let t = self.fresh.start;
-                assert!(t < self.fresh.end, "region out of slots (has_room was not asked)");
-                self.fresh.start += 1;
-                t
-            }
+            None => self.fresh.take().expect("region out of slots (has_room was not asked)"),
         };
         self.live += 1;
         self.shared.owner[t as usize].store(self.region, Relaxed);
