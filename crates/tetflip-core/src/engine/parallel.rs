@@ -50,6 +50,10 @@ pub(crate) struct Plan {
     pub max_regions: usize,
     /// At most this many passes per round.
     pub max_passes: usize,
+    /// Slots a region may fill per point it holds, at most (about 6.75
+    /// tetrahedra per point are made on uniform input; a region that runs out
+    /// defers the rest of its points).
+    pub slots_per_point: f64,
     /// The passes stop when fewer points than this (or than 1/64 of the
     /// round) are left; those are inserted on one thread.
     pub tail: usize,
@@ -69,6 +73,7 @@ impl Default for Plan {
             region_points: 1 << 17,
             max_regions: 64,
             max_passes: 8,
+            slots_per_point: 7.0,
             tail: 4096,
             max_tets: TET_LIMIT,
             hard_limit: 1 << 30,
@@ -76,10 +81,6 @@ impl Default for Plan {
     }
 }
 
-/// Slots a region may fill per point it holds, at most (about 6.7 tetrahedra
-/// per point are made on uniform input; a region that runs out defers the
-/// rest).
-const SLOTS_PER_POINT: usize = 7;
 const SLOTS_EXTRA: usize = 256;
 
 /// One region of a pass: its points, its store and its results.
@@ -246,7 +247,7 @@ impl Delaunay {
         // Slots per point: the mesh's own ratio so far (about 6.7 on uniform
         // input, 2 on co-spherical), with a margin.
         let ratio = self.mesh.num_tets() as f64 / self.counters.inserted.max(1) as f64;
-        let per_point = (ratio * 1.1 + 0.5).clamp(2.0, SLOTS_PER_POINT as f64);
+        let per_point = (ratio * 1.1 + 0.5).clamp(2.0_f64.min(self.plan.slots_per_point), self.plan.slots_per_point);
         for j in 0..regions {
             let need = ((at[j + 1] - at[j]) as f64 * per_point) as usize + SLOTS_EXTRA;
             let free = self.mesh.take_free(need);
@@ -578,6 +579,7 @@ mod tests {
             region_points: 64,
             max_regions: 16,
             max_passes: 8,
+            slots_per_point: 7.0,
             tail: 16,
             max_tets: TET_LIMIT,
             hard_limit: 1 << 30,
@@ -645,6 +647,30 @@ mod tests {
                     "{name} {ties:?}"
                 );
             }
+        }
+    }
+
+    /// Regions given too few slots (2 a point where uniform input makes 6.75)
+    /// run out and defer the rest of their points: the interleaved fresh
+    /// chunks, the slots given back and the tail still end in the same valid
+    /// Delaunay mesh for every thread count.
+    #[test]
+    fn regions_out_of_slots_defer_and_agree() {
+        let pts = problems::uniform(6000, 11);
+        let plan = Plan {
+            slots_per_point: 2.0,
+            ..small()
+        };
+        let o = Options::default().ties(Ties::Pull);
+        let (two, c) = run(&pts, &o.threads(2), plan);
+        assert!(c.deferred > c.inserted / 4, "{c:?}");
+        let cert = certify_mesh(&pts, &two.tets, &two.neighbors);
+        assert!(cert.valid && cert.delaunay, "{:?}", cert.errors);
+        let (roomy, _) = run(&pts, &o.threads(2), small());
+        assert_eq!(certificate::as_sets(&two.tets), certificate::as_sets(&roomy.tets));
+        for threads in [3, 5] {
+            let (t, _) = run(&pts, &o.threads(threads), plan);
+            assert!(t.tets == two.tets && t.neighbors == two.neighbors, "{threads} threads");
         }
     }
 
