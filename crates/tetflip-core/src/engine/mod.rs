@@ -204,8 +204,11 @@ impl Delaunay {
             unguarded,
         };
         // Uniform points give about 6.75 tetrahedra per point; reserve a little more
-        // so that the arrays are not reallocated (and copied) near the end.
-        d.mesh.reserve(n * 7 + 64);
+        // so that the arrays are not reallocated (and copied) near the end. The
+        // room is zeroed and costs no memory until written; the parallel passes
+        // reserve slots ahead (and again for the points they defer), so they get
+        // more of it.
+        d.mesh.reserve(n * room_per_point(options) + 64);
         let first = d.start()?;
         d.pull = match options.ties {
             Ties::Pull => true,
@@ -442,6 +445,9 @@ impl Delaunay {
         self.unguarded = unguarded_filters_exact(&pts);
         self.mesh.points = pts;
         self.input_of.extend(order.iter().map(|&k| (base + k as usize) as u32));
+        // Room for the new points' tetrahedra, as at construction.
+        self.mesh
+            .reserve(self.mesh.points.len() * room_per_point(&self.options) + 64);
         if let Some(first) = self.sphere {
             let sphere = first.map(|v| self.mesh.points[v as usize]);
             self.pull = on_sphere(&self.mesh.points[base..], sphere);
@@ -538,6 +544,15 @@ impl Delaunay {
             Triangulation::from_mesh_on(mesh, &input_of, vertex_of, stats, threads),
             points,
         )
+    }
+}
+
+/// Slots of room reserved per point ([`crate::mesh::Mesh::reserve`]).
+fn room_per_point(options: &Options) -> usize {
+    if options.thread_count() > 1 {
+        8
+    } else {
+        7
     }
 }
 
