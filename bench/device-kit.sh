@@ -27,7 +27,7 @@ pack)
   cp "$B/tetflip_driver" "$B/geogram_driver" "$B/cgal_driver" "$B/cgal_par_driver" "$KIT/"
   cp "${CARGO_TARGET_DIR:-$ROOT/target}/release/examples/gen_points" "$KIT/"
   cp /usr/bin/time "$KIT/gnu-time"
-  strip "$KIT"/tetflip_driver "$KIT"/gen_points "$KIT"/*_driver 2>/dev/null || true
+  strip "$KIT"/*_driver "$KIT"/gen_points 2>/dev/null || true
   # Every shared library the drivers load, except the C library's own.
   for d in "$KIT"/*_driver "$KIT/gnu-time"; do
     ldd "$d" | awk '/=> \//{print $3}'

@@ -92,13 +92,13 @@ impl Triangulation {
         let holes: Vec<u32> = set_bits(&bits, 0..w, true).collect();
         let kept = (w - holes.len()) as u32;
         let index = |u: usize| -> u32 {
-            let (b, o) = (u / 64, u % 64);
-            if (bits[b] >> o) & 1 == 0 {
+            if !live(u) {
                 NONE
             } else if u < w {
                 u as u32
             } else {
                 // Its rank among all live rows, less the rows that stay.
+                let (b, o) = (u / 64, u % 64);
                 holes[(prefix[b] + (bits[b] & ((1u64 << o) - 1)).count_ones() - kept) as usize]
             }
         };

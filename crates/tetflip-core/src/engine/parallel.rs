@@ -272,15 +272,11 @@ impl Delaunay {
             .into_iter()
             .enumerate()
             .map(|(j, (free, fresh))| {
-                let fresh = Fresh {
-                    next: block.start..block.start,
-                    opened: 0,
-                    chunks: chunks(fresh) as u32,
-                    base: block.start + (j * size) as u32,
-                    stride: (regions * size) as u32,
-                    size: size as u32,
-                };
-                (free, fresh)
+                let base = block.start + (j * size) as u32;
+                (
+                    free,
+                    Fresh::new(base, (regions * size) as u32, size as u32, chunks(fresh) as u32),
+                )
             })
             .collect();
         // Who owns each slot: worked out by the threads where they ask, except
@@ -292,8 +288,7 @@ impl Delaunay {
             for &t in free {
                 owner[t as usize] = j as u8;
             }
-            for k in 0..fresh.chunks {
-                let c = fresh.chunk(k);
+            for c in fresh.chunks() {
                 owner[c.start as usize..c.end as usize].fill(j as u8);
             }
         }
@@ -376,12 +371,7 @@ impl Delaunay {
         }
         // The fresh slots past the last one filled go back to the mesh's
         // room, unwritten; those before it, to its free list.
-        let top = back
-            .iter()
-            .map(|b| b.1.top())
-            .max()
-            .unwrap_or(block.start)
-            .max(block.start);
+        let top = back.iter().map(|b| b.1.top()).max().unwrap_or(block.start);
         for (free, fresh, live) in back {
             self.mesh
                 .give_back(free.into_iter().chain(fresh.rest().filter(|&t| t < top)), live);

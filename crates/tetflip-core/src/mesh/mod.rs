@@ -171,7 +171,8 @@ impl Mesh {
         self.live
     }
 
-    /// Size of the tetrahedron arrays (live and dead slots).
+    /// Number of slots, live and dead (the arrays may hold unwritten room
+    /// beyond them).
     #[inline]
     pub fn capacity(&self) -> usize {
         self.slots

@@ -343,18 +343,35 @@ pub(crate) fn owner_of(v: [u32; 4], region_of: impl Fn(u32) -> u8) -> u8 {
 #[derive(Clone, Debug)]
 pub(crate) struct Fresh {
     /// The rest of the chunk opened last.
-    pub next: Range<u32>,
+    next: Range<u32>,
     /// Chunks opened so far.
-    pub opened: u32,
-    pub chunks: u32,
-    pub base: u32,
-    pub stride: u32,
-    pub size: u32,
+    opened: u32,
+    chunks: u32,
+    base: u32,
+    stride: u32,
+    size: u32,
 }
 
 impl Fresh {
+    /// `chunks` chunks of `size` slots at `base + k · stride`, none opened.
+    pub fn new(base: u32, stride: u32, size: u32, chunks: u32) -> Fresh {
+        Fresh {
+            next: base..base,
+            opened: 0,
+            chunks,
+            base,
+            stride,
+            size,
+        }
+    }
+
+    /// Every slot it may fill, chunk by chunk.
+    pub fn chunks(&self) -> impl Iterator<Item = Range<u32>> + '_ {
+        (0..self.chunks).map(|k| self.chunk(k))
+    }
+
     /// The `k`-th chunk.
-    pub fn chunk(&self, k: u32) -> Range<u32> {
+    fn chunk(&self, k: u32) -> Range<u32> {
         let s = self.base + k * self.stride;
         s..s + self.size
     }
@@ -381,11 +398,7 @@ impl Fresh {
 
     /// One past the last slot filled (`base` if none).
     pub fn top(&self) -> u32 {
-        if self.opened == 0 {
-            self.base
-        } else {
-            self.next.start
-        }
+        self.next.start
     }
 
     /// The slots not filled.
