@@ -252,6 +252,10 @@ pub struct PaperSwitches {
     /// the paper's doubly linked list (HEAD, TAIL) does, instead of the mesh's
     /// order: new boundary faces appended at the tail or inserted at the head.
     pub boundary_list: BoundaryList,
+    /// After which swaps statement (D) pushes a face of the flipped polyhedron
+    /// even if it is in S already (it is then tested once for each push),
+    /// where the paper says "if it is not yet in S".
+    pub repush: Repush,
 }
 
 impl PaperSwitches {
@@ -262,6 +266,7 @@ impl PaperSwitches {
         side_faces: false,
         record_order: false,
         boundary_list: BoundaryList::Mesh,
+        repush: Repush::Never,
     };
 }
 
@@ -281,6 +286,20 @@ pub enum BoundaryList {
     Tail,
     /// New boundary faces at the head: step (A) meets the newest first.
     Head,
+}
+
+/// After which swaps statement (D) pushes faces that are in S already
+/// ([`PaperSwitches::repush`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Repush {
+    /// Never: "push face on stack S if ... it is not yet in S" (default).
+    #[default]
+    Never,
+    /// After the co-planar swaps of §5 (2-2 on the hull, 4-4) only, whose lists
+    /// of faces to put on S the paper gives apart from statement (D).
+    Coplanar,
+    /// After every swap.
+    Always,
 }
 
 /// Everything that selects a construction. The output is a function of the

@@ -26,7 +26,8 @@ use tetflip_core::geometry::solid_angle::{min_solid_angle, msa};
 use tetflip_core::improve;
 use tetflip_core::problems::{self, default_seed, paper_sizes};
 use tetflip_core::{
-    triangulate, Algorithm, Arithmetic, BoundaryList, Criterion, Options, PaperSwitches, Point, Stats, Triangulation,
+    triangulate, Algorithm, Arithmetic, BoundaryList, Criterion, Options, PaperSwitches, Point, Repush, Stats,
+    Triangulation,
 };
 
 use crate::Failure;
@@ -128,6 +129,8 @@ pub struct ScaleRec {
 pub struct ArithRec {
     pub n: usize,
     pub tol: f64,
+    /// [`PaperSwitches::repush`] (only at [`PAPER_TOLERANCE`] other than `Never`).
+    pub repush: Repush,
     /// Index into [`ALGS`].
     pub alg: usize,
     pub stats: Stats,
@@ -158,6 +161,19 @@ pub const SWITCHES: [PaperSwitches; 3] = [
     PaperSwitches {
         fig6iii_ntf: true,
         reverse_hull_push: true,
+        ..PaperSwitches::OFF
+    },
+];
+
+/// TRSPH*i* with statement (D) pushing faces that are on S already: after the
+/// co-planar swaps of §5 only, and after every swap ([`Repush`]).
+pub const REPUSH: [PaperSwitches; 2] = [
+    PaperSwitches {
+        repush: Repush::Coplanar,
+        ..PaperSwitches::OFF
+    },
+    PaperSwitches {
+        repush: Repush::Always,
         ..PaperSwitches::OFF
     },
 ];
@@ -197,14 +213,17 @@ fn switch_runs(failures: &mut Vec<String>) -> Vec<SwitchRec> {
             let pts = problems::generate(k, n, default_seed(k, n));
             for run in 0..4 {
                 let (a, c, sws) = if run < 3 {
-                    if k <= 10 {
-                        continue;
-                    }
-                    (ALGS[run], Criterion::Sphere, &orders[1..])
+                    (
+                        ALGS[run],
+                        Criterion::Sphere,
+                        if k <= 10 { &orders[..1] } else { &orders[1..] },
+                    )
                 } else {
                     (Algorithm::Trsph1, Criterion::SolidAngle, &SWITCHES[..])
                 };
-                for &sw in sws {
+                // TRSPH*i* also with faces pushed again while on S (all 60).
+                let again = if run < 3 { &REPUSH[..] } else { &[] };
+                for &sw in sws.iter().filter(|&&sw| sw != PaperSwitches::OFF).chain(again) {
                     match triangulate(&pts, &Options::new(a).criterion(c).switches(sw)) {
                         Ok(tri) => {
                             if !certify(&pts, &tri.tets).valid {
@@ -545,27 +564,45 @@ fn paper_arithmetic(failures: &mut Vec<String>) -> Vec<ArithRec> {
     let mut v = Vec::new();
     for n in paper_sizes(12) {
         let pts = problems::generate(12, n, default_seed(12, n));
-        for &tol in &TOLERANCES {
+        let repushes = [Repush::Never, Repush::Coplanar, Repush::Always];
+        for (&tol, &repush) in TOLERANCES.iter().flat_map(|t| repushes.iter().map(move |r| (t, r))) {
+            if repush != Repush::Never && tol != PAPER_TOLERANCE {
+                continue;
+            }
             for (alg, &a) in ALGS.iter().enumerate() {
                 if alg > 0 && tol != PAPER_TOLERANCE {
                     continue;
                 }
-                let o = Options::new(a).arithmetic(Arithmetic::Tolerance(tol));
+                let o = Options::new(a)
+                    .arithmetic(Arithmetic::Tolerance(tol))
+                    .switches(PaperSwitches {
+                        repush,
+                        ..PaperSwitches::OFF
+                    });
                 match triangulate(&pts, &o) {
                     Ok(tri) => {
                         let c = certify(&pts, &tri.tets);
                         if !c.valid {
-                            failures.push(format!("{} {} tolerance {tol:e}: not valid", label(12, n), RUNS[alg]));
+                            failures.push(format!(
+                                "{} {} tolerance {tol:e} {repush:?}: not valid",
+                                label(12, n),
+                                RUNS[alg]
+                            ));
                         }
                         v.push(ArithRec {
                             n,
                             tol,
+                            repush,
                             alg,
                             stats: tri.stats,
                             nlo: c.non_locally_optimal,
                         });
                     }
-                    Err(e) => failures.push(format!("{} {} tolerance {tol:e}: {e}", label(12, n), RUNS[alg])),
+                    Err(e) => failures.push(format!(
+                        "{} {} tolerance {tol:e} {repush:?}: {e}",
+                        label(12, n),
+                        RUNS[alg]
+                    )),
                 }
             }
         }

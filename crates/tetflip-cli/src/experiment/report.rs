@@ -3,6 +3,7 @@
 use std::fmt::Write;
 
 use tetflip_core::problems::{paper_sizes, TABLE1, TABLE2_LEFT, TABLE2_RIGHT, TABLE3};
+use tetflip_core::{PaperSwitches, Repush};
 
 use super::fit::exponent;
 use super::paper_data as paper;
@@ -1213,7 +1214,7 @@ fn paper_arithmetic(r: &Results) -> String {
             let v = r
                 .arith
                 .iter()
-                .find(|a| a.n == n && a.alg == 0 && a.tol == tol)
+                .find(|a| a.n == n && a.alg == 0 && a.tol == tol && a.repush == Repush::Never)
                 .map_or(f64::NAN, |a| a.stats.ltp as f64);
             cells.push(num(v, Fmt::Int));
         }
@@ -1222,9 +1223,13 @@ fn paper_arithmetic(r: &Results) -> String {
     s.push_str(&t.render());
     let within = |tol: f64| {
         paper::TABLE11.iter().all(|row| {
-            r.arith
-                .iter()
-                .any(|a| a.n == row.n && a.alg == 0 && a.tol == tol && (a.stats.ltp as f64 - row.ltp[0]).abs() <= 1.0)
+            r.arith.iter().any(|a| {
+                a.n == row.n
+                    && a.alg == 0
+                    && a.tol == tol
+                    && a.repush == Repush::Never
+                    && (a.stats.ltp as f64 - row.ltp[0]).abs() <= 1.0
+            })
         })
     };
     let ok: Vec<String> = TOLERANCES
@@ -1238,7 +1243,7 @@ fn paper_arithmetic(r: &Results) -> String {
             let a = r
                 .arith
                 .iter()
-                .find(|a| a.n == row.n && a.alg == 0 && a.tol == PAPER_TOLERANCE)?;
+                .find(|a| a.n == row.n && a.alg == 0 && a.tol == PAPER_TOLERANCE && a.repush == Repush::Never)?;
             (a.stats.ltp as f64 != row.ltp[0]).then(|| format!("{} vs {} at n = {}", a.stats.ltp, row.ltp[0], row.n))
         })
         .collect();
@@ -1256,15 +1261,19 @@ fn paper_arithmetic(r: &Results) -> String {
             format!("by one flip only: {} (no tolerance tried closes it)", off.join(", "))
         }
     );
-    let all_delaunay = r.arith.iter().filter(|a| a.tol == PAPER_TOLERANCE).all(|a| a.nlo == 0);
+    let all_delaunay = r
+        .arith
+        .iter()
+        .filter(|a| a.tol == PAPER_TOLERANCE && a.repush == Repush::Never)
+        .all(|a| a.nlo == 0);
     let _ = writeln!(
         s,
         "Tables 10 and 11 whole at EPS = {PAPER_TOLERANCE:e} (ours / paper); “exact NLO” counts the interior \
          faces the exact checker finds not locally optimal in the result{}:\n",
         if all_delaunay {
             ": none, so these results are exactly Delaunay as well (Theorem 1) and the tolerance only spared the \
-             flips that exact arithmetic spends on near-ties. LOP2 stays 13–16 % below the paper's: that is the \
-             push order of TRSPH2 (issue 14, item 3), not arithmetic"
+             flips that exact arithmetic spends on near-ties. LOP2 stays 13–16 % below the paper's: not the \
+             arithmetic, but faces the paper's TRSPH2 tested again (see *Faces pushed again while on S*)"
         } else {
             ""
         }
@@ -1282,7 +1291,7 @@ fn paper_arithmetic(r: &Results) -> String {
         let get = |alg: usize| {
             r.arith
                 .iter()
-                .find(|a| a.n == n && a.alg == alg && a.tol == PAPER_TOLERANCE)
+                .find(|a| a.n == n && a.alg == alg && a.tol == PAPER_TOLERANCE && a.repush == Repush::Never)
         };
         let f = |alg: usize, g: &dyn Fn(&tetflip_core::Stats) -> u64| get(alg).map_or(f64::NAN, |a| g(&a.stats) as f64);
         let mut cells = vec![n.to_string(), pair(f(0, &|x| x.ntet as u64), c.ntet, Fmt::Int)];
@@ -1621,6 +1630,133 @@ fn trsph_orders(r: &Results) -> String {
     s
 }
 
+/// TRSPH*i* with statement (D) pushing faces that are on S already
+/// ([`Repush`]): Tables 5, 8 and 11, exact and (P12) in the paper's arithmetic.
+fn repush_section(r: &Results) -> String {
+    let repushes = [Repush::Never, Repush::Coplanar, Repush::Always];
+    let sw = |repush| PaperSwitches {
+        repush,
+        ..PaperSwitches::OFF
+    };
+    // The count under `repush` at size n: the average over P1–P10, the one
+    // problem, or (`eps`) P12 at the paper's tolerance.
+    let count = |cat: Cat, eps: bool, n: usize, i: usize, repush: Repush, f: fn(&tetflip_core::Stats) -> u64| {
+        if eps {
+            return r
+                .arith
+                .iter()
+                .find(|a| a.n == n && a.alg == i && a.tol == PAPER_TOLERANCE && a.repush == repush)
+                .map_or(f64::NAN, |a| f(&a.stats) as f64);
+        }
+        let ks: Vec<u8> = match cat {
+            Cat::Random => (1..=10).collect(),
+            Cat::P11 => vec![11],
+            Cat::P12 => vec![12],
+        };
+        let v: Vec<f64> = ks.iter().map(|&k| trsph_count(r, k, n, i, sw(repush), f)).collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    let mut s = String::from(
+        "\n**Faces pushed again while on S.** Statement (D) pushes a face of the flipped polyhedron \"if it is an \
+         interior face and it is not yet in S\". A third switch (`PaperSwitches::repush`) pushes it even when it \
+         is, so that it is tested once more: never (the text, default), only after the co-planar swaps of §5 (2-2 \
+         on the hull, 4-4), whose lists of faces to put on S the paper gives apart from statement (D), or after \
+         every swap. Everything else is the default order. Each cell is the range over the five sizes of (ours − \
+         paper) / paper; *P12, EPS* is P12 in the paper's arithmetic (EPS = 1e-10, see *P12 in the paper's \
+         arithmetic*).\n\n",
+    );
+    let mut t = Table::new(&[
+        "problems",
+        "algorithm",
+        "counter",
+        "never (default)",
+        "after co-planar swaps",
+        "after every swap",
+    ]);
+    type Counter = fn(&tetflip_core::Stats) -> u64;
+    let counters: [(&str, Counter, usize); 3] = [("LOP", |x| x.lop, 0), ("LTP", |x| x.ltp, 1), ("NTF", |x| x.ntf, 2)];
+    let pv = |row: &paper::TestsRow, c: usize, i: usize| match c {
+        0 => row.lop[i],
+        1 => row.ltp[i],
+        _ => row.ntf[i],
+    };
+    for (cat, eps) in [
+        (Cat::Random, false),
+        (Cat::P11, false),
+        (Cat::P12, false),
+        (Cat::P12, true),
+    ] {
+        let rows = tests_rows(cat);
+        for i in 0..3 {
+            for (name, f, c) in counters {
+                if rows.iter().all(|row| pv(row, c, i) == 0.0) {
+                    continue;
+                }
+                let mut cells = vec![
+                    if eps {
+                        "P12, EPS".to_string()
+                    } else {
+                        cat.name().to_string()
+                    },
+                    format!("TRSPH{}", i + 1),
+                    name.to_string(),
+                ];
+                for &rp in &repushes {
+                    cells.push(diff_range(
+                        &rows
+                            .iter()
+                            .map(|row| (count(cat, eps, row.n, i, rp, f), pv(row, c, i)))
+                            .collect::<Vec<_>>(),
+                    ));
+                }
+                t.row(cells);
+            }
+        }
+    }
+    s.push_str(&t.render());
+    // P12 in the paper's arithmetic, LOP per size under each choice.
+    let _ = writeln!(
+        s,
+        "\nP12 at EPS = 1e-10, LOP*i* (ours under never / after co-planar swaps / after every swap, and the \
+         paper's):\n"
+    );
+    let mut t = Table::new(&["n", "LOP1", "paper", "LOP2", "paper", "LOP3", "paper"]);
+    let mut exact1 = 0;
+    for row in &paper::TABLE11 {
+        let mut cells = vec![row.n.to_string()];
+        for i in 0..3 {
+            let v: Vec<String> = repushes
+                .iter()
+                .map(|&rp| num(count(Cat::P12, true, row.n, i, rp, |x| x.lop), Fmt::Int))
+                .collect();
+            if i == 0 && count(Cat::P12, true, row.n, 0, Repush::Coplanar, |x| x.lop) == row.lop[0] {
+                exact1 += 1;
+            }
+            cells.push(v.join(" / "));
+            cells.push(num(row.lop[i], Fmt::Int));
+        }
+        t.row(cells);
+    }
+    s.push_str(&t.render());
+    let _ = writeln!(
+        s,
+        "\nWhat this shows: pushing again after the co-planar swaps reproduces Table 11's LOP1 **exactly** at {exact1} \
+         of 5 sizes in the paper's arithmetic (at n = 200 it is off by the one extra flip of LTP1, 4801 against \
+         4800, and the two tests that flip brings), moves the random problems' LOP1 by less than 0.3 % (only P8–P10, \
+         whose points lie on planes, have co-planar swaps) and brings P11's LOP1 from −10…−12 % to −2…−4 % with \
+         LTP1 and NTF1 unchanged: the paper's TRSPH1 evidently put the faces of §5's lists on S without the \
+         \"not yet in S\" test. Pushing again after every swap is ruled out for TRSPH1 by the random problems \
+         (LOP1 +8…+11 %, where the default agrees within 3.1 %). For TRSPH2 on P12 it is the other way round: \
+         only pushing again after every swap brings LOP2 near the paper's (within +1…+6 % in its arithmetic, \
+         from −12…−16 %; TRSPH1 and TRSPH3 stay within 0.2 % under it there), while on P11 and the random \
+         problems it moves TRSPH2 and TRSPH3 away from Tables 5 and 8. So the cause of P12's LOP2 gap is that the \
+         paper's TRSPH2 tested again faces that statement (D) met while they were still on S, on this problem; \
+         why its code did so on P12's ties and not on the random problems, the paper does not say, and no one \
+         rule tried here reproduces every table at once. The default stays the text's rule."
+    );
+    s
+}
+
 /// Tables 14–16 (TRMMSA1) and 8, 11 (TRSPH*i*, P11 and P12) under the
 /// experiment-only switches: the counting of Fig. 6(iii) faces and the order of
 /// step (A)'s pushes.
@@ -1683,15 +1819,17 @@ fn switches_section(r: &Results) -> String {
          the paper's NTF1 lies inside the range the 24 orders span at all five sizes: P11's differences are \
          push-order effects, not a different triangulation. Pushing the side faces is ruled out for the paper's \
          TRSPH1 by P12, where it puts LOP1 21–23 % above the paper while the default agrees within 0.2 %; \
-         without it, statement (D) in record order alone brings P11's NTF1 to +2…+17 % and LOP1 to −7 %. Two \
-         cells stay unexplained. **P12's LOP2** (−12…−16 %) moves by less than 0.5 % under every combination and \
-         under the paper's arithmetic (see *P12 in the paper's arithmetic*), while TRSPH3, the same T_I with its \
-         faces stacked the other way, agrees within 1 % and LTP2 agrees: T_I and the flips are the paper's, and \
-         the difference lies in how the paper's TRSPH2 seeded S, which its text does not fix further (two more \
-         seedings tried outside this report, a face's FC place taken from when it became interior or from its \
-         latest appearance, gave 1,442 and 1,413 at n = 50 against the paper's 1,608). **P11's NTF3** \
-         (+9…+29 %) comes within 16 % at best.\n\n",
+         without it, statement (D) in record order alone brings P11's NTF1 to +2…+17 % and LOP1 to −7 %. **P12's \
+         LOP2** (−12…−16 %) moves by less than 0.5 % under every combination and under the paper's arithmetic \
+         (see *P12 in the paper's arithmetic*), while TRSPH3, the same T_I with its faces stacked the other way, \
+         agrees within 1 % and LTP2 agrees: T_I and the flips are the paper's, and the order is not the cause \
+         (two more seedings of S tried outside this report, a face's FC place taken from when it became \
+         interior or from its latest appearance, gave 1,442 and 1,413 at n = 50 against the paper's 1,608); \
+         the next table finds it in which faces are tested again. **P11's NTF3** (+9…+29 %) comes within 16 % \
+         at best.\n",
     );
+    s.push_str(&repush_section(r));
+    s.push('\n');
     s
 }
 
@@ -1916,18 +2054,21 @@ pub fn document(r: &Results, env: &Environment) -> String {
         "- **The §4 face hash table's statistics on P12.** The table itself is built \
            (`tetflip_core::paper::hash_table`: HT with direct chaining, FC records, h(a, b, c) = (a n² + b n + c) \
            mod M with M the smallest prime ≥ 1.5 n, the avail list), replayed with every tetrahedron a run makes \
-           and unmakes; `docs/face-hash-table.md` (from `cargo run --release -p tetflip-core --example \
-           face_hash`) gives its averages: on P1–P11 1.91 / 2.93 / 3.51 for TRSPH1–3 and 1.96 / 3.70 / 4.44 for \
-           TRMMSA1–3, within the paper's ≤ 2.0 / 4.7 / 6.1. On P12 at n = 250 the replay gives 12.1–18.1 where \
-           the paper reports up to 8.2 (TRSPH*i*, TRMMSA1) and 19.7 (TRMMSA2/3); the paper's count depends on \
-           which searches its code made, which the text does not list; that file brackets it by three counts.\n\
+           and unmakes and every face the algorithm reads (statement (D)'s faces, a popped face's configuration); \
+           `docs/face-hash-table.md` (from `cargo run --release -p tetflip-core --example face_hash`) gives its \
+           averages: on P1–P11 1.79 / 2.83 / 3.43 for TRSPH1–3 and 1.77 / 3.78 / 4.61 for TRMMSA1–3, within the \
+           paper's ≤ 2.0 / 4.7 / 6.1. On P12 at n = 250 the replay gives 10.9–11.2 for TRSPH1–3 and 9.2 for \
+           TRMMSA1 where the paper reports up to 8.2, and 16.4 / 11.5 for TRMMSA2/3 against 19.7; the rest depends \
+           on how the paper's swap updated its records (searches per swap), which the text does not say.\n\
          - **LTP1 of P12 at n = 200** is 4801 against the paper's 4800 in the paper's arithmetic, at every \
            tolerance tried (exact: 4886): within 1, as at the other four sizes exactly.\n\
          - **TRSPH2's LOP2 on P12** (−12…−16 %) is moved by none of the 24 order combinations of *Counting and \
-           push order switched* nor by the paper's arithmetic, although TRSPH3 (the same T_I stacked the other \
-           way) agrees within 1 %; **TRSPH3's NTF3 on P11** (+9…+29 %) comes within 16 % at best. Both depend on \
-           the order in which the paper's code seeded S with T_I's faces beyond what its text fixes (the FC \
-           array's order).\n\n",
+           push order switched* nor by the paper's arithmetic; it comes within +1…+6 % only when statement (D) \
+           pushes again the faces already on S after every swap (*Faces pushed again while on S*), a rule the \
+           random problems rule out for the same algorithm, so which rule the paper's code followed is not \
+           settled by its tables. **TRSPH3's NTF3 on P11** (+9…+29 %) comes within 16 % at best under the order \
+           choices and moves away under the re-push rules: P11 is a grid with many Delaunay triangulations, \
+           TRSPH3's flips differ from the paper's (LTP3 +0.1…+4.3 %), and NTF counts what the path met.\n\n",
     );
     d.push_str("## Scaling beyond the paper\n\n");
     d.push_str(&scaling_section(r));

@@ -98,8 +98,20 @@ pub(crate) fn prefetch_row(rows: &[[u32; 4]], t: u32) {
     let _ = (rows, t);
 }
 
-/// Tetrahedra made (`true`) and unmade (`false`), in order ([`Mesh::journal`]).
-pub(crate) type Journal = Vec<(bool, [u32; 4])>;
+/// What a recorded run did, in order ([`Mesh::journal`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Recorded {
+    /// A tetrahedron made ([`Mesh::add_tet`]).
+    Made([u32; 4]),
+    /// A tetrahedron unmade ([`Mesh::remove_tet`]).
+    Unmade([u32; 4]),
+    /// A face the algorithm looked up ([`Mesh::note_search`]): where the paper's
+    /// store, which has no neighbour pointers, must search its hash table.
+    Searched([u32; 3]),
+}
+
+/// The record of a run ([`Mesh::journal`]).
+pub(crate) type Journal = Vec<Recorded>;
 
 /// Whether a row of `tv` is a dead slot's: the [`NONE`] row a removed
 /// tetrahedron leaves, or the zero row of a slot never written. A live row
@@ -122,9 +134,10 @@ pub struct Mesh {
     slots: usize,
     free: Vec<TetId>,
     live: usize,
-    /// When recording: every tetrahedron made (`true`) and unmade (`false`) through
-    /// [`Mesh::add_tet`] / [`Mesh::remove_tet`], in order (what the paper's §4 face
-    /// hash table is replayed from, [`crate::paper::hash_table`]).
+    /// When recording: every tetrahedron made and unmade through
+    /// [`Mesh::add_tet`] / [`Mesh::remove_tet`], and every face looked up
+    /// ([`Mesh::note_search`]), in order (what the paper's §4 face hash table is
+    /// replayed from, [`crate::paper::hash_table`]).
     pub(crate) journal: Option<Journal>,
 }
 
@@ -277,7 +290,7 @@ impl Mesh {
     #[inline]
     pub fn add_tet(&mut self, v: [u32; 4]) -> TetId {
         if let Some(j) = &mut self.journal {
-            j.push((true, v));
+            j.push(Recorded::Made(v));
         }
         add_tet(
             &mut self.tv,
@@ -289,12 +302,21 @@ impl Mesh {
         )
     }
 
+    /// When recording, note that the algorithm looked up face `f` (any vertex
+    /// order), where the paper's store would search for it.
+    #[inline]
+    pub(crate) fn note_search(&mut self, f: [u32; 3]) {
+        if let Some(j) = &mut self.journal {
+            j.push(Recorded::Searched(f));
+        }
+    }
+
     /// Kill tetrahedron `t` and put its slot on the free list. Its neighbours keep
     /// stale references until the caller re-links them.
     pub fn remove_tet(&mut self, t: TetId) {
         debug_assert!(self.is_alive(t));
         if let Some(j) = &mut self.journal {
-            j.push((false, self.tv[t as usize]));
+            j.push(Recorded::Unmade(self.tv[t as usize]));
         }
         remove_tet(&mut self.tv, &mut self.free, &mut self.live, t)
     }

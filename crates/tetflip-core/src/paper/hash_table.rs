@@ -14,7 +14,9 @@
 //! counts searches only: making a tetrahedron searches its four faces (to fill `e`
 //! of an existing record, or to add one), unmaking it searches them too (to clear
 //! `d` or `e`, or to delete the record), which is what a transformation does to
-//! the faces it creates and deletes in the paper's procedure.
+//! the faces it creates and deletes in the paper's procedure; and every face the
+//! algorithm reads where the paper's store has no pointer to it (statement (D)'s
+//! faces, the faces that tell a popped face's configuration) is one search more.
 //!
 //! ```
 //! use tetflip_core::{problems, face_hash_stats, Algorithm, Criterion};
@@ -26,6 +28,7 @@
 
 use std::time::Instant;
 
+use crate::mesh::Recorded;
 use crate::{Algorithm, Criterion, Error, Point};
 
 const NIL: u32 = 0;
@@ -59,6 +62,10 @@ pub struct FaceHashTable {
     /// Of all searches, those that found their face (and their compares).
     hits: u64,
     compared_hits: u64,
+    /// Of all searches, those the algorithm made to read a face (and their
+    /// compares), beside those that make and unmake tetrahedra.
+    searches_looked: u64,
+    compared_looked: u64,
 }
 
 /// What a replay of the face hash table measured.
@@ -70,8 +77,17 @@ pub struct FaceHashStats {
     pub searches: u64,
     /// Face records compared in all.
     pub compared: u64,
-    /// Records compared per search: the paper's §7 statistic.
+    /// Records compared per search: the paper's §7 statistic (every search:
+    /// those that make and unmake tetrahedra and those that read a face).
     pub mean_compared: f64,
+    /// Records compared per search of those that make and unmake tetrahedra
+    /// only (what a store with neighbour pointers would still search).
+    pub mean_compared_store: f64,
+    /// Records compared per search of those that read a face only (a popped
+    /// face's configuration, statement (D)'s faces).
+    pub mean_compared_looked: f64,
+    /// How many searches read a face.
+    pub searches_looked: u64,
     /// Records compared per search for the faces of new tetrahedra only (the
     /// searches a store must make; an unmade tetrahedron's faces may be reached
     /// through pointers instead).
@@ -110,6 +126,8 @@ impl FaceHashTable {
             compared_made: 0,
             hits: 0,
             compared_hits: 0,
+            searches_looked: 0,
+            compared_looked: 0,
         }
     }
 
@@ -152,6 +170,16 @@ impl FaceHashTable {
             f.sort_unstable();
             (f, v[k] + 1)
         })
+    }
+
+    /// The algorithm reads face `f` (0-based vertex ids, any order): one search.
+    pub fn look_up(&mut self, f: [u32; 3]) {
+        let mut k = f.map(|x| x + 1);
+        k.sort_unstable();
+        let before = self.compared;
+        self.search(k[0], k[1], k[2]);
+        self.searches_looked += 1;
+        self.compared_looked += self.compared - before;
     }
 
     /// A tetrahedron is made: each face gets its second tetrahedron, or a record.
@@ -258,11 +286,11 @@ pub fn face_hash_stats(points: &[Point], algorithm: Algorithm, criterion: Criter
     )?;
     let start = Instant::now();
     let mut table = FaceHashTable::new(tri.stats.n_vertices);
-    for &(made, v) in &journal {
-        if made {
-            table.add_tet(v);
-        } else {
-            table.remove_tet(v);
+    for &event in &journal {
+        match event {
+            Recorded::Made(v) => table.add_tet(v),
+            Recorded::Unmade(v) => table.remove_tet(v),
+            Recorded::Searched(f) => table.look_up(f),
         }
     }
     let seconds = start.elapsed().as_secs_f64();
@@ -271,6 +299,10 @@ pub fn face_hash_stats(points: &[Point], algorithm: Algorithm, criterion: Criter
         searches: table.searches,
         compared: table.compared,
         mean_compared: table.compared as f64 / table.searches.max(1) as f64,
+        mean_compared_store: (table.compared - table.compared_looked) as f64
+            / (table.searches - table.searches_looked).max(1) as f64,
+        mean_compared_looked: table.compared_looked as f64 / table.searches_looked.max(1) as f64,
+        searches_looked: table.searches_looked,
         mean_compared_new: table.compared_made as f64 / table.searches_made.max(1) as f64,
         mean_compared_found: table.compared_hits as f64 / table.hits.max(1) as f64,
         faces: table.len(),
@@ -302,6 +334,10 @@ mod tests {
             let faces = (4 * tri.tets.len() + tri.stats.nbfc) / 2;
             assert_eq!(s.faces, faces, "P{k}");
             assert!(s.peak_records >= faces && s.searches > 0);
+            // The algorithm's reads are of faces that exist: each compares at
+            // least the record it finds.
+            assert!(s.searches_looked > 0 && s.mean_compared_looked >= 1.0, "P{k}");
+            assert!(s.searches_looked < s.searches);
         }
     }
 
@@ -315,6 +351,13 @@ mod tests {
         assert_eq!(t.len(), 4);
         t.remove_tet([1, 2, 3, 4]);
         assert!(t.is_empty());
+        // A read finds its record at the front of its chain: one compare.
+        t.add_tet([0, 1, 2, 3]);
+        let before = (t.searches, t.compared);
+        t.look_up([3, 1, 2]);
+        assert_eq!((t.searches, t.compared), (before.0 + 1, before.1 + 1));
+        assert_eq!((t.searches_looked, t.compared_looked), (1, 1));
+        t.remove_tet([0, 1, 2, 3]);
         // The avail list is used first.
         let before = t.fc.len();
         t.add_tet([5, 6, 7, 8]);

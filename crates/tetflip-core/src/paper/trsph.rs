@@ -363,12 +363,14 @@ impl Trsph {
                         self.stats.lop += 1;
                         continue;
                     }
+                    self.note_config_searches(&cfg);
                     if !transformable {
                         self.stats.ntf += 1;
                         continue;
                     }
                 }
                 Criterion::SolidAngle => {
+                    self.note_config_searches(&cfg);
                     // A face whose five points have one triangulation only (Fig. 3,
                     // Fig. 6(ii), 6(iii)) is locally optimal (Lemma 1(c), §5); only the
                     // faces whose other triangulation exists but whose third tetrahedron
@@ -449,20 +451,44 @@ impl Trsph {
             // (D)
             let mut faces = std::mem::take(&mut self.recheck);
             faces_to_recheck(&cfg, self.switches.record_order, &mut faces);
+            let repush = match self.switches.repush {
+                crate::Repush::Never => false,
+                crate::Repush::Coplanar => matches!(cfg.shape, Shape::CoplanarHull | Shape::CoplanarInterior { .. }),
+                crate::Repush::Always => true,
+            };
             for fc in &faces {
                 let key = face_key(*fc);
-                if self.stack.contains(&key) {
+                // "if it is an interior face and it is not yet in S": its record.
+                self.mesh.note_search(key);
+                if !repush && self.stack.contains(&key) {
                     continue;
                 }
                 if let Some((t, f)) = carrier(&self.mesh, &key) {
                     if self.mesh.nbr_ref(t, f) != NONE {
-                        self.stack.push(key, t, f);
+                        self.stack.push_again(key, t, f);
                     }
                 }
             }
             self.recheck = faces;
         }
         self.scratch_keys = keys;
+    }
+
+    /// For the §4 hash table's replay: the faces the paper's store must search
+    /// to tell a face's configuration once `de` is known not to cross `abc`'s
+    /// interior: `abd`, whose other tetrahedron is the third one `abde` or not
+    /// (Definition 2), and for Fig. 6(i) `abd` and `abe`, boundary faces or
+    /// interior with their fourth vertices `f`, `g` (Definition 5).
+    fn note_config_searches(&mut self, cfg: &crate::paper::configuration::FaceConfig) {
+        let (a, b, d, e) = (cfg.a, cfg.b, cfg.d, cfg.e);
+        match cfg.shape {
+            Shape::Concave { .. } => self.mesh.note_search([a, b, d]),
+            Shape::CoplanarHull | Shape::CoplanarInterior { .. } => {
+                self.mesh.note_search([a, b, d]);
+                self.mesh.note_search([a, b, e]);
+            }
+            Shape::Convex | Shape::Rigid => {}
+        }
     }
 
     /// The final sweep: push every interior face that is transformable and not
@@ -576,9 +602,9 @@ pub(crate) fn run(
     run_recorded(points, algorithm, criterion, tolerance, switches, cancel, false).map(|r| r.0)
 }
 
-/// [`run`], and with `record` the tetrahedra it made (`true`) and unmade, in
-/// order, over the sorted vertex numbering (see [`crate::paper::hash_table`]);
-/// empty without.
+/// [`run`], and with `record` the tetrahedra it made and unmade and the faces
+/// it read, in order, over the sorted vertex numbering (see
+/// [`crate::paper::hash_table`]); empty without.
 #[allow(
     clippy::unreachable,
     reason = "crate::run and face_hash_stats send only the paper's algorithms here"
@@ -793,6 +819,59 @@ mod tests {
         });
         assert!(certify(&pts, &c.tets).valid);
         assert_eq!(crate::certificate::sa_violations(&pts, &c.tets), Ok(0));
+    }
+
+    /// Pushing the faces of §5's co-planar swaps again while they are on S
+    /// reproduces Table 11's LOP1 in the paper's arithmetic (exactly, except at
+    /// n = 200, where LTP1 makes one flip more than the paper's); every
+    /// [`crate::Repush`] choice still ends pseudo-locally optimal and, for
+    /// TRSPH1, Delaunay.
+    #[test]
+    fn repush_after_coplanar_swaps_gives_table_11() {
+        use crate::{PaperSwitches, Repush};
+        let sw = |repush| PaperSwitches {
+            repush,
+            ..PaperSwitches::OFF
+        };
+        let lop1 = [1385, 5971, 13537, 24151, 38185];
+        for (k, n) in [50, 100, 150, 200, 250].into_iter().enumerate() {
+            let pts = problems::p12(n);
+            let t = run(
+                &pts,
+                Algorithm::Trsph1,
+                Criterion::Sphere,
+                Some(1e-10),
+                sw(Repush::Coplanar),
+                None,
+            )
+            .unwrap();
+            if n == 200 {
+                assert_eq!(t.stats.ltp, 4801);
+                assert!(t.stats.lop.abs_diff(lop1[k]) <= 2, "{}", t.stats.lop);
+            } else {
+                assert_eq!(t.stats.lop, lop1[k], "n = {n}");
+            }
+            // The text's rule (the default) tests fewer.
+            let d = run(
+                &pts,
+                Algorithm::Trsph1,
+                Criterion::Sphere,
+                Some(1e-10),
+                sw(Repush::Never),
+                None,
+            )
+            .unwrap();
+            assert!(d.stats.lop < t.stats.lop && d.stats.ltp == t.stats.ltp);
+        }
+        let pts = problems::generate(11, 100, 0);
+        for alg in [Algorithm::Trsph1, Algorithm::Trsph2, Algorithm::Trsph3] {
+            for rp in [Repush::Coplanar, Repush::Always] {
+                let t = run(&pts, alg, Criterion::Sphere, None, sw(rp), None).unwrap();
+                let c = certify(&pts, &t.tets);
+                assert!(c.valid && c.pseudo_locally_optimal, "{alg:?} {rp:?}");
+                assert!(alg != Algorithm::Trsph1 || c.delaunay, "{rp:?}");
+            }
+        }
     }
 
     /// The order switches change the order of the tests, not the result: every
