@@ -18,16 +18,17 @@ fn main() {
     ];
     println!(
         "| algorithm | P1–P11: largest mean records compared (problem, n) | P12, n = 250 | P12: largest (n) | \
-         make/unmake only: P1–P11 / P12, n = 250 | reads only: P1–P11 / P12, n = 250 | reads, share of searches: P12, n = 250 | \
+         swaps in place: P1–P11 / P12, n = 250 | make/unmake only: P1–P11 / P12, n = 250 | reads only: P1–P11 / P12, n = 250 | reads, share of searches: P12, n = 250 | \
          new faces only: P1–P11 / P12, n = 250 | found only: P1–P11 / P12, n = 250 | replay / TIM, all runs |"
     );
-    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for (name, alg, crit) in algs {
         let (mut worst, mut worst_at) = (0.0f64, (0u8, 0usize));
         let (mut p12_250, mut p12_worst, mut p12_at) = (0.0, 0.0f64, 0usize);
         let (mut worst_new, mut p12_250_new) = (0.0f64, 0.0);
         let (mut worst_found, mut p12_250_found) = (0.0f64, 0.0);
         let (mut worst_store, mut p12_250_store) = (0.0f64, 0.0);
+        let (mut worst_place, mut p12_250_place) = (0.0f64, 0.0);
         let (mut worst_looked, mut p12_250_looked, mut p12_250_share) = (0.0f64, 0.0, 0.0);
         let (mut replay, mut tim) = (0.0, 0.0);
         for k in 1..=12u8 {
@@ -44,6 +45,7 @@ fn main() {
                         p12_250_new = s.mean_compared_new;
                         p12_250_found = s.mean_compared_found;
                         p12_250_store = s.mean_compared_store;
+                        p12_250_place = s.mean_compared_in_place;
                         p12_250_looked = s.mean_compared_looked;
                         p12_250_share = s.searches_looked as f64 / s.searches as f64;
                     }
@@ -54,6 +56,7 @@ fn main() {
                     worst_new = worst_new.max(s.mean_compared_new);
                     worst_found = worst_found.max(s.mean_compared_found);
                     worst_store = worst_store.max(s.mean_compared_store);
+                    worst_place = worst_place.max(s.mean_compared_in_place);
                     worst_looked = worst_looked.max(s.mean_compared_looked);
                     if s.mean_compared > worst {
                         (worst, worst_at) = (s.mean_compared, (k, n));
@@ -62,7 +65,7 @@ fn main() {
             }
         }
         println!(
-            "| {name} | {worst:.2} (P{}, {}) | {p12_250:.2} | {p12_worst:.2} ({p12_at}) | {worst_store:.2} / {p12_250_store:.2} | \
+            "| {name} | {worst:.2} (P{}, {}) | {p12_250:.2} | {p12_worst:.2} ({p12_at}) | {worst_place:.2} / {p12_250_place:.2} | {worst_store:.2} / {p12_250_store:.2} | \
              {worst_looked:.2} / {p12_250_looked:.2} | {:.0} % | {worst_new:.2} / {p12_250_new:.2} | {worst_found:.2} / {p12_250_found:.2} | {:.3} s / {:.3} s |",
             worst_at.0,
             worst_at.1,

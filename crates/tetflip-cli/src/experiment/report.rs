@@ -2058,8 +2058,10 @@ pub fn document(r: &Results, env: &Environment) -> String {
            `docs/face-hash-table.md` (from `cargo run --release -p tetflip-core --example face_hash`) gives its \
            averages: on P1–P11 1.79 / 2.83 / 3.43 for TRSPH1–3 and 1.77 / 3.78 / 4.61 for TRMMSA1–3, within the \
            paper's ≤ 2.0 / 4.7 / 6.1. On P12 at n = 250 the replay gives 10.9–11.2 for TRSPH1–3 and 9.2 for \
-           TRMMSA1 where the paper reports up to 8.2, and 16.4 / 11.5 for TRMMSA2/3 against 19.7; the rest depends \
-           on how the paper's swap updated its records (searches per swap), which the text does not say.\n\
+           TRMMSA1 where the paper reports up to 8.2, and 16.4 / 11.5 for TRMMSA2/3 against 19.7; replaying the \
+           swaps as record updates in place gives 4.3–7.3, 4.4 and 16.6 / 10.7 instead: the paper's 8.2 lies \
+           between the two models, its 19.7 is 16 % above both for TRMMSA2 and nearly twice both for TRMMSA3; \
+           which searches its swap made the text does not say.\n\
          - **LTP1 of P12 at n = 200** is 4801 against the paper's 4800 in the paper's arithmetic, at every \
            tolerance tried (exact: 4886): within 1, as at the other four sizes exactly.\n\
          - **TRSPH2's LOP2 on P12** (−12…−16 %) is moved by none of the 24 order combinations of *Counting and \

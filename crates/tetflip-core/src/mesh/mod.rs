@@ -108,6 +108,9 @@ pub(crate) enum Recorded {
     /// A face the algorithm looked up ([`Mesh::note_search`]): where the paper's
     /// store, which has no neighbour pointers, must search its hash table.
     Searched([u32; 3]),
+    /// The face the next swap is applied to ([`Mesh::note_popped`]): the paper's
+    /// store holds its record (the top of S) and needs no search for it.
+    Popped([u32; 3]),
 }
 
 /// The record of a run ([`Mesh::journal`]).
@@ -308,6 +311,14 @@ impl Mesh {
     pub(crate) fn note_search(&mut self, f: [u32; 3]) {
         if let Some(j) = &mut self.journal {
             j.push(Recorded::Searched(f));
+        }
+    }
+
+    /// When recording, note that the next swap is applied to face `f`.
+    #[inline]
+    pub(crate) fn note_popped(&mut self, f: [u32; 3]) {
+        if let Some(j) = &mut self.journal {
+            j.push(Recorded::Popped(f));
         }
     }
 

@@ -88,6 +88,11 @@ pub struct FaceHashStats {
     pub mean_compared_looked: f64,
     /// How many searches read a face.
     pub searches_looked: u64,
+    /// Records compared per search if the paper's swaps updated the records in
+    /// place (each face a swap keeps or deletes searched once, the popped one and
+    /// the new ones not at all; step (A)'s boundary face held by the boundary
+    /// list), with the algorithm's reads.
+    pub mean_compared_in_place: f64,
     /// Records compared per search for the faces of new tetrahedra only (the
     /// searches a store must make; an unmade tetrahedron's faces may be reached
     /// through pointers instead).
@@ -170,6 +175,152 @@ impl FaceHashTable {
             f.sort_unstable();
             (f, v[k] + 1)
         })
+    }
+
+    /// The record of face `a < b < c` and its predecessor, found through a
+    /// pointer the store holds (no search, nothing counted).
+    fn locate(&self, a: u32, b: u32, c: u32) -> (u32, u32) {
+        let (mut prev, mut r) = (NIL, self.ht[self.h(a, b, c)]);
+        while r != NIL {
+            let f = self.fc[r as usize];
+            if (f.a, f.b, f.c) == (a, b, c) {
+                return (r, prev);
+            }
+            prev = r;
+            r = f.htlink;
+        }
+        (NIL, prev)
+    }
+
+    /// A new record for face `a < b < c` with apexes `d`, `e` at the front of its
+    /// chain, taken from the avail list first.
+    fn insert_record(&mut self, a: u32, b: u32, c: u32, d: u32, e: u32) {
+        let hv = self.h(a, b, c);
+        let rec = FaceRecord {
+            a,
+            b,
+            c,
+            d,
+            e,
+            htlink: self.ht[hv],
+        };
+        let slot = if self.avail != NIL {
+            let s = self.avail;
+            self.avail = self.fc[s as usize].htlink;
+            self.fc[s as usize] = rec;
+            s
+        } else {
+            self.fc.push(rec);
+            (self.fc.len() - 1) as u32
+        };
+        self.ht[hv] = slot;
+        self.live += 1;
+        self.peak = self.peak.max(self.live);
+    }
+
+    /// Unlink record `r` (its predecessor `prev`) onto the avail list.
+    fn delete_record(&mut self, r: u32, prev: u32) {
+        let f = self.fc[r as usize];
+        if prev == NIL {
+            let hv = self.h(f.a, f.b, f.c);
+            self.ht[hv] = f.htlink;
+        } else {
+            self.fc[prev as usize].htlink = f.htlink;
+        }
+        self.fc[r as usize] = FaceRecord {
+            htlink: self.avail,
+            ..FaceRecord::default()
+        };
+        self.avail = r;
+        self.live -= 1;
+    }
+
+    /// The in-place model of step (A): tetrahedron `v` joins its highest vertex
+    /// (the new one) to a boundary face whose record the boundary list holds (no
+    /// search; the first tetrahedron creates it); its other three faces are
+    /// searched, filled or created.
+    fn add_tet_from_hull(&mut self, v: [u32; 4]) {
+        let top = v.iter().copied().max().unwrap_or(0) + 1;
+        for ([a, b, c], apex) in Self::faces(v) {
+            let (r, _) = if apex == top {
+                self.locate(a, b, c)
+            } else {
+                self.search(a, b, c)
+            };
+            if r == NIL {
+                self.insert_record(a, b, c, apex, NIL);
+            } else {
+                let f = &mut self.fc[r as usize];
+                if f.d == NIL {
+                    f.d = apex;
+                } else {
+                    f.e = apex;
+                }
+            }
+        }
+    }
+
+    /// The in-place model of a swap replacing tetrahedra `old` by `new` (applied
+    /// to face `popped`): each face of the polyhedron's boundary is searched once
+    /// and its apex changed, each face that goes is searched once (the popped one,
+    /// held by the stack, not at all) and deleted, and each face that comes is new
+    /// by construction and inserted without a search.
+    fn swap(&mut self, old: &[[u32; 4]], new: &[[u32; 4]], popped: Option<[u32; 3]>) {
+        // (face, apexes it loses, apexes it gains), at most 16 faces.
+        let mut faces: Vec<([u32; 3], [u32; 2], [u32; 2])> = Vec::with_capacity(16);
+        let mut note = |key: [u32; 3], apex: u32, gained: bool| {
+            let i = match faces.iter().position(|x| x.0 == key) {
+                Some(i) => i,
+                None => {
+                    faces.push((key, [NIL; 2], [NIL; 2]));
+                    faces.len() - 1
+                }
+            };
+            let slot = if gained { &mut faces[i].2 } else { &mut faces[i].1 };
+            let k = usize::from(slot[0] != NIL);
+            slot[k.min(1)] = apex;
+        };
+        for &v in old {
+            for (key, apex) in Self::faces(v) {
+                note(key, apex, false);
+            }
+        }
+        for &v in new {
+            for (key, apex) in Self::faces(v) {
+                note(key, apex, true);
+            }
+        }
+        let popped = popped.map(|f| {
+            let mut k = f.map(|x| x + 1);
+            k.sort_unstable();
+            k
+        });
+        for ([a, b, c], lost, gained) in faces {
+            if lost[0] == NIL {
+                self.insert_record(a, b, c, gained[0], gained[1]);
+                continue;
+            }
+            let (r, prev) = if popped == Some([a, b, c]) {
+                self.locate(a, b, c)
+            } else {
+                self.search(a, b, c)
+            };
+            if r == NIL {
+                continue; // not recorded (cannot happen in a replay from the start)
+            }
+            let f = &mut self.fc[r as usize];
+            let kept: Vec<u32> = [f.d, f.e]
+                .into_iter()
+                .filter(|&x| x != NIL && !lost.contains(&x))
+                .chain(gained.into_iter().filter(|&x| x != NIL))
+                .collect();
+            if kept.is_empty() {
+                self.delete_record(r, prev);
+            } else {
+                f.d = kept[0];
+                f.e = kept.get(1).copied().unwrap_or(NIL);
+            }
+        }
     }
 
     /// The algorithm reads face `f` (0-based vertex ids, any order): one search.
@@ -266,6 +417,44 @@ impl FaceHashTable {
     }
 }
 
+/// Replay `journal` into a table for `n` vertices under the in-place model of
+/// the paper's procedure ([`FaceHashTable::swap`], `add_tet_from_hull`), with
+/// the algorithm's reads; the table at the end.
+fn replay_in_place(journal: &[Recorded], n: usize) -> FaceHashTable {
+    let mut t = FaceHashTable::new(n);
+    let (mut old, mut new, mut popped) = (Vec::new(), Vec::new(), None);
+    let flush =
+        |t: &mut FaceHashTable, old: &mut Vec<[u32; 4]>, new: &mut Vec<[u32; 4]>, popped: &mut Option<[u32; 3]>| {
+            if !old.is_empty() {
+                t.swap(old, new, popped.take());
+            }
+            old.clear();
+            new.clear();
+        };
+    for &event in journal {
+        match event {
+            Recorded::Unmade(v) => {
+                if !new.is_empty() {
+                    flush(&mut t, &mut old, &mut new, &mut popped);
+                }
+                old.push(v);
+            }
+            Recorded::Made(v) if !old.is_empty() => new.push(v),
+            Recorded::Made(v) => t.add_tet_from_hull(v),
+            Recorded::Searched(f) => {
+                flush(&mut t, &mut old, &mut new, &mut popped);
+                t.look_up(f);
+            }
+            Recorded::Popped(f) => {
+                flush(&mut t, &mut old, &mut new, &mut popped);
+                popped = Some(f);
+            }
+        }
+    }
+    flush(&mut t, &mut old, &mut new, &mut popped);
+    t
+}
+
 /// Run TRSPH*i* / TRMMSA*i* (`algorithm` a paper algorithm, `criterion` sphere or
 /// solid angle) on `points`, replay the tetrahedra it made and unmade into the §4
 /// face hash table, and say what the table did.
@@ -291,6 +480,7 @@ pub fn face_hash_stats(points: &[Point], algorithm: Algorithm, criterion: Criter
             Recorded::Made(v) => table.add_tet(v),
             Recorded::Unmade(v) => table.remove_tet(v),
             Recorded::Searched(f) => table.look_up(f),
+            Recorded::Popped(_) => {}
         }
     }
     let seconds = start.elapsed().as_secs_f64();
@@ -303,6 +493,10 @@ pub fn face_hash_stats(points: &[Point], algorithm: Algorithm, criterion: Criter
             / (table.searches - table.searches_looked).max(1) as f64,
         mean_compared_looked: table.compared_looked as f64 / table.searches_looked.max(1) as f64,
         searches_looked: table.searches_looked,
+        mean_compared_in_place: {
+            let t = replay_in_place(&journal, tri.stats.n_vertices);
+            t.compared as f64 / t.searches.max(1) as f64
+        },
         mean_compared_new: table.compared_made as f64 / table.searches_made.max(1) as f64,
         mean_compared_found: table.compared_hits as f64 / table.hits.max(1) as f64,
         faces: table.len(),
@@ -338,6 +532,20 @@ mod tests {
             // least the record it finds.
             assert!(s.searches_looked > 0 && s.mean_compared_looked >= 1.0, "P{k}");
             assert!(s.searches_looked < s.searches);
+            // The in-place model ends with the same faces, and searches less.
+            let (_, journal) = crate::paper::trsph::run_recorded(
+                &pts,
+                Algorithm::Trsph1,
+                Criterion::Sphere,
+                None,
+                crate::PaperSwitches::OFF,
+                None,
+                true,
+            )
+            .unwrap();
+            let t = replay_in_place(&journal, pts.len());
+            assert_eq!(t.len(), faces, "P{k}");
+            assert!(t.searches < s.searches);
         }
     }
 

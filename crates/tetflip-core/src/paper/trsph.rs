@@ -401,6 +401,7 @@ impl Trsph {
                     keys.push(face_key(self.mesh.face(t, f)));
                 }
             }
+            self.mesh.note_popped([cfg.a, cfg.b, cfg.c]);
             let flipped = match transform(&mut self.mesh, &mut self.flips, &cfg) {
                 Ok(x) => x,
                 Err(_) => {
