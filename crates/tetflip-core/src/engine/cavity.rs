@@ -178,7 +178,10 @@ impl Cavity {
     /// face met again while its far side is pending is settled at the end. The
     /// buffers are written unconditionally and their lengths advanced by the
     /// outcome of each test, so that the (unpredictable) outcomes steer data, not
-    /// branches. A neighbour the store does not own is tested at once, and
+    /// branches; with one thread the neighbours' marks do too (12 % off the
+    /// one-thread construction at 10⁶; a region's thread keeps the branches, as
+    /// its marks are shared and rewriting one unchanged would bounce its cache
+    /// line between cores). A neighbour the store does not own is tested at once, and
     /// never marked; if it is in conflict the dig ends.
     #[inline(always)]
     pub fn dig<const G: bool, S: Marks>(&mut self, s: &mut S, pts: &[Point], t: TetId, p: &Point, pull: bool) -> bool {
@@ -189,13 +192,14 @@ impl Cavity {
         } = self;
         // Invariant: cavity[..cl] are the cells found, cavity[..qi] those expanded;
         // boundary[..bl] the boundary faces settled; pend[..np] the neighbours
-        // waiting for their test (marked Pending).
+        // waiting for their test (marked Pending); deferred[..nd] the faces met
+        // while their far side was pending.
         let (mut cl, mut bl) = (1usize, 0usize);
         room(cavity, 8);
         room(boundary, 8);
         s.set_mark(t, Mark::InCavity);
         cavity[0] = t;
-        deferred.clear();
+        let mut nd = 0usize;
         let mut pend = [(0u32, 0u32, 0u8); 8];
         let mut np = 0usize;
         let mut qi = 0;
@@ -209,9 +213,31 @@ impl Cavity {
                     s.prefetch(r >> 2);
                 }
                 let w = s.tv(c);
+                room(deferred, nd + 4);
                 for f in 0..4 {
                     let u = nb[f] >> 2;
-                    match s.mark(u) {
+                    let m = s.mark(u);
+                    let [a, b, d] = FACE_VERTS[f];
+                    let face = ([w[a], w[b], w[d]], nb[f]);
+                    if !S::RESTRICTED {
+                        // One thread: Untested waits for its test, Outside is a
+                        // boundary face, Pending is settled at the end, InCavity
+                        // is nothing; every buffer is written and its length
+                        // advanced by the mark, without a branch on it.
+                        let untested = m == Mark::Untested;
+                        s.set_mark(u, if untested { Mark::Pending } else { m });
+                        pend[np] = (u, c, f as u8);
+                        np += untested as usize;
+                        boundary[bl] = face;
+                        bl += (m == Mark::Outside) as usize;
+                        deferred[nd] = (c, f as u8);
+                        nd += (m == Mark::Pending) as usize;
+                        continue;
+                    }
+                    // A region's thread: marks are shared, so only those that
+                    // change are written (a rewrite would bounce the line
+                    // between cores), and foreign cells are tested at once.
+                    match m {
                         Mark::Untested => {
                             if s.owns_tet(u) {
                                 s.set_mark(u, Mark::Pending);
@@ -233,18 +259,19 @@ impl Cavity {
                             } else {
                                 // Outside, and never marked (other threads may
                                 // read its mark): met again, it is tested again.
-                                let [a, b, d] = FACE_VERTS[f];
-                                boundary[bl] = ([w[a], w[b], w[d]], nb[f]);
+                                boundary[bl] = face;
                                 bl += 1;
                             }
                         }
                         Mark::InCavity => {}
                         Mark::Outside => {
-                            let [a, b, d] = FACE_VERTS[f];
-                            boundary[bl] = ([w[a], w[b], w[d]], nb[f]);
+                            boundary[bl] = face;
                             bl += 1;
                         }
-                        Mark::Pending => deferred.push((c, f as u8)),
+                        Mark::Pending => {
+                            deferred[nd] = (c, f as u8);
+                            nd += 1;
+                        }
                     }
                 }
             }
@@ -269,7 +296,7 @@ impl Cavity {
             pend.copy_within(k..np, 0);
             np -= k;
         }
-        for &(c, f) in deferred.iter() {
+        for &(c, f) in &deferred[..nd] {
             let r = s.tn(c)[f as usize];
             if s.mark(r >> 2) == Mark::Outside {
                 room(boundary, bl + 1);
