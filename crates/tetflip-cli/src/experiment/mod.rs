@@ -203,8 +203,9 @@ pub fn order_switches() -> Vec<PaperSwitches> {
 }
 
 /// The paper problems with the switches: TRMMSA1 with [`SWITCHES`] on all 60
-/// (Tables 14–16), and TRSPH1–3 with every [`order_switches`] combination on P11
-/// and P12 (Tables 8 and 11). Each result is checked valid.
+/// (Tables 14–16), TRSPH1–3 with [`REPUSH`] on all 60 and with every
+/// [`order_switches`] combination on P11 and P12 (Tables 8 and 11). Each result
+/// is checked valid.
 fn switch_runs(failures: &mut Vec<String>) -> Vec<SwitchRec> {
     let orders = order_switches();
     let mut v = Vec::new();
@@ -212,18 +213,15 @@ fn switch_runs(failures: &mut Vec<String>) -> Vec<SwitchRec> {
         for n in paper_sizes(k) {
             let pts = problems::generate(k, n, default_seed(k, n));
             for run in 0..4 {
-                let (a, c, sws) = if run < 3 {
-                    (
-                        ALGS[run],
-                        Criterion::Sphere,
-                        if k <= 10 { &orders[..1] } else { &orders[1..] },
-                    )
+                // TRSPH*i*: the re-push rules on all 60, the order combinations
+                // (less the default, run already) on P11 and P12.
+                let (a, c, sws): (_, _, Vec<PaperSwitches>) = if run < 3 {
+                    let orders = if k <= 10 { &[][..] } else { &orders[1..] };
+                    (ALGS[run], Criterion::Sphere, [orders, &REPUSH].concat())
                 } else {
-                    (Algorithm::Trsph1, Criterion::SolidAngle, &SWITCHES[..])
+                    (Algorithm::Trsph1, Criterion::SolidAngle, SWITCHES.to_vec())
                 };
-                // TRSPH*i* also with faces pushed again while on S (all 60).
-                let again = if run < 3 { &REPUSH[..] } else { &[] };
-                for &sw in sws.iter().filter(|&&sw| sw != PaperSwitches::OFF).chain(again) {
+                for sw in sws {
                     match triangulate(&pts, &Options::new(a).criterion(c).switches(sw)) {
                         Ok(tri) => {
                             if !certify(&pts, &tri.tets).valid {

@@ -108,6 +108,14 @@ enum Cat {
 }
 
 impl Cat {
+    /// Its problem numbers (P1–P10, P11, P12).
+    fn problems(self) -> std::ops::RangeInclusive<u8> {
+        match self {
+            Cat::Random => 1..=10,
+            Cat::P11 => 11..=11,
+            Cat::P12 => 12..=12,
+        }
+    }
     fn sizes(self) -> [usize; 5] {
         paper_sizes(if self == Cat::P12 { 12 } else { 1 })
     }
@@ -133,12 +141,7 @@ fn problem(r: &Results, k: u8, n: usize) -> Option<&PaperProblem> {
 
 /// A quantity of the category at size `n`: the average over P1–P10 or the one problem.
 fn value(r: &Results, cat: Cat, n: usize, f: &dyn Fn(&PaperProblem) -> f64) -> f64 {
-    let ks: Vec<u8> = match cat {
-        Cat::Random => (1..=10).collect(),
-        Cat::P11 => vec![11],
-        Cat::P12 => vec![12],
-    };
-    let vals: Vec<f64> = ks.iter().filter_map(|&k| problem(r, k, n)).map(f).collect();
+    let vals: Vec<f64> = cat.problems().filter_map(|k| problem(r, k, n)).map(f).collect();
     if vals.is_empty() {
         f64::NAN
     } else {
@@ -1508,6 +1511,20 @@ fn trsph_count(
         .map_or(f64::NAN, |x| f(&x.stats) as f64)
 }
 
+/// A counter of the tests tables (Tables 5, 8, 11): name, ours, its index.
+type Counter = fn(&tetflip_core::Stats) -> u64;
+const TEST_COUNTERS: [(&str, Counter, usize); 3] =
+    [("LOP", |x| x.lop, 0), ("LTP", |x| x.ltp, 1), ("NTF", |x| x.ntf, 2)];
+
+/// The paper's value of counter `c` (0 LOP, 1 LTP, 2 NTF) for algorithm `i`.
+fn tests_value(row: &paper::TestsRow, c: usize, i: usize) -> f64 {
+    match c {
+        0 => row.lop[i],
+        1 => row.ltp[i],
+        _ => row.ntf[i],
+    }
+}
+
 /// A combination of [`super::order_switches`] in words.
 fn order_name(sw: tetflip_core::PaperSwitches) -> String {
     let mut v = Vec::new();
@@ -1568,17 +1585,11 @@ fn trsph_orders(r: &Results) -> String {
         "inside",
         "closest",
     ]);
-    type Counter = fn(&tetflip_core::Stats) -> u64;
-    let counters: [(&str, Counter, usize); 3] = [("LOP", |x| x.lop, 0), ("LTP", |x| x.ltp, 1), ("NTF", |x| x.ntf, 2)];
     for (k, cat) in [(11u8, Cat::P11), (12, Cat::P12)] {
         let rows = tests_rows(cat);
         for i in 0..3 {
-            for (name, f, c) in counters {
-                let pv = |row: &paper::TestsRow| match c {
-                    0 => row.lop[i],
-                    1 => row.ltp[i],
-                    _ => row.ntf[i],
-                };
+            for (name, f, c) in TEST_COUNTERS {
+                let pv = |row: &paper::TestsRow| tests_value(row, c, i);
                 if rows.iter().all(|row| pv(row) == 0.0) {
                     continue; // P12 has no NTF in the paper or here
                 }
@@ -1648,12 +1659,7 @@ fn repush_section(r: &Results) -> String {
                 .find(|a| a.n == n && a.alg == i && a.tol == PAPER_TOLERANCE && a.repush == repush)
                 .map_or(f64::NAN, |a| f(&a.stats) as f64);
         }
-        let ks: Vec<u8> = match cat {
-            Cat::Random => (1..=10).collect(),
-            Cat::P11 => vec![11],
-            Cat::P12 => vec![12],
-        };
-        let v: Vec<f64> = ks.iter().map(|&k| trsph_count(r, k, n, i, sw(repush), f)).collect();
+        let v: Vec<f64> = cat.problems().map(|k| trsph_count(r, k, n, i, sw(repush), f)).collect();
         v.iter().sum::<f64>() / v.len() as f64
     };
     let mut s = String::from(
@@ -1673,13 +1679,6 @@ fn repush_section(r: &Results) -> String {
         "after co-planar swaps",
         "after every swap",
     ]);
-    type Counter = fn(&tetflip_core::Stats) -> u64;
-    let counters: [(&str, Counter, usize); 3] = [("LOP", |x| x.lop, 0), ("LTP", |x| x.ltp, 1), ("NTF", |x| x.ntf, 2)];
-    let pv = |row: &paper::TestsRow, c: usize, i: usize| match c {
-        0 => row.lop[i],
-        1 => row.ltp[i],
-        _ => row.ntf[i],
-    };
     for (cat, eps) in [
         (Cat::Random, false),
         (Cat::P11, false),
@@ -1688,8 +1687,8 @@ fn repush_section(r: &Results) -> String {
     ] {
         let rows = tests_rows(cat);
         for i in 0..3 {
-            for (name, f, c) in counters {
-                if rows.iter().all(|row| pv(row, c, i) == 0.0) {
+            for (name, f, c) in TEST_COUNTERS {
+                if rows.iter().all(|row| tests_value(row, c, i) == 0.0) {
                     continue;
                 }
                 let mut cells = vec![
@@ -1705,7 +1704,7 @@ fn repush_section(r: &Results) -> String {
                     cells.push(diff_range(
                         &rows
                             .iter()
-                            .map(|row| (count(cat, eps, row.n, i, rp, f), pv(row, c, i)))
+                            .map(|row| (count(cat, eps, row.n, i, rp, f), tests_value(row, c, i)))
                             .collect::<Vec<_>>(),
                     ));
                 }

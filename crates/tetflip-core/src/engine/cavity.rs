@@ -179,10 +179,12 @@ impl Cavity {
     /// buffers are written unconditionally and their lengths advanced by the
     /// outcome of each test, so that the (unpredictable) outcomes steer data, not
     /// branches; with one thread the neighbours' marks do too (12 % off the
-    /// one-thread construction at 10⁶; a region's thread keeps the branches, as
-    /// its marks are shared and rewriting one unchanged would bounce its cache
-    /// line between cores). A neighbour the store does not own is tested at once, and
-    /// never marked; if it is in conflict the dig ends.
+    /// one-thread construction at 10⁶). A region's thread keeps the branches:
+    /// there, where a neighbour's owner must be read and its mark is shared,
+    /// every branch-free form measured was slower (dig 4,100 cycles a point with
+    /// the branches, 4,540–4,700 without; docs/benchmarks.md). A neighbour the
+    /// store does not own is tested at once, and never marked; if it is in
+    /// conflict the dig ends.
     #[inline(always)]
     pub fn dig<const G: bool, S: Marks>(&mut self, s: &mut S, pts: &[Point], t: TetId, p: &Point, pull: bool) -> bool {
         let Cavity {
@@ -234,9 +236,9 @@ impl Cavity {
                         nd += (m == Mark::Pending) as usize;
                         continue;
                     }
-                    // A region's thread: marks are shared, so only those that
-                    // change are written (a rewrite would bounce the line
-                    // between cores), and foreign cells are tested at once.
+                    // A region's thread: a mark is written only where it
+                    // changes (the marks are shared), an untested neighbour's
+                    // owner is read, and foreign cells are tested at once.
                     match m {
                         Mark::Untested => {
                             if s.owns_tet(u) {

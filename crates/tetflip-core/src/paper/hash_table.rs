@@ -140,61 +140,58 @@ impl FaceHashTable {
         ((a as u128 * self.n * self.n + b as u128 * self.n + c as u128) % self.m) as usize
     }
 
-    /// The record of face `a < b < c` and its predecessor in the chain (NIL when
-    /// first), counting the records compared.
-    fn search(&mut self, a: u32, b: u32, c: u32) -> (u32, u32) {
-        self.searches += 1;
-        let start = self.compared;
-        let (mut prev, mut r) = (NIL, self.ht[self.h(a, b, c)]);
+    /// The record of face `a < b < c` (NIL if absent), its predecessor in the
+    /// chain (NIL when first) and the records compared on the way.
+    fn find(&self, a: u32, b: u32, c: u32) -> (u32, u32, u64) {
+        let (mut prev, mut r, mut compared) = (NIL, self.ht[self.h(a, b, c)], 0);
         while r != NIL {
-            self.compared += 1;
+            compared += 1;
             let f = self.fc[r as usize];
             if (f.a, f.b, f.c) == (a, b, c) {
-                self.hits += 1;
-                self.compared_hits += self.compared - start;
-                return (r, prev);
+                return (r, prev, compared);
             }
             prev = r;
             r = f.htlink;
         }
-        (NIL, prev)
+        (NIL, prev, compared)
+    }
+
+    /// [`FaceHashTable::find`], counted as a search.
+    fn search(&mut self, a: u32, b: u32, c: u32) -> (u32, u32) {
+        let (r, prev, compared) = self.find(a, b, c);
+        self.searches += 1;
+        self.compared += compared;
+        if r != NIL {
+            self.hits += 1;
+            self.compared_hits += compared;
+        }
+        (r, prev)
+    }
+
+    /// [`FaceHashTable::find`] through a pointer the store holds: no search,
+    /// nothing counted.
+    fn locate(&self, a: u32, b: u32, c: u32) -> (u32, u32) {
+        let (r, prev, _) = self.find(a, b, c);
+        (r, prev)
+    }
+
+    /// Face `f` (0-based vertex ids, any order) as a record's key: the paper's
+    /// origin-1 indices, sorted.
+    fn key(f: [u32; 3]) -> [u32; 3] {
+        let mut k = f.map(|x| x + 1);
+        k.sort_unstable();
+        k
     }
 
     /// The faces of tetrahedron `v` (0-based vertex ids), each as (a < b < c, apex),
     /// in the paper's origin-1 indices.
     fn faces(v: [u32; 4]) -> [([u32; 3], u32); 4] {
-        [0, 1, 2, 3].map(|k| {
-            let mut f = [0u32; 3];
-            let mut j = 0;
-            for (i, &x) in v.iter().enumerate() {
-                if i != k {
-                    f[j] = x + 1;
-                    j += 1;
-                }
-            }
-            f.sort_unstable();
-            (f, v[k] + 1)
-        })
-    }
-
-    /// The record of face `a < b < c` and its predecessor, found through a
-    /// pointer the store holds (no search, nothing counted).
-    fn locate(&self, a: u32, b: u32, c: u32) -> (u32, u32) {
-        let (mut prev, mut r) = (NIL, self.ht[self.h(a, b, c)]);
-        while r != NIL {
-            let f = self.fc[r as usize];
-            if (f.a, f.b, f.c) == (a, b, c) {
-                return (r, prev);
-            }
-            prev = r;
-            r = f.htlink;
-        }
-        (NIL, prev)
+        [0, 1, 2, 3].map(|k| (Self::key([v[(k + 1) % 4], v[(k + 2) % 4], v[(k + 3) % 4]]), v[k] + 1))
     }
 
     /// A new record for face `a < b < c` with apexes `d`, `e` at the front of its
     /// chain, taken from the avail list first.
-    fn insert_record(&mut self, a: u32, b: u32, c: u32, d: u32, e: u32) {
+    fn insert_record(&mut self, [a, b, c]: [u32; 3], d: u32, e: u32) {
         let hv = self.h(a, b, c);
         let rec = FaceRecord {
             a,
@@ -235,28 +232,34 @@ impl FaceHashTable {
         self.live -= 1;
     }
 
+    /// Face `key`'s record `r` gets a tetrahedron of apex `apex`; a face not
+    /// recorded (`r` NIL) gets a record.
+    fn add_apex(&mut self, r: u32, key: [u32; 3], apex: u32) {
+        if r == NIL {
+            self.insert_record(key, apex, NIL);
+            return;
+        }
+        let f = &mut self.fc[r as usize];
+        if f.d == NIL {
+            f.d = apex;
+        } else {
+            f.e = apex;
+        }
+    }
+
     /// The in-place model of step (A): tetrahedron `v` joins its highest vertex
     /// (the new one) to a boundary face whose record the boundary list holds (no
     /// search; the first tetrahedron creates it); its other three faces are
     /// searched, filled or created.
     fn add_tet_from_hull(&mut self, v: [u32; 4]) {
         let top = v.iter().copied().max().unwrap_or(0) + 1;
-        for ([a, b, c], apex) in Self::faces(v) {
+        for (key @ [a, b, c], apex) in Self::faces(v) {
             let (r, _) = if apex == top {
                 self.locate(a, b, c)
             } else {
                 self.search(a, b, c)
             };
-            if r == NIL {
-                self.insert_record(a, b, c, apex, NIL);
-            } else {
-                let f = &mut self.fc[r as usize];
-                if f.d == NIL {
-                    f.d = apex;
-                } else {
-                    f.e = apex;
-                }
-            }
+            self.add_apex(r, key, apex);
         }
     }
 
@@ -266,41 +269,32 @@ impl FaceHashTable {
     /// held by the stack, not at all) and deleted, and each face that comes is new
     /// by construction and inserted without a search.
     fn swap(&mut self, old: &[[u32; 4]], new: &[[u32; 4]], popped: Option<[u32; 3]>) {
-        // (face, apexes it loses, apexes it gains), at most 16 faces.
-        let mut faces: Vec<([u32; 3], [u32; 2], [u32; 2])> = Vec::with_capacity(16);
-        let mut note = |key: [u32; 3], apex: u32, gained: bool| {
-            let i = match faces.iter().position(|x| x.0 == key) {
-                Some(i) => i,
-                None => {
-                    faces.push((key, [NIL; 2], [NIL; 2]));
-                    faces.len() - 1
+        // (face, apexes it loses, apexes it gains): 16 faces at most (the 4-4 swap).
+        let mut faces = [([0u32; 3], [NIL; 2], [NIL; 2]); 16];
+        let mut nf = 0;
+        for (tets, gains) in [(old, false), (new, true)] {
+            for &v in tets {
+                for (key, apex) in Self::faces(v) {
+                    let i = match faces[..nf].iter().position(|x| x.0 == key) {
+                        Some(i) => i,
+                        None => {
+                            faces[nf].0 = key;
+                            nf += 1;
+                            nf - 1
+                        }
+                    };
+                    let side = if gains { &mut faces[i].2 } else { &mut faces[i].1 };
+                    side[usize::from(side[0] != NIL)] = apex;
                 }
-            };
-            let slot = if gained { &mut faces[i].2 } else { &mut faces[i].1 };
-            let k = usize::from(slot[0] != NIL);
-            slot[k.min(1)] = apex;
-        };
-        for &v in old {
-            for (key, apex) in Self::faces(v) {
-                note(key, apex, false);
             }
         }
-        for &v in new {
-            for (key, apex) in Self::faces(v) {
-                note(key, apex, true);
-            }
-        }
-        let popped = popped.map(|f| {
-            let mut k = f.map(|x| x + 1);
-            k.sort_unstable();
-            k
-        });
-        for ([a, b, c], lost, gained) in faces {
+        let popped = popped.map(Self::key);
+        for &(key @ [a, b, c], lost, gained) in &faces[..nf] {
             if lost[0] == NIL {
-                self.insert_record(a, b, c, gained[0], gained[1]);
+                self.insert_record(key, gained[0], gained[1]);
                 continue;
             }
-            let (r, prev) = if popped == Some([a, b, c]) {
+            let (r, prev) = if popped == Some(key) {
                 self.locate(a, b, c)
             } else {
                 self.search(a, b, c)
@@ -308,68 +302,38 @@ impl FaceHashTable {
             if r == NIL {
                 continue; // not recorded (cannot happen in a replay from the start)
             }
+            // Its apexes now: those kept, then those gained (two at most).
             let f = &mut self.fc[r as usize];
-            let kept: Vec<u32> = [f.d, f.e]
-                .into_iter()
-                .filter(|&x| x != NIL && !lost.contains(&x))
-                .chain(gained.into_iter().filter(|&x| x != NIL))
-                .collect();
-            if kept.is_empty() {
+            let mut apexes = [NIL; 2];
+            let kept = [f.d, f.e].into_iter().filter(|&x| x != NIL && !lost.contains(&x));
+            for (k, x) in kept.chain(gained.into_iter().filter(|&x| x != NIL)).take(2).enumerate() {
+                apexes[k] = x;
+            }
+            if apexes[0] == NIL {
                 self.delete_record(r, prev);
             } else {
-                f.d = kept[0];
-                f.e = kept.get(1).copied().unwrap_or(NIL);
+                [f.d, f.e] = apexes;
             }
         }
     }
 
     /// The algorithm reads face `f` (0-based vertex ids, any order): one search.
     pub fn look_up(&mut self, f: [u32; 3]) {
-        let mut k = f.map(|x| x + 1);
-        k.sort_unstable();
+        let [a, b, c] = Self::key(f);
         let before = self.compared;
-        self.search(k[0], k[1], k[2]);
+        self.search(a, b, c);
         self.searches_looked += 1;
         self.compared_looked += self.compared - before;
     }
 
     /// A tetrahedron is made: each face gets its second tetrahedron, or a record.
     pub fn add_tet(&mut self, v: [u32; 4]) {
-        for ([a, b, c], apex) in Self::faces(v) {
+        for (key @ [a, b, c], apex) in Self::faces(v) {
             let before = self.compared;
             let (r, _) = self.search(a, b, c);
             self.searches_made += 1;
             self.compared_made += self.compared - before;
-            if r != NIL {
-                let f = &mut self.fc[r as usize];
-                if f.d == NIL {
-                    f.d = apex;
-                } else {
-                    f.e = apex;
-                }
-                continue;
-            }
-            let rec = FaceRecord {
-                a,
-                b,
-                c,
-                d: apex,
-                e: NIL,
-                htlink: self.ht[self.h(a, b, c)],
-            };
-            let slot = if self.avail != NIL {
-                let s = self.avail;
-                self.avail = self.fc[s as usize].htlink;
-                self.fc[s as usize] = rec;
-                s
-            } else {
-                self.fc.push(rec);
-                (self.fc.len() - 1) as u32
-            };
-            let hv = self.h(a, b, c);
-            self.ht[hv] = slot;
-            self.live += 1;
-            self.peak = self.peak.max(self.live);
+            self.add_apex(r, key, apex);
         }
     }
 
@@ -387,22 +351,9 @@ impl FaceHashTable {
             } else if f.d == apex {
                 f.d = std::mem::replace(&mut f.e, NIL);
             }
-            if f.d != NIL {
-                continue;
+            if f.d == NIL {
+                self.delete_record(r, prev);
             }
-            let next = f.htlink;
-            if prev == NIL {
-                let hv = self.h(a, b, c);
-                self.ht[hv] = next;
-            } else {
-                self.fc[prev as usize].htlink = next;
-            }
-            self.fc[r as usize] = FaceRecord {
-                htlink: self.avail,
-                ..FaceRecord::default()
-            };
-            self.avail = r;
-            self.live -= 1;
         }
     }
 
@@ -417,41 +368,54 @@ impl FaceHashTable {
     }
 }
 
+/// A swap's tetrahedra, gathered by the in-place replay until the swap ends.
+#[derive(Default)]
+struct SwapSoFar {
+    old: Vec<[u32; 4]>,
+    new: Vec<[u32; 4]>,
+    /// The face the next swap is applied to.
+    popped: Option<[u32; 3]>,
+}
+
+impl SwapSoFar {
+    /// Replay the swap gathered (if any) into `t`.
+    fn end(&mut self, t: &mut FaceHashTable) {
+        if !self.old.is_empty() {
+            t.swap(&self.old, &self.new, self.popped.take());
+        }
+        self.old.clear();
+        self.new.clear();
+    }
+}
+
 /// Replay `journal` into a table for `n` vertices under the in-place model of
 /// the paper's procedure ([`FaceHashTable::swap`], `add_tet_from_hull`), with
-/// the algorithm's reads; the table at the end.
+/// the algorithm's reads; the table at the end. A swap is a run of unmade
+/// tetrahedra followed by a run of made ones.
 fn replay_in_place(journal: &[Recorded], n: usize) -> FaceHashTable {
     let mut t = FaceHashTable::new(n);
-    let (mut old, mut new, mut popped) = (Vec::new(), Vec::new(), None);
-    let flush =
-        |t: &mut FaceHashTable, old: &mut Vec<[u32; 4]>, new: &mut Vec<[u32; 4]>, popped: &mut Option<[u32; 3]>| {
-            if !old.is_empty() {
-                t.swap(old, new, popped.take());
-            }
-            old.clear();
-            new.clear();
-        };
+    let mut s = SwapSoFar::default();
     for &event in journal {
         match event {
             Recorded::Unmade(v) => {
-                if !new.is_empty() {
-                    flush(&mut t, &mut old, &mut new, &mut popped);
+                if !s.new.is_empty() {
+                    s.end(&mut t);
                 }
-                old.push(v);
+                s.old.push(v);
             }
-            Recorded::Made(v) if !old.is_empty() => new.push(v),
+            Recorded::Made(v) if !s.old.is_empty() => s.new.push(v),
             Recorded::Made(v) => t.add_tet_from_hull(v),
             Recorded::Searched(f) => {
-                flush(&mut t, &mut old, &mut new, &mut popped);
+                s.end(&mut t);
                 t.look_up(f);
             }
             Recorded::Popped(f) => {
-                flush(&mut t, &mut old, &mut new, &mut popped);
-                popped = Some(f);
+                s.end(&mut t);
+                s.popped = Some(f);
             }
         }
     }
-    flush(&mut t, &mut old, &mut new, &mut popped);
+    s.end(&mut t);
     t
 }
 

@@ -837,15 +837,8 @@ mod tests {
         let lop1 = [1385, 5971, 13537, 24151, 38185];
         for (k, n) in [50, 100, 150, 200, 250].into_iter().enumerate() {
             let pts = problems::p12(n);
-            let t = run(
-                &pts,
-                Algorithm::Trsph1,
-                Criterion::Sphere,
-                Some(1e-10),
-                sw(Repush::Coplanar),
-                None,
-            )
-            .unwrap();
+            let go = |rp| run(&pts, Algorithm::Trsph1, Criterion::Sphere, Some(1e-10), sw(rp), None).unwrap();
+            let t = go(Repush::Coplanar);
             if n == 200 {
                 assert_eq!(t.stats.ltp, 4801);
                 assert!(t.stats.lop.abs_diff(lop1[k]) <= 2, "{}", t.stats.lop);
@@ -853,15 +846,7 @@ mod tests {
                 assert_eq!(t.stats.lop, lop1[k], "n = {n}");
             }
             // The text's rule (the default) tests fewer.
-            let d = run(
-                &pts,
-                Algorithm::Trsph1,
-                Criterion::Sphere,
-                Some(1e-10),
-                sw(Repush::Never),
-                None,
-            )
-            .unwrap();
+            let d = go(Repush::Never);
             assert!(d.stats.lop < t.stats.lop && d.stats.ltp == t.stats.ltp);
         }
         let pts = problems::generate(11, 100, 0);
