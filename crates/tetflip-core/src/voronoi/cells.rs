@@ -1077,8 +1077,10 @@ fn write_interior(
         let (ko, forward) = across(vor, k, r);
         let face = vor.ridge(r as usize);
         let cyc = &mut face_vertices[at..at + face.len()];
-        // Region vertices are increasing: a face vertex's index is found by bisection.
-        let local = |v: &u32| region.binary_search(v).unwrap_or(0) as u32;
+        // Region vertices are increasing: a face vertex's index is the count of
+        // those below it (a branch-free count, vectorised; a bisection's branches
+        // mispredict on every step).
+        let local = |v: &u32| region.iter().map(|&x| u32::from(x < *v)).sum::<u32>();
         if forward {
             cyc.iter_mut().zip(face).for_each(|(x, v)| *x = local(v));
         } else {

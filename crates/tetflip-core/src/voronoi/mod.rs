@@ -120,9 +120,45 @@ fn root(parent: &mut [u32], mut x: u32) -> u32 {
     x
 }
 
-/// Where the local vertex with global index `v` sits in `t`.
+/// Where `v` sits in `t`, which holds it (without a branch: the position
+/// is unpredictable, and the walks round the edges take it at every step).
+#[inline]
 fn local(t: &[u32; 4], v: u32) -> usize {
-    t.iter().position(|&x| x == v).unwrap_or(3)
+    usize::from(t[1] == v) + 2 * usize::from(t[2] == v) + 3 * usize::from(t[3] == v)
+}
+
+/// A set of the few vertex numbers round one vertex: open addressing with
+/// linear probing in a power-of-two table at most half full (the numbers are
+/// local, so their low bits spread them; a linear scan of a list cost more).
+#[derive(Default)]
+struct SmallSet {
+    slots: Vec<u32>,
+}
+
+impl SmallSet {
+    /// Empty, with room for `want` members.
+    fn clear(&mut self, want: usize) {
+        let size = (2 * want).next_power_of_two().max(16);
+        self.slots.clear();
+        self.slots.resize(size, u32::MAX);
+    }
+
+    /// Add `v` (not `u32::MAX`); whether it was not there yet.
+    #[inline]
+    fn insert(&mut self, v: u32) -> bool {
+        let mask = self.slots.len() - 1;
+        let mut h = v as usize & mask;
+        loop {
+            match self.slots[h] {
+                x if x == v => return false,
+                u32::MAX => {
+                    self.slots[h] = v;
+                    return true;
+                }
+                _ => h = (h + 1) & mask,
+            }
+        }
+    }
 }
 
 /// The walk around one Delaunay edge `ab`: the tetrahedra in order.
@@ -174,22 +210,22 @@ impl Voronoi {
                     tets: Vec::new(),
                     ends: None,
                 };
-                let mut seen: Vec<u32> = Vec::new();
+                let mut seen = SmallSet::default();
                 let mut face: Vec<u32> = Vec::new();
                 for &a in vs {
                     let own = &star[star_offsets[a as usize]..star_offsets[a as usize + 1]];
                     mesh.region(a, own, &mut out.regions, &mut face);
                     out.region_ends.push(out.regions.len());
-                    seen.clear();
+                    // A vertex has at most 3 + |own| / 2 neighbours (Euler on its link).
+                    seen.clear(own.len() + 4);
                     for &t in own {
                         let tv = &tets[t as usize];
                         let ia = local(tv, a);
                         for ib in 0..4 {
                             let b = tv[ib];
-                            if ib == ia || b < a || seen.contains(&b) {
+                            if ib == ia || b < a || !seen.insert(b) {
                                 continue;
                             }
-                            seen.push(b);
                             let [k, l] = OTHER[ia][ib];
                             mesh.walk_ring(t, k, l, &mut ring);
                             if mesh.ridge_face(a, b, &ring, &mut face) {
