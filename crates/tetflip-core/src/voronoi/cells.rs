@@ -381,6 +381,8 @@ pub fn check_box(points: &[Point], lo: &Point, hi: &Point) -> Result<(), Error> 
 pub fn cells(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Point, hi: &Point) -> Result<Cells, Error> {
     check_box(points, lo, hi)?;
     let inside = vertices_inside(points, tri, vor, lo, hi);
+    // `x - b` rounds by ε relative: a margin of 4ε on a vertex's bound certifies its side.
+    let margin = 1.0 + 4.0 * f64::EPSILON;
     // Work region by region (the diagram's spatial order; input order is often
     // random): each region's point and ridges.
     let at: Vec<Point> = vor.region_point.iter().map(|&i| points[i as usize]).collect();
@@ -392,9 +394,22 @@ pub fn cells(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Point, h
         let rs = &ridges.1[ridges.0[k]..ridges.0[k + 1]];
         if !vor.unbounded(k as u32) {
             if let Some(mut poly) = Poly::from_cell(vor, &at, k, rs) {
-                // The diagram's cell, cut by the walls it crosses.
+                // The diagram's cell, cut by the walls it crosses: not by a wall
+                // that every vertex is certified inside of (the cut would be a no-op).
+                let region = vor.region(k as u32);
                 for w in 0..3 {
                     for upper in [false, true] {
+                        let clear = region.iter().all(|&v| {
+                            let (c, e) = (vor.vertices[v as usize][w], vor.vertex_errors[v as usize] * margin);
+                            if upper {
+                                hi[w] - c > e
+                            } else {
+                                c - lo[w] > e
+                            }
+                        });
+                        if clear {
+                            continue;
+                        }
                         let wall = Plane::Wall {
                             axis: w as u8,
                             b: if upper { hi[w] } else { lo[w] },

@@ -181,12 +181,11 @@ impl Voronoi {
             tet_of,
             local_of,
         } = renumbered(points, &tri.tets, &tri.neighbors);
-        let (vertex_of_tet, vertices, vertex_errors, mirror) = merged_vertices(&local_points, &tets, &nbrs);
+        let (vertex_of_tet, vertices, vertex_errors) = merged_vertices(&local_points, &tets, &nbrs);
         let mesh = Mesh {
             points: &local_points,
             tets: &tets,
             nbrs: &nbrs,
-            mirror: &mirror,
             vertex_of_tet: &vertex_of_tet,
         };
         let (star_offsets, star) = stars(input_of.len(), &tets);
@@ -356,8 +355,6 @@ struct Mesh<'a> {
     points: &'a [Point],
     tets: &'a [[u32; 4]],
     nbrs: &'a [[u32; 4]],
-    /// Bits 2k, 2k + 1 of `mirror[t]`: the face of `nbrs[t][k]` that is face k of t.
-    mirror: &'a [u8],
     vertex_of_tet: &'a [u32],
 }
 
@@ -372,7 +369,8 @@ impl Mesh<'_> {
         if u == NONE {
             return None;
         }
-        let back = ((self.mirror[t as usize] >> (2 * c)) & 3) as usize;
+        // The face of u that is t's (its row is read for the next step anyway).
+        let back = local(&self.nbrs[u as usize], t);
         let dv = self.tets[t as usize][d];
         Some((u, local(&self.tets[u as usize], dv), back))
     }
@@ -546,41 +544,62 @@ fn renumbered(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]]) -> Local {
     }
 }
 
-/// The Voronoi vertex of each tetrahedron, the vertices with their error
-/// bounds, and the mirror table of the faces.
-type Merged = (Vec<u32>, Vec<Point>, Vec<f64>, Vec<u8>);
+/// The Voronoi vertex of each tetrahedron, and the vertices with their error bounds.
+type Merged = (Vec<u32>, Vec<Point>, Vec<f64>);
 
 /// Merge co-spherical adjacent tetrahedra; number the groups in the order of
 /// their first tetrahedron; one circumcentre each, from the member with the
 /// largest volume relative to its longest edge (the best conditioned).
+///
+/// Two adjacent tetrahedra are co-spherical exactly when their circumcentres
+/// coincide, so where the floating-point centres are farther apart than their
+/// error bounds allow, they are not, and the exact in-sphere test is needed only
+/// for the others (at 10⁶ uniform points it is all but never reached).
 fn merged_vertices(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]]) -> Merged {
     let p = |v: u32| &points[v as usize];
-    // Bit k of cospherical[t]: the tetrahedron across face k has its apex on t's
-    // sphere. Bits 2k, 2k + 1 of mirror[t]: where that face is in the neighbour.
-    let (cospherical, mirror): (Vec<u8>, Vec<u8>) = tets
+    let (centres, bounds): (Vec<Point>, Vec<f64>) = tets
+        .par_iter()
+        .map(|tv| {
+            let v = tv.map(&p);
+            match circumcenter_bound(v[0], v[1], v[2], v[3]) {
+                Some((c, e)) => (c, e.into_iter().fold(0.0, f64::max)),
+                None => (circumcenter(v[0], v[1], v[2], v[3]), f64::INFINITY),
+            }
+        })
+        .unzip();
+    // `x - y` rounds by ε relative, and so does the sum of the bounds: a margin
+    // of 4ε certifies that the exact centres differ.
+    let margin = 1.0 + 4.0 * f64::EPSILON;
+    // Bit k of cospherical[t]: the tetrahedron across face k has its apex on t's sphere.
+    let cospherical: Vec<u8> = tets
         .par_iter()
         .zip(nbrs.par_iter())
         .enumerate()
         .map(|(t, (tv, nb))| {
-            let (mut bits, mut mirror) = (0u8, 0u8);
+            let mut bits = 0u8;
+            let (c, e) = (&centres[t], bounds[t]);
             for k in 0..4 {
                 let u = nb[k];
-                if u == NONE {
+                if u == NONE || (u as usize) < t {
                     continue;
                 }
-                let back = local(&nbrs[u as usize], t as u32);
-                mirror |= (back as u8) << (2 * k);
-                if (u as usize) < t {
-                    continue;
+                let (cu, eu) = (&centres[u as usize], bounds[u as usize]);
+                let bound = (e + eu) * margin;
+                if (0..3).any(|w| (c[w] - cu[w]).abs() > bound) {
+                    continue; // also false when a bound is infinite
                 }
-                let apex = tets[u as usize][back];
+                let apex = tets[u as usize][local(&nbrs[u as usize], t as u32)];
                 if insphere_oriented(p(tv[0]), p(tv[1]), p(tv[2]), p(tv[3]), p(apex)) == Sign::Zero {
                     bits |= 1 << k;
                 }
             }
-            (bits, mirror)
+            bits
         })
-        .unzip();
+        .collect();
+    if !cospherical.par_iter().any(|&b| b != 0) {
+        // Every group one tetrahedron, numbered as the tetrahedra are.
+        return ((0..tets.len() as u32).collect(), centres, bounds);
+    }
     let mut parent: Vec<u32> = (0..tets.len() as u32).collect();
     let mut merged = false;
     for (t, &bits) in cospherical.iter().enumerate() {
@@ -623,17 +642,13 @@ fn merged_vertices(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]]) -> Me
             }
         }
     }
-    let (vertices, errors) = rep
-        .par_iter()
-        .map(|&t| {
-            let v = tets[t as usize].map(&p);
-            match circumcenter_bound(v[0], v[1], v[2], v[3]) {
-                Some((c, e)) => (c, e.into_iter().fold(0.0, f64::max)),
-                None => (circumcenter(v[0], v[1], v[2], v[3]), f64::INFINITY),
-            }
-        })
-        .unzip();
-    (vertex_of_tet, vertices, errors, mirror)
+    if !merged {
+        // Every group one tetrahedron, numbered as the tetrahedra are.
+        return (vertex_of_tet, centres, bounds);
+    }
+    let vertices = rep.par_iter().map(|&t| centres[t as usize]).collect();
+    let errors = rep.par_iter().map(|&t| bounds[t as usize]).collect();
+    (vertex_of_tet, vertices, errors)
 }
 
 /// The area of a face from its vertices (infinite when one is [`INFINITE`]).
