@@ -1,5 +1,6 @@
-//! Time the Voronoi diagram of n uniform random points after their triangulation:
-//! `cargo run --release --example voronoi -- [n] [threads]`.
+//! Time the Voronoi diagram of n uniform random points after their triangulation,
+//! and their cells in the unit box; or, with `periodic`, their periodic cells:
+//! `cargo run --release --example voronoi -- [n] [threads] [periodic]`.
 use std::time::Instant;
 
 use tetflip_core::voronoi::Voronoi;
@@ -9,6 +10,7 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let n: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
     let threads: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(1);
+    let periodic = args.next().as_deref() == Some("periodic");
     let mut rng = Rng::new(1);
     let pts: Vec<Point> = (0..n).map(|_| [rng.uniform(), rng.uniform(), rng.uniform()]).collect();
     let pool = rayon::ThreadPoolBuilder::new()
@@ -16,6 +18,17 @@ fn main() {
         .build()
         .expect("a thread pool");
     pool.install(|| {
+        if periodic {
+            let t = Instant::now();
+            let c = tetflip_core::voronoi::cells::periodic_cells(&pts, &[0.0; 3], &[1.0; 3], [true; 3], threads)
+                .expect("cells");
+            println!(
+                "periodic cells in the unit box {:.3} s (with their triangulation); volume {:.15}",
+                t.elapsed().as_secs_f64(),
+                c.volumes.iter().sum::<f64>()
+            );
+            return;
+        }
         let t0 = Instant::now();
         let tri = triangulate(&pts, &Options::new(Algorithm::Fast).threads(threads)).expect("a triangulation");
         let t1 = Instant::now();

@@ -691,14 +691,19 @@ fn gather(
 /// where `periodic` is set (the box is then one period; along those axes a
 /// point must be in `[lo, hi)`), walled along the others.
 ///
-/// Each cell starts as the box around its point bounded by the bisectors with
-/// its own images one period away (and the walls), and is cut by the bisectors
-/// with the points and images of a grid around it, ring by ring, nearest first,
-/// until no farther site can reach it (twice the cell's radius, bounded above
-/// from the vertices' certified error bounds; a site examined needlessly cuts
-/// nothing). Every cut is
-/// exact ([`crate::geometry::planes`]); images are never rounded: their
-/// bisectors are computed from `q + k L` in the exact tier.
+/// Most cells are the (non-periodic) diagram's own: those whose vertices' empty
+/// balls are certified inside the box along the periodic axes, which no image
+/// can reach. Each of the others starts as the box around its point bounded by
+/// the bisectors with its own images one period away (and the walls) — or, where
+/// the diagram's cell is bounded with each vertex on three faces, as that cell
+/// cut by those sides, which every point has cut already, so that only images are
+/// tried (at 10⁶ uniform points: 3.4 cuts a cell instead of 17, the 94,301 cells
+/// near a side 4.7 → 2.6 s) — and is cut by the bisectors with the sites of a
+/// grid around it, ring by ring, nearest first, until no farther site can reach
+/// it (twice the cell's radius, bounded above from the vertices' certified error
+/// bounds; a site examined needlessly cuts nothing). Every cut is exact
+/// ([`crate::geometry::planes`]); images are never rounded: their bisectors are
+/// computed from `q + k L` in the exact tier.
 ///
 /// A face's neighbour is the point across it (possibly an image of it, or of
 /// the cell's own point), or a [`wall_id`] on a walled axis.
@@ -791,7 +796,7 @@ pub fn periodic_cells(
             point: &in_cell,
             of: &|i| (slot_of[i] != usize::MAX).then_some(slot_of[i]),
         };
-        return gather(n, &slots, None, &|k, out| search.cell(in_cell[k], out));
+        return gather(n, &slots, None, &|k, out| search.cell(in_cell[k], None, out));
     };
     let sites: Vec<Point> = vor.region_point.iter().map(|&i| points[i as usize]).collect();
     let own = region_ridges(&vor);
@@ -822,8 +827,15 @@ pub fn periodic_cells(
         ridges: &own,
         own: &clear,
     };
+    // A cell near a periodic side starts as the diagram's where that is bounded
+    // and its vertices are each on three faces; the search then tries only images.
     gather(n, &slots, Some(diagram), &|k, out| {
-        search.cell(vor.region_point[k], out)
+        let seed = if vor.unbounded(k as u32) {
+            None
+        } else {
+            Poly::from_cell(&vor, &sites, k, &own.1[own.0[k]..own.0[k + 1]])
+        };
+        search.cell(vor.region_point[k], seed, out)
     })
 }
 
@@ -885,9 +897,11 @@ struct Search<'a, C, I> {
 
 impl<C: Fn(&Point) -> [usize; 3] + Sync, I: Fn([usize; 3]) -> usize + Sync> Search<'_, C, I> {
     /// Point `i`'s cell: the box of its own images' bisectors (walls on the
-    /// walled axes) cut by the points and images of the grid, ring by ring, until
-    /// no farther site can reach it; appended to `out`.
-    fn cell(&self, i: u32, out: &mut Chunk) -> Result<(), Error> {
+    /// walled axes), or `seed` (its cell in the diagram of the points, without
+    /// images) cut by them, then cut by the sites of the grid (only the images,
+    /// from a seed), ring by ring, until no farther site can reach it; appended
+    /// to `out`.
+    fn cell(&self, i: u32, seed: Option<Poly>, out: &mut Chunk) -> Result<(), Error> {
         let (points, periods) = (self.points, self.periods);
         let o = &points[i as usize];
         let mut sides = Vec::with_capacity(6);
@@ -910,9 +924,23 @@ impl<C: Fn(&Point) -> [usize; 3] + Sync, I: Fn([usize; 3]) -> usize + Sync> Sear
                 });
             }
         }
-        let mut poly = Poly::hexahedron(sides, o, periods);
-        let home = (self.cell_of)(o);
         let mut signs = Vec::new();
+        let seeded = seed.is_some();
+        let mut poly = match seed {
+            // The diagram's cell (a superset of the periodic one: it has every
+            // cut but those by images), cut by the sides.
+            Some(mut poly) => {
+                poly.periods = periods;
+                for (plane, id) in sides {
+                    poly.cut(plane, id, o, &mut signs).map_err(|()| Error::Internal {
+                        what: "a Voronoi cell's faces did not close",
+                    })?;
+                }
+                poly
+            }
+            None => Poly::hexahedron(sides, o, periods),
+        };
+        let home = (self.cell_of)(o);
         let mut ring: Vec<(f64, u32, [i8; 3])> = Vec::new();
         let mut r = 0i64;
         let o_max = o.iter().fold(0.0f64, |m, x| m.max(x.abs()));
@@ -921,7 +949,10 @@ impl<C: Fn(&Point) -> [usize; 3] + Sync, I: Fn([usize; 3]) -> usize + Sync> Sear
             let any = ring_sites(home, r, self.dims, self.periodic, |c, k| {
                 let at = (self.index)(c);
                 for &q in &self.in_cell[self.start[at]..self.start[at + 1]] {
-                    if q == i && k == [0; 3] {
+                    // A seeded cell is already cut by every point (its diagram
+                    // cell): only images can cut it (and the point's own image
+                    // is a side).
+                    if k == [0; 3] && (q == i || seeded) {
                         continue;
                     }
                     let s: Point = std::array::from_fn(|w| points[q as usize][w] + f64::from(k[w]) * periods[w]);
