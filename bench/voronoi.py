@@ -41,7 +41,12 @@ def main():
     for n in a.sizes:
         pts = np.random.default_rng(n).random((n, 3))
         rows = []
+        # Each run's predecessor is dropped first (see `timed`), across the thread
+        # counts too: the two-thread row was 1.1 s slower at 10^6 with the
+        # one-thread output still alive.
+        cells = None
         for workers in (1, 2):
+            cells = None
             cells, t = timed(lambda: tetflip.voronoi_cells(pts, [0, 0, 0, 1, 1, 1], workers=workers), a.repeat)
             assert abs(cells.volumes.sum() - 1.0) < 1e-12
             rows.append(("tetflip.voronoi_cells", "cells in the box, volumes", workers, t))
@@ -64,6 +69,7 @@ def main():
             _, t = timed(lambda: scipy.spatial.Voronoi(pts), 1)
             rows.append((f"scipy.spatial.Voronoi {scipy.__version__}", "unbounded diagram", 1, t))
         for workers in (1, 2):
+            cells = None
             cells, t = timed(lambda: tetflip.voronoi_cells(pts, [0, 0, 0, 1, 1, 1], periodic=True, workers=workers), a.repeat)
             assert abs(cells.volumes.sum() - 1.0) < 1e-12
             rows.append(("tetflip.voronoi_cells periodic=True", "periodic cells, volumes", workers, t))
