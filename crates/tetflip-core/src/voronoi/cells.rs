@@ -947,6 +947,9 @@ impl<C: Fn(&Point) -> [usize; 3] + Sync, I: Fn([usize; 3]) -> usize + Sync> Sear
         loop {
             ring.clear();
             let any = ring_sites(home, r, self.dims, self.periodic, |c, k| {
+                if seeded && k == [0; 3] {
+                    return; // a seed has every point's cut
+                }
                 let at = (self.index)(c);
                 for &q in &self.in_cell[self.start[at]..self.start[at + 1]] {
                     // A seeded cell is already cut by every point (its diagram
@@ -1012,36 +1015,43 @@ fn ring_sites(
     periodic: [bool; 3],
     mut visit: impl FnMut([usize; 3], [i8; 3]),
 ) -> Result<bool, ()> {
+    // Per axis, the bucket and period shift of each offset -r..=r (`None`
+    // beyond a wall): 3 (2r + 1) divisions, not three for every bucket.
+    let n = (2 * r + 1) as usize;
+    let mut axes: [Vec<Option<(usize, i8)>>; 3] = Default::default();
+    for w in 0..3 {
+        let g = dims[w] as i64;
+        for d in -r..=r {
+            let a = home[w] as i64 + d;
+            axes[w].push(if periodic[w] {
+                let m = a.div_euclid(g);
+                if m.abs() > 100 {
+                    return Err(());
+                }
+                Some((a.rem_euclid(g) as usize, m as i8))
+            } else if a < 0 || a >= g {
+                None
+            } else {
+                Some((a as usize, 0))
+            });
+        }
+    }
+    // The shell only, in the order of the whole cube (z, then y, then x): a row
+    // whose y and z are inside the shell has only its two ends on it.
     let mut any = false;
-    for dz in -r..=r {
-        for dy in -r..=r {
-            for dx in -r..=r {
-                let d = [dx, dy, dz];
-                if d.iter().map(|x| x.abs()).max() != Some(r) {
-                    continue;
-                }
-                let mut c = [0usize; 3];
-                let mut k = [0i8; 3];
-                let mut inside = true;
-                for w in 0..3 {
-                    let a = home[w] as i64 + d[w];
-                    let g = dims[w] as i64;
-                    if periodic[w] {
-                        let m = a.div_euclid(g);
-                        if m.abs() > 100 {
-                            return Err(());
-                        }
-                        k[w] = m as i8;
-                        c[w] = a.rem_euclid(g) as usize;
-                    } else if a < 0 || a >= g {
-                        inside = false;
-                    } else {
-                        c[w] = a as usize;
-                    }
-                }
-                if inside {
+    for iz in 0..n {
+        let Some((cz, kz)) = axes[2][iz] else { continue };
+        for iy in 0..n {
+            let Some((cy, ky)) = axes[1][iy] else { continue };
+            let step = if iz == 0 || iz == n - 1 || iy == 0 || iy == n - 1 {
+                1
+            } else {
+                n - 1
+            };
+            for ix in (0..n).step_by(step) {
+                if let Some((cx, kx)) = axes[0][ix] {
                     any = true;
-                    visit(c, k);
+                    visit([cx, cy, cz], [kx, ky, kz]);
                 }
             }
         }
