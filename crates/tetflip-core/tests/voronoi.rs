@@ -7,7 +7,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 
 use tetflip_core::voronoi::{Voronoi, INFINITE};
-use tetflip_core::{triangulate, Algorithm, Options, Point, Rng, Ties};
+use tetflip_core::{triangulate, Algorithm, Options, Point, Rng, Ties, Triangulation};
 
 fn diagram(pts: &[Point], opts: &Options) -> Voronoi {
     let tri = triangulate(pts, opts).expect("a triangulation");
@@ -319,6 +319,91 @@ fn general_position_keeps_every_delaunay_edge() {
     let ridges: BTreeSet<_> = v.ridge_points.iter().map(|&[p, q]| (p, q)).collect();
     assert_eq!(ridges, edges);
     check_equidistant(&pts, &v, 1.0);
+}
+
+/// The same tetrahedra in another order, each row turned by a random even
+/// permutation (as another thread count leaves them), neighbours to match.
+fn shuffled(tri: &Triangulation, rng: &mut Rng) -> Triangulation {
+    const EVEN: [[usize; 4]; 12] = [
+        [0, 1, 2, 3],
+        [0, 2, 3, 1],
+        [0, 3, 1, 2],
+        [1, 0, 3, 2],
+        [1, 3, 2, 0],
+        [1, 2, 0, 3],
+        [2, 3, 0, 1],
+        [2, 0, 1, 3],
+        [2, 1, 3, 0],
+        [3, 2, 1, 0],
+        [3, 1, 0, 2],
+        [3, 0, 2, 1],
+    ];
+    let m = tri.tets.len();
+    let mut order: Vec<usize> = (0..m).collect();
+    for i in (1..m).rev() {
+        order.swap(i, rng.below(i as u64 + 1) as usize);
+    }
+    let mut pos = vec![0u32; m];
+    for (new, &old) in order.iter().enumerate() {
+        pos[old] = new as u32;
+    }
+    let turns: Vec<[usize; 4]> = (0..m).map(|_| EVEN[rng.below(12) as usize]).collect();
+    let mut out = tri.clone();
+    for (new, &old) in order.iter().enumerate() {
+        let e = turns[old];
+        out.tets[new] = e.map(|k| tri.tets[old][k]);
+        out.neighbors[new] = e.map(|k| match tri.neighbors[old][k] {
+            u if u == tetflip_core::NONE => u,
+            u => pos[u as usize],
+        });
+    }
+    out
+}
+
+#[test]
+fn the_same_diagram_and_cells_whatever_the_order_of_the_tetrahedra_and_the_threads() {
+    let mut rng = Rng::new(8);
+    let random: Vec<Point> = (0..20_000)
+        .map(|_| [rng.uniform(), rng.uniform(), rng.uniform()])
+        .collect();
+    for pts in [random, grid(9)] {
+        let tri = triangulate(&pts, &fast()).expect("a triangulation");
+        let other = shuffled(&tri, &mut rng);
+        let (lo, hi) = ([-0.5; 3], [9.0; 3]);
+        let run = |t: &Triangulation, threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("a thread pool");
+            pool.install(|| {
+                let v = Voronoi::new(&pts, t);
+                let c = tetflip_core::voronoi::cells::cells(&pts, t, &v, &lo, &hi).expect("cells");
+                (v, c)
+            })
+        };
+        let (v1, c1) = run(&tri, 1);
+        for threads in [1, 2, 3] {
+            let (v, c) = run(&other, threads);
+            // Every field alike but the one indexed by the triangulation's own numbering.
+            let strip = |v: &Voronoi| Voronoi {
+                vertex_of_tet: Vec::new(),
+                ..v.clone()
+            };
+            assert!(strip(&v) == strip(&v1), "{threads} threads, {} points", pts.len());
+            assert!(c == c1, "{threads} threads, {} points: cells", pts.len());
+            // The vertex of a tetrahedron is its vertex in either order.
+            let key = |r: &[u32; 4]| {
+                let mut s = *r;
+                s.sort_unstable();
+                s
+            };
+            let at: std::collections::HashMap<[u32; 4], usize> =
+                other.tets.iter().enumerate().map(|(u, r)| (key(r), u)).collect();
+            for (t, row) in tri.tets.iter().enumerate() {
+                assert_eq!(v.vertex_of_tet[at[&key(row)]], v1.vertex_of_tet[t]);
+            }
+        }
+    }
 }
 
 mod cells {

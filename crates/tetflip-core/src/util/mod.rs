@@ -1,7 +1,8 @@
-//! Small deterministic helpers: a seeded generator and a fast hasher.
+//! Small helpers: a seeded generator, a fast hasher, output arrays that threads fill.
 
 pub(crate) mod hash;
 pub mod rng;
+pub(crate) mod scatter;
 
 /// A rayon pool of `threads` threads (at most 256: a parallel pass has at most 64
 /// regions, and any count of 2 or more gives the same output), or `None` when

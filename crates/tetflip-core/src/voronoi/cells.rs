@@ -19,6 +19,7 @@ use crate::geometry::planes::{side_with, Plane, PlaneF, VertexF};
 use crate::geometry::predicates::{Point, Sign};
 use crate::geometry::vec3::{dot, norm, polygon_area, sub};
 use crate::triangulation::Triangulation;
+use crate::util::scatter::{filled, Scatter};
 use crate::voronoi::Voronoi;
 
 /// The neighbour id of a face on a wall, as voro++ numbers them: −1 and −2 the
@@ -470,55 +471,6 @@ type CutScratch = (Vec<Sign>, Vec<(f64, u32)>);
 thread_local! {
     /// Per-thread [`CutScratch`].
     static CUT_SCRATCH: std::cell::RefCell<CutScratch> = const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
-}
-
-/// An output array that threads fill in disjoint ranges.
-struct Scatter<'a, T> {
-    ptr: *mut T,
-    len: usize,
-    _borrow: std::marker::PhantomData<&'a mut [T]>,
-}
-
-// SAFETY: a `Scatter` only hands out the ranges its callers promise are
-// disjoint ([`Scatter::range`]); writes through them from several threads are
-// then to different elements, as with `split_at_mut`.
-unsafe impl<T: Send> Sync for Scatter<'_, T> {}
-
-impl<'a, T> Scatter<'a, T> {
-    fn new(v: &'a mut [T]) -> Self {
-        Scatter {
-            ptr: v.as_mut_ptr(),
-            len: v.len(),
-            _borrow: std::marker::PhantomData,
-        }
-    }
-
-    /// Elements `at..at + len`.
-    ///
-    /// # Safety
-    /// No two ranges in use at once may overlap.
-    #[allow(
-        clippy::mut_from_ref,
-        reason = "disjoint ranges of one exclusive borrow, as split_at_mut gives"
-    )]
-    unsafe fn range(&self, at: usize, len: usize) -> &mut [T] {
-        assert!(
-            at <= self.len && len <= self.len - at,
-            "a cell's range is outside its array"
-        );
-        // SAFETY: in bounds (checked); not aliased, by the caller's promise.
-        unsafe { std::slice::from_raw_parts_mut(self.ptr.add(at), len) }
-    }
-}
-
-/// `len` copies of `x`, written in order: the pages are touched front to back
-/// here, not first by the scattered writes of the cells (measured at 10⁶ cells on
-/// this project's machine: 0.6 s to fill and 1.5 s to scatter, against 4.0 s
-/// scattering into untouched zeroed pages).
-fn filled<T: Clone>(len: usize, x: T) -> Vec<T> {
-    let mut v = Vec::with_capacity(len);
-    v.resize(len, x);
-    v
 }
 
 /// The cells [`gather`] writes: `point[k]` is the input point of cell slot `k`

@@ -35,6 +35,13 @@
 //! best-conditioned tetrahedron of a merged group); every decision above is an
 //! exact sign.
 //!
+//! The diagram, to the last bit of every coordinate and the numbering of its
+//! vertices and ridges, depends only on the points and the tetrahedra as sets:
+//! not on the order the triangulation lists them in, nor on how their rows are
+//! turned (both differ with the engine's thread count), nor on the threads that
+//! build it. The tetrahedra are put in a canonical order and each row in a
+//! canonical turn first (the smallest vertex first, by an even permutation).
+//!
 //! ```
 //! use tetflip_core::{triangulate, voronoi::Voronoi, Algorithm, Options};
 //! // The 27 points of a 3 x 3 x 3 grid: the middle one's cell is a unit cube.
@@ -58,6 +65,10 @@ use crate::geometry::predicates::{insphere_oriented, orient3d, Point, Sign};
 use crate::geometry::vec3::{circumcenter, circumcenter_bound, cross, dot, norm, polygon_area, sub};
 use crate::mesh::NONE;
 use crate::triangulation::Triangulation;
+use crate::util::scatter::{filled, Scatter};
+
+/// Vertices a task of [`Voronoi::new`] takes at once.
+const VERTEX_CHUNK: usize = 1 << 12;
 
 /// The vertex "at infinity" in ridges and regions (scipy's `-1`).
 pub const INFINITE: u32 = u32::MAX;
@@ -193,7 +204,7 @@ impl Voronoi {
         // edges ab with b > a (so that every edge is walked once, by one thread).
         let chunks: Vec<Chunk> = (0..input_of.len() as u32)
             .collect::<Vec<u32>>()
-            .par_chunks(1 << 12)
+            .par_chunks(VERTEX_CHUNK)
             .map(|vs| {
                 // About 27 tetrahedra a vertex, 7.75 edges walked, 5.2 vertices a ridge
                 // (uniform points): sized once, not grown.
@@ -247,37 +258,84 @@ impl Voronoi {
                 out
             })
             .collect();
-        let mut vor = Voronoi {
+        // Join the chunks in parallel: each writes its ranges of the arrays,
+        // which start where the chunks before it end.
+        let mut at = Vec::with_capacity(chunks.len() + 1);
+        let mut sum = [0usize; 3];
+        for c in &chunks {
+            at.push(sum);
+            sum[0] += c.ridge_points.len();
+            sum[1] += c.ridges.len();
+            sum[2] += c.regions.len();
+        }
+        let [nridges, nrv, nrg] = sum;
+        let nreg = input_of.len();
+        let mut ridge_offsets = filled(nridges + 1, 0usize);
+        let mut ridge_vertices = filled(nrv, 0u32);
+        let mut ridge_points = filled(nridges, [0u32; 2]);
+        let mut ridge_regions = filled(nridges, [0u32; 2]);
+        let mut region_offsets = filled(nreg + 1, 0usize);
+        let mut region_vertices = filled(nrg, 0u32);
+        ridge_offsets[nridges] = nrv;
+        region_offsets[nreg] = nrg;
+        {
+            let (ro, rv, rp, rr) = (
+                Scatter::new(&mut ridge_offsets),
+                Scatter::new(&mut ridge_vertices),
+                Scatter::new(&mut ridge_points),
+                Scatter::new(&mut ridge_regions),
+            );
+            let (go, gv) = (Scatter::new(&mut region_offsets), Scatter::new(&mut region_vertices));
+            let input_of = &input_of;
+            chunks
+                .par_iter()
+                .zip(at.par_iter())
+                .enumerate()
+                .for_each(|(j, (c, &[r0, v0, g0]))| {
+                    let (nr, ng) = (c.ridge_points.len(), c.region_ends.len());
+                    // SAFETY: chunk j's ranges start where chunk j - 1's end (the sums
+                    // above), and region k's entry is chunk k / CHUNK's: none overlap.
+                    let (ro, rv, rp, rr, go, gv) = unsafe {
+                        (
+                            ro.range(r0, nr),
+                            rv.range(v0, c.ridges.len()),
+                            rp.range(r0, nr),
+                            rr.range(r0, nr),
+                            go.range(j * VERTEX_CHUNK, ng),
+                            gv.range(g0, c.regions.len()),
+                        )
+                    };
+                    // A chunk's ends are of its ridges' last vertices: a ridge starts
+                    // where the one before it ends.
+                    for (k, o) in ro.iter_mut().enumerate() {
+                        *o = v0 + if k == 0 { 0 } else { c.ridge_ends[k - 1] };
+                    }
+                    rv.copy_from_slice(&c.ridges);
+                    for (k, &[a, b]) in c.ridge_points.iter().enumerate() {
+                        let (p, q) = (input_of[a as usize], input_of[b as usize]);
+                        rp[k] = if p < q { [p, q] } else { [q, p] };
+                        rr[k] = if p < q { [a, b] } else { [b, a] };
+                    }
+                    for (k, o) in go.iter_mut().enumerate() {
+                        *o = g0 + if k == 0 { 0 } else { c.region_ends[k - 1] };
+                    }
+                    gv.copy_from_slice(&c.regions);
+                });
+        }
+        drop(chunks);
+        Voronoi {
             vertices,
             vertex_errors,
-            ..Voronoi::default()
-        };
-        let total = |f: fn(&Chunk) -> usize| chunks.iter().map(f).sum::<usize>();
-        let nridges = total(|c| c.ridge_points.len());
-        vor.ridge_offsets.reserve_exact(nridges + 1);
-        vor.ridge_vertices.reserve_exact(total(|c| c.ridges.len()));
-        vor.ridge_points.reserve_exact(nridges);
-        vor.ridge_regions.reserve_exact(nridges);
-        vor.region_offsets.reserve_exact(input_of.len() + 1);
-        vor.region_vertices.reserve_exact(total(|c| c.regions.len()));
-        vor.ridge_offsets.push(0);
-        vor.region_offsets.push(0);
-        for c in chunks {
-            let (r0, g0) = (vor.ridge_vertices.len(), vor.region_vertices.len());
-            vor.ridge_offsets.extend(c.ridge_ends.iter().map(|&e| r0 + e));
-            vor.ridge_vertices.extend_from_slice(&c.ridges);
-            vor.region_offsets.extend(c.region_ends.iter().map(|&e| g0 + e));
-            vor.region_vertices.extend_from_slice(&c.regions);
-            for &[a, b] in &c.ridge_points {
-                let (p, q) = (input_of[a as usize], input_of[b as usize]);
-                vor.ridge_points.push(if p < q { [p, q] } else { [q, p] });
-                vor.ridge_regions.push(if p < q { [a, b] } else { [b, a] });
-            }
+            vertex_of_tet: tet_of.par_iter().map(|&l| vertex_of_tet[l as usize]).collect(),
+            ridge_points,
+            ridge_regions,
+            ridge_offsets,
+            ridge_vertices,
+            region_offsets,
+            region_vertices,
+            point_region: tri.vertex_of.par_iter().map(|&v| local_of[v as usize]).collect(),
+            region_point: input_of,
         }
-        vor.point_region = tri.vertex_of.iter().map(|&v| local_of[v as usize]).collect();
-        vor.region_point = input_of;
-        vor.vertex_of_tet = tet_of.iter().map(|&l| vertex_of_tet[l as usize]).collect();
-        vor
     }
 
     /// The vertices of ridge `r`, in cyclic order ([`INFINITE`] last if unbounded).
@@ -476,10 +534,11 @@ fn stars(n: usize, tets: &[[u32; 4]]) -> (Vec<usize>, Vec<u32>) {
 }
 
 /// The triangulation renumbered for locality: the vertices along a Hilbert
-/// curve, the tetrahedra by their smallest vertex in that order (neighbours
-/// renumbered to match). The input order of the points is often random, and the
-/// engine's slot order of the tetrahedra is that of its free list; every step of
-/// the diagram reads the points and tetrahedra around one place.
+/// curve, the tetrahedra by their smallest vertex in that order, then by their
+/// other three, each row turned canonically (neighbours renumbered to match).
+/// The input order of the points is often random, and the engine's slot order
+/// of the tetrahedra is that of its free list; every step of the diagram reads
+/// the points and tetrahedra around one place.
 struct Local {
     points: Vec<Point>,
     tets: Vec<[u32; 4]>,
@@ -507,31 +566,76 @@ fn renumbered(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]]) -> Local {
     for (k, &v) in input_of.iter().enumerate() {
         local_of[v as usize] = k as u32;
     }
-    let renamed: Vec<[u32; 4]> = tets.par_iter().map(|t| t.map(|v| local_of[v as usize])).collect();
-    // Counting sort of the tetrahedra by their smallest local vertex.
+    // Each row in local numbers, turned by an even permutation (so still
+    // positively oriented) into its canonical form: the smallest vertex first,
+    // the smallest of the others second.
+    let (renamed, turned): (Vec<[u32; 4]>, Vec<u8>) = tets
+        .par_iter()
+        .map(|t| {
+            let r = t.map(|v| local_of[v as usize]);
+            let code = canonical_turn(&r);
+            (turn(code).map(|k| r[k as usize]), code)
+        })
+        .unzip();
+    // Counting sort of the tetrahedra by their smallest local vertex, then each
+    // vertex's by their other three: an order, and so a diagram, that depends
+    // only on the tetrahedra, not on where the triangulation put them (which
+    // differs with the thread count). The entries are placed as (other three,
+    // index), so that each vertex's few are sorted where they lie.
     let n = input_of.len();
     let mut start = vec![0u32; n + 1];
     for t in &renamed {
-        start[t.iter().copied().fold(u32::MAX, u32::min) as usize + 1] += 1;
+        start[t[0] as usize + 1] += 1;
     }
     for k in 0..n {
         start[k + 1] += start[k];
     }
-    let mut tet_of = vec![0u32; tets.len()];
-    for (t, tv) in renamed.iter().enumerate() {
-        let m = tv.iter().copied().fold(u32::MAX, u32::min) as usize;
-        tet_of[t] = start[m];
-        start[m] += 1;
+    let key = |r: &[u32; 4], t: usize| {
+        (u128::from(r[1]) << 96) | (u128::from(r[2]) << 64) | (u128::from(r[3]) << 32) | t as u128
+    };
+    let mut placed = vec![0u128; tets.len()];
+    {
+        let mut fill = start.clone();
+        for (t, r) in renamed.iter().enumerate() {
+            let m = r[0] as usize;
+            placed[fill[m] as usize] = key(r, t);
+            fill[m] += 1;
+        }
+    }
+    drop(renamed);
+    let mut local_tets = vec![[0u32; 4]; tets.len()];
+    {
+        let (out, rows) = (Scatter::new(&mut placed), Scatter::new(&mut local_tets));
+        (0..n).into_par_iter().with_min_len(1 << 12).for_each(|m| {
+            let (a, b) = (start[m] as usize, start[m + 1] as usize);
+            // SAFETY: vertex m's tetrahedra are its own range of both arrays.
+            let (ts, rs) = unsafe { (out.range(a, b - a), rows.range(a, b - a)) };
+            ts.sort_unstable();
+            for (r, &x) in rs.iter_mut().zip(ts.iter()) {
+                *r = [m as u32, (x >> 96) as u32, (x >> 64) as u32, (x >> 32) as u32];
+            }
+        });
     }
     drop(start);
-    let mut order = vec![0u32; tets.len()];
-    for (t, &l) in tet_of.iter().enumerate() {
-        order[l as usize] = t as u32;
+    let order: Vec<u32> = placed.iter().map(|&x| x as u32).collect();
+    drop(placed);
+    let mut tet_of = vec![0u32; tets.len()];
+    for (l, &t) in order.iter().enumerate() {
+        tet_of[t as usize] = l as u32;
     }
-    let local_tets = order.par_iter().map(|&t| renamed[t as usize]).collect();
     let local_nbrs = order
         .par_iter()
-        .map(|&t| nbrs[t as usize].map(|u| if u == NONE { NONE } else { tet_of[u as usize] }))
+        .map(|&t| {
+            let (nb, p) = (&nbrs[t as usize], turn(turned[t as usize]));
+            p.map(|k| {
+                let u = nb[k as usize];
+                if u == NONE {
+                    NONE
+                } else {
+                    tet_of[u as usize]
+                }
+            })
+        })
         .collect();
     let local_points = input_of.iter().map(|&i| points[i as usize]).collect();
     Local {
@@ -542,6 +646,39 @@ fn renumbered(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]]) -> Local {
         tet_of,
         local_of,
     }
+}
+
+/// The even permutations of a tetrahedron's four positions that put a given
+/// one first (two swaps) and then each of the other three second (a rotation
+/// of those three): `TURNS[i][j]` puts `i` first and the `j`-th of the others
+/// second (`r[p[k]]` is the turned row's `k`-th vertex).
+const TURNS: [[[u8; 4]; 3]; 4] = [
+    [[0, 1, 2, 3], [0, 2, 3, 1], [0, 3, 1, 2]],
+    [[1, 0, 3, 2], [1, 3, 2, 0], [1, 2, 0, 3]],
+    [[2, 3, 0, 1], [2, 0, 1, 3], [2, 1, 3, 0]],
+    [[3, 2, 1, 0], [3, 1, 0, 2], [3, 0, 2, 1]],
+];
+
+/// The turn of [`TURNS`] that puts a tetrahedron's smallest vertex first and
+/// the smallest of the other three second (distinct vertices), as `3 i + j`;
+/// found by selects, not branches (the positions are unpredictable).
+#[inline]
+fn canonical_turn(r: &[u32; 4]) -> u8 {
+    let lower = |a: (u32, u8), b: (u32, u8)| if b.0 < a.0 { b } else { a };
+    let i = lower(lower((r[0], 0), (r[1], 1)), lower((r[2], 2), (r[3], 3))).1;
+    let t = &TURNS[i as usize][0];
+    let j = lower(
+        lower((r[t[1] as usize], 0), (r[t[2] as usize], 1)),
+        (r[t[3] as usize], 2),
+    )
+    .1;
+    3 * i + j
+}
+
+/// The turn `3 i + j` of [`canonical_turn`].
+#[inline]
+fn turn(code: u8) -> &'static [u8; 4] {
+    &TURNS[(code / 3) as usize][(code % 3) as usize]
 }
 
 /// The Voronoi vertex of each tetrahedron, and the vertices with their error bounds.
@@ -657,4 +794,33 @@ fn face_area(vertices: &[Point], face: &[u32]) -> f64 {
         return f64::INFINITY;
     }
     polygon_area(|i| &vertices[face[i] as usize], face.len())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_canonical_turn_puts_the_two_smallest_first_and_keeps_the_orientation() {
+        // Every order of four distinct vertices.
+        for code in 0..24u32 {
+            let mut rest = vec![10u32, 20, 30, 40];
+            let mut r = [0u32; 4];
+            let mut c = code;
+            for (k, slot) in r.iter_mut().enumerate() {
+                *slot = rest.remove((c % (4 - k as u32)) as usize);
+                c /= 4 - k as u32;
+            }
+            let p = turn(canonical_turn(&r)).map(usize::from);
+            let turned = p.map(|k| r[k]);
+            assert_eq!(&turned[..2], &[10, 20], "{r:?}");
+            assert!(even(p), "{r:?} turned by {p:?}");
+        }
+        for (i, row) in TURNS.iter().enumerate() {
+            for p in row {
+                assert_eq!(usize::from(p[0]), i);
+                assert!(even(p.map(usize::from)));
+            }
+        }
+    }
 }

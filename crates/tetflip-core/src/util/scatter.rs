@@ -1,0 +1,57 @@
+//! Output arrays that threads fill at once: touched first in parallel, then
+//! written in disjoint ranges.
+
+use rayon::prelude::*;
+
+/// An output array that threads fill in disjoint ranges.
+pub(crate) struct Scatter<'a, T> {
+    ptr: *mut T,
+    len: usize,
+    _borrow: std::marker::PhantomData<&'a mut [T]>,
+}
+
+// SAFETY: a `Scatter` only hands out the ranges its callers promise are
+// disjoint ([`Scatter::range`]); writes through them from several threads are
+// then to different elements, as with `split_at_mut`.
+unsafe impl<T: Send> Sync for Scatter<'_, T> {}
+
+impl<'a, T> Scatter<'a, T> {
+    pub(crate) fn new(v: &'a mut [T]) -> Self {
+        Scatter {
+            ptr: v.as_mut_ptr(),
+            len: v.len(),
+            _borrow: std::marker::PhantomData,
+        }
+    }
+
+    /// Elements `at..at + len`.
+    ///
+    /// # Safety
+    /// No two ranges in use at once may overlap.
+    #[allow(
+        clippy::mut_from_ref,
+        reason = "disjoint ranges of one exclusive borrow, as split_at_mut gives"
+    )]
+    pub(crate) unsafe fn range(&self, at: usize, len: usize) -> &mut [T] {
+        assert!(at <= self.len && len <= self.len - at, "a range is outside its array");
+        // SAFETY: in bounds (checked); not aliased, by the caller's promise.
+        unsafe { std::slice::from_raw_parts_mut(self.ptr.add(at), len) }
+    }
+}
+
+/// `len` copies of `x`, written in stretches of 64 k elements by the threads of
+/// the current pool, so that the fresh pages are touched here, each stretch front
+/// to back, and not first by scattered writes (measured at 10⁶ Voronoi cells on
+/// this project's machine: 0.6 s to fill and 1.5 s to scatter, against 4.0 s
+/// scattering into untouched zeroed pages).
+pub(crate) fn filled<T: Clone + Send + Sync>(len: usize, x: T) -> Vec<T> {
+    let mut v = Vec::with_capacity(len);
+    v.spare_capacity_mut()[..len].par_chunks_mut(1 << 16).for_each(|c| {
+        for e in c {
+            e.write(x.clone());
+        }
+    });
+    // SAFETY: the first `len` elements were written just now.
+    unsafe { v.set_len(len) };
+    v
+}
