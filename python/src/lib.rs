@@ -812,7 +812,7 @@ fn voronoi<'py>(
                 let vor = tetflip_core::voronoi::Voronoi::new(pts, &tri);
                 drop(tri);
                 let areas = vor.ridge_areas();
-                let volumes = vor.volumes(pts);
+                let volumes = vor.volumes_with(pts, &areas);
                 Ok((vor, areas, volumes))
             })
         })?;

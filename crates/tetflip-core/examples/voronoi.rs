@@ -34,7 +34,9 @@ fn main() {
         let t1 = Instant::now();
         let vor = Voronoi::new(&pts, &tri);
         let t2 = Instant::now();
-        let vol = vor.volumes(&pts);
+        let areas = vor.ridge_areas();
+        let ta = Instant::now();
+        let vol = vor.volumes_with(&pts, &areas);
         let t3 = Instant::now();
         let bounded: f64 = vol.iter().filter(|v| v.is_finite()).sum();
         let t4 = Instant::now();
@@ -47,10 +49,11 @@ fn main() {
             cells.volumes.iter().sum::<f64>()
         );
         println!(
-            "n {n} threads {threads}: triangulate {:.3} s, voronoi {:.3} s, volumes {:.3} s; {} vertices, {} ridges, bounded volume {bounded:.4}",
+            "n {n} threads {threads}: triangulate {:.3} s, voronoi {:.3} s, ridge areas {:.3} s, volumes from them {:.3} s; {} vertices, {} ridges, bounded volume {bounded:.4}",
             (t1 - t0).as_secs_f64(),
             (t2 - t1).as_secs_f64(),
-            (t3 - t2).as_secs_f64(),
+            (ta - t2).as_secs_f64(),
+            (t3 - ta).as_secs_f64(),
             vor.vertices.len(),
             vor.ridge_points.len()
         );

@@ -367,7 +367,12 @@ impl Voronoi {
     /// point: the pyramids from the cell's point over its faces,
     /// `Σ area · |p − q| / 6`. `points` are those the diagram was built from.
     pub fn volumes(&self, points: &[Point]) -> Vec<f64> {
-        let areas = self.ridge_areas();
+        self.volumes_with(points, &self.ridge_areas())
+    }
+
+    /// [`Voronoi::volumes`] from the ridges' areas already computed
+    /// ([`Voronoi::ridge_areas`]).
+    pub fn volumes_with(&self, points: &[Point], areas: &[f64]) -> Vec<f64> {
         let at: Vec<&Point> = self.region_point.iter().map(|&i| &points[i as usize]).collect();
         let mut vol = vec![0.0; self.region_point.len()];
         for (r, &[p, q]) in self.ridge_points.iter().enumerate() {
