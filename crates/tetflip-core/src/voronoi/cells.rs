@@ -676,14 +676,30 @@ pub fn periodic_cells(
     let n = points.len();
     let periods: Point = std::array::from_fn(|w| if periodic[w] { hi[w] - lo[w] } else { 0.0 });
     let size: Point = std::array::from_fn(|w| hi[w] - lo[w]);
-    // Exact duplicates (-0.0 as 0.0): the first keeps the cell.
-    let mut first = std::collections::HashMap::with_capacity(n);
-    let twin: Vec<usize> = points
-        .iter()
-        .enumerate()
-        .map(|(i, p)| *first.entry(p.map(|x| (x + 0.0).to_bits())).or_insert(i))
-        .collect();
-    drop(first);
+    // Most cells are the (non-periodic) diagram's: where every vertex's empty
+    // ball (through the cell's point) is certified inside the box along the
+    // periodic axes, no image (all outside the box) can cut the cell, and along
+    // walled axes the vertex is inside the walls. The others are searched ring by
+    // ring.
+    let diagram = crate::triangulate(points, &crate::Options::default().threads(threads))
+        .ok()
+        .map(|tri| {
+            let vor = Voronoi::new(points, &tri);
+            (tri, vor)
+        });
+    // Exact duplicates (-0.0 as 0.0): the first keeps the cell. The triangulation
+    // found them already (the same ones), else a hash of the coordinates.
+    let twin: Vec<usize> = match &diagram {
+        Some((tri, _)) => tri.vertex_of.iter().map(|&v| v as usize).collect(),
+        None => {
+            let mut first = std::collections::HashMap::with_capacity(n);
+            points
+                .iter()
+                .enumerate()
+                .map(|(i, p)| *first.entry(p.map(|x| (x + 0.0).to_bits())).or_insert(i))
+                .collect()
+        }
+    };
     let distinct: Vec<usize> = (0..n).filter(|&i| twin[i] == i).collect();
     // A grid of about one point a cell.
     let h = (size[0] * size[1] * size[2] / distinct.len() as f64).cbrt();
@@ -728,16 +744,6 @@ pub fn periodic_cells(
         cell_of: &cell_of,
         index: &index,
     };
-    // Most cells are the non-periodic diagram's: where every vertex's empty ball
-    // (through the cell's point) is certified inside the box along the periodic
-    // axes, no image (all outside the box) can cut the cell, and along walled
-    // axes the vertex is inside the walls. The others are searched ring by ring.
-    let diagram = crate::triangulate(points, &crate::Options::default().threads(threads))
-        .ok()
-        .map(|tri| {
-            let vor = Voronoi::new(points, &tri);
-            (tri, vor)
-        });
     let Some((_tri, vor)) = diagram else {
         // Too few or all co-planar points for a triangulation: every cell by search.
         let mut slot_of = vec![usize::MAX; n];
