@@ -282,3 +282,36 @@ def test_periodic_grid_and_mixed_walls():
     assert np.abs(cells.volumes - 1.0).max() < 1e-12
     walls = set(cells.face_neighbors[cells.face_neighbors < 0].tolist())
     assert walls == {-3, -4}
+
+
+def test_the_same_diagram_and_cells_for_any_thread_count():
+    # Enough points for the engine's parallel passes, whose triangulation lists its
+    # tetrahedra in another order than one thread's: the diagram must not follow it.
+    rng = np.random.default_rng(21)
+    for pts in (rng.random((120_000, 3)), _grid(14).astype(float)):
+        lo, hi = pts.min(axis=0) - 0.25, pts.max(axis=0) + 0.25
+        box = np.concatenate([lo, hi])
+        runs = []
+        for workers in (1, 2):
+            v = tetflip.Voronoi(pts, workers=workers)
+            c = tetflip.voronoi_cells(pts, box, workers=workers)
+            p = tetflip.voronoi_cells(pts, box, periodic=True, workers=workers)
+            runs.append((v, c, p))
+        v1, c1, p1 = runs[0]
+        for v, c, p in runs[1:]:
+            for f in ("vertices", "ridge_points", "point_region", "volumes"):
+                assert np.array_equal(getattr(v, f), getattr(v1, f)), f
+            for f in ("ridge_vertices_csr", "regions_csr"):
+                assert all(np.array_equal(x, y) for x, y in zip(getattr(v, f), getattr(v1, f))), f
+            for a, b in ((c, c1), (p, p1)):
+                for f in (
+                    "volumes",
+                    "cell_faces",
+                    "face_neighbors",
+                    "face_shifts",
+                    "face_areas",
+                    "face_offsets",
+                    "face_vertices",
+                    "vertices",
+                ):
+                    assert np.array_equal(getattr(a, f), getattr(b, f)), f
