@@ -294,7 +294,7 @@ impl Voronoi {
                 .for_each(|(j, (c, &[r0, v0, g0]))| {
                     let (nr, ng) = (c.ridge_points.len(), c.region_ends.len());
                     // SAFETY: chunk j's ranges start where chunk j - 1's end (the sums
-                    // above), and region k's entry is chunk k / CHUNK's: none overlap.
+                    // above), and region k's entry is chunk k / VERTEX_CHUNK's: none overlap.
                     let (ro, rv, rp, rr, go, gv) = unsafe {
                         (
                             ro.range(r0, nr),
