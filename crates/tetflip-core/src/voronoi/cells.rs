@@ -889,7 +889,18 @@ impl<C: Fn(&Point) -> [usize; 3] + Sync, I: Fn([usize; 3]) -> usize + Sync> Sear
             // cut but those by images), cut by the sides.
             Some(mut poly) => {
                 poly.periods = periods;
+                // A side farther from the point than every vertex cannot cut
+                // (`radius_bound` bounds the exact distances from above; an own
+                // image's bisector is half a period away, exactly).
+                let r = poly.radius_bound();
                 for (plane, id) in sides {
+                    let far = match &plane {
+                        Plane::Bisector { k, .. } => (0..3).all(|w| k[w] == 0 || 0.5 * periods[w] > r),
+                        Plane::Wall { axis, b, .. } => (b - o[*axis as usize]).abs() * (1.0 - 4.0 * f64::EPSILON) > r,
+                    };
+                    if far {
+                        continue;
+                    }
                     poly.cut(plane, id, o, &mut signs).map_err(|()| Error::Internal {
                         what: "a Voronoi cell's faces did not close",
                     })?;
