@@ -163,7 +163,12 @@ impl Poly {
         for (j, &r) in ridges.iter().enumerate() {
             let (ko, forward) = across(vor, k, r);
             let face = vor.ridge(r as usize);
-            let local = |v: &u32| region.binary_search(v).ok().map(|x| x as u16);
+            // The count below `v` in the sorted region, without a branch (as in
+            // `write_interior`), and whether `v` is there.
+            let local = |v: &u32| {
+                let i = region.iter().map(|&x| usize::from(x < *v)).sum::<usize>();
+                (region.get(i) == Some(v)).then_some(i as u16)
+            };
             let cyc: Option<Vec<u16>> = if forward {
                 face.iter().map(local).collect()
             } else {
