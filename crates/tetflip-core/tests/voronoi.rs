@@ -30,6 +30,11 @@ fn grid(n: usize) -> Vec<Point> {
     pts
 }
 
+/// `n` points uniform in the unit cube.
+fn uniform(rng: &mut Rng, n: usize) -> Vec<Point> {
+    (0..n).map(|_| [rng.uniform(), rng.uniform(), rng.uniform()]).collect()
+}
+
 fn dist(a: &Point, b: &Point) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
@@ -302,9 +307,7 @@ fn the_same_diagram_from_every_triangulation_of_degenerate_input() {
 #[test]
 fn general_position_keeps_every_delaunay_edge() {
     let mut rng = Rng::new(9);
-    let pts: Vec<Point> = (0..400)
-        .map(|_| [rng.uniform(), rng.uniform(), rng.uniform()])
-        .collect();
+    let pts = uniform(&mut rng, 400);
     let tri = triangulate(&pts, &fast()).expect("a triangulation");
     let v = Voronoi::new(&pts, &tri);
     assert_eq!(v.vertices.len(), tri.tets.len());
@@ -363,9 +366,7 @@ fn shuffled(tri: &Triangulation, rng: &mut Rng) -> Triangulation {
 #[test]
 fn the_same_diagram_and_cells_whatever_the_order_of_the_tetrahedra_and_the_threads() {
     let mut rng = Rng::new(8);
-    let random: Vec<Point> = (0..20_000)
-        .map(|_| [rng.uniform(), rng.uniform(), rng.uniform()])
-        .collect();
+    let random = uniform(&mut rng, 20_000);
     for pts in [random, grid(9)] {
         let tri = triangulate(&pts, &fast()).expect("a triangulation");
         let other = shuffled(&tri, &mut rng);
@@ -610,7 +611,7 @@ mod periodic {
     fn without_periodic_axes_it_agrees_with_the_diagram() {
         let mut rng = Rng::new(37);
         let mut pts: Vec<Point> = (0..500).map(|_| [0, 1, 2].map(|_| rng.below(6) as f64 / 5.0)).collect();
-        pts.extend((0..500).map(|_| [rng.uniform(), rng.uniform(), rng.uniform()]));
+        pts.extend(uniform(&mut rng, 500));
         let tri = triangulate(&pts, &fast()).expect("a triangulation");
         let v = Voronoi::new(&pts, &tri);
         let a = cells(&pts, &tri, &v, &[0.0; 3], &[1.0; 3]).expect("cells");

@@ -163,10 +163,8 @@ impl Poly {
         for (j, &r) in ridges.iter().enumerate() {
             let (ko, forward) = across(vor, k, r);
             let face = vor.ridge(r as usize);
-            // The count below `v` in the sorted region, without a branch (as in
-            // `write_interior`), and whether `v` is there.
             let local = |v: &u32| {
-                let i = region.iter().map(|&x| usize::from(x < *v)).sum::<usize>();
+                let i = rank(region, *v);
                 (region.get(i) == Some(v)).then_some(i as u16)
             };
             let cyc: Option<Vec<u16>> = if forward {
@@ -362,6 +360,15 @@ struct Chunk {
     face_vertices: Vec<u32>,
     vertex_ends: Vec<usize>,
     vertices: Vec<Point>,
+}
+
+/// Where `v` goes in the increasing `region`: the count of those below it,
+/// without a branch (vectorised; a bisection's branches mispredict on every
+/// step, and a region has a few dozen vertices).
+#[inline]
+fn rank(region: &[u32], v: u32) -> usize {
+    // Counted in u32 lanes: twice as many a vector as usize.
+    region.iter().map(|&x| u32::from(x < v)).sum::<u32>() as usize
 }
 
 /// The errors [`cells`] reports before any work: a box that is empty or not
@@ -921,15 +928,14 @@ impl<C: Fn(&Point) -> [usize; 3] + Sync, I: Fn([usize; 3]) -> usize + Sync> Sear
         loop {
             ring.clear();
             let any = ring_sites(home, r, self.dims, self.periodic, |c, k| {
+                // A seeded cell is already cut by every point (its diagram
+                // cell): only images can cut it.
                 if seeded && k == [0; 3] {
-                    return; // a seed has every point's cut
+                    return;
                 }
                 let at = (self.index)(c);
                 for &q in &self.in_cell[self.start[at]..self.start[at + 1]] {
-                    // A seeded cell is already cut by every point (its diagram
-                    // cell): only images can cut it (and the point's own image
-                    // is a side).
-                    if k == [0; 3] && (q == i || seeded) {
+                    if k == [0; 3] && q == i {
                         continue;
                     }
                     let s: Point = std::array::from_fn(|w| points[q as usize][w] + f64::from(k[w]) * periods[w]);
@@ -1107,10 +1113,7 @@ fn write_interior(
         let (ko, forward) = across(vor, k, r);
         let face = vor.ridge(r as usize);
         let cyc = &mut face_vertices[at..at + face.len()];
-        // Region vertices are increasing: a face vertex's index is the count of
-        // those below it (a branch-free count, vectorised; a bisection's branches
-        // mispredict on every step).
-        let local = |v: &u32| region.iter().map(|&x| u32::from(x < *v)).sum::<u32>();
+        let local = |v: &u32| rank(region, *v) as u32;
         if forward {
             cyc.iter_mut().zip(face).for_each(|(x, v)| *x = local(v));
         } else {

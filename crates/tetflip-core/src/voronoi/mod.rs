@@ -260,7 +260,7 @@ impl Voronoi {
             .collect();
         // Join the chunks in parallel: each writes its ranges of the arrays,
         // which start where the chunks before it end.
-        let mut at = Vec::with_capacity(chunks.len() + 1);
+        let mut at = Vec::with_capacity(chunks.len());
         let mut sum = [0usize; 3];
         for c in &chunks {
             at.push(sum);
@@ -305,20 +305,14 @@ impl Voronoi {
                             gv.range(g0, c.regions.len()),
                         )
                     };
-                    // A chunk's ends are of its ridges' last vertices: a ridge starts
-                    // where the one before it ends.
-                    for (k, o) in ro.iter_mut().enumerate() {
-                        *o = v0 + if k == 0 { 0 } else { c.ridge_ends[k - 1] };
-                    }
+                    starts_from_ends(ro, v0, &c.ridge_ends);
                     rv.copy_from_slice(&c.ridges);
                     for (k, &[a, b]) in c.ridge_points.iter().enumerate() {
                         let (p, q) = (input_of[a as usize], input_of[b as usize]);
                         rp[k] = if p < q { [p, q] } else { [q, p] };
                         rr[k] = if p < q { [a, b] } else { [b, a] };
                     }
-                    for (k, o) in go.iter_mut().enumerate() {
-                        *o = g0 + if k == 0 { 0 } else { c.region_ends[k - 1] };
-                    }
+                    starts_from_ends(go, g0, &c.region_ends);
                     gv.copy_from_slice(&c.regions);
                 });
         }
@@ -392,6 +386,14 @@ impl Voronoi {
             };
         }
         vol
+    }
+}
+
+/// A chunk's entries' starts in the whole array (`base` onwards) from their
+/// ends in the chunk: each starts where the one before it ends.
+fn starts_from_ends(out: &mut [usize], base: usize, ends: &[usize]) {
+    for (k, o) in out.iter_mut().enumerate() {
+        *o = base + if k == 0 { 0 } else { ends[k - 1] };
     }
 }
 
@@ -742,16 +744,13 @@ fn merged_vertices(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]]) -> Me
         // Every group one tetrahedron, numbered as the tetrahedra are.
         return ((0..tets.len() as u32).collect(), centres, bounds);
     }
+    // Some group has two tetrahedra or more from here on.
     let mut parent: Vec<u32> = (0..tets.len() as u32).collect();
-    let mut merged = false;
     for (t, &bits) in cospherical.iter().enumerate() {
         for k in 0..4 {
             if bits & (1 << k) != 0 {
                 let (x, y) = (root(&mut parent, t as u32), root(&mut parent, nbrs[t][k]));
-                if x != y {
-                    parent[x.max(y) as usize] = x.min(y);
-                    merged = true;
-                }
+                parent[x.max(y) as usize] = x.min(y);
             }
         }
     }
@@ -765,28 +764,22 @@ fn merged_vertices(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]]) -> Me
         }
         vertex_of_tet[t] = vertex_of_tet[r];
     }
-    if merged {
-        let quality = |t: u32| {
-            let v = tets[t as usize].map(&p);
-            let (u, w, z) = (sub(v[1], v[0]), sub(v[2], v[0]), sub(v[3], v[0]));
-            let long = [norm(&u), norm(&w), norm(&z)].into_iter().fold(0.0, f64::max);
-            dot(&u, &cross(&w, &z)).abs() / (long * long * long)
-        };
-        let mut best: Vec<f64> = rep.iter().map(|&t| quality(t)).collect();
-        for t in 0..tets.len() as u32 {
-            let g = vertex_of_tet[t as usize] as usize;
-            if rep[g] != t {
-                let q = quality(t);
-                if q > best[g] {
-                    best[g] = q;
-                    rep[g] = t;
-                }
+    let quality = |t: u32| {
+        let v = tets[t as usize].map(&p);
+        let (u, w, z) = (sub(v[1], v[0]), sub(v[2], v[0]), sub(v[3], v[0]));
+        let long = [norm(&u), norm(&w), norm(&z)].into_iter().fold(0.0, f64::max);
+        dot(&u, &cross(&w, &z)).abs() / (long * long * long)
+    };
+    let mut best: Vec<f64> = rep.iter().map(|&t| quality(t)).collect();
+    for t in 0..tets.len() as u32 {
+        let g = vertex_of_tet[t as usize] as usize;
+        if rep[g] != t {
+            let q = quality(t);
+            if q > best[g] {
+                best[g] = q;
+                rep[g] = t;
             }
         }
-    }
-    if !merged {
-        // Every group one tetrahedron, numbered as the tetrahedra are.
-        return (vertex_of_tet, centres, bounds);
     }
     let vertices = rep.par_iter().map(|&t| centres[t as usize]).collect();
     let errors = rep.par_iter().map(|&t| bounds[t as usize]).collect();
