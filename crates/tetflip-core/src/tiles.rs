@@ -49,6 +49,7 @@
 use crate::geometry::predicates::{insphere, orient3d, orient3d_filtered, Point, Sign};
 use crate::geometry::vec3::circumcenter_bound;
 use crate::mesh::{FACE_VERTS, NONE};
+use crate::util::kdtree::KdTree;
 use crate::Error;
 
 /// A closed axis-aligned box: a tile's region.
@@ -293,7 +294,7 @@ pub fn answer_and_nearby(points: &[Point], queries: &[Query], margin: f64) -> (V
     if points.is_empty() || queries.is_empty() {
         return (Vec::new(), Vec::new());
     }
-    let tree = KdTree::new(points);
+    let tree = KdTree::new(points, LEAF);
     tree.answer(points, queries, margin)
 }
 
@@ -311,7 +312,7 @@ pub struct TileIndex {
 impl TileIndex {
     /// Index `points`.
     pub fn new(points: Vec<Point>) -> TileIndex {
-        let tree = KdTree::new(&points);
+        let tree = KdTree::new(&points, LEAF);
         TileIndex { points, tree }
     }
 
@@ -365,17 +366,8 @@ pub fn circumball_bound(a: &Point, b: &Point, c: &Point, d: &Point) -> Option<(P
     Some((center, radius))
 }
 
-/// A k-d tree over a tile's points (leaves of at most [`LEAF`] points), each node
-/// with the bounding box of its points.
-struct KdTree {
-    /// Point indices, each node's a contiguous range.
-    order: Vec<u32>,
-    nodes: Vec<Node>,
-    /// Each node's parent (the root's is itself).
-    parent: Vec<u32>,
-    /// Each point's leaf.
-    leaf_of: Vec<u32>,
-}
+/// Points a leaf holds at most.
+const LEAF: usize = 16;
 
 /// The points found so far, and per node how many of its points are not: a
 /// query skips what is found already (a huge sphere costs once, not per query).
@@ -386,30 +378,7 @@ struct Hits {
     near: Vec<bool>,
 }
 
-const LEAF: usize = 16;
-
-#[derive(Clone, Copy)]
-struct Node {
-    lo: Point,
-    hi: Point,
-    start: u32,
-    end: u32,
-    /// The children's node indices (`0`: a leaf).
-    kids: [u32; 2],
-}
-
 impl KdTree {
-    fn new(points: &[Point]) -> KdTree {
-        let mut tree = KdTree {
-            order: (0..points.len() as u32).collect(),
-            nodes: Vec::with_capacity(2 * points.len() / LEAF + 1),
-            parent: Vec::with_capacity(2 * points.len() / LEAF + 1),
-            leaf_of: vec![0; points.len()],
-        };
-        tree.build(points, 0, points.len(), 0);
-        tree
-    }
-
     /// The points that answer `queries` and those near them (see
     /// [`answer_and_nearby`]).
     fn answer(&self, points: &[Point], queries: &[Query], margin: f64) -> (Vec<u32>, Vec<u32>) {
@@ -476,35 +445,6 @@ impl KdTree {
             }
             n = self.parent[n] as usize;
         }
-    }
-
-    /// Build the node of `order[start..end]` (child of `parent`), returning its index.
-    fn build(&mut self, points: &[Point], start: usize, end: usize, parent: u32) -> u32 {
-        let (lo, hi) = crate::geometry::bounding_box(self.order[start..end].iter().map(|&i| &points[i as usize]));
-        let id = self.nodes.len() as u32;
-        self.nodes.push(Node {
-            lo,
-            hi,
-            start: start as u32,
-            end: end as u32,
-            kids: [0, 0],
-        });
-        self.parent.push(parent);
-        if end - start > LEAF {
-            let axis = (0..3).fold(0, |m, k| if hi[k] - lo[k] > hi[m] - lo[m] { k } else { m });
-            let mid = (start + end) / 2;
-            self.order[start..end].select_nth_unstable_by(mid - start, |&x, &y| {
-                points[x as usize][axis].total_cmp(&points[y as usize][axis])
-            });
-            let l = self.build(points, start, mid, id);
-            let r = self.build(points, mid, end, id);
-            self.nodes[id as usize].kids = [l, r];
-        } else {
-            for &i in &self.order[start..end] {
-                self.leaf_of[i as usize] = id;
-            }
-        }
-        id
     }
 
     /// Mark every point not found yet for which `keep` holds among those that may

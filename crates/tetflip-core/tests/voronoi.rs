@@ -548,7 +548,7 @@ mod cells {
 
 mod periodic {
     use super::*;
-    use tetflip_core::voronoi::cells::{cells, periodic_cells};
+    use tetflip_core::voronoi::cells::{cells, periodic_cells, Cells};
 
     #[test]
     fn a_periodic_grid_is_unit_cubes() {
@@ -629,6 +629,103 @@ mod periodic {
             nb.sort_unstable();
             assert_eq!(na, nb, "cell {i}");
         }
+    }
+
+    /// Surfaces and clusters, whose cells are long and thin and reach far
+    /// across the box (the search prunes by the vertices' balls, not only by the
+    /// cells' radii): each periodic cell is the cell of the same point among its
+    /// images up to two periods away, in a walled box five periods wide (which
+    /// the middle copy's cells do not reach: a periodic cell lies within half a
+    /// period of its point).
+    #[test]
+    fn periodic_cells_are_the_cells_among_the_images() {
+        let mut rng = Rng::new(43);
+        let size = [1.0, 0.8, 0.6];
+        let unit = |rng: &mut Rng| {
+            let d = [0, 1, 2].map(|_| rng.normal());
+            let r = norm3(&d);
+            d.map(|x| x / r)
+        };
+        let sphere: Vec<Point> = (0..70)
+            .map(|_| {
+                let d = unit(&mut rng);
+                [0.5 + 0.2 * d[0], 0.4 + 0.2 * d[1], 0.3 + 0.2 * d[2]]
+            })
+            .collect();
+        let clusters: Vec<Point> = (0..70)
+            .map(|i| {
+                let c = if i % 2 == 0 { [0.1, 0.1, 0.05] } else { [0.7, 0.5, 0.4] };
+                [0, 1, 2].map(|w| c[w] + 0.02 * rng.uniform())
+            })
+            .collect();
+        let sheet: Vec<Point> = (0..70)
+            .map(|_| {
+                let (x, y) = (rng.uniform(), 0.8 * rng.uniform());
+                [x, y, 0.3 + 0.05 * (6.0 * x).sin() * (5.0 * y).cos()]
+            })
+            .collect();
+        for (name, pts) in [("sphere", &sphere), ("clusters", &clusters), ("sheet", &sheet)] {
+            for per in [[true; 3], [true, false, true]] {
+                let c = periodic_cells(pts, &[0.0; 3], &size, per, 0).expect("cells");
+                let total: f64 = c.volumes.iter().sum();
+                assert!((total - 0.48).abs() < 1e-12, "{name} {per:?}: {total}");
+                // The images, copy `m` shifted by `shifts[m]` (copy 0 unshifted).
+                let range = |w: usize| if per[w] { -2..=2i8 } else { 0..=0 };
+                let mut shifts = vec![[0i8; 3]];
+                for kz in range(2) {
+                    for ky in range(1) {
+                        for kx in range(0) {
+                            if [kx, ky, kz] != [0; 3] {
+                                shifts.push([kx, ky, kz]);
+                            }
+                        }
+                    }
+                }
+                let all: Vec<Point> = shifts
+                    .iter()
+                    .flat_map(|k| {
+                        pts.iter()
+                            .map(move |p| [0, 1, 2].map(|w| p[w] + f64::from(k[w]) * size[w]))
+                    })
+                    .collect();
+                let lo = [0, 1, 2].map(|w| if per[w] { -2.0 * size[w] } else { 0.0 });
+                let hi = [0, 1, 2].map(|w| if per[w] { 3.0 * size[w] } else { size[w] });
+                let tri = triangulate(&all, &fast()).expect("a triangulation");
+                let v = Voronoi::new(&all, &tri);
+                let o = cells(&all, &tri, &v, &lo, &hi).expect("cells");
+                let n = pts.len();
+                // The two round their vertices differently (planes against
+                // circumcentres of points spread over five periods).
+                for i in 0..n {
+                    assert!(
+                        (c.volumes[i] - o.volumes[i]).abs() <= 1e-10 * o.volumes[i],
+                        "{name} {per:?} cell {i}: {} vs {}",
+                        c.volumes[i],
+                        o.volumes[i]
+                    );
+                    let faces = |x: &Cells, i: usize| x.cell_faces[i]..x.cell_faces[i + 1];
+                    let mut ours: Vec<(i64, [i8; 3])> =
+                        faces(&c, i).map(|f| (c.face_neighbors[f], c.face_shifts[f])).collect();
+                    let mut theirs: Vec<(i64, [i8; 3])> = faces(&o, i)
+                        .map(|f| {
+                            let j = o.face_neighbors[f];
+                            if j < 0 {
+                                (j, [0; 3])
+                            } else {
+                                (j % n as i64, shifts[j as usize / n])
+                            }
+                        })
+                        .collect();
+                    ours.sort_unstable();
+                    theirs.sort_unstable();
+                    assert_eq!(ours, theirs, "{name} {per:?} cell {i}");
+                }
+            }
+        }
+    }
+
+    fn norm3(d: &Point) -> f64 {
+        (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
     }
 
     #[test]

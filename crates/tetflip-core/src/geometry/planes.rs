@@ -290,6 +290,26 @@ impl VertexF {
         // sqrt and the divisions round by a few ulps: a relative margin covers them.
         sum.sqrt() * (1.0 + 16.0 * eps)
     }
+
+    /// Its offset from the cell's point in floating point, with the half-widths
+    /// of a box about it certified to hold the exact offset (`W / D` with
+    /// `|W − w|` and `|D − det|` bounded as in [`side_with`]: the quotient moves
+    /// by at most `(|W − w| + |w / det| |D − det|) / |D|`, the division rounds by
+    /// an ulp); `None` when the determinant's sign is not certain, or on overflow.
+    pub fn certified_offset(&self) -> Option<(Point, Point)> {
+        let eps = f64::EPSILON;
+        let det_err = (self.detp_up - self.detp) + 64.0 * eps * self.detp_up;
+        let det_lo = self.det.abs() - det_err;
+        if det_lo.is_nan() || det_lo <= 0.0 {
+            return None;
+        }
+        let x = self.offset();
+        let e: Point = std::array::from_fn(|k| {
+            let w_err = (self.wp_up[k] - self.wp[k]) + 64.0 * eps * self.wp_up[k];
+            ((w_err + x[k].abs() * det_err) / det_lo + 2.0 * eps * x[k].abs()) * (1.0 + 16.0 * eps)
+        });
+        (x.iter().chain(&e).all(|v| v.is_finite())).then_some((x, e))
+    }
 }
 
 /// Bounds below which products may underflow, and the filter is not trusted.
@@ -439,6 +459,62 @@ mod tests {
             );
             assert_eq!(side(abc, &planes[3], &o, &periods), exact, "case {case}");
         }
+    }
+
+    #[test]
+    fn the_certified_offset_holds_the_exact_vertex() {
+        let mut rng = crate::Rng::new(11);
+        let (mut certified, mut tight) = (0, 0);
+        for case in 0..6000 {
+            let scale = [1.0, 1e-3, 1e5, 0.1][case % 4];
+            let periods = [1.0, 2.0, 0.5].map(|x| x * scale);
+            // Near-ties as well as general positions (one in three off the lattice).
+            let at = |rng: &mut crate::Rng| {
+                [0, 1, 2].map(|w| {
+                    let jitter = if rng.below(3) == 0 { rng.uniform() * 1e-9 } else { 0.0 };
+                    (rng.below(9) as f64 / 8.0 + jitter) * periods[w]
+                })
+            };
+            let o = at(&mut rng);
+            let planes: Vec<Plane> = (0..3)
+                .map(|i| {
+                    let q = at(&mut rng);
+                    if (case + i) % 5 == 0 {
+                        wall(i as u8, q[i], i % 2 == 0)
+                    } else {
+                        Plane::Bisector {
+                            q,
+                            k: [0, 1, 2].map(|_| rng.below(3) as i8 - 1),
+                        }
+                    }
+                })
+                .collect();
+            let abc = [&planes[0], &planes[1], &planes[2]];
+            let pf: Vec<PlaneF> = planes.iter().map(|p| PlaneF::new(p, &o, &periods)).collect();
+            let Some((x, e)) = VertexF::new(&pf[0], &pf[1], &pf[2]).certified_offset() else {
+                continue;
+            };
+            certified += 1;
+            // The exact vertex is on the inner side of walls just outside the box.
+            for w in 0..3 {
+                let hi = (o[w] + (x[w] + e[w]).next_up()).next_up();
+                let lo = (o[w] + (x[w] - e[w]).next_down()).next_down();
+                assert_ne!(
+                    side(abc, &wall(w as u8, hi, true), &o, &periods),
+                    Some(Sign::Positive),
+                    "case {case}"
+                );
+                assert_ne!(
+                    side(abc, &wall(w as u8, lo, false), &o, &periods),
+                    Some(Sign::Positive),
+                    "case {case}"
+                );
+            }
+            // Tight where the planes are well conditioned (most cases).
+            let m = x.iter().fold(scale, |m, v| m.max(v.abs()));
+            tight += usize::from(e.iter().all(|&ew| ew <= 1e-12 * m));
+        }
+        assert!(certified > 3000 && tight > certified * 9 / 10, "{certified} {tight}");
     }
 
     #[test]

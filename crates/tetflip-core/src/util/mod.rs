@@ -1,6 +1,7 @@
-//! Small helpers: a seeded generator, a fast hasher, output arrays that threads fill.
+//! Small helpers: a seeded generator, a fast hasher, a k-d tree, output arrays that threads fill.
 
 pub(crate) mod hash;
+pub(crate) mod kdtree;
 pub mod rng;
 pub(crate) mod scatter;
 

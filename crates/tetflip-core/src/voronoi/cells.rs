@@ -19,6 +19,7 @@ use crate::geometry::planes::{side_with, Plane, PlaneF, VertexF};
 use crate::geometry::predicates::{Point, Sign};
 use crate::geometry::vec3::{dot, norm, polygon_area, sub};
 use crate::triangulation::Triangulation;
+use crate::util::kdtree::KdTree;
 use crate::util::scatter::{filled, Scatter};
 use crate::voronoi::Voronoi;
 
@@ -204,6 +205,26 @@ impl Poly {
             periods,
             spare: Spare::default(),
         })
+    }
+
+    /// Each vertex's [`Ball`] into `balls` (the centre boxes grown by `slack`);
+    /// false when some vertex has no certified offset (then none prunes).
+    fn balls(&self, slack: f64, balls: &mut Vec<Ball>) -> bool {
+        balls.clear();
+        for v in &self.vert_ivs {
+            let (Some((c, e)), r) = (v.certified_offset(), v.distance_bound()) else {
+                return false;
+            };
+            if !r.is_finite() {
+                return false;
+            }
+            balls.push(Ball {
+                c,
+                e: e.map(|x| x + slack),
+                r2: r * r * (1.0 + 8.0 * f64::EPSILON),
+            });
+        }
+        true
     }
 
     /// An upper bound on the largest distance from the cell's point to a vertex.
@@ -662,10 +683,14 @@ fn gather(
 /// the diagram's cell is bounded with each vertex on three faces, as that cell
 /// cut by those sides, which every point has cut already, so that only images are
 /// tried (at 10⁶ uniform points: 3.4 cuts a cell instead of 17, the 94,301 cells
-/// near a side 4.7 → 2.6 s) — and is cut by the bisectors with the sites of a
-/// grid around it, ring by ring, nearest first, until no farther site can reach
-/// it (twice the cell's radius, bounded above from the vertices' certified error
-/// bounds; a site examined needlessly cuts nothing). Every cut is exact
+/// near a side 4.7 → 2.6 s) — and is cut by the bisectors with the sites that
+/// can reach it, nearest first: a k-d tree of the points searched under each
+/// shift of the periods, a node skipped when none of its sites can be inside
+/// a vertex's empty ball (the exact condition for a cut, bounded from the
+/// vertices' certified error bounds), until the nearest left is farther than
+/// twice the cell's radius. The balls, not the radius, bound the search where
+/// cells are long and thin (a surface scan's: 32,087 points of `rops_cloud.pcd`
+/// in 0.9 s, where a grid searched ring by ring took 16 s). Every cut is exact
 /// ([`crate::geometry::planes`]); images are never rounded: their bisectors are
 /// computed from `q + k L` in the exact tier.
 ///
@@ -686,8 +711,6 @@ pub fn periodic_cells(
         });
     }
     let n = points.len();
-    let periods: Point = std::array::from_fn(|w| if periodic[w] { hi[w] - lo[w] } else { 0.0 });
-    let size: Point = std::array::from_fn(|w| hi[w] - lo[w]);
     // Most cells are the (non-periodic) diagram's: where every vertex's empty
     // ball (through the cell's point) is certified inside the box along the
     // periodic axes, no image (all outside the box) can cut the cell, and along
@@ -713,60 +736,19 @@ pub fn periodic_cells(
         }
     };
     let distinct: Vec<usize> = (0..n).filter(|&i| twin[i] == i).collect();
-    // A grid of about one point a cell.
-    let h = (size[0] * size[1] * size[2] / distinct.len() as f64).cbrt();
-    let dims: [usize; 3] = std::array::from_fn(|w| ((size[w] / h).round() as usize).clamp(1, 1 << 10));
-    let cell_size: Point = std::array::from_fn(|w| size[w] / dims[w] as f64);
-    let cell_of = |p: &Point| -> [usize; 3] {
-        std::array::from_fn(|w| ((((p[w] - lo[w]) / size[w]) * dims[w] as f64) as usize).min(dims[w] - 1))
-    };
-    let index = |c: [usize; 3]| (c[2] * dims[1] + c[1]) * dims[0] + c[0];
-    let ncells = dims[0] * dims[1] * dims[2];
-    let mut start = vec![0usize; ncells + 1];
-    for &i in &distinct {
-        start[index(cell_of(&points[i])) + 1] += 1;
-    }
-    for c in 0..ncells {
-        start[c + 1] += start[c];
-    }
-    let mut fill = start.clone();
-    let mut in_cell = vec![0u32; distinct.len()];
-    for &i in &distinct {
-        let c = index(cell_of(&points[i]));
-        in_cell[fill[c]] = i as u32;
-        fill[c] += 1;
-    }
-    drop(fill);
-    let h_min = (0..3).map(|w| cell_size[w]).fold(f64::INFINITY, f64::min);
-    // A point's bucket is a monotone function of each coordinate, so a bucket r
-    // steps away along an axis is r cells away, less the rounding of the bucket
-    // boundaries (a few ulps of the coordinates).
-    let slack = 16.0 * f64::EPSILON * (0..3).map(|w| lo[w].abs() + hi[w].abs()).fold(0.0, f64::max);
-    let search = Search {
-        points,
-        lo,
-        hi,
-        periodic,
-        periods,
-        dims,
-        start: &start,
-        in_cell: &in_cell,
-        h_min,
-        slack,
-        cell_of: &cell_of,
-        index: &index,
-    };
+    let search = Search::new(points, &distinct, lo, hi, periodic);
     let Some((_tri, vor)) = diagram else {
         // Too few or all co-planar points for a triangulation: every cell by search.
+        let point: Vec<u32> = distinct.iter().map(|&i| i as u32).collect();
         let mut slot_of = vec![usize::MAX; n];
-        for (k, &i) in in_cell.iter().enumerate() {
-            slot_of[i as usize] = k;
+        for (k, &i) in distinct.iter().enumerate() {
+            slot_of[i] = k;
         }
         let slots = Slots {
-            point: &in_cell,
+            point: &point,
             of: &|i| (slot_of[i] != usize::MAX).then_some(slot_of[i]),
         };
-        return gather(n, &slots, None, &|k, out| search.cell(in_cell[k], None, out));
+        return gather(n, &slots, None, &|k, out| search.cell(point[k], None, out));
     };
     let sites: Vec<Point> = vor.region_point.iter().map(|&i| points[i as usize]).collect();
     let own = region_ridges(&vor);
@@ -849,31 +831,103 @@ fn region_ridges(vor: &Voronoi) -> (Vec<usize>, Vec<u32>) {
     (start, own)
 }
 
-/// What the ring-by-ring search of a periodic cell reads.
-struct Search<'a, C, I> {
+/// What the search of a periodic cell reads: the distinct points in a k-d tree
+/// (their coordinates in its order), the box and its periods.
+struct Search<'a> {
     points: &'a [Point],
+    tree: KdTree,
+    /// `sorted[j]` is the point `tree.order[j]`.
+    sorted: Vec<Point>,
     lo: &'a Point,
     hi: &'a Point,
     periodic: [bool; 3],
     periods: Point,
-    dims: [usize; 3],
-    start: &'a [usize],
-    in_cell: &'a [u32],
-    h_min: f64,
-    slack: f64,
-    cell_of: &'a C,
-    index: &'a I,
+    /// The largest magnitude of the box's coordinates (for rounding bounds).
+    mag: f64,
 }
 
-impl<C: Fn(&Point) -> [usize; 3] + Sync, I: Fn([usize; 3]) -> usize + Sync> Search<'_, C, I> {
+/// A [`Pending`] entry's flag for a site (`node` is then the site's place in
+/// the tree's order).
+const SITE: u32 = 1 << 31;
+
+/// Points a leaf of the search's tree holds at most.
+const SEARCH_LEAF: usize = 8;
+
+/// A vertex's empty ball as the search prunes by it: a box relative to the
+/// cell's point certified to hold the ball's centre (the vertex), and the square
+/// of an upper bound on its radius (the vertex's distance from the point).
+struct Ball {
+    c: Point,
+    e: Point,
+    r2: f64,
+}
+
+/// A node of the tree under one shift, waiting in the search's queue, nearest
+/// first (a lower bound on the distance of its sites from the cell's point).
+struct Pending {
+    key: f64,
+    node: u32,
+    shift: u32,
+}
+
+impl PartialEq for Pending {
+    fn eq(&self, other: &Self) -> bool {
+        self.key.total_cmp(&other.key).is_eq()
+    }
+}
+impl Eq for Pending {}
+impl PartialOrd for Pending {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Pending {
+    /// Reversed: the smallest key is the heap's greatest.
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        other.key.total_cmp(&self.key)
+    }
+}
+
+impl<'a> Search<'a> {
+    fn new(points: &'a [Point], distinct: &[usize], lo: &'a Point, hi: &'a Point, periodic: [bool; 3]) -> Search<'a> {
+        let own: Vec<Point> = distinct.iter().map(|&i| points[i]).collect();
+        let (mut tree, sorted) = KdTree::with_points(&own, SEARCH_LEAF);
+        // The tree's order names input points.
+        for j in &mut tree.order {
+            *j = distinct[*j as usize] as u32;
+        }
+        let periods = std::array::from_fn(|w| if periodic[w] { hi[w] - lo[w] } else { 0.0 });
+        let mag = (0..3).map(|w| lo[w].abs().max(hi[w].abs())).fold(0.0, f64::max);
+        Search {
+            points,
+            tree,
+            sorted,
+            lo,
+            hi,
+            periodic,
+            periods,
+            mag,
+        }
+    }
+
     /// Point `i`'s cell: the box of its own images' bisectors (walls on the
     /// walled axes), or `seed` (its cell in the diagram of the points, without
-    /// images) cut by them, then cut by the sites of the grid (only the images,
-    /// from a seed), ring by ring, until no farther site can reach it; appended
-    /// to `out`.
+    /// images) cut by them, then cut by every site that can reach it (only the
+    /// images, from a seed); appended to `out`.
+    ///
+    /// A site `s` cuts the cell exactly when it is strictly inside the ball of
+    /// some vertex `v` through the cell's point `o` (`|v − s| < |v − o|`), and a cut
+    /// only shrinks the union of those balls (a new vertex lies on an edge, and
+    /// `|x − s|² − |x − o|²` is linear in `x`), so a node of the tree none of whose
+    /// shifted sites can be in a ball now never will: it is skipped. Nodes are
+    /// taken nearest first, under each shift of the periods that can reach the
+    /// cell, until the nearest left is farther than twice the cell's radius
+    /// (where every ball lies). A surface scan's cells are long and thin, their
+    /// radius a fair part of the box: the balls, not the radius, keep the search
+    /// to the few sites that cut.
     fn cell(&self, i: u32, seed: Option<Poly>, out: &mut Chunk) -> Result<(), Error> {
-        let (points, periods) = (self.points, self.periods);
-        let o = &points[i as usize];
+        let periods = self.periods;
+        let o = &self.points[i as usize];
         let mut sides = Vec::with_capacity(6);
         for w in 0..3 {
             for upper in [false, true] {
@@ -895,148 +949,178 @@ impl<C: Fn(&Point) -> [usize; 3] + Sync, I: Fn([usize; 3]) -> usize + Sync> Sear
             }
         }
         let mut signs = Vec::new();
-        let seeded = seed.is_some();
-        let mut poly = match seed {
-            // The diagram's cell (a superset of the periodic one: it has every
-            // cut but those by images), cut by the sides.
+        let closed = || Error::Internal {
+            what: "a Voronoi cell's faces did not close",
+        };
+        // The diagram's cell (a superset of the periodic one: it has every cut
+        // but those by images), cut by the sides; the box of the sides where
+        // there is no seed, or its radius has no finite bound.
+        let seeded = match seed {
             Some(mut poly) => {
                 poly.periods = periods;
                 // A side farther from the point than every vertex cannot cut
                 // (`radius_bound` bounds the exact distances from above; an own
                 // image's bisector is half a period away, exactly).
                 let r = poly.radius_bound();
-                for (plane, id) in sides {
+                for (plane, id) in sides.iter().cloned() {
                     let far = match &plane {
                         Plane::Bisector { k, .. } => (0..3).all(|w| k[w] == 0 || 0.5 * periods[w] > r),
                         Plane::Wall { axis, b, .. } => (b - o[*axis as usize]).abs() * (1.0 - 4.0 * f64::EPSILON) > r,
                     };
-                    if far {
-                        continue;
+                    if !far {
+                        poly.cut(plane, id, o, &mut signs).map_err(|()| closed())?;
                     }
-                    poly.cut(plane, id, o, &mut signs).map_err(|()| Error::Internal {
-                        what: "a Voronoi cell's faces did not close",
-                    })?;
                 }
-                poly
+                poly.radius_bound().is_finite().then_some(poly)
             }
+            None => None,
+        };
+        let seeded_cell = seeded.is_some();
+        let mut poly = match seeded {
+            Some(poly) => poly,
             None => Poly::hexahedron(sides, o, periods),
         };
-        let home = (self.cell_of)(o);
-        let mut ring: Vec<(f64, u32, [i8; 3])> = Vec::new();
-        let mut r = 0i64;
-        let o_max = o.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        loop {
-            ring.clear();
-            let any = ring_sites(home, r, self.dims, self.periodic, |c, k| {
-                // A seeded cell is already cut by every point (its diagram
-                // cell): only images can cut it.
-                if seeded && k == [0; 3] {
-                    return;
+        let mut reach = 2.0 * poly.radius_bound();
+        // The shifts whose images of the box can come within `reach` of the point
+        // (none at 0 for a seeded cell: every point has cut it).
+        let mut range = [(0i64, 0i64); 3];
+        for w in 0..3 {
+            if self.periodic[w] {
+                let l = periods[w];
+                // Images of the box `k L` along: `lo + k L <= o + reach` and
+                // `hi + k L >= o − reach` (a hair wider for the roundings; a
+                // shift too many is dropped at its root).
+                let a = ((o[w] - reach - self.hi[w]) / l - 1e-9).ceil();
+                let b = ((o[w] + reach - self.lo[w]) / l + 1e-9).floor();
+                if !(a >= -100.0 && b <= 100.0) {
+                    return Err(Error::Internal {
+                        what: "a periodic cell reaches more than a hundred periods away",
+                    });
                 }
-                let at = (self.index)(c);
-                for &q in &self.in_cell[self.start[at]..self.start[at + 1]] {
-                    if k == [0; 3] && q == i {
-                        continue;
+                range[w] = (a as i64, b as i64);
+            }
+        }
+        let mut shifts: Vec<[i8; 3]> = Vec::new();
+        for kz in range[2].0..=range[2].1 {
+            for ky in range[1].0..=range[1].1 {
+                for kx in range[0].0..=range[0].1 {
+                    let k = [kx as i8, ky as i8, kz as i8];
+                    if !(seeded_cell && k == [0; 3]) {
+                        shifts.push(k);
                     }
-                    let s: Point = std::array::from_fn(|w| points[q as usize][w] + f64::from(k[w]) * periods[w]);
-                    let d = sub(&s, o);
-                    ring.push((dot(&d, &d), q, k));
                 }
-            })
-            .map_err(|()| Error::Internal {
-                what: "a periodic cell reaches more than a hundred periods away",
-            })?;
-            ring.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-            // A site cuts the cell only if nearer than twice its radius (its
-            // bisector is half as far): `reach` bounds that from above.
-            let mut reach = 2.0 * poly.radius_bound();
-            for &(d2, q, k) in &ring {
-                // |s − o| in floating point: s = q + k L rounds by 2ε|s| a
-                // coordinate, the distance by a few ε more. Sorted: the rest are farther.
-                let s_max = (0..3)
-                    .map(|w| points[q as usize][w].abs() + (f64::from(k[w]) * periods[w]).abs())
-                    .fold(0.0, f64::max);
-                if d2.sqrt() * (1.0 - 8.0 * f64::EPSILON) - 8.0 * f64::EPSILON * (s_max + o_max) > reach {
-                    break;
+            }
+        }
+        // Every computed offset below (sites, boxes, vertices, all relative to
+        // the point) rounds by a few ε of magnitudes at most `m`: `slack` covers it.
+        let k_max = shifts
+            .iter()
+            .flat_map(|k| k.iter().zip(&periods).map(|(&kw, &l)| f64::from(kw).abs() * l))
+            .fold(0.0, f64::max);
+        let m = self.mag + k_max + o.iter().fold(0.0f64, |a, x| a.max(x.abs())) + reach;
+        let slack = 16.0 * f64::EPSILON * m;
+        let mut balls = Vec::new();
+        let mut pruning = poly.balls(slack, &mut balls);
+        // The box of the tree's node `n` under shift `k`, relative to the point,
+        // grown by the slack.
+        let shifted = |n: u32, k: &[i8; 3]| -> (Point, Point) {
+            let node = &self.tree.nodes[n as usize];
+            let d = |w: usize| f64::from(k[w]) * periods[w] - o[w];
+            (
+                std::array::from_fn(|w| node.lo[w] + d(w) - slack),
+                std::array::from_fn(|w| node.hi[w] + d(w) + slack),
+            )
+        };
+        let mut queue = std::collections::BinaryHeap::new();
+        for (s, k) in shifts.iter().enumerate() {
+            let (a, b) = shifted(0, k);
+            queue.push(Pending {
+                key: nearest(&a, &b),
+                node: 0,
+                shift: s as u32,
+            });
+        }
+        while let Some(Pending { key, node, shift }) = queue.pop() {
+            if key > reach {
+                break; // every ball is within `reach` of the point
+            }
+            let k = &shifts[shift as usize];
+            if node & SITE != 0 {
+                // A site, nearest first: its bisector, unless no ball holds it now.
+                let j = (node & !SITE) as usize;
+                let p = &self.sorted[j];
+                let s: Point = std::array::from_fn(|w| p[w] + f64::from(k[w]) * periods[w] - o[w]);
+                if pruning && !may_reach(&balls, &s.map(|x| x - slack), &s.map(|x| x + slack)) {
+                    continue;
                 }
-                let plane = Plane::Bisector {
-                    q: points[q as usize],
-                    k,
-                };
-                let cut = poly
-                    .cut(plane, i64::from(q), o, &mut signs)
-                    .map_err(|()| Error::Internal {
-                        what: "a Voronoi cell's faces did not close",
-                    })?;
-                if cut {
+                let plane = Plane::Bisector { q: *p, k: *k };
+                if poly
+                    .cut(plane, i64::from(self.tree.order[j]), o, &mut signs)
+                    .map_err(|()| closed())?
+                {
                     reach = 2.0 * poly.radius_bound();
+                    pruning = poly.balls(slack, &mut balls);
+                }
+                continue;
+            }
+            let (a, b) = shifted(node, k);
+            if pruning && !may_reach(&balls, &a, &b) {
+                continue;
+            }
+            let nd = self.tree.nodes[node as usize];
+            if nd.kids[0] != 0 {
+                for c in nd.kids {
+                    let (a, b) = shifted(c, k);
+                    queue.push(Pending {
+                        key: nearest(&a, &b),
+                        node: c,
+                        shift,
+                    });
+                }
+                continue;
+            }
+            // A leaf: its sites queue by their own distances.
+            for j in nd.start as usize..nd.end as usize {
+                if *k == [0; 3] && self.tree.order[j] == i {
+                    continue;
+                }
+                let p = &self.sorted[j];
+                let s: Point = std::array::from_fn(|w| p[w] + f64::from(k[w]) * periods[w] - o[w]);
+                let key = nearest(&s.map(|x| x - slack), &s.map(|x| x + slack));
+                if key <= reach {
+                    queue.push(Pending {
+                        key,
+                        node: SITE | j as u32,
+                        shift,
+                    });
                 }
             }
-            // Sites of later rings are at least r cells away (less the slack;
-            // r h_min rounds by an ulp).
-            if !any || r as f64 * self.h_min * (1.0 - 4.0 * f64::EPSILON) - self.slack > reach {
-                break;
-            }
-            r += 1;
         }
         emit(&poly, o, out);
         Ok(())
     }
 }
 
-/// Call `visit(cell, k)` for every grid cell at Chebyshev distance `r` from
-/// `home`, wrapped with `k` periods along the periodic axes (skipped off the grid
-/// along the others); whether any cell exists at that distance. `Err` when a
-/// wrap needs more than a hundred periods.
-fn ring_sites(
-    home: [usize; 3],
-    r: i64,
-    dims: [usize; 3],
-    periodic: [bool; 3],
-    mut visit: impl FnMut([usize; 3], [i8; 3]),
-) -> Result<bool, ()> {
-    // Per axis, the bucket and period shift of each offset -r..=r (`None`
-    // beyond a wall): 3 (2r + 1) divisions, not three for every bucket.
-    let n = (2 * r + 1) as usize;
-    let mut axes: [Vec<Option<(usize, i8)>>; 3] = Default::default();
-    for w in 0..3 {
-        let g = dims[w] as i64;
-        for d in -r..=r {
-            let a = home[w] as i64 + d;
-            axes[w].push(if periodic[w] {
-                let m = a.div_euclid(g);
-                if m.abs() > 100 {
-                    return Err(());
-                }
-                Some((a.rem_euclid(g) as usize, m as i8))
-            } else if a < 0 || a >= g {
-                None
-            } else {
-                Some((a as usize, 0))
-            });
-        }
-    }
-    // The shell only, in the order of the whole cube (z, then y, then x): a row
-    // whose y and z are inside the shell has only its two ends on it.
-    let mut any = false;
-    for iz in 0..n {
-        let Some((cz, kz)) = axes[2][iz] else { continue };
-        for iy in 0..n {
-            let Some((cy, ky)) = axes[1][iy] else { continue };
-            let step = if iz == 0 || iz == n - 1 || iy == 0 || iy == n - 1 {
-                1
-            } else {
-                n - 1
-            };
-            for ix in (0..n).step_by(step) {
-                if let Some((cx, kx)) = axes[0][ix] {
-                    any = true;
-                    visit([cx, cy, cz], [kx, ky, kz]);
-                }
-            }
-        }
-    }
-    Ok(any)
+/// A lower bound on the distance from the origin to the box `a..b` (whose
+/// corners bound the exact ones; the sum rounds by a few ulps).
+fn nearest(a: &Point, b: &Point) -> f64 {
+    let g = |w: usize| (a[w].max(0.0)).max(-b[w]);
+    let d2 = g(0) * g(0) + g(1) * g(1) + g(2) * g(2);
+    d2.sqrt() * (1.0 - 8.0 * f64::EPSILON)
+}
+
+/// Whether a site in the box `a..b` may be strictly inside one of `balls` (a
+/// box none can reach is certified so: the distance between a ball's centre box
+/// and `a..b`, bounded below, is no less than its radius, bounded above).
+fn may_reach(balls: &[Ball], a: &Point, b: &Point) -> bool {
+    balls.iter().any(|ball| {
+        let g = |w: usize| {
+            (a[w] - ball.c[w] - ball.e[w])
+                .max(ball.c[w] - ball.e[w] - b[w])
+                .max(0.0)
+        };
+        (g(0) * g(0) + g(1) * g(1) + g(2) * g(2)) * (1.0 - 8.0 * f64::EPSILON) < ball.r2
+    })
 }
 
 /// Whether each Voronoi vertex is strictly inside the box, exactly: from its
