@@ -664,11 +664,23 @@ mod periodic {
                 [x, y, 0.3 + 0.05 * (6.0 * x).sin() * (5.0 * y).cos()]
             })
             .collect();
-        for (name, pts) in [("sphere", &sphere), ("clusters", &clusters), ("sheet", &sheet)] {
+        // A thin periodic slab (a monolayer's box): cells a hundred periods
+        // wide along z, of which only the images one period away can cut.
+        let slab_size = [40.0, 40.0, 0.1];
+        let slab: Vec<Point> = (0..60)
+            .map(|_| [40.0 * rng.uniform(), 40.0 * rng.uniform(), 0.1 * rng.uniform()])
+            .collect();
+        for (name, pts, size) in [
+            ("sphere", &sphere, size),
+            ("clusters", &clusters, size),
+            ("sheet", &sheet, size),
+            ("slab", &slab, slab_size),
+        ] {
             for per in [[true; 3], [true, false, true]] {
                 let c = periodic_cells(pts, &[0.0; 3], &size, per, 0).expect("cells");
                 let total: f64 = c.volumes.iter().sum();
-                assert!((total - 0.48).abs() < 1e-12, "{name} {per:?}: {total}");
+                let whole = size[0] * size[1] * size[2];
+                assert!((total - whole).abs() < 1e-12 * whole, "{name} {per:?}: {total}");
                 // The images, copy `m` shifted by `shifts[m]` (copy 0 unshifted).
                 let range = |w: usize| if per[w] { -2..=2i8 } else { 0..=0 };
                 let mut shifts = vec![[0i8; 3]];

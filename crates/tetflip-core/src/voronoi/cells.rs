@@ -982,7 +982,13 @@ impl<'a> Search<'a> {
         };
         let mut reach = 2.0 * poly.radius_bound();
         // The shifts whose images of the box can come within `reach` of the point
-        // (none at 0 for a seeded cell: every point has cut it).
+        // (none at 0 for a seeded cell: every point has cut it), and at most one
+        // period along each axis: the cell lies within half a period of its
+        // point (its own images cut it there), and an image `q + k L` more than
+        // a period away along an axis (|k| ≥ 2, as the points are inside one
+        // period) is farther from every point of the cell than `q + (k ∓ 1) L`,
+        // so it cuts nothing that one does not. A thin periodic slab (a
+        // monolayer's box) needs no more than a cube.
         let mut range = [(0i64, 0i64); 3];
         for w in 0..3 {
             if self.periodic[w] {
@@ -990,13 +996,9 @@ impl<'a> Search<'a> {
                 // Images of the box `k L` along: `lo + k L <= o + reach` and
                 // `hi + k L >= o − reach` (a hair wider for the roundings; a
                 // shift too many is dropped at its root).
-                let a = ((o[w] - reach - self.hi[w]) / l - 1e-9).ceil();
-                let b = ((o[w] + reach - self.lo[w]) / l + 1e-9).floor();
-                if !(a >= -100.0 && b <= 100.0) {
-                    return Err(Error::Internal {
-                        what: "a periodic cell reaches more than a hundred periods away",
-                    });
-                }
+                // (`max` and `min` take -1 and 1 for a NaN.)
+                let a = ((o[w] - reach - self.hi[w]) / l - 1e-9).ceil().max(-1.0);
+                let b = ((o[w] + reach - self.lo[w]) / l + 1e-9).floor().min(1.0);
                 range[w] = (a as i64, b as i64);
             }
         }
