@@ -35,12 +35,18 @@ def main():
     ap.add_argument("--sizes", type=int, nargs="+", default=[100_000, 1_000_000])
     ap.add_argument("--peers-max", type=int, default=100_000)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--only", choices=["triclinic"], help="run only these rows")
     a = ap.parse_args()
     print("| n | tool | what | threads | time (s) | cells/s |")
     print("|---|---|---|---|---|---|")
     for n in a.sizes:
         pts = np.random.default_rng(n).random((n, 3))
         rows = []
+        if a.only == "triclinic":
+            triclinic(n, a.repeat, rows)
+            for tool, what, threads, t in rows:
+                print(f"| {n:.0e} | {tool} | {what} | {threads} | {t:.2f} | {n / t:,.0f} |")
+            continue
         # Each run's predecessor is dropped first (see `timed`), across the thread
         # counts too: the two-thread row was 1.1 s slower at 10^6 with the
         # one-thread output still alive.
@@ -97,8 +103,38 @@ def main():
                 rows.append(("voro++ (pyvoro-mmalahe 1.3.4)", "periodic cells, volumes", 1, t))
             except ImportError:
                 pass
+        triclinic(n, a.repeat, rows)
         for tool, what, threads, t in rows:
             print(f"| {n:.0e} | {tool} | {what} | {threads} | {t:.2f} | {n / t:,.0f} |")
+
+
+def triclinic(n, repeat, rows):
+    """Periodic cells in a triclinic box (freud's Box(1, 1, 1, 0.2, -0.1, 0.15)), tetflip
+    and freud on the same points (float32 values, as freud takes them)."""
+    try:
+        import freud
+    except ImportError:
+        return
+    box = freud.box.Box(1.0, 1.0, 1.0, 0.2, -0.1, 0.15)
+    pts = np.asarray(box.make_absolute(np.random.default_rng(n + 1).random((n, 3))), dtype=np.float32)
+    m = box.to_matrix()
+    lo = -(m[:, 0] + m[:, 1] + m[:, 2]) / 2
+    tilt = [m[0, 1], m[0, 2], m[1, 2]]
+    ours = None
+    for workers in (1, 2):
+        ours = None
+        ours, t = timed(
+            lambda: tetflip.voronoi_cells(pts.astype(np.float64), (lo, lo + 1.0), periodic=True, tilt=tilt, workers=workers),
+            repeat,
+        )
+        assert abs(ours.volumes.sum() - 1.0) < 1e-12
+        rows.append(("tetflip.voronoi_cells tilt=...", "triclinic periodic cells, volumes", workers, t))
+    for workers in (1, 2):
+        freud.parallel.set_num_threads(workers)
+        vor = freud.locality.Voronoi()
+        _, t = timed(lambda: vor.compute((box, pts)), repeat)
+        assert np.abs(vor.volumes - ours.volumes).max() <= 1e-9 * ours.volumes.min()
+        rows.append((f"freud {freud.__version__} (float32)", "triclinic periodic cells, volumes", workers, t))
 
 
 if __name__ == "__main__":

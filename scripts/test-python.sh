@@ -12,7 +12,8 @@ VPY="$VENV/bin/python"
 export PATH="$PWD/$VENV/bin:$PATH"   # the maturin backend runs `maturin` from PATH
 "$VPY" -m pip install -q --disable-pip-version-check \
   "maturin==1.16.0" "numpy==2.4.6" "scipy==1.17.1" "pytest==9.0.3" "meshio==5.3.5" "ruff==0.17.5" \
-  "dask[distributed]==2026.8.0" "pyarrow==26.0.1" "pyvoro-mmalahe==1.3.4"
+  "dask[distributed]==2026.8.0" "pyarrow==26.0.1" "pyvoro-mmalahe==1.3.4" \
+  "freud-analysis==3.4.0"
 # VTK's and Gmsh's own readers check the .vtu/.vtk and .msh/.mesh output too
 # (python/tests/test_formats.py) when their wheels are installed; vtk's is 140 MB, so
 # only on request: TETFLIP_TEST_READERS=1 (with pyvista, for VoronoiCells.to_pyvista).

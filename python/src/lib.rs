@@ -849,12 +849,13 @@ fn voronoi<'py>(
     })
 }
 
-/// voronoi_cells(points, lo, hi, workers) -> dict of arrays: the cells of
-/// `tetflip_core::voronoi::cells` in the box `lo..hi` (`volumes`, `cell_faces`,
-/// `face_neighbors`, `face_areas`, `face_offsets`, `face_vertices`,
+/// voronoi_cells(points, lo, hi, workers, periodic, tilt) -> dict of arrays: the
+/// cells of `tetflip_core::voronoi::cells` in the box `lo..hi`, periodic along
+/// the axes set, triclinic with `tilt` = (xy, xz, yz) (`volumes`, `cell_faces`,
+/// `face_neighbors`, `face_areas`, `face_shifts`, `face_offsets`, `face_vertices`,
 /// `cell_vertices`, `vertices`).
 #[pyfunction]
-#[pyo3(signature = (points, lo, hi, workers=-1, periodic=[false; 3]))]
+#[pyo3(signature = (points, lo, hi, workers=-1, periodic=[false; 3], tilt=None))]
 fn voronoi_cells<'py>(
     py: Python<'py>,
     points: PyReadonlyArray2<'py, f64>,
@@ -862,6 +863,7 @@ fn voronoi_cells<'py>(
     hi: [f64; 3],
     workers: i64,
     periodic: [bool; 3],
+    tilt: Option<[f64; 3]>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guarded(|| {
         let opts = parse_options("fast", "sphere", "auto", None, workers)?;
@@ -869,6 +871,9 @@ fn voronoi_cells<'py>(
         let pts: &[Point] = &pts;
         let cells = interruptible(py, |_| {
             tetflip_core::with_threads(opts.threads, || {
+                if let Some(tilt) = tilt {
+                    return tetflip_core::voronoi::cells::triclinic_cells(pts, &lo, &hi, tilt, opts.threads);
+                }
                 if periodic.contains(&true) {
                     return tetflip_core::voronoi::cells::periodic_cells(pts, &lo, &hi, periodic, opts.threads);
                 }

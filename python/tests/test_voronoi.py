@@ -273,6 +273,63 @@ def test_periodic_shifts_name_the_image_across_each_face():
     assert not tetflip.voronoi_cells(pts, [0, 0, 0, 1, 1, 1]).face_shifts.any()
 
 
+def _freud_box_and_points(n, seed):
+    """A freud triclinic box, n points in it (float32 values, as freud takes them) and
+    our box and tilts for it."""
+    freud = pytest.importorskip("freud")
+    lx, ly, lz = 2.0, 1.5, 1.0
+    box = freud.box.Box(lx, ly, lz, 0.3, -0.2, 0.25)
+    rng = np.random.default_rng(seed)
+    pts = np.asarray(box.make_absolute(rng.random((n, 3))), dtype=np.float32).astype(np.float64)
+    m = box.to_matrix()  # columns: the lattice vectors
+    lo = -(m[:, 0] + m[:, 1] + m[:, 2]) / 2
+    return freud, box, pts, (lo, lo + [lx, ly, lz]), [m[0, 1], m[0, 2], m[1, 2]]
+
+
+def test_triclinic_cells_equal_freud():
+    freud, box, pts, ours_box, tilt = _freud_box_and_points(3000, 5)
+    ours = tetflip.voronoi_cells(pts, ours_box, periodic=True, tilt=tilt)
+    assert abs(ours.volumes.sum() - 3.0) < 1e-12
+    theirs = freud.locality.Voronoi().compute((box, pts.astype(np.float32)))
+    assert np.abs(ours.volumes - theirs.volumes).max() <= 1e-9 * theirs.volumes.min()
+    # Every face freud reports is ours, with its area. Not the converse: freud's
+    # neighbour list leaves out about 2.6 % of the faces (as many in an orthorhombic
+    # box, where ours equal voro++'s; one checked by brute force: its vertices are
+    # equidistant from the point, the neighbour and two more, nearer than any
+    # other image). The faces are checked against the cells among the images in
+    # the core's tests (triclinic_cells_are_the_cells_among_the_images).
+    faces = [dict() for _ in pts]
+    for i, j, w in zip(theirs.nlist.query_point_indices, theirs.nlist.point_indices, theirs.nlist.weights):
+        faces[i][int(j)] = faces[i].get(int(j), 0.0) + float(w)
+    for i in range(len(pts)):
+        mine = {}
+        for j, a in zip(ours.neighbors(i).tolist(), ours.areas(i).tolist()):
+            mine[j] = mine.get(j, 0.0) + a
+        for j, a in faces[i].items():
+            assert abs(mine.pop(j) - a) <= 1e-5 * a, (i, j)
+
+
+def test_triclinic_shifts_name_the_image_and_bad_input():
+    _, _, pts, box, tilt = _freud_box_and_points(400, 6)
+    cells = tetflip.voronoi_cells(pts, box, periodic=True, tilt=tilt)
+    assert np.allclose(cells.lattice, [[2.0, 0, 0], [0.45, 1.5, 0], [-0.2, 0.25, 1.0]])
+    # Each face lies on the bisector of the point and the named image of its neighbour.
+    for i in range(len(pts)):
+        v = cells.cell_points(i)
+        for face, j, k in zip(cells.faces(i), cells.neighbors(i), cells.shifts(i)):
+            s = pts[j] + k @ cells.lattice
+            c = v[face].mean(axis=0)
+            assert abs(np.linalg.norm(c - pts[i]) - np.linalg.norm(c - s)) < 1e-9
+    with pytest.raises(ValueError, match="periodic=True"):
+        tetflip.voronoi_cells(pts, box, periodic="xy", tilt=tilt)
+    with pytest.raises(ValueError, match="three finite"):
+        tetflip.voronoi_cells(pts, box, periodic=True, tilt=[0.1, np.nan, 0])
+    # A point beyond the tilted high x face (inside the axis-aligned box).
+    outside = np.vstack([pts, [[box[1][0] - 0.01, box[0][1] + 0.01, box[0][2] + 0.5]]])
+    with pytest.raises(tetflip.TriangulationError, match="point 400"):
+        tetflip.voronoi_cells(outside, box, periodic=True, tilt=tilt)
+
+
 def test_periodic_grid_and_mixed_walls():
     pts = _grid(4)
     cells = tetflip.voronoi_cells(pts, [0, 0, 0, 4, 4, 4], periodic=True)

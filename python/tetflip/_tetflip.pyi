@@ -106,6 +106,7 @@ def voronoi_cells(
     hi: List[float],
     workers: int = -1,
     periodic: List[bool] = ...,
+    tilt: Optional[List[float]] = None,
 ) -> Dict[str, npt.NDArray[Any]]:
     """The exact Voronoi cells in a box as arrays (tetflip_core::voronoi::cells)."""
 

@@ -226,6 +226,12 @@ class VoronoiCells:
         The box's low and high corners.
     periodic : list of 3 bools
         The periodic axes.
+    tilt : list of 3 floats or None
+        A triclinic box's tilts ``(xy, xz, yz)`` (:func:`voronoi_cells`), else None.
+    lattice : ndarray of double, shape (3, 3)
+        The periods as rows (the lattice vectors ``a``, ``b``, ``c``; a zero row
+        along an axis that is not periodic): the image of point ``j`` across a
+        face is ``points[j] + face_shift @ lattice``.
     volumes : ndarray of double, shape (npoints,)
         The volume of each point's cell (0 for a duplicate point; the point it
         repeats has the cell). They sum to the box's volume.
@@ -237,9 +243,9 @@ class VoronoiCells:
     face_areas : ndarray of double, shape (nfaces,)
         Each face's area.
     face_shifts : ndarray of int8, shape (nfaces, 3)
-        Which periodic image of the neighbour is across each face: the periods added
-        along each axis (the neighbour's point plus ``face_shifts * (hi - lo)``; all
-        zero in a box and on walls).
+        Which periodic image of the neighbour is across each face: the lattice
+        vectors added (the neighbour's point plus ``face_shifts @ lattice``, in an
+        orthorhombic box ``face_shifts * (hi - lo)``; all zero in a box and on walls).
     face_offsets : ndarray of int64, shape (nfaces + 1,)
         Face ``f``'s vertices are ``face_vertices[face_offsets[f]:face_offsets[f + 1]]``,
         counter-clockwise seen from outside the cell.
@@ -264,11 +270,22 @@ class VoronoiCells:
     """
 
     def __init__(
-        self, points: np.ndarray, box: np.ndarray, arrays: Dict[str, np.ndarray], periodic: Optional[List[bool]] = None
+        self,
+        points: np.ndarray,
+        box: np.ndarray,
+        arrays: Dict[str, np.ndarray],
+        periodic: Optional[List[bool]] = None,
+        tilt: Optional[List[float]] = None,
     ) -> None:
         self.points = points
         self.box = box
         self.periodic = periodic if periodic is not None else [False, False, False]
+        self.tilt = tilt
+        size = box[1] - box[0]
+        lattice = np.diag(np.where(self.periodic, size, 0.0))
+        if tilt is not None:
+            lattice[1, 0], lattice[2, 0], lattice[2, 1] = tilt
+        self.lattice: np.ndarray = lattice
         self.volumes: np.ndarray = arrays["volumes"]
         self.cell_faces: np.ndarray = arrays["cell_faces"]
         self.face_neighbors: np.ndarray = arrays["face_neighbors"]
@@ -337,7 +354,7 @@ class VoronoiCells:
         return f"<tetflip.VoronoiCells: {len(self)} cells, {len(self.face_neighbors)} faces>"
 
 
-def voronoi_cells(points: Any, box: Any, periodic: Any = False, *, workers: int = -1) -> VoronoiCells:
+def voronoi_cells(points: Any, box: Any, periodic: Any = False, *, tilt: Any = None, workers: int = -1) -> VoronoiCells:
     """The Voronoi cells of ``points`` clipped to an axis-aligned box, with exact
     combinatorics: which faces, vertices and neighbours each cell has is decided
     by exact signs (the cells are cut by their Voronoi neighbours' bisectors and
@@ -356,6 +373,14 @@ def voronoi_cells(points: Any, box: Any, periodic: Any = False, *, workers: int 
         periodic axis every point must be in ``[lo, hi)``. A face's neighbour may then
         be an image of a point (or of the cell's own point); ``neighbors`` names the
         point.
+    tilt : sequence of 3 floats, optional (keyword only)
+        A triclinic box, as LAMMPS writes one: tilts ``(xy, xz, yz)``, with
+        ``periodic=True``. The periods are then ``a = (x1 - x0, 0, 0)``,
+        ``b = (xy, y1 - y0, 0)`` and ``c = (xz, yz, z1 - z0)`` from the low corner,
+        and every point must be in the box: ``lo + f0 a + f1 b + f2 c`` with each
+        ``f`` in ``[0, 1)`` (decided exactly; wrap the points first). freud's box
+        ``Box(Lx, Ly, Lz, xy, xz, yz)`` has the tilts ``(xy Ly, xz Lz, yz Lz)``, its
+        low corner at ``-(a + b + c) / 2``.
     workers : int, optional (keyword only)
         Threads: -1 (the default) one per core, or a count.
 
@@ -373,8 +398,16 @@ def voronoi_cells(points: Any, box: Any, periodic: Any = False, *, workers: int 
     workers = _check_workers(workers)
     pts = _as_points(points)
     lo, hi = _box(box)
-    arrays = _tetflip.voronoi_cells(pts, lo, hi, int(workers), axes)
-    return VoronoiCells(pts, np.array([lo, hi]), arrays, axes)
+    tilts = None
+    if tilt is not None:
+        t = np.asarray(tilt, dtype=np.float64)
+        if t.shape != (3,) or not np.all(np.isfinite(t)):
+            raise ValueError(f"tilt must be three finite numbers (xy, xz, yz), got {tilt!r}")
+        if axes != [True, True, True]:
+            raise ValueError("tilt needs periodic=True: a triclinic box is periodic along all three lattice vectors")
+        tilts = t.tolist()
+    arrays = _tetflip.voronoi_cells(pts, lo, hi, int(workers), axes, tilts)
+    return VoronoiCells(pts, np.array([lo, hi]), arrays, axes, tilts)
 
 
 def _periodic_axes(periodic: Any) -> List[bool]:

@@ -21,6 +21,7 @@ Examples:
   tetflip voronoi grains.xyz -o cells.vtu --box 0 0 0 1 1 1 --measures cells.csv
   tetflip voronoi scan.ply -o cells.vtu            (the box: the points' bounding box)
   tetflip voronoi atoms.xyz -o cells.vtu --box 0 0 0 10 10 10 --periodic xyz
+  tetflip voronoi atoms.xyz -o cells.vtu --box 0 0 0 10 10 10 --periodic xyz --tilt 2 0 -1
 
 Each cell is clipped to the box; every point must be inside it (closed). Which
 faces, vertices and neighbours a cell has is exact (the cells of co-spherical or
@@ -38,7 +39,13 @@ vertices), for numpy.load.
 
 --periodic AXES (x, y, z or several, as xyz) makes the box periodic along those
 axes: it is then one period, and along them a point must be in [low, high). A
-face's neighbour may be an image of a point (the CSV names the point).";
+face's neighbour may be an image of a point (the CSV names the point).
+
+--tilt XY XZ YZ (with --periodic xyz) makes the box triclinic, as LAMMPS writes
+one: the periods are a = (x1 - x0, 0, 0), b = (XY, y1 - y0, 0) and c = (XZ, YZ,
+z1 - z0) from the low corner, and every point must be in the box (lo + f0 a + f1 b
++ f2 c with each f in [0, 1), decided exactly). The .npz's face_shifts then count
+lattice vectors.";
 
 #[derive(Args)]
 pub struct VoronoiArgs {
@@ -53,6 +60,9 @@ pub struct VoronoiArgs {
     /// Periodic along these axes (x, y, z, or several: xyz); needs --box.
     #[arg(long, value_name = "AXES")]
     periodic: Option<String>,
+    /// A triclinic box's tilts (LAMMPS's xy, xz, yz); needs --periodic xyz.
+    #[arg(long, num_args = 3, value_names = ["XY", "XZ", "YZ"], allow_negative_numbers = true)]
+    tilt: Option<Vec<f64>>,
     /// Also write the per-cell measures: a CSV, or a .npz of every array.
     #[arg(long, value_name = "OUT.csv|OUT.npz")]
     measures: Option<PathBuf>,
@@ -81,6 +91,13 @@ pub fn run(args: &VoronoiArgs) -> Result<ExitCode, Failure> {
             return Err(Error::Input("--periodic needs --box (the period cell)".into()).into());
         }
     }
+    let tilts = args.tilt.as_ref().map(|t| [t[0], t[1], t[2]]);
+    if tilts.is_some() && periodic != [true; 3] {
+        return Err(Error::Input(
+            "--tilt needs --periodic xyz (a triclinic box is periodic along all three lattice vectors)".into(),
+        )
+        .into());
+    }
     if extension(&args.output) != "vtu" {
         return Err(Error::Input(format!(
             "{}: the cells are written as .vtu (VTK polyhedra)",
@@ -101,12 +118,19 @@ pub fn run(args: &VoronoiArgs) -> Result<ExitCode, Failure> {
         None => tetflip_core::geometry::bounding_box(pts),
     };
     let input_error = |e: tetflip_core::Error| Failure::from(Error::in_file(&shown, e));
-    cells::check_box(pts, &lo, &hi).map_err(input_error)?;
+    if tilts.is_none() {
+        cells::check_box(pts, &lo, &hi).map_err(input_error)?;
+    }
     let mut options = Options::default();
     if let Some(t) = args.threads {
         options = options.threads(t.max(1));
     }
     let c = tetflip_core::with_threads(options.threads, || {
+        if let Some(tilts) = tilts {
+            let stage = progress::get().stage("voronoi cells", None);
+            let c = cells::triclinic_cells(pts, &lo, &hi, tilts, options.threads);
+            return c.map(|c| (c, stage));
+        }
         if periodic.contains(&true) {
             let stage = progress::get().stage("voronoi cells", None);
             let c = cells::periodic_cells(pts, &lo, &hi, periodic, options.threads);

@@ -1011,6 +1011,70 @@ fn voronoi_cells_of_a_grid_in_a_box() {
     for row in fs::read_to_string(&csv).unwrap().lines().skip(1) {
         assert_eq!(row.split(',').nth(4).unwrap().parse::<f64>().unwrap(), 1.0, "{row}");
     }
+    // Triclinic: b = (1, 3, 0) tilts the box, and the grid's images are still Z³
+    // (27 residues of the lattice), so the cells are unit cubes again.
+    let tri = ["-0.75", "0", "-0.5", "2.25", "3", "2.5"];
+    let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> = vec![&"voronoi", &input, &"-o", &vtu, &"--box"];
+    args.extend(tri.iter().map(|s| s as &dyn AsRef<std::ffi::OsStr>));
+    args.extend([
+        &"--periodic" as &dyn AsRef<std::ffi::OsStr>,
+        &"xyz",
+        &"--tilt",
+        &"1",
+        &"0",
+        &"0",
+        &"--measures",
+        &csv,
+    ]);
+    let o = run(&args);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    for row in fs::read_to_string(&csv).unwrap().lines().skip(1) {
+        let v = row.split(',').nth(4).unwrap().parse::<f64>().unwrap();
+        assert!((v - 1.0).abs() < 1e-12, "{row}");
+    }
+    // Tilts need all three axes periodic; a point beyond the tilted face is named.
+    let o = run(&[
+        &"voronoi",
+        &input,
+        &"-o",
+        &out2,
+        &"--box",
+        &"0",
+        &"0",
+        &"0",
+        &"3",
+        &"3",
+        &"3",
+        &"--periodic",
+        &"xy",
+        &"--tilt",
+        &"1",
+        &"0",
+        &"0",
+    ]);
+    assert_eq!(code(&o), 2);
+    assert!(stderr(&o).contains("--tilt needs --periodic xyz"), "{}", stderr(&o));
+    let o = run(&[
+        &"voronoi",
+        &input,
+        &"-o",
+        &out2,
+        &"--box",
+        &"0",
+        &"0",
+        &"0",
+        &"3",
+        &"3",
+        &"3",
+        &"--periodic",
+        &"xyz",
+        &"--tilt",
+        &"1",
+        &"0",
+        &"0",
+    ]);
+    assert_eq!(code(&o), 2);
+    assert!(stderr(&o).contains("outside the box"), "{}", stderr(&o));
     let o = run(&[&"voronoi", &input, &"-o", &dir.path().join("cells.msh")]);
     assert_eq!(code(&o), 2);
     assert!(!out2.exists());

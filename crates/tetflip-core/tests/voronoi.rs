@@ -548,7 +548,8 @@ mod cells {
 
 mod periodic {
     use super::*;
-    use tetflip_core::voronoi::cells::{cells, periodic_cells, Cells};
+    use tetflip_core::voronoi::cells::{cells, periodic_cells, triclinic_cells, Cells};
+    use tetflip_core::Error;
 
     #[test]
     fn a_periodic_grid_is_unit_cubes() {
@@ -734,6 +735,130 @@ mod periodic {
                 }
             }
         }
+    }
+
+    /// The cells of `pts` among their images `q + Σ k_j L[j]`, `k` in [-2, 2]³,
+    /// in a walled box around them all: the oracle for the periodic cells in the
+    /// box of lattice `l` (rows); per point its volume and its faces' (neighbour,
+    /// shift) pairs, sorted.
+    #[allow(clippy::type_complexity)]
+    fn among_images(pts: &[Point], l: &[Point; 3]) -> (Vec<f64>, Vec<Vec<(i64, [i8; 3])>>) {
+        let mut shifts = vec![[0i8; 3]];
+        for kz in -2..=2i8 {
+            for ky in -2..=2i8 {
+                for kx in -2..=2i8 {
+                    if [kx, ky, kz] != [0; 3] {
+                        shifts.push([kx, ky, kz]);
+                    }
+                }
+            }
+        }
+        let shift = |k: &[i8; 3]| [0, 1, 2].map(|w| (0..3).map(|j| f64::from(k[j]) * l[j][w]).sum::<f64>());
+        let all: Vec<Point> = shifts
+            .iter()
+            .flat_map(|k| {
+                let t = shift(k);
+                pts.iter().map(move |p| [0, 1, 2].map(|w| p[w] + t[w]))
+            })
+            .collect();
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for p in &all {
+            for w in 0..3 {
+                lo[w] = lo[w].min(p[w] - 1.0);
+                hi[w] = hi[w].max(p[w] + 1.0);
+            }
+        }
+        let tri = triangulate(&all, &fast()).expect("a triangulation");
+        let v = Voronoi::new(&all, &tri);
+        let o = cells(&all, &tri, &v, &lo, &hi).expect("cells");
+        let n = pts.len();
+        let faces = (0..n)
+            .map(|i| {
+                let mut f: Vec<(i64, [i8; 3])> = (o.cell_faces[i]..o.cell_faces[i + 1])
+                    .map(|f| {
+                        let j = o.face_neighbors[f];
+                        assert!(j >= 0, "cell {i} reaches the oracle's walls");
+                        (j % n as i64, shifts[j as usize / n])
+                    })
+                    .collect();
+                f.sort_unstable();
+                f
+            })
+            .collect();
+        (o.volumes[..n].to_vec(), faces)
+    }
+
+    #[test]
+    fn triclinic_cells_are_the_cells_among_the_images() {
+        let mut rng = Rng::new(47);
+        let (lo, hi) = ([-0.5, 0.25, 0.0], [0.5, 1.05, 0.7]);
+        for (case, tilts) in [[0.3, -0.2, 0.15], [-0.45, 0.4, -0.3], [0.5, 0.5, 0.4], [0.25, 0.0, 0.0]]
+            .into_iter()
+            .enumerate()
+        {
+            let l = [
+                [hi[0] - lo[0], 0.0, 0.0],
+                [tilts[0], hi[1] - lo[1], 0.0],
+                [tilts[1], tilts[2], hi[2] - lo[2]],
+            ];
+            let at = |f: [f64; 3]| [0, 1, 2].map(|w| lo[w] + (0..3).map(|j| f[j] * l[j][w]).sum::<f64>());
+            // Uniform, then a cluster and a sheet (long, thin cells), then one point.
+            let pts: Vec<Point> = match case {
+                0 => (0..150)
+                    .map(|_| at([rng.uniform(), rng.uniform(), rng.uniform()]))
+                    .collect(),
+                1 => (0..80)
+                    .map(|_| at([0.4 + 0.05 * rng.uniform(), 0.3 + 0.05 * rng.uniform(), rng.uniform()]))
+                    .collect(),
+                2 => (0..80).map(|_| at([rng.uniform(), rng.uniform(), 0.5])).collect(),
+                _ => vec![at([0.3, 0.6, 0.2])],
+            };
+            let c = triclinic_cells(&pts, &lo, &hi, tilts, 0).expect("cells");
+            let total: f64 = c.volumes.iter().sum();
+            let whole = l[0][0] * l[1][1] * l[2][2];
+            assert!((total - whole).abs() < 1e-12 * whole, "{case}: {total}");
+            let (volumes, faces) = among_images(&pts, &l);
+            for i in 0..pts.len() {
+                assert!(
+                    (c.volumes[i] - volumes[i]).abs() <= 1e-10 * volumes[i],
+                    "{case} cell {i}: {} vs {}",
+                    c.volumes[i],
+                    volumes[i]
+                );
+                let mut ours: Vec<(i64, [i8; 3])> = (c.cell_faces[i]..c.cell_faces[i + 1])
+                    .map(|f| (c.face_neighbors[f], c.face_shifts[f]))
+                    .collect();
+                ours.sort_unstable();
+                assert_eq!(ours, faces[i], "{case} cell {i}");
+            }
+        }
+    }
+
+    #[test]
+    fn triclinic_without_tilts_is_periodic_and_points_outside_are_refused() {
+        let mut rng = Rng::new(53);
+        let pts = uniform(&mut rng, 300);
+        let a = triclinic_cells(&pts, &[0.0; 3], &[1.0; 3], [0.0; 3], 0).expect("cells");
+        let b = periodic_cells(&pts, &[0.0; 3], &[1.0; 3], [true; 3], 0).expect("cells");
+        assert_eq!(a, b);
+        // Tilted by xy = 0.5: (0.25, 0.5, 0.5) is on the low x face (fractional
+        // 0: inside), (1.25, 0.5, 0.5) on the high one (fractional 1: outside),
+        // exactly, and (-0.1, 0.1, 0.5) before the low face at y = 0.1.
+        let tilts = [0.5, 0.0, 0.0];
+        let inside = vec![[0.25, 0.5, 0.5], [0.7, 0.5, 0.5], [0.3, 0.2, 0.9]];
+        assert!(triclinic_cells(&inside, &[0.0; 3], &[1.0; 3], tilts, 0).is_ok());
+        for (bad, at) in [([1.25, 0.5, 0.5], 1), ([0.04, 0.1, 0.5], 2), ([0.5, 0.5, 1.0], 0)] {
+            let mut pts = inside.clone();
+            pts.insert(at, bad);
+            assert!(
+                matches!(triclinic_cells(&pts, &[0.0; 3], &[1.0; 3], tilts, 0), Err(Error::OutsideBox { index, .. }) if index == at),
+                "{bad:?}"
+            );
+        }
+        assert!(matches!(
+            triclinic_cells(&inside, &[0.0; 3], &[1.0; 3], [f64::NAN, 0.0, 0.0], 0),
+            Err(Error::BadBox { .. })
+        ));
     }
 
     fn norm3(d: &Point) -> f64 {

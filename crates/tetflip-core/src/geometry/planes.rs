@@ -5,8 +5,10 @@
 //! planes, not rounded coordinates), so that "which side of a fourth plane is it
 //! on" has one exact answer: with each plane written `n · x <= c` (the cell's
 //! side), relative to the cell's point `o`,
-//! * the bisector with the point `s = q + k ∘ L` (`k` in {-1, 0, 1}³, `L` the
-//!   periods): `n = 2 r`, `c = |r|²` with `r = s - o`, computed exactly;
+//! * the bisector with the point `s = q + k₀ a + k₁ b + k₂ c` (`k` small
+//!   integers, `a, b, c` the periods: the rows of a [`Lattice`], along the axes
+//!   in an orthorhombic box, tilted in a triclinic one): `n = 2 r`, `c = |r|²`
+//!   with `r = s - o`, computed exactly;
 //! * a wall `x_w <= b` (or `x_w >= b`): `n = ±e_w`, `c = ±(b - o_w)`,
 //!
 //! the vertex `V` of planes `A, B, C` satisfies `det N · V = c_A (n_B × n_C) +
@@ -21,15 +23,29 @@
 use super::exact_big::{to_big_values, Big};
 use super::predicates::{Point, Sign};
 
+/// The periods of a periodic box, as its three lattice vectors (rows; a zero
+/// row along an axis that is not periodic). Images of `q` are `q + Σ k_j L[j]`.
+pub type Lattice = [Point; 3];
+
+/// The lattice of an orthorhombic box: `periods[w]` along axis `w`.
+pub fn orthorhombic(periods: &Point) -> Lattice {
+    std::array::from_fn(|j| std::array::from_fn(|w| if w == j { periods[j] } else { 0.0 }))
+}
+
+/// Image `k`'s shift `Σ k_j L[j]` in floating point.
+pub fn shift_of(k: &[i8; 3], lattice: &Lattice) -> Point {
+    std::array::from_fn(|w| (0..3).map(|j| f64::from(k[j]) * lattice[j][w]).sum())
+}
+
 /// A plane of a cell, relative to the cell's point.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Plane {
-    /// The bisector between the cell's point and `q + k ∘ periods` (the cell
+    /// The bisector between the cell's point and `q + Σ k_j L[j]` (the cell
     /// keeps the side of its point).
     Bisector {
         /// The other point.
         q: Point,
-        /// Its periodic image: `k` periods added along each axis.
+        /// Its periodic image: `k[j]` times the lattice vector `L[j]` added.
         k: [i8; 3],
     },
     /// The wall `x[axis] <= b` (`upper`) or `x[axis] >= b`.
@@ -44,14 +60,14 @@ pub enum Plane {
 }
 
 /// The doubles a plane's coefficients are made of, in a fixed order: for a
-/// bisector `q` and the three `k · L` (the image's shift, exact), for a wall `b`.
-fn inputs(plane: &Plane, periods: &Point, out: &mut Vec<f64>) {
+/// bisector `q` and the nine entries of the lattice (zero rows where `k_j = 0`;
+/// the shift is formed from them exactly), for a wall `b`.
+fn inputs(plane: &Plane, lattice: &Lattice, out: &mut Vec<f64>) {
     match *plane {
         Plane::Bisector { q, k } => {
             out.extend_from_slice(&q);
-            // The periods themselves: `k L` is formed in the ring, exactly.
-            for w in 0..3 {
-                out.push(if k[w] == 0 { 0.0 } else { periods[w] });
+            for (kj, row) in k.iter().zip(lattice) {
+                out.extend(row.iter().map(|&x| if *kj == 0 { 0.0 } else { x }));
             }
         }
         Plane::Wall { b, .. } => out.push(b),
@@ -62,18 +78,18 @@ fn inputs(plane: &Plane, periods: &Point, out: &mut Vec<f64>) {
 fn coefficients(plane: &Plane, vals: &[Big], origin: &[Big; 3]) -> ([Big; 3], Big) {
     match *plane {
         Plane::Bisector { k, .. } => {
-            // q + k L − o, with k L a sum of |k| copies of L (|k| is small).
+            // q + Σ k_j L[j] − o, each k_j L[j] a sum of |k_j| copies (|k_j| is small).
             let shift = |w: usize| {
-                let l = &vals[3 + w];
-                let mut t = origin[w].sub(&origin[w]);
-                for _ in 0..k[w].unsigned_abs() {
-                    t = t.add(l);
+                let mut sum = origin[w].sub(&origin[w]);
+                for j in 0..3 {
+                    let l = &vals[3 + 3 * j + w];
+                    let mut t = origin[w].sub(&origin[w]);
+                    for _ in 0..k[j].unsigned_abs() {
+                        t = t.add(l);
+                    }
+                    sum = if k[j] < 0 { sum.sub(&t) } else { sum.add(&t) };
                 }
-                if k[w] < 0 {
-                    t.neg()
-                } else {
-                    t
-                }
+                sum
             };
             let r: [Big; 3] = std::array::from_fn(|w| vals[w].add(&shift(w)).sub(&origin[w]));
             let c = r[0].mul(&r[0]).add(&r[1].mul(&r[1])).add(&r[2].mul(&r[2]));
@@ -121,13 +137,13 @@ fn evaluate(planes: [&Plane; 4], vals: &[Big], origin: &[Big; 3], starts: [usize
 
 /// The origin's coordinates, then each plane's [`inputs`], and where each
 /// plane's start (relative to the values after the origin).
-fn raw_inputs(planes: [&Plane; 4], origin: &Point, periods: &Point) -> (Vec<f64>, [usize; 4]) {
-    let mut raw: Vec<f64> = Vec::with_capacity(32);
+fn raw_inputs(planes: [&Plane; 4], origin: &Point, lattice: &Lattice) -> (Vec<f64>, [usize; 4]) {
+    let mut raw: Vec<f64> = Vec::with_capacity(51);
     raw.extend_from_slice(origin);
     let mut starts = [0usize; 4];
     for (i, p) in planes.iter().enumerate() {
         starts[i] = raw.len() - 3;
-        inputs(p, periods, &mut raw);
+        inputs(p, lattice, &mut raw);
     }
     (raw, starts)
 }
@@ -172,25 +188,27 @@ pub struct VertexF {
 
 impl PlaneF {
     /// The coefficients of `plane` for the cell of `origin`, with error bounds:
-    /// `r = (q + k L) − o` rounds at most twice, each time by ε of the magnitude
-    /// it rounds; `c = |r|²` adds three roundings of a sum of squares; a wall's
-    /// `b − o` rounds once. The bounds are doubled for margin.
-    pub fn new(plane: &Plane, origin: &Point, periods: &Point) -> PlaneF {
+    /// the shift `Σ k_j L[j]` and `q +` it round at most four times, each time
+    /// by ε of at most `M = |q| + Σ |k_j L[j]|` (a multiple of a period, a sum),
+    /// `r = (q + shift) − o` once more; `c = |r|²` adds three roundings of a sum of
+    /// squares; a wall's `b − o` rounds once. The bounds are doubled for margin.
+    pub fn new(plane: &Plane, origin: &Point, lattice: &Lattice) -> PlaneF {
         let eps = f64::EPSILON;
         match *plane {
             Plane::Bisector { q, k } => {
                 let mut r = [0.0; 3];
                 let mut e = [0.0; 3];
                 for w in 0..3 {
-                    let shifted = q[w] + f64::from(k[w]) * periods[w];
+                    let (mut shifted, mut m, mut moved) = (q[w], q[w].abs(), false);
+                    for j in 0..3 {
+                        let t = f64::from(k[j]) * lattice[j][w];
+                        shifted += t;
+                        m += t.abs();
+                        moved |= t != 0.0;
+                    }
                     r[w] = shifted - origin[w];
-                    // No shift for k = 0; else k L, the sum and the difference each round
-                    // by at most ε of their magnitudes.
-                    let first = if k[w] == 0 {
-                        0.0
-                    } else {
-                        q[w].abs() + (f64::from(k[w]) * periods[w]).abs() + shifted.abs()
-                    };
+                    // No shift: q − o rounds once.
+                    let first = if moved { 4.0 * m + shifted.abs() } else { 0.0 };
                     e[w] = 2.0 * eps * (first + r[w].abs());
                 }
                 let c = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
@@ -316,7 +334,7 @@ impl VertexF {
 const TINY: f64 = 1e-270;
 
 /// The side of the vertex of planes `abc` (its floating-point values `v`) to
-/// plane `d` (its values `dv`), for the cell of `origin` (`periods` for the
+/// plane `d` (its values `dv`), for the cell of `origin` (`lattice` for the
 /// bisectors with images): [`Sign::Positive`] strictly outside `d` (`n · x > c`),
 /// [`Sign::Zero`] on it, [`Sign::Negative`] inside; `None` when `abc` do not meet
 /// in one point. The filter is one dot product and its permanents. Error bound:
@@ -334,7 +352,7 @@ pub fn side_with(
     d: &Plane,
     dv: &PlaneF,
     origin: &Point,
-    periods: &Point,
+    lattice: &Lattice,
 ) -> Option<Sign> {
     let num = dot_f(&dv.n, &v.w) - dv.c * v.det;
     let nump = dot_f(&dv.n.map(f64::abs), &v.wp) + dv.c.abs() * v.detp;
@@ -348,7 +366,7 @@ pub fn side_with(
         return Some(if v.det > 0.0 { sn } else { sn.flip() });
     }
     let planes = [abc[0], abc[1], abc[2], d];
-    let (raw, starts) = raw_inputs(planes, origin, periods);
+    let (raw, starts) = raw_inputs(planes, origin, lattice);
     side_exact(planes, &raw, starts)
 }
 
@@ -366,6 +384,10 @@ mod tests {
 
     /// The side through the filter and, where it does not decide, the exact tier.
     fn side(abc: [&Plane; 3], d: &Plane, o: &Point, periods: &Point) -> Option<Sign> {
+        side_in(abc, d, o, &orthorhombic(periods))
+    }
+
+    fn side_in(abc: [&Plane; 3], d: &Plane, o: &Point, periods: &Lattice) -> Option<Sign> {
         let pf = abc.map(|p| PlaneF::new(p, o, periods));
         let v = VertexF::new(&pf[0], &pf[1], &pf[2]);
         side_with(&v, abc, d, &PlaneF::new(d, o, periods), o, periods)
@@ -373,7 +395,7 @@ mod tests {
 
     /// The vertex of three planes in floating point (absolute coordinates).
     fn vertex(abc: [&Plane; 3], o: &Point, periods: &Point) -> Point {
-        let pf = abc.map(|p| PlaneF::new(p, o, periods));
+        let pf = abc.map(|p| PlaneF::new(p, o, &orthorhombic(periods)));
         let off = VertexF::new(&pf[0], &pf[1], &pf[2]).offset();
         std::array::from_fn(|w| o[w] + off[w])
     }
@@ -429,9 +451,16 @@ mod tests {
     #[test]
     fn the_float_filter_agrees_with_the_exact_tier_on_images() {
         let mut rng = crate::Rng::new(5);
+        let mut shifts_checked = 0;
         for case in 0..6000 {
             let scale = [1.0, 1e-3, 1e5, 0.1][case % 4];
             let periods = [1.0, 2.0, 0.5].map(|x| x * scale);
+            // A third of the cases in a triclinic box (dyadic tilts: exact ties).
+            let lattice = if case % 3 == 0 {
+                [[1.0, 0.0, 0.0], [0.25, 2.0, 0.0], [-0.375, 0.5, 0.5]].map(|r: Point| r.map(|x| x * scale))
+            } else {
+                orthorhombic(&periods)
+            };
             let at = |rng: &mut crate::Rng| {
                 [0, 1, 2].map(|w| (rng.below(9) as f64 / 8.0 + rng.below(2) as f64 * 1e-17) * periods[w])
             };
@@ -447,18 +476,50 @@ mod tests {
                 });
             }
             let abc = [&planes[0], &planes[1], &planes[2]];
-            let pf: Vec<PlaneF> = planes.iter().map(|p| PlaneF::new(p, &o, &periods)).collect();
+            let pf: Vec<PlaneF> = planes.iter().map(|p| PlaneF::new(p, &o, &lattice)).collect();
             let v = VertexF::new(&pf[0], &pf[1], &pf[2]);
             let four = [abc[0], abc[1], abc[2], &planes[3]];
-            let (raw, starts) = raw_inputs(four, &o, &periods);
+            let (raw, starts) = raw_inputs(four, &o, &lattice);
             let exact = side_exact(four, &raw, starts);
             assert_eq!(
-                side_with(&v, abc, &planes[3], &pf[3], &o, &periods),
+                side_with(&v, abc, &planes[3], &pf[3], &o, &lattice),
                 exact,
                 "case {case}"
             );
-            assert_eq!(side(abc, &planes[3], &o, &periods), exact, "case {case}");
+            assert_eq!(side_in(abc, &planes[3], &o, &lattice), exact, "case {case}");
+            // The exact tier against the image written out as a point, where
+            // `q + Σ k_j L[j]` is a double (every sum exact).
+            if let Plane::Bisector { q, k } = planes[3] {
+                let exact_sum = |terms: [f64; 4]| {
+                    terms.iter().try_fold(0.0f64, |a, &b| {
+                        let s = a + b;
+                        let bb = s - a;
+                        ((a - (s - bb)) + (b - bb) == 0.0).then_some(s)
+                    })
+                };
+                let moved: Option<Vec<f64>> = (0..3)
+                    .map(|w| {
+                        exact_sum([
+                            q[w],
+                            f64::from(k[0]) * lattice[0][w],
+                            f64::from(k[1]) * lattice[1][w],
+                            f64::from(k[2]) * lattice[2][w],
+                        ])
+                    })
+                    .collect();
+                if let Some(m) = moved {
+                    let plain = Plane::Bisector {
+                        q: [m[0], m[1], m[2]],
+                        k: [0; 3],
+                    };
+                    let four = [abc[0], abc[1], abc[2], &plain];
+                    let (raw, starts) = raw_inputs(four, &o, &lattice);
+                    assert_eq!(side_exact(four, &raw, starts), exact, "case {case}: the shift");
+                    shifts_checked += 1;
+                }
+            }
         }
+        assert!(shifts_checked > 1000, "{shifts_checked}");
     }
 
     #[test]
@@ -490,7 +551,10 @@ mod tests {
                 })
                 .collect();
             let abc = [&planes[0], &planes[1], &planes[2]];
-            let pf: Vec<PlaneF> = planes.iter().map(|p| PlaneF::new(p, &o, &periods)).collect();
+            let pf: Vec<PlaneF> = planes
+                .iter()
+                .map(|p| PlaneF::new(p, &o, &orthorhombic(&periods)))
+                .collect();
             let Some((x, e)) = VertexF::new(&pf[0], &pf[1], &pf[2]).certified_offset() else {
                 continue;
             };
@@ -531,7 +595,7 @@ mod tests {
             }
             let abc = [&planes[0], &planes[1], &planes[2]];
             let four = [abc[0], abc[1], abc[2], &planes[3]];
-            let (raw, starts) = raw_inputs(four, &o, &[0.0; 3]);
+            let (raw, starts) = raw_inputs(four, &o, &orthorhombic(&[0.0; 3]));
             let exact = side_exact(four, &raw, starts);
             assert_eq!(side(abc, &planes[3], &o, &[0.0; 3]), exact, "case {case}");
         }

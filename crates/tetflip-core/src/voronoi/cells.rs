@@ -15,13 +15,14 @@
 use rayon::prelude::*;
 
 use crate::error::Error;
-use crate::geometry::planes::{side_with, Plane, PlaneF, VertexF};
+use crate::geometry::planes::{shift_of, side_with, Lattice, Plane, PlaneF, VertexF};
 use crate::geometry::predicates::{Point, Sign};
 use crate::geometry::vec3::{dot, norm, polygon_area, sub};
 use crate::triangulation::Triangulation;
-use crate::util::kdtree::KdTree;
 use crate::util::scatter::{filled, Scatter};
 use crate::voronoi::Voronoi;
+
+pub use crate::voronoi::periodic::{periodic_cells, triclinic_cells};
 
 /// The neighbour id of a face on a wall, as voro++ numbers them: −1 and −2 the
 /// low and high x walls, −3 and −4 for y, −5 and −6 for z.
@@ -58,7 +59,7 @@ pub struct Cells {
 }
 
 /// A convex polyhedron whose vertices are triples of its planes.
-struct Poly {
+pub(super) struct Poly {
     planes: Vec<Plane>,
     /// The planes' coefficients as intervals (for the cell's point).
     plane_ivs: Vec<PlaneF>,
@@ -66,11 +67,11 @@ struct Poly {
     ids: Vec<i64>,
     verts: Vec<[u16; 3]>,
     /// The vertices as intervals (once their three planes are known).
-    vert_ivs: Vec<VertexF>,
+    pub(super) vert_ivs: Vec<VertexF>,
     /// (plane, vertex cycle counter-clockwise from outside).
     faces: Vec<(u16, Vec<u16>)>,
-    /// The periods of the bisectors with images (zero where not periodic).
-    periods: Point,
+    /// The periods of the bisectors with images (zero rows where not periodic).
+    pub(super) lattice: Lattice,
     /// Buffers [`Poly::cut`] recycles (a cell takes a few dozen cuts).
     spare: Spare,
 }
@@ -112,17 +113,17 @@ impl Poly {
                 ));
             }
         }
-        Poly::hexahedron(sides, o, [0.0; 3])
+        Poly::hexahedron(sides, o, [[0.0; 3]; 3])
     }
 
     /// A box bounded by six planes, the low and the high one of each axis in
     /// turn (walls, or the bisectors with the cell point's own images).
-    fn hexahedron(sides: Vec<(Plane, i64)>, o: &Point, periods: Point) -> Poly {
+    pub(super) fn hexahedron(sides: Vec<(Plane, i64)>, o: &Point, lattice: Lattice) -> Poly {
         let (planes, ids): (Vec<Plane>, Vec<i64>) = sides.into_iter().unzip();
         let verts: Vec<[u16; 3]> = (0..8u16)
             .map(|i| [i & 1, 2 + ((i >> 1) & 1), 4 + ((i >> 2) & 1)])
             .collect();
-        let plane_ivs: Vec<PlaneF> = planes.iter().map(|p| PlaneF::new(p, o, &periods)).collect();
+        let plane_ivs: Vec<PlaneF> = planes.iter().map(|p| PlaneF::new(p, o, &lattice)).collect();
         let vert_ivs = verts.iter().map(|t| vertex_of_planes(&plane_ivs, t)).collect();
         let faces = vec![
             (0, vec![0, 4, 6, 2]),
@@ -139,7 +140,7 @@ impl Poly {
             verts,
             vert_ivs,
             faces,
-            periods,
+            lattice,
             spare: Spare::default(),
         }
     }
@@ -149,7 +150,7 @@ impl Poly {
     /// the cell lies on exactly three faces (no co-spherical merge there); else
     /// `None`. `ridges` are the region's; faces come out counter-clockwise from
     /// outside, as [`Poly::cut`] keeps them.
-    fn from_cell(vor: &Voronoi, sites: &[Point], k: usize, ridges: &[u32]) -> Option<Poly> {
+    pub(super) fn from_cell(vor: &Voronoi, sites: &[Point], k: usize, ridges: &[u32]) -> Option<Poly> {
         let o = &sites[k];
         let region = vor.region(k as u32);
         if region.len() >= PENDING as usize - 64 || ridges.len() >= PENDING as usize - 8 {
@@ -192,8 +193,8 @@ impl Poly {
         if count.iter().any(|&c| c != 3) {
             return None;
         }
-        let periods = [0.0; 3];
-        let plane_ivs: Vec<PlaneF> = planes.iter().map(|p| PlaneF::new(p, o, &periods)).collect();
+        let lattice = [[0.0; 3]; 3];
+        let plane_ivs: Vec<PlaneF> = planes.iter().map(|p| PlaneF::new(p, o, &lattice)).collect();
         let vert_ivs = on.iter().map(|t| vertex_of_planes(&plane_ivs, t)).collect();
         Some(Poly {
             planes,
@@ -202,33 +203,13 @@ impl Poly {
             verts: on,
             vert_ivs,
             faces,
-            periods,
+            lattice,
             spare: Spare::default(),
         })
     }
 
-    /// Each vertex's [`Ball`] into `balls` (the centre boxes grown by `slack`);
-    /// false when some vertex has no certified offset (then none prunes).
-    fn balls(&self, slack: f64, balls: &mut Vec<Ball>) -> bool {
-        balls.clear();
-        for v in &self.vert_ivs {
-            let (Some((c, e)), r) = (v.certified_offset(), v.distance_bound()) else {
-                return false;
-            };
-            if !r.is_finite() {
-                return false;
-            }
-            balls.push(Ball {
-                c,
-                e: e.map(|x| x + slack),
-                r2: r * r * (1.0 + 8.0 * f64::EPSILON),
-            });
-        }
-        true
-    }
-
     /// An upper bound on the largest distance from the cell's point to a vertex.
-    fn radius_bound(&self) -> f64 {
+    pub(super) fn radius_bound(&self) -> f64 {
         self.vert_ivs.iter().map(VertexF::distance_bound).fold(0.0, f64::max)
     }
 
@@ -241,16 +222,16 @@ impl Poly {
             d,
             dv,
             o,
-            &self.periods,
+            &self.lattice,
         )
     }
 
     /// Cut by `d` (kept: its negative side); whether it cut anything. `Err` when
     /// the cut would leave nothing of the cell, or the faces do not close (neither
     /// happens with exact signs and the cell's own point inside).
-    fn cut(&mut self, d: Plane, id: i64, o: &Point, signs: &mut Vec<Sign>) -> Result<bool, ()> {
+    pub(super) fn cut(&mut self, d: Plane, id: i64, o: &Point, signs: &mut Vec<Sign>) -> Result<bool, ()> {
         signs.clear();
-        let dv = PlaneF::new(&d, o, &self.periods);
+        let dv = PlaneF::new(&d, o, &self.lattice);
         for v in 0..self.verts.len() as u16 {
             signs.push(self.side_of(v, &d, &dv, o).ok_or(())?);
         }
@@ -371,7 +352,7 @@ const CHUNK: usize = 1 << 10;
 
 /// One cell's output, appended to a chunk's arrays.
 #[derive(Default)]
-struct Chunk {
+pub(super) struct Chunk {
     volumes: Vec<f64>,
     faces: Vec<usize>,
     neighbors: Vec<i64>,
@@ -509,19 +490,19 @@ thread_local! {
 /// The cells [`gather`] writes: `point[k]` is the input point of cell slot `k`
 /// (a region of the diagram, or a distinct point), `of(i)` the slot of input
 /// point `i` (`None` for a duplicate, whose cell is empty).
-struct Slots<'a> {
-    point: &'a [u32],
-    of: &'a (dyn Fn(usize) -> Option<usize> + Sync),
+pub(super) struct Slots<'a> {
+    pub(super) point: &'a [u32],
+    pub(super) of: &'a (dyn Fn(usize) -> Option<usize> + Sync),
 }
 
 /// Where [`gather`] takes cells from the diagram: region `k`'s where `own(k)`.
-struct Diagram<'a> {
-    vor: &'a Voronoi,
+pub(super) struct Diagram<'a> {
+    pub(super) vor: &'a Voronoi,
     /// The regions' points.
-    sites: &'a [Point],
+    pub(super) sites: &'a [Point],
     /// [`region_ridges`].
-    ridges: &'a (Vec<usize>, Vec<u32>),
-    own: &'a (dyn Fn(usize) -> bool + Sync),
+    pub(super) ridges: &'a (Vec<usize>, Vec<u32>),
+    pub(super) own: &'a (dyn Fn(usize) -> bool + Sync),
 }
 
 impl Diagram<'_> {
@@ -541,7 +522,7 @@ type Sizes = ([usize; 3], bool);
 /// that writes every cell into its range of the output, in parallel: no cell is
 /// copied twice and no array grows, which matters at 10⁶ cells (the output is
 /// over a gigabyte, and touching fresh pages is much of the cost).
-fn gather(
+pub(super) fn gather(
     n: usize,
     slots: &Slots,
     diagram: Option<Diagram>,
@@ -672,127 +653,8 @@ fn gather(
     })
 }
 
-/// The Voronoi cells of `points` in the box `lo..hi`, periodic along the axes
-/// where `periodic` is set (the box is then one period; along those axes a
-/// point must be in `[lo, hi)`), walled along the others.
-///
-/// Most cells are the (non-periodic) diagram's own: those whose vertices' empty
-/// balls are certified inside the box along the periodic axes, which no image
-/// can reach. Each of the others starts as the box around its point bounded by
-/// the bisectors with its own images one period away (and the walls) — or, where
-/// the diagram's cell is bounded with each vertex on three faces, as that cell
-/// cut by those sides, which every point has cut already, so that only images are
-/// tried (at 10⁶ uniform points: 3.4 cuts a cell instead of 17, the 94,301 cells
-/// near a side 4.7 → 2.6 s) — and is cut by the bisectors with the sites that
-/// can reach it, nearest first: a k-d tree of the points searched under each
-/// shift of the periods, a node skipped when none of its sites can be inside
-/// a vertex's empty ball (the exact condition for a cut, bounded from the
-/// vertices' certified error bounds), until the nearest left is farther than
-/// twice the cell's radius. The balls, not the radius, bound the search where
-/// cells are long and thin (a surface scan's: 32,087 points of `rops_cloud.pcd`
-/// in 0.9 s, where a grid searched ring by ring took 16 s). Every cut is exact
-/// ([`crate::geometry::planes`]); images are never rounded: their bisectors are
-/// computed from `q + k L` in the exact tier.
-///
-/// A face's neighbour is the point across it (possibly an image of it, or of
-/// the cell's own point), or a [`wall_id`] on a walled axis.
-pub fn periodic_cells(
-    points: &[Point],
-    lo: &Point,
-    hi: &Point,
-    periodic: [bool; 3],
-    threads: usize,
-) -> Result<Cells, Error> {
-    check_box(points, lo, hi)?;
-    if let Some(i) = points.iter().position(|p| (0..3).any(|w| periodic[w] && p[w] >= hi[w])) {
-        return Err(Error::OutsideBox {
-            index: i,
-            point: points[i],
-        });
-    }
-    let n = points.len();
-    // Most cells are the (non-periodic) diagram's: where every vertex's empty
-    // ball (through the cell's point) is certified inside the box along the
-    // periodic axes, no image (all outside the box) can cut the cell, and along
-    // walled axes the vertex is inside the walls. The others are searched ring by
-    // ring.
-    let diagram = crate::triangulate(points, &crate::Options::default().threads(threads))
-        .ok()
-        .map(|tri| {
-            let vor = Voronoi::new(points, &tri);
-            (tri, vor)
-        });
-    // Exact duplicates (-0.0 as 0.0): the first keeps the cell. The triangulation
-    // found them already (the same ones), else a hash of the coordinates.
-    let twin: Vec<usize> = match &diagram {
-        Some((tri, _)) => tri.vertex_of.iter().map(|&v| v as usize).collect(),
-        None => {
-            let mut first = std::collections::HashMap::with_capacity(n);
-            points
-                .iter()
-                .enumerate()
-                .map(|(i, p)| *first.entry(p.map(|x| (x + 0.0).to_bits())).or_insert(i))
-                .collect()
-        }
-    };
-    let distinct: Vec<usize> = (0..n).filter(|&i| twin[i] == i).collect();
-    let search = Search::new(points, &distinct, lo, hi, periodic);
-    let Some((_tri, vor)) = diagram else {
-        // Too few or all co-planar points for a triangulation: every cell by search.
-        let point: Vec<u32> = distinct.iter().map(|&i| i as u32).collect();
-        let mut slot_of = vec![usize::MAX; n];
-        for (k, &i) in distinct.iter().enumerate() {
-            slot_of[i] = k;
-        }
-        let slots = Slots {
-            point: &point,
-            of: &|i| (slot_of[i] != usize::MAX).then_some(slot_of[i]),
-        };
-        return gather(n, &slots, None, &|k, out| search.cell(point[k], None, out));
-    };
-    let sites: Vec<Point> = vor.region_point.iter().map(|&i| points[i as usize]).collect();
-    let own = region_ridges(&vor);
-    let margin = 1.0 + 8.0 * f64::EPSILON;
-    let clear = |k: usize| {
-        if vor.unbounded(k as u32) {
-            return false;
-        }
-        let o = &sites[k];
-        vor.region(k as u32).iter().all(|&v| {
-            let (c, e) = (&vor.vertices[v as usize], vor.vertex_errors[v as usize] * margin);
-            // The ball's radius: |c − o| within e of the exact one, rounding aside.
-            let r = norm(&sub(c, o)) * margin + e;
-            (0..3).all(|w| {
-                let reach = if periodic[w] { r + e } else { e };
-                c[w] - lo[w] > reach * margin && hi[w] - c[w] > reach * margin
-            })
-        })
-    };
-    // The triangulation's duplicates are exactly those found above.
-    let slots = Slots {
-        point: &vor.region_point,
-        of: &|i| region_slot(&vor, i),
-    };
-    let diagram = Diagram {
-        vor: &vor,
-        sites: &sites,
-        ridges: &own,
-        own: &clear,
-    };
-    // A cell near a periodic side starts as the diagram's where that is bounded
-    // and its vertices are each on three faces; the search then tries only images.
-    gather(n, &slots, Some(diagram), &|k, out| {
-        let seed = if vor.unbounded(k as u32) {
-            None
-        } else {
-            Poly::from_cell(&vor, &sites, k, &own.1[own.0[k]..own.0[k + 1]])
-        };
-        search.cell(vor.region_point[k], seed, out)
-    })
-}
-
 /// Point `i`'s region, unless it is a duplicate (whose twin has the region's cell).
-fn region_slot(vor: &Voronoi, i: usize) -> Option<usize> {
+pub(super) fn region_slot(vor: &Voronoi, i: usize) -> Option<usize> {
     let k = vor.point_region[i] as usize;
     (vor.region_point[k] as usize == i).then_some(k)
 }
@@ -800,7 +662,7 @@ fn region_slot(vor: &Voronoi, i: usize) -> Option<usize> {
 /// Ridge `r` seen from region `k`: the region across it, and whether its vertex
 /// cycle (counter-clockwise about `p → q`) is counter-clockwise seen from outside
 /// `k`'s cell as it stands (`k` is the `p` side) or reversed.
-fn across(vor: &Voronoi, k: usize, r: u32) -> (usize, bool) {
+pub(super) fn across(vor: &Voronoi, k: usize, r: u32) -> (usize, bool) {
     let [kp, kq] = vor.ridge_regions[r as usize];
     if kp as usize == k {
         (kq as usize, true)
@@ -810,7 +672,7 @@ fn across(vor: &Voronoi, k: usize, r: u32) -> (usize, bool) {
 }
 
 /// Each region's ridges: region `k`'s are `ridges[start[k]..start[k + 1]]`.
-fn region_ridges(vor: &Voronoi) -> (Vec<usize>, Vec<u32>) {
+pub(super) fn region_ridges(vor: &Voronoi) -> (Vec<usize>, Vec<u32>) {
     let nreg = vor.region_point.len();
     let mut start = vec![0usize; nreg + 1];
     for &[kp, kq] in &vor.ridge_regions {
@@ -829,300 +691,6 @@ fn region_ridges(vor: &Voronoi) -> (Vec<usize>, Vec<u32>) {
         }
     }
     (start, own)
-}
-
-/// What the search of a periodic cell reads: the distinct points in a k-d tree
-/// (their coordinates in its order), the box and its periods.
-struct Search<'a> {
-    points: &'a [Point],
-    tree: KdTree,
-    /// `sorted[j]` is the point `tree.order[j]`.
-    sorted: Vec<Point>,
-    lo: &'a Point,
-    hi: &'a Point,
-    periodic: [bool; 3],
-    periods: Point,
-    /// The largest magnitude of the box's coordinates (for rounding bounds).
-    mag: f64,
-}
-
-/// A [`Pending`] entry's flag for a site (`node` is then the site's place in
-/// the tree's order).
-const SITE: u32 = 1 << 31;
-
-/// Points a leaf of the search's tree holds at most.
-const SEARCH_LEAF: usize = 8;
-
-/// A vertex's empty ball as the search prunes by it: a box relative to the
-/// cell's point certified to hold the ball's centre (the vertex), and the square
-/// of an upper bound on its radius (the vertex's distance from the point).
-struct Ball {
-    c: Point,
-    e: Point,
-    r2: f64,
-}
-
-/// A node of the tree under one shift, waiting in the search's queue, nearest
-/// first (a lower bound on the distance of its sites from the cell's point).
-struct Pending {
-    key: f64,
-    node: u32,
-    shift: u32,
-}
-
-impl PartialEq for Pending {
-    fn eq(&self, other: &Self) -> bool {
-        self.key.total_cmp(&other.key).is_eq()
-    }
-}
-impl Eq for Pending {}
-impl PartialOrd for Pending {
-    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for Pending {
-    /// Reversed: the smallest key is the heap's greatest.
-    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        other.key.total_cmp(&self.key)
-    }
-}
-
-impl<'a> Search<'a> {
-    fn new(points: &'a [Point], distinct: &[usize], lo: &'a Point, hi: &'a Point, periodic: [bool; 3]) -> Search<'a> {
-        let own: Vec<Point> = distinct.iter().map(|&i| points[i]).collect();
-        let (mut tree, sorted) = KdTree::with_points(&own, SEARCH_LEAF);
-        // The tree's order names input points.
-        for j in &mut tree.order {
-            *j = distinct[*j as usize] as u32;
-        }
-        let periods = std::array::from_fn(|w| if periodic[w] { hi[w] - lo[w] } else { 0.0 });
-        let mag = (0..3).map(|w| lo[w].abs().max(hi[w].abs())).fold(0.0, f64::max);
-        Search {
-            points,
-            tree,
-            sorted,
-            lo,
-            hi,
-            periodic,
-            periods,
-            mag,
-        }
-    }
-
-    /// Point `i`'s cell: the box of its own images' bisectors (walls on the
-    /// walled axes), or `seed` (its cell in the diagram of the points, without
-    /// images) cut by them, then cut by every site that can reach it (only the
-    /// images, from a seed); appended to `out`.
-    ///
-    /// A site `s` cuts the cell exactly when it is strictly inside the ball of
-    /// some vertex `v` through the cell's point `o` (`|v − s| < |v − o|`), and a cut
-    /// only shrinks the union of those balls (a new vertex lies on an edge, and
-    /// `|x − s|² − |x − o|²` is linear in `x`), so a node of the tree none of whose
-    /// shifted sites can be in a ball now never will: it is skipped. Nodes are
-    /// taken nearest first, under each shift of the periods that can reach the
-    /// cell, until the nearest left is farther than twice the cell's radius
-    /// (where every ball lies). A surface scan's cells are long and thin, their
-    /// radius a fair part of the box: the balls, not the radius, keep the search
-    /// to the few sites that cut.
-    fn cell(&self, i: u32, seed: Option<Poly>, out: &mut Chunk) -> Result<(), Error> {
-        let periods = self.periods;
-        let o = &self.points[i as usize];
-        let mut sides = Vec::with_capacity(6);
-        for w in 0..3 {
-            for upper in [false, true] {
-                sides.push(if self.periodic[w] {
-                    let mut k = [0i8; 3];
-                    k[w] = if upper { 1 } else { -1 };
-                    (Plane::Bisector { q: *o, k }, i64::from(i))
-                } else {
-                    let b = if upper { self.hi[w] } else { self.lo[w] };
-                    (
-                        Plane::Wall {
-                            axis: w as u8,
-                            b,
-                            upper,
-                        },
-                        wall_id(w, upper),
-                    )
-                });
-            }
-        }
-        let mut signs = Vec::new();
-        let closed = || Error::Internal {
-            what: "a Voronoi cell's faces did not close",
-        };
-        // The diagram's cell (a superset of the periodic one: it has every cut
-        // but those by images), cut by the sides; the box of the sides where
-        // there is no seed, or its radius has no finite bound.
-        let seeded = match seed {
-            Some(mut poly) => {
-                poly.periods = periods;
-                // A side farther from the point than every vertex cannot cut
-                // (`radius_bound` bounds the exact distances from above; an own
-                // image's bisector is half a period away, exactly).
-                let r = poly.radius_bound();
-                for (plane, id) in sides.iter().cloned() {
-                    let far = match &plane {
-                        Plane::Bisector { k, .. } => (0..3).all(|w| k[w] == 0 || 0.5 * periods[w] > r),
-                        Plane::Wall { axis, b, .. } => (b - o[*axis as usize]).abs() * (1.0 - 4.0 * f64::EPSILON) > r,
-                    };
-                    if !far {
-                        poly.cut(plane, id, o, &mut signs).map_err(|()| closed())?;
-                    }
-                }
-                poly.radius_bound().is_finite().then_some(poly)
-            }
-            None => None,
-        };
-        let seeded_cell = seeded.is_some();
-        let mut poly = match seeded {
-            Some(poly) => poly,
-            None => Poly::hexahedron(sides, o, periods),
-        };
-        let mut reach = 2.0 * poly.radius_bound();
-        // The shifts whose images of the box can come within `reach` of the point
-        // (none at 0 for a seeded cell: every point has cut it), and at most one
-        // period along each axis: the cell lies within half a period of its
-        // point (its own images cut it there), and an image `q + k L` more than
-        // a period away along an axis (|k| ≥ 2, as the points are inside one
-        // period) is farther from every point of the cell than `q + (k ∓ 1) L`,
-        // so it cuts nothing that one does not. A thin periodic slab (a
-        // monolayer's box) needs no more than a cube.
-        let mut range = [(0i64, 0i64); 3];
-        for w in 0..3 {
-            if self.periodic[w] {
-                let l = periods[w];
-                // Images of the box `k L` along: `lo + k L <= o + reach` and
-                // `hi + k L >= o − reach` (a hair wider for the roundings; a
-                // shift too many is dropped at its root).
-                // (`max` and `min` take -1 and 1 for a NaN.)
-                let a = ((o[w] - reach - self.hi[w]) / l - 1e-9).ceil().max(-1.0);
-                let b = ((o[w] + reach - self.lo[w]) / l + 1e-9).floor().min(1.0);
-                range[w] = (a as i64, b as i64);
-            }
-        }
-        let mut shifts: Vec<[i8; 3]> = Vec::new();
-        for kz in range[2].0..=range[2].1 {
-            for ky in range[1].0..=range[1].1 {
-                for kx in range[0].0..=range[0].1 {
-                    let k = [kx as i8, ky as i8, kz as i8];
-                    if !(seeded_cell && k == [0; 3]) {
-                        shifts.push(k);
-                    }
-                }
-            }
-        }
-        // Every computed offset below (sites, boxes, vertices, all relative to
-        // the point) rounds by a few ε of magnitudes at most `m`: `slack` covers it.
-        let k_max = shifts
-            .iter()
-            .flat_map(|k| k.iter().zip(&periods).map(|(&kw, &l)| f64::from(kw).abs() * l))
-            .fold(0.0, f64::max);
-        let m = self.mag + k_max + o.iter().fold(0.0f64, |a, x| a.max(x.abs())) + reach;
-        let slack = 16.0 * f64::EPSILON * m;
-        let mut balls = Vec::new();
-        let mut pruning = poly.balls(slack, &mut balls);
-        // The box of the tree's node `n` under shift `k`, relative to the point,
-        // grown by the slack.
-        let shifted = |n: u32, k: &[i8; 3]| -> (Point, Point) {
-            let node = &self.tree.nodes[n as usize];
-            let d = |w: usize| f64::from(k[w]) * periods[w] - o[w];
-            (
-                std::array::from_fn(|w| node.lo[w] + d(w) - slack),
-                std::array::from_fn(|w| node.hi[w] + d(w) + slack),
-            )
-        };
-        let mut queue = std::collections::BinaryHeap::new();
-        for (s, k) in shifts.iter().enumerate() {
-            let (a, b) = shifted(0, k);
-            queue.push(Pending {
-                key: nearest(&a, &b),
-                node: 0,
-                shift: s as u32,
-            });
-        }
-        while let Some(Pending { key, node, shift }) = queue.pop() {
-            if key > reach {
-                break; // every ball is within `reach` of the point
-            }
-            let k = &shifts[shift as usize];
-            if node & SITE != 0 {
-                // A site, nearest first: its bisector, unless no ball holds it now.
-                let j = (node & !SITE) as usize;
-                let p = &self.sorted[j];
-                let s: Point = std::array::from_fn(|w| p[w] + f64::from(k[w]) * periods[w] - o[w]);
-                if pruning && !may_reach(&balls, &s.map(|x| x - slack), &s.map(|x| x + slack)) {
-                    continue;
-                }
-                let plane = Plane::Bisector { q: *p, k: *k };
-                if poly
-                    .cut(plane, i64::from(self.tree.order[j]), o, &mut signs)
-                    .map_err(|()| closed())?
-                {
-                    reach = 2.0 * poly.radius_bound();
-                    pruning = poly.balls(slack, &mut balls);
-                }
-                continue;
-            }
-            let (a, b) = shifted(node, k);
-            if pruning && !may_reach(&balls, &a, &b) {
-                continue;
-            }
-            let nd = self.tree.nodes[node as usize];
-            if nd.kids[0] != 0 {
-                for c in nd.kids {
-                    let (a, b) = shifted(c, k);
-                    queue.push(Pending {
-                        key: nearest(&a, &b),
-                        node: c,
-                        shift,
-                    });
-                }
-                continue;
-            }
-            // A leaf: its sites queue by their own distances.
-            for j in nd.start as usize..nd.end as usize {
-                if *k == [0; 3] && self.tree.order[j] == i {
-                    continue;
-                }
-                let p = &self.sorted[j];
-                let s: Point = std::array::from_fn(|w| p[w] + f64::from(k[w]) * periods[w] - o[w]);
-                let key = nearest(&s.map(|x| x - slack), &s.map(|x| x + slack));
-                if key <= reach {
-                    queue.push(Pending {
-                        key,
-                        node: SITE | j as u32,
-                        shift,
-                    });
-                }
-            }
-        }
-        emit(&poly, o, out);
-        Ok(())
-    }
-}
-
-/// A lower bound on the distance from the origin to the box `a..b` (whose
-/// corners bound the exact ones; the sum rounds by a few ulps).
-fn nearest(a: &Point, b: &Point) -> f64 {
-    let g = |w: usize| (a[w].max(0.0)).max(-b[w]);
-    let d2 = g(0) * g(0) + g(1) * g(1) + g(2) * g(2);
-    d2.sqrt() * (1.0 - 8.0 * f64::EPSILON)
-}
-
-/// Whether a site in the box `a..b` may be strictly inside one of `balls` (a
-/// box none can reach is certified so: the distance between a ball's centre box
-/// and `a..b`, bounded below, is no less than its radius, bounded above).
-fn may_reach(balls: &[Ball], a: &Point, b: &Point) -> bool {
-    balls.iter().any(|ball| {
-        let g = |w: usize| {
-            (a[w] - ball.c[w] - ball.e[w])
-                .max(ball.c[w] - ball.e[w] - b[w])
-                .max(0.0)
-        };
-        (g(0) * g(0) + g(1) * g(1) + g(2) * g(2)) * (1.0 - 8.0 * f64::EPSILON) < ball.r2
-    })
 }
 
 /// Whether each Voronoi vertex is strictly inside the box, exactly: from its
@@ -1160,11 +728,11 @@ fn vertices_inside(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Po
         }
         let [a, b, c, d] = tri.tets[t].map(|v| &points[v as usize]);
         let planes = [b, c, d].map(|q| Plane::Bisector { q: *q, k: [0; 3] });
-        let pf = planes.each_ref().map(|p| PlaneF::new(p, a, &[0.0; 3]));
+        let pf = planes.each_ref().map(|p| PlaneF::new(p, a, &[[0.0; 3]; 3]));
         let vf = VertexF::new(&pf[0], &pf[1], &pf[2]);
         inside[v as usize] = Some(walls.iter().all(|w| {
-            let wf = PlaneF::new(w, a, &[0.0; 3]);
-            side_with(&vf, [&planes[0], &planes[1], &planes[2]], w, &wf, a, &[0.0; 3]) == Some(Sign::Negative)
+            let wf = PlaneF::new(w, a, &[[0.0; 3]; 3]);
+            side_with(&vf, [&planes[0], &planes[1], &planes[2]], w, &wf, a, &[[0.0; 3]; 3]) == Some(Sign::Negative)
         }));
     }
     inside.into_iter().map(|x| x == Some(true)).collect()
@@ -1217,7 +785,7 @@ fn write_interior(
 }
 
 /// The measures of a finished cell, appended to `out`.
-fn emit(poly: &Poly, o: &Point, out: &mut Chunk) {
+pub(super) fn emit(poly: &Poly, o: &Point, out: &mut Chunk) {
     let p = |i: u16| &poly.planes[i as usize];
     let first = out.vertices.len();
     for v in &poly.vert_ivs {
@@ -1230,7 +798,8 @@ fn emit(poly: &Poly, o: &Point, out: &mut Chunk) {
         // The height of the pyramid from the cell's point over the face.
         let h = match p(*plane) {
             Plane::Bisector { q, k } => {
-                let s = [0, 1, 2].map(|w| q[w] + f64::from(k[w]) * poly.periods[w]);
+                let t = shift_of(k, &poly.lattice);
+                let s = [0, 1, 2].map(|w| q[w] + t[w]);
                 norm(&sub(&s, o)) / 2.0
             }
             Plane::Wall { axis, b, .. } => (b - o[*axis as usize]).abs(),

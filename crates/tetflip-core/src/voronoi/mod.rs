@@ -58,6 +58,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod cells;
+pub mod periodic;
 
 use rayon::prelude::*;
 
