@@ -133,7 +133,10 @@ def triclinic(n, repeat, rows):
         freud.parallel.set_num_threads(workers)
         vor = freud.locality.Voronoi()
         _, t = timed(lambda: vor.compute((box, pts)), repeat)
-        assert np.abs(vor.volumes - ours.volumes).max() <= 1e-9 * ours.volumes.min()
+        # freud computes in float32 (its cells sum to 1 - 2e-11 at 10^5, 1 + 1.6e-10
+        # at 10^6): small cells differ by up to 2.2e-4 relative (the worst, at 10^6,
+        # checked by brute force: ours has every vertex equidistant from four images).
+        assert (np.abs(vor.volumes - ours.volumes) <= 1e-3 * ours.volumes).all()
         rows.append((f"freud {freud.__version__} (float32)", "triclinic periodic cells, volumes", workers, t))
 
 

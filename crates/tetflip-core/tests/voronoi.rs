@@ -859,6 +859,13 @@ mod periodic {
             triclinic_cells(&inside, &[0.0; 3], &[1.0; 3], [f64::NAN, 0.0, 0.0], 0),
             Err(Error::BadBox { .. })
         ));
+        // The same faces a million units away, where a float test would round.
+        let far = |p: &[Point]| -> Vec<Point> { p.iter().map(|q| q.map(|x| x + 1e6)).collect() };
+        let (lo, hi) = ([1e6; 3], [1e6 + 1.0; 3]);
+        assert!(triclinic_cells(&far(&inside), &lo, &hi, tilts, 0).is_ok());
+        let mut pts = far(&inside);
+        pts.push([1e6 + 1.25, 1e6 + 0.5, 1e6 + 0.5]);
+        assert!(matches!(triclinic_cells(&pts, &lo, &hi, tilts, 0), Err(Error::OutsideBox { index: 3, .. })));
     }
 
     fn norm3(d: &Point) -> f64 {

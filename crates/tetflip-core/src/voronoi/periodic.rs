@@ -176,10 +176,15 @@ fn inside(shape: &Shape, p: &Point) -> bool {
         return false;
     }
     let f = shape.fractional(p);
-    if f.iter().all(|&x| x > 1e-9 && x < 1.0 - 1e-9) {
+    // The back-substitution rounds by a few ε of the magnitudes it meets, over
+    // the smallest period: far less than this margin.
+    let l = &shape.lattice;
+    let sizes: f64 = l.iter().flatten().map(|x| x.abs()).sum();
+    let d: f64 = (0..3).map(|w| (p[w] - shape.lo[w]).abs()).sum();
+    let margin = (1e-9f64).max(1024.0 * f64::EPSILON * (sizes + d) / l[0][0].min(l[1][1]).min(l[2][2]));
+    if f.iter().all(|&x| x > margin && x < 1.0 - margin) {
         return true;
     }
-    let l = &shape.lattice;
     let (lo, [lx, ly, lz]) = (&shape.lo, [l[0][0], l[1][1], l[2][2]]);
     let (xy, xz, yz) = (l[1][0], l[2][0], l[2][1]);
     // The doubles, in a common integer unit: p, lo, lx, ly, lz, xy, xz, yz.
@@ -264,10 +269,12 @@ fn cells_in(points: &[Point], shape: &Shape, threads: usize) -> Result<Cells, Er
     // A triclinic box's faces: a vertex clear of them by its ball's radius plus
     // far more than the rounding of its fractional coordinates.
     let heights: Point = std::array::from_fn(|j| shape.height(j));
+    let tilts: f64 = shape.lattice.iter().flatten().map(|x| x.abs()).sum();
     let tol = 1e-9
-        * (0..3)
+        * ((0..3)
             .map(|w| lo[w].abs().max(hi[w].abs()) + heights[w])
-            .fold(0.0, f64::max);
+            .fold(0.0, f64::max)
+            + tilts);
     let clear = |k: usize| {
         if vor.unbounded(k as u32) {
             return false;
