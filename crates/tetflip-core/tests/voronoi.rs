@@ -865,7 +865,10 @@ mod periodic {
         assert!(triclinic_cells(&far(&inside), &lo, &hi, tilts, 0).is_ok());
         let mut pts = far(&inside);
         pts.push([1e6 + 1.25, 1e6 + 0.5, 1e6 + 0.5]);
-        assert!(matches!(triclinic_cells(&pts, &lo, &hi, tilts, 0), Err(Error::OutsideBox { index: 3, .. })));
+        assert!(matches!(
+            triclinic_cells(&pts, &lo, &hi, tilts, 0),
+            Err(Error::OutsideBox { index: 3, .. })
+        ));
     }
 
     fn norm3(d: &Point) -> f64 {
