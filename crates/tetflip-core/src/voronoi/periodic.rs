@@ -226,8 +226,7 @@ fn cells_in(points: &[Point], shape: &Shape, threads: usize) -> Result<Cells, Er
     // Most cells are the (non-periodic) diagram's: where every vertex's empty
     // ball (through the cell's point) is certified inside the box along the
     // periodic axes, no image (all outside the box) can cut the cell, and along
-    // walled axes the vertex is inside the walls. The others are searched ring by
-    // ring.
+    // walled axes the vertex is inside the walls. The others are searched.
     let diagram = crate::triangulate(points, &crate::Options::default().threads(threads))
         .ok()
         .map(|tri| {
