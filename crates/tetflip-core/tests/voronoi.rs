@@ -834,6 +834,64 @@ mod periodic {
         }
     }
 
+    /// Degenerate sets in a triclinic box: too few or co-planar points for a
+    /// triangulation (every cell searched from the box of its own images), a
+    /// lattice of exact ties, duplicates (an empty cell; the first has it).
+    #[test]
+    fn triclinic_degenerate_sets() {
+        let (lo, hi, tilts) = ([0.0; 3], [1.0, 1.0, 0.5], [0.25, -0.125, 0.375]);
+        let l = [[1.0, 0.0, 0.0], [0.25, 1.0, 0.0], [-0.125, 0.375, 0.5]];
+        let at = |f: [f64; 3]| [0, 1, 2].map(|w| lo[w] + (0..3).map(|j| f[j] * l[j][w]).sum::<f64>());
+        let mut rng = Rng::new(59);
+        let sets: Vec<(&str, Vec<Point>)> = vec![
+            ("one", vec![at([0.5, 0.5, 0.5])]),
+            ("two", vec![at([0.1, 0.2, 0.3]), at([0.6, 0.7, 0.8])]),
+            (
+                "co-planar",
+                (0..40).map(|_| at([rng.uniform(), rng.uniform(), 0.5])).collect(),
+            ),
+            (
+                "lattice of ties",
+                (0..64)
+                    .map(|i| at([(i % 4) as f64 / 4.0, (i / 4 % 4) as f64 / 4.0, (i / 16) as f64 / 4.0]))
+                    .collect(),
+            ),
+        ];
+        for (name, pts) in &sets {
+            let c = triclinic_cells(pts, &lo, &hi, tilts, 0).expect("cells");
+            let total: f64 = c.volumes.iter().sum();
+            assert!((total - 0.5).abs() < 1e-12, "{name}: {total}");
+            if pts.len() >= 4 {
+                let (volumes, faces) = among_images(pts, &l);
+                for i in 0..pts.len() {
+                    assert!(
+                        (c.volumes[i] - volumes[i]).abs() <= 1e-10 * volumes[i],
+                        "{name} cell {i}"
+                    );
+                    let mut ours: Vec<(i64, [i8; 3])> = (c.cell_faces[i]..c.cell_faces[i + 1])
+                        .map(|f| (c.face_neighbors[f], c.face_shifts[f]))
+                        .collect();
+                    ours.sort_unstable();
+                    assert_eq!(ours, faces[i], "{name} cell {i}");
+                }
+            }
+        }
+        // The lattice of ties: 64 congruent cells of 1/128 each.
+        let c = triclinic_cells(&sets[3].1, &lo, &hi, tilts, 0).expect("cells");
+        assert!(
+            c.volumes.iter().all(|v| (v - 0.5 / 64.0).abs() < 1e-14),
+            "{:?}",
+            &c.volumes[..4]
+        );
+        // Duplicates: the repeat's cell is empty, the first's whole.
+        let mut dup = sets[2].1.clone();
+        dup.push(dup[3]);
+        let c = triclinic_cells(&dup, &lo, &hi, tilts, 0).expect("cells");
+        let d = triclinic_cells(&sets[2].1, &lo, &hi, tilts, 0).expect("cells");
+        assert_eq!(c.volumes[40], 0.0);
+        assert_eq!(&c.volumes[..40], &d.volumes[..]);
+    }
+
     #[test]
     fn triclinic_without_tilts_is_periodic_and_points_outside_are_refused() {
         let mut rng = Rng::new(53);
