@@ -19,7 +19,7 @@ export RUSTFLAGS="--cfg fuzzing -Cpasses=sancov-module -Cllvm-args=-sanitizer-co
 host=$(rustc -vV | sed -n 's/^host: //p')
 cargo build --release --locked --quiet --manifest-path fuzz/Cargo.toml --bins --target "$host"
 mkdir -p fuzz/artifacts
-for t in triangulate parse_plain parse_node parse_ele parse_vtu parse_points; do
+for t in triangulate voronoi_cells parse_plain parse_node parse_ele parse_vtu parse_points; do
   corpus=$(mktemp -d)
   # Hand-made valid inputs (fuzz/seeds/TARGET), where there are any, start the search.
   if [ -d "fuzz/seeds/$t" ]; then cp fuzz/seeds/"$t"/* "$corpus"/; fi

@@ -1,0 +1,83 @@
+//! Fuzz target: Voronoi cells of small point sets, biased towards degenerate
+//! ones (lattice coordinates: grids, co-spherical and co-planar sets, repeated
+//! points), in a box, in an orthorhombic periodic box (any axes) and in a
+//! triclinic one (dyadic tilts, so that images tie exactly). Every call must
+//! return cells whose volumes sum to the box's (every point's cell accounted for,
+//! none overlapping) with each duplicate's cell empty, or a documented error
+//! about the input (a point outside the box, or too few points for a box
+//! without periods); never a panic or an internal error.
+#![no_main]
+use libfuzzer_sys::fuzz_target;
+use tetflip_core::voronoi::cells::{cells, periodic_cells, triclinic_cells, Cells};
+use tetflip_core::voronoi::Voronoi;
+use tetflip_core::{triangulate, Error, Options, Point};
+
+fn check(c: &Cells, n: usize, volume: f64, what: &str, pts: &[Point]) {
+    assert_eq!(c.volumes.len(), n);
+    let total: f64 = c.volumes.iter().sum();
+    assert!(
+        (total - volume).abs() <= 1e-9 * volume,
+        "{what}: the cells sum to {total}, the box is {volume}: {pts:?}"
+    );
+    assert!(c.volumes.iter().all(|&v| v >= 0.0), "{what}: a negative volume: {pts:?}");
+    // A point equal to an earlier one has an empty cell.
+    for i in 0..n {
+        if pts[..i].contains(&pts[i]) {
+            assert_eq!(c.volumes[i], 0.0, "{what}: duplicate {i} has a cell: {pts:?}");
+        }
+    }
+}
+
+fn documented(e: &Error, what: &str, pts: &[Point]) {
+    assert!(
+        matches!(e, Error::OutsideBox { .. } | Error::BadBox { .. }),
+        "{what}: {e:?} for {pts:?}"
+    );
+}
+
+fuzz_target!(|data: &[u8]| {
+    if data.len() < 4 {
+        return;
+    }
+    let (mode, flags, tilt) = (data[0], data[1], data[2]);
+    // Coordinates on a lattice of quarters in [0, 2) (ties everywhere), or finer.
+    let fine = mode & 1 == 1;
+    let v = |b: u8| if fine { f64::from(b) / 128.0 } else { f64::from(b % 8) / 4.0 };
+    let pts: Vec<Point> = data[3..].chunks_exact(3).take(40).map(|c| [v(c[0]), v(c[1]), v(c[2])]).collect();
+    if pts.is_empty() {
+        return;
+    }
+    let n = pts.len();
+    let (lo, hi) = ([0.0; 3], [2.0; 3]);
+    // In a box: needs a triangulation.
+    if let Ok(tri) = triangulate(&pts, &Options::default()) {
+        let vor = Voronoi::new(&pts, &tri);
+        match cells(&pts, &tri, &vor, &lo, &hi) {
+            Ok(c) => check(&c, n, 8.0, "box", &pts),
+            Err(e) => documented(&e, "box", &pts),
+        }
+    }
+    // Periodic along the axes `flags` names (at least one).
+    let periodic = [flags & 1 != 0, flags & 2 != 0, flags & 4 != 0 || flags & 7 == 0];
+    match periodic_cells(&pts, &lo, &hi, periodic, 1) {
+        Ok(c) => check(&c, n, 8.0, "periodic", &pts),
+        Err(e) => documented(&e, "periodic", &pts),
+    }
+    // Triclinic, tilts of a quarter's multiples in [-1, 1]: the points moved
+    // into the box by their fractional coordinates (each in [0, 1), exact: the
+    // lattice entries and the fractions are dyadic).
+    let t = |b: u8| f64::from(b % 9) / 4.0 - 1.0;
+    let tilts = [t(tilt), t(tilt / 9), t(tilt / 81)];
+    let l = [[2.0, 0.0, 0.0], [tilts[0], 2.0, 0.0], [tilts[1], tilts[2], 2.0]];
+    let inside: Vec<Point> = pts
+        .iter()
+        .map(|p| {
+            let f = p.map(|x| x / 2.0);
+            [0, 1, 2].map(|w| (0..3).map(|j| f[j] * l[j][w]).sum())
+        })
+        .collect();
+    match triclinic_cells(&inside, &lo, &hi, tilts, 1) {
+        Ok(c) => check(&c, n, 8.0, "triclinic", &inside),
+        Err(e) => panic!("triclinic: {e:?} for {inside:?} (tilts {tilts:?})"),
+    }
+});
