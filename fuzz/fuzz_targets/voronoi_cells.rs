@@ -20,6 +20,27 @@ fn check(c: &Cells, n: usize, volume: f64, what: &str, pts: &[Point]) {
         "{what}: the cells sum to {total}, the box is {volume}: {pts:?}"
     );
     assert!(c.volumes.iter().all(|&v| v >= 0.0), "{what}: a negative volume: {pts:?}");
+    // Every face between two points is seen from both sides, with the image
+    // across reversed and the same area (walls aside).
+    let mut sides: Vec<(usize, usize, [i8; 3], f64)> = Vec::new();
+    for i in 0..n {
+        for f in c.cell_faces[i]..c.cell_faces[i + 1] {
+            if let Ok(j) = usize::try_from(c.face_neighbors[f]) {
+                sides.push((i, j, c.face_shifts[f], c.face_areas[f]));
+            }
+        }
+    }
+    let key = |&(i, j, k, _): &(usize, usize, [i8; 3], f64)| (i, j, k);
+    sides.sort_by_key(key);
+    for &(i, j, k, a) in &sides {
+        let back = (j, i, k.map(|x| -x));
+        let at = sides.binary_search_by_key(&back, key);
+        let b = at.map(|m| sides[m].3);
+        assert!(
+            b.is_ok_and(|b| (a - b).abs() <= 1e-9),
+            "{what}: face {i} -> {j} {k:?} (area {a}) has no twin ({b:?}): {pts:?}"
+        );
+    }
     // A point equal to an earlier one has an empty cell.
     for i in 0..n {
         if pts[..i].contains(&pts[i]) {

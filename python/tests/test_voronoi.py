@@ -324,6 +324,8 @@ def test_triclinic_shifts_name_the_image_and_bad_input():
         tetflip.voronoi_cells(pts, box, periodic="xy", tilt=tilt)
     with pytest.raises(ValueError, match="three finite"):
         tetflip.voronoi_cells(pts, box, periodic=True, tilt=[0.1, np.nan, 0])
+    with pytest.raises(tetflip.TriangulationError, match="exceed the box"):
+        tetflip.voronoi_cells(pts, box, periodic=True, tilt=[5.0, 0, 0])
     # A point beyond the tilted high x face (inside the axis-aligned box).
     outside = np.vstack([pts, [[box[1][0] - 0.01, box[0][1] + 0.01, box[0][2] + 0.5]]])
     with pytest.raises(tetflip.TriangulationError, match="point 400"):

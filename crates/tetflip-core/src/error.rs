@@ -89,6 +89,16 @@ pub enum Error {
         /// The high corner given.
         hi: [f64; 3],
     },
+    /// A triclinic box tilted beyond its own sides (`|xy|` or `|xz|` above
+    /// `x1 − x0`, or `|yz|` above `y1 − y0`): a box that skewed has an equivalent,
+    /// less skewed one (LAMMPS keeps each tilt within half), which the periodic
+    /// search needs to stay near the cell.
+    BadTilt {
+        /// The tilts given: `[xy, xz, yz]`.
+        tilts: [f64; 3],
+        /// The box's sides `x1 − x0` and `y1 − y0`.
+        sides: [f64; 2],
+    },
     /// Point `index` is outside the box its Voronoi cell is clipped to.
     OutsideBox {
         /// The point's index.
@@ -146,6 +156,11 @@ impl fmt::Display for Error {
             ),
             Error::Cancelled => write!(f, "cancelled"),
             Error::Unsupported { what } => write!(f, "unsupported: {what}"),
+            Error::BadTilt { tilts, sides } => write!(
+                f,
+                "the triclinic tilts xy {} xz {} yz {} exceed the box (|xy| and |xz| at most x1 - x0 = {}, |yz| at most y1 - y0 = {}): reduce the box first (LAMMPS keeps each tilt within half)",
+                tilts[0], tilts[1], tilts[2], sides[0], sides[1]
+            ),
             Error::BadBox { lo, hi } => write!(
                 f,
                 "the box {} {} {} .. {} {} {} is empty or not finite (each low coordinate must be below the high one)",

@@ -917,6 +917,18 @@ mod periodic {
             triclinic_cells(&inside, &[0.0; 3], &[1.0; 3], [f64::NAN, 0.0, 0.0], 0),
             Err(Error::BadBox { .. })
         ));
+        // Tilted beyond a side: refused (before, a search over thousands of shifts).
+        for tilts in [[1.5, 0.0, 0.0], [0.0, -1.01, 0.0], [0.0, 0.0, 3.0]] {
+            assert!(
+                matches!(
+                    triclinic_cells(&inside, &[0.0; 3], &[1.0; 3], tilts, 0),
+                    Err(Error::BadTilt { .. })
+                ),
+                "{tilts:?}"
+            );
+        }
+        assert!(triclinic_cells(&inside, &[0.0; 3], &[1.0; 3], [1.0, -1.0, 0.0], 0)
+            .is_err_and(|e| matches!(e, Error::OutsideBox { .. })));
         // The same faces a million units away, where a float test would round.
         let far = |p: &[Point]| -> Vec<Point> { p.iter().map(|q| q.map(|x| x + 1e6)).collect() };
         let (lo, hi) = ([1e6; 3], [1e6 + 1.0; 3]);

@@ -116,7 +116,8 @@ pub fn periodic_cells(
 /// (xz, yz, hi_z − lo_z)` (`tilts = [xy, xz, yz]`, as LAMMPS writes a box),
 /// periodic along all three. Every point must be in the box, `lo + f₀ a + f₁ b +
 /// f₂ c` with each `f_j` in `[0, 1)`, decided exactly ([`Error::OutsideBox`]
-/// names the first that is not; wrap them first).
+/// names the first that is not; wrap them first). Each tilt at most the side it
+/// tilts along (`|xy|, |xz| <= x1 − x0`, `|yz| <= y1 − y0`; [`Error::BadTilt`]).
 ///
 /// A face's shift ([`Cells::face_shifts`]) counts lattice vectors: the
 /// neighbour across it is `q + k₀ a + k₁ b + k₂ c`. With zero tilts this is
@@ -144,6 +145,10 @@ pub fn triclinic_cells(
         return Err(Error::BadBox { lo: *lo, hi: *hi });
     }
     let [xy, xz, yz] = tilts;
+    let sides = [hi[0] - lo[0], hi[1] - lo[1]];
+    if xy.abs() > sides[0] || xz.abs() > sides[0] || yz.abs() > sides[1] {
+        return Err(Error::BadTilt { tilts, sides });
+    }
     let lattice = [
         [hi[0] - lo[0], 0.0, 0.0],
         [xy, hi[1] - lo[1], 0.0],
