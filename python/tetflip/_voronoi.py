@@ -378,7 +378,9 @@ def voronoi_cells(points: Any, box: Any, periodic: Any = False, *, tilt: Any = N
         ``periodic=True``. The periods are then ``a = (x1 - x0, 0, 0)``,
         ``b = (xy, y1 - y0, 0)`` and ``c = (xz, yz, z1 - z0)`` from the low corner,
         and every point must be in the box: ``lo + f0 a + f1 b + f2 c`` with each
-        ``f`` in ``[0, 1)`` (decided exactly; wrap the points first). freud's box
+        ``f`` in ``[0, 1)`` (decided exactly; wrap the points first), and each
+        tilt at most the side it tilts along (``|xy|, |xz| <= x1 - x0``,
+        ``|yz| <= y1 - y0``; LAMMPS keeps them within half). freud's box
         ``Box(Lx, Ly, Lz, xy, xz, yz)`` has the tilts ``(xy Ly, xz Lz, yz Lz)``, its
         low corner at ``-(a + b + c) / 2``.
     workers : int, optional (keyword only)

@@ -44,7 +44,8 @@ face's neighbour may be an image of a point (the CSV names the point).
 --tilt XY XZ YZ (with --periodic xyz) makes the box triclinic, as LAMMPS writes
 one: the periods are a = (x1 - x0, 0, 0), b = (XY, y1 - y0, 0) and c = (XZ, YZ,
 z1 - z0) from the low corner, and every point must be in the box (lo + f0 a + f1 b
-+ f2 c with each f in [0, 1), decided exactly). The .npz's face_shifts then count
++ f2 c with each f in [0, 1), decided exactly), each tilt at most the side it tilts
+along (|XY|, |XZ| <= x1 - x0, |YZ| <= y1 - y0). The .npz's face_shifts then count
 lattice vectors.";
 
 #[derive(Args)]
