@@ -1,6 +1,8 @@
 //! Time the Voronoi diagram of n uniform random points after their triangulation,
-//! and their cells in the unit box; or, with `periodic`, their periodic cells:
-//! `cargo run --release --example voronoi -- [n] [threads] [periodic]`.
+//! and their cells in the unit box; or, with `periodic`, their periodic cells;
+//! or, with `triclinic`, their periodic cells in the unit box tilted by xy 0.2,
+//! xz -0.1, yz 0.15 (the points moved in by their fractional coordinates):
+//! `cargo run --release --example voronoi -- [n] [threads] [periodic|triclinic]`.
 use std::time::Instant;
 
 use tetflip_core::voronoi::Voronoi;
@@ -10,14 +12,30 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let n: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
     let threads: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(1);
-    let periodic = args.next().as_deref() == Some("periodic");
+    let mode = args.next();
+    let periodic = mode.as_deref() == Some("periodic");
     let mut rng = Rng::new(1);
-    let pts: Vec<Point> = (0..n).map(|_| [rng.uniform(), rng.uniform(), rng.uniform()]).collect();
+    let mut pts: Vec<Point> = (0..n).map(|_| [rng.uniform(), rng.uniform(), rng.uniform()]).collect();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .expect("a thread pool");
     pool.install(|| {
+        if mode.as_deref() == Some("triclinic") {
+            let tilts = [0.2, -0.1, 0.15];
+            for p in &mut pts {
+                *p = [p[0] + tilts[0] * p[1] + tilts[1] * p[2], p[1] + tilts[2] * p[2], p[2]];
+            }
+            let t = Instant::now();
+            let c = tetflip_core::voronoi::periodic::triclinic_cells(&pts, &[0.0; 3], &[1.0; 3], tilts, threads)
+                .expect("cells");
+            println!(
+                "triclinic periodic cells {:.3} s (with their triangulation); volume {:.15}",
+                t.elapsed().as_secs_f64(),
+                c.volumes.iter().sum::<f64>()
+            );
+            return;
+        }
         if periodic {
             let t = Instant::now();
             let c = tetflip_core::voronoi::cells::periodic_cells(&pts, &[0.0; 3], &[1.0; 3], [true; 3], threads)
