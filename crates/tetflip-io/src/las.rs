@@ -17,6 +17,23 @@ use super::{Error, Field, Point};
 /// Points decoded per batch (bounds the memory a lying header can claim).
 const BATCH: u64 = 1 << 20;
 
+/// The point count, record length and offset to the points a LAS header
+/// announces (the 64-bit count of LAS 1.4 where the legacy 32-bit one is 0, as
+/// the `las` crate reads them), where the bytes hold them.
+fn announced(bytes: &[u8]) -> Option<(u64, u64, u64)> {
+    let le = |o: usize, n: usize| {
+        bytes
+            .get(o..o + n)
+            .map(|b| b.iter().rev().fold(0u64, |v, &x| (v << 8) | u64::from(x)))
+    };
+    let (minor, offset, len, legacy) = (le(25, 1)?, le(96, 4)?, le(105, 2)?, le(107, 4)?);
+    let count = match (minor >= 4, legacy) {
+        (true, 0) => le(247, 8).unwrap_or(0),
+        _ => legacy,
+    };
+    Some((count, len, offset))
+}
+
 /// Parse a LAS or LAZ file.
 pub fn parse_las(path: &Path, bytes: &[u8], opts: &ReadOptions) -> Result<PointSet, Error> {
     no_columns(path, opts, "LAS")?;
@@ -30,6 +47,15 @@ pub fn parse_las(path: &Path, bytes: &[u8], opts: &ReadOptions) -> Result<PointS
             ))
         })
     };
+    // A count whose bytes pass 2^64 is a bad file (the crate multiplies unchecked).
+    if let Some((count, len, offset)) = announced(bytes) {
+        if count.checked_mul(len).and_then(|b| b.checked_add(offset)).is_none() {
+            return Err(Error::in_file(
+                path,
+                format!("not a readable LAS/LAZ file: the header announces {count} points of {len} bytes"),
+            ));
+        }
+    }
     guarded(&mut || {
         let mut reader = las::Reader::new(Cursor::new(bytes.to_vec())).map_err(bad)?;
         let header = reader.header().clone();
@@ -236,5 +262,16 @@ mod tests {
         assert!(parse(b"LASF")
             .unwrap_err()
             .starts_with("s.las: not a readable LAS/LAZ file"));
+        // A LAS 1.4 count whose bytes pass 2^64 (the crate would overflow on it).
+        let mut b = las_file(&[(1.0, 2.0, 3.0)], 0.001, 0.0);
+        b[25] = 4;
+        b[107..111].copy_from_slice(&[0; 4]);
+        b.resize(b.len().max(255), 0);
+        b[247..255].copy_from_slice(&u64::MAX.to_le_bytes());
+        let e = parse(&b).unwrap_err();
+        assert!(
+            e.starts_with("s.las: not a readable LAS/LAZ file: the header announces 18446744073709551615 points"),
+            "{e}"
+        );
     }
 }
