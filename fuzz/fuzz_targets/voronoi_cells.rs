@@ -19,7 +19,10 @@ fn check(c: &Cells, n: usize, volume: f64, what: &str, pts: &[Point]) {
         (total - volume).abs() <= 1e-9 * volume,
         "{what}: the cells sum to {total}, the box is {volume}: {pts:?}"
     );
-    assert!(c.volumes.iter().all(|&v| v >= 0.0), "{what}: a negative volume: {pts:?}");
+    assert!(
+        c.volumes.iter().all(|&v| v >= 0.0),
+        "{what}: a negative volume: {pts:?}"
+    );
     // Every face between two points is seen from both sides, with the image
     // across reversed and the same area (walls aside).
     let mut sides: Vec<(usize, usize, [i8; 3], f64)> = Vec::new();
@@ -63,8 +66,18 @@ fuzz_target!(|data: &[u8]| {
     let (mode, flags, tilt) = (data[0], data[1], data[2]);
     // Coordinates on a lattice of quarters in [0, 2) (ties everywhere), or finer.
     let fine = mode & 1 == 1;
-    let v = |b: u8| if fine { f64::from(b) / 128.0 } else { f64::from(b % 8) / 4.0 };
-    let pts: Vec<Point> = data[3..].chunks_exact(3).take(40).map(|c| [v(c[0]), v(c[1]), v(c[2])]).collect();
+    let v = |b: u8| {
+        if fine {
+            f64::from(b) / 128.0
+        } else {
+            f64::from(b % 8) / 4.0
+        }
+    };
+    let pts: Vec<Point> = data[3..]
+        .chunks_exact(3)
+        .take(40)
+        .map(|c| [v(c[0]), v(c[1]), v(c[2])])
+        .collect();
     if pts.is_empty() {
         return;
     }
