@@ -743,10 +743,16 @@ mod periodic {
     /// shift) pairs, sorted.
     #[allow(clippy::type_complexity)]
     fn among_images(pts: &[Point], l: &[Point; 3]) -> (Vec<f64>, Vec<Vec<(i64, [i8; 3])>>) {
+        among_images_within(pts, l, [2; 3])
+    }
+
+    /// [`among_images`] with the images up to `m[j]` periods away along `L[j]`.
+    #[allow(clippy::type_complexity)]
+    fn among_images_within(pts: &[Point], l: &[Point; 3], m: [i8; 3]) -> (Vec<f64>, Vec<Vec<(i64, [i8; 3])>>) {
         let mut shifts = vec![[0i8; 3]];
-        for kz in -2..=2i8 {
-            for ky in -2..=2i8 {
-                for kx in -2..=2i8 {
+        for kz in -m[2]..=m[2] {
+            for ky in -m[1]..=m[1] {
+                for kx in -m[0]..=m[0] {
                     if [kx, ky, kz] != [0; 3] {
                         shifts.push([kx, ky, kz]);
                     }
@@ -890,6 +896,35 @@ mod periodic {
         let d = triclinic_cells(&sets[2].1, &lo, &hi, tilts, 0).expect("cells");
         assert_eq!(c.volumes[40], 0.0);
         assert_eq!(&c.volumes[..40], &d.volumes[..]);
+    }
+
+    /// A thin tilted slab: cells far wider than the slab's period across it
+    /// (by the radius alone the search would take hundreds of shifts, past the
+    /// `i8` shifts: an internal error before); the lattice's own Voronoi cell
+    /// bounds the shifts that can be nearest images.
+    #[test]
+    fn a_thin_triclinic_slab() {
+        let mut rng = Rng::new(61);
+        let (lo, hi, tilts) = ([0.0; 3], [1.0, 1.0, 0.02], [0.3, 0.2, -0.1]);
+        let l = [[1.0, 0.0, 0.0], [0.3, 1.0, 0.0], [0.2, -0.1, 0.02]];
+        let at = |f: [f64; 3]| [0, 1, 2].map(|w| lo[w] + (0..3).map(|j| f[j] * l[j][w]).sum::<f64>());
+        let pts: Vec<Point> = (0..50)
+            .map(|_| at([rng.uniform(), rng.uniform(), rng.uniform()]))
+            .collect();
+        let c = triclinic_cells(&pts, &lo, &hi, tilts, 0).expect("cells");
+        let total: f64 = c.volumes.iter().sum();
+        assert!((total - 0.02).abs() < 1e-12 * 0.02, "{total}");
+        // The lattice is sparse along z: its points nearest the z axis are ten
+        // periods of the thin side up, (0.3, 0, 0.2) = 10 c − 2 a + b.
+        let (volumes, faces) = among_images_within(&pts, &l, [2, 2, 12]);
+        for i in 0..pts.len() {
+            assert!((c.volumes[i] - volumes[i]).abs() <= 1e-10 * volumes[i], "cell {i}");
+            let mut ours: Vec<(i64, [i8; 3])> = (c.cell_faces[i]..c.cell_faces[i + 1])
+                .map(|f| (c.face_neighbors[f], c.face_shifts[f]))
+                .collect();
+            ours.sort_unstable();
+            assert_eq!(ours, faces[i], "cell {i}");
+        }
     }
 
     #[test]

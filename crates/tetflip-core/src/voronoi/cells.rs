@@ -208,6 +208,11 @@ impl Poly {
         })
     }
 
+    /// The ids of the planes its faces lie on.
+    pub(super) fn face_ids(&self) -> impl Iterator<Item = i64> + '_ {
+        self.faces.iter().map(|(p, _)| self.ids[*p as usize])
+    }
+
     /// An upper bound on the largest distance from the cell's point to a vertex.
     pub(super) fn radius_bound(&self) -> f64 {
         self.vert_ivs.iter().map(VertexF::distance_bound).fold(0.0, f64::max)

@@ -61,6 +61,78 @@ impl Shape {
         f
     }
 
+    /// The fractional coordinates of the vector `d` (as [`Shape::fractional`]
+    /// of `lo + d`).
+    fn fraction_of(&self, d: &Point) -> Point {
+        let l = &self.lattice;
+        let mut f = [0.0; 3];
+        for j in (0..3).rev() {
+            if self.periodic[j] {
+                let rest: f64 = (j + 1..3).map(|i| f[i] * l[i][j]).sum();
+                f[j] = (d[j] - rest) / l[j][j];
+            }
+        }
+        f
+    }
+
+    /// The lattice's Voronoi cell at the origin: the shifts of the lattice
+    /// vectors its faces lie on the bisectors of, and per lattice vector a bound
+    /// on its fractional coordinates (grown by a margin). In an orthorhombic box
+    /// (or walled) the box of the own images ±L[j], ½. Tilted, the box of the
+    /// images ±L[j] cut exactly by every lattice vector within twice its radius
+    /// (shifts of at most ±127: beyond, a superset): a thin tilted slab's cell
+    /// can reach many periods of its thin side, but not hundreds.
+    fn lattice_cell(&self) -> Result<(Vec<[i8; 3]>, Point), Error> {
+        let units: Vec<[i8; 3]> = (0..6)
+            .map(|s| {
+                let mut k = [0i8; 3];
+                k[s / 2] = if s % 2 == 1 { 1 } else { -1 };
+                k
+            })
+            .collect();
+        if !self.tilted {
+            return Ok((units, [0.5; 3]));
+        }
+        let code = |k: &[i8; 3]| k.iter().fold(0i64, |c, &x| (c << 8) | i64::from(x as u8));
+        let decode = |c: i64| [(c >> 16) as u8 as i8, (c >> 8) as u8 as i8, c as u8 as i8];
+        let o = [0.0; 3];
+        let sides = units
+            .iter()
+            .map(|k| (Plane::Bisector { q: o, k: *k }, code(k)))
+            .collect();
+        let mut poly = Poly::hexahedron(sides, &o, self.lattice);
+        let reach = 2.0 * poly.radius_bound();
+        let m: [i64; 3] = std::array::from_fn(|j| (reach / self.height(j) + 1e-9).floor().clamp(1.0, 127.0) as i64);
+        let mut signs = Vec::new();
+        for kz in -m[2]..=m[2] {
+            for ky in -m[1]..=m[1] {
+                for kx in -m[0]..=m[0] {
+                    let k = [kx as i8, ky as i8, kz as i8];
+                    if k == [0; 3] || units.contains(&k) {
+                        continue;
+                    }
+                    // Farther than twice the radius now: cannot cut.
+                    if norm(&shift_of(&k, &self.lattice)) * (1.0 - 1e-9) > 2.0 * poly.radius_bound() {
+                        continue;
+                    }
+                    poly.cut(Plane::Bisector { q: o, k }, code(&k), &o, &mut signs)
+                        .map_err(|()| Error::Internal {
+                            what: "the lattice's Voronoi cell did not close",
+                        })?;
+                }
+            }
+        }
+        let faces: Vec<[i8; 3]> = poly.face_ids().map(decode).collect();
+        let mut w = [0.0f64; 3];
+        for v in &poly.vert_ivs {
+            let f = self.fraction_of(&v.offset());
+            for j in 0..3 {
+                w[j] = w[j].max(f[j].abs());
+            }
+        }
+        Ok((faces, w.map(|x| x * (1.0 + 1e-6) + 1e-6)))
+    }
+
     /// The distance between the two faces of the box across lattice vector `j`
     /// (its volume over the area of the face spanned by the other two).
     fn height(&self, j: usize) -> f64 {
@@ -252,7 +324,7 @@ fn cells_in(points: &[Point], shape: &Shape, threads: usize) -> Result<Cells, Er
         }
     };
     let distinct: Vec<usize> = (0..n).filter(|&i| twin[i] == i).collect();
-    let search = Search::new(points, &distinct, shape);
+    let search = Search::new(points, &distinct, shape)?;
     let Some((_tri, vor)) = diagram else {
         // Too few or all co-planar points for a triangulation: every cell by search.
         let point: Vec<u32> = distinct.iter().map(|&i| i as u32).collect();
@@ -334,6 +406,10 @@ struct Search<'a> {
     shape: &'a Shape,
     /// The distance between the box's faces across each lattice vector.
     heights: Point,
+    /// The lattice vectors (shifts) whose own images bound a cell ([`Shape::lattice_cell`]).
+    ws_faces: Vec<[i8; 3]>,
+    /// The lattice cell's fractional extents ([`Shape::lattice_cell`]).
+    ws_extent: Point,
     /// The largest magnitude of the box's coordinates and periods (for rounding bounds).
     mag: f64,
 }
@@ -381,7 +457,7 @@ impl Ord for Pending {
 }
 
 impl<'a> Search<'a> {
-    fn new(points: &'a [Point], distinct: &[usize], shape: &'a Shape) -> Search<'a> {
+    fn new(points: &'a [Point], distinct: &[usize], shape: &'a Shape) -> Result<Search<'a>, Error> {
         let own: Vec<Point> = distinct.iter().map(|&i| points[i]).collect();
         let (mut tree, sorted) = KdTree::with_points(&own, SEARCH_LEAF);
         // The tree's order names input points.
@@ -392,14 +468,17 @@ impl<'a> Search<'a> {
         let mag = (0..3)
             .map(|w| lo[w].abs().max(hi[w].abs()) + shape.lattice[w].iter().map(|x| x.abs()).sum::<f64>())
             .fold(0.0, f64::max);
-        Search {
+        let (ws_faces, ws_extent) = shape.lattice_cell()?;
+        Ok(Search {
             points,
             tree,
             sorted,
             shape,
             heights: std::array::from_fn(|j| shape.height(j)),
+            ws_faces,
+            ws_extent,
             mag,
-        }
+        })
     }
 
     /// Point `i`'s cell: the box of its own images' bisectors (walls on the
@@ -474,31 +553,71 @@ impl<'a> Search<'a> {
             Some(poly) => poly,
             None => Poly::hexahedron(sides, o, lattice),
         };
+        // A tilted lattice's cell has faces on more own images than ±L[j].
+        for k in self
+            .ws_faces
+            .iter()
+            .filter(|k| k.iter().map(|x| x.unsigned_abs()).sum::<u8>() > 1)
+        {
+            if norm(&shift_of(k, &lattice)) * 0.5 * (1.0 - 1e-9) <= poly.radius_bound() {
+                poly.cut(Plane::Bisector { q: *o, k: *k }, i64::from(i), o, &mut signs)
+                    .map_err(|()| closed())?;
+            }
+        }
         let mut reach = 2.0 * poly.radius_bound();
         // The shifts whose images of the box can come within `reach` of the point
         // (none at 0 for a seeded cell: every point has cut it): along lattice
         // vector j the box's image k spans fractional coordinates [k, k + 1],
         // the point's `reach` ball ±reach / height (a hair wider for the
-        // roundings; a shift too many is dropped at its root). In an
-        // orthorhombic box at most one period along each axis: the cell lies
-        // within half a period of its point (its own images cut it there), and an
-        // image `q + k L` more than a period away along an axis (|k| ≥ 2, as the
-        // points are inside one period) is farther from every point of the cell
-        // than `q + (k ∓ 1) L`, so it cuts nothing that one does not (a thin
-        // periodic slab, a monolayer's box, needs no more than a cube). A tilted
-        // lattice has no such bound; `i8` shifts, ±127, bound it.
+        // roundings; a shift too many is dropped at its root). And only images
+        // that are the nearest of their point's to some point x of the cell: a
+        // farther one cuts nowhere a nearer one does not. The nearest image of q
+        // to x is q + t with x − q − t in the lattice's Voronoi cell at 0, which
+        // lies in the box of its own images ±L[j] (fractional extents
+        // ±`ws_extent`), and x − o has the fractional extents of the cell's
+        // vertices now: so k_j lies within f_j(o) − f_j(q) + [lo_j − w_j, hi_j +
+        // w_j], f_j(q) in [0, 1). In an orthorhombic box that is one period along
+        // each axis (the cell within half a period of its point): a thin periodic
+        // slab, a monolayer's box, needs no more than a cube, tilted or not.
         let f = shape.fractional(o);
-        let cap = if shape.tilted { 127.0 } else { 1.0 };
+        // (Where a vertex's certified offset is loose or missing, only `reach`
+        // bounds. Orthorhombic, the cell lies within half a period, ±½.)
+        let (mut ext_lo, mut ext_hi) = ([-0.5f64; 3], [0.5f64; 3]);
+        let h_min = self
+            .heights
+            .iter()
+            .fold(f64::INFINITY, |m, &h| if h > 0.0 { m.min(h) } else { m });
+        if shape.tilted {
+            (ext_lo, ext_hi) = ([0.0; 3], [0.0; 3]);
+        }
+        for v in poly.vert_ivs.iter().filter(|_| shape.tilted) {
+            match v.certified_offset() {
+                Some((x, e)) if e.iter().all(|&ew| ew <= 1e-9 * h_min) => {
+                    let g = shape.fraction_of(&x);
+                    for j in 0..3 {
+                        ext_lo[j] = ext_lo[j].min(g[j]);
+                        ext_hi[j] = ext_hi[j].max(g[j]);
+                    }
+                }
+                _ => {
+                    ext_lo = [-1e6; 3];
+                    ext_hi = [1e6; 3];
+                    break;
+                }
+            }
+        }
         let mut range = [(0i64, 0i64); 3];
         for j in 0..3 {
             if shape.periodic[j] {
-                let t = reach / self.heights[j];
-                // (`max` and `min` take the caps for a NaN.)
-                let a = (f[j] - t - 1.0 - 1e-9).ceil().max(-cap);
-                let b = (f[j] + t + 1e-9).floor().min(cap);
-                if shape.tilted && (a <= -127.0 || b >= 127.0) {
+                let (t, w) = (reach / self.heights[j], self.ws_extent[j]);
+                // The margins cover the offsets' roundings many times over.
+                let near_lo = f[j] - 1.0 + ext_lo[j] - w - 1e-6;
+                let near_hi = f[j] + ext_hi[j] + w + 1e-6;
+                let a = (f[j] - t - 1.0 - 1e-9).max(near_lo).ceil();
+                let b = (f[j] + t + 1e-9).min(near_hi).floor();
+                if !(a >= -127.0 && b <= 127.0) {
                     return Err(Error::Internal {
-                        what: "a triclinic cell reaches more than 126 periods away",
+                        what: "a periodic cell reaches more than 126 periods away",
                     });
                 }
                 range[j] = (a as i64, b as i64);
