@@ -616,8 +616,10 @@ impl<'a> Search<'a> {
                 let a = (f[j] - t - 1.0 - 1e-9).max(near_lo).ceil();
                 let b = (f[j] + t + 1e-9).min(near_hi).floor();
                 if !(a >= -127.0 && b <= 127.0) {
-                    return Err(Error::Internal {
-                        what: "a periodic cell reaches more than 126 periods away",
+                    // Only a tilted lattice sparse along a thin side, or a vertex
+                    // without a certified offset, gets here.
+                    return Err(Error::Unsupported {
+                        what: "a periodic cell reaching more than 126 periods of the lattice away (a tilted box this thin along a side: reduce its lattice)",
                     });
                 }
                 range[j] = (a as i64, b as i64);
