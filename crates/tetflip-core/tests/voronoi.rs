@@ -794,6 +794,26 @@ mod periodic {
         (o.volumes[..n].to_vec(), faces)
     }
 
+    /// Each cell of `c` against [`among_images`]'s: volumes within 1e-10
+    /// relative (the two round their vertices differently), faces equal.
+    #[allow(clippy::type_complexity)]
+    fn assert_as_among_images(c: &Cells, oracle: &(Vec<f64>, Vec<Vec<(i64, [i8; 3])>>), what: &str) {
+        let (volumes, faces) = oracle;
+        for i in 0..volumes.len() {
+            assert!(
+                (c.volumes[i] - volumes[i]).abs() <= 1e-10 * volumes[i],
+                "{what} cell {i}: {} vs {}",
+                c.volumes[i],
+                volumes[i]
+            );
+            let mut ours: Vec<(i64, [i8; 3])> = (c.cell_faces[i]..c.cell_faces[i + 1])
+                .map(|f| (c.face_neighbors[f], c.face_shifts[f]))
+                .collect();
+            ours.sort_unstable();
+            assert_eq!(&ours, &faces[i], "{what} cell {i}");
+        }
+    }
+
     #[test]
     fn triclinic_cells_are_the_cells_among_the_images() {
         let mut rng = Rng::new(47);
@@ -823,20 +843,7 @@ mod periodic {
             let total: f64 = c.volumes.iter().sum();
             let whole = l[0][0] * l[1][1] * l[2][2];
             assert!((total - whole).abs() < 1e-12 * whole, "{case}: {total}");
-            let (volumes, faces) = among_images(&pts, &l);
-            for i in 0..pts.len() {
-                assert!(
-                    (c.volumes[i] - volumes[i]).abs() <= 1e-10 * volumes[i],
-                    "{case} cell {i}: {} vs {}",
-                    c.volumes[i],
-                    volumes[i]
-                );
-                let mut ours: Vec<(i64, [i8; 3])> = (c.cell_faces[i]..c.cell_faces[i + 1])
-                    .map(|f| (c.face_neighbors[f], c.face_shifts[f]))
-                    .collect();
-                ours.sort_unstable();
-                assert_eq!(ours, faces[i], "{case} cell {i}");
-            }
+            assert_as_among_images(&c, &among_images(&pts, &l), &format!("{case}"));
         }
     }
 
@@ -868,18 +875,7 @@ mod periodic {
             let total: f64 = c.volumes.iter().sum();
             assert!((total - 0.5).abs() < 1e-12, "{name}: {total}");
             if pts.len() >= 4 {
-                let (volumes, faces) = among_images(pts, &l);
-                for i in 0..pts.len() {
-                    assert!(
-                        (c.volumes[i] - volumes[i]).abs() <= 1e-10 * volumes[i],
-                        "{name} cell {i}"
-                    );
-                    let mut ours: Vec<(i64, [i8; 3])> = (c.cell_faces[i]..c.cell_faces[i + 1])
-                        .map(|f| (c.face_neighbors[f], c.face_shifts[f]))
-                        .collect();
-                    ours.sort_unstable();
-                    assert_eq!(ours, faces[i], "{name} cell {i}");
-                }
+                assert_as_among_images(&c, &among_images(pts, &l), name);
             }
         }
         // The lattice of ties: 64 congruent cells of 1/128 each.
@@ -916,15 +912,7 @@ mod periodic {
         assert!((total - 0.02).abs() < 1e-12 * 0.02, "{total}");
         // The lattice is sparse along z: its points nearest the z axis are ten
         // periods of the thin side up, (0.3, 0, 0.2) = 10 c − 2 a + b.
-        let (volumes, faces) = among_images_within(&pts, &l, [2, 2, 12]);
-        for i in 0..pts.len() {
-            assert!((c.volumes[i] - volumes[i]).abs() <= 1e-10 * volumes[i], "cell {i}");
-            let mut ours: Vec<(i64, [i8; 3])> = (c.cell_faces[i]..c.cell_faces[i + 1])
-                .map(|f| (c.face_neighbors[f], c.face_shifts[f]))
-                .collect();
-            ours.sort_unstable();
-            assert_eq!(ours, faces[i], "cell {i}");
-        }
+        assert_as_among_images(&c, &among_images_within(&pts, &l, [2, 2, 12]), "slab");
     }
 
     #[test]

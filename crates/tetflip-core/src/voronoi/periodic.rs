@@ -49,16 +49,7 @@ impl Shape {
     /// back-substitution: the lattice is upper triangular), in floating point;
     /// 0 along the others.
     fn fractional(&self, p: &Point) -> Point {
-        let l = &self.lattice;
-        let d = sub(p, &self.lo);
-        let mut f = [0.0; 3];
-        for j in (0..3).rev() {
-            if self.periodic[j] {
-                let rest: f64 = (j + 1..3).map(|i| f[i] * l[i][j]).sum();
-                f[j] = (d[j] - rest) / l[j][j];
-            }
-        }
-        f
+        self.fraction_of(&sub(p, &self.lo))
     }
 
     /// The fractional coordinates of the vector `d` (as [`Shape::fractional`]
