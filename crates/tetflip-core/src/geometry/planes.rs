@@ -27,6 +27,9 @@ use super::predicates::{Point, Sign};
 /// row along an axis that is not periodic). Images of `q` are `q + Σ k_j L[j]`.
 pub type Lattice = [Point; 3];
 
+/// No periods (a box with walls only): every bisector is with a point itself.
+pub const NO_PERIODS: Lattice = [[0.0; 3]; 3];
+
 /// The lattice of an orthorhombic box: `periods[w]` along axis `w`.
 pub fn orthorhombic(periods: &Point) -> Lattice {
     std::array::from_fn(|j| std::array::from_fn(|w| if w == j { periods[j] } else { 0.0 }))

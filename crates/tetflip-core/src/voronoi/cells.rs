@@ -15,7 +15,7 @@
 use rayon::prelude::*;
 
 use crate::error::Error;
-use crate::geometry::planes::{shift_of, side_with, Lattice, Plane, PlaneF, VertexF};
+use crate::geometry::planes::{shift_of, side_with, Lattice, Plane, PlaneF, VertexF, NO_PERIODS};
 use crate::geometry::predicates::{Point, Sign};
 use crate::geometry::vec3::{dot, norm, polygon_area, sub};
 use crate::triangulation::Triangulation;
@@ -113,7 +113,7 @@ impl Poly {
                 ));
             }
         }
-        Poly::hexahedron(sides, o, [[0.0; 3]; 3])
+        Poly::hexahedron(sides, o, NO_PERIODS)
     }
 
     /// A box bounded by six planes, the low and the high one of each axis in
@@ -193,7 +193,7 @@ impl Poly {
         if count.iter().any(|&c| c != 3) {
             return None;
         }
-        let lattice = [[0.0; 3]; 3];
+        let lattice = NO_PERIODS;
         let plane_ivs: Vec<PlaneF> = planes.iter().map(|p| PlaneF::new(p, o, &lattice)).collect();
         let vert_ivs = on.iter().map(|t| vertex_of_planes(&plane_ivs, t)).collect();
         Some(Poly {
@@ -384,16 +384,18 @@ pub fn check_box(points: &[Point], lo: &Point, hi: &Point) -> Result<(), Error> 
     if (0..3).any(|w| lo[w] >= hi[w] || !lo[w].is_finite() || !hi[w].is_finite()) {
         return Err(Error::BadBox { lo: *lo, hi: *hi });
     }
-    if let Some(i) = points
-        .iter()
-        .position(|p| (0..3).any(|w| !(p[w] >= lo[w] && p[w] <= hi[w])))
-    {
-        return Err(Error::OutsideBox {
-            index: i,
-            point: points[i],
-        });
+    refuse_outside(points, |p| (0..3).any(|w| !(p[w] >= lo[w] && p[w] <= hi[w])))
+}
+
+/// [`Error::OutsideBox`] for the first of `points` that is `outside`.
+pub(super) fn refuse_outside(points: &[Point], outside: impl Fn(&Point) -> bool) -> Result<(), Error> {
+    match points.iter().position(outside) {
+        Some(index) => Err(Error::OutsideBox {
+            index,
+            point: points[index],
+        }),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 /// The Voronoi cells of `points` in the box `lo..hi`, from their diagram `vor`.
@@ -667,7 +669,7 @@ pub(super) fn region_slot(vor: &Voronoi, i: usize) -> Option<usize> {
 /// Ridge `r` seen from region `k`: the region across it, and whether its vertex
 /// cycle (counter-clockwise about `p → q`) is counter-clockwise seen from outside
 /// `k`'s cell as it stands (`k` is the `p` side) or reversed.
-pub(super) fn across(vor: &Voronoi, k: usize, r: u32) -> (usize, bool) {
+fn across(vor: &Voronoi, k: usize, r: u32) -> (usize, bool) {
     let [kp, kq] = vor.ridge_regions[r as usize];
     if kp as usize == k {
         (kq as usize, true)
@@ -733,11 +735,11 @@ fn vertices_inside(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Po
         }
         let [a, b, c, d] = tri.tets[t].map(|v| &points[v as usize]);
         let planes = [b, c, d].map(|q| Plane::Bisector { q: *q, k: [0; 3] });
-        let pf = planes.each_ref().map(|p| PlaneF::new(p, a, &[[0.0; 3]; 3]));
+        let pf = planes.each_ref().map(|p| PlaneF::new(p, a, &NO_PERIODS));
         let vf = VertexF::new(&pf[0], &pf[1], &pf[2]);
         inside[v as usize] = Some(walls.iter().all(|w| {
-            let wf = PlaneF::new(w, a, &[[0.0; 3]; 3]);
-            side_with(&vf, [&planes[0], &planes[1], &planes[2]], w, &wf, a, &[[0.0; 3]; 3]) == Some(Sign::Negative)
+            let wf = PlaneF::new(w, a, &NO_PERIODS);
+            side_with(&vf, [&planes[0], &planes[1], &planes[2]], w, &wf, a, &NO_PERIODS) == Some(Sign::Negative)
         }));
     }
     inside.into_iter().map(|x| x == Some(true)).collect()

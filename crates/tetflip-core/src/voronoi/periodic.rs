@@ -25,10 +25,10 @@ use crate::error::Error;
 use crate::geometry::exact_big::to_big_values;
 use crate::geometry::planes::{orthorhombic, shift_of, Lattice, Plane};
 use crate::geometry::predicates::{Point, Sign};
-use crate::geometry::vec3::{norm, sub};
+use crate::geometry::vec3::{cross, norm, sub};
 use crate::util::kdtree::KdTree;
 use crate::voronoi::cells::{
-    check_box, emit, gather, region_ridges, region_slot, wall_id, Cells, Chunk, Diagram, Poly, Slots,
+    check_box, emit, gather, refuse_outside, region_ridges, region_slot, wall_id, Cells, Chunk, Diagram, Poly, Slots,
 };
 use crate::voronoi::Voronoi;
 
@@ -131,14 +131,8 @@ impl Shape {
             return self.hi[j] - self.lo[j];
         }
         let l = &self.lattice;
-        let (u, v) = (&l[(j + 1) % 3], &l[(j + 2) % 3]);
-        let n = [
-            u[1] * v[2] - u[2] * v[1],
-            u[2] * v[0] - u[0] * v[2],
-            u[0] * v[1] - u[1] * v[0],
-        ];
         let volume = l[0][0] * l[1][1] * l[2][2];
-        volume / norm(&n)
+        volume / norm(&cross(&l[(j + 1) % 3], &l[(j + 2) % 3]))
     }
 }
 
@@ -157,12 +151,7 @@ pub fn periodic_cells(
     threads: usize,
 ) -> Result<Cells, Error> {
     check_box(points, lo, hi)?;
-    if let Some(i) = points.iter().position(|p| (0..3).any(|w| periodic[w] && p[w] >= hi[w])) {
-        return Err(Error::OutsideBox {
-            index: i,
-            point: points[i],
-        });
-    }
+    refuse_outside(points, |p| (0..3).any(|w| periodic[w] && p[w] >= hi[w]))?;
     let periods: Point = std::array::from_fn(|w| if periodic[w] { hi[w] - lo[w] } else { 0.0 });
     let shape = Shape {
         lo: *lo,
@@ -208,15 +197,11 @@ pub fn triclinic_cells(
         return Err(Error::BadBox { lo: *lo, hi: *hi });
     }
     let [xy, xz, yz] = tilts;
-    let sides = [hi[0] - lo[0], hi[1] - lo[1]];
-    if xy.abs() > sides[0] || xz.abs() > sides[0] || yz.abs() > sides[1] {
-        return Err(Error::BadTilt { tilts, sides });
+    let [lx, ly, lz] = [0, 1, 2].map(|w| hi[w] - lo[w]);
+    if xy.abs() > lx || xz.abs() > lx || yz.abs() > ly {
+        return Err(Error::BadTilt { tilts, sides: [lx, ly] });
     }
-    let lattice = [
-        [hi[0] - lo[0], 0.0, 0.0],
-        [xy, hi[1] - lo[1], 0.0],
-        [xz, yz, hi[2] - lo[2]],
-    ];
+    let lattice = [[lx, 0.0, 0.0], [xy, ly, 0.0], [xz, yz, lz]];
     let shape = Shape {
         lo: *lo,
         hi: *hi,
@@ -224,12 +209,7 @@ pub fn triclinic_cells(
         lattice,
         tilted: tilts != [0.0; 3],
     };
-    if let Some(i) = points.iter().position(|p| !inside(&shape, p)) {
-        return Err(Error::OutsideBox {
-            index: i,
-            point: points[i],
-        });
-    }
+    refuse_outside(points, |p| !inside(&shape, p))?;
     cells_in(points, &shape, threads)
 }
 
@@ -335,7 +315,7 @@ fn cells_in(points: &[Point], shape: &Shape, threads: usize) -> Result<Cells, Er
     let (lo, hi, periodic) = (&shape.lo, &shape.hi, shape.periodic);
     // A triclinic box's faces: a vertex clear of them by its ball's radius plus
     // far more than the rounding of its fractional coordinates.
-    let heights: Point = std::array::from_fn(|j| shape.height(j));
+    let heights = search.heights;
     let tilts: f64 = shape.lattice.iter().flatten().map(|x| x.abs()).sum();
     let tol = 1e-9
         * ((0..3)
@@ -397,6 +377,8 @@ struct Search<'a> {
     shape: &'a Shape,
     /// The distance between the box's faces across each lattice vector.
     heights: Point,
+    /// The smallest of the (periodic axes') heights.
+    h_min: f64,
     /// The lattice vectors (shifts) whose own images bound a cell ([`Shape::lattice_cell`]).
     ws_faces: Vec<[i8; 3]>,
     /// The lattice cell's fractional extents ([`Shape::lattice_cell`]).
@@ -460,16 +442,46 @@ impl<'a> Search<'a> {
             .map(|w| lo[w].abs().max(hi[w].abs()) + shape.lattice[w].iter().map(|x| x.abs()).sum::<f64>())
             .fold(0.0, f64::max);
         let (ws_faces, ws_extent) = shape.lattice_cell()?;
+        let heights: Point = std::array::from_fn(|j| shape.height(j));
+        let h_min = (0..3)
+            .filter(|&j| shape.periodic[j])
+            .map(|j| heights[j])
+            .fold(f64::INFINITY, f64::min);
         Ok(Search {
             points,
             tree,
             sorted,
             shape,
-            heights: std::array::from_fn(|j| shape.height(j)),
+            heights,
+            h_min,
             ws_faces,
             ws_extent,
             mag,
         })
+    }
+
+    /// The fractional extents of `poly` about its point (the cell within half a
+    /// period, ±½, in an orthorhombic box; tilted, from its vertices' certified
+    /// offsets, or unbounded where one is loose or missing: then only the
+    /// cell's radius bounds the shifts).
+    fn extents(&self, poly: &Poly) -> (Point, Point) {
+        if !self.shape.tilted {
+            return ([-0.5; 3], [0.5; 3]);
+        }
+        let (mut lo, mut hi) = ([0.0f64; 3], [0.0f64; 3]);
+        for v in &poly.vert_ivs {
+            match v.certified_offset() {
+                Some((x, e)) if e.iter().all(|&ew| ew <= 1e-9 * self.h_min) => {
+                    let g = self.shape.fraction_of(&x);
+                    for j in 0..3 {
+                        lo[j] = lo[j].min(g[j]);
+                        hi[j] = hi[j].max(g[j]);
+                    }
+                }
+                _ => return ([-1e6; 3], [1e6; 3]),
+            }
+        }
+        (lo, hi)
     }
 
     /// Point `i`'s cell: the box of its own images' bisectors (walls on the
@@ -571,32 +583,7 @@ impl<'a> Search<'a> {
         // each axis (the cell within half a period of its point): a thin periodic
         // slab, a monolayer's box, needs no more than a cube, tilted or not.
         let f = shape.fractional(o);
-        // (Where a vertex's certified offset is loose or missing, only `reach`
-        // bounds. Orthorhombic, the cell lies within half a period, ±½.)
-        let (mut ext_lo, mut ext_hi) = ([-0.5f64; 3], [0.5f64; 3]);
-        let h_min = self
-            .heights
-            .iter()
-            .fold(f64::INFINITY, |m, &h| if h > 0.0 { m.min(h) } else { m });
-        if shape.tilted {
-            (ext_lo, ext_hi) = ([0.0; 3], [0.0; 3]);
-        }
-        for v in poly.vert_ivs.iter().filter(|_| shape.tilted) {
-            match v.certified_offset() {
-                Some((x, e)) if e.iter().all(|&ew| ew <= 1e-9 * h_min) => {
-                    let g = shape.fraction_of(&x);
-                    for j in 0..3 {
-                        ext_lo[j] = ext_lo[j].min(g[j]);
-                        ext_hi[j] = ext_hi[j].max(g[j]);
-                    }
-                }
-                _ => {
-                    ext_lo = [-1e6; 3];
-                    ext_hi = [1e6; 3];
-                    break;
-                }
-            }
-        }
+        let (ext_lo, ext_hi) = self.extents(&poly);
         let mut range = [(0i64, 0i64); 3];
         for j in 0..3 {
             if shape.periodic[j] {
@@ -627,6 +614,15 @@ impl<'a> Search<'a> {
                 }
             }
         }
+        // Each shift's move of a site relative to the point, `Σ k_j L[j] − o`,
+        // formed once (every node and site under it adds it).
+        let moves: Vec<Point> = shifts
+            .iter()
+            .map(|k| {
+                let t = shift_of(k, &lattice);
+                std::array::from_fn(|w| t[w] - o[w])
+            })
+            .collect();
         // Every computed offset below (sites, boxes, vertices, all relative to
         // the point) rounds by a few ε of magnitudes at most `m`: `slack` covers it.
         let k_max = shifts
@@ -643,18 +639,18 @@ impl<'a> Search<'a> {
         let mut pruning = poly.balls(slack, &mut balls);
         // The box of the tree's node `n` under shift `k`, relative to the point,
         // grown by the slack.
-        let shifted = |n: u32, k: &[i8; 3]| -> (Point, Point) {
+        let shifted = |n: u32, d: &Point| -> (Point, Point) {
             let node = &self.tree.nodes[n as usize];
-            let t = shift_of(k, &lattice);
-            let d = |w: usize| t[w] - o[w];
             (
-                std::array::from_fn(|w| node.lo[w] + d(w) - slack),
-                std::array::from_fn(|w| node.hi[w] + d(w) + slack),
+                std::array::from_fn(|w| node.lo[w] + d[w] - slack),
+                std::array::from_fn(|w| node.hi[w] + d[w] + slack),
             )
         };
+        // Site `j` under a shift's move, relative to the point.
+        let site = |j: usize, d: &Point| -> Point { std::array::from_fn(|w| self.sorted[j][w] + d[w]) };
         let mut queue = std::collections::BinaryHeap::new();
-        for (s, k) in shifts.iter().enumerate() {
-            let (a, b) = shifted(0, k);
+        for (s, d) in moves.iter().enumerate() {
+            let (a, b) = shifted(0, d);
             queue.push(Pending {
                 key: nearest(&a, &b),
                 node: 0,
@@ -665,17 +661,18 @@ impl<'a> Search<'a> {
             if key > reach {
                 break; // every ball is within `reach` of the point
             }
-            let k = &shifts[shift as usize];
+            let (k, d) = (&shifts[shift as usize], &moves[shift as usize]);
             if node & SITE != 0 {
                 // A site, nearest first: its bisector, unless no ball holds it now.
                 let j = (node & !SITE) as usize;
-                let p = &self.sorted[j];
-                let t = shift_of(k, &lattice);
-                let s: Point = std::array::from_fn(|w| p[w] + t[w] - o[w]);
+                let s = site(j, d);
                 if pruning && !may_reach(&balls, &s.map(|x| x - slack), &s.map(|x| x + slack)) {
                     continue;
                 }
-                let plane = Plane::Bisector { q: *p, k: *k };
+                let plane = Plane::Bisector {
+                    q: self.sorted[j],
+                    k: *k,
+                };
                 if poly
                     .cut(plane, i64::from(self.tree.order[j]), o, &mut signs)
                     .map_err(|()| closed())?
@@ -685,14 +682,14 @@ impl<'a> Search<'a> {
                 }
                 continue;
             }
-            let (a, b) = shifted(node, k);
+            let (a, b) = shifted(node, d);
             if pruning && !may_reach(&balls, &a, &b) {
                 continue;
             }
             let nd = self.tree.nodes[node as usize];
             if nd.kids[0] != 0 {
                 for c in nd.kids {
-                    let (a, b) = shifted(c, k);
+                    let (a, b) = shifted(c, d);
                     queue.push(Pending {
                         key: nearest(&a, &b),
                         node: c,
@@ -706,9 +703,7 @@ impl<'a> Search<'a> {
                 if *k == [0; 3] && self.tree.order[j] == i {
                     continue;
                 }
-                let p = &self.sorted[j];
-                let t = shift_of(k, &lattice);
-                let s: Point = std::array::from_fn(|w| p[w] + t[w] - o[w]);
+                let s = site(j, d);
                 let key = nearest(&s.map(|x| x - slack), &s.map(|x| x + slack));
                 if key <= reach {
                     queue.push(Pending {
