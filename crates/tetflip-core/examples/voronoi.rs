@@ -1,8 +1,9 @@
 //! Time the Voronoi diagram of n uniform random points after their triangulation,
 //! and their cells in the unit box; or, with `periodic`, their periodic cells;
+//! or, with `measures`, the cells' measures alone (`CHECK=1`: against the cells);
 //! or, with `triclinic`, their periodic cells in the unit box tilted by xy 0.2,
 //! xz -0.1, yz 0.15 (the points moved in by their fractional coordinates):
-//! `cargo run --release --example voronoi -- [n] [threads] [periodic|triclinic]`.
+//! `cargo run --release --example voronoi -- [n] [threads] [periodic|measures|triclinic]`.
 use std::time::Instant;
 
 use tetflip_core::voronoi::Voronoi;
@@ -45,6 +46,35 @@ fn main() {
                 t.elapsed().as_secs_f64(),
                 c.volumes.iter().sum::<f64>()
             );
+            return;
+        }
+        if mode.as_deref() == Some("measures") {
+            let t0 = Instant::now();
+            let tri = triangulate(&pts, &Options::new(Algorithm::Fast).threads(threads)).expect("a triangulation");
+            let t1 = Instant::now();
+            let m = tetflip_core::voronoi::measures::measures(&pts, &tri, &[0.0; 3], &[1.0; 3]).expect("measures");
+            let t2 = Instant::now();
+            println!(
+                "n {n} threads {threads}: triangulate {:.3} s, measures {:.3} s, total {:.3} s ({:.0} cells/s); volume {:.15}, {} faces",
+                (t1 - t0).as_secs_f64(),
+                (t2 - t1).as_secs_f64(),
+                (t2 - t0).as_secs_f64(),
+                n as f64 / (t2 - t0).as_secs_f64(),
+                m.volumes.iter().sum::<f64>(),
+                m.face_neighbors.len()
+            );
+            if std::env::var_os("CHECK").is_some() {
+                let vor = Voronoi::new(&pts, &tri);
+                let full = tetflip_core::voronoi::cells::cells(&pts, &tri, &vor, &[0.0; 3], &[1.0; 3])
+                    .expect("cells")
+                    .into_measures();
+                assert_eq!(full.cell_faces, m.cell_faces);
+                assert_eq!(full.face_neighbors, m.face_neighbors);
+                let rel = |a: f64, b: f64| (a - b).abs() / a.abs().max(b.abs()).max(1e-300);
+                let dv = full.volumes.iter().zip(&m.volumes).map(|(a, b)| rel(*a, *b)).fold(0.0, f64::max);
+                let da = full.face_areas.iter().zip(&m.face_areas).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                println!("against cells: same faces; volumes within {dv:.2e} relative, areas within {da:.2e}");
+            }
             return;
         }
         let t0 = Instant::now();

@@ -98,7 +98,7 @@ const PENDING: u16 = u16::MAX;
 
 impl Poly {
     /// The box `lo..hi`: corner `i` has bit `w` of `i` set on the high `w` wall.
-    fn cube(lo: &Point, hi: &Point, o: &Point) -> Poly {
+    pub(super) fn cube(lo: &Point, hi: &Point, o: &Point) -> Poly {
         let mut sides = Vec::with_capacity(6);
         for w in 0..3 {
             for upper in [false, true] {
@@ -193,19 +193,59 @@ impl Poly {
         if count.iter().any(|&c| c != 3) {
             return None;
         }
+        Some(Poly::from_parts(o, planes, ids, on, faces))
+    }
+
+    /// A bounded cell of point `o` (no periods) from its faces' `planes` (with
+    /// their `ids`), its vertices as triples of those planes, and its `faces`
+    /// (plane, vertex cycle counter-clockwise from outside); every vertex on
+    /// exactly three faces.
+    pub(super) fn from_parts(
+        o: &Point,
+        planes: Vec<Plane>,
+        ids: Vec<i64>,
+        verts: Vec<[u16; 3]>,
+        faces: Vec<(u16, Vec<u16>)>,
+    ) -> Poly {
         let lattice = NO_PERIODS;
         let plane_ivs: Vec<PlaneF> = planes.iter().map(|p| PlaneF::new(p, o, &lattice)).collect();
-        let vert_ivs = on.iter().map(|t| vertex_of_planes(&plane_ivs, t)).collect();
-        Some(Poly {
+        let vert_ivs = verts.iter().map(|t| vertex_of_planes(&plane_ivs, t)).collect();
+        Poly {
             planes,
             plane_ivs,
             ids,
-            verts: on,
+            verts,
             vert_ivs,
             faces,
             lattice,
             spare: Spare::default(),
-        })
+        }
+    }
+
+    /// Cut by each wall of the box `lo..hi` but those it is `clear` of
+    /// (`clear(axis, upper)`: every vertex certified strictly inside the wall,
+    /// where the cut would be a no-op).
+    pub(super) fn cut_by_walls(
+        &mut self,
+        lo: &Point,
+        hi: &Point,
+        o: &Point,
+        signs: &mut Vec<Sign>,
+        clear: impl Fn(usize, bool) -> bool,
+    ) -> Result<(), Error> {
+        for w in 0..3 {
+            for upper in [false, true] {
+                if clear(w, upper) {
+                    continue;
+                }
+                let b = if upper { hi[w] } else { lo[w] };
+                let wall = Plane::Wall { axis: w as u8, b, upper };
+                self.cut(wall, wall_id(w, upper), o, signs).map_err(|()| Error::Internal {
+                    what: "a Voronoi cell's faces did not close",
+                })?;
+            }
+        }
+        Ok(())
     }
 
     /// The ids of the planes its faces lie on.
@@ -419,30 +459,16 @@ pub fn cells(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Point, h
                 // The diagram's cell, cut by the walls it crosses: not by a wall
                 // that every vertex is certified inside of (the cut would be a no-op).
                 let region = vor.region(k as u32);
-                for w in 0..3 {
-                    for upper in [false, true] {
-                        let clear = region.iter().all(|&v| {
-                            let (c, e) = (vor.vertices[v as usize][w], vor.vertex_errors[v as usize] * margin);
-                            if upper {
-                                hi[w] - c > e
-                            } else {
-                                c - lo[w] > e
-                            }
-                        });
-                        if clear {
-                            continue;
+                poly.cut_by_walls(lo, hi, o, signs, |w, upper| {
+                    region.iter().all(|&v| {
+                        let (c, e) = (vor.vertices[v as usize][w], vor.vertex_errors[v as usize] * margin);
+                        if upper {
+                            hi[w] - c > e
+                        } else {
+                            c - lo[w] > e
                         }
-                        let wall = Plane::Wall {
-                            axis: w as u8,
-                            b: if upper { hi[w] } else { lo[w] },
-                            upper,
-                        };
-                        poly.cut(wall, wall_id(w, upper), o, signs)
-                            .map_err(|()| Error::Internal {
-                                what: "a Voronoi cell's faces did not close",
-                            })?;
-                    }
-                }
+                    })
+                })?;
                 emit(&poly, o, out);
                 return Ok(());
             }
@@ -793,35 +819,61 @@ fn write_interior(
 
 /// The measures of a finished cell, appended to `out`.
 pub(super) fn emit(poly: &Poly, o: &Point, out: &mut Chunk) {
-    let p = |i: u16| &poly.planes[i as usize];
     let first = out.vertices.len();
-    for v in &poly.vert_ivs {
-        let d = v.offset();
-        out.vertices.push([o[0] + d[0], o[1] + d[1], o[2] + d[2]]);
-    }
-    let mut volume = 0.0;
-    for (plane, cyc) in &poly.faces {
-        let area = polygon_area(|i| &out.vertices[first + cyc[i] as usize], cyc.len());
-        // The height of the pyramid from the cell's point over the face.
-        let h = match p(*plane) {
-            Plane::Bisector { q, k } => {
-                let t = shift_of(k, &poly.lattice);
-                let s = [0, 1, 2].map(|w| q[w] + t[w]);
-                norm(&sub(&s, o)) / 2.0
-            }
-            Plane::Wall { axis, b, .. } => (b - o[*axis as usize]).abs(),
-        };
-        volume += area * h;
+    poly.vertices_into(o, &mut out.vertices);
+    let volume = poly.measure(o, &out.vertices[first..], |f, area| {
+        let (plane, cyc) = &poly.faces[f];
         out.neighbors.push(poly.ids[*plane as usize]);
-        out.shifts.push(match p(*plane) {
-            Plane::Bisector { k, .. } => *k,
-            Plane::Wall { .. } => [0; 3],
-        });
+        out.shifts.push(poly.shift(*plane));
         out.areas.push(area);
         out.face_vertices.extend(cyc.iter().map(|&v| u32::from(v)));
         out.face_ends.push(out.face_vertices.len());
-    }
-    out.volumes.push(volume / 3.0);
+    });
+    out.volumes.push(volume);
     out.faces.push(out.neighbors.len());
     out.vertex_ends.push(out.vertices.len());
+}
+
+impl Poly {
+    /// The vertices' coordinates (the cell's point `o` plus their offsets), appended to `out`.
+    pub(super) fn vertices_into(&self, o: &Point, out: &mut Vec<Point>) {
+        out.extend(self.vert_ivs.iter().map(|v| {
+            let d = v.offset();
+            [o[0] + d[0], o[1] + d[1], o[2] + d[2]]
+        }));
+    }
+
+    /// Face `f`'s id ([`Cells::face_neighbors`]) and shift ([`Cells::face_shifts`]).
+    pub(super) fn face(&self, f: usize) -> (i64, [i8; 3]) {
+        let plane = self.faces[f].0;
+        (self.ids[plane as usize], self.shift(plane))
+    }
+
+    fn shift(&self, plane: u16) -> [i8; 3] {
+        match &self.planes[plane as usize] {
+            Plane::Bisector { k, .. } => *k,
+            Plane::Wall { .. } => [0; 3],
+        }
+    }
+
+    /// The volume, from the `vertices` of [`Poly::vertices_into`]; `face(f, area)`
+    /// for each face in turn.
+    pub(super) fn measure(&self, o: &Point, vertices: &[Point], mut face: impl FnMut(usize, f64)) -> f64 {
+        let mut volume = 0.0;
+        for (f, (plane, cyc)) in self.faces.iter().enumerate() {
+            let area = polygon_area(|i| &vertices[cyc[i] as usize], cyc.len());
+            // The height of the pyramid from the cell's point over the face.
+            let h = match &self.planes[*plane as usize] {
+                Plane::Bisector { q, k } => {
+                    let t = shift_of(k, &self.lattice);
+                    let s = [0, 1, 2].map(|w| q[w] + t[w]);
+                    norm(&sub(&s, o)) / 2.0
+                }
+                Plane::Wall { axis, b, .. } => (b - o[*axis as usize]).abs(),
+            };
+            volume += area * h;
+            face(f, area);
+        }
+        volume / 3.0
+    }
 }

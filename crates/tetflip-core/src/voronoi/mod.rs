@@ -58,6 +58,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod cells;
+pub mod measures;
 pub mod periodic;
 
 use rayon::prelude::*;
@@ -135,7 +136,7 @@ fn root(parent: &mut [u32], mut x: u32) -> u32 {
 /// Where `v` sits in `t`, which holds it (without a branch: the position
 /// is unpredictable, and the walks round the edges take it at every step).
 #[inline]
-fn local(t: &[u32; 4], v: u32) -> usize {
+pub(super) fn local(t: &[u32; 4], v: u32) -> usize {
     usize::from(t[1] == v) + 2 * usize::from(t[2] == v) + 3 * usize::from(t[3] == v)
 }
 
@@ -409,7 +410,7 @@ struct Chunk {
 }
 
 /// `OTHER[i][j]`: the two local vertices other than `i` and `j`.
-const OTHER: [[[usize; 2]; 4]; 4] = [
+pub(super) const OTHER: [[[usize; 2]; 4]; 4] = [
     [[0, 0], [2, 3], [1, 3], [1, 2]],
     [[2, 3], [0, 0], [0, 3], [0, 2]],
     [[1, 3], [0, 3], [0, 0], [0, 1]],
@@ -520,7 +521,7 @@ impl Mesh<'_> {
 
 /// The tetrahedra of each vertex (increasing): vertex `v`'s are
 /// `star[offsets[v]..offsets[v + 1]]`.
-fn stars(n: usize, tets: &[[u32; 4]]) -> (Vec<usize>, Vec<u32>) {
+pub(super) fn stars(n: usize, tets: &[[u32; 4]]) -> (Vec<usize>, Vec<u32>) {
     let mut offsets = vec![0usize; n + 1];
     for t in tets {
         for &v in t {
@@ -547,19 +548,19 @@ fn stars(n: usize, tets: &[[u32; 4]]) -> (Vec<usize>, Vec<u32>) {
 /// The input order of the points is often random, and the engine's slot order
 /// of the tetrahedra is that of its free list; every step of the diagram reads
 /// the points and tetrahedra around one place.
-struct Local {
-    points: Vec<Point>,
-    tets: Vec<[u32; 4]>,
-    nbrs: Vec<[u32; 4]>,
+pub(super) struct Local {
+    pub(super) points: Vec<Point>,
+    pub(super) tets: Vec<[u32; 4]>,
+    pub(super) nbrs: Vec<[u32; 4]>,
     /// `input_of[k]`: the input index of local vertex `k` (every distinct point is a vertex).
-    input_of: Vec<u32>,
+    pub(super) input_of: Vec<u32>,
     /// `tet_of[t]`: the local number of tetrahedron `t` of the triangulation.
-    tet_of: Vec<u32>,
+    pub(super) tet_of: Vec<u32>,
     /// `local_of[i]`: the local vertex of input point `i` (`NONE` for a duplicate).
-    local_of: Vec<u32>,
+    pub(super) local_of: Vec<u32>,
 }
 
-fn renumbered(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]]) -> Local {
+pub(super) fn renumbered(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]]) -> Local {
     let mut used = vec![false; points.len()];
     for t in tets {
         for &v in t {
@@ -689,29 +690,33 @@ fn turn(code: u8) -> &'static [u8; 4] {
     &TURNS[(code / 3) as usize][(code % 3) as usize]
 }
 
-/// The Voronoi vertex of each tetrahedron, and the vertices with their error bounds.
-type Merged = (Vec<u32>, Vec<Point>, Vec<f64>);
+/// The circumcentre of a tetrahedron and a bound on the error of its
+/// coordinates (the largest of the three; infinite where none can be given).
+#[inline]
+pub(super) fn centre_with_bound(v: [&Point; 4]) -> (Point, f64) {
+    match circumcenter_bound(v[0], v[1], v[2], v[3]) {
+        Some((c, e)) => (c, e.into_iter().fold(0.0, f64::max)),
+        None => (circumcenter(v[0], v[1], v[2], v[3]), f64::INFINITY),
+    }
+}
 
-/// Merge co-spherical adjacent tetrahedra; number the groups in the order of
-/// their first tetrahedron; one circumcentre each, from the member with the
-/// largest volume relative to its longest edge (the best conditioned).
+/// The groups of co-spherical tetrahedra (adjacent ones whose spheres are one,
+/// joined): each tetrahedron's group named by its smallest member, or `None`
+/// when every group is one tetrahedron.
 ///
 /// Two adjacent tetrahedra are co-spherical exactly when their circumcentres
-/// coincide, so where the floating-point centres are farther apart than their
-/// error bounds allow, they are not, and the exact in-sphere test is needed only
-/// for the others (at 10⁶ uniform points it is all but never reached).
-fn merged_vertices(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]]) -> Merged {
+/// coincide, so where the floating-point centres (`centres`, with `bounds` from
+/// [`centre_with_bound`]) are farther apart than their error bounds allow, they
+/// are not, and the exact in-sphere test is needed only for the others (at 10⁶
+/// uniform points it is all but never reached).
+pub(super) fn cospherical_roots(
+    points: &[Point],
+    tets: &[[u32; 4]],
+    nbrs: &[[u32; 4]],
+    centres: &[Point],
+    bounds: &[f64],
+) -> Option<Vec<u32>> {
     let p = |v: u32| &points[v as usize];
-    let (centres, bounds): (Vec<Point>, Vec<f64>) = tets
-        .par_iter()
-        .map(|tv| {
-            let v = tv.map(&p);
-            match circumcenter_bound(v[0], v[1], v[2], v[3]) {
-                Some((c, e)) => (c, e.into_iter().fold(0.0, f64::max)),
-                None => (circumcenter(v[0], v[1], v[2], v[3]), f64::INFINITY),
-            }
-        })
-        .unzip();
     // `x - y` rounds by ε relative, and so does the sum of the bounds: a margin
     // of 4ε certifies that the exact centres differ.
     let margin = 1.0 + 4.0 * f64::EPSILON;
@@ -742,10 +747,8 @@ fn merged_vertices(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]]) -> Me
         })
         .collect();
     if !cospherical.par_iter().any(|&b| b != 0) {
-        // Every group one tetrahedron, numbered as the tetrahedra are.
-        return ((0..tets.len() as u32).collect(), centres, bounds);
+        return None;
     }
-    // Some group has two tetrahedra or more from here on.
     let mut parent: Vec<u32> = (0..tets.len() as u32).collect();
     for (t, &bits) in cospherical.iter().enumerate() {
         for k in 0..4 {
@@ -755,10 +758,30 @@ fn merged_vertices(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]]) -> Me
             }
         }
     }
+    for t in 0..tets.len() as u32 {
+        parent[t as usize] = root(&mut parent, t);
+    }
+    Some(parent)
+}
+
+/// The Voronoi vertex of each tetrahedron, and the vertices with their error bounds.
+type Merged = (Vec<u32>, Vec<Point>, Vec<f64>);
+
+/// Merge co-spherical adjacent tetrahedra; number the groups in the order of
+/// their first tetrahedron; one circumcentre each, from the member with the
+/// largest volume relative to its longest edge (the best conditioned);
+/// the groups are those of [`cospherical_roots`].
+fn merged_vertices(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]]) -> Merged {
+    let p = |v: u32| &points[v as usize];
+    let (centres, bounds): (Vec<Point>, Vec<f64>) = tets.par_iter().map(|tv| centre_with_bound(tv.map(&p))).unzip();
+    let Some(roots) = cospherical_roots(points, tets, nbrs, &centres, &bounds) else {
+        // Every group one tetrahedron, numbered as the tetrahedra are.
+        return ((0..tets.len() as u32).collect(), centres, bounds);
+    };
     let mut vertex_of_tet = vec![NONE; tets.len()];
     let mut rep: Vec<u32> = Vec::new();
     for t in 0..tets.len() {
-        let r = root(&mut parent, t as u32) as usize;
+        let r = roots[t] as usize;
         if vertex_of_tet[r] == NONE {
             vertex_of_tet[r] = rep.len() as u32;
             rep.push(t as u32);

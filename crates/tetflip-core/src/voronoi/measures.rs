@@ -1,0 +1,513 @@
+//! The measures of the cells in a box without their polyhedra: each cell's
+//! volume and, per face, the neighbour across it and the face's area — what
+//! most users of Voronoi cells read (densities, neighbour lists weighted by
+//! contact area) — straight from the Delaunay triangulation.
+//!
+//! A cell whose Voronoi vertices (the circumcentres of its point's tetrahedra)
+//! are all certified strictly inside the box, and whose point is not on the
+//! hull, is the diagram's own: its face dual to the edge `ab` is the polygon of
+//! the circumcentres `C_t` of the tetrahedra around the edge, in their cyclic
+//! order. With `m` the midpoint of `ab`, that polygon's area `A` is
+//! `S / (2 |b − a|)` for the fan sum `S = Σ ((C_t − m) × (C_t' − m)) · (b − a)`
+//! over each tetrahedron `t` and the next one `t'` counter-clockwise about
+//! `a → b`, and the face adds `A |b − a| / 6 = S / 12` to the volume of each of
+//! the two cells (a pyramid from the point, of height `|b − a| / 2`). Each term
+//! belongs to one tetrahedron and one of its faces, so a cell is a pass over
+//! its point's tetrahedra: no walk around the edges, no diagram, and no vertex
+//! coordinates to write (the diagram and the polyhedra are two thirds of the
+//! time of [`super::cells::cells`] at 10⁶ points).
+//!
+//! The combinatorics stay exact. A face is kept when it is two-dimensional:
+//! when the tetrahedra around its edge have three or more distinct
+//! circumcentres, their groups of exactly co-spherical tetrahedra
+//! ([`super::cospherical_roots`]; a group around an edge is one run, as in the
+//! diagram). Every other cell (its point on the hull, or a vertex not
+//! certified inside) is the box cut exactly by the bisectors of its Delaunay
+//! neighbours ([`Poly::cut`]).
+//!
+//! The result depends only on the points and the tetrahedra as sets (not on
+//! the order the triangulation lists them in, which differs with the thread
+//! count): each circumcentre is computed from its vertices in increasing
+//! order, and each cell's terms are summed in the order of its tetrahedra's
+//! sorted vertices, which is also the order its neighbour sums them in, so the
+//! two cells of a face report the same area to the bit. A cell's faces are
+//! listed by increasing neighbour.
+//!
+//! ```
+//! use tetflip_core::{triangulate, voronoi::measures::measures, Algorithm, Options};
+//! // A 4 x 4 x 4 grid in the box [-0.5, 3.5]³: 64 unit cubes.
+//! let pts: Vec<[f64; 3]> = (0..64).map(|i| [(i % 4) as f64, (i / 4 % 4) as f64, (i / 16) as f64]).collect();
+//! let tri = triangulate(&pts, &Options::new(Algorithm::Fast)).unwrap();
+//! let m = measures(&pts, &tri, &[-0.5; 3], &[3.5; 3]).unwrap();
+//! assert!(m.volumes.iter().all(|v| (v - 1.0).abs() < 1e-12));
+//! // Point 21 = (1, 1, 1): six faces, to its six grid neighbours, each of area 1.
+//! assert_eq!(m.neighbors(21), &[5, 17, 20, 22, 25, 37]);
+//! assert!(m.areas(21).iter().all(|a| (a - 1.0).abs() < 1e-12));
+//! ```
+
+// Loops over the four faces index a tetrahedron's vertices and neighbours in step.
+#![allow(clippy::needless_range_loop)]
+
+use rayon::prelude::*;
+
+use crate::error::Error;
+use crate::geometry::planes::Plane;
+use crate::geometry::predicates::{Point, Sign};
+use crate::geometry::vec3::{cross, dot, norm, sub};
+use crate::mesh::NONE;
+use crate::triangulation::Triangulation;
+use crate::util::scatter::{filled, Scatter};
+use crate::voronoi::cells::{check_box, Cells, Poly};
+use crate::voronoi::{centre_with_bound, cospherical_roots, local, renumbered, stars, Local, OTHER};
+
+/// The measures of the cells of a point set, as flat arrays (CSR): cell `i`'s
+/// faces are `cell_faces[i]..cell_faces[i + 1]`, by increasing neighbour (then
+/// shift).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Measures {
+    /// The volume of each cell (0 for a duplicate point, whose twin has the cell).
+    pub volumes: Vec<f64>,
+    /// Per cell, where its faces start (one more entry than cells).
+    pub cell_faces: Vec<usize>,
+    /// Per face, the point on its other side, or a [`super::cells::wall_id`].
+    pub face_neighbors: Vec<i64>,
+    /// Per face, which image of the neighbour is across it ([`Cells::face_shifts`]).
+    pub face_shifts: Vec<[i8; 3]>,
+    /// Per face, its area.
+    pub face_areas: Vec<f64>,
+}
+
+impl Measures {
+    /// The neighbours across cell `i`'s faces.
+    pub fn neighbors(&self, i: usize) -> &[i64] {
+        &self.face_neighbors[self.cell_faces[i]..self.cell_faces[i + 1]]
+    }
+
+    /// The areas of cell `i`'s faces (in the order of [`Measures::neighbors`]).
+    pub fn areas(&self, i: usize) -> &[f64] {
+        &self.face_areas[self.cell_faces[i]..self.cell_faces[i + 1]]
+    }
+}
+
+impl Cells {
+    /// The measures of these cells (volumes; faces' neighbours, shifts and
+    /// areas), each cell's faces put in the order of [`Measures`].
+    pub fn into_measures(self) -> Measures {
+        let mut face_neighbors = self.face_neighbors;
+        let mut face_shifts = self.face_shifts;
+        let mut face_areas = self.face_areas;
+        let mut faces: Vec<(i64, [i8; 3], f64)> = Vec::new();
+        for i in 0..self.volumes.len() {
+            let r = self.cell_faces[i]..self.cell_faces[i + 1];
+            faces.clear();
+            faces.extend(r.clone().map(|f| (face_neighbors[f], face_shifts[f], face_areas[f])));
+            faces.sort_unstable_by_key(|&(nb, shift, _)| (nb, shift));
+            for (f, &(nb, shift, area)) in r.zip(&faces) {
+                (face_neighbors[f], face_shifts[f], face_areas[f]) = (nb, shift, area);
+            }
+        }
+        Measures {
+            volumes: self.volumes,
+            cell_faces: self.cell_faces,
+            face_neighbors,
+            face_shifts,
+            face_areas,
+        }
+    }
+}
+
+/// `FORWARD[a][b]`: the face of a positively oriented tetrahedron to cross to
+/// turn counter-clockwise about its edge from local vertex `a` to `b`: with
+/// `[k, l] = OTHER[a][b]`, the face opposite `k` when `(a, b, k, l)` is an even
+/// permutation (the turn goes from `k` towards `l`), else the face opposite `l`.
+const FORWARD: [[usize; 4]; 4] = forward();
+
+const fn forward() -> [[usize; 4]; 4] {
+    let mut f = [[0usize; 4]; 4];
+    let mut a = 0;
+    while a < 4 {
+        let mut b = 0;
+        while b < 4 {
+            if a != b {
+                let [k, l] = OTHER[a][b];
+                let p = [a, b, k, l];
+                let mut inversions = 0;
+                let mut i = 0;
+                while i < 4 {
+                    let mut j = i + 1;
+                    while j < 4 {
+                        if p[i] > p[j] {
+                            inversions += 1;
+                        }
+                        j += 1;
+                    }
+                    i += 1;
+                }
+                f[a][b] = if inversions % 2 == 0 { k } else { l };
+            }
+            b += 1;
+        }
+        a += 1;
+    }
+    f
+}
+
+/// Vertices a parallel task takes.
+const CHUNK: usize = 1 << 12;
+
+/// One Delaunay edge `ab` of the cell being measured (local numbers).
+struct Slot {
+    /// The other end.
+    j: u32,
+    /// The edge's midpoint and `b − a`.
+    m: Point,
+    e: [f64; 3],
+    /// The fan sum.
+    s: f64,
+    /// The first three distinct co-spherical groups met around the edge.
+    groups: [u32; 3],
+    ngroups: u8,
+}
+
+/// What one cell needs, kept from cell to cell.
+#[derive(Default)]
+struct Scratch {
+    /// Open addressing from a neighbour to its slot (`u32::MAX`: empty).
+    map: Vec<(u32, u32)>,
+    slots: Vec<Slot>,
+    /// The box cuts' buffers: the vertices' signs, the neighbours by distance,
+    /// the cell's vertices.
+    signs: Vec<Sign>,
+    order: Vec<(f64, u32)>,
+    vertices: Vec<Point>,
+    /// A wall cell's successors about its edges: (slot, tetrahedron, next), as
+    /// positions in its star.
+    pairs: Vec<(u16, u16, u16)>,
+    /// The finished cell's faces (neighbour, area).
+    faces: Vec<(i64, f64)>,
+}
+
+impl Scratch {
+    /// The slot of neighbour `j` of point `i`, made on first sight.
+    #[inline]
+    fn slot(&mut self, points: &[Point], i: u32, j: u32) -> usize {
+        let mask = self.map.len() - 1;
+        let mut h = (j.wrapping_mul(0x9E37_79B9) >> 7) as usize & mask;
+        loop {
+            match self.map[h] {
+                (x, s) if x == j => return s as usize,
+                (u32::MAX, _) => {
+                    let s = self.slots.len() as u32;
+                    self.map[h] = (j, s);
+                    let (a, b) = (&points[i.min(j) as usize], &points[i.max(j) as usize]);
+                    self.slots.push(Slot {
+                        j,
+                        m: [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])],
+                        e: sub(b, a),
+                        s: 0.0,
+                        groups: [NONE; 3],
+                        ngroups: 0,
+                    });
+                    return s as usize;
+                }
+                _ => h = (h + 1) & mask,
+            }
+        }
+    }
+}
+
+/// The diagram's cell of local point `a` (its tetrahedra `own`, increasing;
+/// the slots of its neighbours in `s`) as a polyhedron whose vertices are
+/// triples of its faces' bisectors ([`Poly::from_parts`]): each tetrahedron's
+/// circumcentre on the bisectors with its other three points, each face the
+/// ring of tetrahedra about its edge. `None` where the cell is unbounded (its
+/// point on the hull), where two of its tetrahedra are co-spherical (a vertex
+/// on more than three faces), or where it has too many vertices for the
+/// polyhedron's 16-bit indices.
+#[allow(clippy::too_many_arguments, reason = "the triangulation's arrays in local numbers")]
+fn star_cell(
+    a: u32,
+    own: &[u32],
+    tets: &[[u32; 4]],
+    nbrs: &[[u32; 4]],
+    roots: Option<&[u32]>,
+    at: &[Point],
+    input_of: &[u32],
+    s: &mut Scratch,
+) -> Option<Poly> {
+    if own.len() >= 60_000 {
+        return None;
+    }
+    // Each tetrahedron's successor about each of its edges at a (counter-clockwise
+    // about the edge from its smaller end), by the slot of the edge.
+    s.pairs.clear();
+    let mut verts: Vec<[u16; 3]> = Vec::with_capacity(own.len());
+    for (x, &t) in own.iter().enumerate() {
+        let (tv, nb) = (&tets[t as usize], &nbrs[t as usize]);
+        let ia = local(tv, a);
+        let mut on = [0u16; 3];
+        let mut n = 0;
+        for ib in 0..4 {
+            if ib == ia {
+                continue;
+            }
+            let u = nb[ib];
+            if u == NONE || roots.is_some_and(|r| r[u as usize] == r[t as usize]) {
+                return None;
+            }
+            let b = tv[ib];
+            let k = s.slot(at, a, b) as u16;
+            on[n] = k;
+            n += 1;
+            let (k0, k1) = if a < b { (ia, ib) } else { (ib, ia) };
+            let next = own.binary_search(&nb[FORWARD[k0][k1]]).ok()? as u16;
+            s.pairs.push((k, x as u16, next));
+        }
+        verts.push(on);
+    }
+    s.pairs.sort_unstable();
+    let mut faces = Vec::with_capacity(s.slots.len());
+    let mut from = 0;
+    while from < s.pairs.len() {
+        let k = s.pairs[from].0;
+        let mut to = from;
+        while to < s.pairs.len() && s.pairs[to].0 == k {
+            to += 1;
+        }
+        let group = &s.pairs[from..to];
+        let mut cycle = Vec::with_capacity(group.len());
+        let mut x = group[0].1;
+        loop {
+            cycle.push(x);
+            let i = group.binary_search_by_key(&x, |p| p.1).ok()?;
+            x = group[i].2;
+            if x == group[0].1 || cycle.len() > group.len() {
+                break;
+            }
+        }
+        if cycle.len() != group.len() {
+            return None;
+        }
+        // Counter-clockwise about a → b is counter-clockwise seen from outside a's cell.
+        if s.slots[k as usize].j < a {
+            cycle.reverse();
+        }
+        faces.push((k, cycle));
+        from = to;
+    }
+    let o = &at[a as usize];
+    let planes = s
+        .slots
+        .iter()
+        .map(|slot| Plane::Bisector {
+            q: at[slot.j as usize],
+            k: [0; 3],
+        })
+        .collect();
+    let ids = s.slots.iter().map(|slot| i64::from(input_of[slot.j as usize])).collect();
+    Some(Poly::from_parts(o, planes, ids, verts, faces))
+}
+
+/// One chunk's cells: (input point, face count, volume) and their faces.
+#[derive(Default)]
+struct Out {
+    cells: Vec<(u32, u32, f64)>,
+    neighbors: Vec<i64>,
+    areas: Vec<f64>,
+}
+
+/// The measures of the Voronoi cells of `points` in the box `lo..hi`, from
+/// their Delaunay triangulation `tri` (module docs). Every point must be inside
+/// the closed box ([`Error::OutsideBox`] names the first that is not).
+///
+/// The same cells as [`super::cells::cells`] gives (the same faces; volumes and
+/// areas equal to rounding), without the diagram or the polyhedra.
+pub fn measures(points: &[Point], tri: &Triangulation, lo: &Point, hi: &Point) -> Result<Measures, Error> {
+    check_box(points, lo, hi)?;
+    // The diagram's numbering: the points along a Hilbert curve, the tetrahedra
+    // in a canonical order and turn. A point's tetrahedra then lie near each
+    // other and near those of the points measured just before it, and every
+    // order below (a star's tetrahedra, an edge's direction) is canonical.
+    let Local {
+        points: at,
+        tets,
+        nbrs,
+        input_of,
+        ..
+    } = renumbered(points, &tri.tets, &tri.neighbors);
+    let (tets, nbrs) = (&tets, &nbrs);
+    let p = |v: u32| &at[v as usize];
+    let (centres, bounds): (Vec<Point>, Vec<f64>) = tets.par_iter().map(|tv| centre_with_bound(tv.map(&p))).unzip();
+    let roots = cospherical_roots(&at, tets, nbrs, &centres, &bounds);
+    let (start, star) = stars(input_of.len(), tets);
+    // `x - b` rounds by ε relative: a margin of 4ε on a centre's bound certifies its side.
+    let margin = 1.0 + 4.0 * f64::EPSILON;
+    let inside = |t: usize| {
+        let (c, e) = (&centres[t], bounds[t] * margin);
+        (0..3).all(|w| c[w] - lo[w] > e && hi[w] - c[w] > e)
+    };
+    let roots = roots.as_deref();
+    // Cell of local point `a`, whose tetrahedra (increasing, so in canonical order) are `own`.
+    let cell = |a: u32, own: &[u32], s: &mut Scratch, out: &mut Out| -> Result<(), Error> {
+        // A vertex has at most 3 + |own| / 2 neighbours (Euler on its link).
+        let size = (own.len() + 8).next_power_of_two().max(16);
+        s.map.clear();
+        s.map.resize(size, (u32::MAX, 0));
+        s.slots.clear();
+        // The fan terms, each tetrahedron's in turn (module docs), about each
+        // edge from its smaller end to its larger; kept if the cell is the
+        // diagram's own: its point not on the hull, every centre inside.
+        let mut interior = true;
+        for &t in own {
+            let t = t as usize;
+            let (tv, nb, c) = (&tets[t], &nbrs[t], &centres[t]);
+            let ia = local(tv, a);
+            interior &= inside(t) && (0..4).all(|k| k == ia || nb[k] != NONE);
+            for ib in 0..4 {
+                if ib == ia {
+                    continue;
+                }
+                let b = tv[ib];
+                let k = s.slot(&at, a, b);
+                let (k0, k1) = if a < b { (ia, ib) } else { (ib, ia) };
+                let u = nb[FORWARD[k0][k1]];
+                if u == NONE {
+                    continue;
+                }
+                let slot = &mut s.slots[k];
+                let (x, y) = (sub(c, &slot.m), sub(&centres[u as usize], &slot.m));
+                slot.s += dot(&cross(&x, &y), &slot.e);
+                if let Some(roots) = roots {
+                    let g = roots[t];
+                    let n = slot.ngroups as usize;
+                    if n < 3 && !slot.groups[..n].contains(&g) {
+                        slot.groups[n] = g;
+                        slot.ngroups += 1;
+                    }
+                }
+            }
+        }
+        let o = &at[a as usize];
+        s.faces.clear();
+        let volume = if interior {
+            let mut sum = 0.0;
+            for slot in &s.slots {
+                // Two-dimensional: three distinct circumcentres or more (module docs).
+                if roots.is_some() && slot.ngroups < 3 {
+                    continue;
+                }
+                let fan = slot.s.max(0.0);
+                sum += fan;
+                s.faces.push((i64::from(input_of[slot.j as usize]), fan / (2.0 * norm(&slot.e))));
+            }
+            sum / 12.0
+        } else {
+            let poly = match star_cell(a, own, tets, nbrs, roots, &at, &input_of, s) {
+                // The diagram's cell, cut by the walls it crosses.
+                Some(mut poly) => {
+                    poly.cut_by_walls(lo, hi, o, &mut s.signs, |w, upper| {
+                        own.iter().all(|&t| {
+                            let (c, e) = (centres[t as usize][w], bounds[t as usize] * margin);
+                            if upper {
+                                hi[w] - c > e
+                            } else {
+                                c - lo[w] > e
+                            }
+                        })
+                    })?;
+                    poly
+                }
+                // The box cut by the bisector with each neighbour, nearest first.
+                None => {
+                    let mut poly = Poly::cube(lo, hi, o);
+                    s.order.clear();
+                    s.order.extend(s.slots.iter().map(|slot| {
+                        let d = sub(&at[slot.j as usize], o);
+                        (dot(&d, &d), slot.j)
+                    }));
+                    s.order.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+                    for &(_, b) in &s.order {
+                        let plane = Plane::Bisector {
+                            q: at[b as usize],
+                            k: [0; 3],
+                        };
+                        poly.cut(plane, i64::from(input_of[b as usize]), o, &mut s.signs)
+                            .map_err(|()| Error::Internal {
+                                what: "a Voronoi cell's faces did not close",
+                            })?;
+                    }
+                    poly
+                }
+            };
+            s.vertices.clear();
+            poly.vertices_into(o, &mut s.vertices);
+            let faces = &mut s.faces;
+            let volume = poly.measure(o, &s.vertices, |f, area| faces.push((poly.face(f).0, area)));
+            volume
+        };
+        s.faces.sort_unstable_by_key(|x| x.0);
+        out.cells.push((input_of[a as usize], s.faces.len() as u32, volume));
+        out.neighbors.extend(s.faces.iter().map(|x| x.0));
+        out.areas.extend(s.faces.iter().map(|x| x.1));
+        Ok(())
+    };
+    let locals: Vec<u32> = (0..input_of.len() as u32).collect();
+    let outs: Vec<Result<Out, Error>> = locals
+        .par_chunks(CHUNK)
+        .map(|vs| {
+            let mut out = Out {
+                cells: Vec::with_capacity(vs.len()),
+                neighbors: Vec::with_capacity(vs.len() * 16),
+                areas: Vec::with_capacity(vs.len() * 16),
+            };
+            let mut s = Scratch::default();
+            for &a in vs {
+                cell(a, &star[start[a as usize]..start[a as usize + 1]], &mut s, &mut out)?;
+            }
+            Ok(out)
+        })
+        .collect();
+    let outs: Vec<Out> = outs.into_iter().collect::<Result<_, _>>()?;
+    drop((star, start, centres, bounds, locals));
+    // Where each cell's faces start, in input order (a duplicate has none).
+    let n = points.len();
+    let mut cell_faces = vec![0usize; n + 1];
+    for out in &outs {
+        for &(i, nf, _) in &out.cells {
+            cell_faces[i as usize + 1] = nf as usize;
+        }
+    }
+    for i in 0..n {
+        cell_faces[i + 1] += cell_faces[i];
+    }
+    let nf = cell_faces[n];
+    let mut volumes = vec![0.0; n];
+    let mut face_neighbors = filled(nf, 0i64);
+    let mut face_areas = filled(nf, 0.0);
+    {
+        let (nb, ar) = (Scatter::new(&mut face_neighbors), Scatter::new(&mut face_areas));
+        outs.par_iter().for_each(|out| {
+            let mut from = 0;
+            for &(i, k, _) in &out.cells {
+                let (f0, k) = (cell_faces[i as usize], k as usize);
+                // SAFETY: cell i's range, disjoint from every other cell's (the sums above).
+                let (nbs, ars) = unsafe { (nb.range(f0, k), ar.range(f0, k)) };
+                nbs.copy_from_slice(&out.neighbors[from..from + k]);
+                ars.copy_from_slice(&out.areas[from..from + k]);
+                from += k;
+            }
+        });
+    }
+    for out in &outs {
+        for &(i, _, v) in &out.cells {
+            volumes[i as usize] = v;
+        }
+    }
+    Ok(Measures {
+        volumes,
+        cell_faces,
+        face_neighbors,
+        face_shifts: filled(nf, [0i8; 3]),
+        face_areas,
+    })
+}
