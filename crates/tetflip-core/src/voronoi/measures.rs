@@ -167,13 +167,19 @@ struct Slot {
     /// The first three distinct co-spherical groups met around the edge.
     groups: [u32; 3],
     ngroups: u8,
+    /// Its entry in [`Scratch::map`].
+    h: u32,
 }
 
 /// What one cell needs, kept from cell to cell.
 #[derive(Default)]
 struct Scratch {
-    /// Open addressing from a neighbour to its slot (`u32::MAX`: empty).
+    /// Open addressing from a neighbour to its slot (`u32::MAX`: empty), in a
+    /// power-of-two table at most a quarter full, kept from cell to cell and
+    /// emptied entry by entry ([`Scratch::begin`]); Fibonacci hashing, the top
+    /// `64 - shift` bits of the product.
     map: Vec<(u32, u32)>,
+    shift: u32,
     slots: Vec<Slot>,
     /// The box cuts' buffers: the vertices' signs, the neighbours by distance,
     /// the cell's vertices.
@@ -188,11 +194,27 @@ struct Scratch {
 }
 
 impl Scratch {
+    /// Ready for a cell of `tets` tetrahedra: the last cell's entries emptied,
+    /// the table grown if need be (a vertex has at most 3 + tets / 2 neighbours,
+    /// by Euler's formula on its link).
+    fn begin(&mut self, tets: usize) {
+        for slot in &self.slots {
+            self.map[slot.h as usize] = (u32::MAX, 0);
+        }
+        self.slots.clear();
+        let size = (2 * tets + 16).next_power_of_two().max(256);
+        if size > self.map.len() {
+            self.map.clear();
+            self.map.resize(size, (u32::MAX, 0));
+            self.shift = 64 - size.trailing_zeros();
+        }
+    }
+
     /// The slot of neighbour `j` of point `i`, made on first sight.
     #[inline]
     fn slot(&mut self, points: &[Point], i: u32, j: u32) -> usize {
         let mask = self.map.len() - 1;
-        let mut h = (j.wrapping_mul(0x9E37_79B9) >> 7) as usize & mask;
+        let mut h = (u64::from(j).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> self.shift) as usize;
         loop {
             match self.map[h] {
                 (x, s) if x == j => return s as usize,
@@ -207,6 +229,7 @@ impl Scratch {
                         s: 0.0,
                         groups: [NONE; 3],
                         ngroups: 0,
+                        h: h as u32,
                     });
                     return s as usize;
                 }
@@ -349,11 +372,7 @@ pub fn measures(points: &[Point], tri: &Triangulation, lo: &Point, hi: &Point) -
     let roots = roots.as_deref();
     // Cell of local point `a`, whose tetrahedra (increasing, so in canonical order) are `own`.
     let cell = |a: u32, own: &[u32], s: &mut Scratch, out: &mut Out| -> Result<(), Error> {
-        // A vertex has at most 3 + |own| / 2 neighbours (Euler on its link).
-        let size = (own.len() + 8).next_power_of_two().max(16);
-        s.map.clear();
-        s.map.resize(size, (u32::MAX, 0));
-        s.slots.clear();
+        s.begin(own.len());
         // The fan terms, each tetrahedron's in turn (module docs), about each
         // edge from its smaller end to its larger; kept if the cell is the
         // diagram's own: its point not on the hull, every centre inside.
