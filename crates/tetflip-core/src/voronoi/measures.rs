@@ -57,7 +57,7 @@ use crate::geometry::vec3::{cross, dot, norm, sub};
 use crate::mesh::NONE;
 use crate::triangulation::Triangulation;
 use crate::util::scatter::{filled, Scatter};
-use crate::voronoi::cells::{check_box, Cells, Poly};
+use crate::voronoi::cells::{check_box, wall_id, Cells, Poly};
 use crate::voronoi::{centre_with_bound, cospherical_roots, local, renumbered, stars, Local, OTHER};
 
 /// The measures of the cells of a point set, as flat arrays (CSR): cell `i`'s
@@ -189,6 +189,8 @@ struct Scratch {
     /// A wall cell's successors about its edges: (slot, tetrahedron, next), as
     /// positions in its star.
     pairs: Vec<(u16, u16, u16)>,
+    /// A one-wall cell's faces as they are clipped, by slot.
+    clips: Vec<Clip>,
     /// The finished cell's faces (neighbour, area).
     faces: Vec<(i64, f64)>,
 }
@@ -331,6 +333,180 @@ fn star_cell(
     Some(Poly::from_parts(o, planes, ids, verts, faces))
 }
 
+/// The arrays a cell is measured from (local numbers).
+struct Ctx<'a> {
+    at: &'a [Point],
+    tets: &'a [[u32; 4]],
+    nbrs: &'a [[u32; 4]],
+    centres: &'a [Point],
+    bounds: &'a [f64],
+    roots: Option<&'a [u32]>,
+    input_of: &'a [u32],
+    lo: &'a Point,
+    hi: &'a Point,
+}
+
+/// Where a vertex is certified to lie against a wall.
+#[derive(Clone, Copy, PartialEq)]
+enum Side {
+    In,
+    Out,
+    Unsure,
+}
+
+impl Ctx<'_> {
+    /// Tetrahedron `t`'s circumcentre against wall `(w, upper)`, from its error bound.
+    #[inline]
+    fn side(&self, t: usize, w: usize, upper: bool) -> Side {
+        // `x - b` rounds by ε relative: a margin of 4ε on the bound certifies the side.
+        let (c, e) = (self.centres[t][w], self.bounds[t] * (1.0 + 4.0 * f64::EPSILON));
+        let d = if upper { self.hi[w] - c } else { c - self.lo[w] };
+        if d > e {
+            Side::In
+        } else if d < -e {
+            Side::Out
+        } else {
+            Side::Unsure
+        }
+    }
+
+    /// The volume of the cell of local point `a` (its tetrahedra `own`, the
+    /// slots of its neighbours in `s`), its faces into `s.faces`, when the cell
+    /// crosses exactly one wall and every vertex is certified strictly on one
+    /// side of it (and of the others: inside), its point is not on the hull, and
+    /// no two of its tetrahedra are co-spherical; else `None` (and nothing
+    /// written). Then the combinatorics follow from those sides: a face is kept
+    /// when one of its vertices is inside (a convex polygon with no vertex inside
+    /// the half-space lies outside it); the wall's face exists. Each face is
+    /// clipped in floating point, its directed edges taken in any order: an
+    /// edge leaving the box ends at the wall, one entering starts there, and the
+    /// one from the exit to the entry closes the face along the wall; the wall's
+    /// face is the polygon of those closing edges reversed.
+    fn one_wall(&self, a: u32, own: &[u32], s: &mut Scratch) -> Option<f64> {
+        let mut wall: Option<(usize, bool)> = None;
+        for &t in own {
+            let t = t as usize;
+            let (tv, nb) = (&self.tets[t], &self.nbrs[t]);
+            let ia = local(tv, a);
+            for k in 0..4 {
+                if k != ia && (nb[k] == NONE || self.roots.is_some_and(|r| r[nb[k] as usize] == r[t])) {
+                    return None;
+                }
+            }
+            for w in 0..3 {
+                for upper in [false, true] {
+                    match self.side(t, w, upper) {
+                        Side::In => {}
+                        Side::Unsure => return None,
+                        Side::Out => match wall {
+                            None => wall = Some((w, upper)),
+                            Some(x) if x == (w, upper) => {}
+                            Some(_) => return None,
+                        },
+                    }
+                }
+            }
+        }
+        let (w, upper) = wall?;
+        let b_w = if upper { self.hi[w] } else { self.lo[w] };
+        s.clips.clear();
+        s.clips.resize(s.slots.len(), Clip::default());
+        let cut = |p: &Point, q: &Point| -> Point {
+            let f = (b_w - p[w]) / (q[w] - p[w]);
+            let mut x = [p[0] + f * (q[0] - p[0]), p[1] + f * (q[1] - p[1]), p[2] + f * (q[2] - p[2])];
+            x[w] = b_w;
+            x
+        };
+        for &t in own {
+            let t = t as usize;
+            let (tv, nb) = (&self.tets[t], &self.nbrs[t]);
+            let ia = local(tv, a);
+            for ib in 0..4 {
+                if ib == ia {
+                    continue;
+                }
+                let b = tv[ib];
+                let k = s.slot(self.at, a, b);
+                let (k0, k1) = if a < b { (ia, ib) } else { (ib, ia) };
+                let u = nb[FORWARD[k0][k1]] as usize;
+                // The ring's edge t → u, counter-clockwise seen from outside a's cell.
+                let (p, q) = if a < b { (t, u) } else { (u, t) };
+                let (pin, qin) = (self.side(p, w, upper) == Side::In, self.side(q, w, upper) == Side::In);
+                let (cp, cq) = (&self.centres[p], &self.centres[q]);
+                let m = &s.slots[k].m;
+                let clip = &mut s.clips[k];
+                let mut add = |x: &Point, y: &Point| {
+                    let c = cross(&sub(x, m), &sub(y, m));
+                    (0..3).for_each(|i| clip.area[i] += c[i]);
+                };
+                match (pin, qin) {
+                    (true, true) => add(cp, cq),
+                    (true, false) => {
+                        let x = cut(cp, cq);
+                        add(cp, &x);
+                        clip.exit = x;
+                    }
+                    (false, true) => {
+                        let x = cut(cp, cq);
+                        add(&x, cq);
+                        clip.entry = x;
+                    }
+                    (false, false) => {}
+                }
+                clip.inside |= pin;
+            }
+        }
+        // The wall's face about the foot of a's point on it.
+        let o = &self.at[a as usize];
+        let mut r = *o;
+        r[w] = b_w;
+        let (mut wall_area, mut volume) = (0.0, 0.0);
+        for (slot, clip) in s.slots.iter().zip(s.clips.iter_mut()) {
+            if !clip.inside {
+                continue;
+            }
+            let (x, y) = (clip.exit, clip.entry);
+            if x[w] == b_w {
+                // It crosses the wall: closed along it from the exit to the entry.
+                let c = cross(&sub(&x, &slot.m), &sub(&y, &slot.m));
+                (0..3).for_each(|i| clip.area[i] += c[i]);
+                wall_area += cross(&sub(&y, &r), &sub(&x, &r))[w];
+            }
+            // Twice the area, outwards from a's cell: its dot with b − a is 2 A |b − a|.
+            let out = sub(&self.at[slot.j as usize], o);
+            let fan = dot(&clip.area, &out).max(0.0);
+            volume += fan / 12.0;
+            s.faces.push((i64::from(self.input_of[slot.j as usize]), fan / (2.0 * norm(&out))));
+        }
+        let wall_area = wall_area.abs() / 2.0;
+        volume += wall_area * (b_w - o[w]).abs() / 3.0;
+        s.faces.push((wall_id(w, upper), wall_area));
+        Some(volume)
+    }
+}
+
+/// A face being clipped by a wall: twice its area vector so far (about its
+/// edge's midpoint), where it leaves and enters the box, and whether a vertex
+/// is inside.
+#[derive(Clone, Copy)]
+struct Clip {
+    area: [f64; 3],
+    exit: Point,
+    entry: Point,
+    inside: bool,
+}
+
+impl Default for Clip {
+    fn default() -> Clip {
+        Clip {
+            area: [0.0; 3],
+            exit: [f64::NAN; 3],
+            entry: [f64::NAN; 3],
+            inside: false,
+        }
+    }
+}
+
 /// One chunk's cells: (input point, face count, volume) and their faces.
 #[derive(Default)]
 struct Out {
@@ -370,6 +546,17 @@ pub fn measures(points: &[Point], tri: &Triangulation, lo: &Point, hi: &Point) -
         (0..3).all(|w| c[w] - lo[w] > e && hi[w] - c[w] > e)
     };
     let roots = roots.as_deref();
+    let ctx = Ctx {
+        at: &at,
+        tets,
+        nbrs,
+        centres: &centres,
+        bounds: &bounds,
+        roots,
+        input_of: &input_of,
+        lo,
+        hi,
+    };
     // Cell of local point `a`, whose tetrahedra (increasing, so in canonical order) are `own`.
     let cell = |a: u32, own: &[u32], s: &mut Scratch, out: &mut Out| -> Result<(), Error> {
         s.begin(own.len());
@@ -420,6 +607,8 @@ pub fn measures(points: &[Point], tri: &Triangulation, lo: &Point, hi: &Point) -
                 s.faces.push((i64::from(input_of[slot.j as usize]), fan / (2.0 * norm(&slot.e))));
             }
             sum / 12.0
+        } else if let Some(volume) = ctx.one_wall(a, own, s) {
+            volume
         } else {
             let poly = match star_cell(a, own, tets, nbrs, roots, &at, &input_of, s) {
                 // The diagram's cell, cut by the walls it crosses.
