@@ -364,7 +364,7 @@ fn shuffled(tri: &Triangulation, rng: &mut Rng) -> Triangulation {
 }
 
 #[test]
-fn the_same_diagram_and_cells_whatever_the_order_of_the_tetrahedra_and_the_threads() {
+fn the_same_diagram_cells_and_measures_whatever_the_order_of_the_tetrahedra_and_the_threads() {
     let mut rng = Rng::new(8);
     let random = uniform(&mut rng, 20_000);
     for pts in [random, grid(9)] {
@@ -379,12 +379,14 @@ fn the_same_diagram_and_cells_whatever_the_order_of_the_tetrahedra_and_the_threa
             pool.install(|| {
                 let v = Voronoi::new(&pts, t);
                 let c = tetflip_core::voronoi::cells::cells(&pts, t, &v, &lo, &hi).expect("cells");
-                (v, c)
+                let m = tetflip_core::voronoi::measures::measures(&pts, t, &lo, &hi).expect("measures");
+                (v, c, m)
             })
         };
-        let (v1, c1) = run(&tri, 1);
+        let (v1, c1, m1) = run(&tri, 1);
         for threads in [1, 2, 3] {
-            let (v, c) = run(&other, threads);
+            let (v, c, m) = run(&other, threads);
+            assert!(m == m1, "{threads} threads, {} points: measures", pts.len());
             // Every field alike but the one indexed by the triangulation's own numbering.
             let strip = |v: &Voronoi| Voronoi {
                 vertex_of_tet: Vec::new(),
@@ -973,5 +975,170 @@ mod periodic {
         let pts = grid(3);
         assert!(periodic_cells(&pts, &[0.0; 3], &[2.0; 3], [true; 3], 0).is_err());
         assert!(periodic_cells(&pts, &[0.0; 3], &[3.0; 3], [true; 3], 0).is_ok());
+    }
+}
+
+mod measures {
+    use super::*;
+    use tetflip_core::voronoi::cells::{cells, wall_id};
+    use tetflip_core::voronoi::measures::{measures, Measures};
+    use tetflip_core::Error;
+
+    /// The measures of the cells of `pts` in `lo..hi`, checked against the
+    /// cells' own (the polyhedra's): the same faces, in the same order, and
+    /// volumes and areas within 1e-12 of the box's scale.
+    fn compared(pts: &[Point], lo: Point, hi: Point) -> Measures {
+        compared_within(pts, lo, hi, 1e-12)
+    }
+
+    /// [`compared`] to a tolerance `tol` relative to the box's scale.
+    fn compared_within(pts: &[Point], lo: Point, hi: Point, tol: f64) -> Measures {
+        let tri = triangulate(pts, &fast()).expect("a triangulation");
+        let v = Voronoi::new(pts, &tri);
+        let full = cells(pts, &tri, &v, &lo, &hi).expect("cells").into_measures();
+        let m = measures(pts, &tri, &lo, &hi).expect("measures");
+        let side = (0..3).map(|w| hi[w] - lo[w]).fold(0.0, f64::max);
+        assert_eq!(m.cell_faces, full.cell_faces, "face counts");
+        for i in 0..pts.len() {
+            assert_eq!(m.neighbors(i), full.neighbors(i), "cell {i} at {:?}", pts[i]);
+            assert!(
+                (m.volumes[i] - full.volumes[i]).abs() <= tol * side.powi(3),
+                "cell {i}: {} vs {}",
+                m.volumes[i],
+                full.volumes[i]
+            );
+            for (a, b) in m.areas(i).iter().zip(full.areas(i)) {
+                assert!((a - b).abs() <= tol * side * side, "cell {i}: area {a} vs {b}");
+            }
+        }
+        assert_eq!(m.face_shifts, vec![[0i8; 3]; m.face_neighbors.len()]);
+        let total: f64 = m.volumes.iter().sum();
+        let volume: f64 = (0..3).map(|w| hi[w] - lo[w]).product();
+        assert!((total - volume).abs() <= 1e-12 * volume, "{total} vs {volume}");
+        m
+    }
+
+    #[test]
+    fn random_points_in_boxes() {
+        let mut rng = Rng::new(31);
+        for n in [5usize, 40, 300, 3000] {
+            // The box the points' own, and one with room about them.
+            let pts = uniform(&mut rng, n);
+            compared(&pts, [0.0; 3], [1.0; 3]);
+            compared(&pts, [-0.3, -0.01, -2.0], [1.5, 1.01, 1.0]);
+        }
+        // Points on and near the walls and corners.
+        let mut pts = uniform(&mut rng, 500);
+        for k in 0..60 {
+            let mut p = [rng.uniform(), rng.uniform(), rng.uniform()];
+            p[k % 3] = (k % 2) as f64;
+            if k % 5 == 0 {
+                p[(k + 1) % 3] = 1.0;
+            }
+            pts.push(p);
+        }
+        pts.extend([[0.0; 3], [1.0; 3], [1e-12, 1.0 - 1e-12, 0.5]]);
+        compared(&pts, [0.0; 3], [1.0; 3]);
+    }
+
+    #[test]
+    fn grids_give_unit_cubes() {
+        let pts = grid(6);
+        // Walls through the cubes' vertices (every cell at a wall is decided exactly).
+        let m = compared(&pts, [-0.5; 3], [5.5; 3]);
+        for i in 0..pts.len() {
+            assert!((m.volumes[i] - 1.0).abs() < 1e-12, "cell {i}: {}", m.volumes[i]);
+            assert_eq!(m.neighbors(i).len(), 6, "cell {i}: {:?}", m.neighbors(i));
+            assert!(m.areas(i).iter().all(|a| (a - 1.0).abs() < 1e-12));
+        }
+        assert_eq!(
+            m.neighbors(0),
+            &[wall_id(2, false), wall_id(1, false), wall_id(0, false), 1, 6, 36]
+        );
+        // The points on the walls; and a box cutting every cell at a wall.
+        compared(&pts, [0.0; 3], [5.0; 3]);
+        compared(&pts, [-0.25, -0.5, -0.75], [5.25, 5.125, 5.5]);
+    }
+
+    #[test]
+    fn degenerate_and_clustered_inputs() {
+        let mut rng = Rng::new(37);
+        for case in 0..16 {
+            // Dyadic lattices (exact ties), thirds (near-ties), with repeats.
+            let step = if case % 2 == 0 { 4.0 } else { 3.0 };
+            let mut pts: Vec<Point> = (0..40 + 15 * case)
+                .map(|_| [0, 1, 2].map(|_| rng.below(step as u64 + 1) as f64 / step))
+                .collect();
+            pts.push([0.5, 0.5, 0.5]);
+            let Ok(tri) = triangulate(&pts, &fast()) else { continue };
+            let m = compared(&pts, [0.0; 3], [1.0; 3]);
+            let m2 = compared(&pts, [-0.125; 3], [1.0625; 3]);
+            for (i, &twin) in tri.vertex_of.iter().enumerate() {
+                if twin as usize != i {
+                    assert!(m.volumes[i] == 0.0 && m.neighbors(i).is_empty() && m2.neighbors(i).is_empty());
+                }
+            }
+        }
+        // Co-spherical points about a centre: its cell has every one as a neighbour.
+        let mut pts: Vec<Point> = (0..200)
+            .map(|k| {
+                let (z, phi) = (1.0 - (2 * k + 1) as f64 / 200.0, k as f64 * 2.399963229728653);
+                let r = (1.0 - z * z).sqrt();
+                [0.5 + 0.25 * r * phi.cos(), 0.5 + 0.25 * r * phi.sin(), 0.5 + 0.25 * z]
+            })
+            .collect();
+        pts.push([0.5; 3]);
+        compared(&pts, [0.0; 3], [1.0; 3]);
+        // A tight cluster inside sparse points, and a thin slab of a box.
+        let mut pts = uniform(&mut rng, 300);
+        pts.extend((0..300).map(|_| {
+            [
+                0.5 + 1e-6 * rng.uniform(),
+                0.5 + 1e-6 * rng.uniform(),
+                0.5 + 1e-6 * rng.uniform(),
+            ]
+        }));
+        // A Voronoi vertex of three cluster points and a far one is known only to
+        // about ε R² / δ (R the sphere's radius, δ the cluster's size): both
+        // computations agree to that, not to 1e-12.
+        compared_within(&pts, [0.0; 3], [1.0; 3], 1e-8);
+        let slab: Vec<Point> = (0..400)
+            .map(|_| [rng.uniform() * 10.0, rng.uniform() * 10.0, rng.uniform() * 0.05])
+            .collect();
+        compared(&slab, [0.0; 3], [10.0, 10.0, 0.05]);
+    }
+
+    #[test]
+    fn twin_faces_of_interior_cells_agree_to_the_bit() {
+        let mut rng = Rng::new(41);
+        let pts = uniform(&mut rng, 4000);
+        let tri = triangulate(&pts, &fast()).expect("a triangulation");
+        let m = measures(&pts, &tri, &[-1.0; 3], &[2.0; 3]).expect("measures");
+        let mut seen = BTreeMap::new();
+        for i in 0..pts.len() {
+            for (&j, &a) in m.neighbors(i).iter().zip(m.areas(i)) {
+                seen.insert((i as i64, j), a);
+            }
+        }
+        let mut same = 0;
+        for (&(i, j), &a) in &seen {
+            if j >= 0 {
+                let b = seen[&(j, i)];
+                assert!((a - b).abs() <= 1e-13 * a.max(1e-3), "{i}-{j}: {a} vs {b}");
+                same += usize::from(a == b);
+            }
+        }
+        // Most cells are the diagram's own: their faces' two areas are one sum.
+        assert!(same * 10 > seen.len() * 8, "{same} of {}", seen.len());
+    }
+
+    #[test]
+    fn bad_boxes_and_points_outside() {
+        let pts = grid(3);
+        let tri = triangulate(&pts, &fast()).expect("a triangulation");
+        let m = |hi: Point| measures(&pts, &tri, &[0.0; 3], &hi);
+        assert!(matches!(m([2.0, 2.0, 1.5]), Err(Error::OutsideBox { index: 2, .. })));
+        assert!(matches!(m([2.0, 0.0, 2.0]), Err(Error::BadBox { .. })));
+        assert!(matches!(m([2.0, f64::NAN, 2.0]), Err(Error::BadBox { .. })));
     }
 }

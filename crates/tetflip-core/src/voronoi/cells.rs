@@ -239,10 +239,15 @@ impl Poly {
                     continue;
                 }
                 let b = if upper { hi[w] } else { lo[w] };
-                let wall = Plane::Wall { axis: w as u8, b, upper };
-                self.cut(wall, wall_id(w, upper), o, signs).map_err(|()| Error::Internal {
-                    what: "a Voronoi cell's faces did not close",
-                })?;
+                let wall = Plane::Wall {
+                    axis: w as u8,
+                    b,
+                    upper,
+                };
+                self.cut(wall, wall_id(w, upper), o, signs)
+                    .map_err(|()| Error::Internal {
+                        what: "a Voronoi cell's faces did not close",
+                    })?;
             }
         }
         Ok(())

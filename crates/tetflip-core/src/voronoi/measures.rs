@@ -20,18 +20,23 @@
 //! The combinatorics stay exact. A face is kept when it is two-dimensional:
 //! when the tetrahedra around its edge have three or more distinct
 //! circumcentres, their groups of exactly co-spherical tetrahedra
-//! ([`super::cospherical_roots`]; a group around an edge is one run, as in the
-//! diagram). Every other cell (its point on the hull, or a vertex not
-//! certified inside) is the box cut exactly by the bisectors of its Delaunay
-//! neighbours ([`Poly::cut`]).
+//! (a group around an edge is one run, as in the
+//! diagram). A cell that crosses one wall, its vertices each certified
+//! strictly on one side, is clipped in floating point, its faces and the wall's
+//! decided by those sides; a cell at a wall otherwise is the
+//! diagram's cell built from its star and cut exactly by the walls (the
+//! polyhedra's exact cuts), and one on the hull or with co-spherical tetrahedra the box
+//! cut exactly by the bisectors of its Delaunay neighbours.
 //!
 //! The result depends only on the points and the tetrahedra as sets (not on
 //! the order the triangulation lists them in, which differs with the thread
-//! count): each circumcentre is computed from its vertices in increasing
-//! order, and each cell's terms are summed in the order of its tetrahedra's
-//! sorted vertices, which is also the order its neighbour sums them in, so the
-//! two cells of a face report the same area to the bit. A cell's faces are
-//! listed by increasing neighbour.
+//! count): the points and tetrahedra are numbered as the diagram numbers them
+//! (a Hilbert curve; a canonical order and turn), each circumcentre computed
+//! from its canonical row, and each cell's terms summed in the canonical order
+//! of its tetrahedra, which is also the order the neighbour across a face sums
+//! them in: two cells that are both the diagram's own report their face's area
+//! to the bit. A cell's faces are listed by increasing neighbour (walls, being
+//! negative, first).
 //!
 //! ```
 //! use tetflip_core::{triangulate, voronoi::measures::measures, Algorithm, Options};
@@ -329,7 +334,11 @@ fn star_cell(
             k: [0; 3],
         })
         .collect();
-    let ids = s.slots.iter().map(|slot| i64::from(input_of[slot.j as usize])).collect();
+    let ids = s
+        .slots
+        .iter()
+        .map(|slot| i64::from(input_of[slot.j as usize]))
+        .collect();
     Some(Poly::from_parts(o, planes, ids, verts, faces))
 }
 
@@ -413,7 +422,11 @@ impl Ctx<'_> {
         s.clips.resize(s.slots.len(), Clip::default());
         let cut = |p: &Point, q: &Point| -> Point {
             let f = (b_w - p[w]) / (q[w] - p[w]);
-            let mut x = [p[0] + f * (q[0] - p[0]), p[1] + f * (q[1] - p[1]), p[2] + f * (q[2] - p[2])];
+            let mut x = [
+                p[0] + f * (q[0] - p[0]),
+                p[1] + f * (q[1] - p[1]),
+                p[2] + f * (q[2] - p[2]),
+            ];
             x[w] = b_w;
             x
         };
@@ -476,7 +489,8 @@ impl Ctx<'_> {
             let out = sub(&self.at[slot.j as usize], o);
             let fan = dot(&clip.area, &out).max(0.0);
             volume += fan / 12.0;
-            s.faces.push((i64::from(self.input_of[slot.j as usize]), fan / (2.0 * norm(&out))));
+            s.faces
+                .push((i64::from(self.input_of[slot.j as usize]), fan / (2.0 * norm(&out))));
         }
         let wall_area = wall_area.abs() / 2.0;
         volume += wall_area * (b_w - o[w]).abs() / 3.0;
@@ -604,7 +618,8 @@ pub fn measures(points: &[Point], tri: &Triangulation, lo: &Point, hi: &Point) -
                 }
                 let fan = slot.s.max(0.0);
                 sum += fan;
-                s.faces.push((i64::from(input_of[slot.j as usize]), fan / (2.0 * norm(&slot.e))));
+                s.faces
+                    .push((i64::from(input_of[slot.j as usize]), fan / (2.0 * norm(&slot.e))));
             }
             sum / 12.0
         } else if let Some(volume) = ctx.one_wall(a, own, s) {
@@ -650,8 +665,7 @@ pub fn measures(points: &[Point], tri: &Triangulation, lo: &Point, hi: &Point) -
             s.vertices.clear();
             poly.vertices_into(o, &mut s.vertices);
             let faces = &mut s.faces;
-            let volume = poly.measure(o, &s.vertices, |f, area| faces.push((poly.face(f).0, area)));
-            volume
+            poly.measure(o, &s.vertices, |f, area| faces.push((poly.face(f).0, area)))
         };
         s.faces.sort_unstable_by_key(|x| x.0);
         out.cells.push((input_of[a as usize], s.faces.len() as u32, volume));
