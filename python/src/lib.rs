@@ -849,13 +849,16 @@ fn voronoi<'py>(
     })
 }
 
-/// voronoi_cells(points, lo, hi, workers, periodic, tilt) -> dict of arrays: the
-/// cells of `tetflip_core::voronoi::cells` in the box `lo..hi`, periodic along
-/// the axes set, triclinic with `tilt` = (xy, xz, yz) (`volumes`, `cell_faces`,
-/// `face_neighbors`, `face_areas`, `face_shifts`, `face_offsets`, `face_vertices`,
-/// `cell_vertices`, `vertices`).
+/// voronoi_cells(points, lo, hi, workers, periodic, tilt, polyhedra) -> dict of
+/// arrays: the cells of `tetflip_core::voronoi::cells` in the box `lo..hi`,
+/// periodic along the axes set, triclinic with `tilt` = (xy, xz, yz)
+/// (`volumes`, `cell_faces`, `face_neighbors`, `face_areas`, `face_shifts`, and
+/// with `polyhedra` `face_offsets`, `face_vertices`, `cell_vertices`,
+/// `vertices`). Without `polyhedra`, the measures alone
+/// (`tetflip_core::voronoi::measures`; each cell's faces by increasing neighbour).
 #[pyfunction]
-#[pyo3(signature = (points, lo, hi, workers=-1, periodic=[false; 3], tilt=None))]
+#[pyo3(signature = (points, lo, hi, workers=-1, periodic=[false; 3], tilt=None, polyhedra=true))]
+#[allow(clippy::too_many_arguments, reason = "the Python signature")]
 fn voronoi_cells<'py>(
     py: Python<'py>,
     points: PyReadonlyArray2<'py, f64>,
@@ -864,51 +867,70 @@ fn voronoi_cells<'py>(
     workers: i64,
     periodic: [bool; 3],
     tilt: Option<[f64; 3]>,
+    polyhedra: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
+    use tetflip_core::voronoi::{cells, measures};
     guarded(|| {
         let opts = parse_options("fast", "sphere", "auto", None, workers)?;
         let pts = point_set_of(&points)?;
         let pts: &[Point] = &pts;
-        let cells = interruptible(py, |_| {
+        let out = interruptible(py, |_| {
             tetflip_core::with_threads(opts.threads, || {
-                if let Some(tilt) = tilt {
-                    return tetflip_core::voronoi::cells::triclinic_cells(pts, &lo, &hi, tilt, opts.threads);
-                }
-                if periodic.contains(&true) {
-                    return tetflip_core::voronoi::cells::periodic_cells(pts, &lo, &hi, periodic, opts.threads);
-                }
-                // The box is checked first: a point outside it is a clear error before any work.
-                tetflip_core::voronoi::cells::check_box(pts, &lo, &hi)?;
-                let tri = tetflip_core::triangulate(pts, &opts)?;
-                let vor = tetflip_core::voronoi::Voronoi::new(pts, &tri);
-                tetflip_core::voronoi::cells::cells(pts, &tri, &vor, &lo, &hi)
+                let full = if let Some(tilt) = tilt {
+                    cells::triclinic_cells(pts, &lo, &hi, tilt, opts.threads)?
+                } else if periodic.contains(&true) {
+                    cells::periodic_cells(pts, &lo, &hi, periodic, opts.threads)?
+                } else {
+                    // The box is checked first: a point outside it is a clear error before any work.
+                    cells::check_box(pts, &lo, &hi)?;
+                    let tri = tetflip_core::triangulate(pts, &opts)?;
+                    if !polyhedra {
+                        return Ok(Err(measures::measures(pts, &tri, &lo, &hi)?));
+                    }
+                    let vor = tetflip_core::voronoi::Voronoi::new(pts, &tri);
+                    cells::cells(pts, &tri, &vor, &lo, &hi)?
+                };
+                Ok(if polyhedra { Ok(full) } else { Err(full.into_measures()) })
             })
         })?;
         let offs =
             |v: Vec<usize>| Array1::from_vec(v.into_iter().map(|x| x as i64).collect::<Vec<i64>>()).into_pyarray(py);
         let d = PyDict::new(py);
-        d.set_item("volumes", Array1::from_vec(cells.volumes).into_pyarray(py))?;
-        d.set_item("cell_faces", offs(cells.cell_faces))?;
-        d.set_item(
-            "face_neighbors",
-            Array1::from_vec(cells.face_neighbors).into_pyarray(py),
-        )?;
-        d.set_item("face_areas", Array1::from_vec(cells.face_areas).into_pyarray(py))?;
-        let nf = cells.face_shifts.len();
-        let shifts: Vec<i8> = cells.face_shifts.into_iter().flatten().collect();
-        d.set_item(
-            "face_shifts",
-            Array2::from_shape_vec((nf, 3), shifts)
+        let shifts_of = |s: Vec<[i8; 3]>| {
+            let nf = s.len();
+            let flat: Vec<i8> = s.into_iter().flatten().collect();
+            Array2::from_shape_vec((nf, 3), flat)
                 .expect("3 shifts per face: the shape of the buffer")
-                .into_pyarray(py),
-        )?;
-        d.set_item("face_offsets", offs(cells.face_offsets))?;
-        d.set_item(
-            "face_vertices",
-            Array1::from_vec(cells.face_vertices.into_iter().map(|x| x as i32).collect::<Vec<i32>>()).into_pyarray(py),
-        )?;
-        d.set_item("cell_vertices", offs(cells.cell_vertices))?;
-        d.set_item("vertices", triples_to_numpy(py, cells.vertices))?;
+                .into_pyarray(py)
+        };
+        // Ok: the cells with their polyhedra; Err: the measures alone.
+        match out {
+            Ok(cells) => {
+                d.set_item("volumes", Array1::from_vec(cells.volumes).into_pyarray(py))?;
+                d.set_item("cell_faces", offs(cells.cell_faces))?;
+                d.set_item(
+                    "face_neighbors",
+                    Array1::from_vec(cells.face_neighbors).into_pyarray(py),
+                )?;
+                d.set_item("face_areas", Array1::from_vec(cells.face_areas).into_pyarray(py))?;
+                d.set_item("face_shifts", shifts_of(cells.face_shifts))?;
+                d.set_item("face_offsets", offs(cells.face_offsets))?;
+                d.set_item(
+                    "face_vertices",
+                    Array1::from_vec(cells.face_vertices.into_iter().map(|x| x as i32).collect::<Vec<i32>>())
+                        .into_pyarray(py),
+                )?;
+                d.set_item("cell_vertices", offs(cells.cell_vertices))?;
+                d.set_item("vertices", triples_to_numpy(py, cells.vertices))?;
+            }
+            Err(m) => {
+                d.set_item("volumes", Array1::from_vec(m.volumes).into_pyarray(py))?;
+                d.set_item("cell_faces", offs(m.cell_faces))?;
+                d.set_item("face_neighbors", Array1::from_vec(m.face_neighbors).into_pyarray(py))?;
+                d.set_item("face_areas", Array1::from_vec(m.face_areas).into_pyarray(py))?;
+                d.set_item("face_shifts", shifts_of(m.face_shifts))?;
+            }
+        }
         Ok(d)
     })
 }

@@ -355,9 +355,12 @@ def test_the_same_diagram_and_cells_for_any_thread_count():
             v = tetflip.Voronoi(pts, workers=workers)
             c = tetflip.voronoi_cells(pts, box, workers=workers)
             p = tetflip.voronoi_cells(pts, box, periodic=True, workers=workers)
-            runs.append((v, c, p))
-        v1, c1, p1 = runs[0]
-        for v, c, p in runs[1:]:
+            m = tetflip.voronoi_cells(pts, box, workers=workers, polyhedra=False)
+            runs.append((v, c, p, m))
+        v1, c1, p1, m1 = runs[0]
+        for v, c, p, m in runs[1:]:
+            for f in ("volumes", "cell_faces", "face_neighbors", "face_shifts", "face_areas"):
+                assert np.array_equal(getattr(m, f), getattr(m1, f)), f
             for f in ("vertices", "ridge_points", "point_region", "volumes"):
                 assert np.array_equal(getattr(v, f), getattr(v1, f)), f
             for f in ("ridge_vertices_csr", "regions_csr"):
@@ -374,3 +377,43 @@ def test_the_same_diagram_and_cells_for_any_thread_count():
                     "vertices",
                 ):
                     assert np.array_equal(getattr(a, f), getattr(b, f)), f
+
+
+def _sorted_faces(cells, i):
+    return sorted(zip(cells.neighbors(i).tolist(), cells.shifts(i).tolist(), cells.areas(i).tolist()))
+
+
+@pytest.mark.parametrize("periodic", [False, "xz", True])
+def test_measures_without_polyhedra_equal_the_cells(periodic):
+    rng = np.random.default_rng(31)
+    pts = np.concatenate([rng.random((3000, 3)), _grid(4) / 4.0])
+    box = [0, 0, 0, 1, 1, 1]
+    full = tetflip.voronoi_cells(pts, box, periodic)
+    m = tetflip.voronoi_cells(pts, box, periodic, polyhedra=False)
+    assert not m.polyhedra and full.polyhedra
+    assert m.vertices is None and m.face_offsets is None and m.face_vertices is None and m.cell_vertices is None
+    assert np.array_equal(m.cell_faces, full.cell_faces)
+    assert np.abs(m.volumes - full.volumes).max() <= 1e-12
+    assert abs(m.volumes.sum() - 1.0) <= 1e-12
+    for i in range(len(pts)):
+        # Each cell's faces by increasing neighbour, the cells' own faces.
+        assert (np.diff(m.neighbors(i)) >= 0).all()
+        ours, theirs = _sorted_faces(m, i), _sorted_faces(full, i)
+        assert [f[:2] for f in ours] == [f[:2] for f in theirs], i
+        assert np.allclose([f[2] for f in ours], [f[2] for f in theirs], rtol=0, atol=1e-12)
+
+
+def test_measures_without_polyhedra_equal_voro_plus_plus_and_refuse_polyhedra_calls():
+    pyvoro = pytest.importorskip("pyvoro")
+    pts = np.random.default_rng(10).random((2000, 3))
+    m = tetflip.voronoi_cells(pts, [0, 0, 0, 1, 1, 1], polyhedra=False)
+    theirs = pyvoro.compute_voronoi(pts.tolist(), [[0, 1], [0, 1], [0, 1]], 0.1)
+    vol = np.array([c["volume"] for c in theirs])
+    assert np.abs(m.volumes - vol).max() <= 1e-9 * vol.min()
+    for i, c in enumerate(theirs):
+        assert sorted(m.neighbors(i).tolist()) == sorted(f["adjacent_cell"] for f in c["faces"])
+    for call in (lambda: m.to_pyvista(), lambda: m.faces(0), lambda: m.cell_points(0)):
+        with pytest.raises(ValueError, match="polyhedra=True"):
+            call()
+    with pytest.raises(tetflip.TriangulationError, match="outside"):
+        tetflip.voronoi_cells(pts, [0, 0, 0, 1, 1, 0.5], polyhedra=False)

@@ -107,8 +107,10 @@ def voronoi_cells(
     workers: int = -1,
     periodic: List[bool] = ...,
     tilt: Optional[List[float]] = None,
+    polyhedra: bool = True,
 ) -> Dict[str, npt.NDArray[Any]]:
-    """The exact Voronoi cells in a box as arrays (tetflip_core::voronoi::cells)."""
+    """The exact Voronoi cells in a box as arrays (tetflip_core::voronoi::cells),
+    or without polyhedra their measures alone (tetflip_core::voronoi::measures)."""
 
 # A tile of tetflip.distributed (tetflip_core::tiles).
 

@@ -246,14 +246,18 @@ class VoronoiCells:
         Which periodic image of the neighbour is across each face: the lattice
         vectors added (the neighbour's point plus ``face_shifts @ lattice``, in an
         orthorhombic box ``face_shifts * (hi - lo)``; all zero in a box and on walls).
-    face_offsets : ndarray of int64, shape (nfaces + 1,)
+    polyhedra : bool
+        Whether the cells' vertices and faces were computed (``polyhedra=`` of
+        :func:`voronoi_cells`); without them the four attributes below are None
+        and each cell's faces are listed by increasing neighbour.
+    face_offsets : ndarray of int64, shape (nfaces + 1,), or None
         Face ``f``'s vertices are ``face_vertices[face_offsets[f]:face_offsets[f + 1]]``,
         counter-clockwise seen from outside the cell.
-    face_vertices : ndarray of int32
+    face_vertices : ndarray of int32, or None
         Indices into the face's cell's vertices.
-    cell_vertices : ndarray of int64, shape (npoints + 1,)
+    cell_vertices : ndarray of int64, shape (npoints + 1,), or None
         Cell ``i``'s vertices are ``vertices[cell_vertices[i]:cell_vertices[i + 1]]``.
-    vertices : ndarray of double, shape (nvertices, 3)
+    vertices : ndarray of double, shape (nvertices, 3), or None
         Every cell's vertices (a vertex shared by several cells appears in each).
 
     Examples
@@ -291,10 +295,11 @@ class VoronoiCells:
         self.face_neighbors: np.ndarray = arrays["face_neighbors"]
         self.face_areas: np.ndarray = arrays["face_areas"]
         self.face_shifts: np.ndarray = arrays["face_shifts"]
-        self.face_offsets: np.ndarray = arrays["face_offsets"]
-        self.face_vertices: np.ndarray = arrays["face_vertices"]
-        self.cell_vertices: np.ndarray = arrays["cell_vertices"]
-        self.vertices: np.ndarray = arrays["vertices"]
+        self.polyhedra: bool = "vertices" in arrays
+        self.face_offsets: Optional[np.ndarray] = arrays.get("face_offsets")
+        self.face_vertices: Optional[np.ndarray] = arrays.get("face_vertices")
+        self.cell_vertices: Optional[np.ndarray] = arrays.get("cell_vertices")
+        self.vertices: Optional[np.ndarray] = arrays.get("vertices")
 
     def __len__(self) -> int:
         return len(self.volumes)
@@ -311,19 +316,31 @@ class VoronoiCells:
         """The area of each face of cell ``i`` (in the order of :meth:`neighbors`)."""
         return self.face_areas[self.cell_faces[i] : self.cell_faces[i + 1]]
 
+    def _polyhedra(self, what: str) -> None:
+        if not self.polyhedra:
+            raise ValueError(f"{what} needs the cells' polyhedra: call voronoi_cells(..., polyhedra=True)")
+
     def cell_points(self, i: int) -> np.ndarray:
         """The vertices of cell ``i``, shape (k, 3)."""
+        self._polyhedra("cell_points")
+        assert self.vertices is not None and self.cell_vertices is not None
         return self.vertices[self.cell_vertices[i] : self.cell_vertices[i + 1]]
 
     def faces(self, i: int) -> List[np.ndarray]:
         """The faces of cell ``i``, each an array of indices into :meth:`cell_points`."""
+        self._polyhedra("faces")
+        assert self.face_offsets is not None and self.face_vertices is not None
         f0, f1 = self.cell_faces[i], self.cell_faces[i + 1]
         off = self.face_offsets
         return [self.face_vertices[off[f] : off[f + 1]] for f in range(f0, f1)]
 
     def to_pyvista(self) -> Any:
         """The cells as a ``pyvista.UnstructuredGrid`` of polyhedra (one per point
-        with a cell), with ``volume`` and ``point_id`` cell data. Needs pyvista."""
+        with a cell), with ``volume`` and ``point_id`` cell data. Needs pyvista, and
+        the polyhedra (``polyhedra=True``)."""
+        self._polyhedra("to_pyvista")
+        assert self.face_offsets is not None and self.face_vertices is not None
+        assert self.cell_vertices is not None and self.vertices is not None
         try:
             import pyvista as pv
         except ImportError as e:
@@ -354,7 +371,15 @@ class VoronoiCells:
         return f"<tetflip.VoronoiCells: {len(self)} cells, {len(self.face_neighbors)} faces>"
 
 
-def voronoi_cells(points: Any, box: Any, periodic: Any = False, *, tilt: Any = None, workers: int = -1) -> VoronoiCells:
+def voronoi_cells(
+    points: Any,
+    box: Any,
+    periodic: Any = False,
+    *,
+    tilt: Any = None,
+    workers: int = -1,
+    polyhedra: bool = True,
+) -> VoronoiCells:
     """The Voronoi cells of ``points`` clipped to an axis-aligned box, with exact
     combinatorics: which faces, vertices and neighbours each cell has is decided
     by exact signs (the cells are cut by their Voronoi neighbours' bisectors and
@@ -385,6 +410,12 @@ def voronoi_cells(points: Any, box: Any, periodic: Any = False, *, tilt: Any = N
         low corner at ``-(a + b + c) / 2``.
     workers : int, optional (keyword only)
         Threads: -1 (the default) one per core, or a count.
+    polyhedra : bool, optional (keyword only)
+        With False, only the measures: ``volumes``, and per face its neighbour,
+        shift and area (each cell's faces by increasing neighbour); no vertices
+        or face cycles. The same faces and, to rounding, the same numbers; in a
+        box (not periodic) computed straight from the triangulation without the
+        diagram, in about two thirds of the time and a fifth of the memory.
 
     Returns
     -------
@@ -408,7 +439,7 @@ def voronoi_cells(points: Any, box: Any, periodic: Any = False, *, tilt: Any = N
         if axes != [True, True, True]:
             raise ValueError("tilt needs periodic=True: a triclinic box is periodic along all three lattice vectors")
         tilts = t.tolist()
-    arrays = _tetflip.voronoi_cells(pts, lo, hi, int(workers), axes, tilts)
+    arrays = _tetflip.voronoi_cells(pts, lo, hi, int(workers), axes, tilts, bool(polyhedra))
     return VoronoiCells(pts, np.array([lo, hi]), arrays, axes, tilts)
 
 
