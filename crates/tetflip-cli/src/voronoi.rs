@@ -1,12 +1,13 @@
 //! `tetflip voronoi IN -o OUT.vtu --box x0 y0 z0 x1 y1 z1`: the Voronoi cells of a
 //! point set clipped to a box (exact combinatorics, `tetflip_core::voronoi::cells`),
-//! as VTK polyhedra, with a CSV of the per-cell measures.
+//! as VTK polyhedra, with a CSV of the per-cell measures; or, with `-o OUT.csv` or
+//! `OUT.npz`, the measures alone (`tetflip_core::voronoi::measures`).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
-use tetflip_core::voronoi::{cells, Voronoi};
+use tetflip_core::voronoi::{cells, measures, Voronoi};
 use tetflip_core::Options;
 use tetflip_io::npz::{write_arrays, NpzArray};
 use tetflip_io::points::display_path;
@@ -22,6 +23,7 @@ Examples:
   tetflip voronoi scan.ply -o cells.vtu            (the box: the points' bounding box)
   tetflip voronoi atoms.xyz -o cells.vtu --box 0 0 0 10 10 10 --periodic xyz
   tetflip voronoi atoms.xyz -o cells.vtu --box 0 0 0 10 10 10 --periodic xyz --tilt 2 0 -1
+  tetflip voronoi grains.xyz -o cells.csv --box 0 0 0 1 1 1   (the measures alone)
 
 Each cell is clipped to the box; every point must be inside it (closed). Which
 faces, vertices and neighbours a cell has is exact (the cells of co-spherical or
@@ -36,6 +38,12 @@ walls as voro++ numbers them (-1/-2 the low/high x wall, -3/-4 y, -5/-6 z). A .n
 instead holds every array of Python's VoronoiCells (volumes, cell_faces,
 face_neighbors, face_shifts, face_areas, face_offsets, face_vertices, cell_vertices,
 vertices), for numpy.load.
+
+-o OUT.csv or -o OUT.npz writes the measures alone, without the polyhedra (no
+vertices or face cycles; each cell's faces by increasing neighbour): the same
+faces and, to rounding, the same numbers, computed in a box straight from the
+Delaunay triangulation without the diagram (faster, and far less memory). The
+.npz then holds volumes, cell_faces, face_neighbors, face_shifts and face_areas.
 
 --periodic AXES (x, y, z or several, as xyz) makes the box periodic along those
 axes: it is then one period, and along them a point must be in [low, high). A
@@ -52,8 +60,8 @@ lattice vectors.";
 pub struct VoronoiArgs {
     #[command(flatten)]
     points: PointInput,
-    /// Output .vtu file of polyhedral cells.
-    #[arg(short, long, value_name = "OUT.vtu")]
+    /// Output: a .vtu of polyhedral cells, or the measures alone as .csv or .npz.
+    #[arg(short, long, value_name = "OUT.vtu|OUT.csv|OUT.npz")]
     output: PathBuf,
     /// The box: its low corner, then its high one (default: the points' bounding box).
     #[arg(long = "box", num_args = 6, value_names = ["X0", "Y0", "Z0", "X1", "Y1", "Z1"], allow_negative_numbers = true)]
@@ -99,9 +107,21 @@ pub fn run(args: &VoronoiArgs) -> Result<ExitCode, Failure> {
         )
         .into());
     }
-    if extension(&args.output) != "vtu" {
+    let polyhedra = match extension(&args.output).as_str() {
+        "vtu" => true,
+        "csv" | "npz" => false,
+        _ => {
+            return Err(Error::Input(format!(
+                "{}: the cells are written as .vtu (VTK polyhedra), or their measures alone as .csv or .npz",
+                args.output.display()
+            ))
+            .into())
+        }
+    };
+    if let (false, Some(m)) = (polyhedra, &args.measures) {
         return Err(Error::Input(format!(
-            "{}: the cells are written as .vtu (VTK polyhedra)",
+            "--measures {}: -o {} writes the measures already",
+            m.display(),
             args.output.display()
         ))
         .into());
@@ -130,56 +150,84 @@ pub fn run(args: &VoronoiArgs) -> Result<ExitCode, Failure> {
         if let Some(tilts) = tilts {
             let stage = progress::get().stage("voronoi cells", None);
             let c = cells::triclinic_cells(pts, &lo, &hi, tilts, options.threads);
-            return c.map(|c| (c, stage));
+            return c.map(|c| (Ok(c), stage));
         }
         if periodic.contains(&true) {
             let stage = progress::get().stage("voronoi cells", None);
             let c = cells::periodic_cells(pts, &lo, &hi, periodic, options.threads);
-            return c.map(|c| (c, stage));
+            return c.map(|c| (Ok(c), stage));
         }
         let stage = progress::get().stage("triangulating", None);
         let tri = tetflip_core::triangulate(pts, &options)?;
         stage.finish(&format!("{} tetrahedra", tri.tets.len()));
         let stage = progress::get().stage("voronoi cells", None);
+        if !polyhedra {
+            return measures::measures(pts, &tri, &lo, &hi).map(|m| (Err(m), stage));
+        }
         let vor = Voronoi::new(pts, &tri);
-        cells::cells(pts, &tri, &vor, &lo, &hi).map(|c| (c, stage))
+        cells::cells(pts, &tri, &vor, &lo, &hi).map(|c| (Ok(c), stage))
     });
+    // Ok: the cells with their polyhedra; Err: the measures alone.
     let (c, stage) = c.map_err(input_error)?;
-    let total: f64 = c.volumes.iter().sum();
-    stage.finish(&format!(
-        "{} cells, {} faces, volume {total}",
-        c.volumes.len(),
-        c.face_neighbors.len()
-    ));
+    let c = match (c, polyhedra) {
+        (Ok(c), false) => Err(c.into_measures()),
+        (c, _) => c,
+    };
+    let (volumes, faces) = match &c {
+        Ok(c) => (&c.volumes, c.face_neighbors.len()),
+        Err(m) => (&m.volumes, m.face_neighbors.len()),
+    };
+    let total: f64 = volumes.iter().sum();
+    stage.finish(&format!("{} cells, {faces} faces, volume {total}", volumes.len()));
     let stage = progress::get().stage("writing", None);
     let mut out = OutputSet::new();
-    let poly = Polyhedra {
-        cell_faces: &c.cell_faces,
-        face_offsets: &c.face_offsets,
-        face_vertices: &c.face_vertices,
-        cell_vertices: &c.cell_vertices,
-        vertices: &c.vertices,
-        cell_data: &[("volume", &c.volumes)],
-    };
-    out.write(&args.output, |w| write_vtu(w, &poly))?;
-    if let Some(m) = &args.measures {
-        if extension(m) == "npz" {
-            let arrays = [
-                NpzArray::F64("volumes", &c.volumes),
-                NpzArray::Offsets("cell_faces", &c.cell_faces),
-                NpzArray::I64("face_neighbors", &c.face_neighbors),
-                NpzArray::Shifts("face_shifts", &c.face_shifts),
-                NpzArray::F64("face_areas", &c.face_areas),
-                NpzArray::Offsets("face_offsets", &c.face_offsets),
-                NpzArray::Indices("face_vertices", &c.face_vertices),
-                NpzArray::Offsets("cell_vertices", &c.cell_vertices),
-                NpzArray::Points("vertices", &c.vertices),
-            ];
-            out.write(m, |w| write_arrays(w, &arrays))?;
-        } else {
-            out.write(m, |w| {
-                write_measures_csv(w, pts, &c.volumes, &c.cell_faces, &c.face_neighbors, &c.face_areas)
-            })?;
+    match &c {
+        Ok(c) => {
+            let poly = Polyhedra {
+                cell_faces: &c.cell_faces,
+                face_offsets: &c.face_offsets,
+                face_vertices: &c.face_vertices,
+                cell_vertices: &c.cell_vertices,
+                vertices: &c.vertices,
+                cell_data: &[("volume", &c.volumes)],
+            };
+            out.write(&args.output, |w| write_vtu(w, &poly))?;
+            if let Some(m) = &args.measures {
+                if extension(m) == "npz" {
+                    let arrays = [
+                        NpzArray::F64("volumes", &c.volumes),
+                        NpzArray::Offsets("cell_faces", &c.cell_faces),
+                        NpzArray::I64("face_neighbors", &c.face_neighbors),
+                        NpzArray::Shifts("face_shifts", &c.face_shifts),
+                        NpzArray::F64("face_areas", &c.face_areas),
+                        NpzArray::Offsets("face_offsets", &c.face_offsets),
+                        NpzArray::Indices("face_vertices", &c.face_vertices),
+                        NpzArray::Offsets("cell_vertices", &c.cell_vertices),
+                        NpzArray::Points("vertices", &c.vertices),
+                    ];
+                    out.write(m, |w| write_arrays(w, &arrays))?;
+                } else {
+                    out.write(m, |w| {
+                        write_measures_csv(w, pts, &c.volumes, &c.cell_faces, &c.face_neighbors, &c.face_areas)
+                    })?;
+                }
+            }
+        }
+        Err(m) => {
+            if extension(&args.output) == "npz" {
+                let arrays = [
+                    NpzArray::F64("volumes", &m.volumes),
+                    NpzArray::Offsets("cell_faces", &m.cell_faces),
+                    NpzArray::I64("face_neighbors", &m.face_neighbors),
+                    NpzArray::Shifts("face_shifts", &m.face_shifts),
+                    NpzArray::F64("face_areas", &m.face_areas),
+                ];
+                out.write(&args.output, |w| write_arrays(w, &arrays))?;
+            } else {
+                out.write(&args.output, |w| {
+                    write_measures_csv(w, pts, &m.volumes, &m.cell_faces, &m.face_neighbors, &m.face_areas)
+                })?;
+            }
         }
     }
     out.commit()?;

@@ -1078,4 +1078,51 @@ fn voronoi_cells_of_a_grid_in_a_box() {
     let o = run(&[&"voronoi", &input, &"-o", &dir.path().join("cells.msh")]);
     assert_eq!(code(&o), 2);
     assert!(!out2.exists());
+    // -o OUT.csv: the measures alone, the same rows as --measures gives (each
+    // cell's neighbours listed in increasing order); a .npz without the polyhedra.
+    let (full, alone) = (dir.path().join("full.csv"), dir.path().join("alone.csv"));
+    let boxed = ["--box", "-0.5", "-0.25", "-0.5", "2.5", "2.5", "2.125"];
+    let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> = vec![&"voronoi", &input, &"-o", &vtu, &"--measures", &full];
+    args.extend(boxed.iter().map(|s| s as &dyn AsRef<std::ffi::OsStr>));
+    assert_eq!(code(&run(&args)), 0);
+    let mut args: Vec<&dyn AsRef<std::ffi::OsStr>> = vec![&"voronoi", &input, &"-o", &alone];
+    args.extend(boxed.iter().map(|s| s as &dyn AsRef<std::ffi::OsStr>));
+    let o = run(&args);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let rows = |p: &std::path::Path| -> Vec<(f64, f64, Vec<i64>)> {
+        fs::read_to_string(p)
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|row| {
+                let cols: Vec<&str> = row.split(',').collect();
+                let mut nb: Vec<i64> = cols[7].split(' ').map(|x| x.parse().unwrap()).collect();
+                let sorted = {
+                    let mut s = nb.clone();
+                    s.sort();
+                    s
+                };
+                if p.ends_with("alone.csv") {
+                    assert_eq!(nb, sorted, "{row}");
+                }
+                nb = sorted;
+                (cols[4].parse().unwrap(), cols[6].parse().unwrap(), nb)
+            })
+            .collect()
+    };
+    let (a, b) = (rows(&full), rows(&alone));
+    assert_eq!(a.len(), 27);
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x.2, y.2);
+        assert!((x.0 - y.0).abs() < 1e-12 && (x.1 - y.1).abs() < 1e-12, "{x:?} {y:?}");
+    }
+    let npz = dir.path().join("alone.npz");
+    let o = run(&[&"voronoi", &input, &"-o", &npz]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let bytes = fs::read(&npz).unwrap();
+    assert!(bytes.windows(14).any(|w| w == b"face_areas.npy"));
+    assert!(!bytes.windows(12).any(|w| w == b"vertices.npy"));
+    let o = run(&[&"voronoi", &input, &"-o", &alone, &"--measures", &full]);
+    assert_eq!(code(&o), 2);
+    assert!(stderr(&o).contains("writes the measures already"), "{}", stderr(&o));
 }
