@@ -3,6 +3,7 @@
 uniform points in the unit box, clipped and periodic.
 
     python bench/voronoi.py [--sizes 100000 1000000] [--peers-max 100000]
+    python bench/voronoi.py --only measures     (cells in the box with and without polyhedra)
 
 Prints a Markdown table (median of --repeat runs; peers run once at sizes up to
 --peers-max, they take minutes beyond). Each row's volumes are checked: the cells
@@ -35,15 +36,15 @@ def main():
     ap.add_argument("--sizes", type=int, nargs="+", default=[100_000, 1_000_000])
     ap.add_argument("--peers-max", type=int, default=100_000)
     ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--only", choices=["triclinic"], help="run only these rows")
+    ap.add_argument("--only", choices=["triclinic", "measures"], help="run only these rows")
     a = ap.parse_args()
     print("| n | tool | what | threads | time (s) | cells/s |")
     print("|---|---|---|---|---|---|")
     for n in a.sizes:
         pts = np.random.default_rng(n).random((n, 3))
         rows = []
-        if a.only == "triclinic":
-            triclinic(n, a.repeat, rows)
+        if a.only is not None:
+            {"triclinic": triclinic, "measures": measures}[a.only](n, a.repeat, rows)
             for tool, what, threads, t in rows:
                 print(f"| {n:.0e} | {tool} | {what} | {threads} | {t:.2f} | {n / t:,.0f} |")
             continue
@@ -106,6 +107,30 @@ def main():
         triclinic(n, a.repeat, rows)
         for tool, what, threads, t in rows:
             print(f"| {n:.0e} | {tool} | {what} | {threads} | {t:.2f} | {n / t:,.0f} |")
+
+
+def measures(n, repeat, rows):
+    """Cells in the unit box with their polyhedra and without (polyhedra=False:
+    volumes, neighbours and face areas alone), the two interleaved run by run."""
+    pts = np.random.default_rng(n).random((n, 3))
+    box = [0, 0, 0, 1, 1, 1]
+    for workers in (1, 2):
+        ts = {True: [], False: []}
+        vols = {}
+        for _ in range(repeat):
+            for poly in (True, False):
+                c = None
+                t = time.perf_counter()
+                c = tetflip.voronoi_cells(pts, box, workers=workers, polyhedra=poly)
+                ts[poly].append(time.perf_counter() - t)
+                vols[poly] = c.volumes
+                assert abs(c.volumes.sum() - 1.0) < 1e-12
+                c = None
+        assert np.abs(vols[True] - vols[False]).max() <= 1e-12
+        rows.append(("tetflip.voronoi_cells", "cells in the box, polyhedra", workers, statistics.median(ts[True])))
+        rows.append(
+            ("tetflip.voronoi_cells polyhedra=False", "cells in the box, measures alone", workers, statistics.median(ts[False]))
+        )
 
 
 def triclinic(n, repeat, rows):

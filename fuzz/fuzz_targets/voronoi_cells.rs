@@ -5,10 +5,13 @@
 //! return cells whose volumes sum to the box's (every point's cell accounted for,
 //! none overlapping) with each duplicate's cell empty, or a documented error
 //! about the input (a point outside the box, or too few points for a box
-//! without periods); never a panic or an internal error.
+//! without periods); never a panic or an internal error. In a box, the measures
+//! alone (`voronoi::measures`) must be the cells' own: the same faces, volumes
+//! and areas to rounding.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 use tetflip_core::voronoi::cells::{cells, periodic_cells, triclinic_cells, Cells};
+use tetflip_core::voronoi::measures::measures;
 use tetflip_core::voronoi::Voronoi;
 use tetflip_core::{triangulate, Error, Options, Point};
 
@@ -86,9 +89,22 @@ fuzz_target!(|data: &[u8]| {
     // In a box: needs a triangulation.
     if let Ok(tri) = triangulate(&pts, &Options::default()) {
         let vor = Voronoi::new(&pts, &tri);
-        match cells(&pts, &tri, &vor, &lo, &hi) {
-            Ok(c) => check(&c, n, 8.0, "box", &pts),
-            Err(e) => documented(&e, "box", &pts),
+        // The box of the points' lattice, and one whose walls pass through
+        // the quarter lattice's Voronoi vertices (odd eighths).
+        for (lo, hi, volume) in [(lo, hi, 8.0), ([-0.125; 3], [2.125; 3], 2.25f64.powi(3))] {
+            match cells(&pts, &tri, &vor, &lo, &hi) {
+                Ok(c) => {
+                    check(&c, n, volume, "box", &pts);
+                    let m = measures(&pts, &tri, &lo, &hi).expect("measures where the cells are");
+                    let c = c.into_measures();
+                    assert_eq!(m.cell_faces, c.cell_faces, "measures: face counts: {pts:?}");
+                    assert_eq!(m.face_neighbors, c.face_neighbors, "measures: neighbours: {pts:?}");
+                    let close = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-9);
+                    assert!(close(&m.volumes, &c.volumes), "measures: volumes: {pts:?}");
+                    assert!(close(&m.face_areas, &c.face_areas), "measures: areas: {pts:?}");
+                }
+                Err(e) => documented(&e, "box", &pts),
+            }
         }
     }
     // Periodic along the axes `flags` names (at least one).
