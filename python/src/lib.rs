@@ -928,7 +928,12 @@ fn voronoi_cells<'py>(
                 d.set_item("cell_faces", offs(m.cell_faces))?;
                 d.set_item("face_neighbors", Array1::from_vec(m.face_neighbors).into_pyarray(py))?;
                 d.set_item("face_areas", Array1::from_vec(m.face_areas).into_pyarray(py))?;
-                d.set_item("face_shifts", shifts_of(m.face_shifts))?;
+                // In a box every shift is zero: zeroed pages, mapped lazily, not a copy.
+                if periodic.contains(&true) {
+                    d.set_item("face_shifts", shifts_of(m.face_shifts))?;
+                } else {
+                    d.set_item("face_shifts", Array2::<i8>::zeros((m.face_shifts.len(), 3)).into_pyarray(py))?;
+                }
             }
         }
         Ok(d)

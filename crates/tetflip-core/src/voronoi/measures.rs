@@ -729,7 +729,8 @@ pub fn measures(points: &[Point], tri: &Triangulation, lo: &Point, hi: &Point) -
         volumes,
         cell_faces,
         face_neighbors,
-        face_shifts: filled(nf, [0i8; 3]),
+        // Zero pages, mapped lazily: untouched until read.
+        face_shifts: vec![[0i8; 3]; nf],
         face_areas,
     })
 }
