@@ -355,6 +355,9 @@ struct Ctx<'a> {
     hi: &'a Point,
 }
 
+/// `x - b` rounds by ε relative: a margin of 4ε on a centre's bound certifies its side.
+const MARGIN: f64 = 1.0 + 4.0 * f64::EPSILON;
+
 /// Where a vertex is certified to lie against a wall.
 #[derive(Clone, Copy, PartialEq)]
 enum Side {
@@ -364,11 +367,152 @@ enum Side {
 }
 
 impl Ctx<'_> {
+    /// The cells of local points `vs` (their tetrahedra `star[start[a]..start[a + 1]]`)
+    /// into `out`; on x86-64 processors with AVX2 in a copy compiled for AVX2
+    /// (chosen at run time; Rust never contracts `a * b + c` into an FMA, so both
+    /// copies give the same bits).
+    fn cells(&self, vs: &[u32], start: &[usize], star: &[u32], out: &mut Out) -> Result<(), Error> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has been checked to support AVX2.
+            return unsafe { self.cells_avx2(vs, start, star, out) };
+        }
+        self.cells_loop(vs, start, star, out)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn cells_avx2(&self, vs: &[u32], start: &[usize], star: &[u32], out: &mut Out) -> Result<(), Error> {
+        self.cells_loop(vs, start, star, out)
+    }
+
+    #[inline(always)]
+    fn cells_loop(&self, vs: &[u32], start: &[usize], star: &[u32], out: &mut Out) -> Result<(), Error> {
+        let mut s = Scratch::default();
+        for &a in vs {
+            self.cell(a, &star[start[a as usize]..start[a as usize + 1]], &mut s, out)?;
+        }
+        Ok(())
+    }
+
+    /// The measures of the cell of local point `a`, whose tetrahedra are `own`
+    /// (increasing, so in canonical order), appended to `out`.
+    #[inline(always)]
+    fn cell(&self, a: u32, own: &[u32], s: &mut Scratch, out: &mut Out) -> Result<(), Error> {
+        s.begin(own.len());
+        // The fan terms, each tetrahedron's in turn (module docs), about each
+        // edge from its smaller end to its larger; kept if the cell is the
+        // diagram's own: its point not on the hull, every centre inside.
+        let mut interior = true;
+        for &t in own {
+            let t = t as usize;
+            let (tv, nb, c) = (&self.tets[t], &self.nbrs[t], &self.centres[t]);
+            let ia = local(tv, a);
+            interior &= self.inside(t) && (0..4).all(|k| k == ia || nb[k] != NONE);
+            for ib in 0..4 {
+                if ib == ia {
+                    continue;
+                }
+                let b = tv[ib];
+                let k = s.slot(self.at, a, b);
+                let (k0, k1) = if a < b { (ia, ib) } else { (ib, ia) };
+                let u = nb[FORWARD[k0][k1]];
+                if u == NONE {
+                    continue;
+                }
+                let slot = &mut s.slots[k];
+                let (x, y) = (sub(c, &slot.m), sub(&self.centres[u as usize], &slot.m));
+                slot.s += dot(&cross(&x, &y), &slot.e);
+                if let Some(roots) = self.roots {
+                    let g = roots[t];
+                    let n = slot.ngroups as usize;
+                    if n < 3 && !slot.groups[..n].contains(&g) {
+                        slot.groups[n] = g;
+                        slot.ngroups += 1;
+                    }
+                }
+            }
+        }
+        let o = &self.at[a as usize];
+        s.faces.clear();
+        let volume = if interior {
+            let mut sum = 0.0;
+            for slot in &s.slots {
+                // Two-dimensional: three distinct circumcentres or more (module docs).
+                if self.roots.is_some() && slot.ngroups < 3 {
+                    continue;
+                }
+                let fan = slot.s.max(0.0);
+                sum += fan;
+                s.faces
+                    .push((i64::from(self.input_of[slot.j as usize]), fan / (2.0 * norm(&slot.e))));
+            }
+            sum / 12.0
+        } else if let Some(volume) = self.one_wall(a, own, s) {
+            volume
+        } else {
+            let poly = match star_cell(a, own, self.tets, self.nbrs, self.roots, self.at, self.input_of, s) {
+                // The diagram's cell, cut by the walls it crosses.
+                Some(mut poly) => {
+                    poly.cut_by_walls(self.lo, self.hi, o, &mut s.signs, |w, upper| {
+                        own.iter().all(|&t| {
+                            let (c, e) = (self.centres[t as usize][w], self.bounds[t as usize] * MARGIN);
+                            if upper {
+                                self.hi[w] - c > e
+                            } else {
+                                c - self.lo[w] > e
+                            }
+                        })
+                    })?;
+                    poly
+                }
+                // The box cut by the bisector with each neighbour, nearest first.
+                None => {
+                    let mut poly = Poly::cube(self.lo, self.hi, o);
+                    s.order.clear();
+                    s.order.extend(s.slots.iter().map(|slot| {
+                        let d = sub(&self.at[slot.j as usize], o);
+                        (dot(&d, &d), slot.j)
+                    }));
+                    s.order.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+                    for &(_, b) in &s.order {
+                        let plane = Plane::Bisector {
+                            q: self.at[b as usize],
+                            k: [0; 3],
+                        };
+                        poly.cut(plane, i64::from(self.input_of[b as usize]), o, &mut s.signs)
+                            .map_err(|()| Error::Internal {
+                                what: "a Voronoi cell's faces did not close",
+                            })?;
+                    }
+                    poly
+                }
+            };
+            s.vertices.clear();
+            poly.vertices_into(o, &mut s.vertices);
+            let faces = &mut s.faces;
+            poly.measure(o, &s.vertices, |f, area| faces.push((poly.face(f).0, area)))
+        };
+        s.faces.sort_unstable_by_key(|x| x.0);
+        out.cells
+            .push((self.input_of[a as usize], s.faces.len() as u32, volume));
+        out.neighbors.extend(s.faces.iter().map(|x| x.0));
+        out.areas.extend(s.faces.iter().map(|x| x.1));
+        Ok(())
+    }
+
+    /// Whether tetrahedron `t`'s circumcentre is certified strictly inside the box.
+    #[inline]
+    fn inside(&self, t: usize) -> bool {
+        let (c, e) = (&self.centres[t], self.bounds[t] * MARGIN);
+        (0..3).all(|w| c[w] - self.lo[w] > e && self.hi[w] - c[w] > e)
+    }
+
     /// Tetrahedron `t`'s circumcentre against wall `(w, upper)`, from its error bound.
     #[inline]
     fn side(&self, t: usize, w: usize, upper: bool) -> Side {
         // `x - b` rounds by ε relative: a margin of 4ε on the bound certifies the side.
-        let (c, e) = (self.centres[t][w], self.bounds[t] * (1.0 + 4.0 * f64::EPSILON));
+        let (c, e) = (self.centres[t][w], self.bounds[t] * MARGIN);
         let d = if upper { self.hi[w] - c } else { c - self.lo[w] };
         if d > e {
             Side::In
@@ -553,12 +697,6 @@ pub fn measures(points: &[Point], tri: &Triangulation, lo: &Point, hi: &Point) -
     let (centres, bounds): (Vec<Point>, Vec<f64>) = tets.par_iter().map(|tv| centre_with_bound(tv.map(&p))).unzip();
     let roots = cospherical_roots(&at, tets, nbrs, &centres, &bounds);
     let (start, star) = stars(input_of.len(), tets);
-    // `x - b` rounds by ε relative: a margin of 4ε on a centre's bound certifies its side.
-    let margin = 1.0 + 4.0 * f64::EPSILON;
-    let inside = |t: usize| {
-        let (c, e) = (&centres[t], bounds[t] * margin);
-        (0..3).all(|w| c[w] - lo[w] > e && hi[w] - c[w] > e)
-    };
     let roots = roots.as_deref();
     let ctx = Ctx {
         at: &at,
@@ -571,108 +709,6 @@ pub fn measures(points: &[Point], tri: &Triangulation, lo: &Point, hi: &Point) -
         lo,
         hi,
     };
-    // Cell of local point `a`, whose tetrahedra (increasing, so in canonical order) are `own`.
-    let cell = |a: u32, own: &[u32], s: &mut Scratch, out: &mut Out| -> Result<(), Error> {
-        s.begin(own.len());
-        // The fan terms, each tetrahedron's in turn (module docs), about each
-        // edge from its smaller end to its larger; kept if the cell is the
-        // diagram's own: its point not on the hull, every centre inside.
-        let mut interior = true;
-        for &t in own {
-            let t = t as usize;
-            let (tv, nb, c) = (&tets[t], &nbrs[t], &centres[t]);
-            let ia = local(tv, a);
-            interior &= inside(t) && (0..4).all(|k| k == ia || nb[k] != NONE);
-            for ib in 0..4 {
-                if ib == ia {
-                    continue;
-                }
-                let b = tv[ib];
-                let k = s.slot(&at, a, b);
-                let (k0, k1) = if a < b { (ia, ib) } else { (ib, ia) };
-                let u = nb[FORWARD[k0][k1]];
-                if u == NONE {
-                    continue;
-                }
-                let slot = &mut s.slots[k];
-                let (x, y) = (sub(c, &slot.m), sub(&centres[u as usize], &slot.m));
-                slot.s += dot(&cross(&x, &y), &slot.e);
-                if let Some(roots) = roots {
-                    let g = roots[t];
-                    let n = slot.ngroups as usize;
-                    if n < 3 && !slot.groups[..n].contains(&g) {
-                        slot.groups[n] = g;
-                        slot.ngroups += 1;
-                    }
-                }
-            }
-        }
-        let o = &at[a as usize];
-        s.faces.clear();
-        let volume = if interior {
-            let mut sum = 0.0;
-            for slot in &s.slots {
-                // Two-dimensional: three distinct circumcentres or more (module docs).
-                if roots.is_some() && slot.ngroups < 3 {
-                    continue;
-                }
-                let fan = slot.s.max(0.0);
-                sum += fan;
-                s.faces
-                    .push((i64::from(input_of[slot.j as usize]), fan / (2.0 * norm(&slot.e))));
-            }
-            sum / 12.0
-        } else if let Some(volume) = ctx.one_wall(a, own, s) {
-            volume
-        } else {
-            let poly = match star_cell(a, own, tets, nbrs, roots, &at, &input_of, s) {
-                // The diagram's cell, cut by the walls it crosses.
-                Some(mut poly) => {
-                    poly.cut_by_walls(lo, hi, o, &mut s.signs, |w, upper| {
-                        own.iter().all(|&t| {
-                            let (c, e) = (centres[t as usize][w], bounds[t as usize] * margin);
-                            if upper {
-                                hi[w] - c > e
-                            } else {
-                                c - lo[w] > e
-                            }
-                        })
-                    })?;
-                    poly
-                }
-                // The box cut by the bisector with each neighbour, nearest first.
-                None => {
-                    let mut poly = Poly::cube(lo, hi, o);
-                    s.order.clear();
-                    s.order.extend(s.slots.iter().map(|slot| {
-                        let d = sub(&at[slot.j as usize], o);
-                        (dot(&d, &d), slot.j)
-                    }));
-                    s.order.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-                    for &(_, b) in &s.order {
-                        let plane = Plane::Bisector {
-                            q: at[b as usize],
-                            k: [0; 3],
-                        };
-                        poly.cut(plane, i64::from(input_of[b as usize]), o, &mut s.signs)
-                            .map_err(|()| Error::Internal {
-                                what: "a Voronoi cell's faces did not close",
-                            })?;
-                    }
-                    poly
-                }
-            };
-            s.vertices.clear();
-            poly.vertices_into(o, &mut s.vertices);
-            let faces = &mut s.faces;
-            poly.measure(o, &s.vertices, |f, area| faces.push((poly.face(f).0, area)))
-        };
-        s.faces.sort_unstable_by_key(|x| x.0);
-        out.cells.push((input_of[a as usize], s.faces.len() as u32, volume));
-        out.neighbors.extend(s.faces.iter().map(|x| x.0));
-        out.areas.extend(s.faces.iter().map(|x| x.1));
-        Ok(())
-    };
     let locals: Vec<u32> = (0..input_of.len() as u32).collect();
     let outs: Vec<Result<Out, Error>> = locals
         .par_chunks(CHUNK)
@@ -682,10 +718,7 @@ pub fn measures(points: &[Point], tri: &Triangulation, lo: &Point, hi: &Point) -
                 neighbors: Vec::with_capacity(vs.len() * 16),
                 areas: Vec::with_capacity(vs.len() * 16),
             };
-            let mut s = Scratch::default();
-            for &a in vs {
-                cell(a, &star[start[a as usize]..start[a as usize + 1]], &mut s, &mut out)?;
-            }
+            ctx.cells(vs, &start, &star, &mut out)?;
             Ok(out)
         })
         .collect();
