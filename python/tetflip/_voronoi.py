@@ -415,7 +415,7 @@ def voronoi_cells(
         shift and area (each cell's faces by increasing neighbour); no vertices
         or face cycles. The same faces and, to rounding, the same numbers; in a
         box (not periodic) computed straight from the triangulation without the
-        diagram, in about two thirds of the time and a fifth of the memory.
+        diagram: at 10^6 uniform points 0.63x the time and 0.4x the peak memory.
 
     Returns
     -------
