@@ -932,7 +932,10 @@ fn voronoi_cells<'py>(
                 if periodic.contains(&true) {
                     d.set_item("face_shifts", shifts_of(m.face_shifts))?;
                 } else {
-                    d.set_item("face_shifts", Array2::<i8>::zeros((m.face_shifts.len(), 3)).into_pyarray(py))?;
+                    d.set_item(
+                        "face_shifts",
+                        Array2::<i8>::zeros((m.face_shifts.len(), 3)).into_pyarray(py),
+                    )?;
                 }
             }
         }
