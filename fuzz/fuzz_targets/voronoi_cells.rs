@@ -7,11 +7,12 @@
 //! about the input (a point outside the box, or too few points for a box
 //! without periods); never a panic or an internal error. In a box, the measures
 //! alone (`voronoi::measures`) must be the cells' own: the same faces, volumes
-//! and areas to rounding.
+//! and areas to rounding; so must the periodic and triclinic measures be.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 use tetflip_core::voronoi::cells::{cells, periodic_cells, triclinic_cells, Cells};
-use tetflip_core::voronoi::measures::measures;
+use tetflip_core::voronoi::measures::{measures, Measures};
+use tetflip_core::voronoi::periodic::{periodic_measures, triclinic_measures};
 use tetflip_core::voronoi::Voronoi;
 use tetflip_core::{triangulate, Error, Options, Point};
 
@@ -55,6 +56,20 @@ fn check(c: &Cells, n: usize, volume: f64, what: &str, pts: &[Point]) {
     }
 }
 
+/// The measures alone are the cells' own: the same faces, volumes and areas to rounding.
+fn same(m: &Measures, c: Cells, what: &str, pts: &[Point]) {
+    let c = c.into_measures();
+    assert_eq!(m.cell_faces, c.cell_faces, "{what} measures: face counts: {pts:?}");
+    assert_eq!(
+        m.face_neighbors, c.face_neighbors,
+        "{what} measures: neighbours: {pts:?}"
+    );
+    assert_eq!(m.face_shifts, c.face_shifts, "{what} measures: shifts: {pts:?}");
+    let close = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-9);
+    assert!(close(&m.volumes, &c.volumes), "{what} measures: volumes: {pts:?}");
+    assert!(close(&m.face_areas, &c.face_areas), "{what} measures: areas: {pts:?}");
+}
+
 fn documented(e: &Error, what: &str, pts: &[Point]) {
     assert!(
         matches!(e, Error::OutsideBox { .. } | Error::BadBox { .. }),
@@ -96,12 +111,7 @@ fuzz_target!(|data: &[u8]| {
                 Ok(c) => {
                     check(&c, n, volume, "box", &pts);
                     let m = measures(&pts, &tri, &lo, &hi).expect("measures where the cells are");
-                    let c = c.into_measures();
-                    assert_eq!(m.cell_faces, c.cell_faces, "measures: face counts: {pts:?}");
-                    assert_eq!(m.face_neighbors, c.face_neighbors, "measures: neighbours: {pts:?}");
-                    let close = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-9);
-                    assert!(close(&m.volumes, &c.volumes), "measures: volumes: {pts:?}");
-                    assert!(close(&m.face_areas, &c.face_areas), "measures: areas: {pts:?}");
+                    same(&m, c, "box", &pts);
                 }
                 Err(e) => documented(&e, "box", &pts),
             }
@@ -110,7 +120,11 @@ fuzz_target!(|data: &[u8]| {
     // Periodic along the axes `flags` names (at least one).
     let periodic = [flags & 1 != 0, flags & 2 != 0, flags & 4 != 0 || flags & 7 == 0];
     match periodic_cells(&pts, &lo, &hi, periodic, 1) {
-        Ok(c) => check(&c, n, 8.0, "periodic", &pts),
+        Ok(c) => {
+            check(&c, n, 8.0, "periodic", &pts);
+            let m = periodic_measures(&pts, &lo, &hi, periodic, 1).expect("measures where the cells are");
+            same(&m, c, "periodic", &pts);
+        }
         Err(e) => documented(&e, "periodic", &pts),
     }
     // Triclinic, tilts of a quarter's multiples in [-1, 1]: the points moved
@@ -127,7 +141,11 @@ fuzz_target!(|data: &[u8]| {
         })
         .collect();
     match triclinic_cells(&inside, &lo, &hi, tilts, 1) {
-        Ok(c) => check(&c, n, 8.0, "triclinic", &inside),
+        Ok(c) => {
+            check(&c, n, 8.0, "triclinic", &inside);
+            let m = triclinic_measures(&inside, &lo, &hi, tilts, 1).expect("measures where the cells are");
+            same(&m, c, "triclinic", &inside);
+        }
         Err(e) => panic!("triclinic: {e:?} for {inside:?} (tilts {tilts:?})"),
     }
 });

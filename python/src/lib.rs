@@ -869,7 +869,7 @@ fn voronoi_cells<'py>(
     tilt: Option<[f64; 3]>,
     polyhedra: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use tetflip_core::voronoi::{cells, measures};
+    use tetflip_core::voronoi::{cells, measures, periodic};
     guarded(|| {
         let opts = parse_options("fast", "sphere", "auto", None, workers)?;
         let pts = point_set_of(&points)?;
@@ -877,8 +877,14 @@ fn voronoi_cells<'py>(
         let out = interruptible(py, |_| {
             tetflip_core::with_threads(opts.threads, || {
                 let full = if let Some(tilt) = tilt {
+                    if !polyhedra {
+                        return Ok(Err(periodic::triclinic_measures(pts, &lo, &hi, tilt, opts.threads)?));
+                    }
                     cells::triclinic_cells(pts, &lo, &hi, tilt, opts.threads)?
                 } else if periodic.contains(&true) {
+                    if !polyhedra {
+                        return Ok(Err(periodic::periodic_measures(pts, &lo, &hi, periodic, opts.threads)?));
+                    }
                     cells::periodic_cells(pts, &lo, &hi, periodic, opts.threads)?
                 } else {
                     // The box is checked first: a point outside it is a clear error before any work.
@@ -890,7 +896,7 @@ fn voronoi_cells<'py>(
                     let vor = tetflip_core::voronoi::Voronoi::new(pts, &tri);
                     cells::cells(pts, &tri, &vor, &lo, &hi)?
                 };
-                Ok(if polyhedra { Ok(full) } else { Err(full.into_measures()) })
+                Ok(Ok(full))
             })
         })?;
         let offs =
@@ -929,7 +935,7 @@ fn voronoi_cells<'py>(
                 d.set_item("face_neighbors", Array1::from_vec(m.face_neighbors).into_pyarray(py))?;
                 d.set_item("face_areas", Array1::from_vec(m.face_areas).into_pyarray(py))?;
                 // In a box every shift is zero: zeroed pages, mapped lazily, not a copy.
-                if periodic.contains(&true) {
+                if periodic.contains(&true) || tilt.is_some() {
                     d.set_item("face_shifts", shifts_of(m.face_shifts))?;
                 } else {
                     d.set_item(

@@ -383,13 +383,19 @@ def _sorted_faces(cells, i):
     return sorted(zip(cells.neighbors(i).tolist(), cells.shifts(i).tolist(), cells.areas(i).tolist()))
 
 
-@pytest.mark.parametrize("periodic", [False, "xz", True])
+@pytest.mark.parametrize("periodic", [False, "xz", True, "tilted"])
 def test_measures_without_polyhedra_equal_the_cells(periodic):
     rng = np.random.default_rng(31)
     pts = np.concatenate([rng.random((3000, 3)), _grid(4) / 4.0])
     box = [0, 0, 0, 1, 1, 1]
-    full = tetflip.voronoi_cells(pts, box, periodic)
-    m = tetflip.voronoi_cells(pts, box, periodic, polyhedra=False)
+    kw = {}
+    if periodic == "tilted":
+        # Moved into the tilted box by their fractional coordinates.
+        tilt = (0.25, -0.125, 0.375)
+        lattice = np.array([[1, 0, 0], [tilt[0], 1, 0], [tilt[1], tilt[2], 1]])
+        pts, periodic, kw = pts @ lattice, True, {"tilt": tilt}
+    full = tetflip.voronoi_cells(pts, box, periodic, **kw)
+    m = tetflip.voronoi_cells(pts, box, periodic, polyhedra=False, **kw)
     assert not m.polyhedra and full.polyhedra
     assert m.vertices is None and m.face_offsets is None and m.face_vertices is None and m.cell_vertices is None
     assert np.array_equal(m.cell_faces, full.cell_faces)

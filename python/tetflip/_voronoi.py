@@ -413,9 +413,11 @@ def voronoi_cells(
     polyhedra : bool, optional (keyword only)
         With False, only the measures: ``volumes``, and per face its neighbour,
         shift and area (each cell's faces by increasing neighbour); no vertices
-        or face cycles. The same faces and, to rounding, the same numbers; in a
-        box (not periodic) computed straight from the triangulation without the
-        diagram: at 10^6 uniform points 0.63x the time and 0.4x the peak memory.
+        or face cycles. The same faces and, to rounding, the same numbers,
+        computed straight from the triangulation without the diagram (in a
+        periodic box, the cells that images can reach searched as with
+        polyhedra): in a box at 10^6 uniform points 0.63x the time and 0.4x the
+        peak memory.
 
     Returns
     -------

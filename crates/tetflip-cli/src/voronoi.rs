@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
-use tetflip_core::voronoi::{cells, measures, Voronoi};
+use tetflip_core::voronoi::{cells, measures, periodic, Voronoi};
 use tetflip_core::Options;
 use tetflip_io::npz::{write_arrays, NpzArray};
 use tetflip_io::points::display_path;
@@ -41,8 +41,9 @@ vertices), for numpy.load.
 
 -o OUT.csv or -o OUT.npz writes the measures alone, without the polyhedra (no
 vertices or face cycles; each cell's faces by increasing neighbour): the same
-faces and, to rounding, the same numbers, computed in a box straight from the
-Delaunay triangulation without the diagram (faster, and far less memory). The
+faces and, to rounding, the same numbers, computed straight from the Delaunay
+triangulation without the diagram (faster, and far less memory; in a periodic box
+the cells that images can reach are searched as with polyhedra). The
 .npz then holds volumes, cell_faces, face_neighbors, face_shifts and face_areas.
 
 --periodic AXES (x, y, z or several, as xyz) makes the box periodic along those
@@ -149,11 +150,19 @@ pub fn run(args: &VoronoiArgs) -> Result<ExitCode, Failure> {
     let c = tetflip_core::with_threads(options.threads, || {
         if let Some(tilts) = tilts {
             let stage = progress::get().stage("voronoi cells", None);
+            if !polyhedra {
+                let m = periodic::triclinic_measures(pts, &lo, &hi, tilts, options.threads);
+                return m.map(|m| (Err(m), stage));
+            }
             let c = cells::triclinic_cells(pts, &lo, &hi, tilts, options.threads);
             return c.map(|c| (Ok(c), stage));
         }
         if periodic.contains(&true) {
             let stage = progress::get().stage("voronoi cells", None);
+            if !polyhedra {
+                let m = periodic::periodic_measures(pts, &lo, &hi, periodic, options.threads);
+                return m.map(|m| (Err(m), stage));
+            }
             let c = cells::periodic_cells(pts, &lo, &hi, periodic, options.threads);
             return c.map(|c| (Ok(c), stage));
         }
@@ -169,10 +178,6 @@ pub fn run(args: &VoronoiArgs) -> Result<ExitCode, Failure> {
     });
     // Ok: the cells with their polyhedra; Err: the measures alone.
     let (c, stage) = c.map_err(input_error)?;
-    let c = match (c, polyhedra) {
-        (Ok(c), false) => Err(c.into_measures()),
-        (c, _) => c,
-    };
     let (volumes, faces) = match &c {
         Ok(c) => (&c.volumes, c.face_neighbors.len()),
         Err(m) => (&m.volumes, m.face_neighbors.len()),

@@ -1125,4 +1125,26 @@ fn voronoi_cells_of_a_grid_in_a_box() {
     let o = run(&[&"voronoi", &input, &"-o", &alone, &"--measures", &full]);
     assert_eq!(code(&o), 2);
     assert!(stderr(&o).contains("writes the measures already"), "{}", stderr(&o));
+    // Periodic, the measures alone: 27 unit cubes, six faces each.
+    let o = run(&[
+        &"voronoi",
+        &input,
+        &"-o",
+        &alone,
+        &"--box",
+        &"0",
+        &"0",
+        &"0",
+        &"3",
+        &"3",
+        &"3",
+        &"--periodic",
+        &"xyz",
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let cubes = rows(&alone);
+    assert_eq!(cubes.len(), 27);
+    assert!(cubes
+        .iter()
+        .all(|(v, a, nb)| (v - 1.0).abs() < 1e-12 && (a - 6.0).abs() < 1e-12 && nb.len() == 6));
 }

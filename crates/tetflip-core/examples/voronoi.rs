@@ -1,9 +1,10 @@
 //! Time the Voronoi diagram of n uniform random points after their triangulation,
 //! and their cells in the unit box; or, with `periodic`, their periodic cells;
-//! or, with `measures`, the cells' measures alone (`CHECK=1`: against the cells);
+//! or, with `measures`, the cells' measures alone (`CHECK=1`: against the cells),
+//! with `periodic-measures` the periodic ones;
 //! or, with `triclinic`, their periodic cells in the unit box tilted by xy 0.2,
 //! xz -0.1, yz 0.15 (the points moved in by their fractional coordinates):
-//! `cargo run --release --example voronoi -- [n] [threads] [periodic|measures|triclinic]`.
+//! `cargo run --release --example voronoi -- [n] [threads] [periodic|measures|periodic-measures|triclinic]`.
 use std::time::Instant;
 
 use tetflip_core::voronoi::Voronoi;
@@ -35,6 +36,30 @@ fn main() {
                 t.elapsed().as_secs_f64(),
                 c.volumes.iter().sum::<f64>()
             );
+            return;
+        }
+        if mode.as_deref() == Some("periodic-measures") {
+            let t = Instant::now();
+            let m = tetflip_core::voronoi::periodic::periodic_measures(&pts, &[0.0; 3], &[1.0; 3], [true; 3], threads)
+                .expect("measures");
+            let dt = t.elapsed().as_secs_f64();
+            println!(
+                "periodic measures {dt:.3} s (with their triangulation; {:.0} cells/s); volume {:.15}, {} faces",
+                n as f64 / dt,
+                m.volumes.iter().sum::<f64>(),
+                m.face_neighbors.len()
+            );
+            if std::env::var_os("CHECK").is_some() {
+                let full = tetflip_core::voronoi::cells::periodic_cells(&pts, &[0.0; 3], &[1.0; 3], [true; 3], threads)
+                    .expect("cells")
+                    .into_measures();
+                assert_eq!(full.cell_faces, m.cell_faces);
+                assert_eq!(full.face_neighbors, m.face_neighbors);
+                assert_eq!(full.face_shifts, m.face_shifts);
+                let dv = full.volumes.iter().zip(&m.volumes).map(|(a, b)| (a - b).abs() / a).fold(0.0, f64::max);
+                let da = full.face_areas.iter().zip(&m.face_areas).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                println!("against periodic cells: same faces; volumes within {dv:.2e} relative, areas within {da:.2e}");
+            }
             return;
         }
         if periodic {

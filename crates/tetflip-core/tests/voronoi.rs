@@ -1132,6 +1132,93 @@ mod measures {
         assert!(same * 10 > seen.len() * 8, "{same} of {}", seen.len());
     }
 
+    /// The periodic measures against the periodic cells' own: the same faces
+    /// (neighbours and shifts), volumes and areas within `tol` of the box's scale.
+    fn periodic_compared(pts: &[Point], lo: Point, hi: Point, per: [bool; 3], tol: f64) {
+        use tetflip_core::voronoi::periodic::{periodic_cells, periodic_measures};
+        let full = periodic_cells(pts, &lo, &hi, per, 0).expect("cells").into_measures();
+        let m = periodic_measures(pts, &lo, &hi, per, 0).expect("measures");
+        same_measures(&m, &full, pts, lo, hi, tol);
+    }
+
+    fn same_measures(m: &Measures, full: &Measures, pts: &[Point], lo: Point, hi: Point, tol: f64) {
+        let side = (0..3).map(|w| hi[w] - lo[w]).fold(0.0, f64::max);
+        assert_eq!(m.cell_faces, full.cell_faces, "face counts");
+        assert_eq!(m.face_neighbors, full.face_neighbors, "neighbours");
+        assert_eq!(m.face_shifts, full.face_shifts, "shifts");
+        for i in 0..pts.len() {
+            assert!(
+                (m.volumes[i] - full.volumes[i]).abs() <= tol * side.powi(3),
+                "cell {i}: {} vs {}",
+                m.volumes[i],
+                full.volumes[i]
+            );
+        }
+        for (a, b) in m.face_areas.iter().zip(&full.face_areas) {
+            assert!((a - b).abs() <= tol * side * side, "area {a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn periodic_measures_equal_the_periodic_cells() {
+        let mut rng = Rng::new(43);
+        let pts = uniform(&mut rng, 2500);
+        for per in [[true; 3], [true, false, true], [false, false, true]] {
+            periodic_compared(&pts, [0.0; 3], [1.0; 3], per, 1e-12);
+        }
+        // A grid whose images tie everywhere: unit cubes.
+        let g = grid(5);
+        periodic_compared(&g, [0.0; 3], [5.0; 3], [true; 3], 1e-12);
+        periodic_compared(&g, [0.0, -0.5, 0.0], [5.0, 4.5, 5.0], [true, false, true], 1e-12);
+        // Dyadic lattices with repeats, a thin slab, a sheet of points.
+        for case in 0..6 {
+            let pts: Vec<Point> = (0..50 + 20 * case)
+                .map(|_| [0, 1, 2].map(|_| rng.below(4) as f64 / 4.0))
+                .collect();
+            periodic_compared(&pts, [0.0; 3], [1.0; 3], [true; 3], 1e-12);
+        }
+        let slab: Vec<Point> = (0..60)
+            .map(|_| [40.0 * rng.uniform(), 40.0 * rng.uniform(), 0.1 * rng.uniform()])
+            .collect();
+        periodic_compared(&slab, [0.0; 3], [40.0, 40.0, 0.1001], [true; 3], 1e-12);
+        let sheet: Vec<Point> = (0..400).map(|_| [rng.uniform(), rng.uniform(), 0.5]).collect();
+        periodic_compared(&sheet, [0.0; 3], [1.0; 3], [true; 3], 1e-12);
+    }
+
+    #[test]
+    fn triclinic_measures_equal_the_triclinic_cells() {
+        use tetflip_core::voronoi::periodic::{triclinic_cells, triclinic_measures};
+        let mut rng = Rng::new(53);
+        let (lo, hi) = ([-0.5, 0.25, 0.0], [0.5, 1.05, 0.7]);
+        for tilts in [[0.3, -0.2, 0.15], [-0.45, 0.4, -0.3], [0.0; 3]] {
+            let l = [
+                [hi[0] - lo[0], 0.0, 0.0],
+                [tilts[0], hi[1] - lo[1], 0.0],
+                [tilts[1], tilts[2], hi[2] - lo[2]],
+            ];
+            let at = |f: [f64; 3]| [0, 1, 2].map(|w| lo[w] + (0..3).map(|j| f[j] * l[j][w]).sum::<f64>());
+            let pts: Vec<Point> = (0..1500)
+                .map(|_| at([rng.uniform(), rng.uniform(), rng.uniform()]))
+                .collect();
+            let full = triclinic_cells(&pts, &lo, &hi, tilts, 0)
+                .expect("cells")
+                .into_measures();
+            let m = triclinic_measures(&pts, &lo, &hi, tilts, 0).expect("measures");
+            same_measures(&m, &full, &pts, lo, hi, 1e-12);
+        }
+        // Too few points for a triangulation: every cell searched.
+        let pts = vec![[0.0, 0.5, 0.1], [0.2, 0.6, 0.3]];
+        let full = triclinic_cells(&pts, &lo, &hi, [0.3, -0.2, 0.15], 0)
+            .expect("cells")
+            .into_measures();
+        let m = triclinic_measures(&pts, &lo, &hi, [0.3, -0.2, 0.15], 0).expect("measures");
+        same_measures(&m, &full, &pts, lo, hi, 1e-12);
+        assert!(matches!(
+            triclinic_measures(&pts, &lo, &hi, [2.0, 0.0, 0.0], 0),
+            Err(Error::BadTilt { .. })
+        ));
+    }
+
     #[test]
     fn bad_boxes_and_points_outside() {
         let pts = grid(3);

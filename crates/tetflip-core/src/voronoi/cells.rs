@@ -414,6 +414,31 @@ pub(super) struct Chunk {
     vertices: Vec<Point>,
 }
 
+impl Chunk {
+    /// The one cell this chunk holds: its faces (neighbour, shift, area)
+    /// appended to `faces`, its volume returned; the chunk emptied.
+    pub(super) fn take_cell(&mut self, faces: &mut Vec<(i64, [i8; 3], f64)>) -> f64 {
+        faces.extend(
+            self.neighbors
+                .iter()
+                .zip(&self.shifts)
+                .zip(&self.areas)
+                .map(|((&j, &k), &a)| (j, k, a)),
+        );
+        let volume = self.volumes.first().copied().unwrap_or(0.0);
+        for v in [&mut self.faces, &mut self.face_ends, &mut self.vertex_ends] {
+            v.clear();
+        }
+        self.volumes.clear();
+        self.neighbors.clear();
+        self.shifts.clear();
+        self.areas.clear();
+        self.face_vertices.clear();
+        self.vertices.clear();
+        volume
+    }
+}
+
 /// Where `v` goes in the increasing `region`: the count of those below it,
 /// without a branch (vectorised; a bisection's branches mispredict on every
 /// step, and a region has a few dozen vertices).

@@ -62,7 +62,8 @@ use crate::geometry::vec3::{cross, dot, norm, sub};
 use crate::mesh::NONE;
 use crate::triangulation::Triangulation;
 use crate::util::scatter::{filled, Scatter};
-use crate::voronoi::cells::{check_box, wall_id, Cells, Poly};
+use crate::voronoi::cells::{check_box, wall_id, Cells, Chunk, Poly};
+use crate::voronoi::periodic::Search;
 use crate::voronoi::{centre_with_bound, cospherical_roots, local, renumbered, stars, Local, OTHER};
 
 /// The measures of the cells of a point set, as flat arrays (CSR): cell `i`'s
@@ -196,8 +197,10 @@ struct Scratch {
     pairs: Vec<(u16, u16, u16)>,
     /// A one-wall cell's faces as they are clipped, by slot.
     clips: Vec<Clip>,
-    /// The finished cell's faces (neighbour, area).
-    faces: Vec<(i64, f64)>,
+    /// The finished cell's faces (neighbour, shift, area).
+    faces: Vec<(i64, [i8; 3], f64)>,
+    /// A searched periodic cell's output.
+    chunk: Chunk,
 }
 
 impl Scratch {
@@ -342,6 +345,13 @@ fn star_cell(
     Some(Poly::from_parts(o, planes, ids, verts, faces))
 }
 
+/// Where the cells are: in a box, or in a periodic one (whose cells near its
+/// sides are searched among the images).
+pub(super) enum Domain<'a> {
+    Box { lo: Point, hi: Point },
+    Periodic(&'a Search<'a>),
+}
+
 /// The arrays a cell is measured from (local numbers).
 struct Ctx<'a> {
     at: &'a [Point],
@@ -351,8 +361,10 @@ struct Ctx<'a> {
     bounds: &'a [f64],
     roots: Option<&'a [u32]>,
     input_of: &'a [u32],
-    lo: &'a Point,
-    hi: &'a Point,
+    domain: &'a Domain<'a>,
+    /// The box (a periodic one's bounds, unused).
+    lo: Point,
+    hi: Point,
 }
 
 /// `x - b` rounds by ε relative: a margin of 4ε on a centre's bound certifies its side.
@@ -403,12 +415,13 @@ impl Ctx<'_> {
         // The fan terms, each tetrahedron's in turn (module docs), about each
         // edge from its smaller end to its larger; kept if the cell is the
         // diagram's own: its point not on the hull, every centre inside.
+        let o = &self.at[a as usize];
         let mut interior = true;
         for &t in own {
             let t = t as usize;
             let (tv, nb, c) = (&self.tets[t], &self.nbrs[t], &self.centres[t]);
             let ia = local(tv, a);
-            interior &= self.inside(t) && (0..4).all(|k| k == ia || nb[k] != NONE);
+            interior &= self.clear(t, o) && (0..4).all(|k| k == ia || nb[k] != NONE);
             for ib in 0..4 {
                 if ib == ia {
                     continue;
@@ -433,7 +446,6 @@ impl Ctx<'_> {
                 }
             }
         }
-        let o = &self.at[a as usize];
         s.faces.clear();
         let volume = if interior {
             let mut sum = 0.0;
@@ -444,17 +456,25 @@ impl Ctx<'_> {
                 }
                 let fan = slot.s.max(0.0);
                 sum += fan;
-                s.faces
-                    .push((i64::from(self.input_of[slot.j as usize]), fan / (2.0 * norm(&slot.e))));
+                s.faces.push((
+                    i64::from(self.input_of[slot.j as usize]),
+                    [0; 3],
+                    fan / (2.0 * norm(&slot.e)),
+                ));
             }
             sum / 12.0
+        } else if let Domain::Periodic(search) = self.domain {
+            // Searched among the images, from the star's polyhedron where it has one.
+            let seed = star_cell(a, own, self.tets, self.nbrs, self.roots, self.at, self.input_of, s);
+            search.cell(self.input_of[a as usize], seed, &mut s.chunk)?;
+            s.chunk.take_cell(&mut s.faces)
         } else if let Some(volume) = self.one_wall(a, own, s) {
             volume
         } else {
             let poly = match star_cell(a, own, self.tets, self.nbrs, self.roots, self.at, self.input_of, s) {
                 // The diagram's cell, cut by the walls it crosses.
                 Some(mut poly) => {
-                    poly.cut_by_walls(self.lo, self.hi, o, &mut s.signs, |w, upper| {
+                    poly.cut_by_walls(&self.lo, &self.hi, o, &mut s.signs, |w, upper| {
                         own.iter().all(|&t| {
                             let (c, e) = (self.centres[t as usize][w], self.bounds[t as usize] * MARGIN);
                             if upper {
@@ -468,7 +488,7 @@ impl Ctx<'_> {
                 }
                 // The box cut by the bisector with each neighbour, nearest first.
                 None => {
-                    let mut poly = Poly::cube(self.lo, self.hi, o);
+                    let mut poly = Poly::cube(&self.lo, &self.hi, o);
                     s.order.clear();
                     s.order.extend(s.slots.iter().map(|slot| {
                         let d = sub(&self.at[slot.j as usize], o);
@@ -491,14 +511,29 @@ impl Ctx<'_> {
             s.vertices.clear();
             poly.vertices_into(o, &mut s.vertices);
             let faces = &mut s.faces;
-            poly.measure(o, &s.vertices, |f, area| faces.push((poly.face(f).0, area)))
+            poly.measure(o, &s.vertices, |f, area| {
+                let (id, shift) = poly.face(f);
+                faces.push((id, shift, area));
+            })
         };
-        s.faces.sort_unstable_by_key(|x| x.0);
+        s.faces.sort_unstable_by_key(|x| (x.0, x.1));
         out.cells
             .push((self.input_of[a as usize], s.faces.len() as u32, volume));
         out.neighbors.extend(s.faces.iter().map(|x| x.0));
-        out.areas.extend(s.faces.iter().map(|x| x.1));
+        out.shifts.extend(s.faces.iter().map(|x| x.1));
+        out.areas.extend(s.faces.iter().map(|x| x.2));
         Ok(())
+    }
+
+    /// Whether the Voronoi vertex of tetrahedron `t` leaves the cell of point `o`
+    /// the diagram's own: certified strictly inside the box, or in a periodic box
+    /// clear of every image ([`Search::clear`]).
+    #[inline]
+    fn clear(&self, t: usize, o: &Point) -> bool {
+        match self.domain {
+            Domain::Box { .. } => self.inside(t),
+            Domain::Periodic(search) => search.clear(&self.centres[t], self.bounds[t], o),
+        }
     }
 
     /// Whether tetrahedron `t`'s circumcentre is certified strictly inside the box.
@@ -633,12 +668,15 @@ impl Ctx<'_> {
             let out = sub(&self.at[slot.j as usize], o);
             let fan = dot(&clip.area, &out).max(0.0);
             volume += fan / 12.0;
-            s.faces
-                .push((i64::from(self.input_of[slot.j as usize]), fan / (2.0 * norm(&out))));
+            s.faces.push((
+                i64::from(self.input_of[slot.j as usize]),
+                [0; 3],
+                fan / (2.0 * norm(&out)),
+            ));
         }
         let wall_area = wall_area.abs() / 2.0;
         volume += wall_area * (b_w - o[w]).abs() / 3.0;
-        s.faces.push((wall_id(w, upper), wall_area));
+        s.faces.push((wall_id(w, upper), [0; 3], wall_area));
         Some(volume)
     }
 }
@@ -670,6 +708,7 @@ impl Default for Clip {
 struct Out {
     cells: Vec<(u32, u32, f64)>,
     neighbors: Vec<i64>,
+    shifts: Vec<[i8; 3]>,
     areas: Vec<f64>,
 }
 
@@ -681,6 +720,16 @@ struct Out {
 /// areas equal to rounding), without the diagram or the polyhedra.
 pub fn measures(points: &[Point], tri: &Triangulation, lo: &Point, hi: &Point) -> Result<Measures, Error> {
     check_box(points, lo, hi)?;
+    measure(points, tri, Domain::Box { lo: *lo, hi: *hi })
+}
+
+/// The measures of the cells of `points` in `domain`, from their Delaunay
+/// triangulation `tri` (module docs).
+pub(super) fn measure(points: &[Point], tri: &Triangulation, domain: Domain) -> Result<Measures, Error> {
+    let (lo, hi) = match &domain {
+        Domain::Box { lo, hi } => (*lo, *hi),
+        Domain::Periodic(_) => ([0.0; 3], [0.0; 3]),
+    };
     // The diagram's numbering: the points along a Hilbert curve, the tetrahedra
     // in a canonical order and turn. A point's tetrahedra then lie near each
     // other and near those of the points measured just before it, and every
@@ -706,6 +755,7 @@ pub fn measures(points: &[Point], tri: &Triangulation, lo: &Point, hi: &Point) -
         bounds: &bounds,
         roots,
         input_of: &input_of,
+        domain: &domain,
         lo,
         hi,
     };
@@ -716,6 +766,7 @@ pub fn measures(points: &[Point], tri: &Triangulation, lo: &Point, hi: &Point) -
             let mut out = Out {
                 cells: Vec::with_capacity(vs.len()),
                 neighbors: Vec::with_capacity(vs.len() * 16),
+                shifts: Vec::new(),
                 areas: Vec::with_capacity(vs.len() * 16),
             };
             ctx.cells(vs, &start, &star, &mut out)?;
@@ -739,8 +790,16 @@ pub fn measures(points: &[Point], tri: &Triangulation, lo: &Point, hi: &Point) -
     let mut volumes = vec![0.0; n];
     let mut face_neighbors = filled(nf, 0i64);
     let mut face_areas = filled(nf, 0.0);
+    // In a box every shift is zero: zero pages, mapped lazily, untouched until read.
+    let periodic = matches!(domain, Domain::Periodic(_));
+    let mut face_shifts = if periodic {
+        filled(nf, [0i8; 3])
+    } else {
+        vec![[0i8; 3]; nf]
+    };
     {
         let (nb, ar) = (Scatter::new(&mut face_neighbors), Scatter::new(&mut face_areas));
+        let sh = Scatter::new(&mut face_shifts);
         outs.par_iter().for_each(|out| {
             let mut from = 0;
             for &(i, k, _) in &out.cells {
@@ -749,6 +808,10 @@ pub fn measures(points: &[Point], tri: &Triangulation, lo: &Point, hi: &Point) -
                 let (nbs, ars) = unsafe { (nb.range(f0, k), ar.range(f0, k)) };
                 nbs.copy_from_slice(&out.neighbors[from..from + k]);
                 ars.copy_from_slice(&out.areas[from..from + k]);
+                if periodic {
+                    // SAFETY: as above.
+                    unsafe { sh.range(f0, k) }.copy_from_slice(&out.shifts[from..from + k]);
+                }
                 from += k;
             }
         });
@@ -762,8 +825,7 @@ pub fn measures(points: &[Point], tri: &Triangulation, lo: &Point, hi: &Point) -
         volumes,
         cell_faces,
         face_neighbors,
-        // Zero pages, mapped lazily: untouched until read.
-        face_shifts: vec![[0i8; 3]; nf],
+        face_shifts,
         face_areas,
     })
 }

@@ -30,12 +30,13 @@ use crate::util::kdtree::KdTree;
 use crate::voronoi::cells::{
     check_box, emit, gather, refuse_outside, region_ridges, region_slot, wall_id, Cells, Chunk, Diagram, Poly, Slots,
 };
+use crate::voronoi::measures::{measure, Domain, Measures};
 use crate::voronoi::Voronoi;
 
 /// A periodic box: its low corner, the high one (`lo + ` the lattice's
 /// diagonal, for the walls and the points' bounds), which axes are periodic
 /// and the lattice (zero rows along the others; upper triangular).
-struct Shape {
+pub(super) struct Shape {
     lo: Point,
     hi: Point,
     periodic: [bool; 3],
@@ -150,17 +151,21 @@ pub fn periodic_cells(
     periodic: [bool; 3],
     threads: usize,
 ) -> Result<Cells, Error> {
+    cells_in(points, &periodic_shape(points, lo, hi, periodic)?, threads)
+}
+
+/// The box of [`periodic_cells`], its points checked.
+fn periodic_shape(points: &[Point], lo: &Point, hi: &Point, periodic: [bool; 3]) -> Result<Shape, Error> {
     check_box(points, lo, hi)?;
     refuse_outside(points, |p| (0..3).any(|w| periodic[w] && p[w] >= hi[w]))?;
     let periods: Point = std::array::from_fn(|w| if periodic[w] { hi[w] - lo[w] } else { 0.0 });
-    let shape = Shape {
+    Ok(Shape {
         lo: *lo,
         hi: *hi,
         periodic,
         lattice: orthorhombic(&periods),
         tilted: false,
-    };
-    cells_in(points, &shape, threads)
+    })
 }
 
 /// The Voronoi cells of `points` in the triclinic box with low corner `lo`,
@@ -191,6 +196,47 @@ pub fn triclinic_cells(
     tilts: [f64; 3],
     threads: usize,
 ) -> Result<Cells, Error> {
+    cells_in(points, &triclinic_shape(points, lo, hi, tilts)?, threads)
+}
+
+/// The measures alone of [`periodic_cells`] (no polyhedra; each cell's faces by
+/// increasing neighbour, then shift), straight from the triangulation where no
+/// image reaches a cell ([`super::measures`]).
+pub fn periodic_measures(
+    points: &[Point],
+    lo: &Point,
+    hi: &Point,
+    periodic: [bool; 3],
+    threads: usize,
+) -> Result<Measures, Error> {
+    measures_in(points, &periodic_shape(points, lo, hi, periodic)?, threads)
+}
+
+/// The measures alone of [`triclinic_cells`], as [`periodic_measures`].
+pub fn triclinic_measures(
+    points: &[Point],
+    lo: &Point,
+    hi: &Point,
+    tilts: [f64; 3],
+    threads: usize,
+) -> Result<Measures, Error> {
+    measures_in(points, &triclinic_shape(points, lo, hi, tilts)?, threads)
+}
+
+/// The measures of the cells in `shape`: a cell no image can reach (every
+/// vertex [`Search::clear`]) from its point's tetrahedra, the others searched,
+/// seeded by their star's polyhedron; without a triangulation, every cell searched.
+fn measures_in(points: &[Point], shape: &Shape, threads: usize) -> Result<Measures, Error> {
+    let Ok(tri) = crate::triangulate(points, &crate::Options::default().threads(threads)) else {
+        return cells_in(points, shape, threads).map(Cells::into_measures);
+    };
+    let distinct: Vec<usize> = (0..points.len()).filter(|&i| tri.vertex_of[i] as usize == i).collect();
+    let search = Search::new(points, &distinct, shape)?;
+    measure(points, &tri, Domain::Periodic(&search))
+}
+
+/// The box of [`triclinic_cells`], its points and tilts checked.
+fn triclinic_shape(points: &[Point], lo: &Point, hi: &Point, tilts: [f64; 3]) -> Result<Shape, Error> {
     if (0..3).any(|w| lo[w] >= hi[w] || !lo[w].is_finite() || !hi[w].is_finite())
         || !tilts.iter().all(|t| t.is_finite())
     {
@@ -210,7 +256,7 @@ pub fn triclinic_cells(
         tilted: tilts != [0.0; 3],
     };
     refuse_outside(points, |p| !inside(&shape, p))?;
-    cells_in(points, &shape, threads)
+    Ok(shape)
 }
 
 /// Whether `p` is in the box (each fractional coordinate in `[0, 1)`): from
@@ -311,38 +357,12 @@ fn cells_in(points: &[Point], shape: &Shape, threads: usize) -> Result<Cells, Er
     };
     let sites: Vec<Point> = vor.region_point.iter().map(|&i| points[i as usize]).collect();
     let own = region_ridges(&vor);
-    let margin = 1.0 + 8.0 * f64::EPSILON;
-    let (lo, hi, periodic) = (&shape.lo, &shape.hi, shape.periodic);
-    // A triclinic box's faces: a vertex clear of them by its ball's radius plus
-    // far more than the rounding of its fractional coordinates.
-    let heights = search.heights;
-    let tilts: f64 = shape.lattice.iter().flatten().map(|x| x.abs()).sum();
-    let tol = 1e-9
-        * ((0..3)
-            .map(|w| lo[w].abs().max(hi[w].abs()) + heights[w])
-            .fold(0.0, f64::max)
-            + tilts);
     let clear = |k: usize| {
-        if vor.unbounded(k as u32) {
-            return false;
-        }
-        let o = &sites[k];
-        vor.region(k as u32).iter().all(|&v| {
-            let (c, e) = (&vor.vertices[v as usize], vor.vertex_errors[v as usize] * margin);
-            // The ball's radius: |c − o| within e of the exact one, rounding aside.
-            let r = norm(&sub(c, o)) * margin + e;
-            if shape.tilted {
-                let f = shape.fractional(c);
-                return (0..3).all(|j| {
-                    let reach = (r + e) * margin + tol;
-                    f[j] * heights[j] > reach && (1.0 - f[j]) * heights[j] > reach
-                });
-            }
-            (0..3).all(|w| {
-                let reach = if periodic[w] { r + e } else { e };
-                c[w] - lo[w] > reach * margin && hi[w] - c[w] > reach * margin
-            })
-        })
+        !vor.unbounded(k as u32)
+            && vor
+                .region(k as u32)
+                .iter()
+                .all(|&v| search.clear(&vor.vertices[v as usize], vor.vertex_errors[v as usize], &sites[k]))
     };
     // The triangulation's duplicates are exactly those found above.
     let slots = Slots {
@@ -369,7 +389,7 @@ fn cells_in(points: &[Point], shape: &Shape, threads: usize) -> Result<Cells, Er
 
 /// What the search of a periodic cell reads: the distinct points in a k-d tree
 /// (their coordinates in its order), and the box.
-struct Search<'a> {
+pub(super) struct Search<'a> {
     points: &'a [Point],
     tree: KdTree,
     /// `sorted[j]` is the point `tree.order[j]`.
@@ -385,6 +405,9 @@ struct Search<'a> {
     ws_extent: Point,
     /// The largest magnitude of the box's coordinates and periods (for rounding bounds).
     mag: f64,
+    /// A triclinic box's faces: a vertex must clear them by its ball's radius
+    /// plus far more than the rounding of its fractional coordinates.
+    tol: f64,
 }
 
 /// A [`Pending`] entry's flag for a site (`node` is then the site's place in
@@ -430,7 +453,7 @@ impl Ord for Pending {
 }
 
 impl<'a> Search<'a> {
-    fn new(points: &'a [Point], distinct: &[usize], shape: &'a Shape) -> Result<Search<'a>, Error> {
+    pub(super) fn new(points: &'a [Point], distinct: &[usize], shape: &'a Shape) -> Result<Search<'a>, Error> {
         let own: Vec<Point> = distinct.iter().map(|&i| points[i]).collect();
         let (mut tree, sorted) = KdTree::with_points(&own, SEARCH_LEAF);
         // The tree's order names input points.
@@ -447,6 +470,12 @@ impl<'a> Search<'a> {
             .filter(|&j| shape.periodic[j])
             .map(|j| heights[j])
             .fold(f64::INFINITY, f64::min);
+        let tilts: f64 = shape.lattice.iter().flatten().map(|x| x.abs()).sum();
+        let tol = 1e-9
+            * ((0..3)
+                .map(|w| lo[w].abs().max(hi[w].abs()) + heights[w])
+                .fold(0.0, f64::max)
+                + tilts);
         Ok(Search {
             points,
             tree,
@@ -457,6 +486,30 @@ impl<'a> Search<'a> {
             ws_faces,
             ws_extent,
             mag,
+            tol,
+        })
+    }
+
+    /// Whether no image can cut the cell of point `o` at a Voronoi vertex `c`
+    /// (error bound `e`), and no wall clip it: its empty ball through `o` is
+    /// certified inside the box along the periodic axes (across the periodic
+    /// faces of a tilted box), the vertex itself inside the walls.
+    pub(super) fn clear(&self, c: &Point, e: f64, o: &Point) -> bool {
+        let margin = 1.0 + 8.0 * f64::EPSILON;
+        let (shape, heights) = (self.shape, &self.heights);
+        let e = e * margin;
+        // The ball's radius: |c − o| within e of the exact one, rounding aside.
+        let r = norm(&sub(c, o)) * margin + e;
+        if shape.tilted {
+            let f = shape.fractional(c);
+            return (0..3).all(|j| {
+                let reach = (r + e) * margin + self.tol;
+                f[j] * heights[j] > reach && (1.0 - f[j]) * heights[j] > reach
+            });
+        }
+        (0..3).all(|w| {
+            let reach = if shape.periodic[w] { r + e } else { e };
+            c[w] - shape.lo[w] > reach * margin && shape.hi[w] - c[w] > reach * margin
         })
     }
 
@@ -499,7 +552,7 @@ impl<'a> Search<'a> {
     /// (where every ball lies). A surface scan's cells are long and thin, their
     /// radius a fair part of the box: the balls, not the radius, keep the search
     /// to the few sites that cut.
-    fn cell(&self, i: u32, seed: Option<Poly>, out: &mut Chunk) -> Result<(), Error> {
+    pub(super) fn cell(&self, i: u32, seed: Option<Poly>, out: &mut Chunk) -> Result<(), Error> {
         let (shape, lattice) = (self.shape, self.shape.lattice);
         let o = &self.points[i as usize];
         let mut sides = Vec::with_capacity(6);
