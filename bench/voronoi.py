@@ -3,7 +3,7 @@
 uniform points in the unit box, clipped and periodic.
 
     python bench/voronoi.py [--sizes 100000 1000000] [--peers-max 100000]
-    python bench/voronoi.py --only measures     (cells in the box with and without polyhedra)
+    python bench/voronoi.py --only measures     (cells with and without polyhedra, box and periodic)
 
 Prints a Markdown table (median of --repeat runs; peers run once at sizes up to
 --peers-max, they take minutes beyond). Each row's volumes are checked: the cells
@@ -110,27 +110,28 @@ def main():
 
 
 def measures(n, repeat, rows):
-    """Cells in the unit box with their polyhedra and without (polyhedra=False:
-    volumes, neighbours and face areas alone), the two interleaved run by run."""
+    """Cells in the unit box, then periodic, with their polyhedra and without
+    (polyhedra=False: volumes, neighbours and face areas alone), the two
+    interleaved run by run."""
     pts = np.random.default_rng(n).random((n, 3))
     box = [0, 0, 0, 1, 1, 1]
-    for workers in (1, 2):
-        ts = {True: [], False: []}
-        vols = {}
-        for _ in range(repeat):
-            for poly in (True, False):
-                c = None
-                t = time.perf_counter()
-                c = tetflip.voronoi_cells(pts, box, workers=workers, polyhedra=poly)
-                ts[poly].append(time.perf_counter() - t)
-                vols[poly] = c.volumes
-                assert abs(c.volumes.sum() - 1.0) < 1e-12
-                c = None
-        assert np.abs(vols[True] - vols[False]).max() <= 1e-12
-        rows.append(("tetflip.voronoi_cells", "cells in the box, polyhedra", workers, statistics.median(ts[True])))
-        rows.append(
-            ("tetflip.voronoi_cells polyhedra=False", "cells in the box, measures alone", workers, statistics.median(ts[False]))
-        )
+    for periodic, what in ((False, "cells in the box"), (True, "periodic cells")):
+        for workers in (1, 2):
+            ts = {True: [], False: []}
+            vols = {}
+            for _ in range(repeat):
+                for poly in (True, False):
+                    c = None
+                    t = time.perf_counter()
+                    c = tetflip.voronoi_cells(pts, box, periodic, workers=workers, polyhedra=poly)
+                    ts[poly].append(time.perf_counter() - t)
+                    vols[poly] = c.volumes
+                    assert abs(c.volumes.sum() - 1.0) < 1e-12
+                    c = None
+            assert np.abs(vols[True] - vols[False]).max() <= 1e-12
+            name = "tetflip.voronoi_cells" + (" periodic=True" if periodic else "")
+            rows.append((name, f"{what}, polyhedra", workers, statistics.median(ts[True])))
+            rows.append((name + " polyhedra=False", f"{what}, measures alone", workers, statistics.median(ts[False])))
 
 
 def triclinic(n, repeat, rows):
