@@ -57,7 +57,7 @@ use rayon::prelude::*;
 
 use crate::error::Error;
 use crate::geometry::planes::Plane;
-use crate::geometry::predicates::{Point, Sign};
+use crate::geometry::predicates::{orient3d, Point, Sign};
 use crate::geometry::vec3::{cross, dot, norm, sub};
 use crate::mesh::NONE;
 use crate::triangulation::Triangulation;
@@ -175,6 +175,9 @@ struct Slot {
     ngroups: u8,
     /// Its entry in [`Scratch::map`].
     h: u32,
+    /// The ring about the edge is open (a hull edge; its groups then miss the
+    /// last tetrahedron's).
+    open: bool,
 }
 
 /// What one cell needs, kept from cell to cell.
@@ -240,6 +243,7 @@ impl Scratch {
                         groups: [NONE; 3],
                         ngroups: 0,
                         h: h as u32,
+                        open: false,
                     });
                     return s as usize;
                 }
@@ -430,12 +434,7 @@ impl Ctx<'_> {
                 let k = s.slot(self.at, a, b);
                 let (k0, k1) = if a < b { (ia, ib) } else { (ib, ia) };
                 let u = nb[FORWARD[k0][k1]];
-                if u == NONE {
-                    continue;
-                }
                 let slot = &mut s.slots[k];
-                let (x, y) = (sub(c, &slot.m), sub(&self.centres[u as usize], &slot.m));
-                slot.s += dot(&cross(&x, &y), &slot.e);
                 if let Some(roots) = self.roots {
                     let g = roots[t];
                     let n = slot.ngroups as usize;
@@ -444,6 +443,13 @@ impl Ctx<'_> {
                         slot.ngroups += 1;
                     }
                 }
+                if u == NONE {
+                    // The last step of an open ring: a hull edge.
+                    slot.open = true;
+                    continue;
+                }
+                let (x, y) = (sub(c, &slot.m), sub(&self.centres[u as usize], &slot.m));
+                slot.s += dot(&cross(&x, &y), &slot.e);
             }
         }
         s.faces.clear();
@@ -490,10 +496,23 @@ impl Ctx<'_> {
                 None => {
                     let mut poly = Poly::cube(&self.lo, &self.hi, o);
                     s.order.clear();
-                    s.order.extend(s.slots.iter().map(|slot| {
-                        let d = sub(&self.at[slot.j as usize], o);
-                        (dot(&d, &d), slot.j)
-                    }));
+                    // Not by a neighbour whose face is a segment or a point (as in the
+                    // diagram: a closed ring of fewer than three runs, or one run
+                    // between co-planar hull faces): its bisector only touches the
+                    // cell, and the exact cut through its vertices is the costly one.
+                    let degenerate = |slot: &Slot| {
+                        self.roots.is_some()
+                            && if slot.open {
+                                slot.ngroups == 1 && self.coplanar_hull_faces(a, own, slot.j)
+                            } else {
+                                slot.ngroups < 3
+                            }
+                    };
+                    s.order
+                        .extend(s.slots.iter().filter(|slot| !degenerate(slot)).map(|slot| {
+                            let d = sub(&self.at[slot.j as usize], o);
+                            (dot(&d, &d), slot.j)
+                        }));
                     s.order.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
                     for &(_, b) in &s.order {
                         let plane = Plane::Bisector {
@@ -534,6 +553,28 @@ impl Ctx<'_> {
             Domain::Box { .. } => self.inside(t),
             Domain::Periodic(search) => search.clear(&self.centres[t], self.bounds[t], o),
         }
+    }
+
+    /// Whether the two hull faces about the hull edge `ab` (`own`: `a`'s
+    /// tetrahedra) are co-planar, exactly.
+    fn coplanar_hull_faces(&self, a: u32, own: &[u32], b: u32) -> bool {
+        let mut third = [NONE; 2];
+        let mut n = 0;
+        for &t in own {
+            let (tv, nb) = (&self.tets[t as usize], &self.nbrs[t as usize]);
+            let (ia, Some(ib)) = (local(tv, a), tv.iter().position(|&v| v == b)) else {
+                continue;
+            };
+            for k in 0..4 {
+                if k != ia && k != ib && nb[k] == NONE && n < 2 {
+                    // The face opposite k holds a, b and the fourth vertex.
+                    third[n] = tv[6 - ia - ib - k];
+                    n += 1;
+                }
+            }
+        }
+        let p = |v: u32| &self.at[v as usize];
+        n == 2 && orient3d(p(a), p(b), p(third[0]), p(third[1])) == Sign::Zero
     }
 
     /// Whether tetrahedron `t`'s circumcentre is certified strictly inside the box.
