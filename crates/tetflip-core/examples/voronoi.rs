@@ -4,7 +4,8 @@
 //! with `periodic-measures` the periodic ones;
 //! or, with `triclinic`, their periodic cells in the unit box tilted by xy 0.2,
 //! xz -0.1, yz 0.15 (the points moved in by their fractional coordinates):
-//! `cargo run --release --example voronoi -- [n] [threads] [periodic|measures|periodic-measures|triclinic]`.
+//! `cargo run --release --example voronoi -- [n] [threads] [periodic|measures|periodic-measures|triclinic]`
+//! (`GRID=1`: a grid of about n points instead of uniform ones).
 use std::time::Instant;
 
 use tetflip_core::voronoi::Voronoi;
@@ -18,6 +19,13 @@ fn main() {
     let periodic = mode.as_deref() == Some("periodic");
     let mut rng = Rng::new(1);
     let mut pts: Vec<Point> = (0..n).map(|_| [rng.uniform(), rng.uniform(), rng.uniform()]).collect();
+    if std::env::var_os("GRID").is_some() {
+        // A grid of about n points scaled into the unit box, a hair inside it.
+        let m = (n as f64).cbrt().round() as usize;
+        let at = |k: usize| (k as f64 + 0.5) / m as f64;
+        pts = (0..m * m * m).map(|i| [at(i % m), at(i / m % m), at(i / (m * m))]).collect();
+    }
+    let n = pts.len();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
