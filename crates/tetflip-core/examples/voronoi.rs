@@ -23,7 +23,9 @@ fn main() {
         // A grid of about n points scaled into the unit box, a hair inside it.
         let m = (n as f64).cbrt().round() as usize;
         let at = |k: usize| (k as f64 + 0.5) / m as f64;
-        pts = (0..m * m * m).map(|i| [at(i % m), at(i / m % m), at(i / (m * m))]).collect();
+        pts = (0..m * m * m)
+            .map(|i| [at(i % m), at(i / m % m), at(i / (m * m))])
+            .collect();
     }
     let n = pts.len();
     let pool = rayon::ThreadPoolBuilder::new()

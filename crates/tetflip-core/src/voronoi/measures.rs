@@ -539,7 +539,10 @@ impl Ctx<'_> {
         out.cells
             .push((self.input_of[a as usize], s.faces.len() as u32, volume));
         out.neighbors.extend(s.faces.iter().map(|x| x.0));
-        out.shifts.extend(s.faces.iter().map(|x| x.1));
+        if let Domain::Periodic(_) = self.domain {
+            // (In a box every shift is zero: none kept.)
+            out.shifts.extend(s.faces.iter().map(|x| x.1));
+        }
         out.areas.extend(s.faces.iter().map(|x| x.2));
         Ok(())
     }
