@@ -1219,6 +1219,43 @@ mod measures {
         ));
     }
 
+    /// Cells of 1e-280 or 1e300 would underflow or overflow on the way: the
+    /// measures are computed scaled by a power of two, and are then the unit
+    /// box's scaled, to the bit where the scale is a power of two.
+    #[test]
+    fn any_scale() {
+        let mut rng = Rng::new(61);
+        let pts = uniform(&mut rng, 1500);
+        let tri = triangulate(&pts, &fast()).expect("a triangulation");
+        let unit = measures(&pts, &tri, &[0.0; 3], &[1.0; 3]).expect("measures");
+        for (s, exact) in [
+            (2f64.powi(-300), true),
+            (2f64.powi(330), true),
+            (1e-95, false),
+            (3e99, false),
+        ] {
+            let scaled: Vec<Point> = pts.iter().map(|p| p.map(|x| x * s)).collect();
+            let tri = triangulate(&scaled, &fast()).expect("a triangulation");
+            let m = measures(&scaled, &tri, &[0.0; 3], &[s; 3]).expect("measures");
+            assert_eq!(m.face_neighbors, unit.face_neighbors, "scale {s:e}");
+            for (v, u) in m.volumes.iter().zip(&unit.volumes) {
+                let v = v / s / s / s;
+                assert!(
+                    if exact { v == *u } else { (v - u).abs() <= 1e-12 },
+                    "scale {s:e}: {v} vs {u}"
+                );
+            }
+            for (a, u) in m.face_areas.iter().zip(&unit.face_areas) {
+                let a = a / s / s;
+                // (The points scaled by a power of ten are rounded: near the unit box's.)
+                assert!(
+                    if exact { a == *u } else { (a - u).abs() <= 1e-12 },
+                    "scale {s:e}: {a} vs {u}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn bad_boxes_and_points_outside() {
         let pts = grid(3);

@@ -110,6 +110,11 @@ impl ExactScale {
         points.iter().map(|p| self.apply(p)).collect()
     }
 
+    /// The factor's two exact halves (powers of two whose product is the factor).
+    pub fn halves(&self) -> [f64; 2] {
+        [self.s1, self.s2]
+    }
+
     /// The factor as one number (a power of two; infinite if the factor is beyond
     /// the range of `f64`, which only coordinates near the subnormal range need).
     pub fn factor(&self) -> f64 {

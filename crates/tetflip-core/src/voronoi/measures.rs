@@ -58,6 +58,7 @@ use rayon::prelude::*;
 use crate::error::Error;
 use crate::geometry::planes::Plane;
 use crate::geometry::predicates::{orient3d, Point, Sign};
+use crate::geometry::scale::{ExactScale, Magnitudes};
 use crate::geometry::vec3::{cross, dot, norm, sub};
 use crate::mesh::NONE;
 use crate::triangulation::Triangulation;
@@ -764,7 +765,25 @@ struct Out {
 /// areas equal to rounding), without the diagram or the polyhedra.
 pub fn measures(points: &[Point], tri: &Triangulation, lo: &Point, hi: &Point) -> Result<Measures, Error> {
     check_box(points, lo, hi)?;
-    measure(points, tri, Domain::Box { lo: *lo, hi: *hi })
+    // Computed on the points and the box scaled by a power of two that brings
+    // their largest coordinate near 1 (exactly: every sign is the same, and
+    // every rounding the same scaled, so in range the result is the same to the
+    // bit), then scaled back: cells of 1e-300 or 1e300 would underflow or
+    // overflow on the way.
+    let scale = ExactScale::of_magnitudes(Magnitudes::of(points).join(Magnitudes::of(&[*lo, *hi])));
+    if scale.factor() == 1.0 {
+        return measure(points, tri, Domain::Box { lo: *lo, hi: *hi });
+    }
+    let scaled = scale.apply_all(points);
+    let (slo, shi) = (scale.apply(lo), scale.apply(hi));
+    let mut m = measure(&scaled, tri, Domain::Box { lo: slo, hi: shi })?;
+    // Back by the inverse factor in its two exact halves (one may be out of range).
+    let [u1, u2] = scale.halves().map(|x| 1.0 / x);
+    m.volumes
+        .par_iter_mut()
+        .for_each(|v| *v = *v * u1 * u1 * u1 * u2 * u2 * u2);
+    m.face_areas.par_iter_mut().for_each(|a| *a = *a * u1 * u1 * u2 * u2);
+    Ok(m)
 }
 
 /// The measures of the cells of `points` in `domain`, from their Delaunay
