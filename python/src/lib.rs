@@ -902,48 +902,42 @@ fn voronoi_cells<'py>(
         let offs =
             |v: Vec<usize>| Array1::from_vec(v.into_iter().map(|x| x as i64).collect::<Vec<i64>>()).into_pyarray(py);
         let d = PyDict::new(py);
-        let shifts_of = |s: Vec<[i8; 3]>| {
-            let nf = s.len();
-            let flat: Vec<i8> = s.into_iter().flatten().collect();
-            Array2::from_shape_vec((nf, 3), flat)
-                .expect("3 shifts per face: the shape of the buffer")
-                .into_pyarray(py)
-        };
         // Ok: the cells with their polyhedra; Err: the measures alone.
-        match out {
-            Ok(cells) => {
-                d.set_item("volumes", Array1::from_vec(cells.volumes).into_pyarray(py))?;
-                d.set_item("cell_faces", offs(cells.cell_faces))?;
-                d.set_item(
-                    "face_neighbors",
-                    Array1::from_vec(cells.face_neighbors).into_pyarray(py),
-                )?;
-                d.set_item("face_areas", Array1::from_vec(cells.face_areas).into_pyarray(py))?;
-                d.set_item("face_shifts", shifts_of(cells.face_shifts))?;
-                d.set_item("face_offsets", offs(cells.face_offsets))?;
-                d.set_item(
-                    "face_vertices",
-                    Array1::from_vec(cells.face_vertices.into_iter().map(|x| x as i32).collect::<Vec<i32>>())
-                        .into_pyarray(py),
-                )?;
-                d.set_item("cell_vertices", offs(cells.cell_vertices))?;
-                d.set_item("vertices", triples_to_numpy(py, cells.vertices))?;
-            }
-            Err(m) => {
-                d.set_item("volumes", Array1::from_vec(m.volumes).into_pyarray(py))?;
-                d.set_item("cell_faces", offs(m.cell_faces))?;
-                d.set_item("face_neighbors", Array1::from_vec(m.face_neighbors).into_pyarray(py))?;
-                d.set_item("face_areas", Array1::from_vec(m.face_areas).into_pyarray(py))?;
-                // In a box every shift is zero: zeroed pages, mapped lazily, not a copy.
-                if periodic.contains(&true) || tilt.is_some() {
-                    d.set_item("face_shifts", shifts_of(m.face_shifts))?;
-                } else {
-                    d.set_item(
-                        "face_shifts",
-                        Array2::<i8>::zeros((m.face_shifts.len(), 3)).into_pyarray(py),
-                    )?;
-                }
-            }
+        let (m, polyhedra) = match out {
+            Ok(c) => (
+                measures::Measures {
+                    volumes: c.volumes,
+                    cell_faces: c.cell_faces,
+                    face_neighbors: c.face_neighbors,
+                    face_shifts: c.face_shifts,
+                    face_areas: c.face_areas,
+                },
+                Some((c.face_offsets, c.face_vertices, c.cell_vertices, c.vertices)),
+            ),
+            Err(m) => (m, None),
+        };
+        d.set_item("volumes", Array1::from_vec(m.volumes).into_pyarray(py))?;
+        d.set_item("cell_faces", offs(m.cell_faces))?;
+        d.set_item("face_neighbors", Array1::from_vec(m.face_neighbors).into_pyarray(py))?;
+        d.set_item("face_areas", Array1::from_vec(m.face_areas).into_pyarray(py))?;
+        // In a box every shift is zero: zeroed pages, mapped lazily, not a copy.
+        if periodic.contains(&true) || tilt.is_some() {
+            let nf = m.face_shifts.len();
+            let flat: Vec<i8> = m.face_shifts.into_iter().flatten().collect();
+            let shifts = Array2::from_shape_vec((nf, 3), flat).expect("3 shifts per face: the shape of the buffer");
+            d.set_item("face_shifts", shifts.into_pyarray(py))?;
+        } else {
+            d.set_item(
+                "face_shifts",
+                Array2::<i8>::zeros((m.face_shifts.len(), 3)).into_pyarray(py),
+            )?;
+        }
+        if let Some((face_offsets, face_vertices, cell_vertices, vertices)) = polyhedra {
+            d.set_item("face_offsets", offs(face_offsets))?;
+            let fv: Vec<i32> = face_vertices.into_iter().map(|x| x as i32).collect();
+            d.set_item("face_vertices", Array1::from_vec(fv).into_pyarray(py))?;
+            d.set_item("cell_vertices", offs(cell_vertices))?;
+            d.set_item("vertices", triples_to_numpy(py, vertices))?;
         }
         Ok(d)
     })

@@ -3,7 +3,7 @@
 //! as VTK polyhedra, with a CSV of the per-cell measures; or, with `-o OUT.csv` or
 //! `OUT.npz`, the measures alone (`tetflip_core::voronoi::measures`).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
@@ -178,14 +178,49 @@ pub fn run(args: &VoronoiArgs) -> Result<ExitCode, Failure> {
     });
     // Ok: the cells with their polyhedra; Err: the measures alone.
     let (c, stage) = c.map_err(input_error)?;
-    let (volumes, faces) = match &c {
-        Ok(c) => (&c.volumes, c.face_neighbors.len()),
-        Err(m) => (&m.volumes, m.face_neighbors.len()),
+    // The measures: the cells' own arrays, or the measures alone.
+    let (volumes, cell_faces, neighbors, shifts, areas) = match &c {
+        Ok(c) => (
+            &c.volumes,
+            &c.cell_faces,
+            &c.face_neighbors,
+            &c.face_shifts,
+            &c.face_areas,
+        ),
+        Err(m) => (
+            &m.volumes,
+            &m.cell_faces,
+            &m.face_neighbors,
+            &m.face_shifts,
+            &m.face_areas,
+        ),
     };
     let total: f64 = volumes.iter().sum();
-    stage.finish(&format!("{} cells, {faces} faces, volume {total}", volumes.len()));
+    stage.finish(&format!(
+        "{} cells, {} faces, volume {total}",
+        volumes.len(),
+        neighbors.len()
+    ));
     let stage = progress::get().stage("writing", None);
     let mut out = OutputSet::new();
+    // The measures as a CSV, or as a .npz with `more` arrays after them.
+    let write_measures = |out: &mut OutputSet, path: &Path, more: Vec<NpzArray>| {
+        if extension(path) == "npz" {
+            let mut arrays = vec![
+                NpzArray::F64("volumes", volumes),
+                NpzArray::Offsets("cell_faces", cell_faces),
+                NpzArray::I64("face_neighbors", neighbors),
+                NpzArray::Shifts("face_shifts", shifts),
+                NpzArray::F64("face_areas", areas),
+            ];
+            arrays.extend(more);
+            out.write(path, |w| write_arrays(w, &arrays))
+        } else {
+            out.write(path, |w| {
+                write_measures_csv(w, pts, volumes, cell_faces, neighbors, areas)
+            })
+        }
+    };
     match &c {
         Ok(c) => {
             let poly = Polyhedra {
@@ -198,42 +233,16 @@ pub fn run(args: &VoronoiArgs) -> Result<ExitCode, Failure> {
             };
             out.write(&args.output, |w| write_vtu(w, &poly))?;
             if let Some(m) = &args.measures {
-                if extension(m) == "npz" {
-                    let arrays = [
-                        NpzArray::F64("volumes", &c.volumes),
-                        NpzArray::Offsets("cell_faces", &c.cell_faces),
-                        NpzArray::I64("face_neighbors", &c.face_neighbors),
-                        NpzArray::Shifts("face_shifts", &c.face_shifts),
-                        NpzArray::F64("face_areas", &c.face_areas),
-                        NpzArray::Offsets("face_offsets", &c.face_offsets),
-                        NpzArray::Indices("face_vertices", &c.face_vertices),
-                        NpzArray::Offsets("cell_vertices", &c.cell_vertices),
-                        NpzArray::Points("vertices", &c.vertices),
-                    ];
-                    out.write(m, |w| write_arrays(w, &arrays))?;
-                } else {
-                    out.write(m, |w| {
-                        write_measures_csv(w, pts, &c.volumes, &c.cell_faces, &c.face_neighbors, &c.face_areas)
-                    })?;
-                }
-            }
-        }
-        Err(m) => {
-            if extension(&args.output) == "npz" {
-                let arrays = [
-                    NpzArray::F64("volumes", &m.volumes),
-                    NpzArray::Offsets("cell_faces", &m.cell_faces),
-                    NpzArray::I64("face_neighbors", &m.face_neighbors),
-                    NpzArray::Shifts("face_shifts", &m.face_shifts),
-                    NpzArray::F64("face_areas", &m.face_areas),
+                let polyhedra = vec![
+                    NpzArray::Offsets("face_offsets", &c.face_offsets),
+                    NpzArray::Indices("face_vertices", &c.face_vertices),
+                    NpzArray::Offsets("cell_vertices", &c.cell_vertices),
+                    NpzArray::Points("vertices", &c.vertices),
                 ];
-                out.write(&args.output, |w| write_arrays(w, &arrays))?;
-            } else {
-                out.write(&args.output, |w| {
-                    write_measures_csv(w, pts, &m.volumes, &m.cell_faces, &m.face_neighbors, &m.face_areas)
-                })?;
+                write_measures(&mut out, m, polyhedra)?;
             }
         }
+        Err(_) => write_measures(&mut out, &args.output, Vec::new())?,
     }
     out.commit()?;
     stage.finish(&format!("{}", args.output.display()));

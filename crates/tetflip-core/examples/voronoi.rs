@@ -8,8 +8,30 @@
 //! (`GRID=1`: a grid of about n points instead of uniform ones).
 use std::time::Instant;
 
+use tetflip_core::voronoi::measures::Measures;
 use tetflip_core::voronoi::Voronoi;
 use tetflip_core::{triangulate, Algorithm, Options, Point, Rng};
+
+/// `CHECK=1`: the measures alone against the cells' own.
+fn compare(full: Measures, m: &Measures, what: &str) {
+    assert_eq!(full.cell_faces, m.cell_faces);
+    assert_eq!(full.face_neighbors, m.face_neighbors);
+    assert_eq!(full.face_shifts, m.face_shifts);
+    let rel = |a: f64, b: f64| (a - b).abs() / a.abs().max(b.abs()).max(1e-300);
+    let dv = full
+        .volumes
+        .iter()
+        .zip(&m.volumes)
+        .map(|(a, b)| rel(*a, *b))
+        .fold(0.0, f64::max);
+    let da = full
+        .face_areas
+        .iter()
+        .zip(&m.face_areas)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    println!("against {what}: same faces; volumes within {dv:.2e} relative, areas within {da:.2e}");
+}
 
 fn main() {
     let mut args = std::env::args().skip(1);
@@ -61,14 +83,8 @@ fn main() {
             );
             if std::env::var_os("CHECK").is_some() {
                 let full = tetflip_core::voronoi::cells::periodic_cells(&pts, &[0.0; 3], &[1.0; 3], [true; 3], threads)
-                    .expect("cells")
-                    .into_measures();
-                assert_eq!(full.cell_faces, m.cell_faces);
-                assert_eq!(full.face_neighbors, m.face_neighbors);
-                assert_eq!(full.face_shifts, m.face_shifts);
-                let dv = full.volumes.iter().zip(&m.volumes).map(|(a, b)| (a - b).abs() / a).fold(0.0, f64::max);
-                let da = full.face_areas.iter().zip(&m.face_areas).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-                println!("against periodic cells: same faces; volumes within {dv:.2e} relative, areas within {da:.2e}");
+                    .expect("cells");
+                compare(full.into_measures(), &m, "periodic cells");
             }
             return;
         }
@@ -100,15 +116,8 @@ fn main() {
             );
             if std::env::var_os("CHECK").is_some() {
                 let vor = Voronoi::new(&pts, &tri);
-                let full = tetflip_core::voronoi::cells::cells(&pts, &tri, &vor, &[0.0; 3], &[1.0; 3])
-                    .expect("cells")
-                    .into_measures();
-                assert_eq!(full.cell_faces, m.cell_faces);
-                assert_eq!(full.face_neighbors, m.face_neighbors);
-                let rel = |a: f64, b: f64| (a - b).abs() / a.abs().max(b.abs()).max(1e-300);
-                let dv = full.volumes.iter().zip(&m.volumes).map(|(a, b)| rel(*a, *b)).fold(0.0, f64::max);
-                let da = full.face_areas.iter().zip(&m.face_areas).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-                println!("against cells: same faces; volumes within {dv:.2e} relative, areas within {da:.2e}");
+                let full = tetflip_core::voronoi::cells::cells(&pts, &tri, &vor, &[0.0; 3], &[1.0; 3]).expect("cells");
+                compare(full.into_measures(), &m, "cells");
             }
             return;
         }

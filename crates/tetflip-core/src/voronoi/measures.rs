@@ -127,9 +127,9 @@ impl Cells {
 /// turn counter-clockwise about its edge from local vertex `a` to `b`: with
 /// `[k, l] = OTHER[a][b]`, the face opposite `k` when `(a, b, k, l)` is an even
 /// permutation (the turn goes from `k` towards `l`), else the face opposite `l`.
-const FORWARD: [[usize; 4]; 4] = forward();
+const FORWARD: [[usize; 4]; 4] = forward_table();
 
-const fn forward() -> [[usize; 4]; 4] {
+const fn forward_table() -> [[usize; 4]; 4] {
     let mut f = [[0usize; 4]; 4];
     let mut a = 0;
     while a < 4 {
@@ -157,6 +157,18 @@ const fn forward() -> [[usize; 4]; 4] {
         a += 1;
     }
     f
+}
+
+/// The face [`FORWARD`] names for the edge between local vertices `ia` and `ib`
+/// of a tetrahedron, holding points `a` and `b`: the turn about the edge from
+/// its smaller point to its larger.
+#[inline]
+fn forward(a: u32, b: u32, ia: usize, ib: usize) -> usize {
+    if a < b {
+        FORWARD[ia][ib]
+    } else {
+        FORWARD[ib][ia]
+    }
 }
 
 /// Vertices a parallel task takes.
@@ -254,102 +266,6 @@ impl Scratch {
     }
 }
 
-/// The diagram's cell of local point `a` (its tetrahedra `own`, increasing;
-/// the slots of its neighbours in `s`) as a polyhedron whose vertices are
-/// triples of its faces' bisectors ([`Poly::from_parts`]): each tetrahedron's
-/// circumcentre on the bisectors with its other three points, each face the
-/// ring of tetrahedra about its edge. `None` where the cell is unbounded (its
-/// point on the hull), where two of its tetrahedra are co-spherical (a vertex
-/// on more than three faces), or where it has too many vertices for the
-/// polyhedron's 16-bit indices.
-#[allow(clippy::too_many_arguments, reason = "the triangulation's arrays in local numbers")]
-fn star_cell(
-    a: u32,
-    own: &[u32],
-    tets: &[[u32; 4]],
-    nbrs: &[[u32; 4]],
-    roots: Option<&[u32]>,
-    at: &[Point],
-    input_of: &[u32],
-    s: &mut Scratch,
-) -> Option<Poly> {
-    if own.len() >= 60_000 {
-        return None;
-    }
-    // Each tetrahedron's successor about each of its edges at a (counter-clockwise
-    // about the edge from its smaller end), by the slot of the edge.
-    s.pairs.clear();
-    let mut verts: Vec<[u16; 3]> = Vec::with_capacity(own.len());
-    for (x, &t) in own.iter().enumerate() {
-        let (tv, nb) = (&tets[t as usize], &nbrs[t as usize]);
-        let ia = local(tv, a);
-        let mut on = [0u16; 3];
-        let mut n = 0;
-        for ib in 0..4 {
-            if ib == ia {
-                continue;
-            }
-            let u = nb[ib];
-            if u == NONE || roots.is_some_and(|r| r[u as usize] == r[t as usize]) {
-                return None;
-            }
-            let b = tv[ib];
-            let k = s.slot(at, a, b) as u16;
-            on[n] = k;
-            n += 1;
-            let (k0, k1) = if a < b { (ia, ib) } else { (ib, ia) };
-            let next = own.binary_search(&nb[FORWARD[k0][k1]]).ok()? as u16;
-            s.pairs.push((k, x as u16, next));
-        }
-        verts.push(on);
-    }
-    s.pairs.sort_unstable();
-    let mut faces = Vec::with_capacity(s.slots.len());
-    let mut from = 0;
-    while from < s.pairs.len() {
-        let k = s.pairs[from].0;
-        let mut to = from;
-        while to < s.pairs.len() && s.pairs[to].0 == k {
-            to += 1;
-        }
-        let group = &s.pairs[from..to];
-        let mut cycle = Vec::with_capacity(group.len());
-        let mut x = group[0].1;
-        loop {
-            cycle.push(x);
-            let i = group.binary_search_by_key(&x, |p| p.1).ok()?;
-            x = group[i].2;
-            if x == group[0].1 || cycle.len() > group.len() {
-                break;
-            }
-        }
-        if cycle.len() != group.len() {
-            return None;
-        }
-        // Counter-clockwise about a → b is counter-clockwise seen from outside a's cell.
-        if s.slots[k as usize].j < a {
-            cycle.reverse();
-        }
-        faces.push((k, cycle));
-        from = to;
-    }
-    let o = &at[a as usize];
-    let planes = s
-        .slots
-        .iter()
-        .map(|slot| Plane::Bisector {
-            q: at[slot.j as usize],
-            k: [0; 3],
-        })
-        .collect();
-    let ids = s
-        .slots
-        .iter()
-        .map(|slot| i64::from(input_of[slot.j as usize]))
-        .collect();
-    Some(Poly::from_parts(o, planes, ids, verts, faces))
-}
-
 /// Where the cells are: in a box, or in a periodic one (whose cells near its
 /// sides are searched among the images).
 pub(super) enum Domain<'a> {
@@ -367,9 +283,6 @@ struct Ctx<'a> {
     roots: Option<&'a [u32]>,
     input_of: &'a [u32],
     domain: &'a Domain<'a>,
-    /// The box (a periodic one's bounds, unused).
-    lo: Point,
-    hi: Point,
 }
 
 /// `x - b` rounds by ε relative: a margin of 4ε on a centre's bound certifies its side.
@@ -433,8 +346,7 @@ impl Ctx<'_> {
                 }
                 let b = tv[ib];
                 let k = s.slot(self.at, a, b);
-                let (k0, k1) = if a < b { (ia, ib) } else { (ib, ia) };
-                let u = nb[FORWARD[k0][k1]];
+                let u = nb[forward(a, b, ia, ib)];
                 let slot = &mut s.slots[k];
                 if let Some(roots) = self.roots {
                     let g = roots[t];
@@ -470,71 +382,19 @@ impl Ctx<'_> {
                 ));
             }
             sum / 12.0
-        } else if let Domain::Periodic(search) = self.domain {
-            // Searched among the images, from the star's polyhedron where it has one.
-            let seed = star_cell(a, own, self.tets, self.nbrs, self.roots, self.at, self.input_of, s);
-            search.cell(self.input_of[a as usize], seed, &mut s.chunk)?;
-            s.chunk.take_cell(&mut s.faces)
-        } else if let Some(volume) = self.one_wall(a, own, s) {
-            volume
         } else {
-            let poly = match star_cell(a, own, self.tets, self.nbrs, self.roots, self.at, self.input_of, s) {
-                // The diagram's cell, cut by the walls it crosses.
-                Some(mut poly) => {
-                    poly.cut_by_walls(&self.lo, &self.hi, o, &mut s.signs, |w, upper| {
-                        own.iter().all(|&t| {
-                            let (c, e) = (self.centres[t as usize][w], self.bounds[t as usize] * MARGIN);
-                            if upper {
-                                self.hi[w] - c > e
-                            } else {
-                                c - self.lo[w] > e
-                            }
-                        })
-                    })?;
-                    poly
+            match self.domain {
+                // Searched among the images, from the star's polyhedron where it has one.
+                Domain::Periodic(search) => {
+                    let seed = self.star_cell(a, own, s);
+                    search.cell(self.input_of[a as usize], seed, &mut s.chunk)?;
+                    s.chunk.take_cell(&mut s.faces)
                 }
-                // The box cut by the bisector with each neighbour, nearest first.
-                None => {
-                    let mut poly = Poly::cube(&self.lo, &self.hi, o);
-                    s.order.clear();
-                    // Not by a neighbour whose face is a segment or a point (as in the
-                    // diagram: a closed ring of fewer than three runs, or one run
-                    // between co-planar hull faces): its bisector only touches the
-                    // cell, and the exact cut through its vertices is the costly one.
-                    let degenerate = |slot: &Slot| {
-                        self.roots.is_some()
-                            && if slot.open {
-                                slot.ngroups == 1 && self.coplanar_hull_faces(a, own, slot.j)
-                            } else {
-                                slot.ngroups < 3
-                            }
-                    };
-                    s.order
-                        .extend(s.slots.iter().filter(|slot| !degenerate(slot)).map(|slot| {
-                            let d = sub(&self.at[slot.j as usize], o);
-                            (dot(&d, &d), slot.j)
-                        }));
-                    s.order.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-                    for &(_, b) in &s.order {
-                        let plane = Plane::Bisector {
-                            q: self.at[b as usize],
-                            k: [0; 3],
-                        };
-                        poly.cut(plane, i64::from(self.input_of[b as usize]), o, &mut s.signs)
-                            .map_err(|()| Error::Internal {
-                                what: "a Voronoi cell's faces did not close",
-                            })?;
-                    }
-                    poly
-                }
-            };
-            s.vertices.clear();
-            poly.vertices_into(o, &mut s.vertices);
-            let faces = &mut s.faces;
-            poly.measure(o, &s.vertices, |f, area| {
-                let (id, shift) = poly.face(f);
-                faces.push((id, shift, area));
-            })
+                Domain::Box { lo, hi } => match self.one_wall(a, own, s, lo, hi) {
+                    Some(volume) => volume,
+                    None => self.cut_cell(a, own, s, lo, hi)?,
+                },
+            }
         };
         s.faces.sort_unstable_by_key(|x| (x.0, x.1));
         out.cells
@@ -548,13 +408,167 @@ impl Ctx<'_> {
         Ok(())
     }
 
+    /// The diagram's cell of local point `a` (its tetrahedra `own`, increasing;
+    /// the slots of its neighbours in `s`) as a polyhedron whose vertices are
+    /// triples of its faces' bisectors ([`Poly::from_parts`]): each tetrahedron's
+    /// circumcentre on the bisectors with its other three points, each face the
+    /// ring of tetrahedra about its edge. `None` where the cell is unbounded (its
+    /// point on the hull), where two of its tetrahedra are co-spherical (a vertex
+    /// on more than three faces), or where it has too many vertices for the
+    /// polyhedron's 16-bit indices.
+    fn star_cell(&self, a: u32, own: &[u32], s: &mut Scratch) -> Option<Poly> {
+        let (tets, nbrs, at, input_of) = (self.tets, self.nbrs, self.at, self.input_of);
+        if own.len() >= 60_000 {
+            return None;
+        }
+        // Each tetrahedron's successor about each of its edges at a (counter-clockwise
+        // about the edge from its smaller end), by the slot of the edge.
+        s.pairs.clear();
+        let mut verts: Vec<[u16; 3]> = Vec::with_capacity(own.len());
+        for (x, &t) in own.iter().enumerate() {
+            let (tv, nb) = (&tets[t as usize], &nbrs[t as usize]);
+            let ia = local(tv, a);
+            let mut on = [0u16; 3];
+            let mut n = 0;
+            for ib in 0..4 {
+                if ib == ia {
+                    continue;
+                }
+                if self.hull_or_merged(t as usize, ib) {
+                    return None;
+                }
+                let b = tv[ib];
+                let k = s.slot(at, a, b) as u16;
+                on[n] = k;
+                n += 1;
+                let next = own.binary_search(&nb[forward(a, b, ia, ib)]).ok()? as u16;
+                s.pairs.push((k, x as u16, next));
+            }
+            verts.push(on);
+        }
+        s.pairs.sort_unstable();
+        let mut faces = Vec::with_capacity(s.slots.len());
+        let mut from = 0;
+        while from < s.pairs.len() {
+            let k = s.pairs[from].0;
+            let mut to = from;
+            while to < s.pairs.len() && s.pairs[to].0 == k {
+                to += 1;
+            }
+            let group = &s.pairs[from..to];
+            let mut cycle = Vec::with_capacity(group.len());
+            let mut x = group[0].1;
+            loop {
+                cycle.push(x);
+                let i = group.binary_search_by_key(&x, |p| p.1).ok()?;
+                x = group[i].2;
+                if x == group[0].1 || cycle.len() > group.len() {
+                    break;
+                }
+            }
+            if cycle.len() != group.len() {
+                return None;
+            }
+            // Counter-clockwise about a → b is counter-clockwise seen from outside a's cell.
+            if s.slots[k as usize].j < a {
+                cycle.reverse();
+            }
+            faces.push((k, cycle));
+            from = to;
+        }
+        let o = &at[a as usize];
+        let planes = s
+            .slots
+            .iter()
+            .map(|slot| Plane::Bisector {
+                q: at[slot.j as usize],
+                k: [0; 3],
+            })
+            .collect();
+        let ids = s
+            .slots
+            .iter()
+            .map(|slot| i64::from(input_of[slot.j as usize]))
+            .collect();
+        Some(Poly::from_parts(o, planes, ids, verts, faces))
+    }
+
+    /// The cell of local point `a` (its tetrahedra `own`, the slots of its
+    /// neighbours in `s`) in the box `lo..hi` by exact cuts, its faces into
+    /// `s.faces`: the star's polyhedron cut by the walls it crosses, else the box
+    /// cut by the bisectors with its neighbours; its volume.
+    fn cut_cell(&self, a: u32, own: &[u32], s: &mut Scratch, lo: &Point, hi: &Point) -> Result<f64, Error> {
+        let o = &self.at[a as usize];
+        let poly = match self.star_cell(a, own, s) {
+            // The diagram's cell, cut by the walls it crosses.
+            Some(mut poly) => {
+                poly.cut_by_walls(lo, hi, o, &mut s.signs, |w, upper| {
+                    own.iter().all(|&t| self.side(t as usize, w, upper, lo, hi) == Side::In)
+                })?;
+                poly
+            }
+            // The box cut by the bisector with each neighbour, nearest first.
+            None => {
+                let mut poly = Poly::cube(lo, hi, o);
+                s.order.clear();
+                // Not by a neighbour whose face is a segment or a point (as in the
+                // diagram: a closed ring of fewer than three runs, or one run
+                // between co-planar hull faces): its bisector only touches the
+                // cell, and the exact cut through its vertices is the costly one.
+                let degenerate = |slot: &Slot| {
+                    self.roots.is_some()
+                        && if slot.open {
+                            slot.ngroups == 1 && self.coplanar_hull_faces(a, own, slot.j)
+                        } else {
+                            slot.ngroups < 3
+                        }
+                };
+                s.order
+                    .extend(s.slots.iter().filter(|slot| !degenerate(slot)).map(|slot| {
+                        let d = sub(&self.at[slot.j as usize], o);
+                        (dot(&d, &d), slot.j)
+                    }));
+                s.order.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+                for &(_, b) in &s.order {
+                    let plane = Plane::Bisector {
+                        q: self.at[b as usize],
+                        k: [0; 3],
+                    };
+                    poly.cut(plane, i64::from(self.input_of[b as usize]), o, &mut s.signs)
+                        .map_err(|()| Error::Internal {
+                            what: "a Voronoi cell's faces did not close",
+                        })?;
+                }
+                poly
+            }
+        };
+        s.vertices.clear();
+        poly.vertices_into(o, &mut s.vertices);
+        let faces = &mut s.faces;
+        Ok(poly.measure(o, &s.vertices, |f, area| {
+            let (id, shift) = poly.face(f);
+            faces.push((id, shift, area));
+        }))
+    }
+
+    /// Whether the face opposite `k` of tetrahedron `t` is on the hull, or its
+    /// neighbour there co-spherical with it (their Voronoi vertices one).
+    #[inline]
+    fn hull_or_merged(&self, t: usize, k: usize) -> bool {
+        let u = self.nbrs[t][k];
+        u == NONE || self.roots.is_some_and(|r| r[u as usize] == r[t])
+    }
+
     /// Whether the Voronoi vertex of tetrahedron `t` leaves the cell of point `o`
     /// the diagram's own: certified strictly inside the box, or in a periodic box
     /// clear of every image ([`Search::clear`]).
     #[inline]
     fn clear(&self, t: usize, o: &Point) -> bool {
         match self.domain {
-            Domain::Box { .. } => self.inside(t),
+            Domain::Box { lo, hi } => {
+                let (c, e) = (&self.centres[t], self.bounds[t] * MARGIN);
+                (0..3).all(|w| c[w] - lo[w] > e && hi[w] - c[w] > e)
+            }
             Domain::Periodic(search) => search.clear(&self.centres[t], self.bounds[t], o),
         }
     }
@@ -581,19 +595,12 @@ impl Ctx<'_> {
         n == 2 && orient3d(p(a), p(b), p(third[0]), p(third[1])) == Sign::Zero
     }
 
-    /// Whether tetrahedron `t`'s circumcentre is certified strictly inside the box.
+    /// Tetrahedron `t`'s circumcentre against wall `(w, upper)` of the box
+    /// `lo..hi`, from its error bound.
     #[inline]
-    fn inside(&self, t: usize) -> bool {
-        let (c, e) = (&self.centres[t], self.bounds[t] * MARGIN);
-        (0..3).all(|w| c[w] - self.lo[w] > e && self.hi[w] - c[w] > e)
-    }
-
-    /// Tetrahedron `t`'s circumcentre against wall `(w, upper)`, from its error bound.
-    #[inline]
-    fn side(&self, t: usize, w: usize, upper: bool) -> Side {
-        // `x - b` rounds by ε relative: a margin of 4ε on the bound certifies the side.
+    fn side(&self, t: usize, w: usize, upper: bool, lo: &Point, hi: &Point) -> Side {
         let (c, e) = (self.centres[t][w], self.bounds[t] * MARGIN);
-        let d = if upper { self.hi[w] - c } else { c - self.lo[w] };
+        let d = if upper { hi[w] - c } else { c - lo[w] };
         if d > e {
             Side::In
         } else if d < -e {
@@ -615,20 +622,17 @@ impl Ctx<'_> {
     /// edge leaving the box ends at the wall, one entering starts there, and the
     /// one from the exit to the entry closes the face along the wall; the wall's
     /// face is the polygon of those closing edges reversed.
-    fn one_wall(&self, a: u32, own: &[u32], s: &mut Scratch) -> Option<f64> {
+    fn one_wall(&self, a: u32, own: &[u32], s: &mut Scratch, lo: &Point, hi: &Point) -> Option<f64> {
         let mut wall: Option<(usize, bool)> = None;
         for &t in own {
             let t = t as usize;
-            let (tv, nb) = (&self.tets[t], &self.nbrs[t]);
-            let ia = local(tv, a);
-            for k in 0..4 {
-                if k != ia && (nb[k] == NONE || self.roots.is_some_and(|r| r[nb[k] as usize] == r[t])) {
-                    return None;
-                }
+            let ia = local(&self.tets[t], a);
+            if (0..4).any(|k| k != ia && self.hull_or_merged(t, k)) {
+                return None;
             }
             for w in 0..3 {
                 for upper in [false, true] {
-                    match self.side(t, w, upper) {
+                    match self.side(t, w, upper, lo, hi) {
                         Side::In => {}
                         Side::Unsure => return None,
                         Side::Out => match wall {
@@ -641,7 +645,7 @@ impl Ctx<'_> {
             }
         }
         let (w, upper) = wall?;
-        let b_w = if upper { self.hi[w] } else { self.lo[w] };
+        let b_w = if upper { hi[w] } else { lo[w] };
         s.clips.clear();
         s.clips.resize(s.slots.len(), Clip::default());
         let cut = |p: &Point, q: &Point| -> Point {
@@ -664,11 +668,13 @@ impl Ctx<'_> {
                 }
                 let b = tv[ib];
                 let k = s.slot(self.at, a, b);
-                let (k0, k1) = if a < b { (ia, ib) } else { (ib, ia) };
-                let u = nb[FORWARD[k0][k1]] as usize;
+                let u = nb[forward(a, b, ia, ib)] as usize;
                 // The ring's edge t → u, counter-clockwise seen from outside a's cell.
                 let (p, q) = if a < b { (t, u) } else { (u, t) };
-                let (pin, qin) = (self.side(p, w, upper) == Side::In, self.side(q, w, upper) == Side::In);
+                let (pin, qin) = (
+                    self.side(p, w, upper, lo, hi) == Side::In,
+                    self.side(q, w, upper, lo, hi) == Side::In,
+                );
                 let (cp, cq) = (&self.centres[p], &self.centres[q]);
                 let m = &s.slots[k].m;
                 let clip = &mut s.clips[k];
@@ -789,10 +795,6 @@ pub fn measures(points: &[Point], tri: &Triangulation, lo: &Point, hi: &Point) -
 /// The measures of the cells of `points` in `domain`, from their Delaunay
 /// triangulation `tri` (module docs).
 pub(super) fn measure(points: &[Point], tri: &Triangulation, domain: Domain) -> Result<Measures, Error> {
-    let (lo, hi) = match &domain {
-        Domain::Box { lo, hi } => (*lo, *hi),
-        Domain::Periodic(_) => ([0.0; 3], [0.0; 3]),
-    };
     // The diagram's numbering: the points along a Hilbert curve, the tetrahedra
     // in a canonical order and turn. A point's tetrahedra then lie near each
     // other and near those of the points measured just before it, and every
@@ -819,8 +821,6 @@ pub(super) fn measure(points: &[Point], tri: &Triangulation, domain: Domain) -> 
         roots,
         input_of: &input_of,
         domain: &domain,
-        lo,
-        hi,
     };
     let locals: Vec<u32> = (0..input_of.len() as u32).collect();
     let outs: Vec<Result<Out, Error>> = locals
