@@ -215,6 +215,8 @@ struct Scratch {
     clips: Vec<Clip>,
     /// The finished cell's faces (neighbour, shift, area).
     faces: Vec<(i64, [i8; 3], f64)>,
+    /// An interior cell's faces as (neighbour's input id, slot), to sort.
+    keys: Vec<u64>,
     /// A searched periodic cell's output.
     chunk: Chunk,
 }
@@ -365,36 +367,45 @@ impl Ctx<'_> {
                 slot.s += dot(&cross(&x, &y), &slot.e);
             }
         }
-        s.faces.clear();
-        let volume = if interior {
+        if interior {
+            // The faces by increasing neighbour, as (input id, slot) keys (every
+            // neighbour a point, met once; no shift): a short sort of integers.
+            s.keys.clear();
             let mut sum = 0.0;
-            for slot in &s.slots {
+            for (k, slot) in s.slots.iter_mut().enumerate() {
                 // Two-dimensional: three distinct circumcentres or more (module docs).
                 if self.roots.is_some() && slot.ngroups < 3 {
                     continue;
                 }
                 let fan = slot.s.max(0.0);
                 sum += fan;
-                s.faces.push((
-                    i64::from(self.input_of[slot.j as usize]),
-                    [0; 3],
-                    fan / (2.0 * norm(&slot.e)),
-                ));
+                slot.s = fan / (2.0 * norm(&slot.e));
+                s.keys
+                    .push((u64::from(self.input_of[slot.j as usize]) << 32) | k as u64);
             }
-            sum / 12.0
-        } else {
-            match self.domain {
-                // Searched among the images, from the star's polyhedron where it has one.
-                Domain::Periodic(search) => {
-                    let seed = self.star_cell(a, own, s);
-                    search.cell(self.input_of[a as usize], seed, &mut s.chunk)?;
-                    s.chunk.take_cell(&mut s.faces)
-                }
-                Domain::Box { lo, hi } => match self.one_wall(a, own, s, lo, hi) {
-                    Some(volume) => volume,
-                    None => self.cut_cell(a, own, s, lo, hi)?,
-                },
+            s.keys.sort_unstable();
+            out.cells
+                .push((self.input_of[a as usize], s.keys.len() as u32, sum / 12.0));
+            out.neighbors.extend(s.keys.iter().map(|&x| (x >> 32) as i64));
+            if let Domain::Periodic(_) = self.domain {
+                out.shifts.extend(s.keys.iter().map(|_| [0i8; 3]));
             }
+            // (`slot.s` now holds the face's area.)
+            out.areas.extend(s.keys.iter().map(|&x| s.slots[x as u32 as usize].s));
+            return Ok(());
+        }
+        s.faces.clear();
+        let volume = match self.domain {
+            // Searched among the images, from the star's polyhedron where it has one.
+            Domain::Periodic(search) => {
+                let seed = self.star_cell(a, own, s);
+                search.cell(self.input_of[a as usize], seed, &mut s.chunk)?;
+                s.chunk.take_cell(&mut s.faces)
+            }
+            Domain::Box { lo, hi } => match self.one_wall(a, own, s, lo, hi) {
+                Some(volume) => volume,
+                None => self.cut_cell(a, own, s, lo, hi)?,
+            },
         };
         s.faces.sort_unstable_by_key(|x| (x.0, x.1));
         out.cells
