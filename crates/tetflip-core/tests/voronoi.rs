@@ -673,14 +673,33 @@ mod periodic {
         let slab: Vec<Point> = (0..60)
             .map(|_| [40.0 * rng.uniform(), 40.0 * rng.uniform(), 0.1 * rng.uniform()])
             .collect();
+        // A grid, co-spherical throughout: every cell near a side is a hull
+        // point's or has merged vertices, and starts from its Delaunay
+        // neighbours' cuts ([`Seed::Cut`]); one with a layer off the grid.
+        let grid: Vec<Point> = (0..48)
+            .map(|i| {
+                [
+                    0.125 + 0.25 * (i % 4) as f64,
+                    0.1 + 0.2 * (i / 4 % 4) as f64,
+                    0.1 + 0.2 * (i / 16) as f64,
+                ]
+            })
+            .collect();
+        let mut grid_and_layer = grid.clone();
+        grid_and_layer.extend((0..16).map(|i| [0.25 * (i % 4) as f64, 0.2 * (i / 4) as f64, 0.55]));
         for (name, pts, size) in [
             ("sphere", &sphere, size),
             ("clusters", &clusters, size),
             ("sheet", &sheet, size),
             ("slab", &slab, slab_size),
+            ("grid", &grid, size),
+            ("grid and layer", &grid_and_layer, size),
         ] {
             for per in [[true; 3], [true, false, true]] {
                 let c = periodic_cells(pts, &[0.0; 3], &size, per, 0).expect("cells");
+                let m = tetflip_core::voronoi::periodic::periodic_measures(pts, &[0.0; 3], &size, per, 0)
+                    .expect("measures");
+                assert_eq!(m.cell_faces, c.clone().into_measures().cell_faces, "{name} {per:?}");
                 let total: f64 = c.volumes.iter().sum();
                 let whole = size[0] * size[1] * size[2];
                 assert!((total - whole).abs() < 1e-12 * whole, "{name} {per:?}: {total}");
@@ -734,6 +753,15 @@ mod periodic {
                     ours.sort_unstable();
                     theirs.sort_unstable();
                     assert_eq!(ours, theirs, "{name} {per:?} cell {i}");
+                    let mut alone: Vec<(i64, [i8; 3])> = (m.cell_faces[i]..m.cell_faces[i + 1])
+                        .map(|f| (m.face_neighbors[f], m.face_shifts[f]))
+                        .collect();
+                    alone.sort_unstable();
+                    assert_eq!(alone, theirs, "{name} {per:?} cell {i}: the measures alone");
+                    assert!(
+                        (m.volumes[i] - o.volumes[i]).abs() <= 1e-10 * o.volumes[i],
+                        "{name} {per:?} cell {i}"
+                    );
                 }
             }
         }

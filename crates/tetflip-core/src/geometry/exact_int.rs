@@ -326,6 +326,49 @@ pub fn insphere_oriented(a: &Point, b: &Point, c: &Point, d: &Point, e: &Point) 
     })
 }
 
+/// The sign of `n_D · (c_A (n_B × n_C) + c_B (n_C × n_A) + c_C (n_A × n_B)) −
+/// c_D (n_A · (n_B × n_C))` times that of `n_A · (n_B × n_C)` (`None` where the
+/// latter is zero), exactly, for planes `n · x <= c` with `|n_w| < 2^62` and
+/// `|c| < 2^124` (the side of the vertex of planes A, B, C to plane D, as
+/// `geometry::planes` states it). Bounds: the cross products are below 2^125,
+/// the determinant 3 · 2^187, the vertex's numerators 3 · 2^249, the result
+/// 2^316: within 384 bits.
+pub(crate) fn plane_side(n: [[i128; 3]; 4], c: [i128; 4]) -> Option<Sign> {
+    let cross = |a: &[i128; 3], b: &[i128; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    let (bc, ca, ab) = (cross(&n[1], &n[2]), cross(&n[2], &n[0]), cross(&n[0], &n[1]));
+    let det = add3(
+        add3(mul_64_128(n[0][0], bc[0]), mul_64_128(n[0][1], bc[1])),
+        mul_64_128(n[0][2], bc[2]),
+    );
+    let det_sign = if (det[2] as i64) < 0 {
+        Sign::Negative
+    } else if det == [0; 3] {
+        return None;
+    } else {
+        Sign::Positive
+    };
+    let ext = if (det[2] as i64) < 0 { u64::MAX } else { 0 };
+    let det = Wide([det[0], det[1], det[2], ext, ext, ext]);
+    let mut num = det.mul_i128(c[3]).neg();
+    for w in 0..3 {
+        let v = Wide::from_i128(bc[w])
+            .mul_i128(c[0])
+            .add(&Wide::from_i128(ca[w]).mul_i128(c[1]))
+            .add(&Wide::from_i128(ab[w]).mul_i128(c[2]));
+        num = num.add(&v.mul_i128(n[3][w]));
+    }
+    Some(match det_sign {
+        Sign::Negative => num.sign().flip(),
+        _ => num.sign(),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

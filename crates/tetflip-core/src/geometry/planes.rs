@@ -21,6 +21,7 @@
 //! by a common power of two (the big-integer unit) keeps the sign.
 
 use super::exact_big::{to_big_values, Big};
+use super::exact_int::{self, decompose};
 use super::predicates::{Point, Sign};
 
 /// The periods of a periodic box, as its three lattice vectors (rows; a zero
@@ -151,9 +152,77 @@ fn raw_inputs(planes: [&Plane; 4], origin: &Point, lattice: &Lattice) -> (Vec<f6
     (raw, starts)
 }
 
+/// The fixed-width exact tier: the doubles as integers in a common unit (as in
+/// [`side_exact`]), each `r` then within 2^61 (so `|n| < 2^62`, `c < 2^124`,
+/// a wall's `|c| < 2^61`) for [`exact_int::plane_side`]; `None` where they do not
+/// fit (a span of magnitudes too wide), `Some(None)` where `abc` do not meet in one point.
+fn side_fixed(planes: [&Plane; 4], raw: &[f64], starts: [usize; 4]) -> Option<Option<Sign>> {
+    const BITS: i32 = 100; // a value's bits at most
+    const LIMIT: i128 = 1 << 61;
+    let mut base = i32::MAX;
+    for &x in raw {
+        let (m, e) = decompose(x);
+        if m != 0 {
+            base = base.min(e);
+        }
+    }
+    let int = |x: f64| -> Option<i128> {
+        let (m, e) = decompose(x);
+        if m == 0 {
+            return Some(0);
+        }
+        let sh = e - base;
+        (64 - m.unsigned_abs().leading_zeros() as i32 + sh <= BITS).then(|| i128::from(m) << sh)
+    };
+    let o = [int(raw[0])?, int(raw[1])?, int(raw[2])?];
+    let vals = &raw[3..];
+    let mut n = [[0i128; 3]; 4];
+    let mut c = [0i128; 4];
+    for (i, plane) in planes.iter().enumerate() {
+        let v = &vals[starts[i]..];
+        match **plane {
+            Plane::Bisector { k, .. } => {
+                let mut r = [0i128; 3];
+                for w in 0..3 {
+                    // |values| < 2^100, |k_j| <= 128: no overflow on the way.
+                    let mut x = int(v[w])? - o[w];
+                    for j in 0..3 {
+                        x += i128::from(k[j]) * int(v[3 + 3 * j + w])?;
+                    }
+                    if x.abs() >= LIMIT {
+                        return None;
+                    }
+                    r[w] = x;
+                }
+                n[i] = r.map(|x| 2 * x);
+                c[i] = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+            }
+            Plane::Wall { axis, upper, .. } => {
+                let x = int(v[0])? - o[axis as usize];
+                if x.abs() >= LIMIT {
+                    return None;
+                }
+                let s = if upper { 1 } else { -1 };
+                n[i][axis as usize] = s;
+                c[i] = s * x;
+            }
+        }
+    }
+    Some(exact_int::plane_side(n, c))
+}
+
 /// The exact tier of [`side_with`]: the doubles as integers in a common unit (a
-/// wall's normal stays 1, its `c` is one input; see the module docs).
+/// wall's normal stays 1, its `c` is one input; see the module docs) — in fixed
+/// width ([`side_fixed`]) where they fit, else in big integers.
 fn side_exact(planes: [&Plane; 4], raw: &[f64], starts: [usize; 4]) -> Option<Sign> {
+    if let Some(side) = side_fixed(planes, raw, starts) {
+        return side;
+    }
+    side_big(planes, raw, starts)
+}
+
+/// [`side_exact`] in big integers.
+fn side_big(planes: [&Plane; 4], raw: &[f64], starts: [usize; 4]) -> Option<Sign> {
     let big = to_big_values(raw);
     let o = [big[0].clone(), big[1].clone(), big[2].clone()];
     let (v, det, nd, cd) = evaluate(planes, &big[3..], &o, starts);
@@ -523,6 +592,60 @@ mod tests {
             }
         }
         assert!(shifts_checked > 1000, "{shifts_checked}");
+    }
+
+    #[test]
+    fn the_fixed_width_tier_equals_the_big_integer_tier() {
+        // Lattice points (ties everywhere: zero sides, planes not meeting in a
+        // point), rounded thirds, walls, images up to two periods away, tilted
+        // lattices, at several scales; and spans too wide for the fixed width.
+        let mut rng = crate::Rng::new(11);
+        let (mut fixed, mut zeros, mut wide) = (0, 0, 0);
+        for case in 0..20_000 {
+            let scale = [1.0, 1e-7, 3e6, 0.1, 1e-200, 1e250][case % 6];
+            let lattice = if case % 3 == 0 {
+                [[1.0, 0.0, 0.0], [0.25, 2.0, 0.0], [-0.375, 0.5, 0.5]].map(|r: Point| r.map(|x| x * scale))
+            } else {
+                orthorhombic(&[1.0, 2.0, 0.5].map(|x| x * scale))
+            };
+            let third = case % 4 == 1;
+            let tiny = if case % 97 == 0 { 1e-40 } else { 0.0 };
+            let at = |rng: &mut crate::Rng| {
+                [0, 1, 2].map(|_| {
+                    // Three values an axis: a fourth plane through the vertex often.
+                    let x = rng.below(3) as f64 / if third { 3.0 } else { 2.0 };
+                    (x + tiny) * scale
+                })
+            };
+            let o = at(&mut rng);
+            let planes: Vec<Plane> = (0..4)
+                .map(|i| {
+                    let q = at(&mut rng);
+                    if (case + i) % 5 == 0 {
+                        wall((rng.below(3)) as u8, q[i % 3], rng.below(2) == 0)
+                    } else {
+                        let k = if rng.below(3) == 0 {
+                            [0, 1, 2].map(|_| rng.below(5) as i8 - 2)
+                        } else {
+                            [0; 3]
+                        };
+                        Plane::Bisector { q, k }
+                    }
+                })
+                .collect();
+            let four = [&planes[0], &planes[1], &planes[2], &planes[3]];
+            let (raw, starts) = raw_inputs(four, &o, &lattice);
+            let big = side_big(four, &raw, starts);
+            match side_fixed(four, &raw, starts) {
+                Some(side) => {
+                    assert_eq!(side, big, "case {case}");
+                    fixed += 1;
+                    zeros += usize::from(side == Some(Sign::Zero));
+                }
+                None => wide += 1,
+            }
+        }
+        assert!(fixed > 15_000 && zeros > 1000 && wide > 50, "{fixed} {zeros} {wide}");
     }
 
     #[test]

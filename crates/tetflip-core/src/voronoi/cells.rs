@@ -725,7 +725,7 @@ pub(super) fn region_slot(vor: &Voronoi, i: usize) -> Option<usize> {
 /// Ridge `r` seen from region `k`: the region across it, and whether its vertex
 /// cycle (counter-clockwise about `p → q`) is counter-clockwise seen from outside
 /// `k`'s cell as it stands (`k` is the `p` side) or reversed.
-fn across(vor: &Voronoi, k: usize, r: u32) -> (usize, bool) {
+pub(super) fn across(vor: &Voronoi, k: usize, r: u32) -> (usize, bool) {
     let [kp, kq] = vor.ridge_regions[r as usize];
     if kp as usize == k {
         (kq as usize, true)

@@ -64,7 +64,7 @@ use crate::mesh::NONE;
 use crate::triangulation::Triangulation;
 use crate::util::scatter::{filled, Scatter};
 use crate::voronoi::cells::{check_box, wall_id, Cells, Chunk, Poly};
-use crate::voronoi::periodic::Search;
+use crate::voronoi::periodic::{Search, Seed};
 use crate::voronoi::{centre_with_bound, cospherical_roots, local, renumbered, stars, Local, OTHER};
 
 /// The measures of the cells of a point set, as flat arrays (CSR): cell `i`'s
@@ -397,9 +397,18 @@ impl Ctx<'_> {
         s.faces.clear();
         let volume = match self.domain {
             // Searched among the images, from the star's polyhedron where it has one.
+            // (A hull or co-spherical cell from the box of its sides cut by its
+            // Delaunay neighbours.)
             Domain::Periodic(search) => {
-                let seed = self.star_cell(a, own, s);
-                search.cell(self.input_of[a as usize], seed, &mut s.chunk)?;
+                let i = self.input_of[a as usize];
+                let seed = match self.star_cell(a, own, s) {
+                    Some(poly) => Seed::Cell(poly),
+                    None => {
+                        self.face_neighbours(a, own, s);
+                        search.cut_seed(i, s.order.iter().map(|x| self.input_of[x.1 as usize]))?
+                    }
+                };
+                search.cell(i, seed, &mut s.chunk)?;
                 s.chunk.take_cell(&mut s.faces)
             }
             Domain::Box { lo, hi } => match self.one_wall(a, own, s, lo, hi) {
@@ -521,25 +530,7 @@ impl Ctx<'_> {
             // The box cut by the bisector with each neighbour, nearest first.
             None => {
                 let mut poly = Poly::cube(lo, hi, o);
-                s.order.clear();
-                // Not by a neighbour whose face is a segment or a point (as in the
-                // diagram: a closed ring of fewer than three runs, or one run
-                // between co-planar hull faces): its bisector only touches the
-                // cell, and the exact cut through its vertices is the costly one.
-                let degenerate = |slot: &Slot| {
-                    self.roots.is_some()
-                        && if slot.open {
-                            slot.ngroups == 1 && self.coplanar_hull_faces(a, own, slot.j)
-                        } else {
-                            slot.ngroups < 3
-                        }
-                };
-                s.order
-                    .extend(s.slots.iter().filter(|slot| !degenerate(slot)).map(|slot| {
-                        let d = sub(&self.at[slot.j as usize], o);
-                        (dot(&d, &d), slot.j)
-                    }));
-                s.order.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+                self.face_neighbours(a, own, s);
                 for &(_, b) in &s.order {
                     let plane = Plane::Bisector {
                         q: self.at[b as usize],
@@ -560,6 +551,31 @@ impl Ctx<'_> {
             let (id, shift) = poly.face(f);
             faces.push((id, shift, area));
         }))
+    }
+
+    /// The Delaunay neighbours of local point `a` (its tetrahedra `own`, the slots
+    /// of its neighbours in `s`) into `s.order` as (squared distance, local
+    /// number), nearest first: all but those whose faces are segments or points
+    /// (as in the diagram: a closed ring of fewer than three runs, or one run
+    /// between co-planar hull faces), whose bisectors only touch the cell (and
+    /// the exact cut through its vertices is the costly one).
+    fn face_neighbours(&self, a: u32, own: &[u32], s: &mut Scratch) {
+        let o = &self.at[a as usize];
+        s.order.clear();
+        let degenerate = |slot: &Slot| {
+            self.roots.is_some()
+                && if slot.open {
+                    slot.ngroups == 1 && self.coplanar_hull_faces(a, own, slot.j)
+                } else {
+                    slot.ngroups < 3
+                }
+        };
+        s.order
+            .extend(s.slots.iter().filter(|slot| !degenerate(slot)).map(|slot| {
+                let d = sub(&self.at[slot.j as usize], o);
+                (dot(&d, &d), slot.j)
+            }));
+        s.order.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
     }
 
     /// Whether the face opposite `k` of tetrahedron `t` is on the hull, or its

@@ -25,10 +25,11 @@ use crate::error::Error;
 use crate::geometry::exact_big::to_big_values;
 use crate::geometry::planes::{orthorhombic, shift_of, Lattice, Plane};
 use crate::geometry::predicates::{Point, Sign};
-use crate::geometry::vec3::{cross, norm, sub};
+use crate::geometry::vec3::{cross, dot, norm, sub};
 use crate::util::kdtree::KdTree;
 use crate::voronoi::cells::{
-    check_box, emit, gather, refuse_outside, region_ridges, region_slot, wall_id, Cells, Chunk, Diagram, Poly, Slots,
+    across, check_box, emit, gather, refuse_outside, region_ridges, region_slot, wall_id, Cells, Chunk, Diagram, Poly,
+    Slots,
 };
 use crate::voronoi::measures::{measure, Domain, Measures};
 use crate::voronoi::Voronoi;
@@ -353,7 +354,7 @@ fn cells_in(points: &[Point], shape: &Shape, threads: usize) -> Result<Cells, Er
             point: &point,
             of: &|i| (slot_of[i] != usize::MAX).then_some(slot_of[i]),
         };
-        return gather(n, &slots, None, &|k, out| search.cell(point[k], None, out));
+        return gather(n, &slots, None, &|k, out| search.cell(point[k], Seed::None, out));
     };
     let sites: Vec<Point> = vor.region_point.iter().map(|&i| points[i as usize]).collect();
     let own = region_ridges(&vor);
@@ -377,14 +378,40 @@ fn cells_in(points: &[Point], shape: &Shape, threads: usize) -> Result<Cells, Er
     };
     // A cell near a periodic side starts as the diagram's where that is bounded
     // and its vertices are each on three faces; the search then tries only images.
+    // Elsewhere (a hull point's cell, or one with a vertex on more than three
+    // faces) it starts as the box of its sides cut by its Voronoi neighbours.
     gather(n, &slots, Some(diagram), &|k, out| {
-        let seed = if vor.unbounded(k as u32) {
-            None
-        } else {
-            Poly::from_cell(&vor, &sites, k, &own.1[own.0[k]..own.0[k + 1]])
+        let rs = &own.1[own.0[k]..own.0[k + 1]];
+        let seed = match (!vor.unbounded(k as u32))
+            .then(|| Poly::from_cell(&vor, &sites, k, rs))
+            .flatten()
+        {
+            Some(poly) => Seed::Cell(poly),
+            None => {
+                let mut near: Vec<(f64, u32)> = rs
+                    .iter()
+                    .map(|&r| {
+                        let ko = across(&vor, k, r).0;
+                        let d = sub(&sites[ko], &sites[k]);
+                        (dot(&d, &d), vor.region_point[ko])
+                    })
+                    .collect();
+                near.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                search.cut_seed(vor.region_point[k], near.into_iter().map(|x| x.1))?
+            }
         };
         search.cell(vor.region_point[k], seed, out)
     })
+}
+
+/// Where the search of a periodic cell starts ([`Search::cell`]).
+pub(super) enum Seed {
+    /// The box of the cell's sides.
+    None,
+    /// The cell in the diagram of the points (without images), to be cut by the sides.
+    Cell(Poly),
+    /// The box of the sides cut by the diagram's neighbours ([`Search::cut_seed`]).
+    Cut(Poly),
 }
 
 /// What the search of a periodic cell reads: the distinct points in a k-d tree
@@ -537,23 +564,9 @@ impl<'a> Search<'a> {
         (lo, hi)
     }
 
-    /// Point `i`'s cell: the box of its own images' bisectors (walls on the
-    /// walled axes), or `seed` (its cell in the diagram of the points, without
-    /// images) cut by them, then cut by every site that can reach it (only the
-    /// images, from a seed); appended to `out`.
-    ///
-    /// A site `s` cuts the cell exactly when it is strictly inside the ball of
-    /// some vertex `v` through the cell's point `o` (`|v − s| < |v − o|`), and a cut
-    /// only shrinks the union of those balls (a new vertex lies on an edge, and
-    /// `|x − s|² − |x − o|²` is linear in `x`), so a node of the tree none of whose
-    /// shifted sites can be in a ball now never will: it is skipped. Nodes are
-    /// taken nearest first, under each shift of the periods that can reach the
-    /// cell, until the nearest left is farther than twice the cell's radius
-    /// (where every ball lies). A surface scan's cells are long and thin, their
-    /// radius a fair part of the box: the balls, not the radius, keep the search
-    /// to the few sites that cut.
-    pub(super) fn cell(&self, i: u32, seed: Option<Poly>, out: &mut Chunk) -> Result<(), Error> {
-        let (shape, lattice) = (self.shape, self.shape.lattice);
+    /// The box of point `i`'s own images' bisectors (walls on the walled axes).
+    fn sides(&self, i: u32) -> Vec<(Plane, i64)> {
+        let shape = self.shape;
         let o = &self.points[i as usize];
         let mut sides = Vec::with_capacity(6);
         for w in 0..3 {
@@ -575,6 +588,53 @@ impl<'a> Search<'a> {
                 });
             }
         }
+        sides
+    }
+
+    /// A seed for point `i`'s cell where the diagram's cell is none (its point on
+    /// the hull, or co-spherical tetrahedra about it): the box of its sides
+    /// ([`Search::sides`]) cut by the bisectors of `neighbours` (input ids,
+    /// nearest first), which must hold its Delaunay neighbours but those whose
+    /// faces are segments or points. That is the diagram's cell cut by the
+    /// sides: every other point's bisector leaves the diagram's cell whole (as
+    /// does a neighbour's whose face has no area), so the search then tries
+    /// images only.
+    pub(super) fn cut_seed(&self, i: u32, neighbours: impl Iterator<Item = u32>) -> Result<Seed, Error> {
+        let o = &self.points[i as usize];
+        let mut poly = Poly::hexahedron(self.sides(i), o, self.shape.lattice);
+        let mut signs = Vec::new();
+        for j in neighbours {
+            let plane = Plane::Bisector {
+                q: self.points[j as usize],
+                k: [0; 3],
+            };
+            poly.cut(plane, i64::from(j), o, &mut signs)
+                .map_err(|()| Error::Internal {
+                    what: "a Voronoi cell's faces did not close",
+                })?;
+        }
+        Ok(Seed::Cut(poly))
+    }
+
+    /// Point `i`'s cell: the box of its own images' bisectors (walls on the
+    /// walled axes), or the seed (its cell in the diagram of the points, without
+    /// images) cut by them, then cut by every site that can reach it (only the
+    /// images, from a seed); appended to `out`.
+    ///
+    /// A site `s` cuts the cell exactly when it is strictly inside the ball of
+    /// some vertex `v` through the cell's point `o` (`|v − s| < |v − o|`), and a cut
+    /// only shrinks the union of those balls (a new vertex lies on an edge, and
+    /// `|x − s|² − |x − o|²` is linear in `x`), so a node of the tree none of whose
+    /// shifted sites can be in a ball now never will: it is skipped. Nodes are
+    /// taken nearest first, under each shift of the periods that can reach the
+    /// cell, until the nearest left is farther than twice the cell's radius
+    /// (where every ball lies). A surface scan's cells are long and thin, their
+    /// radius a fair part of the box: the balls, not the radius, keep the search
+    /// to the few sites that cut.
+    pub(super) fn cell(&self, i: u32, seed: Seed, out: &mut Chunk) -> Result<(), Error> {
+        let (shape, lattice) = (self.shape, self.shape.lattice);
+        let o = &self.points[i as usize];
+        let sides = self.sides(i);
         let mut signs = Vec::new();
         let closed = || Error::Internal {
             what: "a Voronoi cell's faces did not close",
@@ -583,7 +643,7 @@ impl<'a> Search<'a> {
         // but those by images), cut by the sides; the box of the sides where
         // there is no seed, or its radius has no finite bound.
         let seeded = match seed {
-            Some(mut poly) => {
+            Seed::Cell(mut poly) => {
                 poly.lattice = lattice;
                 // A side farther from the point than every vertex cannot cut
                 // (`radius_bound` bounds the exact distances from above; an own
@@ -602,7 +662,8 @@ impl<'a> Search<'a> {
                 }
                 poly.radius_bound().is_finite().then_some(poly)
             }
-            None => None,
+            Seed::Cut(poly) => Some(poly),
+            Seed::None => None,
         };
         let seeded_cell = seeded.is_some();
         let mut poly = match seeded {
