@@ -1294,3 +1294,115 @@ mod measures {
         assert!(matches!(m([2.0, f64::NAN, 2.0]), Err(Error::BadBox { .. })));
     }
 }
+
+/// Every path of the cells at extreme scales: the unit box's cells, scaled.
+mod scale {
+    use super::*;
+    use tetflip_core::voronoi::cells::{cells, periodic_cells, triclinic_cells};
+    use tetflip_core::voronoi::measures::Measures;
+    use tetflip_core::voronoi::periodic::{periodic_measures, triclinic_measures};
+
+    fn check(what: &str, s: f64, exact: bool, m: &Measures, unit: &Measures) {
+        assert_eq!(m.face_neighbors, unit.face_neighbors, "{what} at {s:e}");
+        assert_eq!(m.face_shifts, unit.face_shifts, "{what} at {s:e}");
+        for (v, u) in m.volumes.iter().zip(&unit.volumes) {
+            let v = v / s / s / s;
+            assert!(
+                if exact { v == *u } else { (v - u).abs() <= 1e-12 },
+                "{what} at {s:e}: volume {v} vs {u}"
+            );
+        }
+        for (a, u) in m.face_areas.iter().zip(&unit.face_areas) {
+            let a = a / s / s;
+            assert!(
+                if exact { a == *u } else { (a - u).abs() <= 1e-12 },
+                "{what} at {s:e}: area {a} vs {u}"
+            );
+        }
+    }
+
+    #[test]
+    fn every_path_at_any_scale() {
+        let mut rng = Rng::new(67);
+        let pts = uniform(&mut rng, 400);
+        let tilts = [0.25, -0.125, 0.375];
+        let tilted: Vec<Point> = pts
+            .iter()
+            .map(|p| [p[0] + tilts[0] * p[1] + tilts[1] * p[2], p[1] + tilts[2] * p[2], p[2]])
+            .collect();
+        type Path = fn(&[Point], f64, [f64; 3]) -> Measures;
+        let paths: [(&str, Path, bool); 5] = [
+            (
+                "cells",
+                |p, s, _| {
+                    let tri = triangulate(p, &fast()).expect("a triangulation");
+                    let v = Voronoi::new(p, &tri);
+                    cells(p, &tri, &v, &[0.0; 3], &[s; 3]).expect("cells").into_measures()
+                },
+                false,
+            ),
+            (
+                "periodic cells",
+                |p, s, _| {
+                    periodic_cells(p, &[0.0; 3], &[s; 3], [true, false, true], 1)
+                        .expect("cells")
+                        .into_measures()
+                },
+                false,
+            ),
+            (
+                "periodic measures",
+                |p, s, _| periodic_measures(p, &[0.0; 3], &[s; 3], [true, false, true], 1).expect("measures"),
+                false,
+            ),
+            (
+                "triclinic cells",
+                |p, s, t| {
+                    triclinic_cells(p, &[0.0; 3], &[s; 3], t.map(|x| x * s), 1)
+                        .expect("cells")
+                        .into_measures()
+                },
+                true,
+            ),
+            (
+                "triclinic measures",
+                |p, s, t| triclinic_measures(p, &[0.0; 3], &[s; 3], t.map(|x| x * s), 1).expect("measures"),
+                true,
+            ),
+        ];
+        // The polyhedra's vertices, and the diagram's (scipy's attributes).
+        let tri = triangulate(&pts, &fast()).expect("a triangulation");
+        let vor = Voronoi::new(&pts, &tri);
+        let unit = cells(&pts, &tri, &vor, &[0.0; 3], &[1.0; 3]).expect("cells");
+        let unit_periodic = periodic_cells(&pts, &[0.0; 3], &[1.0; 3], [true; 3], 1).expect("cells");
+        let (unit_areas, unit_volumes) = (vor.ridge_areas(), vor.volumes(&pts));
+        for s in [2f64.powi(-300), 2f64.powi(330)] {
+            let scaled: Vec<Point> = pts.iter().map(|p| p.map(|x| x * s)).collect();
+            let tri = triangulate(&scaled, &fast()).expect("a triangulation");
+            let v = Voronoi::new(&scaled, &tri);
+            let back = |ps: &[Point]| ps.iter().map(|p| p.map(|x| x / s)).collect::<Vec<Point>>();
+            assert_eq!(back(&v.vertices), vor.vertices, "the diagram at {s:e}");
+            let c = cells(&scaled, &tri, &v, &[0.0; 3], &[s; 3]).expect("cells");
+            assert_eq!(back(&c.vertices), unit.vertices, "cells at {s:e}");
+            let c = periodic_cells(&scaled, &[0.0; 3], &[s; 3], [true; 3], 1).expect("cells");
+            assert_eq!(back(&c.vertices), unit_periodic.vertices, "periodic cells at {s:e}");
+            let areas: Vec<f64> = v.ridge_areas().iter().map(|a| a / s / s).collect();
+            assert_eq!(areas, unit_areas, "ridge areas at {s:e}");
+            let volumes: Vec<f64> = v.volumes(&scaled).iter().map(|a| a / s / s / s).collect();
+            assert_eq!(volumes, unit_volumes, "volumes at {s:e}");
+        }
+        for (what, path, tilt) in paths {
+            let base = if tilt { &tilted } else { &pts };
+            let unit = path(base, 1.0, tilts);
+            for (s, exact) in [
+                (2f64.powi(-300), true),
+                (2f64.powi(330), true),
+                (1e-95, false),
+                (3e99, false),
+            ] {
+                let scaled: Vec<Point> = base.iter().map(|p| p.map(|x| x * s)).collect();
+                check(what, s, exact, &path(&scaled, s, tilts), &unit);
+            }
+        }
+    }
+}

@@ -20,6 +20,7 @@ use crate::geometry::predicates::{Point, Sign};
 use crate::geometry::vec3::{dot, norm, polygon_area, sub};
 use crate::triangulation::Triangulation;
 use crate::util::scatter::{filled, Scatter};
+use crate::voronoi::measures::UnitScale;
 use crate::voronoi::Voronoi;
 
 pub use crate::voronoi::periodic::{periodic_cells, triclinic_cells};
@@ -472,6 +473,21 @@ pub(super) fn refuse_outside(points: &[Point], outside: impl Fn(&Point) -> bool)
 /// Every point must be inside the closed box ([`Error::OutsideBox`] names the first that is not).
 pub fn cells(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Point, hi: &Point) -> Result<Cells, Error> {
     check_box(points, lo, hi)?;
+    // Far from unit scale (beyond 2^±60), computed on the points scaled near 1,
+    // with their own diagram ([`UnitScale`]).
+    let unit = UnitScale::of(points, &[*lo, *hi]);
+    if unit.is_extreme() {
+        let scaled = unit.points(points);
+        let vor = Voronoi::new(&scaled, tri);
+        let mut c = cells_at(&scaled, tri, &vor, &unit.point(lo), &unit.point(hi))?;
+        unit.cells_back(&mut c);
+        return Ok(c);
+    }
+    cells_at(points, tri, vor, lo, hi)
+}
+
+/// [`cells`] at the points' own scale.
+fn cells_at(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Point, hi: &Point) -> Result<Cells, Error> {
     let inside = vertices_inside(points, tri, vor, lo, hi);
     // `x - b` rounds by ε relative: a margin of 4ε on a vertex's bound certifies its side.
     let margin = 1.0 + 4.0 * f64::EPSILON;

@@ -798,25 +798,91 @@ struct Out {
 /// areas equal to rounding), without the diagram or the polyhedra.
 pub fn measures(points: &[Point], tri: &Triangulation, lo: &Point, hi: &Point) -> Result<Measures, Error> {
     check_box(points, lo, hi)?;
-    // Computed on the points and the box scaled by a power of two that brings
-    // their largest coordinate near 1 (exactly: every sign is the same, and
-    // every rounding the same scaled, so in range the result is the same to the
-    // bit), then scaled back: cells of 1e-300 or 1e300 would underflow or
-    // overflow on the way.
-    let scale = ExactScale::of_magnitudes(Magnitudes::of(points).join(Magnitudes::of(&[*lo, *hi])));
-    if scale.factor() == 1.0 {
+    let unit = UnitScale::of(points, &[*lo, *hi]);
+    if unit.is_one() {
         return measure(points, tri, Domain::Box { lo: *lo, hi: *hi });
     }
-    let scaled = scale.apply_all(points);
-    let (slo, shi) = (scale.apply(lo), scale.apply(hi));
-    let mut m = measure(&scaled, tri, Domain::Box { lo: slo, hi: shi })?;
-    // Back by the inverse factor in its two exact halves (one may be out of range).
-    let [u1, u2] = scale.halves().map(|x| 1.0 / x);
-    m.volumes
-        .par_iter_mut()
-        .for_each(|v| *v = *v * u1 * u1 * u1 * u2 * u2 * u2);
-    m.face_areas.par_iter_mut().for_each(|a| *a = *a * u1 * u1 * u2 * u2);
+    let scaled = unit.points(points);
+    let mut m = measure(
+        &scaled,
+        tri,
+        Domain::Box {
+            lo: unit.point(lo),
+            hi: unit.point(hi),
+        },
+    )?;
+    unit.measures_back(&mut m);
     Ok(m)
+}
+
+/// The scale the cells are computed at: the points and the box scaled by the
+/// power of two that brings their largest coordinate near 1 (exactly, by
+/// [`ExactScale`]: every sign is the same, and every rounding the same scaled,
+/// so in range the result is the same to the bit), and the results scaled
+/// back. Cells of 1e-300 or 1e300 would otherwise underflow or overflow on the
+/// way (their volumes, the products in the float filters, a polyhedron's
+/// radius).
+pub(super) struct UnitScale(ExactScale);
+
+impl UnitScale {
+    /// The scale for `points` with the box `corners`.
+    pub(super) fn of(points: &[Point], corners: &[Point]) -> UnitScale {
+        UnitScale(ExactScale::of_magnitudes(
+            Magnitudes::of(points).join(Magnitudes::of(corners)),
+        ))
+    }
+
+    /// No scaling at all.
+    pub(super) fn is_one(&self) -> bool {
+        self.0.factor() == 1.0
+    }
+
+    /// Whether the largest coordinate is so far from 1 (beyond 2^±60) that
+    /// the cells may underflow or overflow on the way.
+    pub(super) fn is_extreme(&self) -> bool {
+        !(2f64.powi(-60)..=2f64.powi(60)).contains(&self.0.factor())
+    }
+
+    pub(super) fn points(&self, points: &[Point]) -> Vec<Point> {
+        self.0.apply_all(points)
+    }
+
+    pub(super) fn point(&self, p: &Point) -> Point {
+        self.0.apply(p)
+    }
+
+    /// A length (a tilt) scaled.
+    pub(super) fn length(&self, x: f64) -> f64 {
+        self.0.apply(&[x, 0.0, 0.0])[0]
+    }
+
+    /// Back by the inverse factor in its two exact halves (one may be out of range).
+    fn inverse(&self) -> [f64; 2] {
+        self.0.halves().map(|x| 1.0 / x)
+    }
+
+    /// An area scaled back.
+    pub(super) fn area_back(&self, a: f64) -> f64 {
+        let [u1, u2] = self.inverse();
+        a * u1 * u1 * u2 * u2
+    }
+
+    pub(super) fn measures_back(&self, m: &mut Measures) {
+        let [u1, u2] = self.inverse();
+        m.volumes
+            .par_iter_mut()
+            .for_each(|v| *v = *v * u1 * u1 * u1 * u2 * u2 * u2);
+        m.face_areas.par_iter_mut().for_each(|a| *a = *a * u1 * u1 * u2 * u2);
+    }
+
+    pub(super) fn cells_back(&self, c: &mut Cells) {
+        let [u1, u2] = self.inverse();
+        c.volumes
+            .par_iter_mut()
+            .for_each(|v| *v = *v * u1 * u1 * u1 * u2 * u2 * u2);
+        c.face_areas.par_iter_mut().for_each(|a| *a = *a * u1 * u1 * u2 * u2);
+        c.vertices.par_iter_mut().for_each(|p| *p = p.map(|x| x * u1 * u2));
+    }
 }
 
 /// The measures of the cells of `points` in `domain`, from their Delaunay

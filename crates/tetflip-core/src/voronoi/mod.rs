@@ -353,6 +353,16 @@ impl Voronoi {
     /// The area of every ridge (infinite for an unbounded one), in floating point:
     /// a fan of triangles from the face's centroid.
     pub fn ridge_areas(&self) -> Vec<f64> {
+        // Far from unit scale, on the vertices scaled near 1 (the squares in the
+        // areas would underflow or overflow), the areas scaled back.
+        let unit = measures::UnitScale::of(&self.vertices, &[]);
+        if unit.is_extreme() {
+            let vertices = unit.points(&self.vertices);
+            return (0..self.ridge_points.len())
+                .into_par_iter()
+                .map(|r| unit.area_back(face_area(&vertices, self.ridge(r))))
+                .collect();
+        }
         (0..self.ridge_points.len())
             .into_par_iter()
             .map(|r| face_area(&self.vertices, self.ridge(r)))

@@ -31,7 +31,7 @@ use crate::voronoi::cells::{
     across, check_box, emit, gather, refuse_outside, region_ridges, region_slot, wall_id, Cells, Chunk, Diagram, Poly,
     Slots,
 };
-use crate::voronoi::measures::{measure, Domain, Measures};
+use crate::voronoi::measures::{measure, Domain, Measures, UnitScale};
 use crate::voronoi::Voronoi;
 
 /// A periodic box: its low corner, the high one (`lo + ` the lattice's
@@ -152,7 +152,16 @@ pub fn periodic_cells(
     periodic: [bool; 3],
     threads: usize,
 ) -> Result<Cells, Error> {
-    cells_in(points, &periodic_shape(points, lo, hi, periodic)?, threads)
+    let shape = periodic_shape(points, lo, hi, periodic)?;
+    let unit = UnitScale::of(points, &[*lo, *hi]);
+    if !unit.is_extreme() {
+        return cells_in(points, &shape, threads);
+    }
+    let scaled = unit.points(points);
+    let shape = periodic_shape(&scaled, &unit.point(lo), &unit.point(hi), periodic)?;
+    let mut c = cells_in(&scaled, &shape, threads)?;
+    unit.cells_back(&mut c);
+    Ok(c)
 }
 
 /// The box of [`periodic_cells`], its points checked.
@@ -197,7 +206,16 @@ pub fn triclinic_cells(
     tilts: [f64; 3],
     threads: usize,
 ) -> Result<Cells, Error> {
-    cells_in(points, &triclinic_shape(points, lo, hi, tilts)?, threads)
+    let shape = triclinic_shape(points, lo, hi, tilts)?;
+    let unit = UnitScale::of(points, &[*lo, *hi, tilts]);
+    if !unit.is_extreme() {
+        return cells_in(points, &shape, threads);
+    }
+    let scaled = unit.points(points);
+    let shape = triclinic_shape(&scaled, &unit.point(lo), &unit.point(hi), tilts.map(|t| unit.length(t)))?;
+    let mut c = cells_in(&scaled, &shape, threads)?;
+    unit.cells_back(&mut c);
+    Ok(c)
 }
 
 /// The measures alone of [`periodic_cells`] (no polyhedra; each cell's faces by
@@ -210,7 +228,16 @@ pub fn periodic_measures(
     periodic: [bool; 3],
     threads: usize,
 ) -> Result<Measures, Error> {
-    measures_in(points, &periodic_shape(points, lo, hi, periodic)?, threads)
+    let shape = periodic_shape(points, lo, hi, periodic)?;
+    let unit = UnitScale::of(points, &[*lo, *hi]);
+    if !unit.is_extreme() {
+        return measures_in(points, &shape, threads);
+    }
+    let scaled = unit.points(points);
+    let shape = periodic_shape(&scaled, &unit.point(lo), &unit.point(hi), periodic)?;
+    let mut m = measures_in(&scaled, &shape, threads)?;
+    unit.measures_back(&mut m);
+    Ok(m)
 }
 
 /// The measures alone of [`triclinic_cells`], as [`periodic_measures`].
@@ -221,7 +248,16 @@ pub fn triclinic_measures(
     tilts: [f64; 3],
     threads: usize,
 ) -> Result<Measures, Error> {
-    measures_in(points, &triclinic_shape(points, lo, hi, tilts)?, threads)
+    let shape = triclinic_shape(points, lo, hi, tilts)?;
+    let unit = UnitScale::of(points, &[*lo, *hi, tilts]);
+    if !unit.is_extreme() {
+        return measures_in(points, &shape, threads);
+    }
+    let scaled = unit.points(points);
+    let shape = triclinic_shape(&scaled, &unit.point(lo), &unit.point(hi), tilts.map(|t| unit.length(t)))?;
+    let mut m = measures_in(&scaled, &shape, threads)?;
+    unit.measures_back(&mut m);
+    Ok(m)
 }
 
 /// The measures of the cells in `shape`: a cell no image can reach (every
