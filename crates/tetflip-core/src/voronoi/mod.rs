@@ -577,10 +577,16 @@ pub(super) fn renumbered(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]])
             used[v as usize] = true;
         }
     }
-    let mut input_of: Vec<u32> = (0..points.len() as u32).filter(|&v| used[v as usize]).collect();
-    drop(used);
+    // Along the Hilbert curve, ties by input index (a stable sort of the
+    // increasing indices).
     let key = crate::engine::spatial_sort::hilbert_key_fn(points);
-    input_of.par_sort_by_cached_key(|&v| (key(&points[v as usize]), v));
+    let mut keyed: Vec<(u64, u32)> = (0..points.len() as u32)
+        .filter(|&v| used[v as usize])
+        .map(|v| (key(&points[v as usize]), v))
+        .collect();
+    drop(used);
+    crate::util::radix::sort_by_key(&mut keyed);
+    let input_of: Vec<u32> = keyed.into_iter().map(|x| x.1).collect();
     let mut local_of = vec![NONE; points.len()];
     for (k, &v) in input_of.iter().enumerate() {
         local_of[v as usize] = k as u32;
