@@ -889,10 +889,11 @@ fn voronoi_cells<'py>(
                 } else {
                     // The box is checked first: a point outside it is a clear error before any work.
                     cells::check_box(pts, &lo, &hi)?;
-                    let tri = tetflip_core::triangulate(pts, &opts)?;
                     if !polyhedra {
-                        return Ok(Err(measures::measures(pts, &tri, &lo, &hi)?));
+                        // From the engine's mesh directly (no triangulation to keep).
+                        return Ok(Err(measures::measures_of(pts, &lo, &hi, &opts)?));
                     }
+                    let tri = tetflip_core::triangulate(pts, &opts)?;
                     let vor = tetflip_core::voronoi::Voronoi::new(pts, &tri);
                     cells::cells(pts, &tri, &vor, &lo, &hi)?
                 };

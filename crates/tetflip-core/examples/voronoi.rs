@@ -1,10 +1,11 @@
 //! Time the Voronoi diagram of n uniform random points after their triangulation,
 //! and their cells in the unit box; or, with `periodic`, their periodic cells;
 //! or, with `measures`, the cells' measures alone (`CHECK=1`: against the cells),
-//! with `periodic-measures` the periodic ones;
+//! with `periodic-measures` the periodic ones, with `measures-of` the measures
+//! straight from the engine's mesh (`voronoi::measures::measures_of`);
 //! or, with `triclinic`, their periodic cells in the unit box tilted by xy 0.2,
 //! xz -0.1, yz 0.15 (the points moved in by their fractional coordinates):
-//! `cargo run --release --example voronoi -- [n] [threads] [periodic|measures|periodic-measures|triclinic]`
+//! `cargo run --release --example voronoi -- [n] [threads] [periodic|measures|measures-of|periodic-measures|triclinic]`
 //! (`GRID=1`: a grid of about n points instead of uniform ones).
 use std::time::Instant;
 
@@ -96,6 +97,25 @@ fn main() {
                 "periodic cells in the unit box {:.3} s (with their triangulation); volume {:.15}",
                 t.elapsed().as_secs_f64(),
                 c.volumes.iter().sum::<f64>()
+            );
+            return;
+        }
+        if mode.as_deref() == Some("measures-of") {
+            // From the points, the engine's mesh renumbered directly (no triangulation).
+            let t = Instant::now();
+            let m = tetflip_core::voronoi::measures::measures_of(
+                &pts,
+                &[0.0; 3],
+                &[1.0; 3],
+                &Options::new(Algorithm::Fast).threads(threads),
+            )
+            .expect("measures");
+            let dt = t.elapsed().as_secs_f64();
+            println!(
+                "n {n} threads {threads}: measures from the points {dt:.3} s ({:.0} cells/s); volume {:.15}, {} faces",
+                n as f64 / dt,
+                m.volumes.iter().sum::<f64>(),
+                m.face_neighbors.len()
             );
             return;
         }

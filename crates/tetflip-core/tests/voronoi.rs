@@ -1009,7 +1009,7 @@ mod periodic {
 mod measures {
     use super::*;
     use tetflip_core::voronoi::cells::{cells, wall_id};
-    use tetflip_core::voronoi::measures::{measures, Measures};
+    use tetflip_core::voronoi::measures::{measures, measures_of, Measures};
     use tetflip_core::Error;
 
     /// The measures of the cells of `pts` in `lo..hi`, checked against the
@@ -1134,6 +1134,51 @@ mod measures {
             .map(|_| [rng.uniform() * 10.0, rng.uniform() * 10.0, rng.uniform() * 0.05])
             .collect();
         compared(&slab, [0.0; 3], [10.0, 10.0, 0.05]);
+    }
+
+    #[test]
+    fn measures_of_the_points_equal_the_measures_of_their_triangulation() {
+        // From the engine's mesh directly (no compaction): the same numbering,
+        // so the same measures to the bit, on any thread count; duplicates,
+        // a lattice of ties, a cluster, extreme scales.
+        let mut rng = Rng::new(71);
+        let mut lattice: Vec<Point> = (0..300).map(|_| [0, 1, 2].map(|_| rng.below(6) as f64 / 5.0)).collect();
+        lattice.extend_from_slice(&lattice[..40].to_vec());
+        let cluster: Vec<Point> = (0..500)
+            .map(|_| [0, 1, 2].map(|_| 0.5 + 1e-6 * rng.uniform()))
+            .collect();
+        let tiny: Vec<Point> = uniform(&mut rng, 300)
+            .iter()
+            .map(|p| p.map(|x| x * 2f64.powi(-300)))
+            .collect();
+        let cases: [(&str, Vec<Point>, f64); 5] = [
+            ("uniform", uniform(&mut rng, 3000), 1.0),
+            ("grid", grid(9), 8.0),
+            ("lattice with repeats", lattice, 1.0),
+            ("cluster", cluster, 1.0),
+            ("2^-300", tiny, 2f64.powi(-300)),
+        ];
+        for (name, pts, side) in cases {
+            let (lo, hi) = ([0.0; 3], [side; 3]);
+            let tri = triangulate(&pts, &fast()).expect("a triangulation");
+            let want = measures(&pts, &tri, &lo, &hi).expect("measures");
+            for threads in [1, 2, 3] {
+                let got = measures_of(&pts, &lo, &hi, &Options::default().threads(threads)).expect("measures");
+                assert_eq!(got, want, "{name}, {threads} threads");
+            }
+        }
+        // Another algorithm triangulates first; bad input is refused as before.
+        let pts = grid(3);
+        let paper = Options::new(Algorithm::Trsph1);
+        assert_eq!(
+            measures_of(&pts, &[0.0; 3], &[2.0; 3], &paper).expect("measures"),
+            measures_of(&pts, &[0.0; 3], &[2.0; 3], &Options::default()).expect("measures")
+        );
+        assert!(matches!(
+            measures_of(&pts, &[0.0; 3], &[1.5; 3], &Options::default()),
+            Err(Error::OutsideBox { .. })
+        ));
+        assert!(measures_of(&pts[..3], &[0.0; 3], &[2.0; 3], &Options::default()).is_err());
     }
 
     #[test]

@@ -496,6 +496,25 @@ impl Delaunay {
     }
 
     fn finish(self, keep_points: bool) -> (Triangulation, Option<Vec<Point>>) {
+        let (raw, points) = self.finish_raw(keep_points);
+        let stats = Stats {
+            algorithm: "fast",
+            ..Default::default()
+        };
+        let RawMesh {
+            mesh,
+            input_of,
+            vertex_of,
+            threads,
+        } = raw;
+        (
+            Triangulation::from_mesh_on(mesh, &input_of, vertex_of, stats, threads),
+            points,
+        )
+    }
+
+    /// The mesh as it ends, with its vertices' input indices ([`RawMesh`]).
+    fn finish_raw(self, keep_points: bool) -> (RawMesh, Option<Vec<Point>>) {
         let Delaunay {
             mut mesh,
             scale,
@@ -535,16 +554,38 @@ impl Delaunay {
             *x = input_of[*x as usize];
         }
         drop(merged);
-        let stats = Stats {
-            algorithm: "fast",
-            ..Default::default()
+        let raw = RawMesh {
+            mesh,
+            input_of,
+            vertex_of,
+            threads: options.thread_count(),
         };
-        let threads = options.thread_count();
-        (
-            Triangulation::from_mesh_on(mesh, &input_of, vertex_of, stats, threads),
-            points,
-        )
+        (raw, points)
     }
+}
+
+/// The engine's mesh as it ends, for a consumer that renumbers its tetrahedra
+/// anyway (the Voronoi measures), so that it is not compacted into a
+/// [`Triangulation`] first: every slot (dead rows and the ghosts of the hull
+/// faces among them), neighbours as packed references.
+pub(crate) struct RawMesh {
+    pub(crate) mesh: Mesh,
+    /// `input_of[v]`: the input index of mesh vertex `v` (a merged group's
+    /// smallest; [`Triangulation::vertex_of`]'s representatives).
+    pub(crate) input_of: Vec<u32>,
+    /// As [`Triangulation::vertex_of`].
+    pub(crate) vertex_of: Vec<u32>,
+    threads: usize,
+}
+
+/// [`triangulate`], ending with the [`RawMesh`] instead of a [`Triangulation`].
+pub(crate) fn triangulate_raw(points: &[Point], options: &Options) -> Result<RawMesh, Error> {
+    options.check()?;
+    let threads = options.thread_count();
+    let d = Delaunay::build(options, Watch::default(), Plan::default(), |seed| {
+        prepare_on(points, seed, threads)
+    })?;
+    Ok(d.finish_raw(false).0)
 }
 
 /// Slots of room reserved per point ([`crate::mesh::Mesh::reserve`]).

@@ -281,6 +281,16 @@ impl Mesh {
         out
     }
 
+    /// The vertex rows of every slot, dead ones included ([`dead_row`]).
+    pub(crate) fn rows(&self) -> &[[u32; 4]] {
+        &self.tv[..self.slots]
+    }
+
+    /// The packed neighbour references of every slot ([`Mesh::rows`]).
+    pub(crate) fn neighbour_rows(&self) -> &[[u32; 4]] {
+        &self.tn[..self.slots]
+    }
+
     /// Take the raw arrays (vertices, packed neighbour references) of every slot,
     /// dead ones included ([`dead_row`]).
     pub fn into_arrays(mut self) -> (Vec<[u32; 4]>, Vec<[u32; 4]>) {

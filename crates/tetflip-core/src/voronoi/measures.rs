@@ -55,6 +55,7 @@
 
 use rayon::prelude::*;
 
+use crate::engine::RawMesh;
 use crate::error::Error;
 use crate::geometry::planes::Plane;
 use crate::geometry::predicates::{orient3d, Point, Sign};
@@ -65,7 +66,7 @@ use crate::triangulation::Triangulation;
 use crate::util::scatter::{filled, Scatter};
 use crate::voronoi::cells::{check_box, wall_id, Cells, Chunk, Poly};
 use crate::voronoi::periodic::{Search, Seed};
-use crate::voronoi::{centre_with_bound, cospherical_roots, local, renumbered, stars, Local, OTHER};
+use crate::voronoi::{centre_with_bound, cospherical_roots, local, renumbered, renumbered_raw, stars, Local, OTHER};
 
 /// The measures of the cells of a point set, as flat arrays (CSR): cell `i`'s
 /// faces are `cell_faces[i]..cell_faces[i + 1]`, by increasing neighbour (then
@@ -815,6 +816,42 @@ pub fn measures(points: &[Point], tri: &Triangulation, lo: &Point, hi: &Point) -
     Ok(m)
 }
 
+/// [`measures`] of `points` triangulated here by the fast engine (`options`:
+/// its threads and seed; another algorithm is refused as by [`crate::triangulate`]'s
+/// checks): the same measures, without the triangulation's compaction into a
+/// [`Triangulation`] (the engine's mesh is renumbered directly).
+///
+/// ```
+/// use tetflip_core::{voronoi::measures::measures_of, Options};
+/// let pts: Vec<[f64; 3]> = (0..27).map(|i| [(i % 3) as f64, (i / 3 % 3) as f64, (i / 9) as f64]).collect();
+/// let m = measures_of(&pts, &[-0.5; 3], &[2.5; 3], &Options::default()).unwrap();
+/// assert!(m.volumes.iter().all(|v| (v - 1.0).abs() < 1e-12));
+/// ```
+pub fn measures_of(points: &[Point], lo: &Point, hi: &Point, options: &crate::Options) -> Result<Measures, Error> {
+    check_box(points, lo, hi)?;
+    let options = options.criterion(crate::Criterion::Sphere);
+    if options.algorithm != crate::Algorithm::Fast {
+        return measures(points, &crate::triangulate(points, &options)?, lo, hi);
+    }
+    let unit = UnitScale::of(points, &[*lo, *hi]);
+    if unit.is_one() {
+        let raw = crate::engine::triangulate_raw(points, &options)?;
+        return measure_raw(points, &raw, Domain::Box { lo: *lo, hi: *hi });
+    }
+    let scaled = unit.points(points);
+    let raw = crate::engine::triangulate_raw(&scaled, &options)?;
+    let mut m = measure_raw(
+        &scaled,
+        &raw,
+        Domain::Box {
+            lo: unit.point(lo),
+            hi: unit.point(hi),
+        },
+    )?;
+    unit.measures_back(&mut m);
+    Ok(m)
+}
+
 /// The scale the cells are computed at: the points and the box scaled by the
 /// power of two that brings their largest coordinate near 1 (exactly, by
 /// [`ExactScale`]: every sign is the same, and every rounding the same scaled,
@@ -892,13 +929,24 @@ pub(super) fn measure(points: &[Point], tri: &Triangulation, domain: Domain) -> 
     // in a canonical order and turn. A point's tetrahedra then lie near each
     // other and near those of the points measured just before it, and every
     // order below (a star's tetrahedra, an edge's direction) is canonical.
+    measure_local(points.len(), renumbered(points, &tri.tets, &tri.neighbors), domain)
+}
+
+/// [`measure`] from the engine's mesh as it ends (the same numbering, so the
+/// same measures to the bit, without the triangulation's compaction).
+pub(super) fn measure_raw(points: &[Point], raw: &RawMesh, domain: Domain) -> Result<Measures, Error> {
+    measure_local(points.len(), renumbered_raw(points, raw), domain)
+}
+
+/// [`measure`] on the renumbered triangulation of `n` input points.
+fn measure_local(n: usize, local: Local, domain: Domain) -> Result<Measures, Error> {
     let Local {
         points: at,
         tets,
         nbrs,
         input_of,
         ..
-    } = renumbered(points, &tri.tets, &tri.neighbors);
+    } = local;
     let (tets, nbrs) = (&tets, &nbrs);
     let p = |v: u32| &at[v as usize];
     let (centres, bounds): (Vec<Point>, Vec<f64>) = tets.par_iter().map(|tv| centre_with_bound(tv.map(&p))).unzip();
@@ -932,7 +980,6 @@ pub(super) fn measure(points: &[Point], tri: &Triangulation, domain: Domain) -> 
     let outs: Vec<Out> = outs.into_iter().collect::<Result<_, _>>()?;
     drop((star, start, centres, bounds, locals));
     // Where each cell's faces start, in input order (a duplicate has none).
-    let n = points.len();
     let mut cell_faces = vec![0usize; n + 1];
     for out in &outs {
         for &(i, nf, _) in &out.cells {

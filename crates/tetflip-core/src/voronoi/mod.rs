@@ -577,27 +577,77 @@ pub(super) fn renumbered(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]])
             used[v as usize] = true;
         }
     }
-    // Along the Hilbert curve, ties by input index (a stable sort of the
-    // increasing indices).
+    let (input_of, local_of) = hilbert_order(points, |v| used[v as usize]);
+    drop(used);
+    let rows = Rows {
+        tets,
+        nbrs,
+        local: None,
+        raw: false,
+    };
+    renumber(points, rows, input_of, local_of)
+}
+
+/// [`renumbered`] straight from the engine's mesh (its slots, ghosts and dead
+/// rows among them, skipped; neighbours as packed references; vertices in the
+/// engine's numbering): the same numbering and rows as [`renumbered`] gives for
+/// the [`Triangulation`] the mesh would become, without compacting it first.
+/// `tet_of` is then indexed by slot.
+pub(super) fn renumbered_raw(points: &[Point], raw: &crate::engine::RawMesh) -> Local {
+    let (input_of, local_of) = hilbert_order(points, |i| raw.vertex_of[i as usize] == i);
+    // Each mesh vertex's local number, through its input index.
+    let local: Vec<u32> = raw.input_of.iter().map(|&i| local_of[i as usize]).collect();
+    let rows = Rows {
+        tets: raw.mesh.rows(),
+        nbrs: raw.mesh.neighbour_rows(),
+        local: Some(&local),
+        raw: true,
+    };
+    renumber(points, rows, input_of, local_of)
+}
+
+/// The distinct points (`keep`) along a Hilbert curve, ties by input index
+/// (a stable sort of the increasing indices): `input_of` (local → input) and
+/// `local_of` (input → local, [`NONE`] for the others).
+fn hilbert_order(points: &[Point], keep: impl Fn(u32) -> bool) -> (Vec<u32>, Vec<u32>) {
     let key = crate::engine::spatial_sort::hilbert_key_fn(points);
     let mut keyed: Vec<(u64, u32)> = (0..points.len() as u32)
-        .filter(|&v| used[v as usize])
+        .filter(|&v| keep(v))
         .map(|v| (key(&points[v as usize]), v))
         .collect();
-    drop(used);
     crate::util::radix::sort_by_key(&mut keyed);
     let input_of: Vec<u32> = keyed.into_iter().map(|x| x.1).collect();
     let mut local_of = vec![NONE; points.len()];
     for (k, &v) in input_of.iter().enumerate() {
         local_of[v as usize] = k as u32;
     }
+    (input_of, local_of)
+}
+
+/// The rows [`renumber`] reads: a triangulation's, or the engine's slots
+/// (`raw`: ghosts and dead rows skipped, neighbours packed `slot << 2 | face`).
+struct Rows<'a> {
+    tets: &'a [[u32; 4]],
+    nbrs: &'a [[u32; 4]],
+    /// A row entry's local vertex (`None`: the entries are input indices, `local_of`).
+    local: Option<&'a [u32]>,
+    raw: bool,
+}
+
+/// The rows renumbered ([`Local`]): `tet_of` and the neighbours indexed as the rows are.
+fn renumber(points: &[Point], rows: Rows, input_of: Vec<u32>, local_of: Vec<u32>) -> Local {
+    let Rows { tets, nbrs, local, raw } = rows;
+    let local = local.unwrap_or(&local_of);
     // Each row in local numbers, turned by an even permutation (so still
     // positively oriented) into its canonical form: the smallest vertex first,
-    // the smallest of the others second.
+    // the smallest of the others second; a skipped slot's first entry NONE.
     let (renamed, turned): (Vec<[u32; 4]>, Vec<u8>) = tets
         .par_iter()
         .map(|t| {
-            let r = t.map(|v| local_of[v as usize]);
+            if raw && (crate::mesh::dead_row(*t) || crate::mesh::ghost_slot(*t).is_some()) {
+                return ([NONE; 4], 0);
+            }
+            let r = t.map(|v| local[v as usize]);
             let code = canonical_turn(&r);
             (turn(code).map(|k| r[k as usize]), code)
         })
@@ -610,25 +660,31 @@ pub(super) fn renumbered(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]])
     let n = input_of.len();
     let mut start = vec![0u32; n + 1];
     for t in &renamed {
-        start[t[0] as usize + 1] += 1;
+        if t[0] != NONE {
+            start[t[0] as usize + 1] += 1;
+        }
     }
     for k in 0..n {
         start[k + 1] += start[k];
     }
+    let count = start[n] as usize;
     let key = |r: &[u32; 4], t: usize| {
         (u128::from(r[1]) << 96) | (u128::from(r[2]) << 64) | (u128::from(r[3]) << 32) | t as u128
     };
-    let mut placed = vec![0u128; tets.len()];
+    let mut placed = vec![0u128; count];
     {
         let mut fill = start.clone();
         for (t, r) in renamed.iter().enumerate() {
-            let m = r[0] as usize;
-            placed[fill[m] as usize] = key(r, t);
-            fill[m] += 1;
+            let m = r[0];
+            if m == NONE {
+                continue;
+            }
+            placed[fill[m as usize] as usize] = key(r, t);
+            fill[m as usize] += 1;
         }
     }
     drop(renamed);
-    let mut local_tets = vec![[0u32; 4]; tets.len()];
+    let mut local_tets = vec![[0u32; 4]; count];
     {
         let (out, rows) = (Scatter::new(&mut placed), Scatter::new(&mut local_tets));
         (0..n).into_par_iter().with_min_len(1 << 12).for_each(|m| {
@@ -644,10 +700,12 @@ pub(super) fn renumbered(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]])
     drop(start);
     let order: Vec<u32> = placed.iter().map(|&x| x as u32).collect();
     drop(placed);
-    let mut tet_of = vec![0u32; tets.len()];
+    // By row (slot); a skipped slot's (a ghost's, across a hull face) NONE.
+    let mut tet_of = vec![NONE; tets.len()];
     for (l, &t) in order.iter().enumerate() {
         tet_of[t as usize] = l as u32;
     }
+    let shift = if raw { 2 } else { 0 };
     let local_nbrs = order
         .par_iter()
         .map(|&t| {
@@ -657,7 +715,7 @@ pub(super) fn renumbered(points: &[Point], tets: &[[u32; 4]], nbrs: &[[u32; 4]])
                 if u == NONE {
                     NONE
                 } else {
-                    tet_of[u as usize]
+                    tet_of[(u >> shift) as usize]
                 }
             })
         })

@@ -31,7 +31,7 @@ use crate::voronoi::cells::{
     across, check_box, emit, gather, refuse_outside, region_ridges, region_slot, wall_id, Cells, Chunk, Diagram, Poly,
     Slots,
 };
-use crate::voronoi::measures::{measure, Domain, Measures, UnitScale};
+use crate::voronoi::measures::{measure_raw, Domain, Measures, UnitScale};
 use crate::voronoi::Voronoi;
 
 /// A periodic box: its low corner, the high one (`lo + ` the lattice's
@@ -264,12 +264,12 @@ pub fn triclinic_measures(
 /// vertex [`Search::clear`]) from its point's tetrahedra, the others searched,
 /// seeded by their star's polyhedron; without a triangulation, every cell searched.
 fn measures_in(points: &[Point], shape: &Shape, threads: usize) -> Result<Measures, Error> {
-    let Ok(tri) = crate::triangulate(points, &crate::Options::default().threads(threads)) else {
+    let Ok(raw) = crate::engine::triangulate_raw(points, &crate::Options::default().threads(threads)) else {
         return cells_in(points, shape, threads).map(Cells::into_measures);
     };
-    let distinct: Vec<usize> = (0..points.len()).filter(|&i| tri.vertex_of[i] as usize == i).collect();
+    let distinct: Vec<usize> = (0..points.len()).filter(|&i| raw.vertex_of[i] as usize == i).collect();
     let search = Search::new(points, &distinct, shape)?;
-    measure(points, &tri, Domain::Periodic(&search))
+    measure_raw(points, &raw, Domain::Periodic(&search))
 }
 
 /// The box of [`triclinic_cells`], its points and tilts checked.
