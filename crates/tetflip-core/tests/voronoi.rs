@@ -1143,7 +1143,7 @@ mod measures {
         // a lattice of ties, a cluster, extreme scales.
         let mut rng = Rng::new(71);
         let mut lattice: Vec<Point> = (0..300).map(|_| [0, 1, 2].map(|_| rng.below(6) as f64 / 5.0)).collect();
-        lattice.extend_from_slice(&lattice[..40].to_vec());
+        lattice.extend_from_within(..40);
         let cluster: Vec<Point> = (0..500)
             .map(|_| [0, 1, 2].map(|_| 0.5 + 1e-6 * rng.uniform()))
             .collect();
