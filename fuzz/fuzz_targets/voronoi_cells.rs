@@ -7,11 +7,12 @@
 //! about the input (a point outside the box, or too few points for a box
 //! without periods); never a panic or an internal error. In a box, the measures
 //! alone (`voronoi::measures`) must be the cells' own: the same faces, volumes
-//! and areas to rounding; so must the periodic and triclinic measures be.
+//! and areas to rounding; so must the periodic and triclinic measures be, and
+//! the measures from the points (`measures_of`) the triangulation's to the bit.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 use tetflip_core::voronoi::cells::{cells, periodic_cells, triclinic_cells, Cells};
-use tetflip_core::voronoi::measures::{measures, Measures};
+use tetflip_core::voronoi::measures::{measures, measures_of, Measures};
 use tetflip_core::voronoi::periodic::{periodic_measures, triclinic_measures};
 use tetflip_core::voronoi::Voronoi;
 use tetflip_core::{triangulate, Error, Options, Point};
@@ -111,6 +112,10 @@ fuzz_target!(|data: &[u8]| {
                 Ok(c) => {
                     check(&c, n, volume, "box", &pts);
                     let m = measures(&pts, &tri, &lo, &hi).expect("measures where the cells are");
+                    // From the engine's mesh directly: the same to the bit.
+                    let direct =
+                        measures_of(&pts, &lo, &hi, &Options::default()).expect("measures where the cells are");
+                    assert_eq!(direct, m, "box measures from the points: {pts:?}");
                     same(&m, c, "box", &pts);
                 }
                 Err(e) => documented(&e, "box", &pts),

@@ -471,6 +471,9 @@ pub(super) fn refuse_outside(points: &[Point], outside: impl Fn(&Point) -> bool)
 
 /// The Voronoi cells of `points` in the box `lo..hi`, from their diagram `vor`.
 /// Every point must be inside the closed box ([`Error::OutsideBox`] names the first that is not).
+/// Where the points and box are far from unit scale (their largest coordinate
+/// beyond 2^±60), the cells are computed on them scaled near 1 by a power of two,
+/// with the diagram of the scaled points (`vor` is then not read), and scaled back.
 pub fn cells(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Point, hi: &Point) -> Result<Cells, Error> {
     check_box(points, lo, hi)?;
     // Far from unit scale (beyond 2^±60), computed on the points scaled near 1,
