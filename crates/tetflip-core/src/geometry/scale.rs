@@ -72,6 +72,9 @@ pub(crate) fn lowest_bit(x: f64) -> i32 {
 }
 
 impl ExactScale {
+    /// No scaling.
+    pub const ONE: ExactScale = ExactScale { s1: 1.0, s2: 1.0 };
+
     /// The factor for finite `points`: the power of two that brings the largest
     /// magnitude into [0.5, 1), or, where that would round a tiny coordinate (its
     /// lowest bit below 2⁻¹⁰⁷⁴), the smallest reduction that rounds none.

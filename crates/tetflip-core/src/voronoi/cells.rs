@@ -478,15 +478,13 @@ pub fn cells(points: &[Point], tri: &Triangulation, vor: &Voronoi, lo: &Point, h
     check_box(points, lo, hi)?;
     // Far from unit scale (beyond 2^±60), computed on the points scaled near 1,
     // with their own diagram ([`UnitScale`]).
-    let unit = UnitScale::of(points, &[*lo, *hi]);
-    if unit.is_extreme() {
-        let scaled = unit.points(points);
-        let vor = Voronoi::new(&scaled, tri);
-        let mut c = cells_at(&scaled, tri, &vor, &unit.point(lo), &unit.point(hi))?;
-        unit.cells_back(&mut c);
-        return Ok(c);
+    let unit = UnitScale::of(points, &[*lo, *hi]).if_extreme();
+    if unit.is_one() {
+        return cells_at(points, tri, vor, lo, hi);
     }
-    cells_at(points, tri, vor, lo, hi)
+    unit.run(points, |pts, unit| {
+        cells_at(pts, tri, &Voronoi::new(pts, tri), &unit.point(lo), &unit.point(hi))
+    })
 }
 
 /// [`cells`] at the points' own scale.

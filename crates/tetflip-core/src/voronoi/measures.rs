@@ -799,26 +799,15 @@ struct Out {
 /// areas equal to rounding), without the diagram or the polyhedra.
 pub fn measures(points: &[Point], tri: &Triangulation, lo: &Point, hi: &Point) -> Result<Measures, Error> {
     check_box(points, lo, hi)?;
-    let unit = UnitScale::of(points, &[*lo, *hi]);
-    if unit.is_one() {
-        return measure(points, tri, Domain::Box { lo: *lo, hi: *hi });
-    }
-    let scaled = unit.points(points);
-    let mut m = measure(
-        &scaled,
-        tri,
-        Domain::Box {
-            lo: unit.point(lo),
-            hi: unit.point(hi),
-        },
-    )?;
-    unit.measures_back(&mut m);
-    Ok(m)
+    UnitScale::of(points, &[*lo, *hi]).run(points, |pts, unit| {
+        let (lo, hi) = (unit.point(lo), unit.point(hi));
+        measure(pts, tri, Domain::Box { lo, hi })
+    })
 }
 
 /// [`measures`] of `points` triangulated here by the fast engine (`options`:
-/// its threads and seed; another algorithm is refused as by [`crate::triangulate`]'s
-/// checks): the same measures, without the triangulation's compaction into a
+/// its threads and seed; another algorithm's triangulation is made first): the
+/// same measures, without the triangulation's compaction into a
 /// [`Triangulation`] (the engine's mesh is renumbered directly).
 ///
 /// ```
@@ -833,23 +822,11 @@ pub fn measures_of(points: &[Point], lo: &Point, hi: &Point, options: &crate::Op
     if options.algorithm != crate::Algorithm::Fast {
         return measures(points, &crate::triangulate(points, &options)?, lo, hi);
     }
-    let unit = UnitScale::of(points, &[*lo, *hi]);
-    if unit.is_one() {
-        let raw = crate::engine::triangulate_raw(points, &options)?;
-        return measure_raw(points, &raw, Domain::Box { lo: *lo, hi: *hi });
-    }
-    let scaled = unit.points(points);
-    let raw = crate::engine::triangulate_raw(&scaled, &options)?;
-    let mut m = measure_raw(
-        &scaled,
-        &raw,
-        Domain::Box {
-            lo: unit.point(lo),
-            hi: unit.point(hi),
-        },
-    )?;
-    unit.measures_back(&mut m);
-    Ok(m)
+    UnitScale::of(points, &[*lo, *hi]).run(points, |pts, unit| {
+        let raw = crate::engine::triangulate_raw(pts, &options)?;
+        let (lo, hi) = (unit.point(lo), unit.point(hi));
+        measure_raw(pts, &raw, Domain::Box { lo, hi })
+    })
 }
 
 /// The scale the cells are computed at: the points and the box scaled by the
@@ -862,6 +839,9 @@ pub fn measures_of(points: &[Point], lo: &Point, hi: &Point, options: &crate::Op
 pub(super) struct UnitScale(ExactScale);
 
 impl UnitScale {
+    /// No scaling.
+    pub(super) const ONE: UnitScale = UnitScale(ExactScale::ONE);
+
     /// The scale for `points` with the box `corners`.
     pub(super) fn of(points: &[Point], corners: &[Point]) -> UnitScale {
         UnitScale(ExactScale::of_magnitudes(
@@ -878,6 +858,31 @@ impl UnitScale {
     /// the cells may underflow or overflow on the way.
     pub(super) fn is_extreme(&self) -> bool {
         !(2f64.powi(-60)..=2f64.powi(60)).contains(&self.0.factor())
+    }
+
+    /// This scale where [`UnitScale::is_extreme`], else none: for the paths
+    /// whose inputs cost something to scale (a diagram to recompute).
+    pub(super) fn if_extreme(self) -> UnitScale {
+        if self.is_extreme() {
+            self
+        } else {
+            UnitScale::ONE
+        }
+    }
+
+    /// `f` on `points` at this scale (given itself, to map the box), its
+    /// results scaled back; straight on `points` where there is no scaling.
+    pub(super) fn run<T: ScaleBack>(
+        &self,
+        points: &[Point],
+        f: impl FnOnce(&[Point], &UnitScale) -> Result<T, Error>,
+    ) -> Result<T, Error> {
+        if self.is_one() {
+            return f(points, self);
+        }
+        let mut r = f(&self.points(points), self)?;
+        r.scale_back(self);
+        Ok(r)
     }
 
     pub(super) fn points(&self, points: &[Point]) -> Vec<Point> {
@@ -904,21 +909,32 @@ impl UnitScale {
         a * u1 * u1 * u2 * u2
     }
 
-    pub(super) fn measures_back(&self, m: &mut Measures) {
+    /// Volumes and areas scaled back.
+    fn measures_back(&self, volumes: &mut [f64], areas: &mut [f64]) {
         let [u1, u2] = self.inverse();
-        m.volumes
+        volumes
             .par_iter_mut()
             .for_each(|v| *v = *v * u1 * u1 * u1 * u2 * u2 * u2);
-        m.face_areas.par_iter_mut().for_each(|a| *a = *a * u1 * u1 * u2 * u2);
+        areas.par_iter_mut().for_each(|a| *a = *a * u1 * u1 * u2 * u2);
     }
+}
 
-    pub(super) fn cells_back(&self, c: &mut Cells) {
-        let [u1, u2] = self.inverse();
-        c.volumes
-            .par_iter_mut()
-            .for_each(|v| *v = *v * u1 * u1 * u1 * u2 * u2 * u2);
-        c.face_areas.par_iter_mut().for_each(|a| *a = *a * u1 * u1 * u2 * u2);
-        c.vertices.par_iter_mut().for_each(|p| *p = p.map(|x| x * u1 * u2));
+/// Results [`UnitScale::run`] scales back.
+pub(super) trait ScaleBack {
+    fn scale_back(&mut self, unit: &UnitScale);
+}
+
+impl ScaleBack for Measures {
+    fn scale_back(&mut self, unit: &UnitScale) {
+        unit.measures_back(&mut self.volumes, &mut self.face_areas);
+    }
+}
+
+impl ScaleBack for Cells {
+    fn scale_back(&mut self, unit: &UnitScale) {
+        unit.measures_back(&mut self.volumes, &mut self.face_areas);
+        let [u1, u2] = unit.inverse();
+        self.vertices.par_iter_mut().for_each(|p| *p = p.map(|x| x * u1 * u2));
     }
 }
 

@@ -152,16 +152,16 @@ pub fn periodic_cells(
     periodic: [bool; 3],
     threads: usize,
 ) -> Result<Cells, Error> {
-    let shape = periodic_shape(points, lo, hi, periodic)?;
-    let unit = UnitScale::of(points, &[*lo, *hi]);
-    if !unit.is_extreme() {
-        return cells_in(points, &shape, threads);
-    }
-    let scaled = unit.points(points);
-    let shape = periodic_shape(&scaled, &unit.point(lo), &unit.point(hi), periodic)?;
-    let mut c = cells_in(&scaled, &shape, threads)?;
-    unit.cells_back(&mut c);
-    Ok(c)
+    periodic_shape(points, lo, hi, periodic)?;
+    UnitScale::of(points, &[*lo, *hi])
+        .if_extreme()
+        .run(points, |pts, unit| {
+            cells_in(
+                pts,
+                &periodic_shape(pts, &unit.point(lo), &unit.point(hi), periodic)?,
+                threads,
+            )
+        })
 }
 
 /// The box of [`periodic_cells`], its points checked.
@@ -206,16 +206,17 @@ pub fn triclinic_cells(
     tilts: [f64; 3],
     threads: usize,
 ) -> Result<Cells, Error> {
-    let shape = triclinic_shape(points, lo, hi, tilts)?;
-    let unit = UnitScale::of(points, &[*lo, *hi, tilts]);
-    if !unit.is_extreme() {
-        return cells_in(points, &shape, threads);
-    }
-    let scaled = unit.points(points);
-    let shape = triclinic_shape(&scaled, &unit.point(lo), &unit.point(hi), tilts.map(|t| unit.length(t)))?;
-    let mut c = cells_in(&scaled, &shape, threads)?;
-    unit.cells_back(&mut c);
-    Ok(c)
+    triclinic_shape(points, lo, hi, tilts)?;
+    UnitScale::of(points, &[*lo, *hi, tilts])
+        .if_extreme()
+        .run(points, |pts, unit| {
+            let tilts = tilts.map(|t| unit.length(t));
+            cells_in(
+                pts,
+                &triclinic_shape(pts, &unit.point(lo), &unit.point(hi), tilts)?,
+                threads,
+            )
+        })
 }
 
 /// The measures alone of [`periodic_cells`] (no polyhedra; each cell's faces by
@@ -228,16 +229,16 @@ pub fn periodic_measures(
     periodic: [bool; 3],
     threads: usize,
 ) -> Result<Measures, Error> {
-    let shape = periodic_shape(points, lo, hi, periodic)?;
-    let unit = UnitScale::of(points, &[*lo, *hi]);
-    if !unit.is_extreme() {
-        return measures_in(points, &shape, threads);
-    }
-    let scaled = unit.points(points);
-    let shape = periodic_shape(&scaled, &unit.point(lo), &unit.point(hi), periodic)?;
-    let mut m = measures_in(&scaled, &shape, threads)?;
-    unit.measures_back(&mut m);
-    Ok(m)
+    periodic_shape(points, lo, hi, periodic)?;
+    UnitScale::of(points, &[*lo, *hi])
+        .if_extreme()
+        .run(points, |pts, unit| {
+            measures_in(
+                pts,
+                &periodic_shape(pts, &unit.point(lo), &unit.point(hi), periodic)?,
+                threads,
+            )
+        })
 }
 
 /// The measures alone of [`triclinic_cells`], as [`periodic_measures`].
@@ -248,16 +249,17 @@ pub fn triclinic_measures(
     tilts: [f64; 3],
     threads: usize,
 ) -> Result<Measures, Error> {
-    let shape = triclinic_shape(points, lo, hi, tilts)?;
-    let unit = UnitScale::of(points, &[*lo, *hi, tilts]);
-    if !unit.is_extreme() {
-        return measures_in(points, &shape, threads);
-    }
-    let scaled = unit.points(points);
-    let shape = triclinic_shape(&scaled, &unit.point(lo), &unit.point(hi), tilts.map(|t| unit.length(t)))?;
-    let mut m = measures_in(&scaled, &shape, threads)?;
-    unit.measures_back(&mut m);
-    Ok(m)
+    triclinic_shape(points, lo, hi, tilts)?;
+    UnitScale::of(points, &[*lo, *hi, tilts])
+        .if_extreme()
+        .run(points, |pts, unit| {
+            let tilts = tilts.map(|t| unit.length(t));
+            measures_in(
+                pts,
+                &triclinic_shape(pts, &unit.point(lo), &unit.point(hi), tilts)?,
+                threads,
+            )
+        })
 }
 
 /// The measures of the cells in `shape`: a cell no image can reach (every
