@@ -13,6 +13,18 @@ use tetflip_core::voronoi::measures::Measures;
 use tetflip_core::voronoi::Voronoi;
 use tetflip_core::{triangulate, Algorithm, Options, Point, Rng};
 
+/// The sum of the volumes, compensated (Neumaier): a naive sum of a grid's
+/// 10⁶ equal cells drifts by 1e-11 from rounding alone.
+fn total(v: &[f64]) -> f64 {
+    let (mut s, mut c) = (0.0f64, 0.0f64);
+    for &x in v {
+        let t = s + x;
+        c += if s.abs() >= x.abs() { (s - t) + x } else { (x - t) + s };
+        s = t;
+    }
+    s + c
+}
+
 /// `CHECK=1`: the measures alone against the cells' own.
 fn compare(full: Measures, m: &Measures, what: &str) {
     assert_eq!(full.cell_faces, m.cell_faces);
@@ -67,7 +79,7 @@ fn main() {
             println!(
                 "triclinic periodic cells {:.3} s (with their triangulation); volume {:.15}",
                 t.elapsed().as_secs_f64(),
-                c.volumes.iter().sum::<f64>()
+                total(&c.volumes)
             );
             return;
         }
@@ -79,7 +91,7 @@ fn main() {
             println!(
                 "periodic measures {dt:.3} s (with their triangulation; {:.0} cells/s); volume {:.15}, {} faces",
                 n as f64 / dt,
-                m.volumes.iter().sum::<f64>(),
+                total(&m.volumes),
                 m.face_neighbors.len()
             );
             if std::env::var_os("CHECK").is_some() {
@@ -96,7 +108,7 @@ fn main() {
             println!(
                 "periodic cells in the unit box {:.3} s (with their triangulation); volume {:.15}",
                 t.elapsed().as_secs_f64(),
-                c.volumes.iter().sum::<f64>()
+                total(&c.volumes)
             );
             return;
         }
@@ -114,7 +126,7 @@ fn main() {
             println!(
                 "n {n} threads {threads}: measures from the points {dt:.3} s ({:.0} cells/s); volume {:.15}, {} faces",
                 n as f64 / dt,
-                m.volumes.iter().sum::<f64>(),
+                total(&m.volumes),
                 m.face_neighbors.len()
             );
             return;
@@ -131,7 +143,7 @@ fn main() {
                 (t2 - t1).as_secs_f64(),
                 (t2 - t0).as_secs_f64(),
                 n as f64 / (t2 - t0).as_secs_f64(),
-                m.volumes.iter().sum::<f64>(),
+                total(&m.volumes),
                 m.face_neighbors.len()
             );
             if std::env::var_os("CHECK").is_some() {
@@ -158,7 +170,7 @@ fn main() {
             "cells in the unit box {:.3} s ({:.0} cells/s after the diagram); volume {:.15}",
             (t5 - t4).as_secs_f64(),
             n as f64 / (t5 - t4).as_secs_f64(),
-            cells.volumes.iter().sum::<f64>()
+            total(&cells.volumes)
         );
         println!(
             "n {n} threads {threads}: triangulate {:.3} s, voronoi {:.3} s, ridge areas {:.3} s, volumes from them {:.3} s; {} vertices, {} ridges, bounded volume {bounded:.4}",
