@@ -668,10 +668,11 @@ fn renumber(points: &[Point], rows: Rows, input_of: Vec<u32>, local_of: Vec<u32>
         start[k + 1] += start[k];
     }
     let count = start[n] as usize;
-    let key = |r: &[u32; 4], t: usize| {
-        (u128::from(r[1]) << 96) | (u128::from(r[2]) << 64) | (u128::from(r[3]) << 32) | t as u128
-    };
-    let mut placed = vec![0u128; count];
+    // Each row placed in its smallest vertex's range as (slot, other three),
+    // then sorted there by the other three (distinct: no two rows have the
+    // same vertices) and its slot swapped for that vertex: the rows become the
+    // local tetrahedra where they lie, and the slots give `tet_of`.
+    let mut local_tets = vec![[0u32; 4]; count];
     {
         let mut fill = start.clone();
         for (t, r) in renamed.iter().enumerate() {
@@ -679,47 +680,57 @@ fn renumber(points: &[Point], rows: Rows, input_of: Vec<u32>, local_of: Vec<u32>
             if m == NONE {
                 continue;
             }
-            placed[fill[m as usize] as usize] = key(r, t);
+            local_tets[fill[m as usize] as usize] = [t as u32, r[1], r[2], r[3]];
             fill[m as usize] += 1;
         }
     }
     drop(renamed);
-    let mut local_tets = vec![[0u32; 4]; count];
+    // By row (slot); a skipped slot's (a ghost's, across a hull face) NONE.
+    let mut tet_of = vec![NONE; tets.len()];
     {
-        let (out, rows) = (Scatter::new(&mut placed), Scatter::new(&mut local_tets));
+        let (rows, of) = (Scatter::new(&mut local_tets), Scatter::new(&mut tet_of));
         (0..n).into_par_iter().with_min_len(1 << 12).for_each(|m| {
             let (a, b) = (start[m] as usize, start[m + 1] as usize);
-            // SAFETY: vertex m's tetrahedra are its own range of both arrays.
-            let (ts, rs) = unsafe { (out.range(a, b - a), rows.range(a, b - a)) };
-            ts.sort_unstable();
-            for (r, &x) in rs.iter_mut().zip(ts.iter()) {
-                *r = [m as u32, (x >> 96) as u32, (x >> 64) as u32, (x >> 32) as u32];
+            // SAFETY: vertex m's tetrahedra are its own range.
+            let rs = unsafe { rows.range(a, b - a) };
+            rs.sort_unstable_by_key(|r| [r[1], r[2], r[3]]);
+            for (l, r) in (a..).zip(rs.iter_mut()) {
+                // SAFETY: each slot is in one row, so in one vertex's range.
+                unsafe { of.range(r[0] as usize, 1)[0] = l as u32 };
+                r[0] = m as u32;
             }
         });
     }
     drop(start);
-    let order: Vec<u32> = placed.iter().map(|&x| x as u32).collect();
-    drop(placed);
-    // By row (slot); a skipped slot's (a ghost's, across a hull face) NONE.
-    let mut tet_of = vec![NONE; tets.len()];
-    for (l, &t) in order.iter().enumerate() {
-        tet_of[t as usize] = l as u32;
-    }
+    // Each row's neighbours renumbered and turned as the row was, written to
+    // the row's local place: the rows read in order, the neighbours' numbers
+    // and the writes scattered (a gather in local order read each row at
+    // random: 0.36 → 0.26 s at 10⁶ points).
     let shift = if raw { 2 } else { 0 };
-    let local_nbrs = order
-        .par_iter()
-        .map(|&t| {
-            let (nb, p) = (&nbrs[t as usize], turn(turned[t as usize]));
-            p.map(|k| {
+    let mut local_nbrs: Vec<[u32; 4]> = Vec::with_capacity(count);
+    {
+        let out = Scatter::new(&mut local_nbrs.spare_capacity_mut()[..count]);
+        let (tet_of, turned) = (&tet_of, &turned);
+        nbrs.par_iter().enumerate().with_min_len(1 << 12).for_each(|(t, nb)| {
+            let l = tet_of[t];
+            if l == NONE {
+                return;
+            }
+            let row = turn(turned[t]).map(|k| {
                 let u = nb[k as usize];
                 if u == NONE {
                     NONE
                 } else {
                     tet_of[(u >> shift) as usize]
                 }
-            })
-        })
-        .collect();
+            });
+            // SAFETY: `tet_of` is one-to-one on the rows kept: row t's place is its own.
+            unsafe { out.range(l as usize, 1)[0].write(row) };
+        });
+    }
+    // SAFETY: every place 0..count was written, once: `tet_of` maps the kept
+    // rows (those placed in `local_tets`) one-to-one onto them.
+    unsafe { local_nbrs.set_len(count) };
     let local_points = input_of.iter().map(|&i| points[i as usize]).collect();
     Local {
         points: local_points,
