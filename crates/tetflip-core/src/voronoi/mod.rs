@@ -655,8 +655,7 @@ fn renumber(points: &[Point], rows: Rows, input_of: Vec<u32>, local_of: Vec<u32>
     // Counting sort of the tetrahedra by their smallest local vertex, then each
     // vertex's by their other three: an order, and so a diagram, that depends
     // only on the tetrahedra, not on where the triangulation put them (which
-    // differs with the thread count). The entries are placed as (other three,
-    // index), so that each vertex's few are sorted where they lie.
+    // differs with the thread count).
     let n = input_of.len();
     let mut start = vec![0u32; n + 1];
     for t in &renamed {
