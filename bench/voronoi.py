@@ -66,6 +66,8 @@ def main():
 
                 theirs, t = timed(lambda: pyvoro.compute_voronoi(pts.tolist(), [[0, 1], [0, 1], [0, 1]], 0.05), 1)
                 vol = np.array([c["volume"] for c in theirs])
+                # pyvoro's cells as Python dicts take ~22 GB at 10^5: each set is
+                # dropped once its volumes are read, before the next is built.
                 theirs = None
                 assert np.abs(vol - cells.volumes).max() <= 1e-9 * vol.min()
                 rows.append(("voro++ (pyvoro-mmalahe 1.3.4)", "cells in the box, volumes", 1, t))
@@ -99,9 +101,6 @@ def main():
                 import pyvoro
 
                 per = [[0, 1], [0, 1], [0, 1]]
-                # pyvoro's cells as Python dicts take ~22 GB at 10^5: the box's
-                # must be gone before the periodic ones are built.
-                theirs = vol = None
                 theirs, t = timed(lambda: pyvoro.compute_voronoi(pts.tolist(), per, 0.05, periodic=[True] * 3), 1)
                 vol = np.array([c["volume"] for c in theirs])
                 theirs = None

@@ -37,6 +37,16 @@ impl<'a, T> Scatter<'a, T> {
         // SAFETY: in bounds (checked); not aliased, by the caller's promise.
         unsafe { std::slice::from_raw_parts_mut(self.ptr.add(at), len) }
     }
+
+    /// Element `i` ([`Scatter::range`] of one).
+    ///
+    /// # Safety
+    /// As for [`Scatter::range`].
+    #[allow(clippy::mut_from_ref, reason = "as for `range`")]
+    pub(crate) unsafe fn at(&self, i: usize) -> &mut T {
+        // SAFETY: the caller's promise, passed on.
+        unsafe { &mut self.range(i, 1)[0] }
+    }
 }
 
 /// `len` copies of `x`, written in stretches of 64 k elements by the threads of

@@ -695,7 +695,7 @@ fn renumber(points: &[Point], rows: Rows, input_of: Vec<u32>, local_of: Vec<u32>
             rs.sort_unstable_by_key(|r| [r[1], r[2], r[3]]);
             for (l, r) in (a..).zip(rs.iter_mut()) {
                 // SAFETY: each slot is in one row, so in one vertex's range.
-                unsafe { of.range(r[0] as usize, 1)[0] = l as u32 };
+                unsafe { *of.at(r[0] as usize) = l as u32 };
                 r[0] = m as u32;
             }
         });
@@ -724,7 +724,7 @@ fn renumber(points: &[Point], rows: Rows, input_of: Vec<u32>, local_of: Vec<u32>
                 }
             });
             // SAFETY: `tet_of` is one-to-one on the rows kept: row t's place is its own.
-            unsafe { out.range(l as usize, 1)[0].write(row) };
+            unsafe { out.at(l as usize).write(row) };
         });
     }
     // SAFETY: every place 0..count was written, once: `tet_of` maps the kept
