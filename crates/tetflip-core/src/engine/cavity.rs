@@ -24,6 +24,12 @@ pub(crate) enum Mark {
 }
 
 impl Mark {
+    /// The mark whose byte (`m as u8`) is `b`.
+    #[inline(always)]
+    pub(crate) fn from_byte(b: u8) -> Mark {
+        [Mark::Untested, Mark::InCavity, Mark::Outside, Mark::Pending][(b & 3) as usize]
+    }
+
     /// The mark a conflict test's outcome gives, without a branch.
     #[inline(always)]
     fn tested(inside: bool) -> Mark {
@@ -178,13 +184,13 @@ impl Cavity {
     /// face met again while its far side is pending is settled at the end. The
     /// buffers are written unconditionally and their lengths advanced by the
     /// outcome of each test, so that the (unpredictable) outcomes steer data, not
-    /// branches; with one thread the neighbours' marks do too (12 % off the
-    /// one-thread construction at 10⁶). A region's thread keeps the branches:
-    /// there, where a neighbour's owner must be read and its mark is shared,
-    /// every branch-free form measured was slower (dig 4,100 cycles a point with
-    /// the branches, 4,540–4,700 without; docs/benchmarks.md). A neighbour the
-    /// store does not own is tested at once, and never marked; if it is in
-    /// conflict the dig ends.
+    /// branches; the neighbours' marks do too (12 % off the one-thread
+    /// construction at 10⁶; in a region's thread 3–6 % off the big round's
+    /// first pass, once the shared marks were kept from becoming branches: see
+    /// below and docs/benchmarks.md). The one branch left on a neighbour is
+    /// taken only for an untested one that the store does not know to be its
+    /// own: that one is tested at once, and never marked; if it is in conflict
+    /// the dig ends.
     #[inline(always)]
     pub fn dig<const G: bool, S: Marks>(&mut self, s: &mut S, pts: &[Point], t: TetId, p: &Point, pull: bool) -> bool {
         let Cavity {
@@ -218,10 +224,10 @@ impl Cavity {
                 room(deferred, nd + 4);
                 for f in 0..4 {
                     let u = nb[f] >> 2;
-                    let m = s.mark(u);
                     let [a, b, d] = FACE_VERTS[f];
                     let face = ([w[a], w[b], w[d]], nb[f]);
                     if !S::RESTRICTED {
+                        let m = s.mark(u);
                         // One thread: Untested waits for its test, Outside is a
                         // boundary face, Pending is settled at the end, InCavity
                         // is nothing; every buffer is written and its length
@@ -236,45 +242,44 @@ impl Cavity {
                         nd += (m == Mark::Pending) as usize;
                         continue;
                     }
-                    // A region's thread: a mark is written only where it
-                    // changes (the marks are shared), an untested neighbour's
-                    // owner is read, and foreign cells are tested at once.
-                    match m {
-                        Mark::Untested => {
-                            if s.owns_tet(u) {
-                                s.set_mark(u, Mark::Pending);
-                                pend[np] = (u, c, f as u8);
-                                np += 1;
-                            } else if conflict(s, pts, u, p, pull) {
-                                // A cell this thread may not change: give up,
-                                // leaving no mark.
-                                for &x in &cavity[..cl] {
-                                    s.set_mark(x, Mark::Untested);
-                                }
-                                for &(x, _, _) in &pend[..np] {
-                                    s.set_mark(x, Mark::Untested);
-                                }
-                                for &(_, r) in &boundary[..bl] {
-                                    s.clear_outside_mark(r >> 2);
-                                }
-                                return false;
-                            } else {
-                                // Outside, and never marked (other threads may
-                                // read its mark): met again, it is tested again.
-                                boundary[bl] = face;
-                                bl += 1;
+                    // A region's thread: the same on the marks' bytes (the
+                    // shared marks are atomic bytes; decoded to a `Mark` first,
+                    // or tested as `untested && !owned`, they compiled to
+                    // branches, 40 mispredicted a point under cachegrind's
+                    // model), except for an untested neighbour this thread does
+                    // not own (frozen: another region's is never adjacent to
+                    // mine). That one is tested at once and never marked (other
+                    // threads read its mark); met again, it is tested again.
+                    let (mb, unsure) = s.mark_byte_unsure(u);
+                    let untested = mb == Mark::Untested as u8;
+                    if unsure && !s.owns_tet(u) {
+                        if conflict(s, pts, u, p, pull) {
+                            // A cell this thread may not change: give up,
+                            // leaving no mark.
+                            for &x in &cavity[..cl] {
+                                s.set_mark(x, Mark::Untested);
                             }
+                            for &(x, _, _) in &pend[..np] {
+                                s.set_mark(x, Mark::Untested);
+                            }
+                            for &(_, r) in &boundary[..bl] {
+                                s.clear_outside_mark(r >> 2);
+                            }
+                            return false;
                         }
-                        Mark::InCavity => {}
-                        Mark::Outside => {
-                            boundary[bl] = face;
-                            bl += 1;
-                        }
-                        Mark::Pending => {
-                            deferred[nd] = (c, f as u8);
-                            nd += 1;
-                        }
+                        boundary[bl] = face;
+                        bl += 1;
+                        continue;
                     }
+                    // Mine (a marked neighbour is mine): Untested becomes
+                    // Pending (0 → 3), the others are written back unchanged.
+                    s.set_mark_byte(u, mb | (untested as u8 * Mark::Pending as u8));
+                    pend[np] = (u, c, f as u8);
+                    np += untested as usize;
+                    boundary[bl] = face;
+                    bl += (mb == Mark::Outside as u8) as usize;
+                    deferred[nd] = (c, f as u8);
+                    nd += (mb == Mark::Pending as u8) as usize;
                 }
             }
             if np == 0 {

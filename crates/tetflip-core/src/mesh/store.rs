@@ -55,6 +55,24 @@ pub(crate) trait TetRead {
 pub(crate) trait Marks: TetRead {
     /// The cavity mark of slot `t`.
     fn mark(&self, t: TetId) -> Mark;
+    /// [`Marks::mark`] as its byte (`Mark as u8`), for branch-free code.
+    #[inline(always)]
+    fn mark_byte(&self, t: TetId) -> u8 {
+        self.mark(t) as u8
+    }
+    /// The mark byte of slot `t`, and whether `t` is untested and not known
+    /// to be this thread's (then [`TetRead::owns_tet`] must be asked), from
+    /// loads alone: no branch.
+    #[inline(always)]
+    fn mark_byte_unsure(&self, t: TetId) -> (u8, bool) {
+        (self.mark_byte(t), false)
+    }
+    /// Set the mark of slot `t` (which this thread owns) to the mark whose
+    /// byte is `b`.
+    #[inline(always)]
+    fn set_mark_byte(&mut self, t: TetId, b: u8) {
+        self.set_mark(t, Mark::from_byte(b));
+    }
     /// Set the cavity mark of slot `t` (a slot this thread owns).
     fn set_mark(&mut self, t: TetId, m: Mark);
     /// Clear the mark of a tetrahedron outside a cavity (mine, marked, or
@@ -501,6 +519,7 @@ impl TetRead for RegionStore<'_> {
     fn owns_tet(&self, t: TetId) -> bool {
         self.owner(t) == self.region
     }
+
 }
 
 impl Marks for RegionStore<'_> {
@@ -518,6 +537,26 @@ impl Marks for RegionStore<'_> {
     fn set_mark(&mut self, t: TetId, m: Mark) {
         debug_assert!(self.owns_tet(t));
         self.shared.marks[t as usize].store(m as u8, Relaxed);
+    }
+    #[inline(always)]
+    fn mark_byte(&self, t: TetId) -> u8 {
+        self.shared.marks[t as usize].load(Relaxed)
+    }
+    #[inline(always)]
+    fn mark_byte_unsure(&self, t: TetId) -> (u8, bool) {
+        let mb = self.shared.marks[t as usize].load(Relaxed);
+        let ob = self.shared.owner[t as usize].load(Relaxed);
+        // Unsure: mb == 0 and ob != region, as one comparison (the compiler
+        // splits `a && b`, and even `a & b`, into two branches, and a branch on
+        // the mark is what the dig avoids): y is 0 when untested and mine,
+        // 1..=255 when untested and not known mine, 256 or more when marked.
+        let y = ((mb as u16) << 8 | ob as u16) ^ self.region as u16;
+        (mb, y.wrapping_sub(1) < 255)
+    }
+    #[inline(always)]
+    fn set_mark_byte(&mut self, t: TetId, b: u8) {
+        debug_assert!(self.owns_tet(t) && b <= Mark::Pending as u8);
+        self.shared.marks[t as usize].store(b, Relaxed);
     }
     #[inline(always)]
     fn clear_outside_mark(&mut self, t: TetId) {
