@@ -519,7 +519,6 @@ impl TetRead for RegionStore<'_> {
     fn owns_tet(&self, t: TetId) -> bool {
         self.owner(t) == self.region
     }
-
 }
 
 impl Marks for RegionStore<'_> {
