@@ -222,6 +222,10 @@ impl Cavity {
                 }
                 let w = s.tv(c);
                 room(deferred, nd + 4);
+                // A region's thread: faces whose neighbour is settled after
+                // the loop (see there).
+                let mut unsure_faces = [0u8; 4];
+                let mut nu = 0;
                 for f in 0..4 {
                     let u = nb[f] >> 2;
                     let [a, b, d] = FACE_VERTS[f];
@@ -246,33 +250,14 @@ impl Cavity {
                     // shared marks are atomic bytes; decoded to a `Mark` first,
                     // or tested as `untested && !owned`, they compiled to
                     // branches, 40 mispredicted a point under cachegrind's
-                    // model), except for an untested neighbour this thread does
-                    // not own (frozen: another region's is never adjacent to
-                    // mine). That one is tested at once and never marked (other
-                    // threads read its mark); met again, it is tested again.
+                    // model). An untested neighbour not known to be mine (its
+                    // owner not worked out yet, or frozen: another region's is
+                    // never adjacent to mine) is only noted, and settled after
+                    // this loop, which then has no call and is unrolled.
                     let (mb, unsure) = s.mark_byte_unsure(u);
-                    let untested = mb == Mark::Untested as u8;
-                    if unsure && !s.owns_tet(u) {
-                        if conflict(s, pts, u, p, pull) {
-                            // A cell this thread may not change: give up,
-                            // leaving no mark.
-                            for &x in &cavity[..cl] {
-                                s.set_mark(x, Mark::Untested);
-                            }
-                            for &(x, _, _) in &pend[..np] {
-                                s.set_mark(x, Mark::Untested);
-                            }
-                            for &(_, r) in &boundary[..bl] {
-                                s.clear_outside_mark(r >> 2);
-                            }
-                            return false;
-                        }
-                        boundary[bl] = face;
-                        bl += 1;
-                        continue;
-                    }
-                    // Mine (a marked neighbour is mine): Untested becomes
-                    // Pending (0 → 3), the others are written back unchanged.
+                    let untested = (mb == Mark::Untested as u8) & !unsure;
+                    // Untested becomes Pending (0 → 3); the others, an unsure
+                    // one's 0 included, are written back unchanged.
                     s.set_mark_byte(u, mb | (untested as u8 * Mark::Pending as u8));
                     pend[np] = (u, c, f as u8);
                     np += untested as usize;
@@ -280,6 +265,37 @@ impl Cavity {
                     bl += (mb == Mark::Outside as u8) as usize;
                     deferred[nd] = (c, f as u8);
                     nd += (mb == Mark::Pending as u8) as usize;
+                    unsure_faces[nu] = f as u8;
+                    nu += unsure as usize;
+                }
+                // The neighbours not known to be mine: those that are wait
+                // for their test; the others are tested at once and never
+                // marked (other threads read their marks); met again, they are
+                // tested again.
+                for &f in &unsure_faces[..nu] {
+                    let u = nb[f as usize] >> 2;
+                    if s.owns_tet(u) {
+                        s.set_mark(u, Mark::Pending);
+                        pend[np] = (u, c, f);
+                        np += 1;
+                    } else if conflict(s, pts, u, p, pull) {
+                        // A cell this thread may not change: give up, leaving
+                        // no mark.
+                        for &x in &cavity[..cl] {
+                            s.set_mark(x, Mark::Untested);
+                        }
+                        for &(x, _, _) in &pend[..np] {
+                            s.set_mark(x, Mark::Untested);
+                        }
+                        for &(_, r) in &boundary[..bl] {
+                            s.clear_outside_mark(r >> 2);
+                        }
+                        return false;
+                    } else {
+                        let [a, b, d] = FACE_VERTS[f as usize];
+                        boundary[bl] = ([w[a], w[b], w[d]], nb[f as usize]);
+                        bl += 1;
+                    }
                 }
             }
             if np == 0 {

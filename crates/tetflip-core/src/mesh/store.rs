@@ -554,7 +554,8 @@ impl Marks for RegionStore<'_> {
     }
     #[inline(always)]
     fn set_mark_byte(&mut self, t: TetId, b: u8) {
-        debug_assert!(self.owns_tet(t) && b <= Mark::Pending as u8);
+        // (An untested slot's 0 written back is no change, whoever owns it.)
+        debug_assert!(b <= Mark::Pending as u8 && (b == 0 && self.mark_byte(t) == 0 || self.owns_tet(t)));
         self.shared.marks[t as usize].store(b, Relaxed);
     }
     #[inline(always)]
