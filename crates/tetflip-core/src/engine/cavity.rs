@@ -316,7 +316,11 @@ impl Cavity {
                 boundary[bl] = ([w[a], w[b], w[d]], s.tn(c)[f as usize]);
                 bl += !ins as usize;
             }
-            pend.copy_within(k..np, 0);
+            // The rest (at most 3) to the front, as a fixed copy of 4 (no
+            // call, no branch on the count): k + 4 <= 8.
+            for j in 0..4 {
+                pend[j] = pend[j + k];
+            }
             np -= k;
         }
         for &(c, f) in &deferred[..nd] {
