@@ -24,8 +24,13 @@ struct EdgeSlot {
 }
 
 impl Default for EdgeTable {
+    /// 2048 slots (32 KiB) for the ~85 directed edges of a typical cavity:
+    /// a load of 4 %, so that a probe rarely meets another key (each meeting
+    /// is a branch the processor cannot predict). 512 slots cost 9 % more
+    /// mispredicted branches over a whole construction (cachegrind, 2·10⁵
+    /// points) and 2–3 % more time.
     fn default() -> EdgeTable {
-        EdgeTable::with_size(1 << 9)
+        EdgeTable::with_size(1 << 11)
     }
 }
 
