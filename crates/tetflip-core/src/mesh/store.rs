@@ -560,10 +560,11 @@ impl Marks for RegionStore<'_> {
     }
     #[inline(always)]
     fn clear_outside_mark(&mut self, t: TetId) {
-        // Frozen tetrahedra are never marked: leave their byte alone.
-        if self.owns_tet(t) {
-            self.shared.marks[t as usize].store(Mark::Untested as u8, Relaxed);
-        }
+        // A tetrahedron across a cavity's boundary is mine or frozen (another
+        // region's is never adjacent to mine), and a frozen one is never
+        // marked: a 0 stored there changes nothing (other threads only read
+        // it), so the store needs neither the owner nor a branch.
+        self.shared.marks[t as usize].store(Mark::Untested as u8, Relaxed);
     }
 }
 
