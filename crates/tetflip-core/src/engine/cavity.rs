@@ -185,12 +185,12 @@ impl Cavity {
     /// buffers are written unconditionally and their lengths advanced by the
     /// outcome of each test, so that the (unpredictable) outcomes steer data, not
     /// branches; the neighbours' marks do too (12 % off the one-thread
-    /// construction at 10⁶; in a region's thread 3–6 % off the big round's
-    /// first pass, once the shared marks were kept from becoming branches: see
-    /// below and docs/benchmarks.md). The one branch left on a neighbour is
-    /// taken only for an untested one that the store does not know to be its
-    /// own: that one is tested at once, and never marked; if it is in conflict
-    /// the dig ends.
+    /// construction at 10⁶; in a region's thread, with the unsure neighbours
+    /// settled after the face loop, 7–14 % off its insertion, once the shared
+    /// marks were kept from compiling to branches: see below and
+    /// docs/benchmarks.md). A neighbour the store does not know to be its own
+    /// is settled after the loop: if it is not its own, it is tested at once and
+    /// never marked, and if it is in conflict the dig ends.
     #[inline(always)]
     pub fn dig<const G: bool, S: Marks>(&mut self, s: &mut S, pts: &[Point], t: TetId, p: &Point, pull: bool) -> bool {
         let Cavity {
