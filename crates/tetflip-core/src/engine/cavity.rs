@@ -248,9 +248,10 @@ impl Cavity {
                     }
                     // A region's thread: the same on the marks' bytes (the
                     // shared marks are atomic bytes; decoded to a `Mark` first,
-                    // or tested as `untested && !owned`, they compiled to
-                    // branches, 40 mispredicted a point under cachegrind's
-                    // model). An untested neighbour not known to be mine (its
+                    // or tested as `untested && !owned`, or even `untested &
+                    // !owned`, they compiled to branches, 40 mispredicted a
+                    // point under cachegrind's model: LLVM splits a branch on
+                    // an `and` of two conditions). An untested neighbour not known to be mine (its
                     // owner not worked out yet, or frozen: another region's is
                     // never adjacent to mine) is only noted, and settled after
                     // this loop, which then has no call and is unrolled.

@@ -28,7 +28,8 @@ impl Default for EdgeTable {
     /// a load of 4 %, so that a probe rarely meets another key (each meeting
     /// is a branch the processor cannot predict). 512 slots cost 9 % more
     /// mispredicted branches over a whole construction (cachegrind, 2·10⁵
-    /// points) and 2–3 % more time.
+    /// points) and about 2 % more time at 3·10⁵ points (one core, 15
+    /// alternations; within the noise at 10⁶).
     fn default() -> EdgeTable {
         EdgeTable::with_size(1 << 11)
     }

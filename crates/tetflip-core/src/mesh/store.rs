@@ -55,17 +55,12 @@ pub(crate) trait TetRead {
 pub(crate) trait Marks: TetRead {
     /// The cavity mark of slot `t`.
     fn mark(&self, t: TetId) -> Mark;
-    /// [`Marks::mark`] as its byte (`Mark as u8`), for branch-free code.
-    #[inline(always)]
-    fn mark_byte(&self, t: TetId) -> u8 {
-        self.mark(t) as u8
-    }
-    /// The mark byte of slot `t`, and whether `t` is untested and not known
-    /// to be this thread's (then [`TetRead::owns_tet`] must be asked), from
-    /// loads alone: no branch.
+    /// The mark byte of slot `t` (`Mark as u8`), and whether `t` is untested
+    /// and not known to be this thread's (then [`TetRead::owns_tet`] must be
+    /// asked), from loads alone: no branch.
     #[inline(always)]
     fn mark_byte_unsure(&self, t: TetId) -> (u8, bool) {
-        (self.mark_byte(t), false)
+        (self.mark(t) as u8, false)
     }
     /// Set the mark of slot `t` (which this thread owns) to the mark whose
     /// byte is `b`.
@@ -525,12 +520,7 @@ impl Marks for RegionStore<'_> {
     #[inline(always)]
     fn mark(&self, t: TetId) -> Mark {
         // Only marks this thread wrote are ever not Untested where it reads.
-        match self.shared.marks[t as usize].load(Relaxed) {
-            0 => Mark::Untested,
-            1 => Mark::InCavity,
-            2 => Mark::Outside,
-            _ => Mark::Pending,
-        }
+        Mark::from_byte(self.shared.marks[t as usize].load(Relaxed))
     }
     #[inline(always)]
     fn set_mark(&mut self, t: TetId, m: Mark) {
@@ -538,24 +528,19 @@ impl Marks for RegionStore<'_> {
         self.shared.marks[t as usize].store(m as u8, Relaxed);
     }
     #[inline(always)]
-    fn mark_byte(&self, t: TetId) -> u8 {
-        self.shared.marks[t as usize].load(Relaxed)
-    }
-    #[inline(always)]
     fn mark_byte_unsure(&self, t: TetId) -> (u8, bool) {
         let mb = self.shared.marks[t as usize].load(Relaxed);
         let ob = self.shared.owner[t as usize].load(Relaxed);
-        // Unsure: mb == 0 and ob != region, as one comparison (the compiler
-        // splits `a && b`, and even `a & b`, into two branches, and a branch on
-        // the mark is what the dig avoids): y is 0 when untested and mine,
-        // 1..=255 when untested and not known mine, 256 or more when marked.
+        // Unsure: mb == 0 and ob != region, as one comparison (see the dig):
+        // y is 0 when untested and mine, 1..=255 when untested and not known
+        // mine, 256 or more when marked.
         let y = ((mb as u16) << 8 | ob as u16) ^ self.region as u16;
         (mb, y.wrapping_sub(1) < 255)
     }
     #[inline(always)]
     fn set_mark_byte(&mut self, t: TetId, b: u8) {
         // (An untested slot's 0 written back is no change, whoever owns it.)
-        debug_assert!(b <= Mark::Pending as u8 && (b == 0 && self.mark_byte(t) == 0 || self.owns_tet(t)));
+        debug_assert!(b <= Mark::Pending as u8 && (b == 0 && self.mark(t) == Mark::Untested || self.owns_tet(t)));
         self.shared.marks[t as usize].store(b, Relaxed);
     }
     #[inline(always)]
