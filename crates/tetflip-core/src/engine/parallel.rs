@@ -770,6 +770,70 @@ mod tests {
         assert_eq!((c.restarts, c.by_threads), (0, true), "{c:?}");
     }
 
+    /// No tie met means a unique triangulation: wherever a construction cut
+    /// its regions by the thread count, every interior face of its mesh is
+    /// strictly Delaunay (the far vertex strictly off the circumsphere, so that
+    /// no five vertices lie on an empty sphere), and its tetrahedra are the
+    /// pulled triangulation's. On uniform points with co-spherical sets planted
+    /// where passes meet them (a small box's corners, a co-circular square),
+    /// or nearly so (half the corners off by one ulp).
+    #[test]
+    fn no_tie_met_means_the_triangulation_is_unique() {
+        let mut rng = Rng::new(77);
+        let mut tally = [0usize; 2];
+        for case in 0..20u64 {
+            let mut pts = problems::uniform(1500 + 100 * case as usize, case);
+            let c = [0.25, 0.25, 0.25].map(|x: f64| x + (rng.below(1 << 20) as f64) / (1u64 << 21) as f64);
+            let h = 1.0 / (1u64 << (8 + case % 4)) as f64;
+            match case % 4 {
+                0 => {}
+                1 => pts.extend((0..8).map(|k| [0, 1, 2].map(|b| c[b] + if k >> b & 1 == 1 { h } else { 0.0 }))),
+                2 => pts.extend([[0.0, 0.0], [h, 0.0], [0.0, h], [h, h]].map(|[x, y]| [c[0] + x, c[1] + y, c[2]])),
+                _ => {
+                    let mut corners: Vec<Point> = (0..8)
+                        .map(|k| [0, 1, 2].map(|b| c[b] + if k >> b & 1 == 1 { h } else { 0.0 }))
+                        .collect();
+                    // Four corners exact (a tetrahedron's), four off by an ulp.
+                    for (k, b) in [(3, 0), (5, 1), (6, 2), (7, 0)] {
+                        corners[k][b] = corners[k][b].next_up();
+                    }
+                    pts.extend(corners);
+                }
+            }
+            let o = Options::default().ties(Ties::Strict);
+            let (t, c) = run(&pts, &o.threads(2), small());
+            let cert = certify_mesh(&pts, &t.tets, &t.neighbors);
+            assert!(cert.valid && cert.delaunay, "case {case}: {:?}", cert.errors);
+            tally[c.by_threads as usize] += 1;
+            if !c.by_threads {
+                continue;
+            }
+            for (i, (tv, tn)) in t.tets.iter().zip(&t.neighbors).enumerate() {
+                for (f, &j) in tn.iter().enumerate() {
+                    if j == NONE {
+                        continue;
+                    }
+                    let far = t.tets[j as usize].into_iter().find(|w| !tv.contains(w)).unwrap();
+                    let q = tv.map(|v| pts[v as usize]);
+                    let side = crate::geometry::predicates::insphere(&q[0], &q[1], &q[2], &q[3], &pts[far as usize]);
+                    assert_ne!(
+                        side,
+                        crate::geometry::predicates::Sign::Zero,
+                        "case {case}: tet {i} face {f}"
+                    );
+                }
+            }
+            let (pulled, _) = run(&pts, &Options::default().ties(Ties::Pull).threads(1), small());
+            assert_eq!(
+                certificate::as_sets(&t.tets),
+                certificate::as_sets(&pulled.tets),
+                "case {case}"
+            );
+        }
+        // Both kinds of construction were met.
+        assert!(tally[0] >= 8 && tally[1] >= 8, "{tally:?}");
+    }
+
     #[test]
     fn one_thread_and_many_agree_where_the_triangulation_is_unique() {
         // Pulled ties make the Delaunay triangulation unique (the perturbation is
