@@ -213,10 +213,13 @@ impl Delaunay {
             if !done {
                 return Rounds::Stopped;
             }
-            if parallel && by_threads && !self.pull {
-                let pool_tied = pool
-                    .as_ref()
-                    .is_some_and(|p| p.broadcast(|_| cavity::take_ties()).contains(&true));
+            // (Checked after every round once one was cut by the thread count,
+            // though only passes come after passes: rounds grow.)
+            if cut_by_threads && !self.pull {
+                let pool_tied = parallel
+                    && pool
+                        .as_ref()
+                        .is_some_and(|p| p.broadcast(|_| cavity::take_ties()).contains(&true));
                 if cavity::take_ties() | pool_tied {
                     // This round's regions depended on the thread count and
                     // its triangulation may not be unique: start again, cut by
