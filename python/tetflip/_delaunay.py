@@ -288,11 +288,10 @@ class Delaunay:
         Seed of the shuffle and the walk.
     workers : int, optional (keyword only)
         Threads (scipy's name): -1, the default, one per core, or a count. Every
-        count gives the same set of simplices wherever the Delaunay
-        triangulation is unique (general position, or ``ties="pull"``), perhaps
-        in another order; where the engine meets exact ties (co-spherical
-        points, as on grids), every count of 2 or more gives the same simplices
-        in the same order, and 1 (the sequential engine) may choose others.
+        count of 2 or more gives the same simplices in the same order (with
+        ``ties="pull"``, the same set, perhaps in another order); 1 runs
+        the sequential engine, whose simplices are the same set wherever the
+        Delaunay triangulation is unique (general position, or ``ties="pull"``).
     progress : bool or callable, optional (keyword only)
         ``True`` shows a progress bar on stderr while the points are inserted
         (tqdm's if it is installed, else one in its style); a callable is called as

@@ -253,11 +253,11 @@ struct TriangulateArgs {
     /// of the points and the options).
     #[arg(long)]
     seed: Option<u64>,
-    /// Threads of the fast engine (0: one per core). Every count gives the same
-    /// tetrahedra where the Delaunay triangulation is unique (general position,
-    /// or --ties pull), perhaps in another order; where the engine meets exact
-    /// ties (co-spherical points, as on grids), any count of 2 or more writes
-    /// the same files, and 1 (the sequential engine) may choose others.
+    /// Threads of the fast engine (0: one per core). Any count of 2 or more
+    /// writes the same files (with --ties pull, the same tetrahedra, perhaps in
+    /// another order); 1 runs the sequential engine, whose tetrahedra are the
+    /// same set where the Delaunay triangulation is unique (general position,
+    /// or --ties pull).
     #[arg(long, default_value_t = 0)]
     threads: usize,
     /// The paper's arithmetic, for experiments: an in-sphere determinant within

@@ -723,9 +723,9 @@ fn output_files_are_deterministic() {
     }
 }
 
-/// `--threads`: on input with exact ties (a 40³ grid, large enough for the
-/// parallel passes) every count of 2 or more writes the same files, byte for
-/// byte, and each output is certified; one thread runs the sequential engine.
+/// `--threads`: every count of 2 or more writes the same files, byte for byte
+/// (a 40³ grid: degenerate, large enough for the parallel passes), and each
+/// output is certified; one thread runs the sequential engine.
 #[test]
 fn any_thread_count_of_two_or_more_writes_the_same_files() {
     let dir = tempfile::tempdir().unwrap();

@@ -371,16 +371,16 @@ impl Options {
 
     /// These options with `threads` (0: one per core).
     ///
-    /// Every thread count gives the same set of tetrahedra wherever the
-    /// Delaunay triangulation is unique: points in general position, or any
-    /// points with [`Ties::Pull`] (whose perturbation is keyed by the coordinates
-    /// alone); the parallel passes then cut one region per thread, and the order
-    /// of the tetrahedra may differ between thread counts. Where the engine meets
-    /// an exact tie (co-spherical points, as on grids) under [`Ties::Strict`] or
-    /// [`Ties::Auto`], the regions are fixed by the input and the seed alone, and
-    /// every thread count of 2 or more gives the same triangulation, tetrahedron
-    /// for tetrahedron in the same order; one thread runs the sequential engine,
-    /// which may then choose other tetrahedra among the Delaunay ones.
+    /// Every thread count of 2 or more gives the same triangulation, tetrahedron
+    /// for tetrahedron in the same order, on degenerate input too, with
+    /// [`Ties::Strict`] and [`Ties::Auto`]: the threads only share out regions
+    /// that the input and the seed fix. One thread runs the sequential engine;
+    /// its tetrahedra are the same set wherever the Delaunay triangulation is
+    /// unique: points in general position, or any points with [`Ties::Pull`]
+    /// (whose perturbation is keyed by the coordinates alone). With
+    /// [`Ties::Pull`] the parallel passes cut one region per thread (the
+    /// triangulation being unique): every thread count gives the same set of
+    /// tetrahedra, in an order that may differ.
     ///
     /// ```
     /// use tetflip_core::{certificate::as_sets, problems, triangulate, Options, Ties};

@@ -67,7 +67,7 @@ pub(crate) fn conflict<S: TetRead>(s: &S, pts: &[Point], t: TetId, p: &Point, pu
     let real = |w: [u32; 4]| match insphere_filtered(pt(w[0]), pt(w[1]), pt(w[2]), pt(w[3]), p) {
         Sign::Positive => true,
         Sign::Negative => false,
-        Sign::Zero => tie(pts, w, p, pull),
+        Sign::Zero => pull && sos_inside(pts, w, p),
     };
     match ghost_slot(v) {
         None => real(v),
@@ -80,30 +80,6 @@ pub(crate) fn conflict<S: TetRead>(s: &S, pts: &[Point], t: TetId, p: &Point, pu
             }
         }
     }
-}
-
-thread_local! {
-    /// Whether a conflict test on this thread met an exact tie (a point on a
-    /// circumsphere; a ghost's plane and circle lead there too) since
-    /// [`take_ties`] last asked.
-    static TIED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-/// A conflict test's exact tie: noted for [`take_ties`], then decided (outside,
-/// or by [`sos_inside`] when pulling).
-#[cold]
-#[inline(never)]
-fn tie(pts: &[Point], v: [u32; 4], p: &Point, pull: bool) -> bool {
-    TIED.set(true);
-    pull && sos_inside(pts, v, p)
-}
-
-/// Whether this thread's conflict tests met an exact tie since the last call
-/// (and forget it). No tie in a whole construction means that no empty sphere
-/// passes through five vertices, so that the Delaunay triangulation is unique
-/// (see [`crate::engine::parallel`]).
-pub(crate) fn take_ties() -> bool {
-    TIED.replace(false)
 }
 
 /// The in-sphere test for `p` on the circumsphere of the real,
@@ -422,7 +398,7 @@ fn test_pending<const G: bool, S: TetRead>(
         for l in 0..nl {
             let j = lane_of[l];
             inside[j] = if side[l] == Sign::Zero {
-                tie(pts, s.tv(pend[j].0), p, pull)
+                pull && sos_inside(pts, s.tv(pend[j].0), p)
             } else {
                 side[l] == Sign::Positive
             };

@@ -40,7 +40,7 @@ pub(crate) mod spatial_sort;
 
 use self::cavity::{reserve_marks, Cavity, Mark};
 use self::fill::EdgeTable;
-use self::parallel::{Plan, Rounds};
+use self::parallel::Plan;
 pub(crate) use self::prepare::independent_four;
 use self::prepare::{on_sphere, prepare_on, prepare_owned, Prepared};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -69,12 +69,9 @@ pub struct EngineStats {
     pub deferred: u64,
     /// Parallel passes run.
     pub passes: u64,
-    /// Some pass cut one region per thread (the triangulation was known to be
-    /// unique: see [`crate::Options::threads`]).
+    /// The passes cut one region per thread (pulled ties: see
+    /// [`crate::Options::threads`]).
     pub by_threads: bool,
-    /// Constructions started again because a round cut by the thread count
-    /// met a tie.
-    pub restarts: u64,
 }
 
 /// An incremental Delaunay triangulation: the fast engine kept between
@@ -224,43 +221,11 @@ impl Delaunay {
         if options.ties == Ties::Auto && d.pull {
             d.sphere = Some(first);
         }
-        let progress = d.watch.progress.as_ref().map(|p| p.load(Ordering::Relaxed));
-        let mut by_threads = true;
-        loop {
-            match d.insert_rounds(&keys, &rounds, first, &plan, by_threads) {
-                Rounds::Done => break,
-                Rounds::Stopped => return Err(if d.full { Error::TooManyTets } else { Error::Cancelled }),
-                Rounds::Tied => {
-                    // Start again from the first tetrahedron, cut by the input
-                    // alone (the points, their order and the first four stay).
-                    by_threads = false;
-                    if let (Some(p), Some(p0)) = (&d.watch.progress, progress) {
-                        p.store(p0, Ordering::Relaxed);
-                    }
-                    let restarts = d.counters.restarts + 1;
-                    d.restart();
-                    d.counters.restarts = restarts;
-                    d.start()?;
-                }
-            }
+        if !d.insert_rounds(&keys, &rounds, first, &plan) {
+            return Err(if d.full { Error::TooManyTets } else { Error::Cancelled });
         }
         d.watch = Watch::default();
         Ok(d)
-    }
-
-    /// The mesh emptied (its points kept), for [`Delaunay::start`] to begin again.
-    fn restart(&mut self) {
-        let points = std::mem::take(&mut self.mesh.points);
-        let n = points.len();
-        self.mesh = Mesh::new(points);
-        self.mesh.reserve(n * room_per_point(&self.options) + 64);
-        self.merged.clear();
-        self.rng = Rng::new(self.options.seed ^ 0x5eed);
-        self.cavity = Cavity::default();
-        self.marks.clear();
-        self.edges = EdgeTable::default();
-        self.counters = EngineStats::default();
-        self.last = 0;
     }
 
     /// The first tetrahedron: the first four affinely independent points of the
@@ -495,9 +460,7 @@ impl Delaunay {
         }
         let rounds: Vec<usize> = brio.rounds.iter().map(|r| base + r).collect();
         let plan = self.plan;
-        // Regions by the input alone: a tie met by a round cut by the thread
-        // count could not be undone here by starting again.
-        let done = self.insert_rounds(&keys, &rounds, [NONE; 4], &plan, false) == Rounds::Done;
+        let done = self.insert_rounds(&keys, &rounds, [NONE; 4], &plan);
         if self.full {
             return Err(Error::TooManyTets);
         }

@@ -19,35 +19,20 @@
 //! regions, and which nobody changes during the pass), never on how far the
 //! other threads have got; the cuts, the slots each region fills and the walks'
 //! random choices are functions of the input, the seed and the region count.
-//! That count is chosen one of two ways:
-//!
-//! - **One region per thread** ([`Plan::regions`] given the thread count; 2
-//!   threads, 2 regions), while the Delaunay triangulation is known to be
-//!   unique, so that every thread count, and the sequential engine, find the
-//!   same tetrahedra (in another order of slots). It is unique with
-//!   [`crate::Ties::Pull`], and otherwise wherever no conflict test has met an
-//!   exact tie ([`cavity::take_ties`]): were five vertices on an empty sphere,
-//!   the last of them to be inserted would have been tested on the sphere of
-//!   a tetrahedron of the others, one that stays (the test is strict) and
-//!   borders its cavity. Fewer regions mean fewer borders: at 10⁶ uniform
-//!   points two regions defer half the points four do, and two threads take
-//!   4 % less time.
-//! - **By the input alone** (the round's size over [`Plan::region_points`]),
-//!   once a tie has been met: 2, 3 or 64 threads then produce the same mesh,
-//!   slot for slot, with every tie rule, degenerate input included. A tie met
-//!   in the sequential rounds (a grid's first points) chooses this before the
-//!   first pass; one first met in a pass cut by the thread count starts the
-//!   construction again ([`super::EngineStats::restarts`]). Incremental
-//!   insertion, which cannot start again, always cuts by the input.
-//!
-//! The cost: points deferred at region borders are walked to twice, and the
-//! sequential tail of each round.
+//! That count ([`Plan::regions`]) is a function of the input alone, so that 1, 2
+//! or 64 threads produce the same mesh, slot for slot, with every tie rule
+//! ([`crate::Ties`]), degenerate input included; except with pulled ties, whose
+//! perturbed triangulation is unique: there every thread count finds the same
+//! tetrahedra whatever the regions, and the passes cut one region per thread
+//! (fewer regions, fewer borders: at 10⁶ uniform points two regions defer half
+//! the points four do). The cost: points deferred at region borders are walked
+//! to twice, and the sequential tail of each round.
 
 use std::ops::Range;
 
 use rayon::prelude::*;
 
-use super::cavity::{self, reserve_marks, Cavity};
+use super::cavity::{reserve_marks, Cavity};
 use super::fill::{self, EdgeTable};
 use super::{spatial_sort, Delaunay, EngineStats, Watch};
 use crate::geometry::predicates::Point;
@@ -83,8 +68,8 @@ pub(crate) struct Plan {
     /// pass it is given up and the construction stops with
     /// [`crate::Error::TooManyTets`] (lower in tests).
     pub hard_limit: usize,
-    /// Whether a construction may cut one region per thread while its
-    /// triangulation is known to be unique ([`Plan::regions`]).
+    /// Whether pulled ties, whose triangulation is unique, cut one region per
+    /// thread ([`Plan::regions`]).
     pub by_threads: bool,
     /// Cut by the thread count, a region holds at least this many points.
     pub min_region_points: usize,
@@ -103,27 +88,6 @@ impl Plan {
                 1 << r.ilog2()
             }
             Some(t) => t.min(m / self.min_region_points).clamp(2, self.max_regions),
-        }
-    }
-}
-
-/// How [`Delaunay::insert_rounds`] ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(super) enum Rounds {
-    Done,
-    /// Cancelled, or out of room ([`Delaunay::is_full`]).
-    Stopped,
-    /// A conflict test met a tie in a round cut by the thread count: the
-    /// construction is to start again with regions cut by the input alone.
-    Tied,
-}
-
-impl Rounds {
-    fn done(done: bool) -> Rounds {
-        if done {
-            Rounds::Done
-        } else {
-            Rounds::Stopped
         }
     }
 }
@@ -164,18 +128,9 @@ struct Region<'a> {
 impl Delaunay {
     /// Insert the vertices of the BRIO `rounds` (from the first vertex of the
     /// round that holds `from`), except `skip`: small rounds on one thread, the
-    /// others in parallel passes. `keys[v]` is vertex `v`'s Hilbert key. With
-    /// `by_threads`, the passes may cut as many regions as there are threads
-    /// while the Delaunay triangulation is known to be unique (see the module's
-    /// documentation); otherwise the regions are a function of the input alone.
-    pub(super) fn insert_rounds(
-        &mut self,
-        keys: &[u64],
-        rounds: &[usize],
-        skip: [u32; 4],
-        plan: &Plan,
-        by_threads: bool,
-    ) -> Rounds {
+    /// others in parallel passes. `keys[v]` is vertex `v`'s Hilbert key. Returns
+    /// false if cancelled.
+    pub(super) fn insert_rounds(&mut self, keys: &[u64], rounds: &[usize], skip: [u32; 4], plan: &Plan) -> bool {
         let threads = self.options.thread_count();
         // One thread, or every point on one sphere (`Ties::Auto` found it: the
         // cavities then span regions, and passes would defer most points): the
@@ -185,53 +140,27 @@ impl Delaunay {
             let first = *rounds.first().expect("rounds are never empty");
             let last = *rounds.last().expect("rounds are never empty");
             let (a, b) = (first as u32, last as u32);
-            return Rounds::done(self.insert_range(a, b, skip));
+            return self.insert_range(a, b, skip);
         }
         // (Were the pool not to start, the regions would run on this thread:
         // the same result.)
         let pool = crate::util::thread_pool(threads, rounds.windows(2).any(|w| w[1] - w[0] >= plan.min_round));
-        // Regions by the thread count: always when ties are pulled (the
-        // triangulation is then unique), else while no conflict test has met a
-        // tie, on this thread (the sequential rounds and the tails) or on the
-        // pool's (the passes).
-        let mut by_threads = by_threads && plan.by_threads;
-        let mut cut_by_threads = false;
-        cavity::take_ties();
+        // Pulled ties: one region per thread (the triangulation is unique).
+        let by_threads = (plan.by_threads && self.pull).then_some(threads);
         for (r, w) in rounds.windows(2).enumerate() {
             let (a, b) = (w[0] as u32, w[1] as u32);
-            let parallel = (b - a) as usize >= plan.min_round;
-            if parallel && by_threads && !self.pull && cavity::take_ties() {
-                by_threads = false;
-            }
-            let regions = plan.regions((b - a) as usize, by_threads.then_some(threads));
-            let done = if parallel {
-                cut_by_threads |= by_threads;
+            let done = if (b - a) as usize >= plan.min_round {
+                let regions = plan.regions((b - a) as usize, by_threads);
+                self.counters.by_threads |= by_threads.is_some();
                 self.insert_round_parallel(keys, a..b, skip, plan, regions, r as u64, pool.as_ref())
             } else {
                 self.insert_range(a, b, skip)
             };
             if !done {
-                return Rounds::Stopped;
-            }
-            // (Checked after every round once one was cut by the thread count,
-            // though only passes come after passes: rounds grow.)
-            if cut_by_threads && !self.pull {
-                let pool_tied = parallel
-                    && pool
-                        .as_ref()
-                        .is_some_and(|p| p.broadcast(|_| cavity::take_ties()).contains(&true));
-                if cavity::take_ties() | pool_tied {
-                    // This round's regions depended on the thread count and
-                    // its triangulation may not be unique: start again, cut by
-                    // the input alone.
-                    return Rounds::Tied;
-                }
+                return false;
             }
         }
-        if cut_by_threads {
-            self.counters.by_threads = true;
-        }
-        Rounds::Done
+        true
     }
 
     /// One round in passes over `regions` regions, then its deferred points on
@@ -709,23 +638,19 @@ mod tests {
                 // All on one sphere under auto: the sequential engine (see insert_rounds).
                 let sequential = name == "cosphere" && ties == Ties::Auto;
                 assert_eq!(c.passes > 0 && c.deferred > 0, !sequential, "{name}: passes ({c:?})");
-                // Ties met (on the grid and the sphere; random points on planes
-                // have none, merged duplicates neither), unless pulled: regions
-                // by the input alone, from before the first pass.
-                let tied = ties != Ties::Pull && matches!(name, "grid" | "cosphere");
-                assert_eq!(c.by_threads, !tied && !sequential, "{name} {ties:?}: {c:?}");
-                assert_eq!(c.restarts, 0, "{name} {ties:?}");
+                // Pulled: one region per thread; else by the input alone.
+                let by_threads = ties == Ties::Pull;
+                assert_eq!(c.by_threads, by_threads, "{name} {ties:?}: {c:?}");
                 let cert = certify_mesh(&pts, &two.tets, &two.neighbors);
                 assert!(cert.valid && cert.delaunay, "{name} {ties:?}: {:?}", cert.errors);
                 for threads in [3, 4, 8] {
-                    let (t, c) = run(&pts, &o.threads(threads), small());
-                    assert_eq!(c.by_threads, !tied && !sequential, "{name} {ties:?} {threads}");
-                    if c.by_threads {
+                    let (t, _) = run(&pts, &o.threads(threads), small());
+                    if by_threads {
                         // The unique triangulation, in another order.
                         let cert = certify_mesh(&pts, &t.tets, &t.neighbors);
                         assert!(
                             cert.valid && cert.delaunay,
-                            "{name} {ties:?} {threads}: {:?}",
+                            "{name}: {threads} threads: {:?}",
                             cert.errors
                         );
                         assert_eq!(
@@ -733,7 +658,7 @@ mod tests {
                             certificate::as_sets(&two.tets),
                             "{name} {ties:?}: {threads} threads differ from 2"
                         );
-                        assert_eq!(t.vertex_of, two.vertex_of, "{name} {ties:?}: {threads} threads");
+                        assert_eq!(t.vertex_of, two.vertex_of, "{name}: {threads} threads");
                     } else {
                         assert!(
                             t.tets == two.tets && t.neighbors == two.neighbors && t.vertex_of == two.vertex_of,
@@ -743,98 +668,6 @@ mod tests {
                 }
             }
         }
-    }
-
-    /// Five or more points on an empty sphere that only a pass meets (the
-    /// eight corners of a small box among uniform points, almost surely not
-    /// among the first rounds' few points): the passes cut by the thread count
-    /// meet the tie, the construction starts again cut by the input alone, and
-    /// every thread count then gives the same mesh, slot for slot.
-    #[test]
-    fn a_tie_first_met_in_a_pass_starts_again_by_the_input() {
-        let mut pts = problems::uniform(3000, 12);
-        let (x, y, z) = (0.3125, 0.5625, 0.6875);
-        for k in 0..8 {
-            let d = |b: usize| if k >> b & 1 == 1 { 0.0009765625 } else { 0.0 };
-            pts.push([x + d(0), y + d(1), z + d(2)]);
-        }
-        let o = Options::default().ties(Ties::Strict);
-        let (two, c) = run(&pts, &o.threads(2), small());
-        assert_eq!((c.restarts, c.by_threads), (1, false), "{c:?}");
-        let cert = certify_mesh(&pts, &two.tets, &two.neighbors);
-        assert!(cert.valid && cert.delaunay, "{:?}", cert.errors);
-        for threads in [3, 4] {
-            let (t, c) = run(&pts, &o.threads(threads), small());
-            assert_eq!((c.restarts, c.by_threads), (1, false), "{threads}: {c:?}");
-            assert!(t.tets == two.tets && t.neighbors == two.neighbors, "{threads} threads");
-        }
-        // Without the box, no tie: one region per thread, and no restart.
-        let (_, c) = run(&pts[..3000], &o.threads(2), small());
-        assert_eq!((c.restarts, c.by_threads), (0, true), "{c:?}");
-    }
-
-    /// No tie met means a unique triangulation: wherever a construction cut
-    /// its regions by the thread count, every interior face of its mesh is
-    /// strictly Delaunay (the far vertex strictly off the circumsphere, so that
-    /// no five vertices lie on an empty sphere), and its tetrahedra are the
-    /// pulled triangulation's. On uniform points with co-spherical sets planted
-    /// where passes meet them (a small box's corners, a co-circular square),
-    /// or nearly so (half the corners off by one ulp).
-    #[test]
-    fn no_tie_met_means_the_triangulation_is_unique() {
-        let mut rng = Rng::new(77);
-        let mut tally = [0usize; 2];
-        for case in 0..20u64 {
-            let mut pts = problems::uniform(1500 + 100 * case as usize, case);
-            let c = [0.25, 0.25, 0.25].map(|x: f64| x + (rng.below(1 << 20) as f64) / (1u64 << 21) as f64);
-            let h = 1.0 / (1u64 << (8 + case % 4)) as f64;
-            match case % 4 {
-                0 => {}
-                1 => pts.extend((0..8).map(|k| [0, 1, 2].map(|b| c[b] + if k >> b & 1 == 1 { h } else { 0.0 }))),
-                2 => pts.extend([[0.0, 0.0], [h, 0.0], [0.0, h], [h, h]].map(|[x, y]| [c[0] + x, c[1] + y, c[2]])),
-                _ => {
-                    let mut corners: Vec<Point> = (0..8)
-                        .map(|k| [0, 1, 2].map(|b| c[b] + if k >> b & 1 == 1 { h } else { 0.0 }))
-                        .collect();
-                    // Four corners exact (a tetrahedron's), four off by an ulp.
-                    for (k, b) in [(3, 0), (5, 1), (6, 2), (7, 0)] {
-                        corners[k][b] = corners[k][b].next_up();
-                    }
-                    pts.extend(corners);
-                }
-            }
-            let o = Options::default().ties(Ties::Strict);
-            let (t, c) = run(&pts, &o.threads(2), small());
-            let cert = certify_mesh(&pts, &t.tets, &t.neighbors);
-            assert!(cert.valid && cert.delaunay, "case {case}: {:?}", cert.errors);
-            tally[c.by_threads as usize] += 1;
-            if !c.by_threads {
-                continue;
-            }
-            for (i, (tv, tn)) in t.tets.iter().zip(&t.neighbors).enumerate() {
-                for (f, &j) in tn.iter().enumerate() {
-                    if j == NONE {
-                        continue;
-                    }
-                    let far = t.tets[j as usize].into_iter().find(|w| !tv.contains(w)).unwrap();
-                    let q = tv.map(|v| pts[v as usize]);
-                    let side = crate::geometry::predicates::insphere(&q[0], &q[1], &q[2], &q[3], &pts[far as usize]);
-                    assert_ne!(
-                        side,
-                        crate::geometry::predicates::Sign::Zero,
-                        "case {case}: tet {i} face {f}"
-                    );
-                }
-            }
-            let (pulled, _) = run(&pts, &Options::default().ties(Ties::Pull).threads(1), small());
-            assert_eq!(
-                certificate::as_sets(&t.tets),
-                certificate::as_sets(&pulled.tets),
-                "case {case}"
-            );
-        }
-        // Both kinds of construction were met.
-        assert!(tally[0] >= 8 && tally[1] >= 8, "{tally:?}");
     }
 
     #[test]
