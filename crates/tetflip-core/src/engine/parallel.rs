@@ -722,6 +722,51 @@ mod tests {
     }
 
     #[test]
+    fn regions_by_the_input_or_one_per_thread() {
+        let p = Plan::default();
+        // By the input: 2^17 points a region, a power of two, 2 to 64.
+        assert_eq!(p.regions(109_375, None), 2);
+        assert_eq!(p.regions(875_000, None), 4);
+        assert_eq!(p.regions(8_750_000, None), 64);
+        // By the threads: one a thread, at least 2^14 points each, at least 2.
+        assert_eq!(p.regions(875_000, Some(2)), 2);
+        assert_eq!(p.regions(875_000, Some(3)), 3);
+        assert_eq!(p.regions(875_000, Some(16)), 16);
+        assert_eq!(p.regions(109_375, Some(16)), 6);
+        assert_eq!(p.regions(20_000, Some(8)), 2);
+        assert_eq!(p.regions(1 << 30, Some(256)), 64);
+    }
+
+    /// Pulled ties cut one region per thread on incremental insertion too: the
+    /// same set of tetrahedra for any thread count, and the one thread's.
+    #[test]
+    fn pulled_incremental_insertion_cuts_by_threads() {
+        let pts = problems::with_duplicates(&problems::grid(12, 12, 12), 0.1, 3);
+        let o = Options::default().ties(Ties::Pull);
+        let build = |threads: usize| {
+            let mut d = Delaunay::build(&o.threads(threads), Watch::default(), small(), |seed| {
+                prepare(&pts[..400], seed)
+            })
+            .unwrap();
+            d.insert(&pts[400..]).unwrap();
+            let c = d.counters();
+            (d.into_triangulation(), c)
+        };
+        let (one, _) = build(1);
+        for threads in [2, 3, 5] {
+            let (t, c) = build(threads);
+            assert!(c.by_threads && c.passes > 0, "{threads}: {c:?}");
+            let cert = certify_mesh(&pts, &t.tets, &t.neighbors);
+            assert!(cert.valid && cert.delaunay, "{threads}: {:?}", cert.errors);
+            assert_eq!(
+                certificate::as_sets(&t.tets),
+                certificate::as_sets(&one.tets),
+                "{threads} threads"
+            );
+        }
+    }
+
+    #[test]
     fn incremental_insertion_runs_in_passes_too() {
         let pts = problems::uniform(4000, 9);
         let o = Options::default().threads(3);
