@@ -68,10 +68,8 @@ pub(crate) struct Plan {
     /// pass it is given up and the construction stops with
     /// [`crate::Error::TooManyTets`] (lower in tests).
     pub hard_limit: usize,
-    /// Whether pulled ties, whose triangulation is unique, cut one region per
-    /// thread ([`Plan::regions`]).
-    pub by_threads: bool,
-    /// Cut by the thread count, a region holds at least this many points.
+    /// Cut by the thread count (pulled ties, whose triangulation is unique:
+    /// [`Plan::regions`]), a region holds at least this many points.
     pub min_region_points: usize,
 }
 
@@ -103,7 +101,6 @@ impl Default for Plan {
             tail: 4096,
             max_tets: TET_LIMIT,
             hard_limit: 1 << 30,
-            by_threads: true,
             min_region_points: 1 << 14,
         }
     }
@@ -146,7 +143,7 @@ impl Delaunay {
         // the same result.)
         let pool = crate::util::thread_pool(threads, rounds.windows(2).any(|w| w[1] - w[0] >= plan.min_round));
         // Pulled ties: one region per thread (the triangulation is unique).
-        let by_threads = (plan.by_threads && self.pull).then_some(threads);
+        let by_threads = self.pull.then_some(threads);
         for (r, w) in rounds.windows(2).enumerate() {
             let (a, b) = (w[0] as u32, w[1] as u32);
             let done = if (b - a) as usize >= plan.min_round {
@@ -605,9 +602,20 @@ mod tests {
             tail: 16,
             max_tets: TET_LIMIT,
             hard_limit: 1 << 30,
-            by_threads: true,
             min_region_points: 64,
         }
+    }
+
+    /// `t` is a valid Delaunay mesh of `pts` with the tetrahedra of `want`
+    /// (in any order).
+    fn assert_same_delaunay(pts: &[Point], t: &Triangulation, want: &Triangulation, what: &str) {
+        let cert = certify_mesh(pts, &t.tets, &t.neighbors);
+        assert!(cert.valid && cert.delaunay, "{what}: {:?}", cert.errors);
+        assert_eq!(
+            certificate::as_sets(&t.tets),
+            certificate::as_sets(&want.tets),
+            "{what}"
+        );
     }
 
     fn run(pts: &[Point], o: &Options, plan: Plan) -> (Triangulation, EngineStats) {
@@ -647,18 +655,9 @@ mod tests {
                     let (t, _) = run(&pts, &o.threads(threads), small());
                     if by_threads {
                         // The unique triangulation, in another order.
-                        let cert = certify_mesh(&pts, &t.tets, &t.neighbors);
-                        assert!(
-                            cert.valid && cert.delaunay,
-                            "{name}: {threads} threads: {:?}",
-                            cert.errors
-                        );
-                        assert_eq!(
-                            certificate::as_sets(&t.tets),
-                            certificate::as_sets(&two.tets),
-                            "{name} {ties:?}: {threads} threads differ from 2"
-                        );
-                        assert_eq!(t.vertex_of, two.vertex_of, "{name}: {threads} threads");
+                        let what = format!("{name} {ties:?}: {threads} threads against 2");
+                        assert_same_delaunay(&pts, &t, &two, &what);
+                        assert_eq!(t.vertex_of, two.vertex_of, "{what}");
                     } else {
                         assert!(
                             t.tets == two.tets && t.neighbors == two.neighbors && t.vertex_of == two.vertex_of,
@@ -707,17 +706,11 @@ mod tests {
         let o = Options::default().ties(Ties::Pull);
         let (two, c) = run(&pts, &o.threads(2), plan);
         assert!(c.deferred > c.inserted / 4, "{c:?}");
-        let cert = certify_mesh(&pts, &two.tets, &two.neighbors);
-        assert!(cert.valid && cert.delaunay, "{:?}", cert.errors);
         let (roomy, _) = run(&pts, &o.threads(2), small());
-        assert_eq!(certificate::as_sets(&two.tets), certificate::as_sets(&roomy.tets));
+        assert_same_delaunay(&pts, &two, &roomy, "out of slots against roomy");
         for threads in [3, 5] {
             let (t, _) = run(&pts, &o.threads(threads), plan);
-            assert_eq!(
-                certificate::as_sets(&t.tets),
-                certificate::as_sets(&two.tets),
-                "{threads} threads"
-            );
+            assert_same_delaunay(&pts, &t, &two, &format!("{threads} threads"));
         }
     }
 
@@ -756,13 +749,7 @@ mod tests {
         for threads in [2, 3, 5] {
             let (t, c) = build(threads);
             assert!(c.by_threads && c.passes > 0, "{threads}: {c:?}");
-            let cert = certify_mesh(&pts, &t.tets, &t.neighbors);
-            assert!(cert.valid && cert.delaunay, "{threads}: {:?}", cert.errors);
-            assert_eq!(
-                certificate::as_sets(&t.tets),
-                certificate::as_sets(&one.tets),
-                "{threads} threads"
-            );
+            assert_same_delaunay(&pts, &t, &one, &format!("{threads} threads"));
         }
     }
 
