@@ -228,11 +228,10 @@ impl OutputSet {
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .ok_or_else(|| Error::Input(format!("{}: not a file name", target.display())))?;
-        let (tmp, file) = create_temp(&dir, &name)?;
+        let (tmp, file, slot) = create_temp(&dir, &name)?;
         // Record first so a failed write is cleaned up too.
         self.files.push((tmp.clone(), target.to_path_buf()));
-        #[cfg(unix)]
-        self.slots.extend(interrupt::register(&tmp));
+        self.slots.extend(slot);
         let mut w = BufWriter::with_capacity(1 << 20, file);
         fill(&mut w)
             .and_then(|()| w.flush())
@@ -348,16 +347,33 @@ pub fn remove_temporaries_on_interrupt() {
     interrupt::install();
 }
 
-/// Create a fresh temporary file `.NAME.tmp-PID-K` in `dir`.
-fn create_temp(dir: &Path, name: &str) -> Result<(PathBuf, File), Error> {
+/// Create a fresh temporary file `.NAME.tmp-PID-K` in `dir`, and its slot in
+/// the interrupt table. The name is registered before the file is created, so
+/// that no moment exists when an interrupt would leave it behind: unlinking a
+/// name not created yet does nothing, and one that exists already is a stale
+/// temporary of a dead process with this process's id.
+fn create_temp(dir: &Path, name: &str) -> Result<(PathBuf, File, Option<usize>), Error> {
     let pid = std::process::id();
     let mut last = None;
     for k in 0..100u32 {
         let tmp = dir.join(format!(".{name}.tmp-{pid}-{k}"));
+        #[cfg(unix)]
+        let slot = interrupt::register(&tmp);
+        #[cfg(not(unix))]
+        let slot = None;
         match fs::OpenOptions::new().write(true).create_new(true).open(&tmp) {
-            Ok(f) => return Ok((tmp, f)),
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => last = Some(e),
-            Err(e) => return Err(Error::io("cannot create", &tmp, &e)),
+            Ok(f) => return Ok((tmp, f, slot)),
+            Err(e) => {
+                #[cfg(unix)]
+                if let Some(i) = slot {
+                    interrupt::unregister(i);
+                }
+                if e.kind() == std::io::ErrorKind::AlreadyExists {
+                    last = Some(e);
+                } else {
+                    return Err(Error::io("cannot create", &tmp, &e));
+                }
+            }
         }
     }
     let e = last.unwrap_or_else(|| std::io::Error::other("no free temporary name"));
