@@ -12,7 +12,8 @@
 #
 # Environment for `run`: SIZES (default "1000000 10000000"), THREADS (default
 # "1 2 4 8 16"), REPEAT (default 3 at 10^6, 1 above), TOOLS (default "tetflip
-# geogram cgal"), LIMIT (seconds a run, default 120). tetflip runs first at
+# tetflip-pull geogram cgal"; tetflip-pull: pulled ties, one region per
+# thread), LIMIT (seconds a run, default 120). tetflip runs first at
 # every size, so that a run cut short still has its curve. Points come from the
 # kit's gen_points (seeded; not bench/gen.py's generator, which needs numpy).
 set -euo pipefail
@@ -43,7 +44,7 @@ run)
   mkdir -p "$OUT"
   SIZES="${SIZES:-1000000 10000000}"
   THREADS="${THREADS:-1 2 4 8 16}"
-  TOOLS="${TOOLS:-tetflip geogram cgal}"
+  TOOLS="${TOOLS:-tetflip tetflip-pull geogram cgal}"
   LIMIT="${LIMIT:-120}"
   LOG="$OUT/device-scaling.jsonl"
   : >"$LOG"
@@ -57,6 +58,7 @@ run)
       for t in $THREADS; do
         case "$tool" in
         tetflip) cmd=("$KIT/tetflip_driver" "$pts" --threads "$t") ;;
+        tetflip-pull) cmd=("$KIT/tetflip_driver" "$pts" --threads "$t" --ties pull) ;;
         geogram) cmd=("$KIT/geogram_driver" "$pts" "$t") ;;
         cgal) if ((t == 1)); then cmd=("$KIT/cgal_driver" "$pts"); else cmd=("$KIT/cgal_par_driver" "$pts" "$t"); fi ;;
         esac
@@ -75,7 +77,7 @@ run)
   {
     echo "| n | tool | threads | median s | speed-up | peak MB |"
     echo "|---:|---|---:|---:|---:|---:|"
-    sed -n 's/.*"tool": "\([a-z]*\)", "n": \([0-9]*\), "threads": \([0-9]*\), "peak_kb": \([0-9]*\), "run": {"seconds": \([0-9.]*\).*/\2 \1 \3 \5 \4/p' "$LOG" |
+    sed -n 's/.*"tool": "\([a-z-]*\)", "n": \([0-9]*\), "threads": \([0-9]*\), "peak_kb": \([0-9]*\), "run": {"seconds": \([0-9.]*\).*/\2 \1 \3 \5 \4/p' "$LOG" |
       sort -k1,1n -k2,2 -k3,3n -k4,4g |
       awk '{k=$1" "$2" "$3; s[k]=s[k]" "$4; m[k]=$5; if (!(k in seen)) {seen[k]=1; order[++c]=k}}
            END {for (i=1;i<=c;i++) {k=order[i]; split(substr(s[k],2),v," "); med=v[int((length(v)+1)/2)];

@@ -27,6 +27,18 @@ RESULTS = os.path.join(HERE, "results")
 def command(tool, threads, path):
     if tool == "tetflip":
         return [os.path.join(BUILD, "tetflip_driver"), path, "--threads", str(threads)]
+    if tool == "tetflip-pull":
+        # Pulled ties (`--ties pull`): the perturbed triangulation is unique, so
+        # the passes cut one region per thread (the default's regions follow the
+        # input alone).
+        return [
+            os.path.join(BUILD, "tetflip_driver"),
+            path,
+            "--threads",
+            str(threads),
+            "--ties",
+            "pull",
+        ]
     if tool == "geogram":
         return [os.path.join(BUILD, "geogram_driver"), path, str(threads)]
     if tool == "cgal":
@@ -55,7 +67,11 @@ def main():
     ap.add_argument("--n", type=float, default=1e6)
     ap.add_argument("--threads", default="1,2", help="comma-separated thread counts")
     ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument("--tools", default="tetflip,geogram,cgal")
+    ap.add_argument(
+        "--tools",
+        default="tetflip,geogram,cgal",
+        help="comma-separated, of tetflip, tetflip-pull (pulled ties), geogram, cgal",
+    )
     ap.add_argument("--timeout", type=float, default=600)
     ap.add_argument(
         "--plot",
