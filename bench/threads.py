@@ -29,8 +29,9 @@ def command(tool, threads, path):
         return [os.path.join(BUILD, "tetflip_driver"), path, "--threads", str(threads)]
     if tool == "tetflip-pull":
         # Pulled ties (`--ties pull`): the perturbed triangulation is unique, so
-        # the passes cut one region per thread (the default's regions follow the
-        # input alone).
+        # the passes cut one region per thread. The default (`auto`) does too
+        # where the input looks free of ties, and cuts by the input alone on
+        # structured input (grids), where the two differ.
         return [
             os.path.join(BUILD, "tetflip_driver"),
             path,

@@ -1005,7 +1005,9 @@ def triangulate(
     ties : {"auto", "strict", "pull"}, optional
         Which Delaunay triangulation of co-spherical points the fast engines build:
         ``"pull"`` the one with the fewest tetrahedra (symbolic perturbation),
-        ``"strict"`` the fastest, ``"auto"`` pulls when all points lie on one sphere.
+        ``"strict"`` the fastest on structured input; ``"auto"`` is strict on
+        structured input (grids, planes, quantized coordinates) and pulls
+        otherwise (points all on one sphere or free of exact ties).
         The paper's algorithms take ``"auto"`` only.
     seed : int, optional
         Seed of the fast engines' shuffle and walk; the output is a function of

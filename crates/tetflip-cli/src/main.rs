@@ -270,7 +270,7 @@ struct TriangulateArgs {
 /// The `--ties` values; each maps to one [`Ties`] of the core.
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum TiesArg {
-    /// `pull` when all points lie on one sphere, `strict` otherwise.
+    /// `strict` on structured input (grids, planes, quantized coordinates), `pull` on points all on one sphere or that look free of exact ties.
     Auto,
     /// A point on a circumsphere counts as outside it: the fastest.
     Strict,

@@ -142,11 +142,21 @@ impl Algorithm {
 /// Definition 1 calls locally optimal).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Ties {
-    /// [`Ties::Pull`] when all the points lie on one sphere (then every
-    /// triangulation of their hull is Delaunay, and the pulled one has the fewest
-    /// tetrahedra), [`Ties::Strict`] otherwise. Checked exactly before the first
-    /// insertion, stopping at the first point off the sphere of the first four,
-    /// and again for the points of each later [`Delaunay::insert`].
+    /// [`Ties::Strict`] on structured input, [`Ties::Pull`] on the rest: pulled
+    /// when all the points lie on one sphere (then every triangulation of their
+    /// hull is Delaunay, and the pulled one has the fewest tetrahedra; checked
+    /// exactly, stopping at the first point off the sphere of the first four),
+    /// or when the points look free of exact ties: in an evenly spaced sample
+    /// of 4096 of them (duplicates merged), no axis repeats a coordinate for
+    /// more than 1 % of the points. Structured input (grids, points on planes,
+    /// integer or quantized coordinates) is where ties are many and pulling
+    /// costs time (the 100³ grid: about twice as long), so it stays strict.
+    /// Where the points look free of ties, pulling costs nothing on the rare tie
+    /// and makes the triangulation unique, so that the parallel engine cuts
+    /// one region per thread ([`Options::threads`]). Decided before the first
+    /// insertion, and again for the points of each later [`Delaunay::insert`]
+    /// (pulled while the new points also keep to the sphere or look free of
+    /// ties; once strict, strict).
     #[default]
     Auto,
     /// A point exactly on a circumsphere is outside it: the cavities are smallest
@@ -373,14 +383,16 @@ impl Options {
     ///
     /// Every thread count of 2 or more gives the same triangulation, tetrahedron
     /// for tetrahedron in the same order, on degenerate input too, with
-    /// [`Ties::Strict`] and [`Ties::Auto`]: the threads only share out regions
-    /// that the input and the seed fix. One thread runs the sequential engine;
-    /// its tetrahedra are the same set wherever the Delaunay triangulation is
-    /// unique: points in general position, or any points with [`Ties::Pull`]
-    /// (whose perturbation is keyed by the coordinates alone). With
-    /// [`Ties::Pull`] the parallel passes cut one region per thread (the
-    /// triangulation being unique): every thread count gives the same set of
-    /// tetrahedra, in an order that may differ.
+    /// [`Ties::Strict`] (and [`Ties::Auto`] where it is strict, on structured
+    /// input): the threads only share out regions that the input and the seed
+    /// fix. One thread runs the sequential engine; its tetrahedra are the same
+    /// set wherever the Delaunay triangulation is unique: points in general
+    /// position, or any points with pulled ties (whose perturbation is keyed by
+    /// the coordinates alone). With pulled ties ([`Ties::Pull`], and
+    /// [`Ties::Auto`] on input that looks free of ties) the parallel passes cut
+    /// one region per thread (the triangulation being unique): every thread
+    /// count, one included, gives the same set of tetrahedra, in an order that
+    /// may differ.
     ///
     /// ```
     /// use tetflip_core::{certificate::as_sets, problems, triangulate, Options, Ties};

@@ -296,7 +296,9 @@ fn pulled_ties_give_the_small_triangulation_of_cospherical_points() {
     };
     let strict = with(Ties::Strict);
     let pulled = with(Ties::Pull);
-    // The default (Auto) pulls exactly when all points are co-spherical.
+    // The default (Auto) pulls when all points are co-spherical; these integer
+    // points are structured (repeated coordinates), so with one off the sphere
+    // it is strict.
     assert_eq!(fast(&pts).tets, pulled.tets);
     let mut off = pts.clone();
     off.push([0.5, 0.25, 0.125]);

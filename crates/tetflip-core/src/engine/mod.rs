@@ -42,7 +42,7 @@ use self::cavity::{reserve_marks, Cavity, Mark};
 use self::fill::EdgeTable;
 use self::parallel::Plan;
 pub(crate) use self::prepare::independent_four;
-use self::prepare::{on_sphere, prepare_on, prepare_owned, Prepared};
+use self::prepare::{looks_generic, on_sphere, prepare_on, prepare_owned, Prepared};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
@@ -183,6 +183,7 @@ impl Delaunay {
             keys,
             rounds,
             unguarded,
+            generic,
         } = prepare(options.seed)?;
         // One thread inserts in BRIO order without the keys: free them first.
         let keys = if options.thread_count() > 1 { keys } else { Vec::new() };
@@ -216,11 +217,13 @@ impl Delaunay {
         d.pull = match options.ties {
             Ties::Pull => true,
             Ties::Strict => false,
-            Ties::Auto => on_sphere(&d.mesh.points, first.map(|v| d.mesh.points[v as usize])),
+            Ties::Auto => {
+                if on_sphere(&d.mesh.points, first.map(|v| d.mesh.points[v as usize])) {
+                    d.sphere = Some(first);
+                }
+                d.sphere.is_some() || generic
+            }
         };
-        if options.ties == Ties::Auto && d.pull {
-            d.sphere = Some(first);
-        }
         if !d.insert_rounds(&keys, &rounds, first, &plan) {
             return Err(if d.full { Error::TooManyTets } else { Error::Cancelled });
         }
@@ -393,7 +396,9 @@ impl Delaunay {
     /// Incremental: only the tetrahedra in conflict with the new points are
     /// replaced. Coordinates are rescaled together with the old ones (by a power
     /// of two, which changes no predicate) if they need it. Under [`Ties::Auto`]
-    /// co-spherical ties stay pulled while every point lies on one sphere. On an
+    /// ties stay pulled while the new points lie on the sphere of the old ones
+    /// or look free of ties themselves (see [`Ties::Auto`]), and strict once
+    /// they are not. On an
     /// error nothing changes, except for [`Error::TooManyTets`] (the mesh would
     /// pass 2³⁰ − 2²⁰ tetrahedra): the insertion stops between two points, and
     /// the engine keeps a Delaunay triangulation of the points inserted so far.
@@ -451,11 +456,17 @@ impl Delaunay {
         // Room for the new points' tetrahedra, as at construction.
         self.mesh
             .reserve(self.mesh.points.len() * room_per_point(&self.options) + 64);
-        if let Some(first) = self.sphere {
-            let sphere = first.map(|v| self.mesh.points[v as usize]);
-            self.pull = on_sphere(&self.mesh.points[base..], sphere);
-            if !self.pull {
+        // Auto: the ties stay pulled while the new points keep to the sphere or
+        // look generic too (the mesh is then still the one pulled
+        // triangulation); once strict, they stay strict.
+        if self.options.ties == Ties::Auto && self.pull {
+            let on = self.sphere.is_some_and(|first| {
+                let sphere = first.map(|v| self.mesh.points[v as usize]);
+                on_sphere(&self.mesh.points[base..], sphere)
+            });
+            if !on {
                 self.sphere = None;
+                self.pull = looks_generic(points);
             }
         }
         let rounds: Vec<usize> = brio.rounds.iter().map(|r| base + r).collect();
@@ -705,10 +716,22 @@ mod tests {
     fn insert_honours_auto_ties() {
         let s = problems::cospherical_integer(5);
         let mut d = Delaunay::new(&s, &Options::default()).unwrap();
-        assert!(d.pull);
+        assert!(d.pull && d.sphere.is_some());
         d.insert(&[[0.5, 0.25, 0.125]]).unwrap();
-        assert!(!d.pull, "a point off the sphere ends the pulling");
+        assert!(
+            d.pull && d.sphere.is_none(),
+            "a generic point off the sphere keeps the ties pulled"
+        );
+        d.insert(&problems::grid(3, 3, 3)).unwrap();
+        assert!(!d.pull, "points with repeated coordinates make them strict");
+        d.insert(&[[0.3, 0.2, 0.1]]).unwrap();
+        assert!(!d.pull, "once strict, strict");
         d.mesh.is_valid_closed().unwrap();
+        // Built on structured points: strict from the start.
+        let d = Delaunay::new(&problems::grid(4, 4, 4), &Options::default()).unwrap();
+        assert!(!d.pull);
+        let d = Delaunay::new(&problems::uniform(100, 1), &Options::default()).unwrap();
+        assert!(d.pull);
     }
 
     #[test]

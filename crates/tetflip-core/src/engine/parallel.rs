@@ -21,7 +21,8 @@
 //! random choices are functions of the input, the seed and the region count.
 //! That count ([`Plan::regions`]) is a function of the input alone, so that 1, 2
 //! or 64 threads produce the same mesh, slot for slot, with every tie rule
-//! ([`crate::Ties`]), degenerate input included; except with pulled ties, whose
+//! ([`crate::Ties`]), degenerate input included; except with pulled ties
+//! (`Ties::Pull`, and `Ties::Auto` on input that looks free of ties), whose
 //! perturbed triangulation is unique: there every thread count finds the same
 //! tetrahedra whatever the regions, and the passes cut one region per thread
 //! (fewer regions, fewer borders: at 10⁶ uniform points two regions defer half
@@ -646,8 +647,10 @@ mod tests {
                 // All on one sphere under auto: the sequential engine (see insert_rounds).
                 let sequential = name == "cosphere" && ties == Ties::Auto;
                 assert_eq!(c.passes > 0 && c.deferred > 0, !sequential, "{name}: passes ({c:?})");
-                // Pulled: one region per thread; else by the input alone.
-                let by_threads = ties == Ties::Pull;
+                // Pulled (also auto ties on input that looks free of ties): one
+                // region per thread; else by the input alone.
+                let generic = name == "uniform" || name == "duplicates";
+                let by_threads = ties == Ties::Pull || ties == Ties::Auto && generic;
                 assert_eq!(c.by_threads, by_threads, "{name} {ties:?}: {c:?}");
                 let cert = certify_mesh(&pts, &two.tets, &two.neighbors);
                 assert!(cert.valid && cert.delaunay, "{name} {ties:?}: {:?}", cert.errors);

@@ -18,6 +18,8 @@ pub(crate) struct Prepared {
     /// Every coordinate of `ranked` lets the filters go unguarded
     /// ([`unguarded_filters_exact`]).
     pub unguarded: bool,
+    /// The input looks free of exact ties ([`looks_generic`]).
+    pub generic: bool,
 }
 
 /// Check, scale and order the input (shared by both insertion engines). The
@@ -74,6 +76,7 @@ pub(crate) fn prepare_on(points: &[Point], seed: u64, threads: usize) -> Result<
         keys: brio.keys,
         rounds: brio.rounds,
         unguarded,
+        generic: looks_generic(points),
     })
 }
 
@@ -119,6 +122,38 @@ pub(crate) fn independent_four(points: &[Point]) -> Result<[u32; 4], Error> {
     })
 }
 
+/// Points sampled by [`looks_generic`].
+const GENERIC_SAMPLE: usize = 4096;
+
+/// Whether `points` look free of exact co-spherical ties: in an evenly spaced
+/// sample of up to 4096 of them (by input index, so the answer is a function of
+/// the input alone), duplicates merged, each axis has a different coordinate
+/// for at least 99 % of the points. Exact ties need structure, and in floating
+/// point that structure shows as repeated coordinates: grids and lattices,
+/// points on planes, integer or otherwise quantized coordinates (scans stored
+/// in millimetres) all fail the test, while points drawn from a continuous
+/// distribution pass it (4096 doubles almost never repeat). A few structured
+/// points among many (the corners of a bounding box) pass it too, and are
+/// cheap to pull. Points all on one sphere are found apart ([`on_sphere`]).
+pub(crate) fn looks_generic(points: &[Point]) -> bool {
+    let n = points.len();
+    let k = n.min(GENERIC_SAMPLE);
+    if k == 0 {
+        return true;
+    }
+    // +0 and −0 are one coordinate (and one point).
+    let mut sample: Vec<[u64; 3]> = (0..k).map(|j| points[j * n / k].map(|x| (x + 0.0).to_bits())).collect();
+    sample.sort_unstable();
+    sample.dedup();
+    let m = sample.len();
+    (0..3).all(|axis| {
+        let mut v: Vec<u64> = sample.iter().map(|p| p[axis]).collect();
+        v.sort_unstable();
+        v.dedup();
+        v.len() * 100 >= m * 99
+    })
+}
+
 fn count_distinct(points: &[Point]) -> usize {
     let mut v: Vec<[u64; 3]> = points.iter().map(|p| p.map(f64::to_bits)).collect();
     v.sort_unstable();
@@ -149,6 +184,34 @@ mod tests {
             assert_eq!(prep.ranked[v].map(|x| x / prep.scale), pts[i as usize]);
             assert!(prep.ranked[v].iter().all(|x| x.abs() < 1.0));
         }
+    }
+
+    #[test]
+    fn structured_input_is_told_from_generic() {
+        use crate::problems;
+        let uniform = problems::uniform(20_000, 3);
+        assert!(looks_generic(&uniform));
+        assert!(looks_generic(&problems::with_duplicates(&uniform, 0.3, 1)));
+        assert!(looks_generic(&uniform[..5]));
+        // A bounding box's corners among many points.
+        let mut boxed = uniform.clone();
+        for k in 0..8 {
+            boxed.push([(k & 1) as f64, (k >> 1 & 1) as f64, (k >> 2 & 1) as f64]);
+        }
+        assert!(looks_generic(&boxed));
+        assert!(!looks_generic(&problems::grid(30, 30, 30)));
+        assert!(!looks_generic(&problems::layers(6, 400, 3)));
+        // Millimetres: coordinates quantized to 1e-3 of the box.
+        let mm: Vec<Point> = uniform
+            .iter()
+            .map(|p| p.map(|x| (x * 1000.0).round() / 1000.0))
+            .collect();
+        assert!(!looks_generic(&mm));
+        // −0 is +0.
+        let signed: Vec<Point> = (0..100)
+            .map(|i| [if i % 2 == 0 { 0.0 } else { -0.0 }, i as f64, 0.5])
+            .collect();
+        assert!(!looks_generic(&signed));
     }
 
     #[test]
