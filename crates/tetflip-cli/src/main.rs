@@ -253,11 +253,12 @@ struct TriangulateArgs {
     /// of the points and the options).
     #[arg(long)]
     seed: Option<u64>,
-    /// Threads of the fast engine (0: one per core). Any count of 2 or more
-    /// writes the same files (with --ties pull, the same tetrahedra, perhaps in
-    /// another order); 1 runs the sequential engine, whose tetrahedra are the
-    /// same set where the Delaunay triangulation is unique (general position,
-    /// or --ties pull).
+    /// Threads of the fast engine (0: one per core). With strict ties (--ties
+    /// strict, and auto on structured input) any count of 2 or more writes the
+    /// same files, and 1 runs the sequential engine, whose tetrahedra are the
+    /// same set where the Delaunay triangulation is unique; with pulled ties
+    /// (--ties pull, and auto elsewhere) every count writes the same
+    /// tetrahedra, perhaps in another order.
     #[arg(long, default_value_t = 0)]
     threads: usize,
     /// The paper's arithmetic, for experiments: an in-sphere determinant within

@@ -143,14 +143,10 @@ impl Delaunay {
         // (Were the pool not to start, the regions would run on this thread:
         // the same result.)
         let pool = crate::util::thread_pool(threads, rounds.windows(2).any(|w| w[1] - w[0] >= plan.min_round));
-        // Pulled ties: one region per thread (the triangulation is unique).
-        let by_threads = self.pull.then_some(threads);
         for (r, w) in rounds.windows(2).enumerate() {
             let (a, b) = (w[0] as u32, w[1] as u32);
             let done = if (b - a) as usize >= plan.min_round {
-                let regions = plan.regions((b - a) as usize, by_threads);
-                self.counters.by_threads |= by_threads.is_some();
-                self.insert_round_parallel(keys, a..b, skip, plan, regions, r as u64, pool.as_ref())
+                self.insert_round_parallel(keys, a..b, skip, plan, r as u64, pool.as_ref())
             } else {
                 self.insert_range(a, b, skip)
             };
@@ -161,16 +157,13 @@ impl Delaunay {
         true
     }
 
-    /// One round in passes over `regions` regions, then its deferred points on
-    /// one thread.
-    #[allow(clippy::too_many_arguments)]
+    /// One round in passes, then its deferred points on one thread.
     fn insert_round_parallel(
         &mut self,
         keys: &[u64],
         round: Range<u32>,
         skip: [u32; 4],
         plan: &Plan,
-        regions: usize,
         round_no: u64,
         pool: Option<&rayon::ThreadPool>,
     ) -> bool {
@@ -186,6 +179,10 @@ impl Delaunay {
         // fall where the points deferred at the last borders are. The cuts make
         // regions of equally many pending points.
         let m = (round.end - round.start) as usize;
+        // Pulled ties: one region per thread (the triangulation is unique).
+        let by_threads = self.pull.then(|| self.options.thread_count());
+        let regions = plan.regions(m, by_threads);
+        self.counters.by_threads |= by_threads.is_some();
         for pass in 0..plan.max_passes {
             if pending.len() < plan.tail.max(m / 64) {
                 break;

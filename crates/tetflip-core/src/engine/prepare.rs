@@ -141,24 +141,29 @@ pub(crate) fn looks_generic(points: &[Point]) -> bool {
     if k == 0 {
         return true;
     }
-    // +0 and −0 are one coordinate (and one point).
-    let mut sample: Vec<[u64; 3]> = (0..k).map(|j| points[j * n / k].map(|x| (x + 0.0).to_bits())).collect();
-    sample.sort_unstable();
-    sample.dedup();
+    let sample = distinct_keys((0..k).map(|j| points[j * n / k]));
     let m = sample.len();
+    let mut values = Vec::with_capacity(m);
     (0..3).all(|axis| {
-        let mut v: Vec<u64> = sample.iter().map(|p| p[axis]).collect();
-        v.sort_unstable();
-        v.dedup();
-        v.len() * 100 >= m * 99
+        values.clear();
+        values.extend(sample.iter().map(|p| p[axis]));
+        values.sort_unstable();
+        values.dedup();
+        values.len() * 100 >= m * 99
     })
 }
 
-fn count_distinct(points: &[Point]) -> usize {
-    let mut v: Vec<[u64; 3]> = points.iter().map(|p| p.map(f64::to_bits)).collect();
+/// The distinct points among `points` as sorted bit patterns, +0 and −0 one
+/// coordinate (as `==`, and the engine's merging of duplicates, have it).
+fn distinct_keys(points: impl Iterator<Item = Point>) -> Vec<[u64; 3]> {
+    let mut v: Vec<[u64; 3]> = points.map(|p| p.map(|x| (x + 0.0).to_bits())).collect();
     v.sort_unstable();
     v.dedup();
-    v.len()
+    v
+}
+
+fn count_distinct(points: &[Point]) -> usize {
+    distinct_keys(points.iter().copied()).len()
 }
 
 /// Whether every point lies on the circumsphere of the tetrahedron `sphere`.
