@@ -214,3 +214,63 @@ fn an_interrupted_run_leaves_no_file() {
         }
     }
 }
+
+/// Ctrl-C while the output set is being renamed into place (a pause between the
+/// renames makes the moment wide): the interrupt waits for the last rename, so
+/// the whole set is left, never a part of it, and the process still dies of it.
+#[cfg(unix)]
+#[test]
+fn an_interrupt_during_the_renames_leaves_the_whole_set() {
+    use std::os::unix::process::ExitStatusExt;
+    use std::time::{Duration, Instant};
+    let dir = tempfile::tempdir().unwrap();
+    let mut u = Rng::new(6);
+    let pts: Vec<[f64; 3]> = (0..2_000).map(|_| [u.uniform(), u.uniform(), u.uniform()]).collect();
+    let input = dir.path().join("small.txt");
+    fs::write(&input, text(&pts)).unwrap();
+    let out_dir = dir.path().join("out");
+    let mut child = triangulate(&input, &out_dir.join("m.ele"))
+        .args(["--neigh", "--face"])
+        .env("TETFLIP_COMMIT_PAUSE_MS", "400")
+        .spawn()
+        .unwrap();
+    let finals = || -> Vec<String> {
+        fs::read_dir(&out_dir)
+            .map(|r| {
+                r.map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                    .filter(|f| !f.contains(".tmp"))
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
+    // Wait for the first file renamed into place: the others are 400 ms apart.
+    let t0 = Instant::now();
+    while finals().is_empty() {
+        assert!(t0.elapsed() < Duration::from_secs(60), "no output appeared");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert!(finals().len() < 4, "the pause did not hold the renames apart");
+    let _ = Command::new("kill").args(["-INT", &child.id().to_string()]).status();
+    let status = child.wait().unwrap();
+    assert_eq!(
+        status.signal(),
+        Some(libc_sigint()),
+        "the process dies of the interrupt: {status:?}"
+    );
+    let mut left: Vec<String> = fs::read_dir(&out_dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    left.sort();
+    assert_eq!(
+        left,
+        ["m.ele", "m.face", "m.neigh", "m.node"],
+        "the whole set, nothing else"
+    );
+}
+
+/// SIGINT's number (2 on every Unix the project builds on).
+#[cfg(unix)]
+fn libc_sigint() -> i32 {
+    2
+}

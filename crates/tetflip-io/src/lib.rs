@@ -245,8 +245,21 @@ impl OutputSet {
 
     /// Rename every temporary file into place. On failure, files already renamed
     /// are removed again (best effort) along with the remaining temporaries.
+    ///
+    /// An interrupt (see [`remove_temporaries_on_interrupt`]) that arrives while
+    /// the files are renamed waits until the last rename is done (or undone), so
+    /// that it never leaves a part of the set in place: the process then dies with
+    /// the whole set written.
     pub fn commit(mut self) -> Result<(), Error> {
+        #[cfg(unix)]
+        let _hold = interrupt::Hold::new();
+        let pause = commit_pause();
         for (done, (tmp, target)) in self.files.iter().enumerate() {
+            if done > 0 {
+                if let Some(d) = pause {
+                    std::thread::sleep(d);
+                }
+            }
             if let Err(e) = fs::rename(tmp, target) {
                 for (_, t) in &self.files[..done] {
                     let _ = fs::remove_file(t);
@@ -257,6 +270,13 @@ impl OutputSet {
         self.committed = true;
         Ok(())
     }
+}
+
+/// A pause between the renames of [`OutputSet::commit`], for the test that
+/// interrupts a commit half-way (`TETFLIP_COMMIT_PAUSE_MS`; none otherwise).
+fn commit_pause() -> Option<std::time::Duration> {
+    let ms: u64 = std::env::var("TETFLIP_COMMIT_PAUSE_MS").ok()?.parse().ok()?;
+    Some(std::time::Duration::from_millis(ms.min(10_000)))
 }
 
 impl Drop for OutputSet {
@@ -283,7 +303,7 @@ mod interrupt {
     use std::os::unix::ffi::OsStrExt;
     use std::path::Path;
     use std::ptr::null_mut;
-    use std::sync::atomic::{AtomicPtr, Ordering};
+    use std::sync::atomic::{AtomicI32, AtomicPtr, AtomicUsize, Ordering};
 
     const SLOTS: usize = 32;
     static TEMPS: [AtomicPtr<libc::c_char>; SLOTS] = [const { AtomicPtr::new(null_mut()) }; SLOTS];
@@ -314,7 +334,48 @@ mod interrupt {
         }
     }
 
+    /// How many commits are renaming files now, and the signal that arrived
+    /// meanwhile (0: none).
+    static HOLDING: AtomicUsize = AtomicUsize::new(0);
+    static HELD: AtomicI32 = AtomicI32::new(0);
+
+    /// While one lives, an interrupt is held back: the handler only notes it, and
+    /// the last `Hold` to go acts on it (removes the temporaries left, dies).
+    pub(crate) struct Hold(());
+
+    impl Hold {
+        pub(crate) fn new() -> Hold {
+            HOLDING.fetch_add(1, Ordering::SeqCst);
+            Hold(())
+        }
+    }
+
+    impl Drop for Hold {
+        fn drop(&mut self) {
+            if HOLDING.fetch_sub(1, Ordering::SeqCst) == 1 {
+                let sig = HELD.swap(0, Ordering::SeqCst);
+                if sig != 0 {
+                    die(sig);
+                }
+            }
+        }
+    }
+
     extern "C" fn on_signal(sig: libc::c_int) {
+        if HOLDING.load(Ordering::SeqCst) > 0 {
+            HELD.store(sig, Ordering::SeqCst);
+            // The Hold may have gone between the load and the store: then no one
+            // would act on the signal, so act on it here.
+            if HOLDING.load(Ordering::SeqCst) > 0 || HELD.swap(0, Ordering::SeqCst) == 0 {
+                return;
+            }
+        }
+        die(sig);
+    }
+
+    /// Remove every registered temporary and die of `sig` (async-signal-safe calls
+    /// only).
+    fn die(sig: libc::c_int) {
         for slot in &TEMPS {
             let p = slot.load(Ordering::SeqCst);
             if !p.is_null() {
