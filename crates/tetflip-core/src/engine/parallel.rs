@@ -10,9 +10,10 @@
 //! real vertices all lie in its region ([`RegionStore`]): a point whose walk meets
 //! another region's tetrahedra, whose cavity reaches a tetrahedron it does not
 //! own, or that finds its region's reserve of slots spent is *deferred*. The next
-//! pass cuts the curve elsewhere (shifted by part of a region) and fewer regions
-//! share the deferred points; when too few are left for regions, they are
-//! inserted one thread, in order.
+//! pass cuts another curve (shifted by part of a region) into fewer regions, one
+//! per 2¹⁴ deferred points at most, so that the points deferred at the last
+//! borders meet fewer borders again; when only a few thousand are left, they are
+//! inserted on one thread, in order.
 //!
 //! **The same answer for any thread count.** What a region's thread does depends
 //! only on the rows it owns and on frozen ones (whose vertices lie in several
@@ -59,8 +60,8 @@ pub(crate) struct Plan {
     /// tetrahedra per point are made on uniform input; a region that runs out
     /// defers the rest of its points).
     pub slots_per_point: f64,
-    /// The passes stop when fewer points than this (or than 1/64 of the
-    /// round) are left; those are inserted on one thread.
+    /// The passes stop when fewer points than this are left; those are
+    /// inserted on one thread.
     pub tail: usize,
     /// The construction stops with [`crate::Error::TooManyTets`] before the
     /// tetrahedron slots would reach this many ([`TET_LIMIT`]; lower in tests).
@@ -70,7 +71,8 @@ pub(crate) struct Plan {
     /// [`crate::Error::TooManyTets`] (lower in tests).
     pub hard_limit: usize,
     /// Cut by the thread count (pulled ties, whose triangulation is unique:
-    /// [`Plan::regions`]), a region holds at least this many points.
+    /// [`Plan::regions`]), and in every pass after a round's first
+    /// ([`Plan::later_regions`]), a region holds at least this many points.
     pub min_region_points: usize,
 }
 
@@ -88,6 +90,14 @@ impl Plan {
             }
             Some(t) => t.min(m / self.min_region_points).clamp(2, self.max_regions),
         }
+    }
+
+    /// The regions of a later pass over `pending` points, in a round whose first
+    /// pass had `first`: one per `min_region_points` of them, rounded down to a
+    /// power of two, from 2 to `first`.
+    pub fn later_regions(&self, first: usize, pending: usize) -> usize {
+        let r = (pending / self.min_region_points).clamp(2, first.max(2));
+        1 << r.ilog2()
     }
 }
 
@@ -184,7 +194,7 @@ impl Delaunay {
         let regions = plan.regions(m, by_threads);
         self.counters.by_threads |= by_threads.is_some();
         for pass in 0..plan.max_passes {
-            if pending.len() < plan.tail.max(m / 64) {
+            if pending.len() < plan.tail {
                 break;
             }
             // The keys of this pass: the stored BRIO ones, or a shifted curve's,
@@ -199,12 +209,33 @@ impl Delaunay {
             };
             let pts = &self.mesh.points;
             if pass > 0 {
-                // Stable: points of equal key keep their order.
-                let mut keyed: Vec<(u64, (u32, TetId))> = pending.iter().map(|&e| (key_of(pts, e.0), e)).collect();
-                keyed.sort_by_key(|x| x.0);
-                pending = keyed.into_iter().map(|x| x.1).collect();
+                // Stable: points of equal key keep their order (so the same
+                // order on any thread count).
+                let key_of = &key_of;
+                let with_key = |&e: &(u32, TetId)| (key_of(pts, e.0), e);
+                pending = match pool {
+                    Some(pool) => pool.install(|| {
+                        let mut keyed: Vec<(u64, (u32, TetId))> = pending.par_iter().map(with_key).collect();
+                        keyed.par_sort_by_key(|x| x.0);
+                        keyed.into_par_iter().map(|x| x.1).collect()
+                    }),
+                    None => {
+                        let mut keyed: Vec<(u64, (u32, TetId))> = pending.iter().map(with_key).collect();
+                        keyed.sort_by_key(|x| x.0);
+                        keyed.into_iter().map(|x| x.1).collect()
+                    }
+                };
             }
             let k = pending.len();
+            // Later passes: fewer regions as fewer points are left (a region
+            // keeps at least `min_region_points`, the count a power of two; a
+            // function of the input, as the first count is), so that the
+            // points deferred at the borders meet fewer borders again.
+            let regions = if pass > 0 {
+                plan.later_regions(regions, k)
+            } else {
+                regions
+            };
             let mut cuts: Vec<u64> = (1..regions).map(|j| key_of(pts, pending[j * k / regions].0)).collect();
             cuts.dedup();
             let seed = self.options.seed ^ round_no.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ (pass as u64) << 48;
@@ -602,6 +633,18 @@ mod tests {
             hard_limit: 1 << 30,
             min_region_points: 64,
         }
+    }
+
+    #[test]
+    fn later_passes_cut_fewer_regions_as_fewer_points_are_left() {
+        let plan = Plan::default();
+        // A region keeps 2^14 points at least, the count a power of two,
+        // between 2 and the first pass's.
+        assert_eq!(plan.later_regions(64, 1_759_520), 64);
+        assert_eq!(plan.later_regions(64, 451_070), 16);
+        assert_eq!(plan.later_regions(16, 52_811), 2);
+        assert_eq!(plan.later_regions(2, 5_468), 2);
+        assert_eq!(plan.later_regions(8, 200_000), 8);
     }
 
     /// `t` is a valid Delaunay mesh of `pts` with the tetrahedra of `want`

@@ -179,18 +179,30 @@ pub(crate) struct Brio {
     pub rounds: Vec<usize>,
 }
 
-/// The BRIO order of all points: a seeded shuffle, rounds of sizes growing by a
-/// factor `RATIO` up to the full set (the first at most `MIN_ROUND` points), each
-/// round sorted along the Hilbert curve. Returns point indices in insertion order.
+/// The BRIO order of all points (Amenta, Choi and Rote's biased randomized
+/// insertion order): rounds of sizes growing by a factor `RATIO` up to the full
+/// set (the first about `MIN_ROUND` points at most), each point's round drawn at
+/// random, each round sorted along the Hilbert curve. Returns point indices in
+/// insertion order.
 #[cfg(test)]
 pub fn brio_order(points: &[Point], seed: u64) -> Vec<u32> {
     brio(points, seed, &hilbert_key_fn(points), None).order
 }
 
-/// [`brio_order`] with the keys and the rounds, for a given key function. With a
-/// `pool`, the keys and the sorts of large rounds are computed on its threads:
-/// the same result (the pairs `(key, index)` are distinct, so each round has one
-/// sorted order).
+/// Points per chunk of the scatter into rounds.
+const BRIO_CHUNK: usize = 1 << 15;
+
+/// [`brio_order`] with the keys and the rounds, for a given key function.
+///
+/// Point `i`'s round is a function of the seed and `i` alone (a hash of the two,
+/// read as a place in `0..n`, and the round is the one whose share of `0..n`
+/// holds it): rounds as large as a shuffle's cut into the same shares, give or
+/// take a binomial spread, but found without the shuffle's `n` dependent swaps,
+/// which one thread had to make in turn. With a `pool`, the keys, the scatter
+/// into rounds, the sorts of large rounds and the split into keys and order run
+/// on its threads: the same result for any thread count (a round's pairs
+/// `(key, index)` are distinct, so it has one sorted order, whatever order they
+/// were scattered in).
 pub(crate) fn brio(
     points: &[Point],
     seed: u64,
@@ -201,47 +213,97 @@ pub(crate) fn brio(
     const RATIO: usize = 8;
     const MIN_ROUND: usize = 64;
     let n = points.len();
-    // (key, index) pairs, shuffled in place (the same swaps as shuffling the
-    // indices alone), then each round sorted by key.
-    let pair = |(i, p): (usize, &Point)| (key(p), i as u32);
-    let mut keyed: Vec<(u64, u32)> = match pool {
-        Some(pool) => {
-            // Allocated here, filled on the pool: a large buffer a worker thread
-            // allocates lands in its own malloc arena, which keeps it when freed.
-            let mut keyed = Vec::with_capacity(n);
-            pool.install(|| keyed.par_extend(points.par_iter().enumerate().map(pair)));
-            keyed
-        }
-        None => points.iter().enumerate().map(pair).collect(),
-    };
-    let mut rng = Rng::new(seed);
-    for i in (1..n).rev() {
-        let j = rng.below(i as u64 + 1) as usize;
-        keyed.swap(i, j);
-    }
-    // Round boundaries: [0, b_k), [b_k, b_{k-1}), ..., [b_1, n) with b_{i+1} = b_i / RATIO.
-    let mut bounds = vec![n];
+    // The rounds' shares of 0..n: [0, b_k), [b_k, b_{k-1}), ..., [b_1, n) with
+    // b_{i+1} = b_i / RATIO.
+    let mut shares = vec![n];
     let mut b = n;
     while b > MIN_ROUND {
         b /= RATIO;
-        bounds.push(b);
+        shares.push(b);
     }
-    bounds.push(0);
-    bounds.reverse();
-    for w in bounds.windows(2) {
+    shares.push(0);
+    shares.reverse();
+    shares.dedup();
+    let nr = shares.len() - 1;
+    let salt = Rng::new(seed).next_u64();
+    let round_of = |i: usize| -> usize {
+        let place = ((mix(salt ^ i as u64) as u128 * n as u128) >> 64) as usize;
+        // The round whose share holds `place` (shares[0] = 0 <= place < n).
+        shares.partition_point(|&s| s <= place) - 1
+    };
+    let pair = |i: usize| (key(&points[i]), i as u32);
+    // How many points of each chunk fall in each round.
+    let chunks = n.div_ceil(BRIO_CHUNK);
+    let count = |c: usize| {
+        let mut k = vec![0usize; nr];
+        for i in c * BRIO_CHUNK..((c + 1) * BRIO_CHUNK).min(n) {
+            k[round_of(i)] += 1;
+        }
+        k
+    };
+    let counts: Vec<Vec<usize>> = match pool {
+        Some(pool) => pool.install(|| (0..chunks).into_par_iter().map(count).collect()),
+        None => (0..chunks).map(count).collect(),
+    };
+    let mut rounds = vec![0usize; nr + 1];
+    for r in 0..nr {
+        rounds[r + 1] = rounds[r] + counts.iter().map(|k| k[r]).sum::<usize>();
+    }
+    // Each chunk's own part of each round: round r's slots in chunk order.
+    let mut keyed: Vec<(u64, u32)> = vec![(0, 0); n];
+    let mut parts: Vec<Vec<&mut [(u64, u32)]>> = (0..chunks).map(|_| Vec::with_capacity(nr)).collect();
+    let mut rest: &mut [(u64, u32)] = &mut keyed;
+    for r in 0..nr {
+        for (c, k) in counts.iter().enumerate() {
+            let (part, tail) = std::mem::take(&mut rest).split_at_mut(k[r]);
+            parts[c].push(part);
+            rest = tail;
+        }
+    }
+    let scatter = |(c, mut part): (usize, Vec<&mut [(u64, u32)]>)| {
+        let mut at = vec![0usize; nr];
+        for i in c * BRIO_CHUNK..((c + 1) * BRIO_CHUNK).min(n) {
+            let r = round_of(i);
+            part[r][at[r]] = pair(i);
+            at[r] += 1;
+        }
+    };
+    match pool {
+        Some(pool) => pool.install(|| parts.into_par_iter().enumerate().for_each(scatter)),
+        None => parts.into_iter().enumerate().for_each(scatter),
+    }
+    for w in rounds.windows(2) {
         let round = &mut keyed[w[0]..w[1]];
         match pool {
             Some(pool) if round.len() >= 1 << 15 => pool.install(|| round.par_sort_unstable()),
             _ => round.sort_unstable(),
         }
     }
-    bounds.dedup();
-    let (keys, order) = keyed.into_iter().unzip();
-    Brio {
-        order,
-        keys,
-        rounds: bounds,
-    }
+    rounds.dedup();
+    let (keys, order) = match pool {
+        Some(pool) => {
+            // Allocated on this thread, filled on the pool (a large buffer a
+            // worker thread allocates lands in its own malloc arena, which keeps
+            // it when freed).
+            let (mut keys, mut order) = (Vec::with_capacity(n), Vec::with_capacity(n));
+            pool.install(|| {
+                keyed.par_iter().map(|x| x.0).collect_into_vec(&mut keys);
+                keyed.par_iter().map(|x| x.1).collect_into_vec(&mut order);
+            });
+            (keys, order)
+        }
+        None => keyed.into_iter().unzip(),
+    };
+    Brio { order, keys, rounds }
+}
+
+/// SplitMix64's finalizer: 64 well-mixed bits of `z`.
+#[inline]
+fn mix(z: u64) -> u64 {
+    let z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    let z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    let z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
 }
 
 #[cfg(test)]
@@ -279,6 +341,55 @@ mod tests {
                 assert_eq!(table.index(x, bits), hilbert_index_bits(x, bits), "{x:?} bits {bits}");
             }
         }
+    }
+
+    #[test]
+    fn brio_rounds_are_sorted_sized_and_the_same_on_any_thread_count() {
+        let pts = crate::paper::problems::uniform(300_000, 4);
+        let key = hilbert_key_fn(&pts);
+        let one = brio(&pts, 9, &key, None);
+        // Every round sorted by (key, index), and each key the point's own.
+        for w in one.rounds.windows(2) {
+            let r = w[0]..w[1];
+            assert!(r
+                .clone()
+                .skip(1)
+                .all(|i| (one.keys[i - 1], one.order[i - 1]) < (one.keys[i], one.order[i])));
+        }
+        assert!(one
+            .order
+            .iter()
+            .zip(&one.keys)
+            .all(|(&i, &k)| key(&pts[i as usize]) == k));
+        // Sizes: a shuffle cut at n/8^k, give or take the binomial spread.
+        let n = pts.len();
+        let sizes: Vec<usize> = one.rounds.windows(2).map(|w| w[1] - w[0]).collect();
+        assert_eq!(*one.rounds.last().unwrap(), n);
+        let mut want = vec![n];
+        while *want.last().unwrap() > 64 {
+            want.push(want.last().unwrap() / 8);
+        }
+        want.push(0);
+        want.reverse();
+        let want: Vec<usize> = want.windows(2).map(|w| w[1] - w[0]).collect();
+        assert_eq!(sizes.len(), want.len());
+        for (got, want) in sizes.iter().zip(&want) {
+            let spread = 6.0 * (*want as f64).sqrt() + 6.0;
+            assert!(
+                (*got as f64 - *want as f64).abs() <= spread,
+                "{sizes:?} against {want:?}"
+            );
+        }
+        for threads in [2, 3] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let par = brio(&pts, 9, &key, Some(&pool));
+            assert_eq!(
+                (&par.order, &par.keys, &par.rounds),
+                (&one.order, &one.keys, &one.rounds)
+            );
+        }
+        // Another seed draws other rounds.
+        assert_ne!(brio(&pts, 10, &key, None).order, one.order);
     }
 
     #[test]
