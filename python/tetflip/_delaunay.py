@@ -285,7 +285,7 @@ class Delaunay:
         Which Delaunay triangulation of co-spherical points is built (see
         :func:`triangulate`).
     seed : int, optional (keyword only)
-        Seed of the shuffle and the walk.
+        Seed of the random insertion order (BRIO rounds) and the walk.
     workers : int, optional (keyword only)
         Threads (scipy's name): -1, the default, one per core, or a count. Every
         count of 2 or more gives the same simplices in the same order (with
@@ -1010,7 +1010,7 @@ def triangulate(
         otherwise (points all on one sphere or free of exact ties).
         The paper's algorithms take ``"auto"`` only.
     seed : int, optional
-        Seed of the fast engines' shuffle and walk; the output is a function of
+        Seed of the fast engines' random insertion order and walk; the output is a function of
         the points and these options.
     workers : int, optional
         Threads of the fast engine (scipy's name): -1, the default, one per core.

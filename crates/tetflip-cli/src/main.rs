@@ -249,7 +249,7 @@ struct TriangulateArgs {
     /// (--algorithm fast or fast-flips; fast-flips takes auto or strict).
     #[arg(long, value_enum, default_value_t = TiesArg::Auto)]
     ties: TiesArg,
-    /// Seed of the fast engines' BRIO shuffle and walk (the output is a function
+    /// Seed of the fast engines' BRIO rounds and walk (the output is a function
     /// of the points and the options).
     #[arg(long)]
     seed: Option<u64>,

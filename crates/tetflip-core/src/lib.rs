@@ -324,8 +324,9 @@ pub struct Options {
     /// How co-spherical ties are broken (fast engines only; default
     /// [`Ties::Auto`]).
     pub ties: Ties,
-    /// Seed of the fast engines' BRIO shuffle and of the walk's random face
-    /// choice (the paper's algorithms are deterministic and do not use it).
+    /// Seed of the fast engines' BRIO rounds (which point goes in which) and of
+    /// the walk's random face choice (the paper's algorithms are deterministic
+    /// and do not use it).
     pub seed: u64,
     /// Threads of the fast engine ([`Algorithm::Fast`], also in
     /// [`Delaunay::insert`]); 0 (the default) means one per core. With 2 or
