@@ -30,6 +30,27 @@ fn triangulate(input: &Path, out: &Path) -> Command {
     c
 }
 
+/// `name` in `dir`: `n` uniform random points (seeded), as text.
+fn random_input(dir: &Path, name: &str, n: usize, seed: u64) -> std::path::PathBuf {
+    let mut u = Rng::new(seed);
+    let pts: Vec<[f64; 3]> = (0..n).map(|_| [u.uniform(), u.uniform(), u.uniform()]).collect();
+    let input = dir.join(name);
+    fs::write(&input, text(&pts)).unwrap();
+    input
+}
+
+/// The names of the files in `dir`, sorted (none if it does not exist).
+fn names_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = fs::read_dir(dir)
+        .map(|r| {
+            r.map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    names.sort();
+    names
+}
+
 fn text(rows: &[[f64; 3]]) -> String {
     rows.iter()
         .map(|p| format!("{:?} {:?} {:?}\n", p[0], p[1], p[2]))
@@ -176,10 +197,7 @@ fn every_row_of_the_hostile_input_table() {
 fn an_interrupted_run_leaves_no_file() {
     use std::time::{Duration, Instant};
     let dir = tempfile::tempdir().unwrap();
-    let mut u = Rng::new(5);
-    let pts: Vec<[f64; 3]> = (0..150_000).map(|_| [u.uniform(), u.uniform(), u.uniform()]).collect();
-    let input = dir.path().join("big.txt");
-    fs::write(&input, text(&pts)).unwrap();
+    let input = random_input(dir.path(), "big.txt", 150_000, 5);
     let out_dir = dir.path().join("out");
     // A full run, to know how long one takes here.
     let t0 = Instant::now();
@@ -198,9 +216,7 @@ fn an_interrupted_run_leaves_no_file() {
         std::thread::sleep(Duration::from_secs_f64(total.as_secs_f64() * frac));
         let _ = Command::new("kill").args(["-INT", &child.id().to_string()]).status();
         let status = child.wait().unwrap();
-        let left: Vec<_> = fs::read_dir(&out_dir)
-            .map(|r| r.map(|e| e.unwrap().file_name()).collect())
-            .unwrap_or_default();
+        let left = names_in(&out_dir);
         if status.success() {
             // Finished before the signal: the complete set, nothing else.
             assert_eq!(left.len(), 4, "{left:?}");
@@ -209,7 +225,7 @@ fn an_interrupted_run_leaves_no_file() {
             // The signal came after the last rename (the run was ending): the
             // complete set, never a part of it or a temporary file.
             assert_eq!(left.len(), 4, "after Ctrl-C at {frac} of the run: {left:?}");
-            assert!(left.iter().all(|f| !f.to_string_lossy().contains(".tmp")), "{left:?}");
+            assert!(left.iter().all(|f| !f.contains(".tmp")), "{left:?}");
             fs::remove_dir_all(&out_dir).unwrap();
         }
     }
@@ -224,25 +240,14 @@ fn an_interrupt_during_the_renames_leaves_the_whole_set() {
     use std::os::unix::process::ExitStatusExt;
     use std::time::{Duration, Instant};
     let dir = tempfile::tempdir().unwrap();
-    let mut u = Rng::new(6);
-    let pts: Vec<[f64; 3]> = (0..2_000).map(|_| [u.uniform(), u.uniform(), u.uniform()]).collect();
-    let input = dir.path().join("small.txt");
-    fs::write(&input, text(&pts)).unwrap();
+    let input = random_input(dir.path(), "small.txt", 2_000, 6);
     let out_dir = dir.path().join("out");
     let mut child = triangulate(&input, &out_dir.join("m.ele"))
         .args(["--neigh", "--face"])
         .env("TETFLIP_COMMIT_PAUSE_MS", "400")
         .spawn()
         .unwrap();
-    let finals = || -> Vec<String> {
-        fs::read_dir(&out_dir)
-            .map(|r| {
-                r.map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-                    .filter(|f| !f.contains(".tmp"))
-                    .collect()
-            })
-            .unwrap_or_default()
-    };
+    let finals = || -> Vec<String> { names_in(&out_dir).into_iter().filter(|f| !f.contains(".tmp")).collect() };
     // Wait for the first file renamed into place: the others are 400 ms apart.
     let t0 = Instant::now();
     while finals().is_empty() {
@@ -254,23 +259,13 @@ fn an_interrupt_during_the_renames_leaves_the_whole_set() {
     let status = child.wait().unwrap();
     assert_eq!(
         status.signal(),
-        Some(libc_sigint()),
+        Some(libc::SIGINT),
         "the process dies of the interrupt: {status:?}"
     );
-    let mut left: Vec<String> = fs::read_dir(&out_dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    left.sort();
+    let left = names_in(&out_dir);
     assert_eq!(
         left,
         ["m.ele", "m.face", "m.neigh", "m.node"],
         "the whole set, nothing else"
     );
-}
-
-/// SIGINT's number (2 on every Unix the project builds on).
-#[cfg(unix)]
-fn libc_sigint() -> i32 {
-    2
 }

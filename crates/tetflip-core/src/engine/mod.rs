@@ -52,7 +52,7 @@ use crate::mesh::store::{SeqStore, SeqView};
 use crate::mesh::walk::{walk, WalkEnd};
 use crate::mesh::{ghost_slot, Mesh, TetId, GHOST, NONE};
 use crate::util::rng::Rng;
-use crate::util::scatter::{filled, Scatter};
+use crate::util::scatter::permuted;
 use crate::{input, Algorithm, Criterion, Error, Options, Stats, Ties, Triangulation};
 
 /// Counters of the fast engine (beyond [`Stats`]).
@@ -547,58 +547,15 @@ impl Delaunay {
         let n = mesh.points.len();
         let pool = crate::util::thread_pool(options.thread_count(), n >= 1 << 18);
         // `input_of` is a permutation of 0..n (each input point is one vertex
-        // until the merged ones are folded in below): scattering by it writes
-        // every element once.
-        debug_assert!({
-            let mut seen = vec![false; n];
-            input_of
-                .iter()
-                .all(|&i| !std::mem::replace(&mut seen[i as usize], true))
-        });
+        // until the merged ones are folded in below).
         let points = keep_points.then(|| {
-            // pts[v] is input point input_of[v]: scatter them back to input order.
+            // pts[v] is input point input_of[v]: scattered back to input order.
             let pts = std::mem::take(&mut mesh.points);
-            let back = |p: &Point| p.map(|x| x / scale);
-            match &pool {
-                Some(pool) => pool.install(|| {
-                    // The pages touched in order first (see `filled`).
-                    let mut out = filled(n, [0.0; 3]);
-                    let to = Scatter::new(&mut out);
-                    pts.par_iter().zip(input_of.par_iter()).for_each(|(p, &i)| {
-                        // SAFETY: input_of is a permutation (above).
-                        unsafe { *to.at(i as usize) = back(p) }
-                    });
-                    out
-                }),
-                None => {
-                    let mut out = vec![[0.0; 3]; n];
-                    for (p, &i) in pts.iter().zip(&input_of) {
-                        out[i as usize] = back(p);
-                    }
-                    out
-                }
-            }
+            permuted(&input_of, pool.as_ref(), [0.0; 3], |v| pts[v].map(|x| x / scale))
         });
         // vertex_of[i]: the mesh vertex of input point i, then (merged vertices
         // taking their group's) the representative input point.
-        let mut vertex_of = match &pool {
-            Some(pool) => pool.install(|| {
-                let mut vertex_of = filled(n, 0u32);
-                let to = Scatter::new(&mut vertex_of);
-                input_of.par_iter().enumerate().for_each(|(v, &i)| {
-                    // SAFETY: input_of is a permutation (above).
-                    unsafe { *to.at(i as usize) = v as u32 }
-                });
-                vertex_of
-            }),
-            None => {
-                let mut vertex_of = vec![0u32; n];
-                for (v, &i) in input_of.iter().enumerate() {
-                    vertex_of[i as usize] = v as u32;
-                }
-                vertex_of
-            }
-        };
+        let mut vertex_of = permuted(&input_of, pool.as_ref(), 0u32, |v| v as u32);
         for &(i, w) in &merged {
             input_of[w as usize] = input_of[w as usize].min(input_of[i as usize]);
         }

@@ -227,16 +227,17 @@ pub(crate) fn brio(
     let nr = shares.len() - 1;
     let salt = Rng::new(seed).next_u64();
     let round_of = |i: usize| -> usize {
-        let place = ((mix(salt ^ i as u64) as u128 * n as u128) >> 64) as usize;
+        let place = Rng::new(salt ^ i as u64).below(n as u64) as usize;
         // The round whose share holds `place` (shares[0] = 0 <= place < n).
         shares.partition_point(|&s| s <= place) - 1
     };
     let pair = |i: usize| (key(&points[i]), i as u32);
     // How many points of each chunk fall in each round.
     let chunks = n.div_ceil(BRIO_CHUNK);
+    let chunk = |c: usize| c * BRIO_CHUNK..((c + 1) * BRIO_CHUNK).min(n);
     let count = |c: usize| {
         let mut k = vec![0usize; nr];
-        for i in c * BRIO_CHUNK..((c + 1) * BRIO_CHUNK).min(n) {
+        for i in chunk(c) {
             k[round_of(i)] += 1;
         }
         k
@@ -262,7 +263,7 @@ pub(crate) fn brio(
     }
     let scatter = |(c, mut part): (usize, Vec<&mut [(u64, u32)]>)| {
         let mut at = vec![0usize; nr];
-        for i in c * BRIO_CHUNK..((c + 1) * BRIO_CHUNK).min(n) {
+        for i in chunk(c) {
             let r = round_of(i);
             part[r][at[r]] = pair(i);
             at[r] += 1;
@@ -295,15 +296,6 @@ pub(crate) fn brio(
         None => keyed.into_iter().unzip(),
     };
     Brio { order, keys, rounds }
-}
-
-/// SplitMix64's finalizer: 64 well-mixed bits of `z`.
-#[inline]
-fn mix(z: u64) -> u64 {
-    let z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    let z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    let z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
 }
 
 #[cfg(test)]

@@ -65,3 +65,36 @@ pub(crate) fn filled<T: Clone + Send + Sync>(len: usize, x: T) -> Vec<T> {
     unsafe { v.set_len(len) };
     v
 }
+
+/// `out[perm[v]] = value(v)` for every `v`, where `perm` is a permutation of
+/// `0..perm.len()`: on the threads of `pool` (each element written once, the
+/// pages touched in order first), or on this thread.
+pub(crate) fn permuted<T, F>(perm: &[u32], pool: Option<&rayon::ThreadPool>, zero: T, value: F) -> Vec<T>
+where
+    T: Clone + Send + Sync,
+    F: Fn(usize) -> T + Sync,
+{
+    let n = perm.len();
+    debug_assert!({
+        let mut seen = vec![false; n];
+        perm.iter().all(|&i| !std::mem::replace(&mut seen[i as usize], true))
+    });
+    match pool {
+        Some(pool) => pool.install(|| {
+            let mut out = filled(n, zero);
+            let to = Scatter::new(&mut out);
+            perm.par_iter().enumerate().for_each(|(v, &i)| {
+                // SAFETY: `perm` is a permutation, so no element is written twice.
+                unsafe { *to.at(i as usize) = value(v) }
+            });
+            out
+        }),
+        None => {
+            let mut out = vec![zero; n];
+            for (v, &i) in perm.iter().enumerate() {
+                out[i as usize] = value(v);
+            }
+            out
+        }
+    }
+}
