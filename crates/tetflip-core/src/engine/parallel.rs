@@ -712,6 +712,160 @@ mod tests {
         }
     }
 
+    /// A random input of one of the degenerate families the engine must treat
+    /// as normal (and a name for the failure message): lattices of any spacing
+    /// and offset, co-planar layers, quantized uniform points, an integer
+    /// sphere with points inside, lines and planes through a cloud, clusters of
+    /// very different scales; any of them with exact duplicates.
+    fn random_input(rng: &mut Rng) -> (String, Vec<Point>) {
+        let below = |rng: &mut Rng, lo: u64, hi: u64| lo + rng.below(hi - lo + 1);
+        let (mut name, mut pts) = match rng.below(7) {
+            0 => {
+                let d = [0, 1, 2].map(|_| below(rng, 3, 14) as usize);
+                let spacing = [1.0, 0.5, 0.1, 3.0, 1e-3][rng.below(5) as usize];
+                let off = [0.0, 1e6, -7.25, 1e-9][rng.below(4) as usize];
+                let g = problems::grid(d[0], d[1], d[2]);
+                let pts = g.iter().map(|p| p.map(|x| x * spacing + off)).collect();
+                (format!("grid {d:?} x{spacing} +{off}"), pts)
+            }
+            1 => {
+                let (l, per) = (below(rng, 2, 9) as usize, below(rng, 40, 400) as usize);
+                (format!("layers {l}x{per}"), problems::layers(l, per, rng.next_u64()))
+            }
+            2 => {
+                let q = [2.0, 4.0, 10.0, 37.0, 1000.0][rng.below(5) as usize];
+                let n = below(rng, 300, 3000) as usize;
+                let pts = problems::uniform(n, rng.next_u64())
+                    .iter()
+                    .map(|p| p.map(|x| (x * q).round() / q))
+                    .collect();
+                (format!("uniform {n} rounded to 1/{q}"), pts)
+            }
+            3 => {
+                let r = below(rng, 4, 13) as i64;
+                let mut pts = problems::cospherical_integer(r);
+                let inside = below(rng, 0, 300) as usize;
+                pts.extend(
+                    problems::uniform(inside, rng.next_u64())
+                        .iter()
+                        .map(|p| p.map(|x| (x - 0.5) * r as f64)),
+                );
+                (format!("integer sphere r={r} + {inside} inside"), pts)
+            }
+            4 => {
+                // Points on the three axes' lines and on two planes, in a cloud.
+                let n = below(rng, 200, 1500) as usize;
+                let mut pts = problems::uniform(n, rng.next_u64());
+                for k in 0..below(rng, 20, 200) {
+                    let t = k as f64 / 64.0;
+                    pts.extend([[t, 0.5, 0.5], [0.5, t, 0.5], [0.25, 0.25, t]]);
+                    pts.push([t, (k % 7) as f64 / 7.0, 0.0]);
+                    pts.push([(k % 5) as f64 / 5.0, 1.0, t]);
+                }
+                (format!("lines and planes in a cloud of {n}"), pts)
+            }
+            5 => {
+                let mut pts = Vec::new();
+                let k = below(rng, 2, 6);
+                for c in 0..k {
+                    let scale = [1.0, 1e-3, 1e-7][(c % 3) as usize];
+                    let centre = [rng.uniform(), rng.uniform(), rng.uniform()];
+                    for _ in 0..below(rng, 100, 800) {
+                        pts.push([0, 1, 2].map(|j| centre[j] + scale * rng.normal()));
+                    }
+                }
+                (format!("{k} clusters of scales down to 1e-7"), pts)
+            }
+            _ => {
+                let n = below(rng, 300, 3000) as usize;
+                (format!("uniform {n}"), problems::uniform(n, rng.next_u64()))
+            }
+        };
+        if rng.below(3) == 0 {
+            let f = [0.05, 0.3][rng.below(2) as usize];
+            pts = problems::with_duplicates(&pts, f, rng.next_u64());
+            name += &format!(", {f} duplicated");
+        }
+        (name, pts)
+    }
+
+    /// A random small plan: regions, passes, tails and slot room of many sizes,
+    /// so that inputs of a few thousand points meet every branch of a pass.
+    fn random_plan(rng: &mut Rng) -> Plan {
+        let pick = |rng: &mut Rng, xs: &[usize]| xs[rng.below(xs.len() as u64) as usize];
+        Plan {
+            min_round: pick(rng, &[64, 256, 1024]),
+            region_points: pick(rng, &[16, 64, 256]),
+            max_regions: pick(rng, &[2, 4, 16, 64]),
+            max_passes: pick(rng, &[1, 2, 8]),
+            slots_per_point: [2.0, 7.0][rng.below(2) as usize],
+            tail: pick(rng, &[1, 16, 200]),
+            min_region_points: pick(rng, &[16, 64, 512]),
+            ..small()
+        }
+    }
+
+    /// A search over random degenerate inputs and plans (`TETFLIP_HUNT_CASES`
+    /// cases, default 12, from `TETFLIP_HUNT_SEED`, default 1; a long hunt is
+    /// `TETFLIP_HUNT_CASES=2000 cargo test --release -p tetflip-core hunt`): under
+    /// every tie rule and for 1, 2, 3 and 5 threads, every mesh is valid and
+    /// Delaunay with the same vertex map; pulled ties give the one thread's
+    /// tetrahedra on any thread count, and also when the points come in two
+    /// batches (the perturbed triangulation is unique); regions by the input
+    /// give the same bytes on every count from 2.
+    #[test]
+    fn hunt_random_degenerate_inputs_agree_on_every_thread_count() {
+        let var = |k: &str, d: u64| std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d);
+        let (cases, first) = (var("TETFLIP_HUNT_CASES", 12), var("TETFLIP_HUNT_SEED", 1));
+        for case in first..first + cases {
+            let mut rng = Rng::new(case.wrapping_mul(0x2545_f491_4f6c_dd1d));
+            let (name, pts) = random_input(&mut rng);
+            let plan = random_plan(&mut rng);
+            let what = |s: &str| format!("case {case} ({name}, {} points, {plan:?}): {s}", pts.len());
+            for ties in [Ties::Strict, Ties::Pull, Ties::Auto] {
+                let o = Options::default().ties(ties).seed(rng.next_u64());
+                let (one, _) = run(&pts, &o.threads(1), plan);
+                let cert = certify_mesh(&pts, &one.tets, &one.neighbors);
+                assert!(
+                    cert.valid && cert.delaunay,
+                    "{}",
+                    what(&format!("{ties:?}, 1 thread: {:?}", cert.errors))
+                );
+                let mut by_input: Option<Triangulation> = None;
+                for threads in [2, 3, 5] {
+                    let (t, c) = run(&pts, &o.threads(threads), plan);
+                    let at = what(&format!("{ties:?}, {threads} threads"));
+                    assert_eq!(t.vertex_of, one.vertex_of, "{at}");
+                    if c.by_threads || ties == Ties::Pull {
+                        // Pulled: the unique perturbed triangulation.
+                        assert_same_delaunay(&pts, &t, &one, &at);
+                        continue;
+                    }
+                    let cert = certify_mesh(&pts, &t.tets, &t.neighbors);
+                    assert!(cert.valid && cert.delaunay, "{at}: {:?}", cert.errors);
+                    match &by_input {
+                        None => by_input = Some(t),
+                        Some(two) => assert!(
+                            t.tets == two.tets && t.neighbors == two.neighbors,
+                            "{at}: not the bytes of 2 threads"
+                        ),
+                    }
+                }
+                if ties == Ties::Pull {
+                    // Two batches, on 3 threads: still the one triangulation.
+                    let k = 4 + rng.below(pts.len() as u64 - 4) as usize;
+                    let built = Delaunay::build(&o.threads(3), Watch::default(), plan, |seed| prepare(&pts[..k], seed));
+                    // The first batch may be flat (no tetrahedron): then only the one-shot runs count.
+                    if let Ok(mut d) = built {
+                        d.insert(&pts[k..]).unwrap();
+                        let t = d.into_triangulation();
+                        assert_same_delaunay(&pts, &t, &one, &what(&format!("pulled, batches of {k} and the rest")));
+                    }
+                }
+            }
+        }
+    }
+
     #[test]
     fn one_thread_and_many_agree_where_the_triangulation_is_unique() {
         // Pulled ties make the Delaunay triangulation unique (the perturbation is
