@@ -717,11 +717,16 @@ mod tests {
     /// and offset, co-planar layers, quantized uniform points, an integer
     /// sphere with points inside, lines and planes through a cloud, clusters of
     /// very different scales; any of them with exact duplicates.
-    fn random_input(rng: &mut Rng) -> (String, Vec<Point>) {
-        let below = |rng: &mut Rng, lo: u64, hi: u64| lo + rng.below(hi - lo + 1);
+    fn random_input(rng: &mut Rng, scale: f64) -> (String, Vec<Point>) {
+        // Counts in lo..=hi, times `scale` (`root`: its cube or square root, for
+        // a lattice's side or a sphere's radius).
+        let below = |rng: &mut Rng, lo: u64, hi: u64| ((lo + rng.below(hi - lo + 1)) as f64 * scale) as u64;
+        let side = |rng: &mut Rng, lo: u64, hi: u64, root: f64| {
+            ((lo + rng.below(hi - lo + 1)) as f64 * scale.powf(root)) as u64
+        };
         let (mut name, mut pts) = match rng.below(7) {
             0 => {
-                let d = [0, 1, 2].map(|_| below(rng, 3, 14) as usize);
+                let d = [0, 1, 2].map(|_| side(rng, 3, 14, 1.0 / 3.0) as usize);
                 let spacing = [1.0, 0.5, 0.1, 3.0, 1e-3][rng.below(5) as usize];
                 let off = [0.0, 1e6, -7.25, 1e-9][rng.below(4) as usize];
                 let g = problems::grid(d[0], d[1], d[2]);
@@ -729,7 +734,7 @@ mod tests {
                 (format!("grid {d:?} x{spacing} +{off}"), pts)
             }
             1 => {
-                let (l, per) = (below(rng, 2, 9) as usize, below(rng, 40, 400) as usize);
+                let (l, per) = (rng.below(8) as usize + 2, below(rng, 40, 400) as usize);
                 (format!("layers {l}x{per}"), problems::layers(l, per, rng.next_u64()))
             }
             2 => {
@@ -742,7 +747,7 @@ mod tests {
                 (format!("uniform {n} rounded to 1/{q}"), pts)
             }
             3 => {
-                let r = below(rng, 4, 13) as i64;
+                let r = side(rng, 4, 13, 0.5) as i64;
                 let mut pts = problems::cospherical_integer(r);
                 let inside = below(rng, 0, 300) as usize;
                 pts.extend(
@@ -766,7 +771,7 @@ mod tests {
             }
             5 => {
                 let mut pts = Vec::new();
-                let k = below(rng, 2, 6);
+                let k = rng.below(5) + 2;
                 for c in 0..k {
                     let scale = [1.0, 1e-3, 1e-7][(c % 3) as usize];
                     let centre = [rng.uniform(), rng.uniform(), rng.uniform()];
@@ -807,7 +812,9 @@ mod tests {
 
     /// A search over random degenerate inputs and plans (`TETFLIP_HUNT_CASES`
     /// cases, default 12, from `TETFLIP_HUNT_SEED`, default 1; a long hunt is
-    /// `TETFLIP_HUNT_CASES=2000 cargo test --release -p tetflip-core hunt`): under
+    /// `TETFLIP_HUNT_CASES=2000 cargo test --release -p tetflip-core hunt`, and
+    /// `TETFLIP_HUNT_SCALE=k` makes the inputs about k times larger, with the
+    /// default plan from k = 8 on, whose rounds go parallel from 2¹⁵ points): under
     /// every tie rule and for 1, 2, 3 and 5 threads, every mesh is valid and
     /// Delaunay with the same vertex map; pulled ties give the one thread's
     /// tetrahedra on any thread count, and also when the points come in two
@@ -817,11 +824,17 @@ mod tests {
     fn hunt_random_degenerate_inputs_agree_on_every_thread_count() {
         let var = |k: &str, d: u64| std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d);
         let (cases, first) = (var("TETFLIP_HUNT_CASES", 12), var("TETFLIP_HUNT_SEED", 1));
+        let scale = var("TETFLIP_HUNT_SCALE", 1).max(1) as f64;
         for case in first..first + cases {
             let mut rng = Rng::new(case.wrapping_mul(0x2545_f491_4f6c_dd1d));
-            let (name, pts) = random_input(&mut rng);
-            let plan = random_plan(&mut rng);
+            let (name, pts) = random_input(&mut rng, scale);
+            let plan = if scale >= 8.0 {
+                Plan::default()
+            } else {
+                random_plan(&mut rng)
+            };
             let what = |s: &str| format!("case {case} ({name}, {} points, {plan:?}): {s}", pts.len());
+            eprintln!("hunt: case {case}: {name}, {} points", pts.len());
             for ties in [Ties::Strict, Ties::Pull, Ties::Auto] {
                 let o = Options::default().ties(ties).seed(rng.next_u64());
                 let (one, _) = run(&pts, &o.threads(1), plan);
