@@ -819,7 +819,7 @@ mod tests {
     /// Delaunay with the same vertex map; pulled ties give the one thread's
     /// tetrahedra on any thread count, and also when the points come in two
     /// batches (the perturbed triangulation is unique); regions by the input
-    /// give the same bytes on every count from 2.
+    /// give the same bytes on every count from 2, in one batch or two.
     #[test]
     fn hunt_random_degenerate_inputs_agree_on_every_thread_count() {
         let var = |k: &str, d: u64| std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d);
@@ -864,16 +864,42 @@ mod tests {
                         ),
                     }
                 }
-                if ties == Ties::Pull {
-                    // Two batches, on 3 threads: still the one triangulation.
-                    let k = 4 + rng.below(pts.len() as u64 - 4) as usize;
-                    let built = Delaunay::build(&o.threads(3), Watch::default(), plan, |seed| prepare(&pts[..k], seed));
-                    // The first batch may be flat (no tetrahedron): then only the one-shot runs count.
-                    if let Ok(mut d) = built {
-                        d.insert(&pts[k..]).unwrap();
-                        let t = d.into_triangulation();
-                        assert_same_delaunay(&pts, &t, &one, &what(&format!("pulled, batches of {k} and the rest")));
+                // Two batches (the first may be flat, without a tetrahedron:
+                // then only the one-shot runs count), on 2 and 5 threads: valid
+                // and Delaunay; pulled throughout (a strict mesh never goes back),
+                // the one triangulation; regions by the input throughout, the same
+                // bytes on both counts. (A mesh pulled in its first batch and
+                // strict in its second may differ: its slots, and so the walks
+                // that decide which points are deferred, depend on the count.)
+                let k = 4 + rng.below(pts.len() as u64 - 4) as usize;
+                let mut batched: Vec<(Triangulation, bool, bool)> = Vec::new();
+                for threads in [2, 5] {
+                    let at = what(&format!("{ties:?}, {threads} threads, batches of {k} and the rest"));
+                    let built = Delaunay::build(&o.threads(threads), Watch::default(), plan, |seed| {
+                        prepare(&pts[..k], seed)
+                    });
+                    let Ok(mut d) = built else { break };
+                    d.insert(&pts[k..]).unwrap();
+                    let (pulled, by_threads) = (d.pull, d.counters().by_threads);
+                    let t = d.into_triangulation();
+                    assert_eq!(t.vertex_of, one.vertex_of, "{at}");
+                    let cert = certify_mesh(&pts, &t.tets, &t.neighbors);
+                    assert!(cert.valid && cert.delaunay, "{at}: {:?}", cert.errors);
+                    if ties == Ties::Pull {
+                        assert_same_delaunay(&pts, &t, &one, &at);
                     }
+                    if let Some((two, p2, b2)) = batched.first() {
+                        assert_eq!(pulled, *p2, "{at}: pulled on one count only");
+                        if pulled {
+                            assert_same_delaunay(&pts, &t, two, &at);
+                        } else if !by_threads && !b2 {
+                            assert!(
+                                t.tets == two.tets && t.neighbors == two.neighbors,
+                                "{at}: not the bytes of 2 threads"
+                            );
+                        }
+                    }
+                    batched.push((t, pulled, by_threads));
                 }
             }
         }
