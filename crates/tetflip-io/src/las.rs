@@ -34,6 +34,28 @@ fn announced(bytes: &[u8]) -> Option<(u64, u64, u64)> {
     Some((count, len, offset))
 }
 
+/// Where the first extended VLR of a LAS 1.4 file starts and the length its
+/// header announces, where the bytes hold both (the `las` crate reads only that
+/// one: its data are allocated before they are read).
+fn first_evlr(bytes: &[u8]) -> Option<(u64, u64)> {
+    let le = |o: u64, n: usize| {
+        let o = usize::try_from(o).ok()?;
+        bytes
+            .get(o..o.checked_add(n)?)
+            .map(|b| b.iter().rev().fold(0u64, |v, &x| (v << 8) | u64::from(x)))
+    };
+    let (major, minor) = (le(24, 1)?, le(25, 1)?);
+    if (major, minor) < (1, 4) {
+        return None;
+    }
+    let (start, count) = (le(235, 8)?, le(243, 4)?);
+    if start == 0 || count == 0 {
+        return None;
+    }
+    // Its header: reserved (2), user id (16), record id (2), then the length.
+    Some((start, le(start.checked_add(20)?, 8)?))
+}
+
 /// Parse a LAS or LAZ file.
 pub fn parse_las(path: &Path, bytes: &[u8], opts: &ReadOptions) -> Result<PointSet, Error> {
     no_columns(path, opts, "LAS")?;
@@ -53,6 +75,20 @@ pub fn parse_las(path: &Path, bytes: &[u8], opts: &ReadOptions) -> Result<PointS
             return Err(Error::in_file(
                 path,
                 format!("not a readable LAS/LAZ file: the header announces {count} points of {len} bytes"),
+            ));
+        }
+    }
+    // An extended VLR that would run past the end of the file: the crate
+    // would allocate its announced length first (for a huge one, an abort).
+    if let Some((start, len)) = first_evlr(bytes) {
+        let end = start.checked_add(60).and_then(|e| e.checked_add(len));
+        if end.is_none_or(|e| e > bytes.len() as u64) {
+            return Err(Error::in_file(
+                path,
+                format!(
+                    "truncated: the extended VLR at byte {start} announces {len} bytes of data, but the file has {} bytes",
+                    bytes.len()
+                ),
             ));
         }
     }
@@ -273,5 +309,44 @@ mod tests {
             e.starts_with("s.las: not a readable LAS/LAZ file: the header announces 18446744073709551615 points"),
             "{e}"
         );
+    }
+
+    /// A LAS 1.4 file whose extended VLR announces more bytes than the file has
+    /// (found by the `parse_points` fuzz target: 2.8·10¹⁴ bytes, which the `las`
+    /// crate allocated before reading, and the process aborted): an error naming
+    /// the record; one that fits is read.
+    #[test]
+    fn an_extended_vlr_longer_than_the_file_is_an_error() {
+        let mut b = las::Builder::from((1, 4));
+        b.point_format = las::point::Format::new(0).unwrap();
+        b.evlrs.push(las::Vlr {
+            user_id: "tetflip".into(),
+            record_id: 7,
+            description: "test".into(),
+            data: vec![1, 2, 3],
+        });
+        let header = b.into_header().unwrap();
+        let mut w = las::Writer::new(Cursor::new(Vec::new()), header).unwrap();
+        w.write_point(las::Point {
+            x: 1.0,
+            y: 2.0,
+            z: 3.0,
+            ..Default::default()
+        })
+        .unwrap();
+        let mut bytes = w.into_inner().unwrap().into_inner();
+        let (start, len) = first_evlr(&bytes).unwrap();
+        assert_eq!((start as usize + 63, len), (bytes.len(), 3));
+        assert_eq!(parse(&bytes).unwrap().points, [[1.0, 2.0, 3.0]]);
+        for huge in [4u64, 279_275_953_389_572, u64::MAX - 10] {
+            bytes[start as usize + 20..start as usize + 28].copy_from_slice(&huge.to_le_bytes());
+            let e = parse(&bytes).unwrap_err();
+            assert!(
+                e.starts_with(&format!(
+                    "s.las: truncated: the extended VLR at byte {start} announces {huge} bytes of data"
+                )),
+                "{e}"
+            );
+        }
     }
 }
