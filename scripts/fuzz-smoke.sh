@@ -4,6 +4,7 @@
 # (SanitizerCoverage, no sanitizer; debug assertions and overflow checks on), so CI
 # needs neither nightly nor cargo-fuzz. Each target runs FUZZ_SECONDS (default 10) from
 # fuzz/seeds/TARGET (or an empty corpus) with seed FUZZ_SEED (default 1); a crash fails the script and leaves its input in fuzz/artifacts/.
+# Hunting: FUZZ_SEED=0 FUZZ_SECONDS=600 FUZZ_TARGETS="parse_points triangulate" bash scripts/fuzz-smoke.sh
 # Long runs: `cargo +nightly fuzz run -O TARGET -- -max_total_time=N` (fuzz/Cargo.toml).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -19,7 +20,8 @@ export RUSTFLAGS="--cfg fuzzing -Cpasses=sancov-module -Cllvm-args=-sanitizer-co
 host=$(rustc -vV | sed -n 's/^host: //p')
 cargo build --release --locked --quiet --manifest-path fuzz/Cargo.toml --bins --target "$host"
 mkdir -p fuzz/artifacts
-for t in triangulate voronoi_cells parse_plain parse_node parse_ele parse_vtu parse_points; do
+# FUZZ_TARGETS (space-separated) picks some, for hunting runs.
+for t in ${FUZZ_TARGETS:-triangulate voronoi_cells parse_plain parse_node parse_ele parse_vtu parse_points}; do
   corpus=$(mktemp -d)
   # Hand-made valid inputs (fuzz/seeds/TARGET), where there are any, start the search.
   if [ -d "fuzz/seeds/$t" ]; then cp fuzz/seeds/"$t"/* "$corpus"/; fi

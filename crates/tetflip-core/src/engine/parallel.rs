@@ -42,6 +42,7 @@ use crate::mesh::store::{owner_of, Fresh, RegionStore, SharedMesh, Slices, Store
 use crate::mesh::walk::{walk, walk_in, WalkEnd};
 use crate::mesh::{dead_row, TetId, GHOST, NONE, TET_LIMIT};
 use crate::util::rng::Rng;
+use crate::util::scatter::refill;
 
 /// How rounds are split (functions of the input only, never of the thread
 /// count: see the module's documentation).
@@ -299,7 +300,11 @@ impl Delaunay {
             let key = key_of(pts, w);
             cuts.partition_point(|&c| c <= key) as u8
         };
-        region_of.fill(UNKNOWN);
+        let fill = |part: &mut [u8], x: u8| match pool {
+            Some(pool) => pool.install(|| part.par_chunks_mut(1 << 16).for_each(|c| c.fill(x))),
+            None => part.fill(x),
+        };
+        fill(region_of, UNKNOWN);
         // Slots: from the free list, then fresh ones, reserved per region.
         let mut slots = Vec::with_capacity(regions);
         // Slots per point: the mesh's own ratio so far (about 6.7 on uniform
@@ -340,16 +345,35 @@ impl Delaunay {
         // Who owns each slot: worked out by the threads where they ask, except
         // the slots a region may fill, which are its own from the start (their
         // rows, dead or never written, are then never read for an owner).
-        owner.clear();
-        owner.resize(self.mesh.capacity(), UNKNOWN);
-        for (j, (free, fresh)) in slots.iter().enumerate() {
+        // (Written on the pool: at 10⁷ points the block alone is 6.7·10⁷ slots.)
+        match pool {
+            Some(pool) => pool.install(|| refill(owner, self.mesh.capacity(), UNKNOWN)),
+            None => {
+                owner.clear();
+                owner.resize(self.mesh.capacity(), UNKNOWN);
+            }
+        }
+        for (j, (free, _)) in slots.iter().enumerate() {
             for &t in free {
                 owner[t as usize] = j as u8;
             }
-            for c in fresh.chunks() {
-                owner[c.start as usize..c.end as usize].fill(j as u8);
-            }
         }
+        // Region j's k-th chunk is the block's (k · regions + j)-th (see `Fresh`).
+        let opened: Vec<usize> = slots.iter().map(|(_, fresh)| fresh.chunk_count()).collect();
+        let chunk_owner = |(c, part): (usize, &mut [u8])| {
+            let (k, j) = (c / regions, c % regions);
+            if k < opened[j] {
+                part.fill(j as u8);
+            }
+        };
+        let block_owner = &mut owner[block.start as usize..block.end as usize];
+        match pool {
+            Some(pool) => pool.install(|| block_owner.par_chunks_mut(size).enumerate().for_each(chunk_owner)),
+            None => block_owner.chunks_mut(size).enumerate().for_each(chunk_owner),
+        }
+        debug_assert!(slots.iter().enumerate().all(|(j, (_, fresh))| fresh
+            .chunks()
+            .all(|c| owner[c.start as usize..c.end as usize].iter().all(|&o| o == j as u8))));
         // Each region's walks start where the first of its points is, or, if
         // that tetrahedron is wholly another region's, where its middle point
         // is (walked to on one thread, region after region, before the pass).

@@ -378,6 +378,11 @@ impl Fresh {
         }
     }
 
+    /// How many chunks it may fill.
+    pub fn chunk_count(&self) -> usize {
+        self.chunks as usize
+    }
+
     /// Every slot it may fill, chunk by chunk.
     pub fn chunks(&self) -> impl Iterator<Item = Range<u32>> + '_ {
         (0..self.chunks).map(|k| self.chunk(k))

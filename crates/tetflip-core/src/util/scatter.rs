@@ -55,7 +55,17 @@ impl<'a, T> Scatter<'a, T> {
 /// this project's machine: 0.6 s to fill and 1.5 s to scatter, against 4.0 s
 /// scattering into untouched zeroed pages).
 pub(crate) fn filled<T: Clone + Send + Sync>(len: usize, x: T) -> Vec<T> {
-    let mut v = Vec::with_capacity(len);
+    let mut v = Vec::new();
+    refill(&mut v, len, x);
+    v
+}
+
+/// `v` made `len` copies of `x` as [`filled`] writes them, in its own
+/// allocation where that is large enough (an array reset before each parallel
+/// pass, whose pages are then not fresh again).
+pub(crate) fn refill<T: Clone + Send + Sync>(v: &mut Vec<T>, len: usize, x: T) {
+    v.clear();
+    v.reserve(len);
     v.spare_capacity_mut()[..len].par_chunks_mut(1 << 16).for_each(|c| {
         for e in c {
             e.write(x.clone());
@@ -63,7 +73,6 @@ pub(crate) fn filled<T: Clone + Send + Sync>(len: usize, x: T) -> Vec<T> {
     });
     // SAFETY: the first `len` elements were written just now.
     unsafe { v.set_len(len) };
-    v
 }
 
 /// `out[perm[v]] = value(v)` for every `v`, where `perm` is a permutation of
