@@ -161,6 +161,21 @@ fn room<T: Copy + Default>(buf: &mut Vec<T>, len: usize) {
     }
 }
 
+/// `len` marks, all [`Mark::Untested`], in zeroed memory: the allocator's
+/// untouched pages, so that marks reserved ahead (for every slot the mesh has
+/// room for) cost nothing until a slot is first marked, on whichever thread marks
+/// it (growing them by `resize` writes every new byte on this thread: 0.05 s at
+/// the last round of 10⁷ points, which every thread of a pass waited for).
+pub(crate) fn untested_marks(len: usize) -> Vec<Mark> {
+    // Zeroed bytes (`vec![0u8; n]` asks the allocator for zeroed memory).
+    let mut bytes = std::mem::ManuallyDrop::new(vec![0u8; len]);
+    // SAFETY: `Mark` is `repr(u8)` (size and alignment 1, as `u8`), so the
+    // allocation has the layout a `Vec<Mark>` of this capacity needs, and every
+    // byte is 0, `Mark::Untested`; `bytes` is not dropped, so the allocation
+    // passes to the new vector alone.
+    unsafe { Vec::from_raw_parts(bytes.as_mut_ptr().cast::<Mark>(), bytes.len(), bytes.capacity()) }
+}
+
 /// Make `marks` cover `slots` tetrahedron slots (grown ahead by an eighth).
 #[inline(always)]
 pub(crate) fn reserve_marks(marks: &mut Vec<Mark>, slots: usize) {
@@ -438,6 +453,13 @@ mod tests {
         assert_eq!(c.cells.len(), 2);
         assert!(c.cells.iter().all(|&t| !s.tv(t).contains(&GHOST)));
         assert_eq!(c.boundary.len(), 6);
+    }
+
+    #[test]
+    fn marks_reserved_ahead_are_untested() {
+        let m = untested_marks(1 << 20);
+        assert_eq!(m.len(), 1 << 20);
+        assert!(marks_clear(&m));
     }
 
     #[test]

@@ -213,7 +213,11 @@ impl Delaunay {
         // room is zeroed and costs no memory until written; the parallel passes
         // reserve slots ahead (and again for the points they defer), so they get
         // more of it.
-        d.mesh.reserve(n * room_per_point(options) + 64);
+        let room = n * room_per_point(options) + 64;
+        d.mesh.reserve(room);
+        // The marks for that room, as `reserve_marks` would grow them, but in
+        // untouched zeroed pages (see `untested_marks`).
+        d.marks = cavity::untested_marks(room + room / 8 + 1024);
         let first = d.start()?;
         d.pull = match options.ties {
             Ties::Pull => true,
