@@ -359,10 +359,10 @@ impl Delaunay {
             }
         }
         // Region j's k-th chunk is the block's (k · regions + j)-th (see `Fresh`).
-        let opened: Vec<usize> = slots.iter().map(|(_, fresh)| fresh.chunk_count()).collect();
+        let chunks_of: Vec<usize> = slots.iter().map(|(_, fresh)| fresh.chunk_count()).collect();
         let chunk_owner = |(c, part): (usize, &mut [u8])| {
             let (k, j) = (c / regions, c % regions);
-            if k < opened[j] {
+            if k < chunks_of[j] {
                 part.fill(j as u8);
             }
         };
