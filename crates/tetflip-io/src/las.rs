@@ -17,15 +17,20 @@ use super::{Error, Field, Point};
 /// Points decoded per batch (bounds the memory a lying header can claim).
 const BATCH: u64 = 1 << 20;
 
+/// The little-endian unsigned field of `n` bytes at byte `o`, where the bytes
+/// hold it.
+fn le_field(bytes: &[u8], o: u64, n: usize) -> Option<u64> {
+    let o = usize::try_from(o).ok()?;
+    bytes
+        .get(o..o.checked_add(n)?)
+        .map(|b| b.iter().rev().fold(0u64, |v, &x| (v << 8) | u64::from(x)))
+}
+
 /// The point count, record length and offset to the points a LAS header
 /// announces (the 64-bit count of LAS 1.4 where the legacy 32-bit one is 0, as
 /// the `las` crate reads them), where the bytes hold them.
 fn announced(bytes: &[u8]) -> Option<(u64, u64, u64)> {
-    let le = |o: usize, n: usize| {
-        bytes
-            .get(o..o + n)
-            .map(|b| b.iter().rev().fold(0u64, |v, &x| (v << 8) | u64::from(x)))
-    };
+    let le = |o: u64, n: usize| le_field(bytes, o, n);
     let (minor, offset, len, legacy) = (le(25, 1)?, le(96, 4)?, le(105, 2)?, le(107, 4)?);
     let count = match (minor >= 4, legacy) {
         (true, 0) => le(247, 8).unwrap_or(0),
@@ -38,12 +43,7 @@ fn announced(bytes: &[u8]) -> Option<(u64, u64, u64)> {
 /// header announces, where the bytes hold both (the `las` crate reads only that
 /// one: its data are allocated before they are read).
 fn first_evlr(bytes: &[u8]) -> Option<(u64, u64)> {
-    let le = |o: u64, n: usize| {
-        let o = usize::try_from(o).ok()?;
-        bytes
-            .get(o..o.checked_add(n)?)
-            .map(|b| b.iter().rev().fold(0u64, |v, &x| (v << 8) | u64::from(x)))
-    };
+    let le = |o: u64, n: usize| le_field(bytes, o, n);
     let (major, minor) = (le(24, 1)?, le(25, 1)?);
     if (major, minor) < (1, 4) {
         return None;

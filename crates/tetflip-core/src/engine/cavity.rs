@@ -176,11 +176,16 @@ pub(crate) fn untested_marks(len: usize) -> Vec<Mark> {
     unsafe { Vec::from_raw_parts(bytes.as_mut_ptr().cast::<Mark>(), bytes.len(), bytes.capacity()) }
 }
 
-/// Make `marks` cover `slots` tetrahedron slots (grown ahead by an eighth).
+/// How many marks to hold for `slots` tetrahedron slots (ahead by an eighth).
+pub(crate) fn marks_for(slots: usize) -> usize {
+    slots + slots / 8 + 1024
+}
+
+/// Make `marks` cover `slots` tetrahedron slots (grown to [`marks_for`]).
 #[inline(always)]
 pub(crate) fn reserve_marks(marks: &mut Vec<Mark>, slots: usize) {
     if marks.len() < slots {
-        marks.resize(slots + slots / 8 + 1024, Mark::Untested);
+        marks.resize(marks_for(slots), Mark::Untested);
     }
 }
 

@@ -217,7 +217,7 @@ impl Delaunay {
         d.mesh.reserve(room);
         // The marks for that room, as `reserve_marks` would grow them, but in
         // untouched zeroed pages (see `untested_marks`).
-        d.marks = cavity::untested_marks(room + room / 8 + 1024);
+        d.marks = cavity::untested_marks(cavity::marks_for(room));
         let first = d.start()?;
         d.pull = match options.ties {
             Ties::Pull => true,

@@ -744,10 +744,10 @@ mod tests {
     fn random_input(rng: &mut Rng, scale: f64) -> (String, Vec<Point>) {
         // Counts in lo..=hi, times `scale` (`root`: its cube or square root, for
         // a lattice's side or a sphere's radius).
-        let below = |rng: &mut Rng, lo: u64, hi: u64| ((lo + rng.below(hi - lo + 1)) as f64 * scale) as u64;
         let side = |rng: &mut Rng, lo: u64, hi: u64, root: f64| {
             ((lo + rng.below(hi - lo + 1)) as f64 * scale.powf(root)) as u64
         };
+        let below = |rng: &mut Rng, lo: u64, hi: u64| side(rng, lo, hi, 1.0);
         let (mut name, mut pts) = match rng.below(7) {
             0 => {
                 let d = [0, 1, 2].map(|_| side(rng, 3, 14, 1.0 / 3.0) as usize);
