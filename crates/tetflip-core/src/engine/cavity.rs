@@ -2,7 +2,7 @@
 //! tetrahedra (real and ghost) in conflict with it, grown breadth first from the
 //! tetrahedron the walk found, and the faces that bound it.
 
-use crate::geometry::predicates::{insphere_filtered, insphere_side4_with, orient3d_filtered, Point, Sign};
+use crate::geometry::predicates::{insphere_filtered, insphere_inside4_with, orient3d_filtered, Point, Sign};
 use crate::mesh::store::{Marks, TetRead};
 use crate::mesh::{ghost_slot, TetId, FACE_VERTS};
 
@@ -328,7 +328,7 @@ impl Cavity {
             let inside = test_pending::<G, S>(s, pts, &pend[..k], p, pull);
             for j in 0..k {
                 let (u, c, f) = pend[j];
-                let ins = inside[j];
+                let ins = inside >> j & 1 != 0;
                 s.set_mark(u, Mark::tested(ins));
                 cavity[cl] = u;
                 cl += ins as usize;
@@ -386,24 +386,18 @@ pub(crate) fn marks_clear(marks: &[Mark]) -> bool {
 }
 
 /// Conflict tests of up to four pending tetrahedra `(u, _, _)`: real ones in the
-/// vector lanes (packed), ghosts one by one. `G`: whether the filters guard
-/// against underflow.
+/// vector lanes (packed), ghosts one by one. Bit `j` of the result: whether
+/// `pend[j]` conflicts. `G`: whether the filters guard against underflow.
 #[inline(always)]
-fn test_pending<const G: bool, S: TetRead>(
-    s: &S,
-    pts: &[Point],
-    pend: &[(u32, u32, u8)],
-    p: &Point,
-    pull: bool,
-) -> [bool; 4] {
+fn test_pending<const G: bool, S: TetRead>(s: &S, pts: &[Point], pend: &[(u32, u32, u8)], p: &Point, pull: bool) -> u8 {
     let mut lanes = [[p; 4]; 4];
     let mut lane_of = [0usize; 4];
-    let mut inside = [false; 4];
+    let mut inside = 0u8;
     let mut nl = 0;
     for (j, &(u, _, _)) in pend.iter().enumerate() {
         let v = s.tv(u);
         if ghost_slot(v).is_some() {
-            inside[j] = conflict(s, pts, u, p, pull);
+            inside |= (conflict(s, pts, u, p, pull) as u8) << j;
         } else {
             lanes[nl] = v.map(|x| &pts[x as usize]);
             lane_of[nl] = j;
@@ -414,14 +408,16 @@ fn test_pending<const G: bool, S: TetRead>(
         for l in nl..4 {
             lanes[l] = lanes[0];
         }
-        let side = insphere_side4_with::<G>(&lanes, p, nl);
-        for l in 0..nl {
+        let (lane_in, mut zero) = insphere_inside4_with::<G>(&lanes, p, nl);
+        for (l, &j) in lane_of.iter().enumerate().take(nl) {
+            inside |= (lane_in >> l & 1) << j;
+        }
+        // Exact ties (rare): broken by the perturbation, or outside.
+        while pull && zero != 0 {
+            let l = zero.trailing_zeros() as usize;
+            zero &= zero - 1;
             let j = lane_of[l];
-            inside[j] = if side[l] == Sign::Zero {
-                pull && sos_inside(pts, s.tv(pend[j].0), p)
-            } else {
-                side[l] == Sign::Positive
-            };
+            inside |= (sos_inside(pts, s.tv(pend[j].0), p) as u8) << j;
         }
     }
     inside

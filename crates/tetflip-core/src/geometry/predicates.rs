@@ -433,6 +433,23 @@ pub fn insphere_side4(t: &[[&Point; 4]; 4], e: &Point, lanes: usize) -> [Sign; 4
 /// [`insphere_side4`], with the filter's guard only if `G`.
 #[inline(always)]
 pub(crate) fn insphere_side4_with<const G: bool>(t: &[[&Point; 4]; 4], e: &Point, lanes: usize) -> [Sign; 4] {
+    let (inside, zero) = insphere_inside4_with::<G>(t, e, lanes);
+    let mut side = [Sign::Zero; 4];
+    for (k, s) in side.iter_mut().enumerate().take(lanes.min(4)) {
+        if zero >> k & 1 == 0 {
+            *s = [Sign::Negative, Sign::Positive][(inside >> k & 1) as usize];
+        }
+    }
+    side
+}
+
+/// [`insphere_side4_with`] as two bit masks, bit `k` for lane `k`: the lanes
+/// where `e` is strictly inside, and those where it is on the sphere (lanes
+/// `k >= lanes` are in neither). Masks, not arrays of bytes: the caller reads
+/// them from a register (a `[bool; 4]` written a byte at a time and read back
+/// whole costs a failed store forwarding in every batch of the dig).
+#[inline(always)]
+pub(crate) fn insphere_inside4_with<const G: bool>(t: &[[&Point; 4]; 4], e: &Point, lanes: usize) -> (u8, u8) {
     let mut r = [[[0.0f64; 4]; 4]; 4]; // r[vertex][coordinate x, y, z, lift][lane]
     for k in 0..4 {
         for v in 0..4 {
@@ -451,18 +468,27 @@ pub(crate) fn insphere_side4_with<const G: bool>(t: &[[&Point; 4]; 4], e: &Point
         let row = |v: usize| [r[v][0][k], r[v][1][k], r[v][2][k], r[v][3][k]];
         (det[k], eps[k]) = insphere_det_eps::<G>([row(0), row(1), row(2), row(3)]);
     }
-    let mut side = [Sign::Zero; 4];
-    for k in 0..lanes.min(4) {
-        side[k] = if trusted(det[k], eps[k]) {
-            // Shewchuk's sign convention is the opposite of ours (see
-            // insphere_filtered); the sign is picked as data, not by a branch.
-            [Sign::Negative, Sign::Positive][(det[k] < 0.0) as usize]
-        } else {
-            let [p, q, u, v] = t[k];
-            insphere_exact(p, q, u, v, e)
-        };
+    // Shewchuk's sign convention is the opposite of ours (see
+    // insphere_filtered): a negative determinant is inside.
+    let (mut inside, mut unsure) = (0u8, 0u8);
+    for k in 0..4 {
+        let sure = trusted(det[k], eps[k]);
+        inside |= ((sure & (det[k] < 0.0)) as u8) << k;
+        unsure |= (!sure as u8) << k;
     }
-    side
+    unsure &= (1u8 << lanes.min(4)) - 1;
+    let mut zero = 0u8;
+    while unsure != 0 {
+        let k = unsure.trailing_zeros() as usize;
+        unsure &= unsure - 1;
+        let [p, q, u, v] = t[k];
+        match insphere_exact(p, q, u, v, e) {
+            Sign::Positive => inside |= 1 << k,
+            Sign::Zero => zero |= 1 << k,
+            Sign::Negative => {}
+        }
+    }
+    (inside & ((1u8 << lanes.min(4)) - 1), zero)
 }
 
 /// The floating-point determinant of [`insphere_filtered`] (Shewchuk's sign
