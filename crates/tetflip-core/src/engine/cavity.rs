@@ -326,8 +326,7 @@ impl Cavity {
             room(cavity, cl + 4);
             room(boundary, bl + 4);
             let inside = test_pending::<G, S>(s, pts, &pend[..k], p, pull);
-            for j in 0..k {
-                let (u, c, f) = pend[j];
+            for (j, &(u, c, f)) in pend.iter().enumerate().take(k) {
                 let ins = inside >> j & 1 != 0;
                 s.set_mark(u, Mark::tested(ins));
                 cavity[cl] = u;
