@@ -144,8 +144,64 @@ def main():
     print(
         f"\n{a.repeat} runs each, medians; {n} points; raw runs in bench/results/threads-{stamp}.jsonl"
     )
+    paired(rows, tools, counts, a.repeat)
     if a.plot:
         plot(a.plot, rows, tools, counts, n)
+
+
+def paired(rows, tools, counts, repeat):
+    """Ratios within each round (one run of every configuration, back to back),
+    then their median and range over the rounds: on a host whose speed drifts
+    between minutes, a ratio of two runs made a few seconds apart is steadier
+    than a ratio of medians taken over the whole benchmark."""
+    if "tetflip" not in tools:
+        return
+    peers = [t for t in tools if not t.startswith("tetflip")]
+    print(
+        "\nPaired ratios (each round's runs against each other; median over the "
+        f"{repeat} rounds, range in brackets):\n"
+    )
+    cols = [f"tetflip {k} / {counts[0]} thr speed-up" for k in counts[1:]]
+    if peers:
+        cols += [f"tetflip / fastest peer, {k} thr" for k in counts]
+    cols += [f"tetflip MB {k} / {counts[0]} thr" for k in counts[1:]]
+    print("| family | " + " | ".join(cols) + " |")
+    print("|---|" + "---:|" * len(cols))
+
+    def cell(xs):
+        xs = sorted(xs)
+        return f"{statistics.median(xs):.2f} [{xs[0]:.2f}–{xs[-1]:.2f}]"
+
+    for fam, runs in rows:
+
+        def sec(t, k, r, runs=runs):
+            return runs[(t, k)][r]["seconds"]
+
+        out = []
+        for k in counts[1:]:
+            out.append(
+                cell(
+                    sec("tetflip", counts[0], r) / sec("tetflip", k, r)
+                    for r in range(repeat)
+                )
+            )
+        if peers:
+            for k in counts:
+                out.append(
+                    cell(
+                        sec("tetflip", k, r) / min(sec(t, k, r) for t in peers)
+                        for r in range(repeat)
+                    )
+                )
+        for k in counts[1:]:
+            out.append(
+                cell(
+                    runs[("tetflip", k)][r].get("mb", 0)
+                    / max(runs[("tetflip", counts[0])][r].get("mb", 1), 1e-9)
+                    for r in range(repeat)
+                )
+            )
+        print(f"| {fam} | " + " | ".join(out) + " |")
 
 
 def plot(path, rows, tools, counts, n):
