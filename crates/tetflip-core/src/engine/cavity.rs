@@ -398,7 +398,10 @@ fn test_pending<const G: bool, S: TetRead>(s: &S, pts: &[Point], pend: &[(u32, u
         if ghost_slot(v).is_some() {
             inside |= (conflict(s, pts, u, p, pull) as u8) << j;
         } else {
-            lanes[nl] = v.map(|x| &pts[x as usize]);
+            // One bounds check for the four vertices: each is at most their
+            // largest, which is below the points' count.
+            let pv = &pts[..=v[0].max(v[1]).max(v[2]).max(v[3]) as usize];
+            lanes[nl] = v.map(|x| &pv[x as usize]);
             lane_of[nl] = j;
             nl += 1;
         }
