@@ -177,6 +177,9 @@ def paired(rows, tools, counts, repeat):
         def sec(t, k, r, runs=runs):
             return runs[(t, k)][r]["seconds"]
 
+        def mb(k, r, runs=runs):
+            return runs[("tetflip", k)][r].get("mb", 0)
+
         out = []
         for k in counts[1:]:
             out.append(
@@ -194,13 +197,7 @@ def paired(rows, tools, counts, repeat):
                     )
                 )
         for k in counts[1:]:
-            out.append(
-                cell(
-                    runs[("tetflip", k)][r].get("mb", 0)
-                    / max(runs[("tetflip", counts[0])][r].get("mb", 1), 1e-9)
-                    for r in range(repeat)
-                )
-            )
+            out.append(cell(mb(k, r) / (mb(counts[0], r) or 1) for r in range(repeat)))
         print(f"| {fam} | " + " | ".join(out) + " |")
 
 

@@ -470,13 +470,14 @@ pub(crate) fn insphere_inside4_with<const G: bool>(t: &[[&Point; 4]; 4], e: &Poi
     }
     // Shewchuk's sign convention is the opposite of ours (see
     // insphere_filtered): a negative determinant is inside.
+    let live = (1u8 << lanes.min(4)) - 1;
     let (mut inside, mut unsure) = (0u8, 0u8);
     for k in 0..4 {
         let sure = trusted(det[k], eps[k]);
         inside |= ((sure & (det[k] < 0.0)) as u8) << k;
         unsure |= (!sure as u8) << k;
     }
-    unsure &= (1u8 << lanes.min(4)) - 1;
+    unsure &= live;
     let mut zero = 0u8;
     while unsure != 0 {
         let k = unsure.trailing_zeros() as usize;
@@ -488,7 +489,7 @@ pub(crate) fn insphere_inside4_with<const G: bool>(t: &[[&Point; 4]; 4], e: &Poi
             Sign::Negative => {}
         }
     }
-    (inside & ((1u8 << lanes.min(4)) - 1), zero)
+    (inside & live, zero)
 }
 
 /// The floating-point determinant of [`insphere_filtered`] (Shewchuk's sign
