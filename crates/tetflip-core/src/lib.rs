@@ -266,6 +266,19 @@ pub struct PaperSwitches {
     /// even if it is in S already (it is then tested once for each push),
     /// where the paper says "if it is not yet in S".
     pub repush: Repush,
+    /// The orders the paper leaves open, drawn at random from this seed
+    /// (experiments only): step (A) meets the hull faces a new vertex sees in a
+    /// random order and gives each new tetrahedron's side faces their places in
+    /// a random order (for TRSPH2/3 this is the FC order of T_I's faces, so
+    /// also the order S is seeded in), and statement (D) labels each flipped
+    /// polyhedron at random (any labelling under which the paper's lists of
+    /// §2 and §5 name its faces). It replaces the hull order of
+    /// `boundary_list` and `reverse_hull_push` and the labelling of
+    /// `record_order`. `None`: those switches' orders.
+    pub order_seed: Option<u64>,
+    /// Which of those orders `order_seed` draws (all by default; one alone
+    /// to see which matters).
+    pub drawn: Drawn,
 }
 
 impl PaperSwitches {
@@ -277,6 +290,8 @@ impl PaperSwitches {
         record_order: false,
         boundary_list: BoundaryList::Mesh,
         repush: Repush::Never,
+        order_seed: None,
+        drawn: Drawn::All,
     };
 }
 
@@ -310,6 +325,21 @@ pub enum Repush {
     Coplanar,
     /// After every swap.
     Always,
+}
+
+/// Which of the orders the paper leaves open [`PaperSwitches::order_seed`]
+/// draws at random.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Drawn {
+    /// All three (default).
+    #[default]
+    All,
+    /// Only the order in which step (A) meets the hull faces a vertex sees.
+    HullOrder,
+    /// Only the order of each new tetrahedron's side faces (their FC places).
+    SideOrder,
+    /// Only statement (D)'s labelling of the flipped polyhedron.
+    Labels,
 }
 
 /// Everything that selects a construction. The output is a function of the

@@ -26,7 +26,7 @@ use tetflip_core::geometry::solid_angle::{min_solid_angle, msa};
 use tetflip_core::improve;
 use tetflip_core::problems::{self, default_seed, paper_sizes};
 use tetflip_core::{
-    triangulate, Algorithm, Arithmetic, BoundaryList, Criterion, Options, PaperSwitches, Point, Repush, Stats,
+    triangulate, Algorithm, Arithmetic, BoundaryList, Criterion, Drawn, Options, PaperSwitches, Point, Repush, Stats,
     Triangulation,
 };
 
@@ -202,21 +202,74 @@ pub fn order_switches() -> Vec<PaperSwitches> {
     v
 }
 
+/// How many draws of the orders the paper leaves open
+/// ([`PaperSwitches::order_seed`], seeds 1, 2, …) each of TRSPH1–3 gets on P11
+/// and P12 at every size.
+pub fn order_draws(quick: bool) -> u64 {
+    if quick {
+        3
+    } else {
+        40
+    }
+}
+
+/// How many draws of each one part of the open orders alone
+/// ([`PaperSwitches::drawn`]) TRSPH1–3 get on P11 and P12 at every size.
+pub fn part_draws(quick: bool) -> u64 {
+    if quick {
+        2
+    } else {
+        12
+    }
+}
+
+/// How many draws of the open orders TRSPH1–3 get on each of P1–P10 (whose
+/// tables give averages over the ten problems).
+pub fn random_draws(quick: bool) -> u64 {
+    if quick {
+        1
+    } else {
+        8
+    }
+}
+
+/// The parts of the open orders drawn alone.
+pub const PARTS: [Drawn; 3] = [Drawn::HullOrder, Drawn::SideOrder, Drawn::Labels];
+
 /// The paper problems with the switches: TRMMSA1 with [`SWITCHES`] on all 60
 /// (Tables 14–16), TRSPH1–3 with [`REPUSH`] on all 60 and with every
-/// [`order_switches`] combination on P11 and P12 (Tables 8 and 11). Each result
+/// [`order_switches`] combination and [`order_draws`] draws of the open orders
+/// on P11 and P12 (Tables 8 and 11), [`random_draws`] on P1–P10. Each result
 /// is checked valid.
-fn switch_runs(failures: &mut Vec<String>) -> Vec<SwitchRec> {
-    let orders = order_switches();
+fn switch_runs(quick: bool, failures: &mut Vec<String>) -> Vec<SwitchRec> {
+    let mut orders = order_switches();
+    orders.extend((1..=order_draws(quick)).map(|seed| PaperSwitches {
+        order_seed: Some(seed),
+        ..PaperSwitches::OFF
+    }));
+    for drawn in PARTS {
+        orders.extend((1..=part_draws(quick)).map(|seed| PaperSwitches {
+            order_seed: Some(seed),
+            drawn,
+            ..PaperSwitches::OFF
+        }));
+    }
+    let random: Vec<PaperSwitches> = (1..=random_draws(quick))
+        .map(|seed| PaperSwitches {
+            order_seed: Some(seed),
+            ..PaperSwitches::OFF
+        })
+        .collect();
     let mut v = Vec::new();
     for k in 1..=12u8 {
         for n in paper_sizes(k) {
             let pts = problems::generate(k, n, default_seed(k, n));
             for run in 0..4 {
                 // TRSPH*i*: the re-push rules on all 60, the order combinations
-                // (less the default, run already) on P11 and P12.
+                // (less the default, run already) and the drawn orders on P11
+                // and P12.
                 let (a, c, sws): (_, _, Vec<PaperSwitches>) = if run < 3 {
-                    let orders = if k <= 10 { &[][..] } else { &orders[1..] };
+                    let orders = if k <= 10 { &random[..] } else { &orders[1..] };
                     (ALGS[run], Criterion::Sphere, [orders, &REPUSH].concat())
                 } else {
                     (Algorithm::Trsph1, Criterion::SolidAngle, SWITCHES.to_vec())
@@ -257,6 +310,9 @@ pub struct Results {
     pub arith: Vec<ArithRec>,
     /// The paper problems with experiment-only switches.
     pub switched: Vec<SwitchRec>,
+    /// P11 in the paper's arithmetic (EPS = [`PAPER_TOLERANCE`]): (n, index
+    /// into [`ALGS`], counters).
+    pub p11_arith: Vec<(usize, usize, Stats)>,
     pub scaling: Vec<ScaleRec>,
     /// P11's own family continued: 5 × m × m grids (the paper's n = 500 is
     /// 5 × 10 × 10), TRSPH1, where the scaling study's P11 grids are cube-like.
@@ -608,6 +664,25 @@ fn paper_arithmetic(failures: &mut Vec<String>) -> Vec<ArithRec> {
     v
 }
 
+/// TRSPH1–3 on P11 in the paper's arithmetic (EPS = [`PAPER_TOLERANCE`]): on its
+/// integer coordinates floating point decides every test exactly, so the
+/// counts should be the exact ones.
+fn p11_arithmetic(failures: &mut Vec<String>) -> Vec<(usize, usize, Stats)> {
+    let mut v = Vec::new();
+    for n in paper_sizes(11) {
+        let pts = problems::generate(11, n, default_seed(11, n));
+        for (alg, &a) in ALGS.iter().enumerate() {
+            let o = Options::new(a).arithmetic(Arithmetic::Tolerance(PAPER_TOLERANCE));
+            match triangulate(&pts, &o) {
+                Ok(tri) if certify(&pts, &tri.tets).valid => v.push((n, alg, tri.stats)),
+                Ok(_) => failures.push(format!("{} {} tolerance: not valid", label(11, n), RUNS[alg])),
+                Err(e) => failures.push(format!("{} {} tolerance: {e}", label(11, n), RUNS[alg])),
+            }
+        }
+    }
+    v
+}
+
 /// Run every experiment (quick or full).
 pub fn measure(quick: bool, max_n: usize) -> Results {
     let plan = ScalePlan::new(quick, max_n);
@@ -637,12 +712,14 @@ pub fn measure(quick: bool, max_n: usize) -> Results {
         .collect();
     progress.finish();
     let arith = paper_arithmetic(&mut failures);
-    let switched = switch_runs(&mut failures);
+    let switched = switch_runs(quick, &mut failures);
+    let p11_arith = p11_arithmetic(&mut failures);
     Results {
         quick,
         problems,
         arith,
         switched,
+        p11_arith,
         slab,
         scaling,
         plan,

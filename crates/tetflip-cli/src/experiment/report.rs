@@ -1276,7 +1276,8 @@ fn paper_arithmetic(r: &Results) -> String {
         if all_delaunay {
             ": none, so these results are exactly Delaunay as well (Theorem 1) and the tolerance only spared the \
              flips that exact arithmetic spends on near-ties. LOP2 stays 13–16 % below the paper's: not the \
-             arithmetic, but faces the paper's TRSPH2 tested again (see *Faces pushed again while on S*)"
+             arithmetic, but the order in which TRSPH2 meets T_I's faces (see *The open orders drawn at \
+             random*)"
         } else {
             ""
         }
@@ -1641,6 +1642,247 @@ fn trsph_orders(r: &Results) -> String {
     s
 }
 
+/// Tables 8 and 11 (TRSPH*i*, P11 and P12) under random draws of the orders
+/// the paper leaves open ([`tetflip_core::PaperSwitches::order_seed`]): how far
+/// the order alone moves each counter, size by size, and whether the paper's
+/// value is among the draws' range.
+fn drawn_orders(r: &Results) -> String {
+    use tetflip_core::PaperSwitches;
+    let draws = super::order_draws(r.quick);
+    let sws: Vec<PaperSwitches> = (1..=draws)
+        .map(|seed| PaperSwitches {
+            order_seed: Some(seed),
+            ..PaperSwitches::OFF
+        })
+        .collect();
+    let rdraws = super::random_draws(r.quick);
+    // A counter under `sw`: the problem's, or the average over P1–P10.
+    let value = |cat: Cat, n: usize, i: usize, sw: PaperSwitches, f: Counter| {
+        let v: Vec<f64> = cat.problems().map(|k| trsph_count(r, k, n, i, sw, f)).collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    let mut s = format!(
+        "\n**The open orders drawn at random.** The combinations above are a few fixed orders; this draws \
+         them instead ({draws} draws on P11 and P12, seeds 1–{draws}, and {rdraws} on each of P1–P10, \
+         `PaperSwitches::order_seed`): step (A) meets the hull \
+         faces a new vertex sees in a random order and gives each new tetrahedron's three side faces their \
+         places in a random order (for TRSPH2/3 that is the FC order of T_I's faces, and so the order S is \
+         seeded in), and statement (D) names the faces of each flipped polyhedron under a random labelling \
+         (any a, b, c and d, e for which the paper's lists apply). The triangulation's validity is checked \
+         for every draw. Each cell is the range over the draws of (ours − paper) / paper at that size, ✓ when \
+         the paper's value lies inside it (for P1–P10 the range of the draws' averages over the ten problems, \
+         seed by seed, as Table 5 gives averages); *within 10 %* is the share of all draws at all sizes within \
+         ±10 % of the paper. Sizes n₁…n₅: P1–P11 100–500, P12 50–250.\n\n"
+    );
+    let mut t = Table::new(&[
+        "problems",
+        "algorithm",
+        "counter",
+        "n₁",
+        "n₂",
+        "n₃",
+        "n₄",
+        "n₅",
+        "inside",
+        "within 10 %",
+    ]);
+    for cat in [Cat::Random, Cat::P11, Cat::P12] {
+        let rows = tests_rows(cat);
+        let sws = if cat == Cat::Random {
+            &sws[..rdraws as usize]
+        } else {
+            &sws[..]
+        };
+        for i in 0..3 {
+            for (name, f, c) in TEST_COUNTERS {
+                let pv = |row: &paper::TestsRow| tests_value(row, c, i);
+                if rows.iter().all(|row| pv(row) == 0.0) {
+                    continue; // P12 has no NTF in the paper or here
+                }
+                let mut cells = vec![cat.name().to_string(), format!("TRSPH{}", i + 1), name.to_string()];
+                let (mut inside, mut near, mut all) = (0, 0, 0);
+                for row in rows {
+                    let p = pv(row);
+                    let vals: Vec<f64> = sws
+                        .iter()
+                        .map(|&sw| value(cat, row.n, i, sw, f))
+                        .filter(|v| v.is_finite())
+                        .collect();
+                    let mn = vals.iter().copied().fold(f64::INFINITY, f64::min);
+                    let mx = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                    let hit = mn <= p && p <= mx;
+                    inside += hit as usize;
+                    near += vals.iter().filter(|&&v| (100.0 * (v - p) / p).abs() <= 10.0).count();
+                    all += vals.len();
+                    let range = diff_range(&[(mn, p), (mx, p)]);
+                    cells.push(if hit { format!("{range} ✓") } else { range });
+                }
+                cells.push(format!("{inside} of 5"));
+                cells.push(if all == 0 {
+                    "—".to_string()
+                } else {
+                    format!("{:.0} %", 100.0 * near as f64 / all as f64)
+                });
+                t.row(cells);
+            }
+        }
+    }
+    s.push_str(&t.render());
+    // Each part alone: the envelope over its draws and the five sizes.
+    let parts = super::part_draws(r.quick);
+    let _ = write!(
+        s,
+        "\nWhich part of the draw moves a counter: each part drawn alone ({parts} draws each, \
+         `PaperSwitches::drawn`), the others as by default; each cell is the range over those draws and \
+         the five sizes of (ours − paper) / paper, *all three* that of the draws above.\n\n"
+    );
+    let mut t = Table::new(&[
+        "problems",
+        "algorithm",
+        "counter",
+        "default",
+        "hull order alone",
+        "side order alone",
+        "labels alone",
+        "all three",
+    ]);
+    for (k, cat) in [(11u8, Cat::P11), (12, Cat::P12)] {
+        let rows = tests_rows(cat);
+        for i in 0..3 {
+            for (name, f, c) in TEST_COUNTERS {
+                let pv = |row: &paper::TestsRow| tests_value(row, c, i);
+                if rows.iter().all(|row| pv(row) == 0.0) {
+                    continue;
+                }
+                let envelope = |seeds: u64, drawn: tetflip_core::Drawn| {
+                    let pairs: Vec<(f64, f64)> = rows
+                        .iter()
+                        .flat_map(|row| {
+                            (1..=seeds).map(move |seed| {
+                                let sw = PaperSwitches {
+                                    order_seed: Some(seed),
+                                    drawn,
+                                    ..PaperSwitches::OFF
+                                };
+                                (trsph_count(r, k, row.n, i, sw, f), pv(row))
+                            })
+                        })
+                        .collect();
+                    diff_range(&pairs)
+                };
+                let default: Vec<(f64, f64)> = rows
+                    .iter()
+                    .map(|row| (trsph_count(r, k, row.n, i, PaperSwitches::OFF, f), pv(row)))
+                    .collect();
+                let mut cells = vec![cat.name().to_string(), format!("TRSPH{}", i + 1), name.to_string()];
+                cells.push(diff_range(&default));
+                for part in super::PARTS {
+                    cells.push(envelope(parts, part));
+                }
+                cells.push(envelope(draws, tetflip_core::Drawn::All));
+                t.row(cells);
+            }
+        }
+    }
+    s.push_str(&t.render());
+    // The ranges the conclusion quotes: (lo, hi) of (ours − paper) / paper in
+    // per cent over `seeds` draws of `drawn` (none: the default) at the sizes
+    // `at` (indices into the five), and how many of those sizes hold the paper's
+    // value inside the draws' range.
+    let span = |cat: Cat, i: usize, c: usize, at: std::ops::Range<usize>, seeds: Option<(u64, tetflip_core::Drawn)>| {
+        let f = TEST_COUNTERS[c].1;
+        let (mut lo, mut hi, mut inside) = (f64::INFINITY, f64::NEG_INFINITY, 0);
+        for row in &tests_rows(cat)[at] {
+            let p = tests_value(row, c, i);
+            let sws: Vec<PaperSwitches> = match seeds {
+                None => vec![PaperSwitches::OFF],
+                Some((k, drawn)) => (1..=k)
+                    .map(|seed| PaperSwitches {
+                        order_seed: Some(seed),
+                        drawn,
+                        ..PaperSwitches::OFF
+                    })
+                    .collect(),
+            };
+            let vals: Vec<f64> = sws.iter().map(|&sw| value(cat, row.n, i, sw, f)).collect();
+            let (mn, mx) = vals
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+            inside += (mn <= p && p <= mx) as usize;
+            lo = lo.min(100.0 * (mn - p) / p);
+            hi = hi.max(100.0 * (mx - p) / p);
+        }
+        (lo, hi, inside)
+    };
+    let pc = |(lo, hi, _): (f64, f64, usize)| format!("{lo:+.1} … {hi:+.1} %");
+    let all = Some((draws, tetflip_core::Drawn::All));
+    let part = |d| Some((parts, d));
+    let (lop2, lop2_draw) = (span(Cat::P12, 1, 0, 0..5, None), span(Cat::P12, 1, 0, 0..5, all));
+    let lop2_hull = span(Cat::P12, 1, 0, 0..5, part(tetflip_core::Drawn::HullOrder));
+    let lop2_labels = span(Cat::P12, 1, 0, 0..5, part(tetflip_core::Drawn::Labels));
+    // How far `seeds` draws move counter `c` of TRSPH(i+1) from our default:
+    // the largest |draw − default| / default in per cent over the five sizes.
+    let moved = |cat: Cat, i: usize, c: usize, seeds: u64| {
+        let f = TEST_COUNTERS[c].1;
+        let mut m: f64 = 0.0;
+        for row in tests_rows(cat) {
+            let d = value(cat, row.n, i, PaperSwitches::OFF, f);
+            for seed in 1..=seeds {
+                let sw = PaperSwitches {
+                    order_seed: Some(seed),
+                    ..PaperSwitches::OFF
+                };
+                let v = value(cat, row.n, i, sw, f);
+                if d != 0.0 && v.is_finite() {
+                    m = m.max((100.0 * (v - d) / d).abs());
+                }
+            }
+        }
+        m
+    };
+    let p12_others = [(0, 0), (2, 0), (0, 1), (1, 1), (2, 1)]
+        .iter()
+        .map(|&(i, c)| moved(Cat::P12, i, c, draws))
+        .fold(0.0, f64::max);
+    let random2 = (0..3).map(|c| moved(Cat::Random, 1, c, rdraws)).fold(0.0, f64::max);
+    let ntf3 = span(Cat::P11, 2, 2, 1..5, all);
+    let ltp3 = span(Cat::P11, 2, 1, 0..5, all);
+    let exact_p11 = !r.p11_arith.is_empty()
+        && r.p11_arith.iter().all(|(n, i, st)| {
+            problem(r, 11, *n).is_some_and(|p| {
+                let e = &p.sph(*i).stats;
+                (e.lop, e.ltp, e.ntf) == (st.lop, st.ltp, st.ntf)
+            })
+        });
+    let _ = writeln!(
+        s,
+        "\nWhat this shows: **P12's LOP2** goes from {} by default to {} under the draws (the paper's value \
+         inside the draws' range at {} of 5 sizes), while they move every other P12 counter of TRSPH1–3 \
+         (LOP1, LOP3 and the LTPs, whose small differences the arithmetic explains) by at most \
+         {p12_others:.1} % from our default, and the random problems' TRSPH2 averages by at most \
+         {random2:.1} %. Neither part alone does it (hull order alone {}, labels alone {}): both orders \
+         together, with the text's rule (\"not yet in S\") unchanged. So Table 11's LOP2 is TRSPH2 with its \
+         T_I met and its flipped polyhedra labelled in another order than ours, which §4 leaves to the \
+         implementation (its doubly linked list of boundary faces and its face records); TRSPH2, which \
+         seeds S with the newest faces on top, is the one algorithm of the three that order moves on P12. \
+         **P11's NTF3** stays {} at n = 200–500 under every draw (inside at {} of 4 sizes), with LTP3 within \
+         {}: not an effect of the order. Nor of the arithmetic: P11's coordinates are small integers, on which \
+         the paper's floating point decides every test exactly, and in the paper's arithmetic (EPS = \
+         {PAPER_TOLERANCE:e}) TRSPH1–3 give {} counts on P11 as exactly. It stays unexplained (see *Not \
+         reproduced, or not explained*).",
+        pc(lop2),
+        pc(lop2_draw),
+        lop2_draw.2,
+        pc(lop2_hull),
+        pc(lop2_labels),
+        pc(ntf3),
+        ntf3.2,
+        pc(ltp3),
+        if exact_p11 { "the same" } else { "other" },
+    );
+    s
+}
+
 /// TRSPH*i* with statement (D) pushing faces that are on S already
 /// ([`Repush`]): Tables 5, 8 and 11, exact and (P12) in the paper's arithmetic.
 fn repush_section(r: &Results) -> String {
@@ -1745,13 +1987,12 @@ fn repush_section(r: &Results) -> String {
          whose points lie on planes, have co-planar swaps) and brings P11's LOP1 from −10…−12 % to −2…−4 % with \
          LTP1 and NTF1 unchanged: the paper's TRSPH1 evidently put the faces of §5's lists on S without the \
          \"not yet in S\" test. Pushing again after every swap is ruled out for TRSPH1 by the random problems \
-         (LOP1 +8…+11 %, where the default agrees within 3.1 %). For TRSPH2 on P12 it is the other way round: \
-         only pushing again after every swap brings LOP2 near the paper's (within +1…+6 % in its arithmetic, \
-         from −12…−16 %; TRSPH1 and TRSPH3 stay within 0.2 % under it there), while on P11 and the random \
-         problems it moves TRSPH2 and TRSPH3 away from Tables 5 and 8. So the cause of P12's LOP2 gap is that the \
-         paper's TRSPH2 tested again faces that statement (D) met while they were still on S, on this problem; \
-         why its code did so on P12's ties and not on the random problems, the paper does not say, and no one \
-         rule tried here reproduces every table at once. The default stays the text's rule."
+         (LOP1 +8…+11 %, where the default agrees within 3.1 %). For TRSPH2 on P12, pushing again after every swap \
+         also brings LOP2 near the paper's (within +1…+6 % in its arithmetic, from −12…−16 %; TRSPH1 and TRSPH3 \
+         stay within 0.2 % under it there), but on P11 and the random problems it moves TRSPH2 and TRSPH3 away \
+         from Tables 5 and 8, so no one re-push rule fits every table; the draws of the open orders above bring \
+         P12's LOP2 as near with the text's rule and leave the other tables where they were, which makes the \
+         order, not a re-push, the explanation. The default stays the text's rule."
     );
     s
 }
@@ -1821,12 +2062,13 @@ fn switches_section(r: &Results) -> String {
          without it, statement (D) in record order alone brings P11's NTF1 to +2…+17 % and LOP1 to −7 %. **P12's \
          LOP2** (−12…−16 %) moves by less than 0.5 % under every combination and under the paper's arithmetic \
          (see *P12 in the paper's arithmetic*), while TRSPH3, the same T_I with its faces stacked the other way, \
-         agrees within 1 % and LTP2 agrees: T_I and the flips are the paper's, and the order is not the cause \
+         agrees within 1 % and LTP2 agrees: T_I and the flips are the paper's, and none of these fixed orders is the paper's \
          (two more seedings of S tried outside this report, a face's FC place taken from when it became \
          interior or from its latest appearance, gave 1,442 and 1,413 at n = 50 against the paper's 1,608); \
-         the next table finds it in which faces are tested again. **P11's NTF3** (+9…+29 %) comes within 16 % \
-         at best.\n",
+         the draws of the next table find it in the order. **P11's NTF3** (+9…+29 %) comes within 16 % at \
+         best.\n",
     );
+    s.push_str(&drawn_orders(r));
     s.push_str(&repush_section(r));
     s.push('\n');
     s
@@ -2063,13 +2305,14 @@ pub fn document(r: &Results, env: &Environment) -> String {
            which searches its swap made the text does not say.\n\
          - **LTP1 of P12 at n = 200** is 4801 against the paper's 4800 in the paper's arithmetic, at every \
            tolerance tried (exact: 4886): within 1, as at the other four sizes exactly.\n\
-         - **TRSPH2's LOP2 on P12** (−12…−16 %) is moved by none of the 24 order combinations of *Counting and \
-           push order switched* nor by the paper's arithmetic; it comes within +1…+6 % only when statement (D) \
-           pushes again the faces already on S after every swap (*Faces pushed again while on S*), a rule the \
-           random problems rule out for the same algorithm, so which rule the paper's code followed is not \
-           settled by its tables. **TRSPH3's NTF3 on P11** (+9…+29 %) comes within 16 % at best under the order \
-           choices and moves away under the re-push rules: P11 is a grid with many Delaunay triangulations, \
-           TRSPH3's flips differ from the paper's (LTP3 +0.1…+4.3 %), and NTF counts what the path met.\n\n",
+         - **TRSPH3's NTF3 on P11** (+9…+29 %) comes within 16 % at best under the fixed order choices, \
+           moves away under the re-push rules, and stays 16–33 % above the paper at n = 200–500 under every \
+           draw of the open orders (*The open orders drawn at random*), with LTP3 within −1…+4 % and LOP3 \
+           within −4…+1 % of the paper; P11's integer coordinates make the paper's floating point exact, and \
+           its arithmetic with a tolerance gives our counts. Not the order and not the arithmetic: the paper's \
+           TRSPH3 met 16–33 % fewer non-transformable faces on the same grid by a path we could not find. \
+           (TRSPH2's LOP2 on P12, −12…−16 % by default and listed here before, is the order: see that \
+           section.)\n\n",
     );
     d.push_str("## Scaling beyond the paper\n\n");
     d.push_str(&scaling_section(r));

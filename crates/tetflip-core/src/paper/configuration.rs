@@ -152,6 +152,46 @@ pub fn transform(m: &mut Mesh, s: &mut FlipScratch, cfg: &FaceConfig) -> Result<
     m.retriangulate(s, &old[..n], &new[..k])
 }
 
+/// `cfg` labelled at random among the labellings under which the paper's
+/// lists of faces to put on S ([`faces_to_recheck`]) name the same faces: the
+/// vertices of the face swapped away permuted, and the two apexes swapped
+/// (for the 3-2 swap the paper's `abc` and `de` are our `cde` and `ab`; for
+/// the co-planar swaps of §5 only `a`, `b` and `d`, `e` may trade places).
+pub(crate) fn relabel_at_random(cfg: &FaceConfig, rng: &mut crate::util::rng::Rng) -> FaceConfig {
+    let mut c = *cfg;
+    let mut swap = |x: &mut u32, y: &mut u32| {
+        if rng.below(2) == 1 {
+            std::mem::swap(x, y);
+        }
+    };
+    match c.shape {
+        Shape::Convex | Shape::Concave { .. } => {
+            let (mut tri, mut two) = match c.shape {
+                Shape::Convex => ([c.a, c.b, c.c], [c.d, c.e]),
+                _ => ([c.c, c.d, c.e], [c.a, c.b]),
+            };
+            // A uniform permutation of the three (Fisher–Yates), then the pair.
+            for k in (1..3).rev() {
+                let j = rng.below(k as u64 + 1) as usize;
+                tri.swap(k, j);
+            }
+            if rng.below(2) == 1 {
+                two.swap(0, 1);
+            }
+            [c.a, c.b, c.c, c.d, c.e] = match c.shape {
+                Shape::Convex => [tri[0], tri[1], tri[2], two[0], two[1]],
+                _ => [two[0], two[1], tri[0], tri[1], tri[2]],
+            };
+        }
+        Shape::CoplanarHull | Shape::CoplanarInterior { .. } => {
+            swap(&mut c.a, &mut c.b);
+            swap(&mut c.d, &mut c.e);
+        }
+        Shape::Rigid => {}
+    }
+    c
+}
+
 /// The faces, as vertex triples, that statement (D) of TRSPH1 (and §5 for the
 /// co-planar swaps) puts on the stack after `cfg` was transformed, in the paper's order.
 /// With `record_order` the labels are first put in the order of the paper's
@@ -195,5 +235,72 @@ pub fn faces_to_recheck(cfg: &FaceConfig, record_order: bool, out: &mut Vec<[u32
             ]);
         }
         Shape::Rigid => {}
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The faces statement (D) puts on S, as sorted triples in a sorted list.
+    fn face_set(cfg: &FaceConfig) -> Vec<[u32; 3]> {
+        let mut out = Vec::new();
+        faces_to_recheck(cfg, false, &mut out);
+        let mut v: Vec<[u32; 3]> = out
+            .into_iter()
+            .map(|mut f| {
+                f.sort_unstable();
+                f
+            })
+            .collect();
+        v.sort_unstable();
+        v
+    }
+
+    #[test]
+    fn random_labels_name_the_same_faces() {
+        let shapes = [
+            Shape::Convex,
+            Shape::Concave { third: Some(7) },
+            Shape::CoplanarHull,
+            Shape::CoplanarInterior {
+                t3: 7,
+                t4: 8,
+                f: 15,
+                g: 15,
+            },
+            Shape::Rigid,
+        ];
+        let mut rng = crate::util::rng::Rng::new(3);
+        for shape in shapes {
+            let cfg = FaceConfig {
+                t: 1,
+                t2: 2,
+                a: 10,
+                b: 11,
+                c: 12,
+                d: 13,
+                e: 14,
+                shape,
+            };
+            let want = face_set(&cfg);
+            let mut orders = std::collections::HashSet::new();
+            for _ in 0..200 {
+                let r = relabel_at_random(&cfg, &mut rng);
+                assert_eq!(face_set(&r), want, "{shape:?}");
+                assert_eq!((r.t, r.t2, r.shape), (cfg.t, cfg.t2, cfg.shape));
+                let mut out = Vec::new();
+                faces_to_recheck(&r, false, &mut out);
+                orders.insert(out);
+            }
+            // Every labelling is drawn: 3! · 2 orders of the list for the
+            // 2-3 and 3-2 swaps, 2 · 2 for the co-planar ones.
+            let expect = match shape {
+                Shape::Convex | Shape::Concave { .. } => 12,
+                Shape::CoplanarHull | Shape::CoplanarInterior { .. } => 4,
+                Shape::Rigid => 1,
+            };
+            assert_eq!(orders.len(), expect, "{shape:?}");
+        }
     }
 }

@@ -35,11 +35,12 @@ use std::time::Instant;
 use crate::geometry::predicates::{orient3d, Point, Sign};
 use crate::mesh::flips::FlipScratch;
 use crate::mesh::{face_key, Mesh, TetId, NONE, TET_LIMIT};
-use crate::paper::configuration::{classify, faces_to_recheck, transform, Shape};
+use crate::paper::configuration::{classify, faces_to_recheck, relabel_at_random, transform, Shape};
 use crate::paper::criteria::Criterion;
 use crate::paper::order;
 use crate::paper::stack::FaceStack;
 use crate::util::hash::FastMap;
+use crate::util::rng::Rng;
 use crate::{Algorithm, Error, Stats, Triangulation};
 
 /// The state of a TRSPH / TRMMSA run: the mesh, stack S, the hull bookkeeping of
@@ -83,6 +84,8 @@ pub struct Trsph {
     /// the paper's list of boundary faces (a sequence number, larger = newer).
     boundary_seq: FastMap<[u32; 3], u64>,
     next_seq: u64,
+    /// The draws of [`crate::PaperSwitches::order_seed`] (made at first use).
+    order_rng: Option<Rng>,
 }
 
 impl Trsph {
@@ -171,6 +174,7 @@ impl Trsph {
             switches: crate::PaperSwitches::default(),
             boundary_seq: FastMap::default(),
             next_seq: 0,
+            order_rng: None,
         };
         let ids: Vec<TetId> = s.mesh.tet_ids().collect();
         for t in ids {
@@ -267,6 +271,9 @@ impl Trsph {
         if self.switches.reverse_hull_push {
             visible.reverse();
         }
+        if let Some(rng) = self.order_draws(crate::Drawn::HullOrder) {
+            shuffle(&mut visible, rng);
+        }
         self.mesh.cone_over_hull(&visible, p, &mut new);
         if let Some(&t) = new.first() {
             self.last_created = t;
@@ -277,9 +284,14 @@ impl Trsph {
             // labelling, or, with a boundary list, of the sorted old face abc (by the
             // opposite vertex, largest first).
             let mut sides = [2, 1, 0];
+            if let Some(rng) = self.order_draws(crate::Drawn::SideOrder) {
+                shuffle(&mut sides, rng);
+            }
             if list != crate::BoundaryList::Mesh {
                 let tv = self.mesh.tv[nt as usize];
-                sides.sort_unstable_by(|&x, &y| tv[y].cmp(&tv[x]));
+                if self.order_draws(crate::Drawn::SideOrder).is_none() {
+                    sides.sort_unstable_by(|&x, &y| tv[y].cmp(&tv[x]));
+                }
                 for g in sides {
                     if self.mesh.nbr_ref(nt, g) == NONE {
                         self.note_boundary_face(face_key(self.mesh.face(nt, g)));
@@ -315,6 +327,16 @@ impl Trsph {
         self.scratch_faces = visible;
         self.scratch_tets = new;
         added
+    }
+
+    /// The generator of the open orders' draws, if `part` of them is drawn
+    /// ([`crate::PaperSwitches::order_seed`]).
+    fn order_draws(&mut self, part: crate::Drawn) -> Option<&mut Rng> {
+        let seed = self.switches.order_seed?;
+        if !matches!(self.switches.drawn, crate::Drawn::All) && self.switches.drawn != part {
+            return None;
+        }
+        Some(self.order_rng.get_or_insert_with(|| Rng::new(seed)))
     }
 
     /// Give hull face `key` the next place in the list of boundary faces.
@@ -451,7 +473,10 @@ impl Trsph {
             self.last_created = flipped.tets()[0];
             // (D)
             let mut faces = std::mem::take(&mut self.recheck);
-            faces_to_recheck(&cfg, self.switches.record_order, &mut faces);
+            match self.order_draws(crate::Drawn::Labels) {
+                Some(rng) => faces_to_recheck(&relabel_at_random(&cfg, rng), false, &mut faces),
+                None => faces_to_recheck(&cfg, self.switches.record_order, &mut faces),
+            }
             let repush = match self.switches.repush {
                 crate::Repush::Never => false,
                 crate::Repush::Coplanar => matches!(cfg.shape, Shape::CoplanarHull | Shape::CoplanarInterior { .. }),
@@ -562,6 +587,14 @@ impl Trsph {
             self.stack.push(key, t, f);
         }
         self.births = None;
+    }
+}
+
+/// `items` in a uniformly random order (Fisher–Yates).
+fn shuffle<T>(items: &mut [T], rng: &mut Rng) {
+    for k in (1..items.len()).rev() {
+        let j = rng.below(k as u64 + 1) as usize;
+        items.swap(k, j);
     }
 }
 
@@ -863,6 +896,56 @@ mod tests {
     /// The order switches change the order of the tests, not the result: every
     /// combination ends valid and Delaunay, TRSPH1 makes Table 8's 474 flips on
     /// P11_100 under each, and each switch moves the counts (it has teeth).
+    #[test]
+    fn drawn_orders_only_reorder() {
+        use crate::{Drawn, PaperSwitches};
+        // P11 (a grid, co-planar swaps of §5) and P12 (co-circular ties): every
+        // draw gives a valid Delaunay triangulation, TRSPH1 the same flips on
+        // P11 (Table 8's LTP1), each part alone moves some counter on one of
+        // them, and a seed gives the same run twice.
+        let algs = [Algorithm::Trsph1, Algorithm::Trsph2, Algorithm::Trsph3];
+        let mut moved = [[false; 4]; 3];
+        for (k, n) in [(11u8, 100usize), (12, 50)] {
+            let pts = problems::generate(k, n, problems::default_seed(k, n));
+            let go = |alg, sw| run(&pts, alg, Criterion::Sphere, None, sw, None).unwrap();
+            let counts = |t: &Triangulation| (t.stats.lop, t.stats.ltp, t.stats.ntf);
+            for (a, &alg) in algs.iter().enumerate() {
+                let base = counts(&go(alg, PaperSwitches::OFF));
+                let moved = &mut moved[a];
+                for (j, drawn) in [Drawn::All, Drawn::HullOrder, Drawn::SideOrder, Drawn::Labels]
+                    .into_iter()
+                    .enumerate()
+                {
+                    for seed in 1..=4 {
+                        let sw = PaperSwitches {
+                            order_seed: Some(seed),
+                            drawn,
+                            ..PaperSwitches::OFF
+                        };
+                        let t = go(alg, sw);
+                        let c = certify(&pts, &t.tets);
+                        assert!(c.valid && c.delaunay, "P{k} {alg:?} {sw:?}");
+                        if k == 11 && alg == Algorithm::Trsph1 {
+                            assert_eq!(t.stats.ltp, 474, "{sw:?}");
+                        }
+                        moved[j] |= counts(&t) != base;
+                        if alg == Algorithm::Trsph1 && drawn == Drawn::SideOrder {
+                            assert_eq!(counts(&t), base, "P{k}: TRSPH1 reads no birth order");
+                        }
+                        if seed == 1 {
+                            assert_eq!(counts(&go(alg, sw)), counts(&t), "P{k} {alg:?} {sw:?}: not repeatable");
+                        }
+                    }
+                }
+            }
+        }
+        // The side order is a birth order: only TRSPH2/3 read it.
+        for (a, &alg) in algs.iter().enumerate() {
+            let expect = [true, true, alg != Algorithm::Trsph1, true];
+            assert_eq!(moved[a], expect, "{alg:?}: the parts that moved a counter");
+        }
+    }
+
     #[test]
     fn order_switches_only_reorder() {
         use crate::{BoundaryList, PaperSwitches};
