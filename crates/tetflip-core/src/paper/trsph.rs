@@ -333,7 +333,7 @@ impl Trsph {
     /// ([`crate::PaperSwitches::order_seed`]).
     fn order_draws(&mut self, part: crate::Drawn) -> Option<&mut Rng> {
         let seed = self.switches.order_seed?;
-        if !matches!(self.switches.drawn, crate::Drawn::All) && self.switches.drawn != part {
+        if self.switches.drawn != crate::Drawn::All && self.switches.drawn != part {
             return None;
         }
         Some(self.order_rng.get_or_insert_with(|| Rng::new(seed)))
@@ -893,9 +893,7 @@ mod tests {
         }
     }
 
-    /// The order switches change the order of the tests, not the result: every
-    /// combination ends valid and Delaunay, TRSPH1 makes Table 8's 474 flips on
-    /// P11_100 under each, and each switch moves the counts (it has teeth).
+    /// The drawn orders change the order of the tests, not the result.
     #[test]
     fn drawn_orders_only_reorder() {
         use crate::{Drawn, PaperSwitches};
@@ -946,6 +944,9 @@ mod tests {
         }
     }
 
+    /// The order switches change the order of the tests, not the result: every
+    /// combination ends valid and Delaunay, TRSPH1 makes Table 8's 474 flips on
+    /// P11_100 under each, and each switch moves the counts (it has teeth).
     #[test]
     fn order_switches_only_reorder() {
         use crate::{BoundaryList, PaperSwitches};
