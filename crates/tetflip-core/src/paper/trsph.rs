@@ -944,9 +944,10 @@ mod tests {
         }
     }
 
-    /// Joe (1991) proved TRSPH1 ends Delaunay whatever order S is worked in: so
-    /// it must under every draw of the open orders, on degenerate input too
-    /// (grids, exactly co-spherical integer points, co-planar layers); the other
+    /// Joe's theorem (the note added in proof) is about TRSPH1 as its text
+    /// states it, and the draws stay within what the text leaves open: so TRSPH1
+    /// must end Delaunay under every draw, on degenerate input too (grids,
+    /// exactly co-spherical integer points, co-planar layers); the other
     /// algorithms end valid. (A hunt of 52,200 such runs, 300 seeds on 37
     /// inputs, found no exception.)
     #[test]
