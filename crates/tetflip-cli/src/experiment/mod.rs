@@ -233,6 +233,15 @@ pub fn random_draws(quick: bool) -> u64 {
     }
 }
 
+/// Seeds 1 ..= `seeds` of the open orders, drawing `drawn`.
+pub fn drawn_switches(seeds: u64, drawn: Drawn) -> impl Iterator<Item = PaperSwitches> {
+    (1..=seeds).map(move |seed| PaperSwitches {
+        order_seed: Some(seed),
+        drawn,
+        ..PaperSwitches::OFF
+    })
+}
+
 /// The parts of the open orders drawn alone.
 pub const PARTS: [Drawn; 3] = [Drawn::HullOrder, Drawn::SideOrder, Drawn::Labels];
 
@@ -243,23 +252,11 @@ pub const PARTS: [Drawn; 3] = [Drawn::HullOrder, Drawn::SideOrder, Drawn::Labels
 /// is checked valid.
 fn switch_runs(quick: bool, failures: &mut Vec<String>) -> Vec<SwitchRec> {
     let mut orders = order_switches();
-    orders.extend((1..=order_draws(quick)).map(|seed| PaperSwitches {
-        order_seed: Some(seed),
-        ..PaperSwitches::OFF
-    }));
+    orders.extend(drawn_switches(order_draws(quick), Drawn::All));
     for drawn in PARTS {
-        orders.extend((1..=part_draws(quick)).map(|seed| PaperSwitches {
-            order_seed: Some(seed),
-            drawn,
-            ..PaperSwitches::OFF
-        }));
+        orders.extend(drawn_switches(part_draws(quick), drawn));
     }
-    let random: Vec<PaperSwitches> = (1..=random_draws(quick))
-        .map(|seed| PaperSwitches {
-            order_seed: Some(seed),
-            ..PaperSwitches::OFF
-        })
-        .collect();
+    let random: Vec<PaperSwitches> = drawn_switches(random_draws(quick), Drawn::All).collect();
     let mut v = Vec::new();
     for k in 1..=12u8 {
         for n in paper_sizes(k) {

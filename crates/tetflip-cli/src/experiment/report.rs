@@ -1476,6 +1476,11 @@ fn diff_range(pairs: &[(f64, f64)]) -> String {
     }
     let lo = d.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = d.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    pct_range(lo, hi)
+}
+
+/// A range of per-cent differences, one value where its ends agree to 0.1.
+fn pct_range(lo: f64, hi: f64) -> String {
     if (hi - lo).abs() < 0.05 {
         format!("{lo:+.1} %")
     } else {
@@ -1516,6 +1521,33 @@ fn trsph_count(
 type Counter = fn(&tetflip_core::Stats) -> u64;
 const TEST_COUNTERS: [(&str, Counter, usize); 3] =
     [("LOP", |x| x.lop, 0), ("LTP", |x| x.ltp, 1), ("NTF", |x| x.ntf, 2)];
+
+/// The rows of the tests tables (Tables 5, 8, 11) for the categories `cats`:
+/// (category, TRSPH index, counter name, counter, its index), leaving out a
+/// counter the paper gives as zero at every size (P12 has no NTF).
+fn test_cells(cats: &[Cat]) -> Vec<(Cat, usize, &'static str, Counter, usize)> {
+    let mut v = Vec::new();
+    for &cat in cats {
+        for i in 0..3 {
+            for (name, f, c) in TEST_COUNTERS {
+                if tests_rows(cat).iter().any(|row| tests_value(row, c, i) != 0.0) {
+                    v.push((cat, i, name, f, c));
+                }
+            }
+        }
+    }
+    v
+}
+
+/// The lowest and highest of `vals` as (ours − paper) / paper in per cent, and
+/// whether `paper` lies between them.
+fn spread(vals: &[f64], paper: f64) -> (f64, f64, bool) {
+    let (mn, mx) = vals
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    let pct = |o: f64| 100.0 * (o - paper) / paper;
+    (pct(mn), pct(mx), mn <= paper && paper <= mx)
+}
 
 /// The paper's value of counter `c` (0 LOP, 1 LTP, 2 NTF) for algorithm `i`.
 fn tests_value(row: &paper::TestsRow, c: usize, i: usize) -> f64 {
@@ -1586,57 +1618,47 @@ fn trsph_orders(r: &Results) -> String {
         "inside",
         "closest",
     ]);
-    for (k, cat) in [(11u8, Cat::P11), (12, Cat::P12)] {
-        let rows = tests_rows(cat);
-        for i in 0..3 {
-            for (name, f, c) in TEST_COUNTERS {
-                let pv = |row: &paper::TestsRow| tests_value(row, c, i);
-                if rows.iter().all(|row| pv(row) == 0.0) {
-                    continue; // P12 has no NTF in the paper or here
-                }
-                let col = |sw| {
-                    diff_range(
-                        &rows
-                            .iter()
-                            .map(|row| (trsph_count(r, k, row.n, i, sw, f), pv(row)))
-                            .collect::<Vec<_>>(),
-                    )
-                };
-                let pct = |o: f64, p: f64| 100.0 * (o - p) / p;
-                let (mut lo, mut hi, mut inside) = (f64::INFINITY, f64::NEG_INFINITY, 0);
-                for row in rows {
-                    let vals: Vec<f64> = orders.iter().map(|&sw| trsph_count(r, k, row.n, i, sw, f)).collect();
-                    let mn = vals.iter().copied().fold(f64::INFINITY, f64::min);
-                    let mx = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                    if mn <= pv(row) && pv(row) <= mx {
-                        inside += 1;
-                    }
-                    lo = lo.min(pct(mn, pv(row)));
-                    hi = hi.max(pct(mx, pv(row)));
-                }
-                let worst = |sw: PaperSwitches| {
-                    rows.iter()
-                        .map(|row| pct(trsph_count(r, k, row.n, i, sw, f), pv(row)).abs())
-                        .fold(0.0, f64::max)
-                };
-                let best = orders
+    for (cat, i, name, f, c) in test_cells(&[Cat::P11, Cat::P12]) {
+        let (k, rows) = (*cat.problems().start(), tests_rows(cat));
+        let pv = |row: &paper::TestsRow| tests_value(row, c, i);
+        let col = |sw| {
+            diff_range(
+                &rows
                     .iter()
-                    .copied()
-                    .min_by(|&x, &y| worst(x).total_cmp(&worst(y)))
-                    .unwrap_or_default();
-                t.row(vec![
-                    cat.name().to_string(),
-                    format!("TRSPH{}", i + 1),
-                    name.to_string(),
-                    col(PaperSwitches::default()),
-                    col(rec),
-                    col(side),
-                    format!("{lo:+.1} … {hi:+.1} %"),
-                    format!("{inside} of 5"),
-                    format!("{} (≤ {:.1} %)", order_name(best), worst(best)),
-                ]);
-            }
+                    .map(|row| (trsph_count(r, k, row.n, i, sw, f), pv(row)))
+                    .collect::<Vec<_>>(),
+            )
+        };
+        let pct = |o: f64, p: f64| 100.0 * (o - p) / p;
+        let (mut lo, mut hi, mut inside) = (f64::INFINITY, f64::NEG_INFINITY, 0);
+        for row in rows {
+            let vals: Vec<f64> = orders.iter().map(|&sw| trsph_count(r, k, row.n, i, sw, f)).collect();
+            let (l, h, hit) = spread(&vals, pv(row));
+            inside += hit as usize;
+            lo = lo.min(l);
+            hi = hi.max(h);
         }
+        let worst = |sw: PaperSwitches| {
+            rows.iter()
+                .map(|row| pct(trsph_count(r, k, row.n, i, sw, f), pv(row)).abs())
+                .fold(0.0, f64::max)
+        };
+        let best = orders
+            .iter()
+            .copied()
+            .min_by(|&x, &y| worst(x).total_cmp(&worst(y)))
+            .unwrap_or_default();
+        t.row(vec![
+            cat.name().to_string(),
+            format!("TRSPH{}", i + 1),
+            name.to_string(),
+            col(PaperSwitches::default()),
+            col(rec),
+            col(side),
+            format!("{lo:+.1} … {hi:+.1} %"),
+            format!("{inside} of 5"),
+            format!("{} (≤ {:.1} %)", order_name(best), worst(best)),
+        ]);
     }
     s.push_str(&t.render());
     s
@@ -1647,19 +1669,28 @@ fn trsph_orders(r: &Results) -> String {
 /// the order alone moves each counter, size by size, and whether the paper's
 /// value is among the draws' range.
 fn drawn_orders(r: &Results) -> String {
-    use tetflip_core::PaperSwitches;
-    let draws = super::order_draws(r.quick);
-    let sws: Vec<PaperSwitches> = (1..=draws)
-        .map(|seed| PaperSwitches {
-            order_seed: Some(seed),
-            ..PaperSwitches::OFF
-        })
-        .collect();
-    let rdraws = super::random_draws(r.quick);
+    use super::drawn_switches;
+    use tetflip_core::{Drawn, PaperSwitches};
+    let (draws, rdraws, parts) = (
+        super::order_draws(r.quick),
+        super::random_draws(r.quick),
+        super::part_draws(r.quick),
+    );
     // A counter under `sw`: the problem's, or the average over P1–P10.
     let value = |cat: Cat, n: usize, i: usize, sw: PaperSwitches, f: Counter| {
         let v: Vec<f64> = cat.problems().map(|k| trsph_count(r, k, n, i, sw, f)).collect();
         v.iter().sum::<f64>() / v.len() as f64
+    };
+    // The counter at size `n` under `seeds` draws of `drawn` (none: the default).
+    let values = |cat: Cat, n: usize, i: usize, f: Counter, seeds: Option<(u64, Drawn)>| -> Vec<f64> {
+        let sws: Vec<PaperSwitches> = match seeds {
+            None => vec![PaperSwitches::OFF],
+            Some((k, drawn)) => drawn_switches(k, drawn).collect(),
+        };
+        sws.iter()
+            .map(|&sw| value(cat, n, i, sw, f))
+            .filter(|v| v.is_finite())
+            .collect()
     };
     let mut s = format!(
         "\n**The open orders drawn at random.** The combinations above are a few fixed orders; this draws \
@@ -1686,50 +1717,30 @@ fn drawn_orders(r: &Results) -> String {
         "inside",
         "within 10 %",
     ]);
-    for cat in [Cat::Random, Cat::P11, Cat::P12] {
-        let rows = tests_rows(cat);
-        let sws = if cat == Cat::Random {
-            &sws[..rdraws as usize]
-        } else {
-            &sws[..]
-        };
-        for i in 0..3 {
-            for (name, f, c) in TEST_COUNTERS {
-                let pv = |row: &paper::TestsRow| tests_value(row, c, i);
-                if rows.iter().all(|row| pv(row) == 0.0) {
-                    continue; // P12 has no NTF in the paper or here
-                }
-                let mut cells = vec![cat.name().to_string(), format!("TRSPH{}", i + 1), name.to_string()];
-                let (mut inside, mut near, mut all) = (0, 0, 0);
-                for row in rows {
-                    let p = pv(row);
-                    let vals: Vec<f64> = sws
-                        .iter()
-                        .map(|&sw| value(cat, row.n, i, sw, f))
-                        .filter(|v| v.is_finite())
-                        .collect();
-                    let mn = vals.iter().copied().fold(f64::INFINITY, f64::min);
-                    let mx = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                    let hit = mn <= p && p <= mx;
-                    inside += hit as usize;
-                    near += vals.iter().filter(|&&v| (100.0 * (v - p) / p).abs() <= 10.0).count();
-                    all += vals.len();
-                    let range = diff_range(&[(mn, p), (mx, p)]);
-                    cells.push(if hit { format!("{range} ✓") } else { range });
-                }
-                cells.push(format!("{inside} of 5"));
-                cells.push(if all == 0 {
-                    "—".to_string()
-                } else {
-                    format!("{:.0} %", 100.0 * near as f64 / all as f64)
-                });
-                t.row(cells);
-            }
+    for (cat, i, name, f, c) in test_cells(&[Cat::Random, Cat::P11, Cat::P12]) {
+        let seeds = (if cat == Cat::Random { rdraws } else { draws }, Drawn::All);
+        let mut cells = vec![cat.name().to_string(), format!("TRSPH{}", i + 1), name.to_string()];
+        let (mut inside, mut near, mut all) = (0, 0, 0);
+        for row in tests_rows(cat) {
+            let p = tests_value(row, c, i);
+            let vals = values(cat, row.n, i, f, Some(seeds));
+            let (lo, hi, hit) = spread(&vals, p);
+            inside += hit as usize;
+            near += vals.iter().filter(|&&v| (100.0 * (v - p) / p).abs() <= 10.0).count();
+            all += vals.len();
+            let range = pct_range(lo, hi);
+            cells.push(if hit { format!("{range} ✓") } else { range });
         }
+        cells.push(format!("{inside} of 5"));
+        cells.push(if all == 0 {
+            "—".to_string()
+        } else {
+            format!("{:.0} %", 100.0 * near as f64 / all as f64)
+        });
+        t.row(cells);
     }
     s.push_str(&t.render());
     // Each part alone: the envelope over its draws and the five sizes.
-    let parts = super::part_draws(r.quick);
     let _ = write!(
         s,
         "\nWhich part of the draw moves a counter: each part drawn alone ({parts} draws each, \
@@ -1746,80 +1757,49 @@ fn drawn_orders(r: &Results) -> String {
         "labels alone",
         "all three",
     ]);
-    for (k, cat) in [(11u8, Cat::P11), (12, Cat::P12)] {
-        let rows = tests_rows(cat);
-        for i in 0..3 {
-            for (name, f, c) in TEST_COUNTERS {
-                let pv = |row: &paper::TestsRow| tests_value(row, c, i);
-                if rows.iter().all(|row| pv(row) == 0.0) {
-                    continue;
-                }
-                let envelope = |seeds: u64, drawn: tetflip_core::Drawn| {
-                    let pairs: Vec<(f64, f64)> = rows
-                        .iter()
-                        .flat_map(|row| {
-                            (1..=seeds).map(move |seed| {
-                                let sw = PaperSwitches {
-                                    order_seed: Some(seed),
-                                    drawn,
-                                    ..PaperSwitches::OFF
-                                };
-                                (trsph_count(r, k, row.n, i, sw, f), pv(row))
-                            })
-                        })
-                        .collect();
-                    diff_range(&pairs)
-                };
-                let default: Vec<(f64, f64)> = rows
-                    .iter()
-                    .map(|row| (trsph_count(r, k, row.n, i, PaperSwitches::OFF, f), pv(row)))
-                    .collect();
-                let mut cells = vec![cat.name().to_string(), format!("TRSPH{}", i + 1), name.to_string()];
-                cells.push(diff_range(&default));
-                for part in super::PARTS {
-                    cells.push(envelope(parts, part));
-                }
-                cells.push(envelope(draws, tetflip_core::Drawn::All));
-                t.row(cells);
-            }
+    for (cat, i, name, f, c) in test_cells(&[Cat::P11, Cat::P12]) {
+        let envelope = |seeds: Option<(u64, Drawn)>| {
+            let pairs: Vec<(f64, f64)> = tests_rows(cat)
+                .iter()
+                .flat_map(|row| {
+                    let p = tests_value(row, c, i);
+                    values(cat, row.n, i, f, seeds).into_iter().map(move |v| (v, p))
+                })
+                .collect();
+            diff_range(&pairs)
+        };
+        let mut cells = vec![cat.name().to_string(), format!("TRSPH{}", i + 1), name.to_string()];
+        cells.push(envelope(None));
+        for part in super::PARTS {
+            cells.push(envelope(Some((parts, part))));
         }
+        cells.push(envelope(Some((draws, Drawn::All))));
+        t.row(cells);
     }
     s.push_str(&t.render());
     // The ranges the conclusion quotes: (lo, hi) of (ours − paper) / paper in
-    // per cent over `seeds` draws of `drawn` (none: the default) at the sizes
-    // `at` (indices into the five), and how many of those sizes hold the paper's
+    // per cent over `seeds` draws (none: the default) at the sizes `at`
+    // (indices into the five), and how many of those sizes hold the paper's
     // value inside the draws' range.
-    let span = |cat: Cat, i: usize, c: usize, at: std::ops::Range<usize>, seeds: Option<(u64, tetflip_core::Drawn)>| {
-        let f = TEST_COUNTERS[c].1;
+    let span = |cat: Cat, i: usize, c: usize, at: std::ops::Range<usize>, seeds: Option<(u64, Drawn)>| {
         let (mut lo, mut hi, mut inside) = (f64::INFINITY, f64::NEG_INFINITY, 0);
         for row in &tests_rows(cat)[at] {
-            let p = tests_value(row, c, i);
-            let sws: Vec<PaperSwitches> = match seeds {
-                None => vec![PaperSwitches::OFF],
-                Some((k, drawn)) => (1..=k)
-                    .map(|seed| PaperSwitches {
-                        order_seed: Some(seed),
-                        drawn,
-                        ..PaperSwitches::OFF
-                    })
-                    .collect(),
-            };
-            let vals: Vec<f64> = sws.iter().map(|&sw| value(cat, row.n, i, sw, f)).collect();
-            let (mn, mx) = vals
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
-            inside += (mn <= p && p <= mx) as usize;
-            lo = lo.min(100.0 * (mn - p) / p);
-            hi = hi.max(100.0 * (mx - p) / p);
+            let (l, h, hit) = spread(
+                &values(cat, row.n, i, TEST_COUNTERS[c].1, seeds),
+                tests_value(row, c, i),
+            );
+            inside += hit as usize;
+            lo = lo.min(l);
+            hi = hi.max(h);
         }
         (lo, hi, inside)
     };
     let pc = |(lo, hi, _): (f64, f64, usize)| format!("{lo:+.1} … {hi:+.1} %");
-    let all = Some((draws, tetflip_core::Drawn::All));
+    let all = Some((draws, Drawn::All));
     let part = |d| Some((parts, d));
     let (lop2, lop2_draw) = (span(Cat::P12, 1, 0, 0..5, None), span(Cat::P12, 1, 0, 0..5, all));
-    let lop2_hull = span(Cat::P12, 1, 0, 0..5, part(tetflip_core::Drawn::HullOrder));
-    let lop2_labels = span(Cat::P12, 1, 0, 0..5, part(tetflip_core::Drawn::Labels));
+    let lop2_hull = span(Cat::P12, 1, 0, 0..5, part(Drawn::HullOrder));
+    let lop2_labels = span(Cat::P12, 1, 0, 0..5, part(Drawn::Labels));
     // How far `seeds` draws move counter `c` of TRSPH(i+1) from our default:
     // the largest |draw − default| / default in per cent over the five sizes.
     let moved = |cat: Cat, i: usize, c: usize, seeds: u64| {
@@ -1827,11 +1807,7 @@ fn drawn_orders(r: &Results) -> String {
         let mut m: f64 = 0.0;
         for row in tests_rows(cat) {
             let d = value(cat, row.n, i, PaperSwitches::OFF, f);
-            for seed in 1..=seeds {
-                let sw = PaperSwitches {
-                    order_seed: Some(seed),
-                    ..PaperSwitches::OFF
-                };
+            for sw in drawn_switches(seeds, Drawn::All) {
                 let v = value(cat, row.n, i, sw, f);
                 if d != 0.0 && v.is_finite() {
                     m = m.max((100.0 * (v - d) / d).abs());
@@ -1927,31 +1903,25 @@ fn repush_section(r: &Results) -> String {
         (Cat::P12, false),
         (Cat::P12, true),
     ] {
-        let rows = tests_rows(cat);
-        for i in 0..3 {
-            for (name, f, c) in TEST_COUNTERS {
-                if rows.iter().all(|row| tests_value(row, c, i) == 0.0) {
-                    continue;
-                }
-                let mut cells = vec![
-                    if eps {
-                        "P12, EPS".to_string()
-                    } else {
-                        cat.name().to_string()
-                    },
-                    format!("TRSPH{}", i + 1),
-                    name.to_string(),
-                ];
-                for &rp in &repushes {
-                    cells.push(diff_range(
-                        &rows
-                            .iter()
-                            .map(|row| (count(cat, eps, row.n, i, rp, f), tests_value(row, c, i)))
-                            .collect::<Vec<_>>(),
-                    ));
-                }
-                t.row(cells);
+        for (cat, i, name, f, c) in test_cells(&[cat]) {
+            let mut cells = vec![
+                if eps {
+                    "P12, EPS".to_string()
+                } else {
+                    cat.name().to_string()
+                },
+                format!("TRSPH{}", i + 1),
+                name.to_string(),
+            ];
+            for &rp in &repushes {
+                cells.push(diff_range(
+                    &tests_rows(cat)
+                        .iter()
+                        .map(|row| (count(cat, eps, row.n, i, rp, f), tests_value(row, c, i)))
+                        .collect::<Vec<_>>(),
+                ));
             }
+            t.row(cells);
         }
     }
     s.push_str(&t.render());

@@ -159,22 +159,13 @@ pub fn transform(m: &mut Mesh, s: &mut FlipScratch, cfg: &FaceConfig) -> Result<
 /// the co-planar swaps of §5 only `a`, `b` and `d`, `e` may trade places).
 pub(crate) fn relabel_at_random(cfg: &FaceConfig, rng: &mut crate::util::rng::Rng) -> FaceConfig {
     let mut c = *cfg;
-    let mut swap = |x: &mut u32, y: &mut u32| {
-        if rng.below(2) == 1 {
-            std::mem::swap(x, y);
-        }
-    };
     match c.shape {
         Shape::Convex | Shape::Concave { .. } => {
             let (mut tri, mut two) = match c.shape {
                 Shape::Convex => ([c.a, c.b, c.c], [c.d, c.e]),
                 _ => ([c.c, c.d, c.e], [c.a, c.b]),
             };
-            // A uniform permutation of the three (Fisher–Yates), then the pair.
-            for k in (1..3).rev() {
-                let j = rng.below(k as u64 + 1) as usize;
-                tri.swap(k, j);
-            }
+            rng.shuffle(&mut tri);
             if rng.below(2) == 1 {
                 two.swap(0, 1);
             }
@@ -184,8 +175,12 @@ pub(crate) fn relabel_at_random(cfg: &FaceConfig, rng: &mut crate::util::rng::Rn
             };
         }
         Shape::CoplanarHull | Shape::CoplanarInterior { .. } => {
-            swap(&mut c.a, &mut c.b);
-            swap(&mut c.d, &mut c.e);
+            if rng.below(2) == 1 {
+                std::mem::swap(&mut c.a, &mut c.b);
+            }
+            if rng.below(2) == 1 {
+                std::mem::swap(&mut c.d, &mut c.e);
+            }
         }
         Shape::Rigid => {}
     }

@@ -272,7 +272,7 @@ impl Trsph {
             visible.reverse();
         }
         if let Some(rng) = self.order_draws(crate::Drawn::HullOrder) {
-            shuffle(&mut visible, rng);
+            rng.shuffle(&mut visible);
         }
         self.mesh.cone_over_hull(&visible, p, &mut new);
         if let Some(&t) = new.first() {
@@ -285,7 +285,7 @@ impl Trsph {
             // opposite vertex, largest first).
             let mut sides = [2, 1, 0];
             if let Some(rng) = self.order_draws(crate::Drawn::SideOrder) {
-                shuffle(&mut sides, rng);
+                rng.shuffle(&mut sides);
             }
             if list != crate::BoundaryList::Mesh {
                 let tv = self.mesh.tv[nt as usize];
@@ -587,14 +587,6 @@ impl Trsph {
             self.stack.push(key, t, f);
         }
         self.births = None;
-    }
-}
-
-/// `items` in a uniformly random order (Fisher–Yates).
-fn shuffle<T>(items: &mut [T], rng: &mut Rng) {
-    for k in (1..items.len()).rev() {
-        let j = rng.below(k as u64 + 1) as usize;
-        items.swap(k, j);
     }
 }
 
