@@ -262,9 +262,9 @@ fn switch_runs(quick: bool, failures: &mut Vec<String>) -> Vec<SwitchRec> {
         for n in paper_sizes(k) {
             let pts = problems::generate(k, n, default_seed(k, n));
             for run in 0..4 {
-                // TRSPH*i*: the re-push rules on all 60, the order combinations
-                // (less the default, run already) and the drawn orders on P11
-                // and P12.
+                // TRSPH*i*: the re-push rules on all 60; on P11 and P12 the
+                // order combinations (less the default, run already) and the
+                // drawn orders, on P1–P10 fewer draws.
                 let (a, c, sws): (_, _, Vec<PaperSwitches>) = if run < 3 {
                     let orders = if k <= 10 { &random[..] } else { &orders[1..] };
                     (ALGS[run], Criterion::Sphere, [orders, &REPUSH].concat())
