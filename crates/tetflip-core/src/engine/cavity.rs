@@ -161,6 +161,13 @@ fn room<T: Copy + Default>(buf: &mut Vec<T>, len: usize) {
     }
 }
 
+/// The four places of `buf` from `at` on, as an array (one bounds check for
+/// the four writes that follow; [`room`] has made them).
+#[inline(always)]
+fn four<T>(buf: &mut [T], at: usize) -> &mut [T; 4] {
+    (&mut buf[at..at + 4]).try_into().expect("four places")
+}
+
 /// `len` marks, all [`Mark::Untested`], in zeroed memory: the allocator's
 /// untouched pages, so that marks reserved ahead (for every slot the mesh has
 /// room for) cost nothing until a slot is first marked, on whichever thread marks
@@ -228,7 +235,7 @@ impl Cavity {
         s.set_mark(t, Mark::InCavity);
         cavity[0] = t;
         let mut nd = 0usize;
-        let mut pend = [(0u32, 0u32, 0u8); 8];
+        let mut pend: [BoundaryFace; 8] = [([0; 3], 0); 8];
         let mut np = 0usize;
         let mut qi = 0;
         loop {
@@ -242,6 +249,14 @@ impl Cavity {
                 }
                 let w = s.tv(c);
                 room(deferred, nd + 4);
+                // This cell's boundary faces and deferred faces (at most four
+                // each) go to the next four places of their buffers, counted
+                // by `jb`, `jd` (at most the faces seen, so below 4 where
+                // written: the `& 3` and `& 7` below change no index, they
+                // only spare a bounds check per write; `np` stays below 8).
+                let bq = four(boundary, bl);
+                let dq = four(deferred, nd);
+                let (mut jb, mut jd) = (0usize, 0usize);
                 // A region's thread: faces whose neighbour is settled after
                 // the loop (see there).
                 let mut unsure_faces = [0u8; 4];
@@ -258,12 +273,12 @@ impl Cavity {
                         // advanced by the mark, without a branch on it.
                         let untested = m == Mark::Untested;
                         s.set_mark(u, if untested { Mark::Pending } else { m });
-                        pend[np] = (u, c, f as u8);
+                        pend[np & 7] = face;
                         np += untested as usize;
-                        boundary[bl] = face;
-                        bl += (m == Mark::Outside) as usize;
-                        deferred[nd] = (c, f as u8);
-                        nd += (m == Mark::Pending) as usize;
+                        bq[jb & 3] = face;
+                        jb += (m == Mark::Outside) as usize;
+                        dq[jd & 3] = (c, f as u8);
+                        jd += (m == Mark::Pending) as usize;
                         continue;
                     }
                     // A region's thread: the same on the marks' bytes (the
@@ -280,24 +295,28 @@ impl Cavity {
                     // Untested becomes Pending (0 → 3); the others, an unsure
                     // one's 0 included, are written back unchanged.
                     s.set_mark_byte(u, mb | (untested as u8 * Mark::Pending as u8));
-                    pend[np] = (u, c, f as u8);
+                    pend[np & 7] = face;
                     np += untested as usize;
-                    boundary[bl] = face;
-                    bl += (mb == Mark::Outside as u8) as usize;
-                    deferred[nd] = (c, f as u8);
-                    nd += (mb == Mark::Pending as u8) as usize;
-                    unsure_faces[nu] = f as u8;
+                    bq[jb & 3] = face;
+                    jb += (mb == Mark::Outside as u8) as usize;
+                    dq[jd & 3] = (c, f as u8);
+                    jd += (mb == Mark::Pending as u8) as usize;
+                    unsure_faces[nu & 3] = f as u8;
                     nu += unsure as usize;
                 }
+                bl += jb;
+                nd += jd;
                 // The neighbours not known to be mine: those that are wait
                 // for their test; the others are tested at once and never
                 // marked (other threads read their marks); met again, they are
                 // tested again.
                 for &f in &unsure_faces[..nu] {
                     let u = nb[f as usize] >> 2;
+                    let [a, b, d] = FACE_VERTS[f as usize];
+                    let face = ([w[a], w[b], w[d]], nb[f as usize]);
                     if s.owns_tet(u) {
                         s.set_mark(u, Mark::Pending);
-                        pend[np] = (u, c, f);
+                        pend[np] = face;
                         np += 1;
                     } else if conflict(s, pts, u, p, pull) {
                         // A cell this thread may not change: give up, leaving
@@ -305,16 +324,15 @@ impl Cavity {
                         for &x in &cavity[..cl] {
                             s.set_mark(x, Mark::Untested);
                         }
-                        for &(x, _, _) in &pend[..np] {
-                            s.set_mark(x, Mark::Untested);
+                        for &(_, r) in &pend[..np] {
+                            s.set_mark(r >> 2, Mark::Untested);
                         }
                         for &(_, r) in &boundary[..bl] {
                             s.clear_outside_mark(r >> 2);
                         }
                         return false;
                     } else {
-                        let [a, b, d] = FACE_VERTS[f as usize];
-                        boundary[bl] = ([w[a], w[b], w[d]], nb[f as usize]);
+                        boundary[bl] = face;
                         bl += 1;
                     }
                 }
@@ -326,16 +344,23 @@ impl Cavity {
             room(cavity, cl + 4);
             room(boundary, bl + 4);
             let inside = test_pending::<G, S>(s, pts, &pend[..k], p, pull);
-            for (j, &(u, c, f)) in pend.iter().enumerate().take(k) {
+            // A pending neighbour carries the face it was met across: the
+            // cavity's boundary face if the test says outside. The next four
+            // places of the cells and of the boundary, as above.
+            let cq = four(cavity, cl);
+            let bq = four(boundary, bl);
+            let (mut jc, mut jb) = (0usize, 0usize);
+            for (j, &face) in pend.iter().enumerate().take(k) {
                 let ins = inside >> j & 1 != 0;
+                let u = face.1 >> 2;
                 s.set_mark(u, Mark::tested(ins));
-                cavity[cl] = u;
-                cl += ins as usize;
-                let w = s.tv(c);
-                let [a, b, d] = FACE_VERTS[f as usize];
-                boundary[bl] = ([w[a], w[b], w[d]], s.tn(c)[f as usize]);
-                bl += !ins as usize;
+                cq[jc & 3] = u;
+                jc += ins as usize;
+                bq[jb & 3] = face;
+                jb += !ins as usize;
             }
+            cl += jc;
+            bl += jb;
             // The rest (at most 3) to the front, as a fixed copy of 4 (no
             // call, no branch on the count): k + 4 <= 8.
             for j in 0..4 {
@@ -384,16 +409,17 @@ pub(crate) fn marks_clear(marks: &[Mark]) -> bool {
     marks.iter().all(|&m| m == Mark::Untested)
 }
 
-/// Conflict tests of up to four pending tetrahedra `(u, _, _)`: real ones in the
+/// Conflict tests of up to four pending tetrahedra (across the faces `pend`: each one the tetrahedron `r >> 2` of a face `(_, r)`): real ones in the
 /// vector lanes (packed), ghosts one by one. Bit `j` of the result: whether
 /// `pend[j]` conflicts. `G`: whether the filters guard against underflow.
 #[inline(always)]
-fn test_pending<const G: bool, S: TetRead>(s: &S, pts: &[Point], pend: &[(u32, u32, u8)], p: &Point, pull: bool) -> u8 {
+fn test_pending<const G: bool, S: TetRead>(s: &S, pts: &[Point], pend: &[BoundaryFace], p: &Point, pull: bool) -> u8 {
     let mut lanes = [[p; 4]; 4];
     let mut lane_of = [0usize; 4];
     let mut inside = 0u8;
     let mut nl = 0;
-    for (j, &(u, _, _)) in pend.iter().enumerate() {
+    for (j, &(_, r)) in pend.iter().enumerate() {
+        let u = r >> 2;
         let v = s.tv(u);
         if ghost_slot(v).is_some() {
             inside |= (conflict(s, pts, u, p, pull) as u8) << j;
@@ -419,7 +445,7 @@ fn test_pending<const G: bool, S: TetRead>(s: &S, pts: &[Point], pend: &[(u32, u
             let l = zero.trailing_zeros() as usize;
             zero &= zero - 1;
             let j = lane_of[l];
-            inside |= (sos_inside(pts, s.tv(pend[j].0), p) as u8) << j;
+            inside |= (sos_inside(pts, s.tv(pend[j].1 >> 2), p) as u8) << j;
         }
     }
     inside

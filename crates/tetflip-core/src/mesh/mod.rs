@@ -86,13 +86,19 @@ pub fn face_key(mut k: [u32; 3]) -> [u32; 3] {
 }
 
 /// Hint the processor to fetch row `t` of a tetrahedron array (vertices or
-/// neighbours); no effect off x86-64 or out of range.
+/// neighbours); no effect off x86-64. No bounds check (a branch per call in
+/// the dig's hottest loop): the address is only formed, never dereferenced,
+/// and a prefetch of any address, even an unmapped one, is a hint that cannot
+/// fault.
 #[inline(always)]
-pub(crate) fn prefetch_row(rows: &[[u32; 4]], t: u32) {
+pub(crate) fn prefetch_row<T>(rows: &[T], t: u32) {
     #[cfg(target_arch = "x86_64")]
-    if let Some(v) = rows.get(t as usize) {
-        // SAFETY: prefetching is a hint; the pointer is to an element of `rows`.
-        unsafe { std::arch::x86_64::_mm_prefetch(v.as_ptr() as *const i8, std::arch::x86_64::_MM_HINT_T0) };
+    {
+        let at = rows.as_ptr().wrapping_add(t as usize);
+        // SAFETY: `_mm_prefetch` reads no memory (it is a hint, dropped for an
+        // address that does not translate), so any address is sound; the
+        // pointer is formed with `wrapping_add`, never dereferenced.
+        unsafe { std::arch::x86_64::_mm_prefetch(at as *const i8, std::arch::x86_64::_MM_HINT_T0) };
     }
     #[cfg(not(target_arch = "x86_64"))]
     let _ = (rows, t);

@@ -497,17 +497,8 @@ impl TetRead for RegionStore<'_> {
     }
     #[inline(always)]
     fn prefetch(&self, t: TetId) {
-        #[cfg(target_arch = "x86_64")]
-        if let (Some(a), Some(b)) = (self.shared.tv.get(t as usize), self.shared.tn.get(t as usize)) {
-            // SAFETY: prefetching is a hint; the pointers are to elements of the arrays.
-            unsafe {
-                use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-                _mm_prefetch(a.as_ptr() as *const i8, _MM_HINT_T0);
-                _mm_prefetch(b.as_ptr() as *const i8, _MM_HINT_T0);
-            }
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        let _ = t;
+        prefetch_row(self.shared.tv, t);
+        prefetch_row(self.shared.tn, t);
     }
     /// Mine or frozen: not being changed by another thread.
     #[inline(always)]
