@@ -56,8 +56,28 @@ impl EdgeTable {
             }
         }
     }
+    /// The slots for one cavity's insertions and look-ups ([`Probe`]).
+    #[inline(always)]
+    fn probe(&mut self) -> Probe<'_> {
+        Probe {
+            slots: &mut self.slots[..=self.mask],
+            mask: self.mask,
+            gen: self.gen,
+        }
+    }
+}
+
+/// An [`EdgeTable`]'s slots seen as exactly `mask + 1` of them, so that the
+/// compiler sees every probe `h & mask` in range (no bounds check a probe).
+struct Probe<'a> {
+    slots: &'a mut [EdgeSlot],
+    mask: usize,
+    gen: u32,
+}
+
+impl Probe<'_> {
     /// Store `val` under `key` (which is not in the table).
-    #[inline]
+    #[inline(always)]
     fn insert(&mut self, key: u64, val: u32) {
         let mut h = hash_edge(key) & self.mask;
         while self.slots[h].stamp == self.gen {
@@ -70,7 +90,7 @@ impl EdgeTable {
         };
     }
     /// The value stored under `key`, which must be in the table.
-    #[inline]
+    #[inline(always)]
     fn find(&self, key: u64) -> u32 {
         let mut h = hash_edge(key) & self.mask;
         loop {
@@ -116,6 +136,7 @@ pub(crate) fn fill<S: Store>(s: &mut S, cavity: &mut Cavity, edges: &mut EdgeTab
     // face's vertex cycle runs (face s of q = [x, y, z, p] holds the boundary
     // edge opposite q[s]: z→y, x→z, y→x).
     edges.reset(cavity.boundary.len() * 3);
+    let mut edges = edges.probe();
     let mut last = NONE;
     for k in 0..cavity.boundary.len() {
         let ([x, y, z], r) = cavity.boundary[k];
@@ -169,11 +190,12 @@ mod tests {
         let mut t = EdgeTable::default();
         for round in 0..3u32 {
             t.reset(300);
+            let mut p = t.probe();
             for k in 0..300u32 {
-                t.insert(dir_key(k, k + round), k * 7);
+                p.insert(dir_key(k, k + round), k * 7);
             }
             for k in 0..300u32 {
-                assert_eq!(t.find(dir_key(k, k + round)), k * 7);
+                assert_eq!(p.find(dir_key(k, k + round)), k * 7);
             }
         }
     }

@@ -151,15 +151,16 @@ pub(crate) struct SeqView<'a> {
 
 impl<'a> SeqView<'a> {
     /// The view of `mesh` and `marks` (as long as the mesh's slots), and the
-    /// mesh's points.
+    /// mesh's points. The three arrays are cut to the same length, so that one
+    /// bounds check of a slot serves its rows and its mark.
     #[inline(always)]
     pub fn split(mesh: &'a Mesh, marks: &'a mut [Mark]) -> (SeqView<'a>, &'a [Point]) {
-        debug_assert!(marks.len() >= mesh.capacity());
+        let slots = mesh.capacity();
         (
             SeqView {
-                tv: &mesh.tv[..mesh.capacity()],
-                tn: &mesh.tn[..mesh.capacity()],
-                marks,
+                tv: &mesh.tv[..slots],
+                tn: &mesh.tn[..slots],
+                marks: &mut marks[..slots],
             },
             &mesh.points,
         )
