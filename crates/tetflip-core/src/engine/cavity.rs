@@ -39,10 +39,11 @@ impl Mark {
     }
 }
 
-/// A boundary face of a cavity: its vertices in [`FACE_VERTS`] order of the
-/// cavity tetrahedron it belongs to (so the new point is on its positive side),
-/// and the packed reference of the tetrahedron outside it.
-pub(crate) type BoundaryFace = ([u32; 3], u32);
+/// A boundary face of a cavity, `[x, y, z, r]`: its vertices in [`FACE_VERTS`]
+/// order of the cavity tetrahedron it belongs to (so the new point is on its
+/// positive side), and the packed reference `r` of the tetrahedron outside it.
+/// Four words, so that it is built and stored as one 16-byte vector.
+pub(crate) type BoundaryFace = [u32; 4];
 
 /// The cavity of one insertion and the buffers it is dug with (kept between
 /// insertions, so that digging allocates nothing once they are warm).
@@ -161,6 +162,53 @@ fn room<T: Copy + Default>(buf: &mut Vec<T>, len: usize) {
     }
 }
 
+/// The four faces of a tetrahedron with vertices `w` and neighbour references
+/// `nb` as boundary-face records: face `f` is `[w[a], w[b], w[d], nb[f]]` with
+/// `[a, b, d] = FACE_VERTS[f]`. On x86-64 each is two shuffles and a blend of
+/// the two rows in vector registers (the dig stores each face it meets twice,
+/// as a pending face and as a boundary face: one 16-byte store each instead of
+/// four scalar ones).
+#[inline(always)]
+fn faces_of(w: [u32; 4], nb: [u32; 4]) -> [BoundaryFace; 4] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{
+            __m128i, _mm_and_si128, _mm_andnot_si128, _mm_or_si128, _mm_set_epi32, _mm_shuffle_epi32,
+        };
+        // SAFETY: SSE2 is part of every x86-64 processor (the intrinsics are
+        // `unsafe` only for their target feature); `__m128i` and `[u32; 4]` are
+        // both 16 bytes of plain integers, every bit pattern valid for each.
+        unsafe {
+            let wv = _mm_set_epi32(w[3] as i32, w[2] as i32, w[1] as i32, w[0] as i32);
+            let nv = _mm_set_epi32(nb[3] as i32, nb[2] as i32, nb[1] as i32, nb[0] as i32);
+            // Lanes 0..3 from the vertices, lane 3 from the neighbours.
+            let low = _mm_set_epi32(0, -1, -1, -1);
+            macro_rules! face {
+                ($a:literal, $b:literal, $d:literal, $f:literal) => {{
+                    let v = _mm_shuffle_epi32::<{ $a | $b << 2 | $d << 4 }>(wv);
+                    let r = _mm_shuffle_epi32::<{ $f << 6 }>(nv);
+                    let face = _mm_or_si128(_mm_and_si128(low, v), _mm_andnot_si128(low, r));
+                    std::mem::transmute::<__m128i, [u32; 4]>(face)
+                }};
+            }
+            // FACE_VERTS: [1, 3, 2], [0, 2, 3], [0, 3, 1], [0, 1, 2].
+            [
+                face!(1, 3, 2, 0),
+                face!(0, 2, 3, 1),
+                face!(0, 3, 1, 2),
+                face!(0, 1, 2, 3),
+            ]
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        std::array::from_fn(|f| {
+            let [a, b, d] = FACE_VERTS[f];
+            [w[a], w[b], w[d], nb[f]]
+        })
+    }
+}
+
 /// The four places of `buf` from `at` on, as an array (one bounds check for
 /// the four writes that follow; [`room`] has made them).
 #[inline(always)]
@@ -235,7 +283,7 @@ impl Cavity {
         s.set_mark(t, Mark::InCavity);
         cavity[0] = t;
         let mut nd = 0usize;
-        let mut pend: [BoundaryFace; 8] = [([0; 3], 0); 8];
+        let mut pend: [BoundaryFace; 8] = [[0; 4]; 8];
         let mut np = 0usize;
         let mut qi = 0;
         loop {
@@ -257,14 +305,14 @@ impl Cavity {
                 let bq = four(boundary, bl);
                 let dq = four(deferred, nd);
                 let (mut jb, mut jd) = (0usize, 0usize);
+                let faces = faces_of(w, nb);
                 // A region's thread: faces whose neighbour is settled after
                 // the loop (see there).
                 let mut unsure_faces = [0u8; 4];
                 let mut nu = 0;
                 for f in 0..4 {
                     let u = nb[f] >> 2;
-                    let [a, b, d] = FACE_VERTS[f];
-                    let face = ([w[a], w[b], w[d]], nb[f]);
+                    let face = faces[f];
                     if !S::RESTRICTED {
                         let m = s.mark(u);
                         // One thread: Untested waits for its test, Outside is a
@@ -312,8 +360,7 @@ impl Cavity {
                 // tested again.
                 for &f in &unsure_faces[..nu] {
                     let u = nb[f as usize] >> 2;
-                    let [a, b, d] = FACE_VERTS[f as usize];
-                    let face = ([w[a], w[b], w[d]], nb[f as usize]);
+                    let face = faces[f as usize];
                     if s.owns_tet(u) {
                         s.set_mark(u, Mark::Pending);
                         pend[np] = face;
@@ -324,10 +371,10 @@ impl Cavity {
                         for &x in &cavity[..cl] {
                             s.set_mark(x, Mark::Untested);
                         }
-                        for &(_, r) in &pend[..np] {
+                        for &[.., r] in &pend[..np] {
                             s.set_mark(r >> 2, Mark::Untested);
                         }
-                        for &(_, r) in &boundary[..bl] {
+                        for &[.., r] in &boundary[..bl] {
                             s.clear_outside_mark(r >> 2);
                         }
                         return false;
@@ -352,7 +399,7 @@ impl Cavity {
             let (mut jc, mut jb) = (0usize, 0usize);
             for (j, &face) in pend.iter().enumerate().take(k) {
                 let ins = inside >> j & 1 != 0;
-                let u = face.1 >> 2;
+                let u = face[3] >> 2;
                 s.set_mark(u, Mark::tested(ins));
                 cq[jc & 3] = u;
                 jc += ins as usize;
@@ -374,7 +421,7 @@ impl Cavity {
                 room(boundary, bl + 1);
                 let w = s.tv(c);
                 let [a, b, d] = FACE_VERTS[f as usize];
-                boundary[bl] = ([w[a], w[b], w[d]], r);
+                boundary[bl] = [w[a], w[b], w[d], r];
                 bl += 1;
             }
         }
@@ -397,7 +444,7 @@ impl Cavity {
     #[inline]
     pub fn clear_all_marks<S: Marks>(&self, s: &mut S) {
         self.clear_marks(s);
-        for &(_, r) in &self.boundary {
+        for &[.., r] in &self.boundary {
             s.clear_outside_mark(r >> 2);
         }
     }
@@ -409,7 +456,7 @@ pub(crate) fn marks_clear(marks: &[Mark]) -> bool {
     marks.iter().all(|&m| m == Mark::Untested)
 }
 
-/// Conflict tests of up to four pending tetrahedra (across the faces `pend`: each one the tetrahedron `r >> 2` of a face `(_, r)`): real ones in the
+/// Conflict tests of up to four pending tetrahedra (across the faces `pend`: each one the tetrahedron `r >> 2` of a face `[.., r]`): real ones in the
 /// vector lanes (packed), ghosts one by one. Bit `j` of the result: whether
 /// `pend[j]` conflicts. `G`: whether the filters guard against underflow.
 #[inline(always)]
@@ -418,7 +465,7 @@ fn test_pending<const G: bool, S: TetRead>(s: &S, pts: &[Point], pend: &[Boundar
     let mut lane_of = [0usize; 4];
     let mut inside = 0u8;
     let mut nl = 0;
-    for (j, &(_, r)) in pend.iter().enumerate() {
+    for (j, &[.., r]) in pend.iter().enumerate() {
         let u = r >> 2;
         let v = s.tv(u);
         if ghost_slot(v).is_some() {
@@ -445,7 +492,7 @@ fn test_pending<const G: bool, S: TetRead>(s: &S, pts: &[Point], pend: &[Boundar
             let l = zero.trailing_zeros() as usize;
             zero &= zero - 1;
             let j = lane_of[l];
-            inside |= (sos_inside(pts, s.tv(pend[j].1 >> 2), p) as u8) << j;
+            inside |= (sos_inside(pts, s.tv(pend[j][3] >> 2), p) as u8) << j;
         }
     }
     inside
@@ -482,6 +529,15 @@ mod tests {
         assert_eq!(c.cells.len(), 2);
         assert!(c.cells.iter().all(|&t| !s.tv(t).contains(&GHOST)));
         assert_eq!(c.boundary.len(), 6);
+    }
+
+    #[test]
+    fn faces_of_names_each_face_and_its_neighbour() {
+        let (w, nb) = ([10, 11, 12, 13], [20, 21, 22, u32::MAX]);
+        for (f, face) in faces_of(w, nb).into_iter().enumerate() {
+            let [a, b, d] = FACE_VERTS[f];
+            assert_eq!(face, [w[a], w[b], w[d], nb[f]]);
+        }
     }
 
     #[test]

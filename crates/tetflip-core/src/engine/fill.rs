@@ -139,7 +139,7 @@ pub(crate) fn fill<S: Store>(s: &mut S, cavity: &mut Cavity, edges: &mut EdgeTab
     let mut edges = edges.probe();
     let mut last = NONE;
     for k in 0..cavity.boundary.len() {
-        let ([x, y, z], r) = cavity.boundary[k];
+        let [x, y, z, r] = cavity.boundary[k];
         let q = [x, y, z, i];
         let nt = if k < base {
             // The slot's neighbours are all written in pass 2.
@@ -163,7 +163,7 @@ pub(crate) fn fill<S: Store>(s: &mut S, cavity: &mut Cavity, edges: &mut EdgeTab
     }
     // Pass 2: each side face finds its partner, which runs the edge the other way
     // (no branch on "first or second of the pair").
-    for (k, &([x, y, z], r)) in cavity.boundary.iter().enumerate() {
+    for (k, &[x, y, z, r]) in cavity.boundary.iter().enumerate() {
         s.set_tn(
             cavity.cells[k],
             [
