@@ -54,7 +54,7 @@ pub(crate) struct Cavity {
     /// Its boundary faces.
     pub boundary: Vec<BoundaryFace>,
     /// Cavity faces whose far side was still pending when they were met.
-    deferred: Vec<(TetId, u8)>,
+    deferred: Vec<BoundaryFace>,
 }
 
 /// Whether tetrahedron `t` (real or ghost) conflicts with point `p`: a real one
@@ -325,7 +325,7 @@ impl Cavity {
                         np += untested as usize;
                         bq[jb & 3] = face;
                         jb += (m == Mark::Outside) as usize;
-                        dq[jd & 3] = (c, f as u8);
+                        dq[jd & 3] = face;
                         jd += (m == Mark::Pending) as usize;
                         continue;
                     }
@@ -347,7 +347,7 @@ impl Cavity {
                     np += untested as usize;
                     bq[jb & 3] = face;
                     jb += (mb == Mark::Outside as u8) as usize;
-                    dq[jd & 3] = (c, f as u8);
+                    dq[jd & 3] = face;
                     jd += (mb == Mark::Pending as u8) as usize;
                     unsure_faces[nu & 3] = f as u8;
                     nu += unsure as usize;
@@ -415,13 +415,10 @@ impl Cavity {
             }
             np -= k;
         }
-        for &(c, f) in &deferred[..nd] {
-            let r = s.tn(c)[f as usize];
-            if s.mark(r >> 2) == Mark::Outside {
+        for &face in &deferred[..nd] {
+            if s.mark(face[3] >> 2) == Mark::Outside {
                 room(boundary, bl + 1);
-                let w = s.tv(c);
-                let [a, b, d] = FACE_VERTS[f as usize];
-                boundary[bl] = [w[a], w[b], w[d], r];
+                boundary[bl] = face;
                 bl += 1;
             }
         }
