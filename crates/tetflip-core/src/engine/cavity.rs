@@ -2,7 +2,7 @@
 //! tetrahedra (real and ghost) in conflict with it, grown breadth first from the
 //! tetrahedron the walk found, and the faces that bound it.
 
-use crate::geometry::predicates::{insphere_filtered, insphere_inside4_with, orient3d_filtered, Point, Sign};
+use crate::geometry::predicates::{insphere_filtered, insphere_inside4_lanes, orient3d_filtered, Point, Sign};
 use crate::mesh::store::{Marks, TetRead};
 use crate::mesh::{ghost_slot, TetId, FACE_VERTS};
 
@@ -453,16 +453,19 @@ pub(crate) fn marks_clear(marks: &[Mark]) -> bool {
     marks.iter().all(|&m| m == Mark::Untested)
 }
 
-/// Conflict tests of up to four pending tetrahedra (across the faces `pend`: each one the tetrahedron `r >> 2` of a face `[.., r]`): real ones in the
-/// vector lanes (packed), ghosts one by one. Bit `j` of the result: whether
-/// `pend[j]` conflicts. `G`: whether the filters guard against underflow.
+/// Conflict tests of up to four pending tetrahedra (across the faces `pend`:
+/// each one the tetrahedron `r >> 2` of a face `[.., r]`): real ones in the
+/// vector lanes (lane `j` for `pend[j]`), ghosts one by one. Bit `j` of the
+/// result: whether `pend[j]` conflicts. `G`: whether the filters guard against
+/// underflow.
 #[inline(always)]
 fn test_pending<const G: bool, S: TetRead>(s: &S, pts: &[Point], pend: &[BoundaryFace], p: &Point, pull: bool) -> u8 {
+    // Lanes without a real tetrahedron keep `p` four times (never evaluated
+    // exactly: they are not in `real`).
     let mut lanes = [[p; 4]; 4];
-    let mut lane_of = [0usize; 4];
+    let mut real = 0u8;
     let mut inside = 0u8;
-    let mut nl = 0;
-    for (j, &[.., r]) in pend.iter().enumerate() {
+    for (j, &[.., r]) in pend.iter().enumerate().take(4) {
         let u = r >> 2;
         let v = s.tv(u);
         if ghost_slot(v).is_some() {
@@ -471,24 +474,17 @@ fn test_pending<const G: bool, S: TetRead>(s: &S, pts: &[Point], pend: &[Boundar
             // One bounds check for the four vertices: each is at most their
             // largest, which is below the points' count.
             let pv = &pts[..=v[0].max(v[1]).max(v[2]).max(v[3]) as usize];
-            lanes[nl] = v.map(|x| &pv[x as usize]);
-            lane_of[nl] = j;
-            nl += 1;
+            lanes[j] = v.map(|x| &pv[x as usize]);
+            real |= 1 << j;
         }
     }
-    if nl > 0 {
-        for l in nl..4 {
-            lanes[l] = lanes[0];
-        }
-        let (lane_in, mut zero) = insphere_inside4_with::<G>(&lanes, p, nl);
-        for (l, &j) in lane_of.iter().enumerate().take(nl) {
-            inside |= (lane_in >> l & 1) << j;
-        }
+    if real != 0 {
+        let (lane_in, mut zero) = insphere_inside4_lanes::<G>(&lanes, p, real);
+        inside |= lane_in;
         // Exact ties (rare): broken by the perturbation, or outside.
         while pull && zero != 0 {
-            let l = zero.trailing_zeros() as usize;
+            let j = zero.trailing_zeros() as usize;
             zero &= zero - 1;
-            let j = lane_of[l];
             inside |= (sos_inside(pts, s.tv(pend[j][3] >> 2), p) as u8) << j;
         }
     }

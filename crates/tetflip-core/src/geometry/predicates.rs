@@ -450,6 +450,13 @@ pub(crate) fn insphere_side4_with<const G: bool>(t: &[[&Point; 4]; 4], e: &Point
 /// whole costs a failed store forwarding in every batch of the dig).
 #[inline(always)]
 pub(crate) fn insphere_inside4_with<const G: bool>(t: &[[&Point; 4]; 4], e: &Point, lanes: usize) -> (u8, u8) {
+    insphere_inside4_lanes::<G>(t, e, (1u8 << lanes.min(4)) - 1)
+}
+
+/// [`insphere_inside4_with`] on the lanes whose bits are set in `live` (any
+/// four bits: the others are in neither mask and never evaluated exactly).
+#[inline(always)]
+pub(crate) fn insphere_inside4_lanes<const G: bool>(t: &[[&Point; 4]; 4], e: &Point, live: u8) -> (u8, u8) {
     let mut r = [[[0.0f64; 4]; 4]; 4]; // r[vertex][coordinate x, y, z, lift][lane]
     for k in 0..4 {
         for v in 0..4 {
@@ -470,7 +477,7 @@ pub(crate) fn insphere_inside4_with<const G: bool>(t: &[[&Point; 4]; 4], e: &Poi
     }
     // Shewchuk's sign convention is the opposite of ours (see
     // insphere_filtered): a negative determinant is inside.
-    let live = (1u8 << lanes.min(4)) - 1;
+    let live = live & 15;
     let (mut inside, mut unsure) = (0u8, 0u8);
     for k in 0..4 {
         let sure = trusted(det[k], eps[k]);
