@@ -390,28 +390,21 @@ impl Cavity {
             let k = np.min(4);
             room(cavity, cl + 4);
             room(boundary, bl + 4);
-            // The first four places, of which the first k wait (the others
-            // hold older faces, or zeros: slots that exist, read but never
-            // changed): always four, so that no branch depends on k.
-            let batch: &[BoundaryFace; 4] = four(&mut pend, 0);
-            let waiting = (1u8 << k) - 1;
-            let inside = test_pending::<G, S>(s, pts, batch, waiting, p, pull);
+            let inside = test_pending::<G, S>(s, pts, &pend[..k], p, pull);
             // A pending neighbour carries the face it was met across: the
             // cavity's boundary face if the test says outside. The next four
             // places of the cells and of the boundary, as above.
             let cq = four(cavity, cl);
             let bq = four(boundary, bl);
             let (mut jc, mut jb) = (0usize, 0usize);
-            for (j, &face) in batch.iter().enumerate() {
-                let (ins, wait) = (inside >> j & 1 != 0, waiting >> j & 1 != 0);
+            for (j, &face) in pend.iter().enumerate().take(k) {
+                let ins = inside >> j & 1 != 0;
                 let u = face[3] >> 2;
-                // Not waiting: its mark written back unchanged (a select).
-                let m = s.mark(u);
-                s.set_mark(u, if wait { Mark::tested(ins) } else { m });
+                s.set_mark(u, Mark::tested(ins));
                 cq[jc & 3] = u;
                 jc += ins as usize;
                 bq[jb & 3] = face;
-                jb += (wait & !ins) as usize;
+                jb += !ins as usize;
             }
             cl += jc;
             bl += jb;
@@ -460,30 +453,23 @@ pub(crate) fn marks_clear(marks: &[Mark]) -> bool {
     marks.iter().all(|&m| m == Mark::Untested)
 }
 
-/// Conflict tests of the pending tetrahedra across the faces `pend[j]` whose
-/// bit `j` is set in `waiting` (each face `[.., r]` leads to the tetrahedron
-/// `r >> 2`): real ones in the vector lanes (lane `j` for `pend[j]`), ghosts
-/// one by one. Bit `j` of the result: whether `pend[j]` waits and conflicts.
-/// `G`: whether the filters guard against underflow.
+/// Conflict tests of up to four pending tetrahedra (across the faces `pend`:
+/// each one the tetrahedron `r >> 2` of a face `[.., r]`): real ones in the
+/// vector lanes (lane `j` for `pend[j]`), ghosts one by one. Bit `j` of the
+/// result: whether `pend[j]` conflicts. `G`: whether the filters guard against
+/// underflow.
 #[inline(always)]
-fn test_pending<const G: bool, S: TetRead>(
-    s: &S,
-    pts: &[Point],
-    pend: &[BoundaryFace; 4],
-    waiting: u8,
-    p: &Point,
-    pull: bool,
-) -> u8 {
+fn test_pending<const G: bool, S: TetRead>(s: &S, pts: &[Point], pend: &[BoundaryFace], p: &Point, pull: bool) -> u8 {
+    // Lanes without a real tetrahedron keep `p` four times (never evaluated
+    // exactly: they are not in `real`).
     let mut lanes = [[p; 4]; 4];
     let mut real = 0u8;
     let mut inside = 0u8;
-    for (j, &[.., r]) in pend.iter().enumerate() {
+    for (j, &[.., r]) in pend.iter().enumerate().take(4) {
         let u = r >> 2;
         let v = s.tv(u);
         if ghost_slot(v).is_some() {
-            if waiting >> j & 1 != 0 {
-                inside |= (conflict(s, pts, u, p, pull) as u8) << j;
-            }
+            inside |= (conflict(s, pts, u, p, pull) as u8) << j;
         } else {
             // One bounds check for the four vertices: each is at most their
             // largest, which is below the points' count.
@@ -492,8 +478,6 @@ fn test_pending<const G: bool, S: TetRead>(
             real |= 1 << j;
         }
     }
-    // Lanes not waiting are in neither mask (never evaluated exactly).
-    let real = real & waiting;
     if real != 0 {
         let (lane_in, mut zero) = insphere_inside4_lanes::<G>(&lanes, p, real);
         inside |= lane_in;
