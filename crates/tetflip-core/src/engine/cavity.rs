@@ -274,9 +274,10 @@ impl Cavity {
             deferred,
         } = self;
         // Invariant: cavity[..cl] are the cells found, cavity[..qi] those expanded;
-        // boundary[..bl] the boundary faces settled; pend[..np] the neighbours
-        // waiting for their test (marked Pending); deferred[..nd] the faces met
-        // while their far side was pending.
+        // boundary[..bl] the boundary faces settled; pend[..np] the faces
+        // across which the neighbours waiting for their test (marked Pending)
+        // were met; deferred[..nd] the faces met while their far side was
+        // pending.
         let (mut cl, mut bl) = (1usize, 0usize);
         room(cavity, 8);
         room(boundary, 8);
