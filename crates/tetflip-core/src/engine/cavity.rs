@@ -183,21 +183,21 @@ fn faces_of(w: [u32; 4], nb: [u32; 4]) -> [BoundaryFace; 4] {
             let nv = _mm_set_epi32(nb[3] as i32, nb[2] as i32, nb[1] as i32, nb[0] as i32);
             // Lanes 0..3 from the vertices, lane 3 from the neighbours.
             let low = _mm_set_epi32(0, -1, -1, -1);
+            // Face f: lanes 0..3 of the vertex row shuffled by FACE_VERTS[f],
+            // lane 3 of the neighbour row lane f.
+            const fn verts(f: usize) -> i32 {
+                let [a, b, d] = FACE_VERTS[f];
+                (a | b << 2 | d << 4) as i32
+            }
             macro_rules! face {
-                ($a:literal, $b:literal, $d:literal, $f:literal) => {{
-                    let v = _mm_shuffle_epi32::<{ $a | $b << 2 | $d << 4 }>(wv);
+                ($f:literal) => {{
+                    let v = _mm_shuffle_epi32::<{ verts($f) }>(wv);
                     let r = _mm_shuffle_epi32::<{ $f << 6 }>(nv);
                     let face = _mm_or_si128(_mm_and_si128(low, v), _mm_andnot_si128(low, r));
                     std::mem::transmute::<__m128i, [u32; 4]>(face)
                 }};
             }
-            // FACE_VERTS: [1, 3, 2], [0, 2, 3], [0, 3, 1], [0, 1, 2].
-            [
-                face!(1, 3, 2, 0),
-                face!(0, 2, 3, 1),
-                face!(0, 3, 1, 2),
-                face!(0, 1, 2, 3),
-            ]
+            [face!(0), face!(1), face!(2), face!(3)]
         }
     }
     #[cfg(not(target_arch = "x86_64"))]

@@ -433,7 +433,7 @@ pub fn insphere_side4(t: &[[&Point; 4]; 4], e: &Point, lanes: usize) -> [Sign; 4
 /// [`insphere_side4`], with the filter's guard only if `G`.
 #[inline(always)]
 pub(crate) fn insphere_side4_with<const G: bool>(t: &[[&Point; 4]; 4], e: &Point, lanes: usize) -> [Sign; 4] {
-    let (inside, zero) = insphere_inside4_with::<G>(t, e, lanes);
+    let (inside, zero) = insphere_inside4_lanes::<G>(t, e, (1u8 << lanes.min(4)) - 1);
     let mut side = [Sign::Zero; 4];
     for (k, s) in side.iter_mut().enumerate().take(lanes.min(4)) {
         if zero >> k & 1 == 0 {
@@ -443,18 +443,13 @@ pub(crate) fn insphere_side4_with<const G: bool>(t: &[[&Point; 4]; 4], e: &Point
     side
 }
 
-/// [`insphere_side4_with`] as two bit masks, bit `k` for lane `k`: the lanes
-/// where `e` is strictly inside, and those where it is on the sphere (lanes
-/// `k >= lanes` are in neither). Masks, not arrays of bytes: the caller reads
-/// them from a register (a `[bool; 4]` written a byte at a time and read back
-/// whole costs a failed store forwarding in every batch of the dig).
-#[inline(always)]
-pub(crate) fn insphere_inside4_with<const G: bool>(t: &[[&Point; 4]; 4], e: &Point, lanes: usize) -> (u8, u8) {
-    insphere_inside4_lanes::<G>(t, e, (1u8 << lanes.min(4)) - 1)
-}
-
-/// [`insphere_inside4_with`] on the lanes whose bits are set in `live` (any
-/// four bits: the others are in neither mask and never evaluated exactly).
+/// [`insphere_side4_with`] on the lanes whose bits are set in `live` (any of
+/// the four), as two bit masks, bit `k` for lane `k`: the lanes where `e` is
+/// strictly inside, and those where it is on the sphere (lanes not in `live`
+/// are in neither, and never evaluated exactly). Masks, not arrays of bytes:
+/// the caller reads them from a register (a `[bool; 4]` written a byte at a
+/// time and read back whole costs a failed store forwarding in every batch of
+/// the dig).
 #[inline(always)]
 pub(crate) fn insphere_inside4_lanes<const G: bool>(t: &[[&Point; 4]; 4], e: &Point, live: u8) -> (u8, u8) {
     let mut r = [[[0.0f64; 4]; 4]; 4]; // r[vertex][coordinate x, y, z, lift][lane]
