@@ -292,11 +292,12 @@ impl Cavity {
                 let c = cavity[qi];
                 qi += 1;
                 room(boundary, bl + 4);
-                let nb = s.tn(c);
+                // A cell is mine: its rows change for nobody else.
+                let nb = s.tn_own(c);
                 for &r in &nb {
                     s.prefetch(r >> 2);
                 }
-                let w = s.tv(c);
+                let w = s.tv_stable(c);
                 room(deferred, nd + 4);
                 // This cell's boundary faces and deferred faces (at most four
                 // each) go to the next four places of their buffers, counted
@@ -330,8 +331,8 @@ impl Cavity {
                         jd += (m == Mark::Pending) as usize;
                         continue;
                     }
-                    // A region's thread: the same on the marks' bytes (the
-                    // shared marks are atomic bytes; decoded to a `Mark` first,
+                    // A region's thread: the same on the mark bytes (the
+                    // slots' shared state bytes; decoded to a `Mark` first,
                     // or tested as `untested && !owned`, or even `untested &
                     // !owned`, they compiled to branches, 40 mispredicted a
                     // point under cachegrind's model: LLVM splits a branch on
@@ -339,11 +340,9 @@ impl Cavity {
                     // owner not worked out yet, or frozen: another region's is
                     // never adjacent to mine) is only noted, and settled after
                     // this loop, which then has no call and is unrolled.
-                    let (mb, unsure) = s.mark_byte_unsure(u);
+                    // (Untested and mine becomes Pending.)
+                    let (mb, unsure) = s.mark_to_pending(u);
                     let untested = (mb == Mark::Untested as u8) & !unsure;
-                    // Untested becomes Pending (0 → 3); the others, an unsure
-                    // one's 0 included, are written back unchanged.
-                    s.set_mark_byte(u, mb | (untested as u8 * Mark::Pending as u8));
                     pend[np & 7] = face;
                     np += untested as usize;
                     bq[jb & 3] = face;
@@ -468,7 +467,8 @@ fn test_pending<const G: bool, S: TetRead>(s: &S, pts: &[Point], pend: &[Boundar
     let mut inside = 0u8;
     for (j, &[.., r]) in pend.iter().enumerate().take(4) {
         let u = r >> 2;
-        let v = s.tv(u);
+        // Pending: mine (only my tetrahedra are marked).
+        let v = s.tv_stable(u);
         if ghost_slot(v).is_some() {
             inside |= (conflict(s, pts, u, p, pull) as u8) << j;
         } else {

@@ -34,11 +34,13 @@ use std::ops::Range;
 
 use rayon::prelude::*;
 
-use super::cavity::{reserve_marks, Cavity};
+use super::cavity::{Cavity, Mark};
 use super::fill::{self, EdgeTable};
 use super::{spatial_sort, Delaunay, EngineStats, Watch};
 use crate::geometry::predicates::Point;
-use crate::mesh::store::{owner_of, Fresh, RegionStore, SharedMesh, Slices, Store, TetRead, FROZEN, UNKNOWN};
+use crate::mesh::store::{
+    owned_state, owner_of, Fresh, RegionStore, SharedMesh, Slices, Store, TetRead, FROZEN, MAX_REGIONS, UNKNOWN,
+};
 use crate::mesh::walk::{walk, walk_in, WalkEnd};
 use crate::mesh::{dead_row, TetId, GHOST, NONE, TET_LIMIT};
 use crate::util::rng::Rng;
@@ -53,7 +55,7 @@ pub(crate) struct Plan {
     /// Points per region (the region count of a pass is the remaining points
     /// over this, at most `max_regions`; below two regions the pass is not run).
     pub region_points: usize,
-    /// At most this many regions.
+    /// At most this many regions (at most [`MAX_REGIONS`]).
     pub max_regions: usize,
     /// At most this many passes per round.
     pub max_passes: usize,
@@ -107,7 +109,7 @@ impl Default for Plan {
         Plan {
             min_round: 1 << 15,
             region_points: 1 << 17,
-            max_regions: 64,
+            max_regions: MAX_REGIONS,
             max_passes: 8,
             slots_per_point: 7.0,
             tail: 4096,
@@ -182,7 +184,7 @@ impl Delaunay {
         // ended when it was deferred ([`NONE`] at first).
         let mut pending: Vec<(u32, TetId)> = round.clone().filter(|v| !skip.contains(v)).map(|v| (v, NONE)).collect();
         let mut region_of = vec![0u8; round.end as usize];
-        let mut owner = Vec::new();
+        let mut state = Vec::new();
         let unguarded = self.unguarded;
         // The round's region count. Pass 0 cuts the BRIO curve; each later pass
         // another Hilbert curve, on the grid shifted by a non-dyadic fraction of
@@ -244,7 +246,7 @@ impl Delaunay {
                 &key_of,
                 &pending,
                 &mut region_of,
-                &mut owner,
+                &mut state,
                 &cuts,
                 seed,
                 unguarded,
@@ -279,7 +281,7 @@ impl Delaunay {
         key_of: &(dyn Fn(&[Point], u32) -> u64 + Sync),
         pending: &[(u32, TetId)],
         region_of: &mut [u8],
-        owner: &mut Vec<u8>,
+        state: &mut Vec<u8>,
         cuts: &[u64],
         seed: u64,
         unguarded: bool,
@@ -287,6 +289,8 @@ impl Delaunay {
     ) -> Option<Vec<(u32, TetId)>> {
         // Region j's points are pending[at[j]..at[j + 1]].
         let regions = cuts.len() + 1;
+        // (A slot's state byte holds its region: see `owned_state`.)
+        assert!(regions <= MAX_REGIONS, "{regions} regions: at most {MAX_REGIONS}");
         let pts = &self.mesh.points;
         let mut at = vec![0];
         at.extend(
@@ -347,15 +351,15 @@ impl Delaunay {
         // rows, dead or never written, are then never read for an owner).
         // (Written on the pool: at 10⁷ points the block alone is 6.7·10⁷ slots.)
         match pool {
-            Some(pool) => pool.install(|| refill(owner, self.mesh.capacity(), UNKNOWN)),
+            Some(pool) => pool.install(|| refill(state, self.mesh.capacity(), UNKNOWN)),
             None => {
-                owner.clear();
-                owner.resize(self.mesh.capacity(), UNKNOWN);
+                state.clear();
+                state.resize(self.mesh.capacity(), UNKNOWN);
             }
         }
         for (j, (free, _)) in slots.iter().enumerate() {
             for &t in free {
-                owner[t as usize] = j as u8;
+                state[t as usize] = owned_state(j as u8, Mark::Untested);
             }
         }
         // Region j's k-th chunk is the block's (k · regions + j)-th (see `Fresh`).
@@ -363,17 +367,19 @@ impl Delaunay {
         let chunk_owner = |(c, part): (usize, &mut [u8])| {
             let (k, j) = (c / regions, c % regions);
             if k < chunks_of[j] {
-                part.fill(j as u8);
+                part.fill(owned_state(j as u8, Mark::Untested));
             }
         };
-        let block_owner = &mut owner[block.start as usize..block.end as usize];
+        let block_state = &mut state[block.start as usize..block.end as usize];
         match pool {
-            Some(pool) => pool.install(|| block_owner.par_chunks_mut(size).enumerate().for_each(chunk_owner)),
-            None => block_owner.chunks_mut(size).enumerate().for_each(chunk_owner),
+            Some(pool) => pool.install(|| block_state.par_chunks_mut(size).enumerate().for_each(chunk_owner)),
+            None => block_state.chunks_mut(size).enumerate().for_each(chunk_owner),
         }
         debug_assert!(slots.iter().enumerate().all(|(j, (_, fresh))| fresh
             .chunks()
-            .all(|c| owner[c.start as usize..c.end as usize].iter().all(|&o| o == j as u8))));
+            .all(|c| state[c.start as usize..c.end as usize]
+                .iter()
+                .all(|&o| o == owned_state(j as u8, Mark::Untested)))));
         // Each region's walks start where the first of its points is, or, if
         // that tetrahedron is wholly another region's, where its middle point
         // is (walked to on one thread, region after region, before the pass).
@@ -398,8 +404,7 @@ impl Delaunay {
             }
             starts.push(t);
         }
-        reserve_marks(&mut self.marks, self.mesh.capacity());
-        let (shared, pts) = SharedMesh::split(&mut self.mesh, owner, region_of, &mut self.marks);
+        let (shared, pts) = SharedMesh::split(&mut self.mesh, state, region_of);
         let region_fn = |w: u32| region_fn(pts, w);
         let pull = self.pull;
         let watch = &self.watch;
@@ -825,7 +830,7 @@ mod tests {
         Plan {
             min_round: pick(rng, &[64, 256, 1024]),
             region_points: pick(rng, &[16, 64, 256]),
-            max_regions: pick(rng, &[2, 4, 16, 64]),
+            max_regions: pick(rng, &[2, 4, 16, MAX_REGIONS]),
             max_passes: pick(rng, &[1, 2, 8]),
             slots_per_point: [2.0, 7.0][rng.below(2) as usize],
             tail: pick(rng, &[1, 16, 200]),
@@ -977,17 +982,19 @@ mod tests {
     #[test]
     fn regions_by_the_input_or_one_per_thread() {
         let p = Plan::default();
-        // By the input: 2^17 points a region, a power of two, 2 to 64.
+        // By the input: 2^17 points a region, a power of two, 2 to 32 (the
+        // largest below MAX_REGIONS, 63).
         assert_eq!(p.regions(109_375, None), 2);
         assert_eq!(p.regions(875_000, None), 4);
-        assert_eq!(p.regions(8_750_000, None), 64);
+        assert_eq!(p.regions(4_200_000, None), 32);
+        assert_eq!(p.regions(8_750_000, None), 32);
         // By the threads: one a thread, at least 2^14 points each, at least 2.
         assert_eq!(p.regions(875_000, Some(2)), 2);
         assert_eq!(p.regions(875_000, Some(3)), 3);
         assert_eq!(p.regions(875_000, Some(16)), 16);
         assert_eq!(p.regions(109_375, Some(16)), 6);
         assert_eq!(p.regions(20_000, Some(8)), 2);
-        assert_eq!(p.regions(1 << 30, Some(256)), 64);
+        assert_eq!(p.regions(1 << 30, Some(256)), 63);
     }
 
     /// Pulled ties cut one region per thread on incremental insertion too: the

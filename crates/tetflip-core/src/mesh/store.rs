@@ -13,13 +13,17 @@
 //!   lies across it). The neighbour of a tetrahedron of mine shares three
 //!   vertices with it, so it is mine or frozen, never another thread's: digging
 //!   from my tetrahedra reads only rows nobody else writes. Every access is a
-//!   relaxed atomic load or store (plain moves on x86-64), so the threads never
-//!   race in the language's sense, and every decision a thread takes depends
-//!   only on rows that are stable during the pass: the result does not depend on
-//!   timing. Who owns a tetrahedron is worked out from its row the first time a
-//!   thread asks and then kept per slot ([`SharedMesh`]'s `owner`), so that
-//!   asking again costs one byte, and a pass pays only for the tetrahedra its
-//!   threads come near (not a sweep of the whole mesh before it).
+//!   relaxed atomic load or store (plain moves on x86-64), except the reads of
+//!   rows nobody else may write while they are read (a row of mine, or a frozen
+//!   tetrahedron's vertices: [`TetRead::tv_stable`], [`TetRead::tn_own`]), one
+//!   plain 16-byte load each; so the threads never race in the language's
+//!   sense, and every decision a thread takes depends only on rows that are
+//!   stable during the pass: the result does not depend on timing. Who owns a
+//!   tetrahedron is worked out from its row the first time a thread asks and
+//!   then kept per slot, with the slot's cavity mark in the same byte
+//!   ([`SharedMesh`]'s `state`), so that asking again costs one byte, and a
+//!   pass pays only for the tetrahedra its threads come near (not a sweep of
+//!   the whole mesh before it).
 
 use std::ops::Range;
 use std::sync::atomic::{AtomicU32, AtomicU8, Ordering::Relaxed};
@@ -36,6 +40,21 @@ pub(crate) trait TetRead {
     fn tv(&self, t: TetId) -> [u32; 4];
     /// The neighbour references of slot `t`.
     fn tn(&self, t: TetId) -> [u32; 4];
+    /// The vertices of slot `t`, a tetrahedron this thread owns or a frozen
+    /// one (whose vertex row nobody writes during a pass): as [`TetRead::tv`],
+    /// but one plain 16-byte load where a region's reads are otherwise atomic
+    /// word by word.
+    #[inline(always)]
+    fn tv_stable(&self, t: TetId) -> [u32; 4] {
+        self.tv(t)
+    }
+    /// The neighbour references of slot `t`, a tetrahedron this thread owns
+    /// (a frozen one's are re-linked by other threads: read those with
+    /// [`TetRead::tn`]); one plain load, as [`TetRead::tv_stable`].
+    #[inline(always)]
+    fn tn_own(&self, t: TetId) -> [u32; 4] {
+        self.tn(t)
+    }
     /// Hint the processor to fetch slot `t` (both rows).
     fn prefetch(&self, t: TetId);
     /// Whether a walk may pass through tetrahedron `t` (every one may, except,
@@ -55,18 +74,18 @@ pub(crate) trait TetRead {
 pub(crate) trait Marks: TetRead {
     /// The cavity mark of slot `t`.
     fn mark(&self, t: TetId) -> Mark;
-    /// The mark byte of slot `t` (`Mark as u8`), and whether `t` is untested
-    /// and not known to be this thread's (then [`TetRead::owns_tet`] must be
-    /// asked), from loads alone: no branch.
+    /// The dig's step across a face to slot `t`: its mark byte (`Mark as u8`)
+    /// and whether it is *unsure*, not known to be this thread's (then
+    /// [`TetRead::owns_tet`] must be asked, and the byte is 0); an untested
+    /// one known to be mine is marked [`Mark::Pending`]. One load and one
+    /// store, no branch.
     #[inline(always)]
-    fn mark_byte_unsure(&self, t: TetId) -> (u8, bool) {
-        (self.mark(t) as u8, false)
-    }
-    /// Set the mark of slot `t` (which this thread owns) to the mark whose
-    /// byte is `b`.
-    #[inline(always)]
-    fn set_mark_byte(&mut self, t: TetId, b: u8) {
-        self.set_mark(t, Mark::from_byte(b));
+    fn mark_to_pending(&mut self, t: TetId) -> (u8, bool) {
+        let m = self.mark(t);
+        if m == Mark::Untested {
+            self.set_mark(t, Mark::Pending);
+        }
+        (m as u8, false)
     }
     /// Set the cavity mark of slot `t` (a slot this thread owns).
     fn set_mark(&mut self, t: TetId, m: Mark);
@@ -242,65 +261,70 @@ impl Store for SeqStore<'_> {
     }
 }
 
-/// Owner of a tetrahedron slot during a parallel pass (`SharedMesh`'s `owner`):
-/// a region (0..[`DEAD`]), or frozen, or none (a dead slot).
+/// Owner of a tetrahedron slot during a parallel pass: a region
+/// (0..[`MAX_REGIONS`]), or frozen, or none (a dead slot).
 pub(crate) const FROZEN: u8 = u8::MAX;
 /// See [`FROZEN`].
 pub(crate) const DEAD: u8 = u8::MAX - 1;
 /// Not asked yet this pass: [`RegionStore`] works the owner out from the row.
 pub(crate) const UNKNOWN: u8 = u8::MAX - 2;
+/// Regions a pass may have: a slot's state byte is `region << 2 | mark` for a
+/// region's slot, so the regions' states (0..252) stay below the three
+/// others.
+pub(crate) const MAX_REGIONS: usize = 63;
+
+/// The state byte of a slot region `j` owns, with cavity mark `m`
+/// (`SharedMesh`'s `state`).
+#[inline(always)]
+pub(crate) const fn owned_state(j: u8, m: Mark) -> u8 {
+    j << 2 | m as u8
+}
 
 /// The mesh arrays as atomic cells, shared by the threads of one parallel pass
 /// (the arrays are not resized during it), with each slot's owner and cavity
-/// mark.
+/// mark in one byte.
 #[derive(Clone, Copy)]
 pub(crate) struct SharedMesh<'a> {
     tv: &'a [[AtomicU32; 4]],
     tn: &'a [[AtomicU32; 4]],
-    /// The region owning each slot's tetrahedron (all its real vertices are in
-    /// it), or [`FROZEN`], or [`UNKNOWN`] (not asked yet): set by a region's
-    /// thread when it finds the slot its own or frozen, or fills it. A slot
-    /// keeps its owner through the pass.
-    owner: &'a [AtomicU8],
+    /// Each slot's state: for a tetrahedron region `j` owns (all its real
+    /// vertices are in it), [`owned_state`]`(j, mark)` with its cavity mark;
+    /// or [`FROZEN`], or [`UNKNOWN`] (not asked yet). Set by a region's thread
+    /// when it finds the slot its own or frozen, or fills it, and then written
+    /// only by the slot's owner (its mark): a slot keeps its owner through the
+    /// pass. (One byte for both, so that the dig's test of a neighbour, "mine
+    /// and untested, marked, or unsure", is one load and one comparison.)
+    state: &'a [AtomicU8],
     /// The region of each vertex (the ghost's is every region), or [`UNKNOWN`]
     /// where nobody has asked yet this pass ([`RegionStore::region_of_vertex`]).
     region_of: &'a [AtomicU8],
-    /// Cavity marks, written only by the owner of the slot.
-    marks: &'a [AtomicU8],
 }
 
 impl<'a> SharedMesh<'a> {
-    /// View `mesh`'s arrays, `owner` and `marks` (as long as the arrays) as
-    /// atomics for as long as the borrow lasts; and the points, read-only.
-    /// `owner` holds [`UNKNOWN`] where a slot's owner is to be worked out from
-    /// its row, `region_of` where a vertex's region is.
-    pub fn split(
-        mesh: &'a mut Mesh,
-        owner: &'a mut [u8],
-        region_of: &'a mut [u8],
-        marks: &'a mut [Mark],
-    ) -> (SharedMesh<'a>, &'a [Point]) {
+    /// View `mesh`'s arrays and `state` (as long as the arrays) as atomics for
+    /// as long as the borrow lasts; and the points, read-only. `state` holds
+    /// [`UNKNOWN`] where a slot's owner is to be worked out from its row, and
+    /// untested marks ([`owned_state`]) where it is known; `region_of` holds
+    /// [`UNKNOWN`] where a vertex's region is to be worked out.
+    pub fn split(mesh: &'a mut Mesh, state: &'a mut [u8], region_of: &'a mut [u8]) -> (SharedMesh<'a>, &'a [Point]) {
         let slots = mesh.capacity();
         let Mesh { points, tv, tn, .. } = mesh;
         let (tv, tn) = (&mut tv[..slots], &mut tn[..slots]);
-        assert!(owner.len() >= slots && marks.len() >= slots);
+        assert!(state.len() >= slots);
         // SAFETY: `AtomicU32` has the size and alignment of `u32` and `AtomicU8`
-        // those of `u8` (`Mark` is `repr(u8)`, and only `Mark`s are written
-        // back); the exclusive borrows make the atomics the only access while
-        // the view lives.
+        // those of `u8`; the exclusive borrows make the atomics the only access
+        // while the view lives.
         unsafe {
             let tv = std::slice::from_raw_parts(tv.as_mut_ptr() as *const [AtomicU32; 4], tv.len());
             let tn = std::slice::from_raw_parts(tn.as_mut_ptr() as *const [AtomicU32; 4], tn.len());
-            let owner = std::slice::from_raw_parts(owner.as_mut_ptr() as *const AtomicU8, owner.len());
+            let state = std::slice::from_raw_parts(state.as_mut_ptr() as *const AtomicU8, state.len());
             let region_of = std::slice::from_raw_parts(region_of.as_mut_ptr() as *const AtomicU8, region_of.len());
-            let marks = std::slice::from_raw_parts(marks.as_mut_ptr() as *const AtomicU8, marks.len());
             (
                 SharedMesh {
                     tv,
                     tn,
-                    owner,
+                    state,
                     region_of,
-                    marks,
                 },
                 points,
             )
@@ -316,6 +340,21 @@ fn load4(row: &[AtomicU32; 4]) -> [u32; 4] {
         row[2].load(Relaxed),
         row[3].load(Relaxed),
     ]
+}
+
+/// `row` as one plain (non-atomic) load, where no other thread writes it
+/// during the pass: a frozen tetrahedron's vertex row, or a row of one this
+/// thread owns (the ownership of a slot is what says who may write it).
+/// Other threads may read it meanwhile (atomically: a region's thread works
+/// out a slot's owner from its row); reads never race with reads.
+#[inline(always)]
+fn load4_unshared(row: &[AtomicU32; 4]) -> [u32; 4] {
+    // SAFETY: `[AtomicU32; 4]` has the size and alignment of `[u32; 4]`, and
+    // any bits are a valid `[u32; 4]`; no write to the row can happen while
+    // this load runs (see above: the callers' contract, checked in debug
+    // builds), and the writes before the pass happened before it (the pass
+    // starts its threads after them), so the load is not a data race.
+    unsafe { (row as *const [AtomicU32; 4]).cast::<[u32; 4]>().read() }
 }
 
 #[inline(always)]
@@ -447,10 +486,24 @@ impl RegionStore<'_> {
     /// Who owns slot `t`: kept, or worked out from its row.
     #[inline(always)]
     fn owner(&self, t: TetId) -> u8 {
-        match self.shared.owner[t as usize].load(Relaxed) {
+        match self.shared.state[t as usize].load(Relaxed) {
             UNKNOWN => self.owner_from_row(t),
-            o => o,
+            FROZEN => FROZEN,
+            s => s >> 2,
         }
+    }
+
+    /// This region's state byte of an untested slot (its other states are
+    /// this or'ed with the mark).
+    #[inline(always)]
+    fn mine(&self) -> u8 {
+        owned_state(self.region, Mark::Untested)
+    }
+
+    /// Whether state byte `s` is one of this region's (its slot mine).
+    #[inline(always)]
+    fn is_mine(&self, s: u8) -> bool {
+        (s ^ self.mine()) < 4
     }
 
     /// The owner of slot `t` from its row, kept if it is this region or frozen.
@@ -464,8 +517,10 @@ impl RegionStore<'_> {
     #[inline(never)]
     fn owner_from_row(&self, t: TetId) -> u8 {
         let o = owner_of(load4(&self.shared.tv[t as usize]), |w| self.region_of_vertex(w));
-        if o == self.region || o == FROZEN {
-            self.shared.owner[t as usize].store(o, Relaxed);
+        if o == self.region {
+            self.shared.state[t as usize].store(self.mine(), Relaxed);
+        } else if o == FROZEN {
+            self.shared.state[t as usize].store(FROZEN, Relaxed);
         }
         o
     }
@@ -497,6 +552,16 @@ impl TetRead for RegionStore<'_> {
         load4(&self.shared.tn[t as usize])
     }
     #[inline(always)]
+    fn tv_stable(&self, t: TetId) -> [u32; 4] {
+        debug_assert!(matches!(self.owner(t), o if o == self.region || o == FROZEN));
+        load4_unshared(&self.shared.tv[t as usize])
+    }
+    #[inline(always)]
+    fn tn_own(&self, t: TetId) -> [u32; 4] {
+        debug_assert!(self.owns_tet(t));
+        load4_unshared(&self.shared.tn[t as usize])
+    }
+    #[inline(always)]
     fn prefetch(&self, t: TetId) {
         prefetch_row(self.shared.tv, t);
         prefetch_row(self.shared.tn, t);
@@ -516,37 +581,39 @@ impl TetRead for RegionStore<'_> {
 impl Marks for RegionStore<'_> {
     #[inline(always)]
     fn mark(&self, t: TetId) -> Mark {
-        // Only marks this thread wrote are ever not Untested where it reads.
-        Mark::from_byte(self.shared.marks[t as usize].load(Relaxed))
+        // Another's slot (or one not known to be mine) is never marked by me.
+        let s = self.shared.state[t as usize].load(Relaxed);
+        Mark::from_byte(if self.is_mine(s) { s } else { 0 })
     }
     #[inline(always)]
     fn set_mark(&mut self, t: TetId, m: Mark) {
         debug_assert!(self.owns_tet(t));
-        self.shared.marks[t as usize].store(m as u8, Relaxed);
+        self.shared.state[t as usize].store(self.mine() | m as u8, Relaxed);
     }
     #[inline(always)]
-    fn mark_byte_unsure(&self, t: TetId) -> (u8, bool) {
-        let mb = self.shared.marks[t as usize].load(Relaxed);
-        let ob = self.shared.owner[t as usize].load(Relaxed);
-        // Unsure: mb == 0 and ob != region, as one comparison (see the dig):
-        // y is 0 when untested and mine, 1..=255 when untested and not known
-        // mine, 256 or more when marked.
-        let y = ((mb as u16) << 8 | ob as u16) ^ self.region as u16;
-        (mb, y.wrapping_sub(1) < 255)
-    }
-    #[inline(always)]
-    fn set_mark_byte(&mut self, t: TetId, b: u8) {
-        // (An untested slot's 0 written back is no change, whoever owns it.)
-        debug_assert!(b <= Mark::Pending as u8 && (b == 0 && self.mark(t) == Mark::Untested || self.owns_tet(t)));
-        self.shared.marks[t as usize].store(b, Relaxed);
+    fn mark_to_pending(&mut self, t: TetId) -> (u8, bool) {
+        let cell = &self.shared.state[t as usize];
+        let s = cell.load(Relaxed);
+        let d = s ^ self.mine();
+        // d < 4: mine, d its mark; else unsure (frozen, or its owner not
+        // worked out yet: another region's is never adjacent to mine).
+        let unsure = d >= 4;
+        // Untested and mine (d == 0) becomes Pending; any other state is
+        // written back unchanged (an unsure one's too: its owner, if another
+        // thread has meanwhile found it frozen, may so go back to unknown,
+        // which only makes the next asker work it out again, to the same
+        // answer; nobody else ever writes a slot of mine).
+        cell.store(s | ((d == 0) as u8 * Mark::Pending as u8), Relaxed);
+        (if unsure { 0 } else { d }, unsure)
     }
     #[inline(always)]
     fn clear_outside_mark(&mut self, t: TetId) {
         // A tetrahedron across a cavity's boundary is mine or frozen (another
         // region's is never adjacent to mine), and a frozen one is never
-        // marked: a 0 stored there changes nothing (other threads only read
-        // it), so the store needs neither the owner nor a branch.
-        self.shared.marks[t as usize].store(Mark::Untested as u8, Relaxed);
+        // marked: its state is written back as it is.
+        let cell = &self.shared.state[t as usize];
+        let s = cell.load(Relaxed);
+        cell.store(if self.is_mine(s) { self.mine() } else { s }, Relaxed);
     }
 }
 
@@ -570,7 +637,7 @@ impl Store for RegionStore<'_> {
             None => self.fresh.take().expect("region out of slots (has_room was not asked)"),
         };
         self.live += 1;
-        self.shared.owner[t as usize].store(self.region, Relaxed);
+        self.shared.state[t as usize].store(self.mine(), Relaxed);
         self.set_tv(t, v);
         self.set_tn(t, [NONE; 4]);
         t

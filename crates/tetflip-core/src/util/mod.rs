@@ -6,7 +6,7 @@ pub(crate) mod radix;
 pub mod rng;
 pub(crate) mod scatter;
 
-/// A rayon pool of `threads` threads (at most 256: a parallel pass has at most 64
+/// A rayon pool of `threads` threads (at most 256: a parallel pass has at most 63
 /// regions, and any count of 2 or more gives the same output), or `None` when
 /// one thread is asked for, the work is too small (`worth` false), or the pool
 /// cannot be built (then the caller runs on this thread).
