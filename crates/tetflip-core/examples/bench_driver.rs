@@ -6,13 +6,18 @@
 //! Input format (shared with bench/drivers/*): little-endian u64 point count, then
 //! `count` triples of little-endian f64 (x, y, z).
 //!
-//! Run: cargo run --release -p tetflip-core --example bench_driver -- FILE [--verify] [--checksum] [--ties strict|pull|auto] [--threads N]
+//! Run: cargo run --release -p tetflip-core --example bench_driver -- FILE [--verify] [--checksum] [--phases] [--ties strict|pull|auto] [--threads N]
 //! (`--threads`: 0 = one per core, the default 1 = the sequential engine).
+//! `--phases` adds the time of each phase (seconds): the input prepared (sorted
+//! and ranked), the insertions on one thread, the parallel passes (and their
+//! slowest regions summed, and all regions summed), the tails, and the
+//! triangulation finished; with the passes run, the points deferred, the walk
+//! steps and the tetrahedra dug out.
 //! `--verify` certifies the result afterwards (not timed) and adds
 //! `"valid": .., "delaunay": ..` to the line.
 use std::io::Read;
 use std::time::Instant;
-use tetflip_core::{triangulate_vec, Options, Ties};
+use tetflip_core::{triangulate_vec, Delaunay, Options, Ties};
 
 fn read_points(path: &str) -> std::io::Result<Vec<[f64; 3]>> {
     let mut bytes = Vec::new();
@@ -96,15 +101,39 @@ fn main() {
         threads,
         ..Options::default()
     };
-    let tri = match triangulate_vec(points, &opts) {
-        Ok(t) => t,
-        Err(e) => {
-            eprintln!("bench_driver: triangulate failed: {e}");
-            std::process::exit(1);
-        }
+    let failed = |e: tetflip_core::Error| -> ! {
+        eprintln!("bench_driver: triangulate failed: {e}");
+        std::process::exit(1);
+    };
+    // `--phases`: the same construction (`triangulate_vec` is these two
+    // steps), its engine counters kept.
+    let (tri, phases) = if args.iter().any(|a| a == "--phases") {
+        let d = Delaunay::from_vec(points, &opts).unwrap_or_else(|e| failed(e));
+        let (c, built) = (d.counters(), t0.elapsed());
+        (d.into_triangulation(), Some((c, built)))
+    } else {
+        (triangulate_vec(points, &opts).unwrap_or_else(|e| failed(e)), None)
     };
     let seconds = t0.elapsed().as_secs_f64();
     let mut line = format!("{{\"seconds\": {seconds:.6}, \"tets\": {}", tri.tets.len());
+    if let Some((c, built)) = phases {
+        let s = |d: std::time::Duration| d.as_secs_f64();
+        let prepared = built.saturating_sub(c.sequential_time + c.pass_time + c.tail_time);
+        line += &format!(
+            ", \"phases\": {{\"prepare\": {:.4}, \"sequential\": {:.4}, \"passes\": {:.4}, \"slowest_regions\": {:.4}, \"regions_summed\": {:.4}, \"tails\": {:.4}, \"finish\": {:.4}, \"passes_run\": {}, \"deferred\": {}, \"walk_steps\": {}, \"cavity_tets\": {}}}",
+            s(prepared),
+            s(c.sequential_time),
+            s(c.pass_time),
+            s(c.slowest_region_time),
+            s(c.region_time),
+            s(c.tail_time),
+            seconds - s(built),
+            c.passes,
+            c.deferred,
+            c.walk_steps,
+            c.cavity_tets
+        );
+    }
     if args.iter().any(|a| a == "--checksum") {
         line += &format!(", \"checksum\": \"{:016x}\"", checksum(&tri.tets));
     }

@@ -45,6 +45,7 @@ pub(crate) use self::prepare::independent_four;
 use self::prepare::{looks_generic, on_sphere, prepare_on, prepare_owned, Prepared};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
+use std::time::Duration;
 
 use crate::geometry::predicates::{unguarded_filters_exact, Point};
 use crate::geometry::scale::ExactScale;
@@ -73,6 +74,20 @@ pub struct EngineStats {
     /// The passes cut one region per thread (pulled ties: see
     /// [`crate::Options::threads`]).
     pub by_threads: bool,
+    /// Wall time of the insertions on one thread outside the passes: the
+    /// rounds too small for passes, or every point when one thread is asked
+    /// for.
+    pub sequential_time: Duration,
+    /// Wall time of the parallel passes (each one's set-up included).
+    pub pass_time: Duration,
+    /// The passes' regions' times summed (each region's thread busy): over
+    /// `pass_time` × the thread count, how busy the passes kept the threads.
+    pub region_time: Duration,
+    /// The slowest region's time summed over the passes (what each pass
+    /// waited for: `pass_time` less this is the passes' set-up).
+    pub slowest_region_time: Duration,
+    /// Wall time of the points the passes left, inserted on one thread.
+    pub tail_time: Duration,
 }
 
 /// An incremental Delaunay triangulation: the fast engine kept between

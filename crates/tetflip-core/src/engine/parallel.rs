@@ -31,6 +31,7 @@
 //! to twice, and the sequential tail of each round.
 
 use std::ops::Range;
+use std::time::{Duration, Instant};
 
 use rayon::prelude::*;
 
@@ -41,7 +42,7 @@ use crate::geometry::predicates::Point;
 use crate::mesh::store::{
     owned_state, owner_of, Fresh, RegionStore, SharedMesh, Slices, Store, TetRead, FROZEN, MAX_REGIONS, UNKNOWN,
 };
-use crate::mesh::walk::{walk, walk_in, WalkEnd};
+use crate::mesh::walk::{nearer, walk, walk_in, WalkEnd};
 use crate::mesh::{dead_row, TetId, GHOST, NONE, TET_LIMIT};
 use crate::util::rng::Rng;
 use crate::util::scatter::refill;
@@ -122,7 +123,12 @@ impl Default for Plan {
 
 const SLOTS_EXTRA: usize = 256;
 
-/// One region of a pass: its points, its store and its results.
+/// One region of a pass: its points, its store and its results. Aligned to
+/// two cache lines (the regions of a pass lie side by side in one vector, and
+/// each thread writes its own counters, slot counts and random state at every
+/// insertion: sharing a line with the next region's would bounce it between
+/// the cores).
+#[repr(align(128))]
 struct Region<'a> {
     store: RegionStore<'a>,
     points: &'a [(u32, TetId)],
@@ -134,6 +140,8 @@ struct Region<'a> {
     counters: EngineStats,
     last: TetId,
     cancelled: bool,
+    /// How long its thread took.
+    busy: Duration,
 }
 
 impl Delaunay {
@@ -151,7 +159,10 @@ impl Delaunay {
             let first = *rounds.first().expect("rounds are never empty");
             let last = *rounds.last().expect("rounds are never empty");
             let (a, b) = (first as u32, last as u32);
-            return self.insert_range(a, b, skip);
+            let t0 = Instant::now();
+            let done = self.insert_range(a, b, skip);
+            self.counters.sequential_time += t0.elapsed();
+            return done;
         }
         // (Were the pool not to start, the regions would run on this thread:
         // the same result.)
@@ -161,7 +172,10 @@ impl Delaunay {
             let done = if (b - a) as usize >= plan.min_round {
                 self.insert_round_parallel(keys, a..b, skip, plan, r as u64, pool.as_ref())
             } else {
-                self.insert_range(a, b, skip)
+                let t0 = Instant::now();
+                let done = self.insert_range(a, b, skip);
+                self.counters.sequential_time += t0.elapsed();
+                done
             };
             if !done {
                 return false;
@@ -265,7 +279,10 @@ impl Delaunay {
             }
         }
         // The rest in order, on one thread (the sequential engine's loop).
-        self.insert_tail(&pending)
+        let t0 = Instant::now();
+        let done = self.insert_tail(&pending);
+        self.counters.tail_time += t0.elapsed();
+        done
     }
 
     /// One pass over `pending` (in key order) in the regions `cuts` (increasing
@@ -287,6 +304,7 @@ impl Delaunay {
         unguarded: bool,
         pool: Option<&rayon::ThreadPool>,
     ) -> Option<Vec<(u32, TetId)>> {
+        let t0 = Instant::now();
         // Region j's points are pending[at[j]..at[j + 1]].
         let regions = cuts.len() + 1;
         // (A slot's state byte holds its region: see `owned_state`.)
@@ -429,9 +447,14 @@ impl Delaunay {
                 counters: EngineStats::default(),
                 last: starts[j],
                 cancelled: false,
+                busy: Duration::ZERO,
             })
             .collect();
-        let run = |r: &mut Region| r.run(pts, pull, unguarded, watch);
+        let run = |r: &mut Region| {
+            let t = Instant::now();
+            r.run(pts, pull, unguarded, watch);
+            r.busy = t.elapsed();
+        };
         match pool {
             Some(pool) => pool.install(|| work.par_iter_mut().for_each(run)),
             None => work.iter_mut().for_each(run),
@@ -441,6 +464,7 @@ impl Delaunay {
         let mut cancelled = false;
         let mut last = None;
         let mut back = Vec::new();
+        let mut slowest = Duration::ZERO;
         for r in work {
             deferred.extend_from_slice(&r.deferred);
             self.merged.extend_from_slice(&r.merged);
@@ -450,6 +474,8 @@ impl Delaunay {
             self.counters.cavity_tets += c.cavity_tets;
             self.counters.outside += c.outside;
             self.counters.deferred += r.deferred.len() as u64;
+            self.counters.region_time += r.busy;
+            slowest = slowest.max(r.busy);
             cancelled |= r.cancelled;
             if r.counters.inserted > 0 {
                 last = Some(r.last);
@@ -479,7 +505,9 @@ impl Delaunay {
                 "marks left after a parallel pass"
             );
         }
+        self.counters.slowest_region_time += slowest;
         self.counters.passes += 1;
+        self.counters.pass_time += t0.elapsed();
         (!cancelled).then_some(deferred)
     }
 
@@ -492,8 +520,14 @@ impl Delaunay {
             if k.is_multiple_of(4096) && self.watch.checkpoint(k as u64) || self.is_full() {
                 return false;
             }
+            // The hint, if it is alive and nearer than the last insertion (a
+            // slot freed and reused since may lie anywhere in its region).
             if hint != NONE && self.mesh.is_alive(hint) && !self.mesh.is_ghost(hint) {
-                self.last = hint;
+                let m = &self.mesh;
+                let p = &m.points[v as usize];
+                if !m.is_alive(self.last) || nearer(&m.points, m.tet(hint), m.tet(self.last), p) {
+                    self.last = hint;
+                }
             }
             if unguarded {
                 self.insert_vertex::<false>(v);
@@ -589,9 +623,14 @@ impl Region<'_> {
     fn insert<const G: bool>(&mut self, pts: &[Point], i: u32, hint: TetId, pull: bool) -> Result<(), TetId> {
         let p = pts[i as usize];
         let s = &mut self.store;
-        // The hint, if it is alive and not another thread's (whose owner is
-        // read first: only then is its row stable).
-        let start = if hint != NONE && s.may_enter_tet(hint) && !dead_row(s.tv(hint)) {
+        // The hint, if it is alive, not another thread's (whose owner is
+        // read first: only then is its row stable) and nearer than the last
+        // insertion.
+        let start = if hint != NONE
+            && s.may_enter_tet(hint)
+            && !dead_row(s.tv(hint))
+            && (!s.may_enter_tet(self.last) || nearer(pts, s.tv(hint), s.tv(self.last), &p))
+        {
             hint
         } else {
             self.last

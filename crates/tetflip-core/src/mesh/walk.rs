@@ -13,7 +13,7 @@
 
 use super::store::{Slices, TetRead};
 use crate::geometry::predicates::{orient3d_negative4_with, Point};
-use crate::mesh::{ghost_slot, TetId, FACE_VERTS, NONE};
+use crate::mesh::{ghost_slot, TetId, FACE_VERTS, GHOST, NONE};
 use crate::util::rng::Rng;
 
 /// Where a walk ended.
@@ -130,6 +130,19 @@ pub(crate) fn walk_in<const G: bool, S: TetRead>(
         from = t;
         t = next >> 2;
     }
+}
+
+/// Whether a walk to `p` starts nearer from the tetrahedron with vertices `a`
+/// than from the one with `b` (live, real or ghost), judged by one real vertex
+/// of each: a point's hint, where an earlier walk to it ended, may since have
+/// been destroyed and its slot reused anywhere.
+pub(crate) fn nearer(pts: &[Point], a: [u32; 4], b: [u32; 4], p: &Point) -> bool {
+    let d2 = |v: [u32; 4]| {
+        // Slot 0, or slot 1 where slot 0 holds the ghost vertex.
+        let q = &pts[v[(v[0] == GHOST) as usize] as usize];
+        (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2)
+    };
+    d2(a) < d2(b)
 }
 
 #[cfg(test)]
