@@ -13,7 +13,8 @@
 # Environment for `run`: SIZES (default "1000000 10000000"), THREADS (default
 # "1 2 4 8 16"), REPEAT (default 3 at 10^6, 1 above), TOOLS (default "tetflip
 # tetflip-pull geogram cgal"; tetflip-pull: pulled ties, one region per
-# thread), LIMIT (seconds a run, default 120). tetflip runs first at
+# thread), LIMIT (seconds a run, default 120). tetflip's lines carry its
+# phase times (bench_driver --phases). tetflip runs first at
 # every size, so that a run cut short still has its curve. Points come from the
 # kit's gen_points (seeded; not bench/gen.py's generator, which needs numpy).
 set -euo pipefail
@@ -57,8 +58,8 @@ run)
     for tool in $TOOLS; do
       for t in $THREADS; do
         case "$tool" in
-        tetflip) cmd=("$KIT/tetflip_driver" "$pts" --threads "$t") ;;
-        tetflip-pull) cmd=("$KIT/tetflip_driver" "$pts" --threads "$t" --ties pull) ;;
+        tetflip) cmd=("$KIT/tetflip_driver" "$pts" --threads "$t" --phases) ;;
+        tetflip-pull) cmd=("$KIT/tetflip_driver" "$pts" --threads "$t" --ties pull --phases) ;;
         geogram) cmd=("$KIT/geogram_driver" "$pts" "$t") ;;
         cgal) if ((t == 1)); then cmd=("$KIT/cgal_driver" "$pts"); else cmd=("$KIT/cgal_par_driver" "$pts" "$t"); fi ;;
         esac
