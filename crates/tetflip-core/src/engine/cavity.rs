@@ -340,17 +340,16 @@ impl Cavity {
                     // owner not worked out yet, or frozen: another region's is
                     // never adjacent to mine) is only noted, and settled after
                     // this loop, which then has no call and is unrolled.
-                    // (Untested and mine becomes Pending.)
-                    let (mb, unsure) = s.mark_to_pending(u);
-                    let untested = (mb == Mark::Untested as u8) & !unsure;
+                    // (Untested and mine becomes Pending; 4 or more: unsure.)
+                    let mb = s.mark_to_pending(u);
                     pend[np & 7] = face;
-                    np += untested as usize;
+                    np += (mb == Mark::Untested as u8) as usize;
                     bq[jb & 3] = face;
                     jb += (mb == Mark::Outside as u8) as usize;
                     dq[jd & 3] = face;
                     jd += (mb == Mark::Pending as u8) as usize;
                     unsure_faces[nu & 3] = f as u8;
-                    nu += unsure as usize;
+                    nu += (mb > Mark::Pending as u8) as usize;
                 }
                 bl += jb;
                 nd += jd;

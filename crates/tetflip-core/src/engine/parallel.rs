@@ -433,6 +433,7 @@ impl Delaunay {
                 store: RegionStore {
                     shared,
                     region: j as u8,
+                    mine: owned_state(j as u8, Mark::Untested),
                     region_fn: &region_fn,
                     free,
                     fresh,

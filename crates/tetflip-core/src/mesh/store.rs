@@ -74,18 +74,18 @@ pub(crate) trait TetRead {
 pub(crate) trait Marks: TetRead {
     /// The cavity mark of slot `t`.
     fn mark(&self, t: TetId) -> Mark;
-    /// The dig's step across a face to slot `t`: its mark byte (`Mark as u8`)
-    /// and whether it is *unsure*, not known to be this thread's (then
-    /// [`TetRead::owns_tet`] must be asked, and the byte is 0); an untested
-    /// one known to be mine is marked [`Mark::Pending`]. One load and one
-    /// store, no branch.
+    /// The dig's step across a face to slot `t`: its mark byte (`Mark as u8`,
+    /// below 4), or 4 or more if it is *unsure*, not known to be this
+    /// thread's (then [`TetRead::owns_tet`] must be asked); an untested one
+    /// known to be mine is marked [`Mark::Pending`]. One load and one store,
+    /// no branch.
     #[inline(always)]
-    fn mark_to_pending(&mut self, t: TetId) -> (u8, bool) {
+    fn mark_to_pending(&mut self, t: TetId) -> u8 {
         let m = self.mark(t);
         if m == Mark::Untested {
             self.set_mark(t, Mark::Pending);
         }
-        (m as u8, false)
+        m as u8
     }
     /// Set the cavity mark of slot `t` (a slot this thread owns).
     fn set_mark(&mut self, t: TetId, m: Mark);
@@ -473,6 +473,9 @@ impl Fresh {
 pub(crate) struct RegionStore<'a> {
     pub shared: SharedMesh<'a>,
     pub region: u8,
+    /// This region's state byte of an untested slot, `owned_state(region,
+    /// Untested)` (its other states are this or'ed with the mark).
+    pub mine: u8,
     /// The region of a vertex (a function of the vertex alone; its answers
     /// are kept in the shared `region_of`).
     pub region_fn: &'a (dyn Fn(u32) -> u8 + Sync),
@@ -493,17 +496,10 @@ impl RegionStore<'_> {
         }
     }
 
-    /// This region's state byte of an untested slot (its other states are
-    /// this or'ed with the mark).
-    #[inline(always)]
-    fn mine(&self) -> u8 {
-        owned_state(self.region, Mark::Untested)
-    }
-
     /// Whether state byte `s` is one of this region's (its slot mine).
     #[inline(always)]
     fn is_mine(&self, s: u8) -> bool {
-        (s ^ self.mine()) < 4
+        (s ^ self.mine) < 4
     }
 
     /// The owner of slot `t` from its row, kept if it is this region or frozen.
@@ -518,7 +514,7 @@ impl RegionStore<'_> {
     fn owner_from_row(&self, t: TetId) -> u8 {
         let o = owner_of(load4(&self.shared.tv[t as usize]), |w| self.region_of_vertex(w));
         if o == self.region {
-            self.shared.state[t as usize].store(self.mine(), Relaxed);
+            self.shared.state[t as usize].store(self.mine, Relaxed);
         } else if o == FROZEN {
             self.shared.state[t as usize].store(FROZEN, Relaxed);
         }
@@ -588,23 +584,22 @@ impl Marks for RegionStore<'_> {
     #[inline(always)]
     fn set_mark(&mut self, t: TetId, m: Mark) {
         debug_assert!(self.owns_tet(t));
-        self.shared.state[t as usize].store(self.mine() | m as u8, Relaxed);
+        self.shared.state[t as usize].store(self.mine | m as u8, Relaxed);
     }
     #[inline(always)]
-    fn mark_to_pending(&mut self, t: TetId) -> (u8, bool) {
+    fn mark_to_pending(&mut self, t: TetId) -> u8 {
         let cell = &self.shared.state[t as usize];
         let s = cell.load(Relaxed);
-        let d = s ^ self.mine();
-        // d < 4: mine, d its mark; else unsure (frozen, or its owner not
+        // Below 4: mine, and its mark; else unsure (frozen, or its owner not
         // worked out yet: another region's is never adjacent to mine).
-        let unsure = d >= 4;
+        let d = s ^ self.mine;
         // Untested and mine (d == 0) becomes Pending; any other state is
         // written back unchanged (an unsure one's too: its owner, if another
         // thread has meanwhile found it frozen, may so go back to unknown,
         // which only makes the next asker work it out again, to the same
         // answer; nobody else ever writes a slot of mine).
         cell.store(s | ((d == 0) as u8 * Mark::Pending as u8), Relaxed);
-        (if unsure { 0 } else { d }, unsure)
+        d
     }
     #[inline(always)]
     fn clear_outside_mark(&mut self, t: TetId) {
@@ -613,7 +608,7 @@ impl Marks for RegionStore<'_> {
         // marked: its state is written back as it is.
         let cell = &self.shared.state[t as usize];
         let s = cell.load(Relaxed);
-        cell.store(if self.is_mine(s) { self.mine() } else { s }, Relaxed);
+        cell.store(if self.is_mine(s) { self.mine } else { s }, Relaxed);
     }
 }
 
@@ -637,7 +632,7 @@ impl Store for RegionStore<'_> {
             None => self.fresh.take().expect("region out of slots (has_room was not asked)"),
         };
         self.live += 1;
-        self.shared.state[t as usize].store(self.mine(), Relaxed);
+        self.shared.state[t as usize].store(self.mine, Relaxed);
         self.set_tv(t, v);
         self.set_tn(t, [NONE; 4]);
         t
