@@ -273,11 +273,14 @@ pub(crate) fn brio(
         Some(pool) => pool.install(|| parts.into_par_iter().enumerate().for_each(scatter)),
         None => parts.into_iter().enumerate().for_each(scatter),
     }
+    // Each round by key, and by index among equal keys: the round's pairs are
+    // in index order (chunk by chunk), so a stable sort by key is that order.
+    let mut scratch = Vec::new();
     for w in rounds.windows(2) {
         let round = &mut keyed[w[0]..w[1]];
         match pool {
             Some(pool) if round.len() >= 1 << 15 => pool.install(|| round.par_sort_unstable()),
-            _ => round.sort_unstable(),
+            _ => crate::util::radix::sort_slice_by_key(round, &mut scratch),
         }
     }
     rounds.dedup();

@@ -13,8 +13,30 @@ pub(crate) fn sort_by_key(items: &mut Vec<(u64, u32)>) {
     }
     let top = items.iter().fold(0u64, |m, x| m | x.0);
     let bits = 64 - top.leading_zeros();
-    let mut from = std::mem::take(items);
-    let mut to = vec![(0u64, 0u32); from.len()];
+    let from = std::mem::take(items);
+    let to = vec![(0u64, 0u32); from.len()];
+    *items = passes(from, to, bits);
+}
+
+/// [`sort_by_key`] on a slice, with `scratch` (kept between calls) for one of
+/// the two buffers the passes move the items between.
+pub(crate) fn sort_slice_by_key(items: &mut [(u64, u32)], scratch: &mut Vec<(u64, u32)>) {
+    if items.len() < 1 << 10 {
+        items.sort_by_key(|x| x.0);
+        return;
+    }
+    let top = items.iter().fold(0u64, |m, x| m | x.0);
+    let bits = 64 - top.leading_zeros();
+    scratch.clear();
+    scratch.extend_from_slice(items);
+    let sorted = passes(std::mem::take(scratch), vec![(0u64, 0u32); items.len()], bits);
+    items.copy_from_slice(&sorted);
+    *scratch = sorted;
+}
+
+/// The counting passes over `bits` bits of the keys, from `from` into `to`
+/// and back; the buffer holding the result is returned.
+fn passes(mut from: Vec<(u64, u32)>, mut to: Vec<(u64, u32)>, bits: u32) -> Vec<(u64, u32)> {
     let mut shift = 0;
     while shift < bits {
         // Each pass: counts of the digit, their prefix sums, then the items
@@ -36,7 +58,7 @@ pub(crate) fn sort_by_key(items: &mut Vec<(u64, u32)>) {
         std::mem::swap(&mut from, &mut to);
         shift += DIGIT;
     }
-    *items = from;
+    from
 }
 
 #[cfg(test)]
@@ -56,8 +78,15 @@ mod tests {
                 .collect();
             let mut expect = items.clone();
             expect.sort_by_key(|x| x.0);
-            let mut got = items;
+            let mut got = items.clone();
             sort_by_key(&mut got);
+            // The slice form, twice with one scratch.
+            let mut slice = items.clone();
+            let mut scratch = Vec::new();
+            sort_slice_by_key(&mut slice, &mut scratch);
+            assert_eq!(slice, expect);
+            sort_slice_by_key(&mut slice, &mut scratch);
+            assert_eq!(slice, expect);
             assert_eq!(got, expect, "n {n}, {bits} bits");
         }
     }
