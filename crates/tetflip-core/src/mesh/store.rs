@@ -290,9 +290,10 @@ pub(crate) struct SharedMesh<'a> {
     /// Each slot's state: for a tetrahedron region `j` owns (all its real
     /// vertices are in it), [`owned_state`]`(j, mark)` with its cavity mark;
     /// or [`FROZEN`], or [`UNKNOWN`] (not asked yet). Set by a region's thread
-    /// when it finds the slot its own or frozen, or fills it, and then written
-    /// only by the slot's owner (its mark): a slot keeps its owner through the
-    /// pass. (One byte for both, so that the dig's test of a neighbour, "mine
+    /// when it finds the slot its own or frozen, or fills it, and then changed
+    /// only by the slot's owner (its mark; another thread may only store back
+    /// a value it has just read, see `mark_to_pending`): a slot keeps its owner
+    /// through the pass. (One byte for both, so that the dig's test of a neighbour, "mine
     /// and untested, marked, or unsure", is one load and one comparison.)
     state: &'a [AtomicU8],
     /// The region of each vertex (the ghost's is every region), or [`UNKNOWN`]
