@@ -262,10 +262,14 @@ impl Delaunay {
         Ok(first)
     }
 
-    /// Insert vertices `from..to`, except those in `skip`, on this thread.
-    /// Returns false if cancelled before the end.
+    /// Insert vertices `from..to`, except those in `skip`, on this thread
+    /// (its time counted in [`EngineStats::sequential_time`]). Returns false if
+    /// cancelled before the end.
     fn insert_range(&mut self, from: u32, to: u32, skip: [u32; 4]) -> bool {
-        self.insert_seq((from..to).filter(|v| !skip.contains(v)))
+        let t0 = std::time::Instant::now();
+        let done = self.insert_seq((from..to).filter(|v| !skip.contains(v)));
+        self.counters.sequential_time += t0.elapsed();
+        done
     }
 
     /// Insert vertices `vs` in order, on this thread. On x86-64 processors with

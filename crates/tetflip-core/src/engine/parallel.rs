@@ -159,10 +159,7 @@ impl Delaunay {
             let first = *rounds.first().expect("rounds are never empty");
             let last = *rounds.last().expect("rounds are never empty");
             let (a, b) = (first as u32, last as u32);
-            let t0 = Instant::now();
-            let done = self.insert_range(a, b, skip);
-            self.counters.sequential_time += t0.elapsed();
-            return done;
+            return self.insert_range(a, b, skip);
         }
         // (Were the pool not to start, the regions would run on this thread:
         // the same result.)
@@ -172,10 +169,7 @@ impl Delaunay {
             let done = if (b - a) as usize >= plan.min_round {
                 self.insert_round_parallel(keys, a..b, skip, plan, r as u64, pool.as_ref())
             } else {
-                let t0 = Instant::now();
-                let done = self.insert_range(a, b, skip);
-                self.counters.sequential_time += t0.elapsed();
-                done
+                self.insert_range(a, b, skip)
             };
             if !done {
                 return false;
@@ -625,17 +619,13 @@ impl Region<'_> {
         let p = pts[i as usize];
         let s = &mut self.store;
         // The hint, if it is alive, not another thread's (whose owner is
-        // read first: only then is its row stable) and nearer than the last
-        // insertion.
-        let start = if hint != NONE
-            && s.may_enter_tet(hint)
-            && !dead_row(s.tv(hint))
-            && (!s.may_enter_tet(self.last) || nearer(pts, s.tv(hint), s.tv(self.last), &p))
-        {
-            hint
-        } else {
-            self.last
+        // read first: only then is its row stable, read once) and nearer than
+        // the last insertion.
+        let hinted = hint != NONE && s.may_enter_tet(hint) && {
+            let v = s.tv_stable(hint);
+            !dead_row(v) && (!s.may_enter_tet(self.last) || nearer(pts, v, s.tv_stable(self.last), &p))
         };
+        let start = if hinted { hint } else { self.last };
         let start = off_ghost(s, start);
         let (end, steps) = walk_in::<G, _>(s, pts, start, &p, &mut self.rng, u64::MAX);
         self.counters.walk_steps += steps;

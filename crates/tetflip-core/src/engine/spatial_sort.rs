@@ -275,12 +275,11 @@ pub(crate) fn brio(
     }
     // Each round by key, and by index among equal keys: the round's pairs are
     // in index order (chunk by chunk), so a stable sort by key is that order.
-    let mut scratch = Vec::new();
     for w in rounds.windows(2) {
         let round = &mut keyed[w[0]..w[1]];
         match pool {
             Some(pool) if round.len() >= 1 << 15 => pool.install(|| round.par_sort_unstable()),
-            _ => crate::util::radix::sort_slice_by_key(round, &mut scratch),
+            _ => crate::util::radix::sort_by_key(round),
         }
     }
     rounds.dedup();
