@@ -1,7 +1,7 @@
 //! The result every algorithm hands out, and the one finisher that turns a mesh
 //! into it.
 
-use crate::mesh::{dead_row, ghost_slot, Mesh, NONE};
+use crate::mesh::{dead_row, ghost_slot, unpack, Mesh, NONE};
 use crate::Stats;
 
 /// A triangulation of a point set, in terms of the caller's point indices.
@@ -65,21 +65,31 @@ impl Triangulation {
         let (mut tv, mut tn) = mesh.into_arrays();
         let slots = tv.len();
         let pool = crate::util::thread_pool(threads, slots >= 1 << 18);
+        // Work is shared out in chunks of CHUNK rows (whole words of the bits).
+        const CHUNK: usize = 1 << 14;
+        const WORDS: usize = CHUNK / 64;
         // Rank structure: bit t set for every real tetrahedron, and the number of
         // real tetrahedra before each word (1 bit + 1/16 word per slot, instead of
         // a full index map).
         let nblocks = slots.div_ceil(64);
         let mut bits = vec![0u64; nblocks];
-        let fill_bits = |(b, w): (usize, &mut u64)| {
-            for (o, v) in tv[b * 64..(b * 64 + 64).min(slots)].iter().enumerate() {
-                if !dead_row(*v) && ghost_slot(*v).is_none() {
-                    *w |= 1 << o;
+        // 1. The bits, and each real row's vertices renamed to input indices in
+        // the same pass over the rows (they are read for the bits anyway).
+        let mark = |(rows, words): (&mut [[u32; 4]], &mut [u64])| {
+            for (rows, w) in rows.chunks_mut(64).zip(words.iter_mut()) {
+                for (o, v) in rows.iter_mut().enumerate() {
+                    if !dead_row(*v) && ghost_slot(*v).is_none() {
+                        *w |= 1 << o;
+                        // One bounds check for the four (each is at most their largest).
+                        let out = &output_of[..=v[0].max(v[1]).max(v[2]).max(v[3]) as usize];
+                        *v = v.map(|x| out[x as usize]);
+                    }
                 }
             }
         };
         match &pool {
-            Some(pool) => pool.install(|| bits.par_iter_mut().enumerate().for_each(fill_bits)),
-            None => bits.iter_mut().enumerate().for_each(fill_bits),
+            Some(pool) => pool.install(|| tv.par_chunks_mut(CHUNK).zip(bits.par_chunks_mut(WORDS)).for_each(mark)),
+            None => tv.chunks_mut(CHUNK).zip(bits.chunks_mut(WORDS)).for_each(mark),
         }
         let mut prefix = vec![0u32; nblocks + 1];
         for b in 0..nblocks {
@@ -88,59 +98,68 @@ impl Triangulation {
         let w = prefix[nblocks] as usize;
         // The holes among the first w slots, in order; the k-th takes the k-th
         // live row at or beyond w (there are as many of those as holes).
-        let live = |t: usize| (bits[t / 64] >> (t % 64)) & 1 != 0;
         let holes: Vec<u32> = set_bits(&bits, 0..w, true).collect();
         let kept = (w - holes.len()) as u32;
-        let index = |u: usize| -> u32 {
-            if !live(u) {
+        let live = |t: usize| (bits[t / 64] >> (t % 64)) & 1 != 0;
+        // The new index of the tetrahedron behind a packed reference `r` of a
+        // real row, taken to be a real tetrahedron too (a real row's neighbour is
+        // one or a ghost, never a dead slot): its own slot if below w, its hole's
+        // if beyond (and NONE if it is a ghost there). The ghosts below w are the
+        // fewer holes, set right after (one look-up of `bits` a neighbour would
+        // be a random read, most of this phase's time).
+        let index = |r: u32| -> u32 {
+            let u = (r >> 2) as usize;
+            if r == NONE {
                 NONE
             } else if u < w {
                 u as u32
             } else {
                 // Its rank among all live rows, less the rows that stay.
                 let (b, o) = (u / 64, u % 64);
-                holes[(prefix[b] + (bits[b] & ((1u64 << o) - 1)).count_ones() - kept) as usize]
+                if (bits[b] >> o) & 1 == 0 {
+                    NONE
+                } else {
+                    holes[(prefix[b] + (bits[b] & ((1u64 << o) - 1)).count_ones() - kept) as usize]
+                }
             }
         };
-        // 1. Rename each live row in its slot (reads only the rank structure):
-        // vertices to input indices, neighbours to their new indices; count the
-        // hull faces.
-        const CHUNK: usize = 1 << 14;
-        type Rows<'a> = (&'a mut [[u32; 4]], &'a mut [[u32; 4]]);
-        let rename = |(c, (v, r)): (usize, Rows<'_>)| -> usize {
+        // 2. Each real row's neighbours renamed in its slot; the hull faces
+        // against NONE (not a ghost) counted.
+        let rename = |(rows, words): (&mut [[u32; 4]], &[u64])| -> usize {
             let mut hull = 0;
-            for (j, (v, r)) in v.iter_mut().zip(r.iter_mut()).enumerate() {
-                if !live(c * CHUNK + j) {
-                    continue;
-                }
-                for k in 0..4 {
-                    v[k] = output_of[v[k] as usize];
-                    r[k] = if r[k] == NONE {
-                        NONE
-                    } else {
-                        index((r[k] >> 2) as usize)
-                    };
-                    hull += (r[k] == NONE) as usize;
+            for (b, &word) in words.iter().enumerate() {
+                let mut m = word;
+                while m != 0 {
+                    let r = &mut rows[b * 64 + m.trailing_zeros() as usize];
+                    m &= m - 1;
+                    *r = r.map(index);
+                    hull += r.iter().filter(|&&x| x == NONE).count();
                 }
             }
             hull
         };
-        let nbfc = match &pool {
-            Some(pool) => pool.install(|| {
-                tv.par_chunks_mut(CHUNK)
-                    .zip(tn.par_chunks_mut(CHUNK))
-                    .enumerate()
-                    .map(rename)
-                    .sum()
-            }),
-            None => tv
-                .chunks_mut(CHUNK)
-                .zip(tn.chunks_mut(CHUNK))
-                .enumerate()
-                .map(rename)
-                .sum(),
+        let mut nbfc = match &pool {
+            Some(pool) => pool.install(|| tn.par_chunks_mut(CHUNK).zip(bits.par_chunks(WORDS)).map(rename).sum()),
+            None => tn.chunks_mut(CHUNK).zip(bits.chunks(WORDS)).map(rename).sum(),
         };
-        // 2. The live rows beyond w into the holes, in order.
+        // The faces against a ghost below w (renamed to its slot above) become
+        // hull faces: each ghost's real face links back to its real neighbour
+        // (the ghost's rows were left as they were).
+        for &g in &holes {
+            let g = g as usize;
+            if let Some(j) = ghost_slot(tv[g]) {
+                let r = tn[g][j];
+                if r != NONE {
+                    let (t, f) = unpack(r);
+                    let back = &mut tn[t as usize][f];
+                    if *back == g as u32 && live(t as usize) {
+                        *back = NONE;
+                        nbfc += 1;
+                    }
+                }
+            }
+        }
+        // 3. The live rows beyond w into the holes, in order.
         for (&h, t) in holes.iter().zip(set_bits(&bits, w..slots, false)) {
             let t = t as usize;
             tv[h as usize] = tv[t];
@@ -190,6 +209,53 @@ fn set_bits(bits: &[u64], range: std::ops::Range<usize>, clear: bool) -> impl It
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The finisher's result by its definition, slot by slot: the real rows,
+    /// the first `w` slots kept and the holes among them filled by the real
+    /// rows beyond, in order; a neighbour that is no real row is NONE.
+    fn finished_by_definition(mesh: &Mesh, output_of: &[u32]) -> (Vec<[u32; 4]>, Vec<[u32; 4]>) {
+        let rows = mesh.rows();
+        let real = |t: usize| !dead_row(rows[t]) && ghost_slot(rows[t]).is_none();
+        let w = (0..rows.len()).filter(|&t| real(t)).count();
+        let holes: Vec<usize> = (0..w).filter(|&t| !real(t)).collect();
+        let mut new_of = vec![NONE; rows.len()];
+        for t in (0..w).filter(|&t| real(t)) {
+            new_of[t] = t as u32;
+        }
+        for (&h, t) in holes.iter().zip((w..rows.len()).filter(|&t| real(t))) {
+            new_of[t] = h as u32;
+        }
+        let mut tets = vec![[NONE; 4]; w];
+        let mut nbrs = vec![[NONE; 4]; w];
+        for t in (0..rows.len()).filter(|&t| real(t)) {
+            let at = new_of[t] as usize;
+            tets[at] = rows[t].map(|v| output_of[v as usize]);
+            nbrs[at] = mesh.neighbour_rows()[t].map(|r| if r == NONE { NONE } else { new_of[(r >> 2) as usize] });
+        }
+        (tets, nbrs)
+    }
+
+    #[test]
+    fn the_finisher_renames_and_compacts_as_defined() {
+        use crate::paper::problems;
+        let inputs = [
+            problems::uniform(3000, 5),
+            // Every point on the hull: ghosts as many as tetrahedra, below w and beyond.
+            problems::sphere(2000, 7),
+            problems::grid(9, 8, 7),
+            problems::with_duplicates(&problems::uniform(1500, 2), 0.2, 3),
+        ];
+        for (k, pts) in inputs.iter().enumerate() {
+            let raw = crate::engine::triangulate_raw(pts, &crate::Options::default()).unwrap();
+            let (tets, nbrs) = finished_by_definition(&raw.mesh, &raw.input_of);
+            let hull = nbrs.iter().flatten().filter(|&&r| r == NONE).count();
+            let tri = Triangulation::from_mesh(raw.mesh, &raw.input_of, raw.vertex_of, Stats::default());
+            assert_eq!(tri.tets, tets, "input {k}");
+            assert_eq!(tri.neighbors, nbrs, "input {k}");
+            assert_eq!(tri.stats.nbfc, hull, "input {k}");
+            assert!(hull > 0);
+        }
+    }
 
     #[test]
     fn set_bits_reads_any_range_a_word_at_a_time() {

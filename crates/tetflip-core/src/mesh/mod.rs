@@ -19,6 +19,7 @@ pub(crate) mod walk;
 
 use crate::geometry::predicates::{orient3d, Point, Sign};
 use crate::util::hash::FastMap;
+use crate::util::pages::{populate, AHEAD_ROWS};
 use crate::Error;
 
 /// "No tetrahedron": a hull face's neighbour, a dead tetrahedron's first vertex.
@@ -545,6 +546,12 @@ fn add_tet(
         let t = *slots as TetId;
         assert!(t < (1 << 30), "tetflip: more than 2^30 tetrahedra");
         if *slots < tv.len() {
+            if slots.is_multiple_of(AHEAD_ROWS) {
+                // Entering fresh reserved room: its next pages mapped in at once.
+                let end = (*slots + AHEAD_ROWS).min(tv.len());
+                populate(&tv[*slots..end]);
+                populate(&tn[*slots..end]);
+            }
             tv[*slots] = v;
             tn[*slots] = [NONE; 4];
         } else {

@@ -31,6 +31,7 @@ use std::sync::atomic::{AtomicU32, AtomicU8, Ordering::Relaxed};
 use super::{prefetch_row, Mesh, TetId, GHOST, NONE};
 use crate::engine::cavity::Mark;
 use crate::geometry::predicates::Point;
+use crate::util::pages::populate;
 
 /// Read access to tetrahedra (vertices and packed neighbour references).
 pub(crate) trait TetRead {
@@ -455,6 +456,13 @@ impl Fresh {
         Some(t)
     }
 
+    /// The chunk `t` opened, if `t` (just taken) is its first slot.
+    #[inline(always)]
+    fn opened_at(&self, t: TetId) -> Option<Range<u32>> {
+        let c = self.chunk(self.opened.checked_sub(1)?);
+        (t == c.start).then_some(c)
+    }
+
     /// One past the last slot filled (`base` if none).
     pub fn top(&self) -> u32 {
         self.next.start
@@ -630,7 +638,16 @@ impl Store for RegionStore<'_> {
     fn alloc(&mut self, v: [u32; 4]) -> TetId {
         let t = match self.free.pop() {
             Some(t) => t,
-            None => self.fresh.take().expect("region out of slots (has_room was not asked)"),
+            None => {
+                let t = self.fresh.take().expect("region out of slots (has_room was not asked)");
+                if let Some(chunk) = self.fresh.opened_at(t) {
+                    // A fresh chunk (never written): its pages mapped in at once.
+                    let rows = chunk.start as usize..chunk.end as usize;
+                    populate(&self.shared.tv[rows.clone()]);
+                    populate(&self.shared.tn[rows]);
+                }
+                t
+            }
         };
         self.live += 1;
         self.shared.state[t as usize].store(self.mine, Relaxed);

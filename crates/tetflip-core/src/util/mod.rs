@@ -2,6 +2,7 @@
 
 pub(crate) mod hash;
 pub(crate) mod kdtree;
+pub(crate) mod pages;
 pub(crate) mod radix;
 pub mod rng;
 pub(crate) mod scatter;
