@@ -82,7 +82,9 @@ impl Triangulation {
                         *w |= 1 << o;
                         // One bounds check for the four (each is at most their largest).
                         let out = &output_of[..=v[0].max(v[1]).max(v[2]).max(v[3]) as usize];
-                        *v = v.map(|x| out[x as usize]);
+                        for x in v.iter_mut() {
+                            *x = out[*x as usize];
+                        }
                     }
                 }
             }
@@ -132,8 +134,10 @@ impl Triangulation {
                 while m != 0 {
                     let r = &mut rows[b * 64 + m.trailing_zeros() as usize];
                     m &= m - 1;
-                    *r = r.map(index);
-                    hull += r.iter().filter(|&&x| x == NONE).count();
+                    for x in r.iter_mut() {
+                        *x = index(*x);
+                        hull += (*x == NONE) as usize;
+                    }
                 }
             }
             hull

@@ -231,7 +231,6 @@ pub(crate) fn brio(
         // The round whose share holds `place` (shares[0] = 0 <= place < n).
         shares.partition_point(|&s| s <= place) - 1
     };
-    let pair = |i: usize| (key(&points[i]), i as u32);
     // How many points of each chunk fall in each round.
     let chunks = n.div_ceil(BRIO_CHUNK);
     let chunk = |c: usize| c * BRIO_CHUNK..((c + 1) * BRIO_CHUNK).min(n);
@@ -250,10 +249,63 @@ pub(crate) fn brio(
     for r in 0..nr {
         rounds[r + 1] = rounds[r] + counts.iter().map(|k| k[r]).sum::<usize>();
     }
+    // Each round's items, scattered chunk by chunk; a point's item is its key
+    // and index packed in one word where every key leaves room for the index
+    // (half the bytes for the sorts to move), else a pair.
+    let idx_bits = u64::BITS - (n as u64).saturating_sub(1).leading_zeros();
+    let packed = scatter_rounds(n, nr, &counts, &round_of, pool, |i| {
+        let k = key(&points[i]);
+        (idx_bits == 0 || k >> (64 - idx_bits) == 0).then(|| k << idx_bits | i as u64)
+    });
+    rounds.dedup();
+    let (keys, order) = match packed {
+        Some(mut keyed) => {
+            let index = (1u64 << idx_bits) - 1;
+            // A round's items are in index order (chunk by chunk), so a stable
+            // sort by key sorts by (key, index); a large round's unstable sort on
+            // whole words, the same order.
+            for w in rounds.windows(2) {
+                let round = &mut keyed[w[0]..w[1]];
+                match pool {
+                    Some(pool) if round.len() >= 1 << 15 => pool.install(|| round.par_sort_unstable()),
+                    _ => crate::util::radix::sort_by_key(round, |x| x >> idx_bits),
+                }
+            }
+            unzip(&keyed, pool, |x| (x >> idx_bits, (x & index) as u32))
+        }
+        None => {
+            let mut keyed = scatter_rounds(n, nr, &counts, &round_of, pool, |i| Some((key(&points[i]), i as u32)))
+                .expect("a pair holds any key");
+            for w in rounds.windows(2) {
+                let round = &mut keyed[w[0]..w[1]];
+                match pool {
+                    Some(pool) if round.len() >= 1 << 15 => pool.install(|| round.par_sort_unstable()),
+                    _ => crate::util::radix::sort_by_key(round, |x| x.0),
+                }
+            }
+            unzip(&keyed, pool, |x| x)
+        }
+    };
+    Brio { order, keys, rounds }
+}
+
+/// Every point's item (`item(i)`, `None` where it cannot be made) in its
+/// round's share of one array: round `r`'s items chunk by chunk (`counts[c][r]`
+/// of chunk `c`), each chunk's in index order. `None` if any item is.
+fn scatter_rounds<T: Copy + Default + Send + Sync>(
+    n: usize,
+    nr: usize,
+    counts: &[Vec<usize>],
+    round_of: &(impl Fn(usize) -> usize + Sync),
+    pool: Option<&rayon::ThreadPool>,
+    item: impl Fn(usize) -> Option<T> + Sync,
+) -> Option<Vec<T>> {
+    use rayon::prelude::*;
+    let chunk = |c: usize| c * BRIO_CHUNK..((c + 1) * BRIO_CHUNK).min(n);
+    let mut keyed: Vec<T> = vec![T::default(); n];
     // Each chunk's own part of each round: round r's slots in chunk order.
-    let mut keyed: Vec<(u64, u32)> = vec![(0, 0); n];
-    let mut parts: Vec<Vec<&mut [(u64, u32)]>> = (0..chunks).map(|_| Vec::with_capacity(nr)).collect();
-    let mut rest: &mut [(u64, u32)] = &mut keyed;
+    let mut parts: Vec<Vec<&mut [T]>> = (0..counts.len()).map(|_| Vec::with_capacity(nr)).collect();
+    let mut rest: &mut [T] = &mut keyed;
     for r in 0..nr {
         for (c, k) in counts.iter().enumerate() {
             let (part, tail) = std::mem::take(&mut rest).split_at_mut(k[r]);
@@ -261,43 +313,44 @@ pub(crate) fn brio(
             rest = tail;
         }
     }
-    let scatter = |(c, mut part): (usize, Vec<&mut [(u64, u32)]>)| {
+    let scatter = |(c, mut part): (usize, Vec<&mut [T]>)| -> bool {
         let mut at = vec![0usize; nr];
         for i in chunk(c) {
             let r = round_of(i);
-            part[r][at[r]] = pair(i);
+            let Some(x) = item(i) else { return false };
+            part[r][at[r]] = x;
             at[r] += 1;
         }
+        true
     };
+    let made = match pool {
+        Some(pool) => pool.install(|| parts.into_par_iter().enumerate().all(scatter)),
+        None => parts.into_iter().enumerate().all(scatter),
+    };
+    made.then_some(keyed)
+}
+
+/// The keys and the indices of the sorted items.
+fn unzip<T: Copy + Sync>(
+    keyed: &[T],
+    pool: Option<&rayon::ThreadPool>,
+    split: impl Fn(T) -> (u64, u32) + Sync,
+) -> (Vec<u64>, Vec<u32>) {
+    use rayon::prelude::*;
     match pool {
-        Some(pool) => pool.install(|| parts.into_par_iter().enumerate().for_each(scatter)),
-        None => parts.into_iter().enumerate().for_each(scatter),
-    }
-    // Each round by key, and by index among equal keys: the round's pairs are
-    // in index order (chunk by chunk), so a stable sort by key is that order.
-    for w in rounds.windows(2) {
-        let round = &mut keyed[w[0]..w[1]];
-        match pool {
-            Some(pool) if round.len() >= 1 << 15 => pool.install(|| round.par_sort_unstable()),
-            _ => crate::util::radix::sort_by_key(round),
-        }
-    }
-    rounds.dedup();
-    let (keys, order) = match pool {
         Some(pool) => {
             // Allocated on this thread, filled on the pool (a large buffer a
             // worker thread allocates lands in its own malloc arena, which keeps
             // it when freed).
-            let (mut keys, mut order) = (Vec::with_capacity(n), Vec::with_capacity(n));
+            let (mut keys, mut order) = (Vec::with_capacity(keyed.len()), Vec::with_capacity(keyed.len()));
             pool.install(|| {
-                keyed.par_iter().map(|x| x.0).collect_into_vec(&mut keys);
-                keyed.par_iter().map(|x| x.1).collect_into_vec(&mut order);
+                keyed.par_iter().map(|&x| split(x).0).collect_into_vec(&mut keys);
+                keyed.par_iter().map(|&x| split(x).1).collect_into_vec(&mut order);
             });
             (keys, order)
         }
-        None => keyed.into_iter().unzip(),
-    };
-    Brio { order, keys, rounds }
+        None => keyed.iter().map(|&x| split(x)).unzip(),
+    }
 }
 
 #[cfg(test)]
@@ -381,6 +434,17 @@ mod tests {
                 (&par.order, &par.keys, &par.rounds),
                 (&one.order, &one.keys, &one.rounds)
             );
+        }
+        // Keys too wide to share a word with the index (the pairs' path): the
+        // same order, for the same order of keys.
+        let wide = |p: &Point| key(p) << 24 | 0xab_cdef;
+        for pool in [
+            None,
+            Some(rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap()),
+        ] {
+            let w = brio(&pts, 9, &wide, pool.as_ref());
+            assert_eq!((&w.order, &w.rounds), (&one.order, &one.rounds));
+            assert!(w.keys.iter().zip(&one.keys).all(|(&a, &b)| a == b << 24 | 0xab_cdef));
         }
         // Another seed draws other rounds.
         assert_ne!(brio(&pts, 10, &key, None).order, one.order);

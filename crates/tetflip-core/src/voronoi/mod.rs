@@ -615,7 +615,7 @@ fn hilbert_order(points: &[Point], keep: impl Fn(u32) -> bool) -> (Vec<u32>, Vec
         .filter(|&v| keep(v))
         .map(|v| (key(&points[v as usize]), v))
         .collect();
-    crate::util::radix::sort_by_key(&mut keyed);
+    crate::util::radix::sort_by_key(&mut keyed, |x| x.0);
     let input_of: Vec<u32> = keyed.into_iter().map(|x| x.1).collect();
     let mut local_of = vec![NONE; points.len()];
     for (k, &v) in input_of.iter().enumerate() {
