@@ -201,8 +201,10 @@ impl Delaunay {
             unguarded,
             generic,
         } = prepare(options.seed)?;
-        // One thread inserts in BRIO order without the keys: free them first.
+        // One thread inserts in BRIO order without the keys: free them first
+        // (`prepare_on` makes them for more than one thread only).
         let keys = if options.thread_count() > 1 { keys } else { Vec::new() };
+        debug_assert!(options.thread_count() == 1 || keys.len() == ranked.len());
         let n = ranked.len();
         let mut d = Delaunay {
             mesh: Mesh::new(ranked),
@@ -467,7 +469,7 @@ impl Delaunay {
         // One Hilbert key function for old and new points: the regions of the
         // parallel passes hold both.
         let key = spatial_sort::hilbert_key_fn(&all);
-        let brio = spatial_sort::brio(points, self.options.seed, &key, None);
+        let brio = spatial_sort::brio(points, self.options.seed, &key, None, true);
         let order = brio.order;
         let mut pts: Vec<Point> = all[..base].iter().map(|p| f.apply(p)).collect();
         pts.extend(order.iter().map(|&k| f.apply(&points[k as usize])));

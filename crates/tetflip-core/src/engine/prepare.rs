@@ -8,7 +8,8 @@ use crate::{input, Error};
 
 /// Points ready for insertion: checked, scaled into the exact range, in BRIO
 /// order (`ranked[v]` is vertex `v`, input point `input_of[v]`), with each
-/// vertex's Hilbert key and the BRIO rounds (for the parallel passes).
+/// vertex's Hilbert key (where asked for) and the BRIO rounds (for the
+/// parallel passes).
 pub(crate) struct Prepared {
     pub ranked: Vec<Point>,
     pub input_of: Vec<u32>,
@@ -26,7 +27,7 @@ pub(crate) struct Prepared {
 /// order is computed on the input coordinates: quantizing on the bounding box
 /// does not see a power-of-two scale.
 pub(crate) fn prepare(points: &[Point], seed: u64) -> Result<Prepared, Error> {
-    prepare_on(points, seed, 1)
+    prepare_with(points, seed, 1, true)
 }
 
 /// Points from which [`prepare_on`] shares its work out to threads.
@@ -34,7 +35,14 @@ const PARALLEL_PREPARE: usize = 1 << 16;
 
 /// [`prepare`] on `threads` threads for large inputs (the Hilbert keys, the sorts
 /// of large rounds and the gather), with the same result for any thread count.
+/// The keys are made for more than one thread only (one thread inserts
+/// without them).
 pub(crate) fn prepare_on(points: &[Point], seed: u64, threads: usize) -> Result<Prepared, Error> {
+    prepare_with(points, seed, threads, threads > 1)
+}
+
+/// [`prepare_on`], with the keys or without (`keys` empty).
+fn prepare_with(points: &[Point], seed: u64, threads: usize, with_keys: bool) -> Result<Prepared, Error> {
     use rayon::prelude::*;
     input::check(points, 0)?;
     if points.is_empty() {
@@ -50,7 +58,8 @@ pub(crate) fn prepare_on(points: &[Point], seed: u64, threads: usize) -> Result<
         }),
         None => Magnitudes::of(points),
     });
-    let brio = spatial_sort::brio(points, seed, &spatial_sort::hilbert_key_fn(points), pool.as_ref());
+    let key = spatial_sort::hilbert_key_fn(points);
+    let brio = spatial_sort::brio(points, seed, &key, pool.as_ref(), with_keys);
     // Vertex v of the mesh is the v-th point inserted.
     let gather = |&i: &u32| f.apply(&points[i as usize]);
     let (ranked, unguarded): (Vec<Point>, bool) = match &pool {

@@ -186,13 +186,13 @@ pub(crate) struct Brio {
 /// insertion order.
 #[cfg(test)]
 pub fn brio_order(points: &[Point], seed: u64) -> Vec<u32> {
-    brio(points, seed, &hilbert_key_fn(points), None).order
+    brio(points, seed, &hilbert_key_fn(points), None, false).order
 }
 
 /// Points per chunk of the scatter into rounds.
 const BRIO_CHUNK: usize = 1 << 15;
 
-/// [`brio_order`] with the keys and the rounds, for a given key function.
+/// [`brio_order`] with the keys (if `with_keys`) and the rounds, for a given key function.
 ///
 /// Point `i`'s round is a function of the seed and `i` alone (a hash of the two,
 /// read as a place in `0..n`, and the round is the one whose share of `0..n`
@@ -208,6 +208,7 @@ pub(crate) fn brio(
     seed: u64,
     key: &(impl Fn(&Point) -> u64 + Sync),
     pool: Option<&rayon::ThreadPool>,
+    with_keys: bool,
 ) -> Brio {
     use rayon::prelude::*;
     const RATIO: usize = 8;
@@ -271,7 +272,7 @@ pub(crate) fn brio(
                     _ => crate::util::radix::sort_by_key(round, |x| x >> idx_bits),
                 }
             }
-            unzip(&keyed, pool, |x| (x >> idx_bits, (x & index) as u32))
+            unzip(&keyed, pool, with_keys, |x| (x >> idx_bits, (x & index) as u32))
         }
         None => {
             let mut keyed = scatter_rounds(n, nr, &counts, &round_of, pool, |i| Some((key(&points[i]), i as u32)))
@@ -283,7 +284,7 @@ pub(crate) fn brio(
                     _ => crate::util::radix::sort_by_key(round, |x| x.0),
                 }
             }
-            unzip(&keyed, pool, |x| x)
+            unzip(&keyed, pool, with_keys, |x| x)
         }
     };
     Brio { order, keys, rounds }
@@ -330,27 +331,35 @@ fn scatter_rounds<T: Copy + Default + Send + Sync>(
     made.then_some(keyed)
 }
 
-/// The keys and the indices of the sorted items.
+/// The keys (if `with_keys`; else none) and the indices of the sorted items.
 fn unzip<T: Copy + Sync>(
     keyed: &[T],
     pool: Option<&rayon::ThreadPool>,
+    with_keys: bool,
     split: impl Fn(T) -> (u64, u32) + Sync,
 ) -> (Vec<u64>, Vec<u32>) {
     use rayon::prelude::*;
+    // Allocated on this thread, filled on the pool if any (a large buffer a
+    // worker thread allocates lands in its own malloc arena, which keeps it
+    // when freed).
+    let (mut keys, mut order) = (Vec::new(), Vec::with_capacity(keyed.len()));
     match pool {
-        Some(pool) => {
-            // Allocated on this thread, filled on the pool (a large buffer a
-            // worker thread allocates lands in its own malloc arena, which keeps
-            // it when freed).
-            let (mut keys, mut order) = (Vec::with_capacity(keyed.len()), Vec::with_capacity(keyed.len()));
-            pool.install(|| {
+        Some(pool) => pool.install(|| {
+            if with_keys {
+                keys.reserve_exact(keyed.len());
                 keyed.par_iter().map(|&x| split(x).0).collect_into_vec(&mut keys);
-                keyed.par_iter().map(|&x| split(x).1).collect_into_vec(&mut order);
-            });
-            (keys, order)
+            }
+            keyed.par_iter().map(|&x| split(x).1).collect_into_vec(&mut order);
+        }),
+        None => {
+            if with_keys {
+                keys.reserve_exact(keyed.len());
+                keys.extend(keyed.iter().map(|&x| split(x).0));
+            }
+            order.extend(keyed.iter().map(|&x| split(x).1));
         }
-        None => keyed.iter().map(|&x| split(x)).unzip(),
     }
+    (keys, order)
 }
 
 #[cfg(test)]
@@ -394,7 +403,7 @@ mod tests {
     fn brio_rounds_are_sorted_sized_and_the_same_on_any_thread_count() {
         let pts = crate::paper::problems::uniform(300_000, 4);
         let key = hilbert_key_fn(&pts);
-        let one = brio(&pts, 9, &key, None);
+        let one = brio(&pts, 9, &key, None, true);
         // Every round sorted by (key, index), and each key the point's own.
         for w in one.rounds.windows(2) {
             let r = w[0]..w[1];
@@ -429,7 +438,7 @@ mod tests {
         }
         for threads in [2, 3] {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-            let par = brio(&pts, 9, &key, Some(&pool));
+            let par = brio(&pts, 9, &key, Some(&pool), true);
             assert_eq!(
                 (&par.order, &par.keys, &par.rounds),
                 (&one.order, &one.keys, &one.rounds)
@@ -442,12 +451,12 @@ mod tests {
             None,
             Some(rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap()),
         ] {
-            let w = brio(&pts, 9, &wide, pool.as_ref());
+            let w = brio(&pts, 9, &wide, pool.as_ref(), true);
             assert_eq!((&w.order, &w.rounds), (&one.order, &one.rounds));
             assert!(w.keys.iter().zip(&one.keys).all(|(&a, &b)| a == b << 24 | 0xab_cdef));
         }
         // Another seed draws other rounds.
-        assert_ne!(brio(&pts, 10, &key, None).order, one.order);
+        assert_ne!(brio(&pts, 10, &key, None, false).order, one.order);
     }
 
     #[test]
