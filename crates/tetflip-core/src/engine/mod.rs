@@ -246,7 +246,7 @@ impl Delaunay {
                 d.sphere.is_some() || generic
             }
         };
-        if !d.insert_rounds(&keys, &rounds, first, &plan) {
+        if !d.insert_rounds(keys, &rounds, first, &plan) {
             return Err(if d.full { Error::TooManyTets } else { Error::Cancelled });
         }
         d.watch = Watch::default();
@@ -497,7 +497,7 @@ impl Delaunay {
         }
         let rounds: Vec<usize> = brio.rounds.iter().map(|r| base + r).collect();
         let plan = self.plan;
-        let done = self.insert_rounds(&keys, &rounds, [NONE; 4], &plan);
+        let done = self.insert_rounds(keys, &rounds, [NONE; 4], &plan);
         if self.full {
             return Err(Error::TooManyTets);
         }

@@ -147,9 +147,10 @@ struct Region<'a> {
 impl Delaunay {
     /// Insert the vertices of the BRIO `rounds` (from the first vertex of the
     /// round that holds `from`), except `skip`: small rounds on one thread, the
-    /// others in parallel passes. `keys[v]` is vertex `v`'s Hilbert key. Returns
-    /// false if cancelled.
-    pub(super) fn insert_rounds(&mut self, keys: &[u64], rounds: &[usize], skip: [u32; 4], plan: &Plan) -> bool {
+    /// others in parallel passes. `keys[v]` is vertex `v`'s Hilbert key (freed
+    /// once the last round's first pass is over: no later step reads them, and
+    /// the mesh is largest at the end). Returns false if cancelled.
+    pub(super) fn insert_rounds(&mut self, mut keys: Vec<u64>, rounds: &[usize], skip: [u32; 4], plan: &Plan) -> bool {
         let threads = self.options.thread_count();
         // One thread, or every point on one sphere (`Ties::Auto` found it: the
         // cavities then span regions, and passes would defer most points): the
@@ -164,10 +165,11 @@ impl Delaunay {
         // (Were the pool not to start, the regions would run on this thread:
         // the same result.)
         let pool = crate::util::thread_pool(threads, rounds.windows(2).any(|w| w[1] - w[0] >= plan.min_round));
+        let last = rounds.len().saturating_sub(2);
         for (r, w) in rounds.windows(2).enumerate() {
             let (a, b) = (w[0] as u32, w[1] as u32);
             let done = if (b - a) as usize >= plan.min_round {
-                self.insert_round_parallel(keys, a..b, skip, plan, r as u64, pool.as_ref())
+                self.insert_round_parallel(&mut keys, r == last, a..b, skip, plan, r as u64, pool.as_ref())
             } else {
                 self.insert_range(a, b, skip)
             };
@@ -178,10 +180,14 @@ impl Delaunay {
         true
     }
 
-    /// One round in passes, then its deferred points on one thread.
+    /// One round in passes, then its deferred points on one thread. The last
+    /// round frees `keys` after its first pass (the later ones cut by other
+    /// curves).
+    #[allow(clippy::too_many_arguments)]
     fn insert_round_parallel(
         &mut self,
-        keys: &[u64],
+        keys: &mut Vec<u64>,
+        last: bool,
         round: Range<u32>,
         skip: [u32; 4],
         plan: &Plan,
@@ -205,6 +211,9 @@ impl Delaunay {
         let regions = plan.regions(m, by_threads);
         self.counters.by_threads |= by_threads.is_some();
         for pass in 0..plan.max_passes {
+            if pass > 0 && last {
+                *keys = Vec::new();
+            }
             if pending.len() < plan.tail {
                 break;
             }
@@ -272,6 +281,12 @@ impl Delaunay {
                 None => return false,
             }
         }
+        // The passes' arrays go before the mesh grows further.
+        drop((region_of, state));
+        if last {
+            *keys = Vec::new();
+        }
+        crate::util::pages::release_freed();
         // The rest in order, on one thread (the sequential engine's loop).
         let t0 = Instant::now();
         let done = self.insert_tail(&pending);
@@ -363,7 +378,13 @@ impl Delaunay {
         // rows, dead or never written, are then never read for an owner).
         // (Written on the pool: at 10⁷ points the block alone is 6.7·10⁷ slots.)
         match pool {
-            Some(pool) => pool.install(|| refill(state, self.mesh.capacity(), UNKNOWN)),
+            Some(pool) => {
+                // Allocated on this thread: a worker's would stay in its malloc
+                // arena when freed (15 MB of the peak at 10⁶ points).
+                state.clear();
+                state.reserve(self.mesh.capacity());
+                pool.install(|| refill(state, self.mesh.capacity(), UNKNOWN))
+            }
             None => {
                 state.clear();
                 state.resize(self.mesh.capacity(), UNKNOWN);

@@ -42,3 +42,18 @@ pub(crate) fn populate<T>(rows: &[T]) {
     #[cfg(not(target_os = "linux"))]
     let _ = rows;
 }
+
+/// Hand the memory freed so far back to the system: after a step that freed
+/// large buffers (the parallel passes' arrays) and before the mesh grows to
+/// its peak. The allocator keeps freed memory mapped for reuse, and buffers
+/// freed in the middle of its heap stay resident; at 10⁶ points on two
+/// threads the passes' keys and slot states are 16 MB of the peak otherwise.
+/// Only glibc's allocator has the call; elsewhere nothing is done.
+pub(crate) fn release_freed() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: `malloc_trim` has no preconditions: it only returns whole free
+    // pages of the allocator's heaps to the system.
+    unsafe {
+        libc::malloc_trim(0);
+    }
+}
