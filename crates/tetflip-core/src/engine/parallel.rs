@@ -379,8 +379,9 @@ impl Delaunay {
         // (Written on the pool: at 10⁷ points the block alone is 6.7·10⁷ slots.)
         match pool {
             Some(pool) => {
-                // Allocated on this thread: a worker's would stay in its malloc
-                // arena when freed (15 MB of the peak at 10⁶ points).
+                // Allocated on this thread, as the pass's other arrays are (in
+                // `install` it was a worker's, and stayed in that thread's
+                // malloc arena when freed).
                 state.clear();
                 state.reserve(self.mesh.capacity());
                 pool.install(|| refill(state, self.mesh.capacity(), UNKNOWN))

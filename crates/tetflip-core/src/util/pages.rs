@@ -3,14 +3,15 @@
 //!
 //! The tetrahedron arrays are reserved as zeroed room the allocator hands out
 //! unmapped ([`crate::mesh::Mesh::reserve`]): each 4 KiB page is mapped on the
-//! first write to it, by a fault. On the machines measured a fault costs about
-//! 0.9 µs, so that a million points' 6.75 million tetrahedra (216 MB of rows)
-//! spend about 0.19 s in faults; `MADV_POPULATE_WRITE` (Linux 5.14) maps a
-//! range in one call for about half that (see docs/benchmarks.md). Where it is
-//! not available (another system, an older kernel) nothing is done and the
-//! pages fault in as before: the contents are the same either way.
+//! first write to it, by a fault. On the machine measured (a VM) a fault costs
+//! about 3 µs, so that a million points' 6.75 million tetrahedra (216 MB of
+//! rows, 55 k pages) spend 0.15–0.2 s in faults; `MADV_POPULATE_WRITE` (Linux
+//! 5.14) maps a range in one call for about half that (see
+//! docs/benchmarks.md). Where it is not available (another system, an older
+//! kernel) nothing is done and the pages fault in as before: the contents are
+//! the same either way.
 
-/// Rows of a tetrahedron array mapped in by one call ([`ahead`]): 1 MiB of
+/// Rows of a tetrahedron array mapped in by one call ([`populate`]): 1 MiB of
 /// 16-byte rows, so that the pages mapped but not (yet) written stay below
 /// 1 MiB an array.
 pub(crate) const AHEAD_ROWS: usize = 1 << 16;
