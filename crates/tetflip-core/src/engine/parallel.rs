@@ -211,9 +211,6 @@ impl Delaunay {
         let regions = plan.regions(m, by_threads);
         self.counters.by_threads |= by_threads.is_some();
         for pass in 0..plan.max_passes {
-            if pass > 0 && last {
-                *keys = Vec::new();
-            }
             if pending.len() < plan.tail {
                 break;
             }
@@ -274,6 +271,10 @@ impl Delaunay {
                     // co-spherical sets): more passes would waste their walks.
                     let stuck = deferred.len() * 2 > pending.len();
                     pending = deferred;
+                    if last {
+                        // No later pass reads them (they cut by other curves).
+                        *keys = Vec::new();
+                    }
                     if stuck {
                         break;
                     }
@@ -283,9 +284,6 @@ impl Delaunay {
         }
         // The passes' arrays go before the mesh grows further.
         drop((region_of, state));
-        if last {
-            *keys = Vec::new();
-        }
         crate::util::pages::release_freed();
         // The rest in order, on one thread (the sequential engine's loop).
         let t0 = Instant::now();

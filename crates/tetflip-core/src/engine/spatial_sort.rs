@@ -262,28 +262,13 @@ pub(crate) fn brio(
     let (keys, order) = match packed {
         Some(mut keyed) => {
             let index = (1u64 << idx_bits) - 1;
-            // A round's items are in index order (chunk by chunk), so a stable
-            // sort by key sorts by (key, index); a large round's unstable sort on
-            // whole words, the same order.
-            for w in rounds.windows(2) {
-                let round = &mut keyed[w[0]..w[1]];
-                match pool {
-                    Some(pool) if round.len() >= 1 << 15 => pool.install(|| round.par_sort_unstable()),
-                    _ => crate::util::radix::sort_by_key(round, |x| x >> idx_bits),
-                }
-            }
+            sort_rounds(&mut keyed, &rounds, pool, |x| x >> idx_bits);
             unzip(&keyed, pool, with_keys, |x| (x >> idx_bits, (x & index) as u32))
         }
         None => {
             let mut keyed = scatter_rounds(n, nr, &counts, &round_of, pool, |i| Some((key(&points[i]), i as u32)))
                 .expect("a pair holds any key");
-            for w in rounds.windows(2) {
-                let round = &mut keyed[w[0]..w[1]];
-                match pool {
-                    Some(pool) if round.len() >= 1 << 15 => pool.install(|| round.par_sort_unstable()),
-                    _ => crate::util::radix::sort_by_key(round, |x| x.0),
-                }
-            }
+            sort_rounds(&mut keyed, &rounds, pool, |x| x.0);
             unzip(&keyed, pool, with_keys, |x| x)
         }
     };
@@ -329,6 +314,26 @@ fn scatter_rounds<T: Copy + Default + Send + Sync>(
         None => parts.into_iter().enumerate().all(scatter),
     };
     made.then_some(keyed)
+}
+
+/// Each round of `keyed` sorted by `key`, and by index among equal keys: a
+/// round's items are in index order (chunk by chunk), so a stable sort by key
+/// is that order; a large round's unstable sort on whole items (key first,
+/// then index, in either item) gives the same.
+fn sort_rounds<T: Copy + Default + Ord + Send>(
+    keyed: &mut [T],
+    rounds: &[usize],
+    pool: Option<&rayon::ThreadPool>,
+    key: impl Fn(&T) -> u64,
+) {
+    use rayon::prelude::*;
+    for w in rounds.windows(2) {
+        let round = &mut keyed[w[0]..w[1]];
+        match pool {
+            Some(pool) if round.len() >= 1 << 15 => pool.install(|| round.par_sort_unstable()),
+            _ => crate::util::radix::sort_by_key(round, &key),
+        }
+    }
 }
 
 /// The keys (if `with_keys`; else none) and the indices of the sorted items.
